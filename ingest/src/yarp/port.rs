@@ -1,0 +1,133 @@
+//! Finding port folders in a session and reading them from disk: the thin
+//! file layer over the byte parsers.
+
+use std::path::{Path, PathBuf};
+
+use super::data::{DataLog, ParseOptions, Samples, parse_data_log};
+use super::info::{InfoLog, parse_info_log};
+use crate::error::{Error, Problem, Result};
+use crate::stream::NumericStream;
+
+/// One dumper folder: `info.log` read, `data.log` not yet.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Port {
+    /// The folder holding info.log and data.log.
+    pub dir: PathBuf,
+    /// The folder relative to the session root (`head/head`), `.` for the root.
+    pub rel: String,
+    /// The parsed info.log.
+    pub info: InfoLog,
+}
+
+impl Port {
+    /// Reads `dir/info.log`.
+    pub fn open(dir: &Path, rel: String) -> Result<Port> {
+        let path = dir.join("info.log");
+        let bytes = read(&path)?;
+        let info = parse_info_log(&bytes).map_err(|(line, column, problem)| match problem {
+            Problem::Missing { .. } => Error::NoType { path: path.clone() },
+            problem => Error::Line {
+                path: path.clone(),
+                line,
+                column,
+                problem,
+            },
+        })?;
+        Ok(Port {
+            dir: dir.to_path_buf(),
+            rel,
+            info,
+        })
+    }
+
+    /// The port name recorded in info.log, e.g. `/icubSim/head/state:o`.
+    pub fn name(&self) -> Option<&str> {
+        self.info.port()
+    }
+
+    /// The data.log path.
+    pub fn data_path(&self) -> PathBuf {
+        self.dir.join("data.log")
+    }
+
+    /// Reads and parses data.log (Bottle or frames, as info.log says).
+    pub fn read_data(&self, options: &ParseOptions) -> Result<DataLog> {
+        let path = self.data_path();
+        let bytes = read(&path)?;
+        parse_data_log(&bytes, self.info.data_type.is_frames(), options).map_err(|e| Error::Line {
+            path,
+            line: e.line,
+            column: e.column,
+            problem: e.problem,
+        })
+    }
+
+    /// Reads a Bottle port as a numeric stream with its info.log holes.
+    /// A port with no complete sample, or a frame port, is an error.
+    pub fn read_stream(&self, options: &ParseOptions) -> Result<(NumericStream, DataLog)> {
+        let mut log = self.read_data(options)?;
+        let Samples::Numbers { width, values } = &mut log.samples else {
+            return Err(Error::NotNumeric {
+                path: self.dir.join("info.log"),
+                data_type: self.info.data_type.to_string(),
+            });
+        };
+        if log.stamp_ns.is_empty() {
+            return Err(Error::Empty {
+                path: self.data_path(),
+                lines: log.report.lines,
+            });
+        }
+        let stream = NumericStream {
+            source: self.name().unwrap_or(&self.rel).to_string(),
+            stamp_ns: log.stamp_ns.clone(),
+            width: *width,
+            values: std::mem::take(values),
+            holes_ns: self.info.holes_ns(),
+        };
+        Ok((stream, log))
+    }
+}
+
+/// Every port folder (a folder holding both info.log and data.log) at any
+/// depth under `root`, in path order, with info.log read.
+pub fn discover_ports(root: &Path) -> Result<Vec<Port>> {
+    let mut ports = Vec::new();
+    for entry in walkdir::WalkDir::new(root)
+        .follow_links(true)
+        .sort_by_file_name()
+    {
+        let entry = entry.map_err(|e| {
+            let path = e.path().unwrap_or(root).to_path_buf();
+            let source = e
+                .into_io_error()
+                .unwrap_or_else(|| std::io::Error::other("filesystem loop"));
+            Error::Io { path, source }
+        })?;
+        let dir = entry.path();
+        if !entry.file_type().is_dir()
+            || !dir.join("info.log").is_file()
+            || !dir.join("data.log").is_file()
+        {
+            continue;
+        }
+        let rel = dir
+            .strip_prefix(root)
+            .map_or_else(|_| dir.display().to_string(), |r| r.display().to_string());
+        let rel = if rel.is_empty() { ".".to_string() } else { rel };
+        ports.push(Port::open(dir, rel)?);
+    }
+    if ports.is_empty() {
+        return Err(Error::NoPorts {
+            path: root.to_path_buf(),
+        });
+    }
+    Ok(ports)
+}
+
+fn read(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}

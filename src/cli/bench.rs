@@ -1,0 +1,166 @@
+//! `mtdata bench`: throughput benchmarks, measured beside the tools a user
+//! would pick instead, in the same run. Not a test: it prints figures.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use mtdata_ingest::yarp::{ParseOptions, parse_data_log};
+
+/// Benchmarks. Figures are medians over repeated runs; these machines are
+/// noisy, so compare ratios measured in one run.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    which: Which,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Which {
+    /// Parse a generated yarpdatadumper data.log (16-joint arm port) and
+    /// print MB/s, single-threaded; with --compare also time pandas.read_csv
+    /// and polars.read_csv (Python) on the same file.
+    Parse(ParseArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct ParseArgs {
+    /// Size of the generated data.log, MB (10^6 bytes).
+    #[arg(long, default_value_t = 64, value_name = "MB")]
+    size_mb: usize,
+    /// Timed runs (after one warm-up); the median is reported.
+    #[arg(long, default_value_t = 5, value_name = "N")]
+    repeats: usize,
+    /// Also time pandas and polars read_csv via `python3` (needs them installed).
+    #[arg(long)]
+    compare: bool,
+    /// Python interpreter for --compare.
+    #[arg(long, default_value = "python3", value_name = "PATH")]
+    python: String,
+    /// Keep the generated file here instead of a temporary folder.
+    #[arg(long, value_name = "FILE")]
+    keep: Option<PathBuf>,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+const READ_CSV_PY: &str = include_str!("../../bench/read_csv.py");
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    match args.which {
+        Which::Parse(a) => parse(a),
+    }
+}
+
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    xs.get(xs.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+fn parse(args: ParseArgs) -> anyhow::Result<()> {
+    if args.repeats == 0 || args.size_mb == 0 {
+        bail!("--repeats and --size-mb must be at least 1");
+    }
+    let tmp = tempfile::tempdir().context("creating a temporary folder")?;
+    let path = args
+        .keep
+        .clone()
+        .unwrap_or_else(|| tmp.path().join("data.log"));
+    let bytes = mtdata::samples::synth_arm_log(args.size_mb * 1_000_000);
+    std::fs::write(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;
+    let mb = bytes.len() as f64 / 1e6;
+    drop(bytes);
+    let mut runs = Vec::with_capacity(args.repeats);
+    let mut samples = 0;
+    for k in 0..=args.repeats {
+        let start = Instant::now();
+        let data = std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
+        let log = parse_data_log(&data, false, &ParseOptions::default())?;
+        let seconds = start.elapsed().as_secs_f64();
+        samples = log.len();
+        if k > 0 {
+            runs.push(seconds);
+        }
+    }
+    let ours_s = median(runs.clone());
+    let compare = if args.compare {
+        Some(run_python(&args, &path)?)
+    } else {
+        None
+    };
+    let mut out = std::io::stdout().lock();
+    let mbps = |s: f64| mb / s;
+    if args.json {
+        let json = serde_json::json!({
+            "file_mb": mb, "samples": samples, "repeats": args.repeats,
+            "mtdata": { "median_s": ours_s, "runs_s": runs, "mb_per_s": mbps(ours_s), "threads": 1 },
+            "python": compare,
+        });
+        writeln!(out, "{json}")?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "data.log: {mb:.1} MB, {samples} samples of 16 joints; median of {} runs (file read + parse)",
+        args.repeats
+    )?;
+    writeln!(
+        out,
+        "{:<34} {:>10} {:>9} {:>12}",
+        "reader", "median_s", "MB/s", "vs mtdata"
+    )?;
+    writeln!(
+        out,
+        "{:<34} {:>10.4} {:>9.0} {:>12}",
+        "mtdata (1 thread)",
+        ours_s,
+        mbps(ours_s),
+        "1.00x"
+    )?;
+    if let Some(py) = &compare {
+        for (name, label) in [
+            ("pandas", "pandas.read_csv (C engine)"),
+            ("polars", "polars.read_csv"),
+        ] {
+            let entry = &py[name];
+            match entry["median_s"].as_f64() {
+                Some(s) => {
+                    let threads = entry["threads"]
+                        .as_u64()
+                        .map_or(String::new(), |t| format!(", {t} threads"));
+                    let version = entry["version"].as_str().unwrap_or("?");
+                    let label = format!("{label} {version}{threads}");
+                    writeln!(
+                        out,
+                        "{label:<34} {s:>10.4} {:>9.0} {:>11.2}x",
+                        mbps(s),
+                        s / ours_s
+                    )?;
+                }
+                None => writeln!(out, "{label:<34} not measured: {}", entry["error"])?,
+            }
+        }
+    }
+    Ok(())
+}
+
+fn run_python(args: &ParseArgs, path: &std::path::Path) -> anyhow::Result<serde_json::Value> {
+    let output = Command::new(&args.python)
+        .arg("-c")
+        .arg(READ_CSV_PY)
+        .arg(path)
+        .arg(args.repeats.to_string())
+        .output()
+        .with_context(|| format!("running {} for --compare", args.python))?;
+    if !output.status.success() {
+        bail!(
+            "{} failed for --compare: {}",
+            args.python,
+            String::from_utf8_lossy(&output.stderr).trim()
+        );
+    }
+    serde_json::from_slice(&output.stdout).context("reading the Python timings")
+}

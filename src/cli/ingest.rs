@@ -1,0 +1,240 @@
+//! `mtdata ingest`: recordings to one aligned Parquet dataset.
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use mtdata::command::{Manifest, command_for};
+use mtdata::convert::{IngestOptions, InputSummary, ingest_yarp};
+use mtdata::dataset::Dataset;
+use mtdata::layout::Layout;
+use mtdata_ingest::yarp::ParseOptions;
+use mtdata_vocab::Vocab;
+
+/// Convert recordings (iCub yarpdatadumper session folders) into one
+/// aligned, fixed-rate Parquet dataset: one sequence per input, split at gaps.
+///
+/// Each input is a session folder; every port folder (info.log + data.log) below it is
+/// found and matched to the layout's groups by the port name in info.log. The streams are
+/// linearly interpolated onto steps at `t0 + k / rate_hz` between the latest first sample
+/// and the earliest last sample, never across a gap (a disconnect in info.log, or samples
+/// further apart than the layout's max_gap_s). The spoken command is encoded by the vocab.
+///
+/// Example: mtdata ingest session/ --command "grasp the ball" -o grasp.parquet
+#[derive(Debug, clap::Args)]
+#[command(verbatim_doc_comment)]
+pub struct Args {
+    /// Session folders to convert (one sequence each, before gap splits).
+    #[arg(required = true, value_name = "INPUT")]
+    inputs: Vec<PathBuf>,
+    /// The Parquet file to write (replaced only when the whole run succeeds).
+    #[arg(short, long, value_name = "OUT.parquet")]
+    output: PathBuf,
+    /// A shipped layout name (icub43) or a layout TOML file.
+    #[arg(long, default_value = "icub43", value_name = "NAME|FILE")]
+    layout: String,
+    /// Output rate in Hz, overriding the layout's rate_hz.
+    #[arg(long, value_name = "HZ")]
+    rate_hz: Option<f64>,
+    /// At a gap: split the recording into separate sequences, or fail.
+    #[arg(long, value_enum, default_value_t = OnGapArg::Split)]
+    on_gap: OnGapArg,
+    /// Skip (and report) malformed lines and reorder out-of-order stamps instead of failing.
+    #[arg(long)]
+    lenient: bool,
+    /// The spoken command for every input, e.g. "lift the ball".
+    #[arg(long, value_name = "TEXT", conflicts_with = "manifest")]
+    command: Option<String>,
+    /// A CSV with columns input,command giving each input's command
+    /// (paths relative to the manifest). Without --command or --manifest,
+    /// a command.txt or words.txt in the session folder is used.
+    #[arg(long, value_name = "FILE.csv")]
+    manifest: Option<PathBuf>,
+    /// A vocab TOML file (default: the shipped Table III).
+    #[arg(long, value_name = "FILE")]
+    vocab: Option<PathBuf>,
+    /// Fail on command words the vocab does not know, instead of ignoring them.
+    #[arg(long)]
+    strict_words: bool,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum OnGapArg {
+    Split,
+    Error,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let layout = Layout::resolve(&args.layout)?;
+    let rate_hz = args.rate_hz.unwrap_or(layout.rate_hz);
+    if !(rate_hz.is_finite() && rate_hz > 0.0) {
+        bail!("--rate-hz must be a positive number of steps per second, found {rate_hz}");
+    }
+    if args.output.is_dir() {
+        bail!(
+            "the output is a folder; give a file name such as out.parquet: {}",
+            args.output.display()
+        );
+    }
+    let vocab = match &args.vocab {
+        Some(path) => Vocab::load(path)?,
+        None => Vocab::table3(),
+    };
+    let manifest = args.manifest.as_deref().map(Manifest::load).transpose()?;
+    let options = IngestOptions {
+        layout: &layout,
+        rate_hz,
+        on_gap: match args.on_gap {
+            OnGapArg::Split => mtdata_align::OnGap::Split,
+            OnGapArg::Error => mtdata_align::OnGap::Error,
+        },
+        parse: ParseOptions {
+            lenient: args.lenient,
+            ..ParseOptions::default()
+        },
+        vocab: &vocab,
+        strict_words: args.strict_words,
+    };
+    let progress = indicatif::ProgressBar::new(args.inputs.len() as u64);
+    progress.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} inputs, {elapsed} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut sequences = Vec::new();
+    let mut summaries = Vec::new();
+    let mut seen: HashMap<String, String> = HashMap::new();
+    for input in &args.inputs {
+        progress.set_message(input.display().to_string());
+        let command = command_for(input, args.command.as_deref(), manifest.as_ref())?;
+        let (seqs, summary) = ingest_yarp(input, command, &options)?;
+        for seq in &seqs {
+            if let Some(first) = seen.insert(seq.id.clone(), input.display().to_string()) {
+                progress.finish_and_clear();
+                return Err(mtdata::Error::DuplicateSequence {
+                    id: seq.id.clone(),
+                    first,
+                    second: input.display().to_string(),
+                }
+                .into());
+            }
+        }
+        sequences.extend(seqs);
+        summaries.push(summary);
+        progress.inc(1);
+    }
+    progress.finish_and_clear();
+    let dataset = Dataset {
+        channels: layout.column_names(),
+        sequences,
+        metadata: metadata(&layout, rate_hz, &vocab, &summaries)?,
+    };
+    dataset.write(&args.output)?;
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let json = serde_json::json!({ "output": args.output, "inputs": summaries });
+        writeln!(out, "{}", serde_json::to_string_pretty(&json)?)?;
+    } else {
+        for summary in &summaries {
+            print_summary(&mut out, summary)?;
+        }
+        let rows: usize = dataset.sequences.iter().map(|s| s.len()).sum();
+        writeln!(
+            out,
+            "wrote {}: {} sequences, {rows} rows, {} columns at {rate_hz} Hz",
+            args.output.display(),
+            dataset.sequences.len(),
+            dataset.channels.len() + mtdata::dataset::FIXED_COLUMNS.len()
+        )?;
+    }
+    Ok(())
+}
+
+fn metadata(
+    layout: &Layout,
+    rate_hz: f64,
+    vocab: &Vocab,
+    summaries: &[InputSummary],
+) -> anyhow::Result<Vec<(String, String)>> {
+    Ok(vec![
+        ("mtdata.version".into(), mtdata::VERSION.into()),
+        ("mtdata.layout".into(), layout.source_text.clone()),
+        ("mtdata.layout_name".into(), layout.name.clone()),
+        ("mtdata.rate_hz".into(), rate_hz.to_string()),
+        ("mtdata.encoder".into(), "table".into()),
+        ("mtdata.vocab".into(), vocab.to_toml_string()),
+        ("mtdata.vocab_source".into(), vocab.source().to_string()),
+        (
+            "mtdata.sources".into(),
+            serde_json::to_string(summaries).context("encoding the sources")?,
+        ),
+    ])
+}
+
+fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> {
+    writeln!(out, "{}", s.input.display())?;
+    if let Some(c) = &s.command {
+        let encoded = match (&c.verb, &c.noun) {
+            (Some(v), Some(n)) => format!(" -> {v} {n} {:?}", c.values),
+            _ => String::new(),
+        };
+        writeln!(out, "  command \"{}\" (from {}){encoded}", c.text, c.origin)?;
+        if !c.ignored.is_empty() {
+            writeln!(
+                out,
+                "  ignored words not in the vocab: {}",
+                c.ignored.join(", ")
+            )?;
+        }
+    }
+    for seq in &s.sequences {
+        writeln!(
+            out,
+            "  sequence {}: {} steps, {:.2} s",
+            seq.id, seq.steps, seq.duration_s
+        )?;
+    }
+    for st in &s.streams {
+        let mut notes = Vec::new();
+        if !st.skipped.is_empty() {
+            notes.push(format!("{} lines skipped", st.skipped.len()));
+        }
+        if let Some(line) = st.truncated_tail {
+            notes.push(format!("cut-off last line {line} skipped"));
+        }
+        if st.reordered + st.duplicates_dropped > 0 {
+            notes.push(format!(
+                "{} reordered, {} duplicate stamps dropped",
+                st.reordered, st.duplicates_dropped
+            ));
+        }
+        let notes = if notes.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", notes.join("; "))
+        };
+        writeln!(
+            out,
+            "  stream {} <- {}: {} samples, {} values{notes}",
+            st.group, st.port, st.samples, st.width
+        )?;
+    }
+    for g in &s.gaps {
+        writeln!(
+            out,
+            "  gap in {} after {:.6}: {:.3} s ({})",
+            g.stream, g.after_s, g.duration_s, g.cause
+        )?;
+    }
+    for d in &s.dropped_parts {
+        writeln!(
+            out,
+            "  dropped a part of {} step(s) from {:.6} to {:.6} (shorter than 2 steps)",
+            d.steps, d.start_s, d.end_s
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,411 @@
+//! One recording in, aligned sequences out: port matching, parsing,
+//! alignment, command encoding. Pure glue over the library crates.
+
+use std::path::{Path, PathBuf};
+
+use mtdata_align::{AlignSpec, GapCause, Hole, OnGap, StreamRef};
+use mtdata_ingest::NumericStream;
+use mtdata_ingest::yarp::{ParseOptions, Port, discover_ports};
+use mtdata_vocab::Vocab;
+use serde::Serialize;
+
+use crate::dataset::Sequence;
+use crate::error::{Error, Result};
+use crate::layout::{GroupKind, Layout, port_glob};
+
+/// Settings of one ingest run, shared by all inputs.
+#[derive(Debug, Clone)]
+pub struct IngestOptions<'a> {
+    /// The layout.
+    pub layout: &'a Layout,
+    /// Output rate (the layout's unless overridden).
+    pub rate_hz: f64,
+    /// What a gap does.
+    pub on_gap: OnGap,
+    /// Parser strictness.
+    pub parse: ParseOptions,
+    /// The vocab that encodes commands.
+    pub vocab: &'a Vocab,
+    /// Unknown words in a command are errors.
+    pub strict_words: bool,
+}
+
+/// What happened to one input, for the summary and `--json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct InputSummary {
+    /// The input path.
+    pub input: PathBuf,
+    /// The command, if any.
+    pub command: Option<CommandSummary>,
+    /// The streams used.
+    pub streams: Vec<StreamSummary>,
+    /// Gaps found (never interpolated across).
+    pub gaps: Vec<GapSummary>,
+    /// Parts too short to keep, `(start_s, steps)` from the recording's first step.
+    pub dropped_parts: Vec<DroppedSummary>,
+    /// The sequences written.
+    pub sequences: Vec<SequenceSummary>,
+}
+
+/// A command and its encoding.
+#[derive(Debug, Clone, Serialize)]
+pub struct CommandSummary {
+    /// The text as recorded.
+    pub text: String,
+    /// Where it came from (`--command`, a file).
+    pub origin: String,
+    /// Canonical verb and noun, when the layout encodes one.
+    pub verb: Option<String>,
+    /// Canonical noun.
+    pub noun: Option<String>,
+    /// Encoded values.
+    pub values: Vec<f64>,
+    /// Words the vocab does not know, ignored.
+    pub ignored: Vec<String>,
+}
+
+/// One stream used by the layout.
+#[derive(Debug, Clone, Serialize)]
+pub struct StreamSummary {
+    /// Layout group.
+    pub group: String,
+    /// Port name.
+    pub port: String,
+    /// The data.log.
+    pub path: PathBuf,
+    /// Samples read.
+    pub samples: usize,
+    /// Values per sample in the log (the group uses the first ones).
+    pub width: usize,
+    /// Stamp columns detected.
+    pub stamp_columns: u8,
+    /// Lines skipped with --lenient: `(line, why)`.
+    pub skipped: Vec<(usize, String)>,
+    /// A cut-off last line, skipped.
+    pub truncated_tail: Option<usize>,
+    /// Samples moved to restore stamp order (--lenient).
+    pub reordered: usize,
+    /// Samples dropped for a repeated stamp (--lenient).
+    pub duplicates_dropped: usize,
+    /// Places where seq jumps (dropped packets).
+    pub seq_jumps: usize,
+}
+
+/// A gap.
+#[derive(Debug, Clone, Serialize)]
+pub struct GapSummary {
+    /// Port whose samples are apart.
+    pub stream: String,
+    /// Last sample before, unix s.
+    pub after_s: f64,
+    /// Gap length, s.
+    pub duration_s: f64,
+    /// `disconnect` (info.log) or `spacing` (> max_gap_s).
+    pub cause: &'static str,
+}
+
+/// A part dropped for being shorter than 2 steps.
+#[derive(Debug, Clone, Serialize)]
+pub struct DroppedSummary {
+    /// Start, unix s.
+    pub start_s: f64,
+    /// End, unix s.
+    pub end_s: f64,
+    /// Steps it would have had.
+    pub steps: usize,
+}
+
+/// One written sequence.
+#[derive(Debug, Clone, Serialize)]
+pub struct SequenceSummary {
+    /// Its id.
+    pub id: String,
+    /// Steps.
+    pub steps: usize,
+    /// First to last step, s.
+    pub duration_s: f64,
+}
+
+/// The id of an input: its file or folder name.
+pub fn input_name(input: &Path) -> String {
+    // `.` or `..` have no name of their own; their canonical path does.
+    let canonical = std::fs::canonicalize(input).ok();
+    let path = canonical.as_deref().unwrap_or(input);
+    path.file_name().map_or_else(
+        || input.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Converts one yarpdatadumper session.
+pub fn ingest_yarp(
+    input: &Path,
+    command: Option<(String, String)>,
+    options: &IngestOptions<'_>,
+) -> Result<(Vec<Sequence>, InputSummary)> {
+    let layout = options.layout;
+    let command = encode_command(input, command, options)?;
+    let ports = discover_ports(input)?;
+    let mut streams: Vec<NumericStream> = Vec::new();
+    let mut summaries = Vec::new();
+    for group in layout.joint_groups() {
+        let port = match_port(input, &ports, group)?;
+        let (mut stream, log) = port.read_stream(&options.parse)?;
+        if stream.width < group.channels.len() {
+            return Err(Error::TooFewValues {
+                path: port.data_path(),
+                group: group.name.clone(),
+                width: stream.width,
+                needed: group.channels.len(),
+            });
+        }
+        summaries.push(StreamSummary {
+            group: group.name.clone(),
+            port: stream.source.clone(),
+            path: port.data_path(),
+            samples: stream.len(),
+            width: stream.width,
+            stamp_columns: log.report.stamp_columns,
+            skipped: log
+                .report
+                .skipped
+                .iter()
+                .map(|(l, p)| (*l, p.to_string()))
+                .collect(),
+            truncated_tail: log.report.truncated_tail,
+            reordered: log.report.reordered,
+            duplicates_dropped: log.report.duplicates_dropped,
+            seq_jumps: log.report.seq_jumps,
+        });
+        stream.truncate_width(group.channels.len());
+        streams.push(stream);
+    }
+    let (parts, gaps, dropped) = align_streams(input, &streams, options)?;
+    let name = input_name(input);
+    let values_of_command = command
+        .as_ref()
+        .map(|c| c.values.clone())
+        .unwrap_or_default();
+    let mut sequences = Vec::with_capacity(parts.len());
+    for (k, part) in parts.iter().enumerate() {
+        let id = if parts.len() > 1 {
+            format!("{name}#{}", k + 1)
+        } else {
+            name.clone()
+        };
+        sequences.push(Sequence {
+            id,
+            command: command.as_ref().map(|c| c.text.clone()),
+            stamp_ns: part.stamp_ns.clone(),
+            values: interleave(layout, part, &values_of_command),
+        });
+    }
+    let summary = InputSummary {
+        input: input.to_path_buf(),
+        command,
+        streams: summaries,
+        gaps,
+        dropped_parts: dropped,
+        sequences: sequences
+            .iter()
+            .map(|s| SequenceSummary {
+                id: s.id.clone(),
+                steps: s.len(),
+                duration_s: s.duration_s(),
+            })
+            .collect(),
+    };
+    Ok((sequences, summary))
+}
+
+fn encode_command(
+    input: &Path,
+    command: Option<(String, String)>,
+    options: &IngestOptions<'_>,
+) -> Result<Option<CommandSummary>> {
+    let needs = options.layout.command_group().is_some();
+    let Some((text, origin)) = command else {
+        return if needs {
+            Err(Error::NoCommand {
+                input: input.to_path_buf(),
+            })
+        } else {
+            Ok(None)
+        };
+    };
+    if !needs {
+        return Ok(Some(CommandSummary {
+            text,
+            origin,
+            verb: None,
+            noun: None,
+            values: Vec::new(),
+            ignored: Vec::new(),
+        }));
+    }
+    let encoded = if options.strict_words {
+        options.vocab.encode_strict(&text)
+    } else {
+        options.vocab.encode(&text)
+    };
+    let e = encoded.map_err(|source| Error::Command {
+        input: input.to_path_buf(),
+        source,
+    })?;
+    Ok(Some(CommandSummary {
+        text,
+        origin,
+        verb: Some(e.verb),
+        noun: Some(e.noun),
+        values: vec![e.verb_value, e.noun_value],
+        ignored: e.ignored,
+    }))
+}
+
+fn match_port<'p>(
+    input: &Path,
+    ports: &'p [Port],
+    group: &crate::layout::Group,
+) -> Result<&'p Port> {
+    let glob_text = group.yarp_port.clone().unwrap_or_default();
+    let glob = port_glob(&glob_text).map_err(|e| Error::Layout {
+        source_name: group.name.clone(),
+        problem: e.to_string(),
+    })?;
+    let matches: Vec<&Port> = ports
+        .iter()
+        .filter(|p| p.name().is_some_and(|n| glob.is_match(n)))
+        .collect();
+    match matches.as_slice() {
+        [one] => Ok(one),
+        [] => Err(Error::MissingPort {
+            input: input.to_path_buf(),
+            group: group.name.clone(),
+            glob: glob_text,
+            found: ports
+                .iter()
+                .map(|p| {
+                    format!(
+                        "{} ({}, {})",
+                        p.name().unwrap_or("<no port in info.log>"),
+                        p.rel,
+                        p.info.data_type
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join(", "),
+        }),
+        many => Err(Error::AmbiguousPort {
+            input: input.to_path_buf(),
+            group: group.name.clone(),
+            glob: glob_text,
+            matches: many
+                .iter()
+                .map(|p| format!("{} ({})", p.name().unwrap_or_default(), p.rel))
+                .collect::<Vec<_>>()
+                .join(", "),
+        }),
+    }
+}
+
+type Aligned = (
+    Vec<mtdata_align::Part>,
+    Vec<GapSummary>,
+    Vec<DroppedSummary>,
+);
+
+/// Aligns the streams; an input whose every part is too short is an error.
+pub fn align_streams(
+    input: &Path,
+    streams: &[NumericStream],
+    options: &IngestOptions<'_>,
+) -> Result<Aligned> {
+    let holes: Vec<Vec<Hole>> = streams
+        .iter()
+        .map(|s| {
+            s.holes_ns
+                .iter()
+                .map(|&(start_ns, end_ns)| Hole { start_ns, end_ns })
+                .collect()
+        })
+        .collect();
+    let refs: Vec<StreamRef<'_>> = streams
+        .iter()
+        .zip(&holes)
+        .map(|(s, h)| StreamRef {
+            name: &s.source,
+            stamp_ns: &s.stamp_ns,
+            width: s.width,
+            values: &s.values,
+            holes: h,
+        })
+        .collect();
+    let spec = AlignSpec {
+        rate_hz: options.rate_hz,
+        max_gap_ns: (options.layout.max_gap_s * 1e9).round() as i64,
+        on_gap: options.on_gap,
+    };
+    let alignment = mtdata_align::align(&refs, &spec).map_err(|source| Error::Align {
+        input: input.to_path_buf(),
+        source,
+    })?;
+    let seconds = |ns: i64| ns as f64 * 1e-9;
+    let gaps = alignment
+        .gaps
+        .iter()
+        .map(|g| GapSummary {
+            stream: g.stream.clone(),
+            after_s: seconds(g.after_ns),
+            duration_s: seconds(g.before_ns - g.after_ns),
+            cause: match g.cause {
+                GapCause::Hole => "disconnect",
+                GapCause::Spacing => "spacing",
+            },
+        })
+        .collect();
+    let dropped: Vec<DroppedSummary> = alignment
+        .dropped
+        .iter()
+        .map(|d| DroppedSummary {
+            start_s: seconds(d.start_ns),
+            end_s: seconds(d.end_ns),
+            steps: d.steps,
+        })
+        .collect();
+    if alignment.parts.is_empty() {
+        let detail = format!(
+            "{} part(s) shorter than 2 steps at {} Hz",
+            dropped.len(),
+            options.rate_hz
+        );
+        return Err(Error::NothingLeft {
+            input: input.to_path_buf(),
+            detail,
+        });
+    }
+    Ok((alignment.parts, gaps, dropped))
+}
+
+/// Lays one part's stream values and the constant command values out in
+/// layout column order.
+fn interleave(layout: &Layout, part: &mtdata_align::Part, command: &[f64]) -> Vec<f64> {
+    let width: usize = layout.groups.iter().map(|g| g.channels.len()).sum();
+    let mut values = Vec::with_capacity(part.len() * width);
+    for step in 0..part.len() {
+        let row = part.row(step);
+        let mut offset = 0;
+        for group in &layout.groups {
+            let n = group.channels.len();
+            match group.kind {
+                GroupKind::Command => {
+                    values.extend((0..n).map(|i| command.get(i).copied().unwrap_or(f64::NAN)))
+                }
+                GroupKind::Joints => {
+                    values.extend_from_slice(&row[offset..offset + n]);
+                    offset += n;
+                }
+            }
+        }
+    }
+    values
+}

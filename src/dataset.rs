@@ -1,0 +1,276 @@
+//! The Parquet dataset: one row per aligned step.
+//!
+//! Columns: `sequence` (Utf8), `step` (UInt32), `stamp_ns` (Int64, unix),
+//! `time_s` (Float64, from the sequence start), `command` (Utf8, nullable),
+//! then one Float64 column per layout channel, `group.channel`. File-level
+//! key-value metadata carries the layout, vocab, sources and version under
+//! `mtdata.*` keys. Polars lives in this module only.
+
+use std::io::Write;
+use std::path::Path;
+
+use polars::prelude::*;
+
+use crate::error::{Error, Result};
+
+/// The fixed columns before the channels.
+pub const FIXED_COLUMNS: [&str; 5] = ["sequence", "step", "stamp_ns", "time_s", "command"];
+
+/// One aligned sequence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sequence {
+    /// Its id: the input's name, `#1`, `#2`, ... for split parts.
+    pub id: String,
+    /// The command text, where there is one.
+    pub command: Option<String>,
+    /// Step times, unix ns.
+    pub stamp_ns: Vec<i64>,
+    /// Row-major steps x channels.
+    pub values: Vec<f64>,
+}
+
+impl Sequence {
+    /// Number of steps.
+    pub fn len(&self) -> usize {
+        self.stamp_ns.len()
+    }
+
+    /// True when it has no step.
+    pub fn is_empty(&self) -> bool {
+        self.stamp_ns.is_empty()
+    }
+
+    /// Duration from first to last step, seconds.
+    pub fn duration_s(&self) -> f64 {
+        match (self.stamp_ns.first(), self.stamp_ns.last()) {
+            (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
+            _ => 0.0,
+        }
+    }
+}
+
+/// A dataset in memory: channel names, sequences, metadata.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dataset {
+    /// Channel column names, `group.channel`.
+    pub channels: Vec<String>,
+    /// The sequences in file order.
+    pub sequences: Vec<Sequence>,
+    /// Key-value metadata (`mtdata.layout`, ...).
+    pub metadata: Vec<(String, String)>,
+}
+
+impl Dataset {
+    fn to_frame(&self) -> PolarsResult<DataFrame> {
+        let rows: usize = self.sequences.iter().map(Sequence::len).sum();
+        let width = self.channels.len();
+        let mut sequence = Vec::with_capacity(rows);
+        let mut step = Vec::with_capacity(rows);
+        let mut stamp_ns = Vec::with_capacity(rows);
+        let mut time_s = Vec::with_capacity(rows);
+        let mut command = Vec::with_capacity(rows);
+        let mut channels: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
+        for seq in &self.sequences {
+            let start = seq.stamp_ns.first().copied().unwrap_or(0);
+            for (k, &t) in seq.stamp_ns.iter().enumerate() {
+                sequence.push(seq.id.as_str());
+                step.push(k as u32);
+                stamp_ns.push(t);
+                time_s.push((t - start) as f64 * 1e-9);
+                command.push(seq.command.as_deref());
+            }
+            for (c, column) in channels.iter_mut().enumerate() {
+                column.extend(seq.values.iter().skip(c).step_by(width.max(1)));
+            }
+        }
+        let mut columns = vec![
+            Column::new("sequence".into(), sequence),
+            Column::new("step".into(), step),
+            Column::new("stamp_ns".into(), stamp_ns),
+            Column::new("time_s".into(), time_s),
+            Column::new("command".into(), command),
+        ];
+        for (name, values) in self.channels.iter().zip(channels) {
+            columns.push(Column::new(name.as_str().into(), values));
+        }
+        DataFrame::new_infer_height(columns)
+    }
+
+    /// Writes the dataset atomically: to a temporary file beside `path`,
+    /// renamed over it only when complete, so a failure leaves no partial
+    /// file and an existing one untouched.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let fail = |message: String| Error::Dataset {
+            path: path.to_path_buf(),
+            message,
+        };
+        let mut frame = self.to_frame().map_err(|e| fail(e.to_string()))?;
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let mut tmp = tempfile::Builder::new()
+            .prefix(".mtdata-")
+            .suffix(".parquet.tmp")
+            .tempfile_in(dir)
+            .map_err(|source| Error::Io {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        let metadata = KeyValueMetadata::from_static(self.metadata.clone());
+        ParquetWriter::new(&mut tmp)
+            .with_key_value_metadata(Some(metadata))
+            .finish(&mut frame)
+            .map_err(|e| fail(e.to_string()))?;
+        tmp.flush().map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        tmp.persist(path).map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            source: e.error,
+        })?;
+        Ok(())
+    }
+
+    /// Reads a dataset written by [`Dataset::write`] (or any Parquet file
+    /// with the same columns): sequences in first-appearance order.
+    pub fn read(path: &Path) -> Result<Dataset> {
+        let fail = |message: String| Error::Dataset {
+            path: path.to_path_buf(),
+            message,
+        };
+        let file = std::fs::File::open(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut reader = ParquetReader::new(file);
+        let metadata = reader
+            .get_metadata()
+            .map_err(|e| fail(e.to_string()))?
+            .key_value_metadata()
+            .as_ref()
+            .map(|kv| {
+                kv.iter()
+                    .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let frame = reader.finish().map_err(|e| fail(e.to_string()))?;
+        let names: Vec<String> = frame
+            .get_column_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        for fixed in FIXED_COLUMNS {
+            if !names.iter().any(|n| n == fixed) {
+                return Err(fail(format!(
+                    "missing column `{fixed}` (found: {})",
+                    names.join(", ")
+                )));
+            }
+        }
+        let channels: Vec<String> = names
+            .iter()
+            .filter(|n| !FIXED_COLUMNS.contains(&n.as_str()))
+            .cloned()
+            .collect();
+        let col = |name: &str| frame.column(name).map_err(|e| fail(e.to_string()));
+        let ids = col("sequence")?
+            .str()
+            .map_err(|e| fail(e.to_string()))?
+            .clone();
+        let stamps = col("stamp_ns")?
+            .i64()
+            .map_err(|e| fail(e.to_string()))?
+            .clone();
+        let commands = col("command")?
+            .str()
+            .map_err(|e| fail(e.to_string()))?
+            .clone();
+        let mut channel_data = Vec::with_capacity(channels.len());
+        for name in &channels {
+            let values = col(name)?
+                .cast(&DataType::Float64)
+                .map_err(|e| fail(e.to_string()))?;
+            let values = values.f64().map_err(|e| fail(e.to_string()))?.clone();
+            channel_data.push(values);
+        }
+        let mut sequences: Vec<Sequence> = Vec::new();
+        for row in 0..frame.height() {
+            let id = ids
+                .get(row)
+                .ok_or_else(|| fail(format!("null sequence id at row {row}")))?;
+            if sequences.last().is_none_or(|s| s.id != id) {
+                if sequences.iter().any(|s| s.id == id) {
+                    return Err(fail(format!(
+                        "rows of sequence `{id}` are not contiguous (row {row})"
+                    )));
+                }
+                sequences.push(Sequence {
+                    id: id.to_string(),
+                    command: commands.get(row).map(str::to_string),
+                    stamp_ns: Vec::new(),
+                    values: Vec::new(),
+                });
+            }
+            let Some(seq) = sequences.last_mut() else {
+                continue;
+            };
+            seq.stamp_ns.push(
+                stamps
+                    .get(row)
+                    .ok_or_else(|| fail(format!("null stamp_ns at row {row}")))?,
+            );
+            for (name, values) in channels.iter().zip(&channel_data) {
+                let v = values
+                    .get(row)
+                    .ok_or_else(|| fail(format!("null `{name}` at row {row}")))?;
+                seq.values.push(v);
+            }
+        }
+        Ok(Dataset {
+            channels,
+            sequences,
+            metadata,
+        })
+    }
+
+    /// The metadata value under `key`.
+    pub fn meta(&self, key: &str) -> Option<&str> {
+        self.metadata
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    }
+
+    /// Writes the rows as CSV (the dataset's columns, `time_s` and values
+    /// printed in Rust's shortest round-trip form), for goldens and diffs.
+    pub fn write_csv<W: Write>(&self, out: W) -> std::result::Result<(), csv::Error> {
+        let mut w = csv::Writer::from_writer(out);
+        let mut header: Vec<&str> = FIXED_COLUMNS.to_vec();
+        header.extend(self.channels.iter().map(String::as_str));
+        w.write_record(&header)?;
+        let width = self.channels.len();
+        for seq in &self.sequences {
+            let start = seq.stamp_ns.first().copied().unwrap_or(0);
+            for (k, &t) in seq.stamp_ns.iter().enumerate() {
+                let mut record = vec![
+                    seq.id.clone(),
+                    k.to_string(),
+                    t.to_string(),
+                    ((t - start) as f64 * 1e-9).to_string(),
+                    seq.command.clone().unwrap_or_default(),
+                ];
+                record.extend(
+                    seq.values[k * width..(k + 1) * width]
+                        .iter()
+                        .map(f64::to_string),
+                );
+                w.write_record(&record)?;
+            }
+        }
+        w.flush()?;
+        Ok(())
+    }
+}

@@ -1,0 +1,132 @@
+//! The error type of the `mtdata` library: what a person needs to fix the input.
+
+use std::path::PathBuf;
+
+/// Errors of dataset building, reading and writing.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file or folder could not be read or written.
+    #[error("cannot access {}: {source}", path.display())]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A layout that does not parse or does not make sense.
+    #[error("layout: {problem}: {source_name}")]
+    Layout {
+        /// The layout file (or `<shipped NAME>`).
+        source_name: String,
+        /// What is wrong and where.
+        problem: String,
+    },
+    /// A recording that cannot be parsed.
+    #[error(transparent)]
+    Ingest(#[from] mtdata_ingest::Error),
+    /// A vocab file that cannot be read.
+    #[error(transparent)]
+    Vocab(#[from] mtdata_vocab::Error),
+    /// The streams of an input cannot be aligned.
+    #[error("{source}: {}", input.display())]
+    Align {
+        /// The input session.
+        input: PathBuf,
+        /// Why.
+        #[source]
+        source: mtdata_align::Error,
+    },
+    /// The layout needs a port that the session lacks.
+    #[error("layout group `{group}` needs a port matching `{glob}`, but the session has none; found: {found}. Fix the group's yarp_port glob in the layout, or record that port: {}", input.display())]
+    MissingPort {
+        /// The input session.
+        input: PathBuf,
+        /// The layout group.
+        group: String,
+        /// Its glob.
+        glob: String,
+        /// The ports found, `name (folder, type)`.
+        found: String,
+    },
+    /// More than one port matches a group's glob.
+    #[error("layout group `{group}`: glob `{glob}` matches several ports ({matches}); make the glob match exactly one: {}", input.display())]
+    AmbiguousPort {
+        /// The input session.
+        input: PathBuf,
+        /// The layout group.
+        group: String,
+        /// Its glob.
+        glob: String,
+        /// The matching ports.
+        matches: String,
+    },
+    /// A port with fewer values per sample than its group has channels.
+    #[error("layout group `{group}` has {needed} channels but the port's samples have {width} values; remove channels from the group or choose another port: {}", path.display())]
+    TooFewValues {
+        /// The port's data.log.
+        path: PathBuf,
+        /// The layout group.
+        group: String,
+        /// Values per sample in the log.
+        width: usize,
+        /// Channels in the group.
+        needed: usize,
+    },
+    /// The layout has a command group and no command was given for an input.
+    #[error("no command for this input: pass --command TEXT, a --manifest CSV with a row for it, or put a command.txt (or words.txt) in the session folder: {}", input.display())]
+    NoCommand {
+        /// The input session.
+        input: PathBuf,
+    },
+    /// A command that does not encode.
+    #[error("command of {}: {source}", input.display())]
+    Command {
+        /// The input session.
+        input: PathBuf,
+        /// Why it does not encode.
+        #[source]
+        source: mtdata_vocab::Error,
+    },
+    /// A manifest CSV problem.
+    #[error("manifest line {line}: {problem}: {}", path.display())]
+    Manifest {
+        /// The manifest.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// What is wrong.
+        problem: String,
+    },
+    /// Two sequences with one id.
+    #[error(
+        "two inputs give the sequence id `{id}` ({first} and {second}); give the sessions distinct folder names"
+    )]
+    DuplicateSequence {
+        /// The id.
+        id: String,
+        /// First input.
+        first: String,
+        /// Second input.
+        second: String,
+    },
+    /// The aligned recording has no part of at least 2 steps.
+    #[error("no sequence of at least 2 steps remains after alignment ({detail}); lower --rate-hz or check the recording: {}", input.display())]
+    NothingLeft {
+        /// The input.
+        input: PathBuf,
+        /// What was dropped.
+        detail: String,
+    },
+    /// A Parquet dataset that cannot be written or read.
+    #[error("dataset: {message}: {}", path.display())]
+    Dataset {
+        /// The dataset file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// Result of the `mtdata` library.
+pub type Result<T> = std::result::Result<T, Error>;

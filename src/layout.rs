@@ -1,0 +1,281 @@
+//! Layouts: which streams make up a dataset's vector, in which order, at
+//! what rate. A TOML file; `icub43` ships embedded in the binary.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::error::{Error, Result};
+
+/// The layouts embedded in the binary, by name.
+pub const SHIPPED: &[(&str, &str)] = &[("icub43", include_str!("../data/layouts/icub43.toml"))];
+
+/// What fills a group's channels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GroupKind {
+    /// Joint positions from a recorded stream.
+    Joints,
+    /// The spoken command, encoded by the vocab (constant along a sequence).
+    Command,
+}
+
+/// One group of channels.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Group {
+    /// Group name, the prefix of its columns.
+    pub name: String,
+    /// Joints (default) or command.
+    #[serde(default = "default_kind")]
+    pub kind: GroupKind,
+    /// For yarp sessions: glob on the port name in info.log (`*` stays within one `/` level).
+    #[serde(default)]
+    pub yarp_port: Option<String>,
+    /// Channel names, in the order the stream carries them.
+    pub channels: Vec<String>,
+}
+
+fn default_kind() -> GroupKind {
+    GroupKind::Joints
+}
+
+/// A dataset layout, checked: names unique, rates positive, one command group at most.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Layout {
+    /// Layout name, recorded in the dataset.
+    pub name: String,
+    /// Output steps per second.
+    pub rate_hz: f64,
+    /// Samples further apart than this are a gap, seconds.
+    pub max_gap_s: f64,
+    /// The groups, in column order.
+    #[serde(rename = "group")]
+    pub groups: Vec<Group>,
+    /// The TOML text it was read from, for the dataset metadata.
+    #[serde(skip)]
+    pub source_text: String,
+    /// Where it came from: a path or `<shipped icub43>`.
+    #[serde(skip)]
+    pub source: String,
+}
+
+impl Layout {
+    /// A shipped layout by name, or a layout file by path.
+    pub fn resolve(name_or_path: &str) -> Result<Layout> {
+        if let Some((name, text)) = SHIPPED.iter().find(|(n, _)| *n == name_or_path) {
+            return Layout::from_toml(text, &format!("<shipped {name}>"));
+        }
+        let path = Path::new(name_or_path);
+        if !path.exists() {
+            let names: Vec<&str> = SHIPPED.iter().map(|(n, _)| *n).collect();
+            return Err(Error::Layout {
+                source_name: name_or_path.to_string(),
+                problem: format!(
+                    "no such file, and not a shipped layout ({})",
+                    names.join(", ")
+                ),
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Layout::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Parses and checks layout TOML; `source` names it in errors.
+    pub fn from_toml(text: &str, source: &str) -> Result<Layout> {
+        let mut layout: Layout = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((0, 0), |s| line_column(text, s.start));
+            Error::Layout {
+                source_name: source.to_string(),
+                problem: format!("line {line}, column {column}: {}", e.message()),
+            }
+        })?;
+        layout.source_text = text.to_string();
+        layout.source = source.to_string();
+        layout.check().map_err(|problem| Error::Layout {
+            source_name: source.to_string(),
+            problem,
+        })?;
+        Ok(layout)
+    }
+
+    fn check(&self) -> std::result::Result<(), String> {
+        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
+            return Err(format!(
+                "rate_hz must be a positive number, found {}",
+                self.rate_hz
+            ));
+        }
+        if !(self.max_gap_s.is_finite() && self.max_gap_s > 0.0) {
+            return Err(format!(
+                "max_gap_s must be a positive number, found {}",
+                self.max_gap_s
+            ));
+        }
+        if self.groups.is_empty() {
+            return Err("a layout needs at least one [[group]]".into());
+        }
+        let mut names = std::collections::HashSet::new();
+        for group in &self.groups {
+            if group.name.is_empty() || group.name.contains(['.', ' ']) {
+                return Err(format!(
+                    "group name `{}` must be non-empty, without dots or spaces",
+                    group.name
+                ));
+            }
+            if !names.insert(&group.name) {
+                return Err(format!("group `{}` appears twice", group.name));
+            }
+            if group.channels.is_empty() {
+                return Err(format!("group `{}` has no channels", group.name));
+            }
+            let mut channels = std::collections::HashSet::new();
+            for channel in &group.channels {
+                if channel.is_empty() || !channels.insert(channel) {
+                    return Err(format!(
+                        "group `{}`: channel `{channel}` is empty or repeated",
+                        group.name
+                    ));
+                }
+            }
+            match group.kind {
+                GroupKind::Command if group.channels.len() != 2 => {
+                    return Err(format!(
+                        "command group `{}` needs exactly 2 channels (verb, noun), found {}",
+                        group.name,
+                        group.channels.len()
+                    ));
+                }
+                GroupKind::Command if group.yarp_port.is_some() => {
+                    return Err(format!("command group `{}` takes no yarp_port", group.name));
+                }
+                GroupKind::Joints if group.yarp_port.is_none() => {
+                    return Err(format!(
+                        "joint group `{}` needs a yarp_port glob",
+                        group.name
+                    ));
+                }
+                GroupKind::Joints => {
+                    let glob = group.yarp_port.as_deref().unwrap_or_default();
+                    port_glob(glob).map_err(|e| {
+                        format!("group `{}`: bad yarp_port glob `{glob}`: {e}", group.name)
+                    })?;
+                }
+                GroupKind::Command => {}
+            }
+        }
+        if self
+            .groups
+            .iter()
+            .filter(|g| g.kind == GroupKind::Command)
+            .count()
+            > 1
+        {
+            return Err("a layout has at most one command group".into());
+        }
+        Ok(())
+    }
+
+    /// The command group, if the layout has one.
+    pub fn command_group(&self) -> Option<&Group> {
+        self.groups.iter().find(|g| g.kind == GroupKind::Command)
+    }
+
+    /// The joint groups in order.
+    pub fn joint_groups(&self) -> impl Iterator<Item = &Group> {
+        self.groups.iter().filter(|g| g.kind == GroupKind::Joints)
+    }
+
+    /// Column names `group.channel`, in layout order.
+    pub fn column_names(&self) -> Vec<String> {
+        self.groups
+            .iter()
+            .flat_map(|g| g.channels.iter().map(move |c| format!("{}.{c}", g.name)))
+            .collect()
+    }
+}
+
+/// Compiles a port glob: `*` does not cross `/`, so `/icub*/head/state*`
+/// matches `/icubSim/head/state:o` but not `/icub/x/head/state:o`.
+pub fn port_glob(glob: &str) -> std::result::Result<globset::GlobMatcher, globset::Error> {
+    Ok(globset::GlobBuilder::new(glob)
+        .literal_separator(true)
+        .build()?
+        .compile_matcher())
+}
+
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before
+        .rfind('\n')
+        .map_or(before.len(), |i| before.len() - i - 1)
+        + 1;
+    (line, column)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn icub43_has_43_channels() {
+        let layout = Layout::resolve("icub43").unwrap();
+        assert_eq!(layout.column_names().len(), 43);
+        assert_eq!(layout.column_names()[0], "command.verb");
+        assert_eq!(layout.column_names()[2], "head.neck_pitch");
+        assert_eq!(layout.column_names()[42], "right_arm.r_pinky");
+        assert_eq!(layout.joint_groups().count(), 4);
+    }
+
+    #[test]
+    fn glob_stays_within_a_level() {
+        let glob = port_glob("/icub*/head/state*").unwrap();
+        assert!(glob.is_match("/icubSim/head/state:o"));
+        assert!(glob.is_match("/icub/head/state:o"));
+        assert!(glob.is_match("/icub/head/stateExt:o"));
+        assert!(!glob.is_match("/icub/x/head/state:o"));
+        assert!(!glob.is_match("/icub/torso/state:o"));
+    }
+
+    #[test]
+    fn bad_layouts_say_what_to_fix() {
+        let cases = [
+            (
+                "name = \"x\"\nrate_hz = 10.0\nmax_gap_s = 0.5\n[[group]]\nname = \"a\"\nchannels = [\"x\"]\nport = \"/p\"\n",
+                "line 7",
+            ),
+            (
+                "name = \"x\"\nrate_hz = 0.0\nmax_gap_s = 0.5\n[[group]]\nname = \"a\"\nyarp_port = \"/p\"\nchannels = [\"x\"]\n",
+                "rate_hz",
+            ),
+            (
+                "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[[group]]\nname = \"a\"\nchannels = [\"x\"]\n",
+                "needs a yarp_port",
+            ),
+            (
+                "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[[group]]\nname = \"c\"\nkind = \"command\"\nchannels = [\"x\"]\n",
+                "exactly 2",
+            ),
+            (
+                "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[[group]]\nname = \"a\"\nyarp_port = \"/p\"\nchannels = [\"x\", \"x\"]\n",
+                "repeated",
+            ),
+            (
+                "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[[group]]\nname = \"a\"\nyarp_port = \"/p[\"\nchannels = [\"x\"]\n",
+                "bad yarp_port",
+            ),
+        ];
+        for (text, want) in cases {
+            let err = Layout::from_toml(text, "my.toml").unwrap_err().to_string();
+            assert!(err.contains(want) && err.contains("my.toml"), "{err}");
+        }
+        let err = Layout::resolve("icub44").unwrap_err().to_string();
+        assert!(err.contains("not a shipped layout (icub43)"), "{err}");
+    }
+}

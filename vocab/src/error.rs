@@ -1,0 +1,298 @@
+//! Errors from loading a vocabulary file or encoding a command.
+//!
+//! Every message is written for the person who has to fix the input: it names
+//! the file and position (for vocabulary files) or quotes the transcript (for
+//! commands), says what was found, and offers the closest known words.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use crate::Kind;
+
+/// Result type of this crate.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Everything that can go wrong in this crate.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The vocabulary file could not be read.
+    #[error("cannot read vocabulary file {}: {source}", path.display())]
+    Io {
+        /// File that was being read.
+        path: PathBuf,
+        /// Underlying I/O error.
+        source: std::io::Error,
+    },
+
+    /// The file is not valid TOML, or a field has the wrong type or name.
+    #[error("{at}: invalid vocabulary file: {message}; found `{found}`")]
+    Syntax {
+        /// Where the problem is.
+        at: Location,
+        /// What the TOML parser expected.
+        message: String,
+        /// The offending line, trimmed.
+        found: String,
+    },
+
+    /// `range` is not two finite numbers with min < max.
+    #[error("{at}: range [{}] must be two finite numbers, the first smaller, e.g. range = [0.0, 1.0]", list(.found))]
+    BadRange {
+        /// Where `range` is.
+        at: Location,
+        /// The numbers as written.
+        found: Vec<f64>,
+    },
+
+    /// A `[verbs]` or `[nouns]` table is missing or has no entries.
+    #[error("{file}: no {kind}s defined; add a [{kind}s] table with at least one entry, e.g. `{example}`", example = kind.example())]
+    EmptyTable {
+        /// Vocabulary file.
+        file: String,
+        /// Which table.
+        kind: Kind,
+    },
+
+    /// A phrase, alias or stopword has no words once punctuation is removed.
+    #[error(
+        "{at}: {what} {raw:?} has no words once lowercased and stripped of punctuation; use letters or digits"
+    )]
+    EmptyPhrase {
+        /// Where the phrase is.
+        at: Location,
+        /// "verb", "noun", "alias", "alias target" or "stopword".
+        what: &'static str,
+        /// The phrase as written.
+        raw: String,
+    },
+
+    /// A stopword must be a single word.
+    #[error("{at}: stopword {stopword:?} must be a single word; split it into separate stopwords")]
+    MultiWordStopword {
+        /// Where the stopword is.
+        at: Location,
+        /// The stopword, normalised.
+        stopword: String,
+    },
+
+    /// A phrase or alias contains a stopword, so transcripts could never match it.
+    #[error(
+        "{at}: {what} \"{phrase}\" contains the stopword \"{word}\", which is removed from transcripts before matching; rephrase it or remove \"{word}\" from stopwords"
+    )]
+    StopwordInPhrase {
+        /// Where the phrase is.
+        at: Location,
+        /// "verb", "noun" or "alias".
+        what: &'static str,
+        /// The phrase, normalised.
+        phrase: String,
+        /// The stopword it contains.
+        word: String,
+    },
+
+    /// A value is NaN or infinite.
+    #[error("{at}: {kind} \"{phrase}\" has value {value}, which is not a finite number")]
+    NotFinite {
+        /// Where the value is.
+        at: Location,
+        /// Verb or noun.
+        kind: Kind,
+        /// The phrase, normalised.
+        phrase: String,
+        /// The value.
+        value: f64,
+    },
+
+    /// A value lies outside `range`.
+    #[error(
+        "{at}: {kind} \"{phrase}\" has value {value}, outside the allowed range [{min}, {max}]; change the value or `range`"
+    )]
+    OutOfRange {
+        /// Where the value is.
+        at: Location,
+        /// Verb or noun.
+        kind: Kind,
+        /// The phrase, normalised.
+        phrase: String,
+        /// The value.
+        value: f64,
+        /// Lower bound (inclusive).
+        min: f64,
+        /// Upper bound (inclusive).
+        max: f64,
+    },
+
+    /// The same phrase (after normalisation) appears twice among verbs and nouns.
+    #[error(
+        "{at}: {kind} \"{phrase}\" is already defined as a {first_kind} at line {first_line}; each phrase may appear only once across verbs and nouns"
+    )]
+    DuplicatePhrase {
+        /// Where the second definition is.
+        at: Location,
+        /// Table of the second definition.
+        kind: Kind,
+        /// The phrase, normalised.
+        phrase: String,
+        /// Table of the first definition.
+        first_kind: Kind,
+        /// Line of the first definition.
+        first_line: usize,
+    },
+
+    /// Two verbs (or two nouns) share a value, so the network could not tell them apart.
+    #[error(
+        "{at}: {kind} \"{phrase}\" has value {value}, the same as {kind} \"{other}\"; values must differ within the {kind}s"
+    )]
+    DuplicateValue {
+        /// Where the second value is.
+        at: Location,
+        /// Verb or noun.
+        kind: Kind,
+        /// The phrase with the repeated value.
+        phrase: String,
+        /// The value.
+        value: f64,
+        /// The phrase that had the value first.
+        other: String,
+    },
+
+    /// An alias is spelled like a verb or noun.
+    #[error("{at}: alias \"{alias}\" is already a {kind}; remove the alias")]
+    AliasIsPhrase {
+        /// Where the alias is.
+        at: Location,
+        /// The alias, normalised.
+        alias: String,
+        /// What the phrase is.
+        kind: Kind,
+    },
+
+    /// Two aliases normalise to the same phrase.
+    #[error("{at}: alias \"{alias}\" is already defined at line {first_line}; keep one of them")]
+    DuplicateAlias {
+        /// Where the second alias is.
+        at: Location,
+        /// The alias, normalised.
+        alias: String,
+        /// Line of the first definition.
+        first_line: usize,
+    },
+
+    /// An alias points at another alias; chains would hide typos.
+    #[error(
+        "{at}: alias \"{alias}\" points at \"{target}\", which is itself an alias; point it at \"{entry}\" instead"
+    )]
+    AliasChain {
+        /// Where the alias is.
+        at: Location,
+        /// The alias, normalised.
+        alias: String,
+        /// The alias it points at.
+        target: String,
+        /// The entry that alias stands for.
+        entry: String,
+    },
+
+    /// An alias points at a phrase that is neither a verb nor a noun.
+    #[error("{at}: alias \"{alias}\" points at \"{target}\", which is not a verb or noun (closest: {})", list_or_none(.closest))]
+    UnknownAliasTarget {
+        /// Where the alias is.
+        at: Location,
+        /// The alias, normalised.
+        alias: String,
+        /// The target, normalised.
+        target: String,
+        /// Known verbs and nouns close to the target.
+        closest: Vec<String>,
+    },
+
+    /// A transcript does not name exactly one verb and one noun (or, in strict
+    /// mode, contains unknown words).
+    #[error("{}", crate::encode::command_message(.text, .problems, .found_verbs, .found_nouns, .unknown))]
+    Command {
+        /// The transcript as given.
+        text: String,
+        /// What is wrong, in a fixed order: verb problems, noun problems, unknown words.
+        problems: Vec<Problem>,
+        /// Distinct verbs found (canonical phrases), in order of mention.
+        found_verbs: Vec<String>,
+        /// Distinct nouns found (canonical phrases), in order of mention.
+        found_nouns: Vec<String>,
+        /// Distinct unknown words, in order of mention, with suggestions.
+        unknown: Vec<UnknownWord>,
+    },
+}
+
+/// Position in a vocabulary file; shown as `file:line:column` (1-based, columns in characters).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Location {
+    /// File path, or `<embedded table3>` / whatever source name the caller gave.
+    pub file: String,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column, counted in characters.
+    pub column: usize,
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.file, self.line, self.column)
+    }
+}
+
+/// One reason a transcript could not be encoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Problem {
+    /// No verb was found.
+    NoVerb,
+    /// No noun was found.
+    NoNoun,
+    /// Two or more different verbs were found.
+    SeveralVerbs,
+    /// Two or more different nouns were found.
+    SeveralNouns,
+    /// Strict mode only: some words are not in the vocabulary.
+    UnknownWords,
+}
+
+/// An unknown word of a transcript and the known phrases it most resembles.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownWord {
+    /// The word, lowercased.
+    pub word: String,
+    /// Up to three known phrases within edit distance 2, closest first.
+    pub closest: Vec<Candidate>,
+}
+
+/// A known phrase suggested in place of an unknown word.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Candidate {
+    /// The phrase as it would be written in a transcript (an entry or alias).
+    pub phrase: String,
+    /// The entry it stands for; equal to `phrase` unless `phrase` is an alias.
+    pub entry: String,
+}
+
+impl fmt::Display for Candidate {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.phrase == self.entry {
+            f.write_str(&self.phrase)
+        } else {
+            write!(f, "{} (= {})", self.phrase, self.entry)
+        }
+    }
+}
+
+fn list<T: fmt::Display>(items: &[T]) -> String {
+    let parts: Vec<String> = items.iter().map(ToString::to_string).collect();
+    parts.join(", ")
+}
+
+pub(crate) fn list_or_none<T: fmt::Display>(items: &[T]) -> String {
+    if items.is_empty() {
+        return "none".to_owned();
+    }
+    list(items)
+}
