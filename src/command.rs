@@ -119,9 +119,9 @@ pub fn command_for(
         for name in COMMAND_FILES {
             let path = input.join(name);
             if path.is_file() {
-                let text = std::fs::read_to_string(&path).map_err(|source| Error::Io {
+                let text = std::fs::read_to_string(&path).map_err(|error| Error::Io {
                     path: path.clone(),
-                    source,
+                    error,
                 })?;
                 let text = text.trim();
                 if !text.is_empty() {

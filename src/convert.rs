@@ -144,8 +144,9 @@ pub fn ingest_yarp(
     options: &IngestOptions<'_>,
 ) -> Result<(Vec<Sequence>, InputSummary)> {
     let layout = options.layout;
-    let command = encode_command(input, command, options)?;
+    // Ports first: a missing or unreadable input is the error to show, not its missing command.
     let ports = discover_ports(input)?;
+    let command = encode_command(input, command, options)?;
     let mut streams: Vec<NumericStream> = Vec::new();
     let mut summaries = Vec::new();
     for group in layout.joint_groups() {
@@ -248,9 +249,9 @@ fn encode_command(
     } else {
         options.vocab.encode(&text)
     };
-    let e = encoded.map_err(|source| Error::Command {
+    let e = encoded.map_err(|error| Error::Command {
         input: input.to_path_buf(),
-        source,
+        error,
     })?;
     Ok(Some(CommandSummary {
         text,
@@ -345,9 +346,9 @@ pub fn align_streams(
         max_gap_ns: (options.layout.max_gap_s * 1e9).round() as i64,
         on_gap: options.on_gap,
     };
-    let alignment = mtdata_align::align(&refs, &spec).map_err(|source| Error::Align {
+    let alignment = mtdata_align::align(&refs, &spec).map_err(|error| Error::Align {
         input: input.to_path_buf(),
-        source,
+        error,
     })?;
     let seconds = |ns: i64| ns as f64 * 1e-9;
     let gaps = alignment

@@ -113,22 +113,22 @@ impl Dataset {
             .prefix(".mtdata-")
             .suffix(".parquet.tmp")
             .tempfile_in(dir)
-            .map_err(|source| Error::Io {
+            .map_err(|error| Error::Io {
                 path: dir.to_path_buf(),
-                source,
+                error,
             })?;
         let metadata = KeyValueMetadata::from_static(self.metadata.clone());
         ParquetWriter::new(&mut tmp)
             .with_key_value_metadata(Some(metadata))
             .finish(&mut frame)
             .map_err(|e| fail(e.to_string()))?;
-        tmp.flush().map_err(|source| Error::Io {
+        tmp.flush().map_err(|error| Error::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         tmp.persist(path).map_err(|e| Error::Io {
             path: path.to_path_buf(),
-            source: e.error,
+            error: e.error,
         })?;
         Ok(())
     }
@@ -140,9 +140,9 @@ impl Dataset {
             path: path.to_path_buf(),
             message,
         };
-        let file = std::fs::File::open(path).map_err(|source| Error::Io {
+        let file = std::fs::File::open(path).map_err(|error| Error::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         let mut reader = ParquetReader::new(file);
         let metadata = reader

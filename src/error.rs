@@ -6,13 +6,12 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A file or folder could not be read or written.
-    #[error("cannot access {}: {source}", path.display())]
+    #[error("cannot access {}: {error}", path.display())]
     Io {
         /// The path.
         path: PathBuf,
-        /// The OS error.
-        #[source]
-        source: std::io::Error,
+        /// The OS error (in the message, so not also a `source`).
+        error: std::io::Error,
     },
     /// A layout that does not parse or does not make sense.
     #[error("layout: {problem}: {source_name}")]
@@ -29,13 +28,12 @@ pub enum Error {
     #[error(transparent)]
     Vocab(#[from] mtdata_vocab::Error),
     /// The streams of an input cannot be aligned.
-    #[error("{source}: {}", input.display())]
+    #[error("{error}: {}", input.display())]
     Align {
         /// The input session.
         input: PathBuf,
-        /// Why.
-        #[source]
-        source: mtdata_align::Error,
+        /// Why (in the message, so not also a `source`).
+        error: mtdata_align::Error,
     },
     /// The layout needs a port that the session lacks.
     #[error("layout group `{group}` needs a port matching `{glob}`, but the session has none; found: {found}. Fix the group's yarp_port glob in the layout, or record that port: {}", input.display())]
@@ -80,13 +78,12 @@ pub enum Error {
         input: PathBuf,
     },
     /// A command that does not encode.
-    #[error("command of {}: {source}", input.display())]
+    #[error("command of {}: {error}", input.display())]
     Command {
         /// The input session.
         input: PathBuf,
-        /// Why it does not encode.
-        #[source]
-        source: mtdata_vocab::Error,
+        /// Why it does not encode (in the message, so not also a `source`).
+        error: mtdata_vocab::Error,
     },
     /// A manifest CSV problem.
     #[error("manifest line {line}: {problem}: {}", path.display())]

@@ -92,3 +92,87 @@ pub fn inspect_yarp(input: &Path, parse: &ParseOptions, max_gap_s: f64) -> Resul
     }
     Ok(rows)
 }
+
+/// One sequence of a dataset.
+#[derive(Debug, Clone, Serialize)]
+pub struct SequenceInfo {
+    /// Its id.
+    pub sequence: String,
+    /// The command.
+    pub command: Option<String>,
+    /// Steps.
+    pub steps: usize,
+    /// First to last step, s.
+    pub duration_s: f64,
+}
+
+/// One channel of a dataset, over all sequences.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChannelInfo {
+    /// `group.channel`.
+    pub name: String,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Mean value.
+    pub mean: f64,
+}
+
+/// What a Parquet dataset holds.
+#[derive(Debug, Clone, Serialize)]
+pub struct DatasetInfo {
+    /// Sequences in file order.
+    pub sequences: Vec<SequenceInfo>,
+    /// Channels in column order.
+    pub channels: Vec<ChannelInfo>,
+    /// Layout name and rate from the metadata.
+    pub layout: Option<String>,
+    /// Output rate from the metadata.
+    pub rate_hz: Option<String>,
+}
+
+/// Summarises a dataset written by `mtdata ingest`.
+pub fn describe_dataset(path: &Path) -> Result<DatasetInfo> {
+    let dataset = crate::dataset::Dataset::read(path)?;
+    let width = dataset.channels.len();
+    let mut channels: Vec<ChannelInfo> = dataset
+        .channels
+        .iter()
+        .map(|name| ChannelInfo {
+            name: name.clone(),
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+            mean: 0.0,
+        })
+        .collect();
+    let mut rows = 0usize;
+    for seq in &dataset.sequences {
+        for row in seq.values.chunks_exact(width.max(1)) {
+            for (c, &v) in channels.iter_mut().zip(row) {
+                c.min = c.min.min(v);
+                c.max = c.max.max(v);
+                c.mean += v;
+            }
+            rows += 1;
+        }
+    }
+    for c in &mut channels {
+        c.mean /= rows.max(1) as f64;
+    }
+    Ok(DatasetInfo {
+        sequences: dataset
+            .sequences
+            .iter()
+            .map(|s| SequenceInfo {
+                sequence: s.id.clone(),
+                command: s.command.clone(),
+                steps: s.len(),
+                duration_s: s.duration_s(),
+            })
+            .collect(),
+        channels,
+        layout: dataset.meta("mtdata.layout_name").map(str::to_string),
+        rate_hz: dataset.meta("mtdata.rate_hz").map(str::to_string),
+    })
+}

@@ -78,9 +78,9 @@ impl Layout {
                 ),
             });
         }
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         Layout::from_toml(&text, &path.display().to_string())
     }

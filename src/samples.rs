@@ -73,6 +73,8 @@ struct SessionSpec<'a> {
     cut_tail: Option<&'a str>,
     /// command.txt or words.txt content.
     command_file: (&'a str, &'a str),
+    /// Add a 10 Hz camera port (frame references, no frame files).
+    camera: bool,
     ports: Vec<PortSpec<'a>>,
 }
 
@@ -96,6 +98,7 @@ pub fn write_sample_sessions(dir: &Path) -> Result<()> {
             hole_us: None,
             cut_tail: Some("left_arm/left_arm"),
             command_file: ("command.txt", "Lift the ball."),
+            camera: true,
             ports: vec![
                 PortSpec {
                     folder: "head/head",
@@ -127,6 +130,7 @@ pub fn write_sample_sessions(dir: &Path) -> Result<()> {
             hole_us: Some((2_000_000, 3_000_000)),
             cut_tail: None,
             command_file: ("words.txt", "push,red,car"),
+            camera: false,
             ports: vec![
                 PortSpec {
                     folder: "head/head",
@@ -160,20 +164,38 @@ pub fn write_sample_sessions(dir: &Path) -> Result<()> {
 fn write_session(root: &Path, s: &SessionSpec<'_>) -> Result<()> {
     let write = |path: &Path, bytes: &[u8]| -> Result<()> {
         if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).map_err(|source| Error::Io {
+            std::fs::create_dir_all(parent).map_err(|error| Error::Io {
                 path: parent.to_path_buf(),
-                source,
+                error,
             })?;
         }
-        std::fs::write(path, bytes).map_err(|source| Error::Io {
+        std::fs::write(path, bytes).map_err(|error| Error::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })
     };
     write(
         &root.join(s.command_file.0),
         format!("{}\n", s.command_file.1).as_bytes(),
     )?;
+    if s.camera {
+        let stamp = |us: u64| format!("{}.{:06}", us / 1_000_000, us % 1_000_000);
+        let info = format!(
+            "Type: Image;\n[{}] /icub/cam/left [connected]\n",
+            stamp(s.start_us)
+        );
+        let mut data = String::new();
+        for (k, t) in (0..s.duration_us).step_by(100_000).enumerate() {
+            let _ = writeln!(
+                data,
+                "{} {} {k:08}.ppm [rgb]",
+                500 + k,
+                stamp(s.start_us + t + 7_000)
+            );
+        }
+        write(&root.join("cam/left/info.log"), info.as_bytes())?;
+        write(&root.join("cam/left/data.log"), data.as_bytes())?;
+    }
     for (p, port) in s.ports.iter().enumerate() {
         let seed = s.seed * 100 + p as u64;
         let stamp = |us: u64| format!("{}.{:06}", us / 1_000_000, us % 1_000_000);

@@ -98,9 +98,10 @@ pub enum Error {
 
     /// A gap was found and the policy was [`OnGap::Error`](crate::OnGap::Error).
     #[error(
-        "stream {stream} has a gap ({cause}) between samples at {after_ns} ns and {before_ns} ns \
-         ({:.3} s); pass `--on-gap split` to split the recording there instead",
-        gap_s(.after_ns, .before_ns)
+        "stream {stream} has a gap of {:.3} s ({cause}) after its sample at unix time {:.6} s; \
+         pass `--on-gap split` to split the recording there instead",
+        gap_s(.after_ns, .before_ns),
+        *.after_ns as f64 * 1e-9
     )]
     Gap {
         /// Stream with the earliest gap.

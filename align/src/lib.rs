@@ -204,8 +204,8 @@ pub enum GapCause {
 impl fmt::Display for GapCause {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
-            GapCause::Hole => "known hole",
-            GapCause::Spacing => "samples further apart than max_gap_ns",
+            GapCause::Hole => "a disconnect in the log",
+            GapCause::Spacing => "samples further apart than the maximum gap (max_gap_s)",
         })
     }
 }

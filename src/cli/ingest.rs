@@ -200,7 +200,7 @@ fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> 
     for st in &s.streams {
         let mut notes = Vec::new();
         if !st.skipped.is_empty() {
-            notes.push(format!("{} lines skipped", st.skipped.len()));
+            notes.push(plural(st.skipped.len(), "line skipped", "lines skipped"));
         }
         if let Some(line) = st.truncated_tail {
             notes.push(format!("cut-off last line {line} skipped"));
@@ -237,4 +237,8 @@ fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> 
         )?;
     }
     Ok(())
+}
+
+fn plural(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
 }

@@ -3,17 +3,19 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use mtdata::inspect::inspect_yarp;
+use mtdata::inspect::{describe_dataset, inspect_yarp};
 use mtdata_ingest::yarp::ParseOptions;
 
 /// List every stream of a recording: folder, port, type, samples, rate,
 /// duration, width, gaps, dropped packets (seq jumps) and cut-off lines.
+/// Given a .parquet dataset instead, list its sequences and channel ranges.
 ///
-/// Example: mtdata inspect session/
+/// Examples: mtdata inspect session/
+///           mtdata inspect dataset.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct Args {
-    /// A session folder (yarpdatadumper port folders at any depth).
+    /// A session folder (yarpdatadumper port folders at any depth), or a .parquet dataset.
     #[arg(value_name = "INPUT")]
     input: PathBuf,
     /// Count sample intervals longer than this as gaps, seconds.
@@ -28,6 +30,9 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.input.extension().is_some_and(|e| e == "parquet") {
+        return dataset(&args);
+    }
     let parse = ParseOptions {
         lenient: args.lenient,
         ..ParseOptions::default()
@@ -89,6 +94,52 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             r.disconnects,
             r.seq_jumps,
             notes.join("; ")
+        )?;
+    }
+    Ok(())
+}
+
+fn dataset(args: &Args) -> anyhow::Result<()> {
+    let info = describe_dataset(&args.input)?;
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&info)?)?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "{}: layout {}, {} Hz, {} sequences, {} channels",
+        args.input.display(),
+        info.layout.as_deref().unwrap_or("?"),
+        info.rate_hz.as_deref().unwrap_or("?"),
+        info.sequences.len(),
+        info.channels.len()
+    )?;
+    writeln!(
+        out,
+        "{:<36} {:>6} {:>9}  command",
+        "sequence", "steps", "duration"
+    )?;
+    for s in &info.sequences {
+        writeln!(
+            out,
+            "{:<36} {:>6} {:>8.2}s  {}",
+            s.sequence,
+            s.steps,
+            s.duration_s,
+            s.command.as_deref().unwrap_or("-")
+        )?;
+    }
+    writeln!(
+        out,
+        "{:<36} {:>12} {:>12} {:>12}",
+        "channel", "min", "mean", "max"
+    )?;
+    for c in &info.channels {
+        writeln!(
+            out,
+            "{:<36} {:>12.6} {:>12.6} {:>12.6}",
+            c.name, c.min, c.mean, c.max
         )?;
     }
     Ok(())

@@ -17,12 +17,12 @@ pub type Result<T> = std::result::Result<T, Error>;
 #[non_exhaustive]
 pub enum Error {
     /// The vocabulary file could not be read.
-    #[error("cannot read vocabulary file {}: {source}", path.display())]
+    #[error("cannot read vocabulary file {}: {error}", path.display())]
     Io {
         /// File that was being read.
         path: PathBuf,
-        /// Underlying I/O error.
-        source: std::io::Error,
+        /// Underlying I/O error (in the message, so not also a `source`).
+        error: std::io::Error,
     },
 
     /// The file is not valid TOML, or a field has the wrong type or name.

@@ -96,9 +96,9 @@ impl Vocab {
 
     /// Reads and validates a vocabulary file.
     pub fn load(path: &Path) -> Result<Vocab> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         Vocab::from_toml_str(&text, &path.display().to_string())
     }

@@ -102,14 +102,37 @@ pub fn discover_ports(root: &Path) -> Result<Vec<Port>> {
             let source = e
                 .into_io_error()
                 .unwrap_or_else(|| std::io::Error::other("filesystem loop"));
-            Error::Io { path, source }
+            Error::Io {
+                path,
+                error: source,
+            }
         })?;
         let dir = entry.path();
-        if !entry.file_type().is_dir()
-            || !dir.join("info.log").is_file()
-            || !dir.join("data.log").is_file()
-        {
+        if !entry.file_type().is_dir() {
             continue;
+        }
+        let (info, data) = (dir.join("info.log"), dir.join("data.log"));
+        let (has_info, has_data) = (
+            info.symlink_metadata().is_ok(),
+            data.symlink_metadata().is_ok(),
+        );
+        if !has_info && !has_data {
+            continue;
+        }
+        // Half a port folder, or a log that is not a file, is a broken
+        // recording: say so rather than leave the port out unnoticed.
+        for (path, present) in [(&info, has_info), (&data, has_data)] {
+            if !present || !path.is_file() {
+                let why = if present {
+                    "is not a regular file"
+                } else {
+                    "is missing beside its twin log"
+                };
+                return Err(Error::Io {
+                    path: path.clone(),
+                    error: std::io::Error::other(format!("a port folder's log {why}")),
+                });
+            }
         }
         let rel = dir
             .strip_prefix(root)
@@ -126,8 +149,8 @@ pub fn discover_ports(root: &Path) -> Result<Vec<Port>> {
 }
 
 fn read(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|source| Error::Io {
+    std::fs::read(path).map_err(|error| Error::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }
