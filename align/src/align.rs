@@ -142,18 +142,17 @@ fn common_window(streams: &[StreamRef<'_>]) -> Result<(i64, i64)> {
     Ok((start, end))
 }
 
-/// Part window of the piece `[start, end]`: from the latest first sample to
-/// the earliest last sample that any stream has inside the piece, so every
-/// step is bracketed by samples of the piece in every stream. `None` when some
-/// stream has no sample in the piece or the bounds cross.
+/// Part window of the piece `[start, end]`: the piece itself. Its bounds are
+/// the global window's or a gap's edge samples, and no stream has a break
+/// inside it, so every stream brackets every step of the piece; trimming to
+/// each stream's samples inside the piece would drop up to one sample
+/// interval of the slowest stream at each end for nothing. `None` when some
+/// stream has no sample in the piece (it cannot then bracket it).
 fn piece_window(streams: &[StreamRef<'_>], start: i64, end: i64) -> Option<(i64, i64)> {
-    let mut window = (i64::MIN, i64::MAX);
     for stream in streams {
-        let (first, last) = samples_within(stream.stamp_ns, start, end)?;
-        window.0 = window.0.max(stream.stamp_ns[first]);
-        window.1 = window.1.min(stream.stamp_ns[last]);
+        samples_within(stream.stamp_ns, start, end)?;
     }
-    (window.0 <= window.1).then_some(window)
+    (start <= end).then_some((start, end))
 }
 
 /// Interpolates every stream at `steps` into one part.

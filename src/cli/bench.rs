@@ -74,18 +74,22 @@ fn parse(args: ParseArgs) -> anyhow::Result<()> {
     let mb = bytes.len() as f64 / 1e6;
     drop(bytes);
     let mut runs = Vec::with_capacity(args.repeats);
+    let mut parse_runs = Vec::with_capacity(args.repeats);
     let mut samples = 0;
     for k in 0..=args.repeats {
         let start = Instant::now();
         let data = std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
+        let parse_start = Instant::now();
         let log = parse_data_log(&data, false, &ParseOptions::default())?;
         let seconds = start.elapsed().as_secs_f64();
         samples = log.len();
         if k > 0 {
             runs.push(seconds);
+            parse_runs.push(parse_start.elapsed().as_secs_f64());
         }
     }
     let ours_s = median(runs.clone());
+    let parse_s = median(parse_runs);
     let compare = if args.compare {
         Some(run_python(&args, &path)?)
     } else {
@@ -96,7 +100,7 @@ fn parse(args: ParseArgs) -> anyhow::Result<()> {
     if args.json {
         let json = serde_json::json!({
             "file_mb": mb, "samples": samples, "repeats": args.repeats,
-            "mtdata": { "median_s": ours_s, "runs_s": runs, "mb_per_s": mbps(ours_s), "threads": 1 },
+            "mtdata": { "median_s": ours_s, "runs_s": runs, "mb_per_s": mbps(ours_s), "parse_only_median_s": parse_s, "threads": 1 },
             "python": compare,
         });
         writeln!(out, "{json}")?;
@@ -120,6 +124,7 @@ fn parse(args: ParseArgs) -> anyhow::Result<()> {
         mbps(ours_s),
         "1.00x"
     )?;
+    writeln!(out, "{:<34} {:>10.4} {:>9.0}", "  of which parsing (file in memory)", parse_s, mbps(parse_s))?;
     if let Some(py) = &compare {
         for (name, label) in [
             ("pandas", "pandas.read_csv (C engine)"),

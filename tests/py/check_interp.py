@@ -42,7 +42,7 @@ EXPECTED_COMMAND = "grasp the ball"
 EXPECTED_VERB = 0.7
 EXPECTED_NOUN = 0.2
 MAX_GAP_NS = 500_000_000  # the icub43 layout's max_gap_s
-STRICT_WINDOW = False  # --strict-window: also fail when a sequence leaves part of its window uncovered
+STRICT_WINDOW = True  # the window rule holds: a sequence covers its whole window (--strict-window kept for compatibility)
 
 ARM = [
     "shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow",
@@ -189,7 +189,7 @@ def main(argv):
         col = np.asarray(table.column(name).to_numpy(zero_copy_only=False), dtype=np.float64)
         wrong = np.nonzero(col != want)[0]
         if wrong.size:
-            fail(f"{name} != {want} at {wrong.size} rows, first row {wrong[0]}: {col[wrong[0]]!r}")
+            fail(f"{name} != {want} at {wrong.size} rows, first row {wrong[0]}: {float(col[wrong[0]])!r}")
 
     # Sequences: contiguous runs of the sequence column.
     order = []
@@ -268,8 +268,8 @@ def main(argv):
                     fail(f"{column}: non-finite value in sequence {seq!r}")
                 k = int(d.argmax())
                 if d[k] > TOLERANCE_DEG:
-                    fail(f"{column} sequence {seq!r} step {k} (stamp_ns {t[k]}): dataset {got[k]!r}, "
-                         f"numpy.interp {expected[k]!r}, |diff| {d[k]:.3e} > {TOLERANCE_DEG}")
+                    fail(f"{column} sequence {seq!r} step {k} (stamp_ns {t[k]}): dataset {float(got[k])!r}, "
+                         f"numpy.interp {float(expected[k])!r}, |diff| {d[k]:.3e} > {TOLERANCE_DEG}")
                 max_diff[group] = max(max_diff[group], float(d[k]))
         # Within [max first, min last] of the segments, and covering it.
         if t[0] < window_lo or t[-1] > window_hi:

@@ -69,10 +69,11 @@ fn exact_stamps_keep_bits() {
 }
 
 #[test]
-fn part_ends_on_samples_inside_the_piece() {
-    // A covers 0..=1000 ms; B every 300 ms over 0..=1200 ms. The piece is the
-    // common span [0, 1000] ms, but B's last sample inside it is at 900 ms, so
-    // the part stops there: 10 steps at 10 Hz. B is never read past the piece.
+fn part_spans_the_whole_common_window() {
+    // A covers 0..=1000 ms; B every 300 ms over 0..=1200 ms. The part is the
+    // common span [0, 1000] ms: 11 steps at 10 Hz. At 1000 ms, B is
+    // interpolated between its samples at 900 ms (3) and 1200 ms (4):
+    // 3 + (1000 - 900) / 300 = 3.333...
     let a_t = every(0, 1000, 100);
     let b_t = every(0, 1200, 300);
     let a_v = index_values(a_t.len());
@@ -80,7 +81,7 @@ fn part_ends_on_samples_inside_the_piece() {
     let streams = [stream("A", &a_t, 1, &a_v), stream("B", &b_t, 1, &b_v)];
     let out = align(&streams, &spec(10.0, 500 * MS)).unwrap();
     assert_eq!(out.parts.len(), 1);
-    assert_eq!(out.parts[0].stamp_ns, every(0, 900, 100));
-    // B at 900 ms is its sample 3 exactly.
+    assert_eq!(out.parts[0].stamp_ns, every(0, 1000, 100));
     assert_eq!(out.parts[0].row(9), [9.0, 3.0]);
+    assert!((out.parts[0].row(10)[1] - (3.0 + 1.0 / 3.0)).abs() < 1e-12);
 }

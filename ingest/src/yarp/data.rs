@@ -5,7 +5,7 @@
 //! is read off its lines, not off info.log's `Stamp:` line, which older and
 //! default-flag dumpers get wrong (see [`detect_stamp_columns`]).
 
-use super::number::{format_stamp, looks_like_stamp, parse_seq, parse_stamp_ns};
+use super::number::{format_stamp, looks_like_stamp, parse_plain_decimal, parse_seq, parse_stamp_ns};
 use crate::error::{Problem, shorten};
 
 /// How strict the parser is, and its limits.
@@ -339,7 +339,7 @@ impl Builder {
             }
             let rest = &cursor.line[cursor.pos..];
             let column = cursor.column();
-            let parsed = fast_float2::parse_partial::<f64, _>(rest);
+            let parsed = parse_plain_decimal(rest).map_or_else(|| fast_float2::parse_partial::<f64, _>(rest), Ok);
             let delimited = |n: usize| matches!(rest.get(n), None | Some(b' ' | b'\t' | b')'));
             match parsed {
                 Ok((value, n)) if delimited(n) => {
