@@ -251,7 +251,7 @@ fn encode_command(
     };
     let e = encoded.map_err(|error| Error::Command {
         input: input.to_path_buf(),
-        error,
+        error: Box::new(error),
     })?;
     Ok(Some(CommandSummary {
         text,

@@ -26,7 +26,7 @@ pub enum Error {
     Ingest(#[from] mtdata_ingest::Error),
     /// A vocab file that cannot be read.
     #[error(transparent)]
-    Vocab(#[from] mtdata_vocab::Error),
+    Vocab(Box<mtdata_vocab::Error>),
     /// The streams of an input cannot be aligned.
     #[error("{error}: {}", input.display())]
     Align {
@@ -83,7 +83,7 @@ pub enum Error {
         /// The input session.
         input: PathBuf,
         /// Why it does not encode (in the message, so not also a `source`).
-        error: mtdata_vocab::Error,
+        error: Box<mtdata_vocab::Error>,
     },
     /// A manifest CSV problem.
     #[error("manifest line {line}: {problem}: {}", path.display())]
@@ -123,6 +123,14 @@ pub enum Error {
         /// What failed.
         message: String,
     },
+}
+
+// Boxed: vocab errors carry the words found and suggested, which would
+// make every `Result` of this crate large.
+impl From<mtdata_vocab::Error> for Error {
+    fn from(error: mtdata_vocab::Error) -> Self {
+        Error::Vocab(Box::new(error))
+    }
 }
 
 /// Result of the `mtdata` library.

@@ -234,8 +234,8 @@ fn write_session(root: &Path, s: &SessionSpec<'_>) -> Result<()> {
             let i = t / port.period_us;
             seq += 1;
             let in_hole = s.hole_us.is_some_and(|(a, b)| t > a && t < b);
-            // Every 37th sample is dropped, as a lossy port does: seq jumps.
-            if in_hole || mix(seed ^ i) % 37 == 0 {
+            // About one sample in 37 is dropped, as a lossy port does: seq jumps.
+            if in_hole || mix(seed ^ i).is_multiple_of(37) {
                 t += port.period_us;
                 continue;
             }

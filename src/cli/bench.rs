@@ -124,7 +124,13 @@ fn parse(args: ParseArgs) -> anyhow::Result<()> {
         mbps(ours_s),
         "1.00x"
     )?;
-    writeln!(out, "{:<34} {:>10.4} {:>9.0}", "  of which parsing (file in memory)", parse_s, mbps(parse_s))?;
+    writeln!(
+        out,
+        "{:<34} {:>10.4} {:>9.0}",
+        "  of which parsing (file in memory)",
+        parse_s,
+        mbps(parse_s)
+    )?;
     if let Some(py) = &compare {
         for (name, label) in [
             ("pandas", "pandas.read_csv (C engine)"),

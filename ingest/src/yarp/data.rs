@@ -5,7 +5,9 @@
 //! is read off its lines, not off info.log's `Stamp:` line, which older and
 //! default-flag dumpers get wrong (see [`detect_stamp_columns`]).
 
-use super::number::{format_stamp, looks_like_stamp, parse_plain_decimal, parse_seq, parse_stamp_ns};
+use super::number::{
+    format_stamp, looks_like_stamp, parse_plain_decimal, parse_seq, parse_stamp_ns,
+};
 use crate::error::{Problem, shorten};
 
 /// How strict the parser is, and its limits.
@@ -155,6 +157,9 @@ pub fn parse_data_log(
     let two_stamps = detect_stamp_columns(body) == 2;
     report.stamp_columns = if two_stamps { 2 } else { 1 };
     let mut out = Builder::new(frames, two_stamps);
+    // One memchr pass (GB/s) to size the buffers saves the reallocation
+    // copies and page faults of growing them: measured 420 -> ~500 MB/s.
+    out.reserve(memchr::memchr_iter(b'\n', body).count(), body.len());
     let mut start = 0;
     let mut line_no = 0;
     while start < body.len() {
@@ -202,6 +207,8 @@ struct Builder {
     values: Vec<f64>,
     files: Vec<String>,
     pixel_codes: Vec<Option<String>>,
+    expected_lines: usize,
+    max_values: usize,
 }
 
 type LineResult = Result<(), (usize, Problem)>;
@@ -218,6 +225,21 @@ impl Builder {
             values: Vec::new(),
             files: Vec::new(),
             pixel_codes: Vec::new(),
+            expected_lines: 0,
+            max_values: 0,
+        }
+    }
+
+    /// Sizes the buffers for `lines` lines of a `bytes`-long body.
+    fn reserve(&mut self, lines: usize, bytes: usize) {
+        self.expected_lines = lines;
+        // Each value takes at least two bytes ("0 "): a wide first line can
+        // never make the reservation exceed what the file could hold.
+        self.max_values = bytes / 2;
+        self.seq.reserve(lines);
+        self.stamp_ns.reserve(lines);
+        if self.two_stamps {
+            self.rx_stamp_ns.reserve(lines);
         }
     }
 
@@ -308,6 +330,11 @@ impl Builder {
             None if found == 0 => Err((cursor.column(), Problem::Missing { what: "a value" })),
             None => {
                 self.width = Some(found);
+                let wanted = self
+                    .expected_lines
+                    .saturating_mul(found)
+                    .min(self.max_values);
+                self.values.reserve(wanted.saturating_sub(found));
                 Ok(())
             }
             Some(expected) if expected != found => Err((1, Problem::Width { expected, found })),
@@ -338,8 +365,16 @@ impl Builder {
                 Some(_) => {}
             }
             let rest = &cursor.line[cursor.pos..];
+            // Hot path: a plain decimal followed by a delimiter is always finite.
+            if let Some((value, n)) = parse_plain_decimal(rest)
+                && matches!(rest.get(n), None | Some(b' ' | b'\t' | b')'))
+            {
+                self.values.push(value);
+                cursor.pos += n;
+                continue;
+            }
             let column = cursor.column();
-            let parsed = parse_plain_decimal(rest).map_or_else(|| fast_float2::parse_partial::<f64, _>(rest), Ok);
+            let parsed = fast_float2::parse_partial::<f64, _>(rest);
             let delimited = |n: usize| matches!(rest.get(n), None | Some(b' ' | b'\t' | b')'));
             match parsed {
                 Ok((value, n)) if delimited(n) => {

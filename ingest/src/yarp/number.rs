@@ -68,7 +68,9 @@ pub fn parse_seq(token: &[u8]) -> Option<i64> {
 }
 
 /// Exact powers of ten up to 10^15 (every one is representable in `f64`).
-const POW10: [f64; 16] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15];
+const POW10: [f64; 16] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+];
 
 /// Clinger's fast path for the plain decimals Bottles print (`-40.000069`):
 /// with at most 15 digits the mantissa and `10^k` are exact in `f64`, so one
@@ -82,25 +84,38 @@ pub fn parse_plain_decimal(bytes: &[u8]) -> Option<(f64, usize)> {
     let negative = bytes.first() == Some(&b'-');
     let mut i = usize::from(negative);
     let mut mantissa: u64 = 0;
-    let mut digits = 0usize;
-    let mut frac_digits = 0usize;
-    let mut seen_dot = false;
-    while let Some(&b) = bytes.get(i) {
-        if b.is_ascii_digit() {
-            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
-            digits += 1;
-            frac_digits += usize::from(seen_dot);
-        } else if b == b'.' && !seen_dot {
-            seen_dot = true;
-        } else {
-            break;
-        }
+    // Two tight loops (integer, then fraction digits) rather than one with
+    // a dot test per byte: this loop is the parser's hot spot.
+    let int_start = i;
+    while let Some(d) = bytes
+        .get(i)
+        .map(|b| b.wrapping_sub(b'0'))
+        .filter(|d| *d <= 9)
+    {
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
         i += 1;
     }
+    let int_digits = i - int_start;
+    let mut frac_digits = 0;
+    if bytes.get(i) == Some(&b'.') {
+        i += 1;
+        let frac_start = i;
+        while let Some(d) = bytes
+            .get(i)
+            .map(|b| b.wrapping_sub(b'0'))
+            .filter(|d| *d <= 9)
+        {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+            i += 1;
+        }
+        frac_digits = i - frac_start;
+    }
+    let digits = int_digits + frac_digits;
     if digits == 0 || digits > 15 || matches!(bytes.get(i), Some(b'e' | b'E')) {
         return None;
     }
-    let value = mantissa as f64 / POW10[frac_digits];
+    // At most 15 digits, so the mantissa fits an i64 and converts in one instruction.
+    let value = mantissa as i64 as f64 / POW10[frac_digits];
     Some((if negative { -value } else { value }, i))
 }
 
