@@ -7,7 +7,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use mtdata_ingest::yarp::{ParseOptions, parse_data_log};
+use mtdata_ingest::yarp::{ParseOptions, parse_data_log, read_data_log};
 
 /// Benchmarks. Figures are medians over repeated runs; these machines are
 /// noisy, so compare ratios measured in one run.
@@ -71,21 +71,31 @@ fn parse(args: ParseArgs) -> anyhow::Result<()> {
         .unwrap_or_else(|| tmp.path().join("data.log"));
     let bytes = mtdata::samples::synth_arm_log(args.size_mb * 1_000_000);
     std::fs::write(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;
-    let mb = bytes.len() as f64 / 1e6;
+    let bytes_len = bytes.len();
+    let mb = bytes_len as f64 / 1e6;
     drop(bytes);
     let mut runs = Vec::with_capacity(args.repeats);
     let mut parse_runs = Vec::with_capacity(args.repeats);
     let mut samples = 0;
+    let options = ParseOptions::default();
     for k in 0..=args.repeats {
+        // What `mtdata ingest` does: stream the file through the parser.
         let start = Instant::now();
-        let data = std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
-        let parse_start = Instant::now();
-        let log = parse_data_log(&data, false, &ParseOptions::default())?;
+        let file =
+            std::fs::File::open(&path).with_context(|| format!("opening {}", path.display()))?;
+        let log = read_data_log(file, bytes_len, false, &options)?;
         let seconds = start.elapsed().as_secs_f64();
         samples = log.len();
+        drop(log);
+        // The parser alone, on the file already in memory.
+        let data = std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
+        let parse_start = Instant::now();
+        let log = parse_data_log(&data, false, &options)?;
+        let parse_s = parse_start.elapsed().as_secs_f64();
+        drop(log);
         if k > 0 {
             runs.push(seconds);
-            parse_runs.push(parse_start.elapsed().as_secs_f64());
+            parse_runs.push(parse_s);
         }
     }
     let ours_s = median(runs.clone());
@@ -108,7 +118,7 @@ fn parse(args: ParseArgs) -> anyhow::Result<()> {
     }
     writeln!(
         out,
-        "data.log: {mb:.1} MB, {samples} samples of 16 joints; median of {} runs (file read + parse)",
+        "data.log: {mb:.1} MB, {samples} samples of 16 joints; median of {} runs (streamed from the file, as ingest reads it)",
         args.repeats
     )?;
     writeln!(

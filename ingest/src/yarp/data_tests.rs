@@ -230,3 +230,58 @@ proptest::proptest! {
         proptest::prop_assert_eq!(numbers(&log).1, &values[..]);
     }
 }
+
+fn streamed(bytes: &[u8], options: &ParseOptions) -> Result<DataLog, LineError> {
+    match read_data_log(bytes, bytes.len(), false, options) {
+        Ok(log) => Ok(log),
+        Err(ReadError::Line(e)) => Err(e),
+        Err(ReadError::Io(e)) => panic!("io error from a slice: {e}"),
+    }
+}
+
+#[test]
+fn streaming_equals_in_memory_on_the_features() {
+    let text = "1 10.000000 1.0 2.0\n2 10.010000 1.1 x\n3 10.020000 1.2 2.2\r\n4 10.03";
+    for lenient in [false, true] {
+        // A tiny line limit forces many small chunks.
+        let options = ParseOptions {
+            lenient,
+            max_line_bytes: 40,
+        };
+        assert_eq!(
+            streamed(text.as_bytes(), &options),
+            parse_data_log(text.as_bytes(), false, &options)
+        );
+    }
+    let long = format!("1 10.000000 {}\n", vec!["1.0"; 40].join(" "));
+    let options = ParseOptions {
+        lenient: false,
+        max_line_bytes: 64,
+    };
+    let err = streamed(long.as_bytes(), &options).unwrap_err();
+    assert_eq!((err.line, err.problem), (1, Problem::TooLong { limit: 64 }));
+    assert!(streamed(b"", &ParseOptions::default()).unwrap().is_empty());
+}
+
+proptest::proptest! {
+    #[test]
+    fn streaming_equals_in_memory(
+        rows in proptest::collection::vec((0u8..4, proptest::collection::vec(-100.0f64..100.0, 1..4)), 0..60),
+        cut in 0usize..20,
+        limit in 24usize..200,
+        lenient: bool,
+    ) {
+        let mut text = String::new();
+        for (k, (kind, values)) in rows.iter().enumerate() {
+            let stamp = format!("{}.{:06}", 100 + k, k);
+            let payload: Vec<String> = values.iter().map(|v| format!("{v:.6}")).collect();
+            match kind {
+                0 => text += &format!("{k} {stamp} garbage\n"),
+                _ => text += &format!("{k} {stamp} {}\n", payload.join(" ")),
+            }
+        }
+        let bytes = &text.as_bytes()[..text.len().saturating_sub(cut)];
+        let options = ParseOptions { lenient, max_line_bytes: limit };
+        proptest::prop_assert_eq!(streamed(bytes, &options), parse_data_log(bytes, false, &options));
+    }
+}

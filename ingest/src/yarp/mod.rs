@@ -6,6 +6,9 @@ pub mod info;
 pub mod number;
 pub mod port;
 
-pub use data::{DataLog, LineError, ParseOptions, ParseReport, Samples, parse_data_log};
+pub use data::{
+    DataLog, LineError, ParseOptions, ParseReport, ReadError, Samples, parse_data_log,
+    read_data_log,
+};
 pub use info::{ConnectionEvent, DataType, InfoLog, parse_info_log};
 pub use port::{Port, discover_ports};

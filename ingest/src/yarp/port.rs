@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::data::{DataLog, ParseOptions, Samples, parse_data_log};
+use super::data::{DataLog, ParseOptions, ReadError, Samples, read_data_log};
 use super::info::{InfoLog, parse_info_log};
 use crate::error::{Error, Problem, Result};
 use crate::stream::NumericStream;
@@ -53,12 +53,24 @@ impl Port {
     /// Reads and parses data.log (Bottle or frames, as info.log says).
     pub fn read_data(&self, options: &ParseOptions) -> Result<DataLog> {
         let path = self.data_path();
-        let bytes = read(&path)?;
-        parse_data_log(&bytes, self.info.data_type.is_frames(), options).map_err(|e| Error::Line {
-            path,
-            line: e.line,
-            column: e.column,
-            problem: e.problem,
+        let io = |error| Error::Io {
+            path: path.clone(),
+            error,
+        };
+        let file = std::fs::File::open(&path).map_err(io)?;
+        let size = file.metadata().map_err(io)?.len();
+        let size = usize::try_from(size).unwrap_or(usize::MAX);
+        read_data_log(file, size, self.info.data_type.is_frames(), options).map_err(|e| match e {
+            ReadError::Io(error) => Error::Io {
+                path: path.clone(),
+                error,
+            },
+            ReadError::Line(e) => Error::Line {
+                path: path.clone(),
+                line: e.line,
+                column: e.column,
+                problem: e.problem,
+            },
         })
     }
 
