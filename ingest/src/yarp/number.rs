@@ -85,7 +85,8 @@ pub fn parse_plain_decimal(bytes: &[u8]) -> Option<(f64, usize)> {
     let mut i = usize::from(negative);
     let mut mantissa: u64 = 0;
     // Two tight loops (integer, then fraction digits) rather than one with
-    // a dot test per byte: this loop is the parser's hot spot.
+    // a dot test per byte: this loop is the parser's hot spot. (Folding the
+    // two into one helper taking `&mut` state measured ~10% slower.)
     let int_start = i;
     while let Some(d) = bytes
         .get(i)
