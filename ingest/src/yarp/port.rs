@@ -75,7 +75,9 @@ impl Port {
     }
 
     /// Reads a Bottle port as a numeric stream with its info.log holes.
-    /// A port with no complete sample, or a frame port, is an error.
+    /// A port with no complete sample, or a frame port, is an error. The
+    /// stamps and values move into the stream (not copied); the returned
+    /// log keeps `seq`, the rx stamps and the parse report.
     pub fn read_stream(&self, options: &ParseOptions) -> Result<(NumericStream, DataLog)> {
         let mut log = self.read_data(options)?;
         let Samples::Numbers { width, values } = &mut log.samples else {
@@ -92,7 +94,7 @@ impl Port {
         }
         let stream = NumericStream {
             source: self.name().unwrap_or(&self.rel).to_string(),
-            stamp_ns: log.stamp_ns.clone(),
+            stamp_ns: std::mem::take(&mut log.stamp_ns),
             width: *width,
             values: std::mem::take(values),
             holes_ns: self.info.holes_ns(),
