@@ -40,6 +40,15 @@ impl Sequence {
         self.stamp_ns.is_empty()
     }
 
+    /// Each step's time from the sequence start, seconds: the `time_s`
+    /// column, computed in one place for Parquet and CSV alike.
+    pub fn time_s(&self) -> impl Iterator<Item = f64> + '_ {
+        let start = self.stamp_ns.first().copied().unwrap_or(0);
+        self.stamp_ns
+            .iter()
+            .map(move |&t| (t - start) as f64 * 1e-9)
+    }
+
     /// Duration from first to last step, seconds.
     pub fn duration_s(&self) -> f64 {
         match (self.stamp_ns.first(), self.stamp_ns.last()) {
@@ -71,14 +80,13 @@ impl Dataset {
         let mut command = Vec::with_capacity(rows);
         let mut channels: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
         for seq in &self.sequences {
-            let start = seq.stamp_ns.first().copied().unwrap_or(0);
             for (k, &t) in seq.stamp_ns.iter().enumerate() {
                 sequence.push(seq.id.as_str());
                 step.push(k as u32);
                 stamp_ns.push(t);
-                time_s.push((t - start) as f64 * 1e-9);
                 command.push(seq.command.as_deref());
             }
+            time_s.extend(seq.time_s());
             for (c, column) in channels.iter_mut().enumerate() {
                 column.extend(seq.values.iter().skip(c).step_by(width.max(1)));
             }
@@ -253,13 +261,12 @@ impl Dataset {
         w.write_record(&header)?;
         let width = self.channels.len();
         for seq in &self.sequences {
-            let start = seq.stamp_ns.first().copied().unwrap_or(0);
-            for (k, &t) in seq.stamp_ns.iter().enumerate() {
+            for (k, (&t, time_s)) in seq.stamp_ns.iter().zip(seq.time_s()).enumerate() {
                 let mut record = vec![
                     seq.id.clone(),
                     k.to_string(),
                     t.to_string(),
-                    ((t - start) as f64 * 1e-9).to_string(),
+                    time_s.to_string(),
                     seq.command.clone().unwrap_or_default(),
                 ];
                 record.extend(
