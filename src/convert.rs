@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use mtdata_align::{AlignSpec, GapCause, Hole, OnGap, StreamRef};
 use mtdata_ingest::NumericStream;
 use mtdata_ingest::yarp::{ParseOptions, Port, discover_ports};
-use mtdata_vocab::Vocab;
+use mtdata_vocab::encoder::Encoder;
 use serde::Serialize;
 
 use crate::dataset::Sequence;
@@ -24,8 +24,8 @@ pub struct IngestOptions<'a> {
     pub on_gap: OnGap,
     /// Parser strictness.
     pub parse: ParseOptions,
-    /// The vocab that encodes commands.
-    pub vocab: &'a Vocab,
+    /// How commands become values (the vocab's table, or word vectors).
+    pub encoder: &'a dyn Encoder,
     /// Unknown words in a command are errors.
     pub strict_words: bool,
 }
@@ -244,21 +244,19 @@ fn encode_command(
             ignored: Vec::new(),
         }));
     }
-    let encoded = if options.strict_words {
-        options.vocab.encode_strict(&text)
-    } else {
-        options.vocab.encode(&text)
-    };
-    let e = encoded.map_err(|error| Error::Command {
-        input: input.to_path_buf(),
-        error: Box::new(error),
-    })?;
+    let (e, values) = options
+        .encoder
+        .encode(&text, options.strict_words)
+        .map_err(|error| Error::Command {
+            input: input.to_path_buf(),
+            error: Box::new(error),
+        })?;
     Ok(Some(CommandSummary {
         text,
         origin,
         verb: Some(e.verb),
         noun: Some(e.noun),
-        values: vec![e.verb_value, e.noun_value],
+        values,
         ignored: e.ignored,
     }))
 }

@@ -185,6 +185,32 @@ impl Layout {
         self.groups.iter().find(|g| g.kind == GroupKind::Command)
     }
 
+    /// Widens the command group for an encoder with more than one value per
+    /// word: its channels become the encoder's (`verb.0` .. `noun.{k-1}`).
+    /// With the lookup table the layout's own two channel names stay.
+    pub fn for_encoder(mut self, encoder: &dyn mtdata_vocab::encoder::Encoder) -> Layout {
+        if encoder.dims_per_word() > 1 {
+            for group in &mut self.groups {
+                if group.kind == GroupKind::Command {
+                    group.channels = encoder.channel_names();
+                }
+            }
+        }
+        self
+    }
+
+    /// Column names of the command group, `group.channel`, in order.
+    pub fn command_columns(&self) -> Vec<String> {
+        self.command_group()
+            .map(|g| {
+                g.channels
+                    .iter()
+                    .map(|c| format!("{}.{c}", g.name))
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+
     /// The joint groups in order.
     pub fn joint_groups(&self) -> impl Iterator<Item = &Group> {
         self.groups.iter().filter(|g| g.kind == GroupKind::Joints)

@@ -13,13 +13,13 @@
 //! use mtdata::convert::{ingest_yarp, IngestOptions};
 //!
 //! let layout = Layout::resolve("icub43")?;
-//! let vocab = mtdata_vocab::Vocab::table3();
+//! let encoder = mtdata_vocab::encoder::TableEncoder::new(mtdata_vocab::Vocab::table3());
 //! let options = IngestOptions {
 //!     layout: &layout,
 //!     rate_hz: layout.rate_hz,
 //!     on_gap: mtdata_align::OnGap::Split,
 //!     parse: Default::default(),
-//!     vocab: &vocab,
+//!     encoder: &encoder,
 //!     strict_words: false,
 //! };
 //! let command = Some(("grasp the ball".to_string(), "example".to_string()));

@@ -11,6 +11,7 @@ use mtdata::dataset::Dataset;
 use mtdata::layout::Layout;
 use mtdata_ingest::yarp::ParseOptions;
 use mtdata_vocab::Vocab;
+use mtdata_vocab::encoder::{Encoder, EncoderChoice};
 
 /// Convert recordings (iCub yarpdatadumper session folders) into one
 /// aligned, fixed-rate Parquet dataset: one sequence per input, split at gaps.
@@ -54,6 +55,11 @@ pub struct Args {
     /// A vocab TOML file (default: the shipped Table III).
     #[arg(long, value_name = "FILE")]
     vocab: Option<PathBuf>,
+    /// How commands become numbers: table3 (the vocab's two values), word2vec:PATH
+    /// (text or binary) or glove:PATH. Embeddings widen the command columns to
+    /// command.verb.0..k-1 and command.noun.0..k-1 (verb vector, then noun vector).
+    #[arg(long, default_value = "table3", value_name = "ENCODER")]
+    encoder: String,
     /// Fail on command words the vocab does not know, instead of ignoring them.
     #[arg(long)]
     strict_words: bool,
@@ -69,7 +75,13 @@ enum OnGapArg {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let layout = Layout::resolve(&args.layout)?;
+    let vocab = match &args.vocab {
+        Some(path) => Vocab::load(path)?,
+        None => Vocab::table3(),
+    };
+    let choice: EncoderChoice = args.encoder.parse()?;
+    let encoder = choice.build(vocab)?;
+    let layout = Layout::resolve(&args.layout)?.for_encoder(encoder.as_ref());
     let rate_hz = args.rate_hz.unwrap_or(layout.rate_hz);
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         bail!("--rate-hz must be a positive number of steps per second, found {rate_hz}");
@@ -80,10 +92,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.output.display()
         );
     }
-    let vocab = match &args.vocab {
-        Some(path) => Vocab::load(path)?,
-        None => Vocab::table3(),
-    };
     let manifest = args.manifest.as_deref().map(Manifest::load).transpose()?;
     let options = IngestOptions {
         layout: &layout,
@@ -96,7 +104,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             lenient: args.lenient,
             ..ParseOptions::default()
         },
-        vocab: &vocab,
+        encoder: encoder.as_ref(),
         strict_words: args.strict_words,
     };
     let progress = indicatif::ProgressBar::new(args.inputs.len() as u64);
@@ -130,7 +138,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let dataset = Dataset {
         channels: layout.column_names(),
         sequences,
-        metadata: metadata(&layout, rate_hz, &vocab, &summaries)?,
+        metadata: metadata(&layout, rate_hz, encoder.as_ref(), &summaries)?,
     };
     dataset.write(&args.output)?;
     let mut out = std::io::stdout().lock();
@@ -156,15 +164,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 fn metadata(
     layout: &Layout,
     rate_hz: f64,
-    vocab: &Vocab,
+    encoder: &dyn Encoder,
     summaries: &[InputSummary],
 ) -> anyhow::Result<Vec<(String, String)>> {
+    let vocab = encoder.vocab();
+    let record = encoder.record();
     Ok(vec![
         ("mtdata.version".into(), mtdata::VERSION.into()),
         ("mtdata.layout".into(), layout.source_text.clone()),
         ("mtdata.layout_name".into(), layout.name.clone()),
         ("mtdata.rate_hz".into(), rate_hz.to_string()),
-        ("mtdata.encoder".into(), "table".into()),
+        ("mtdata.encoder".into(), record.kind.clone()),
+        (
+            "mtdata.encoder_record".into(),
+            serde_json::to_string(&record).context("encoding the encoder record")?,
+        ),
+        (
+            "mtdata.command_columns".into(),
+            serde_json::to_string(&layout.command_columns()).context("encoding the columns")?,
+        ),
         ("mtdata.vocab".into(), vocab.to_toml_string()),
         ("mtdata.vocab_source".into(), vocab.source().to_string()),
         (

@@ -3,6 +3,7 @@
 mod bench;
 mod ingest;
 mod inspect;
+mod vocab;
 
 use clap::{Parser, Subcommand};
 
@@ -24,6 +25,7 @@ pub struct Cli {
 enum Command {
     Ingest(ingest::Args),
     Inspect(inspect::Args),
+    Vocab(vocab::Args),
     Bench(bench::Args),
 }
 
@@ -32,6 +34,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Ingest(args) => ingest::run(args),
         Command::Inspect(args) => inspect::run(args),
+        Command::Vocab(args) => vocab::run(args),
         Command::Bench(args) => bench::run(args),
     }
 }

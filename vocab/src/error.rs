@@ -207,6 +207,86 @@ pub enum Error {
         closest: Vec<String>,
     },
 
+    /// An edit was refused because the result would break the vocabulary; the
+    /// file was not changed.
+    #[error("{file}: cannot {edit}: {reason}")]
+    Refused {
+        /// The vocabulary file.
+        file: String,
+        /// The edit, e.g. `add noun "box" = 0.9`.
+        edit: String,
+        /// Why, and what to do instead.
+        reason: String,
+    },
+
+    /// A value given to decode is NaN or infinite.
+    #[error("cannot decode the {kind} value {value}: it is not a finite number")]
+    NotFiniteOutput {
+        /// Which part of the command.
+        kind: Kind,
+        /// The value.
+        value: f64,
+    },
+
+    /// The number of values given to decode does not match the encoder.
+    #[error(
+        "cannot decode {found} values: this encoder makes {expected} (the verb's values, then the noun's)"
+    )]
+    DecodeWidth {
+        /// Values the encoder makes per command.
+        expected: usize,
+        /// Values given.
+        found: usize,
+    },
+
+    /// An embedding file could not be read.
+    #[error(transparent)]
+    Embedding(#[from] crate::embed::EmbeddingError),
+
+    /// An encoding names an entry this encoder's vocabulary does not have
+    /// (it was parsed with another vocabulary).
+    #[error(
+        "the {kind} \"{phrase}\" is not in this encoder's vocabulary; encode with the same vocabulary the encoder was built from"
+    )]
+    UnknownEntry {
+        /// Verb or noun.
+        kind: Kind,
+        /// The phrase.
+        phrase: String,
+    },
+
+    /// An `--encoder` argument that names no encoder.
+    #[error(
+        "unknown encoder {found:?}; use `table3` (the vocabulary's values), `word2vec:PATH` (text or binary) or `glove:PATH`"
+    )]
+    BadEncoder {
+        /// The argument as given.
+        found: String,
+    },
+
+    /// Words of the vocabulary that the embedding file does not contain.
+    #[error("{source_file}: no vector for {}; add the words to the embedding file, or rename or remove those entries with `mtdata vocab rename`/`remove`", missing_list(.missing))]
+    MissingWords {
+        /// The embedding file.
+        source_file: String,
+        /// (entry phrase, missing word) pairs.
+        missing: Vec<(String, String)>,
+    },
+
+    /// An entry's vector cannot be decoded by cosine: all zeros, or pointing
+    /// the same way as another entry's.
+    #[error("{source_file}: the {kind} \"{phrase}\" {}", match .other { None => "has an all-zero or non-finite vector, so cosine decoding cannot find it".to_owned(), Some(o) => format!("has the same direction as the {kind} \"{o}\", so decoding could not tell them apart") })]
+    UnusableVector {
+        /// The embedding file.
+        source_file: String,
+        /// Verb or noun.
+        kind: Kind,
+        /// The entry.
+        phrase: String,
+        /// The entry it cannot be told apart from, if that is the problem.
+        other: Option<String>,
+    },
+
     /// A transcript does not name exactly one verb and one noun (or, in strict
     /// mode, contains unknown words).
     #[error("{}", crate::encode::command_message(.text, .problems, .found_verbs, .found_nouns, .unknown))]
@@ -287,6 +367,20 @@ impl fmt::Display for Candidate {
 
 fn list<T: fmt::Display>(items: &[T]) -> String {
     let parts: Vec<String> = items.iter().map(ToString::to_string).collect();
+    parts.join(", ")
+}
+
+fn missing_list(missing: &[(String, String)]) -> String {
+    let parts: Vec<String> = missing
+        .iter()
+        .map(|(phrase, word)| {
+            if phrase == word {
+                format!("\"{word}\"")
+            } else {
+                format!("\"{word}\" (in \"{phrase}\")")
+            }
+        })
+        .collect();
     parts.join(", ")
 }
 

@@ -15,6 +15,17 @@
 //!   case, punctuation and stopwords, matches multi-word phrases longest
 //!   first, and needs exactly one verb and one noun.
 //!   [`Vocab::encode_strict`] also rejects unknown words.
+//! - [`Vocab::decode`] maps values back to the nearest verb and noun, with
+//!   distances ([`Decoding`]).
+//! - [`edit`]: add, set, remove, rename and alias entries in a vocabulary
+//!   file, keeping its comments and order (`toml_edit`), written atomically
+//!   and refused with a reason when the result would break the table.
+//! - [`encoder`]: the [`encoder::Encoder`] trait with the lookup table
+//!   ([`encoder::TableEncoder`], 2 values) and word vectors
+//!   ([`encoder::EmbeddingEncoder`], verb vector then noun vector, decoded by
+//!   cosine), chosen by [`encoder::EncoderChoice`] (`table3`,
+//!   `word2vec:PATH`, `glove:PATH`).
+//! - [`embed`]: streaming readers for word2vec text/binary and GloVe files.
 //! - [`Error`]: every failure, with a message that says how to fix the input.
 //!
 //! ```
@@ -38,7 +49,11 @@
 //! # Ok::<(), mtdata_vocab::Error>(())
 //! ```
 
+mod decode;
+pub mod edit;
+pub mod embed;
 mod encode;
+pub mod encoder;
 mod error;
 mod text;
 mod toml_file;
@@ -49,10 +64,11 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
+pub use decode::{Decoding, Metric, Scored};
 pub use encode::Encoding;
 pub use error::{Candidate, Error, Location, Problem, Result, UnknownWord};
 pub use text::normalize;
-pub use vocab::{TABLE3_SOURCE, Vocab};
+pub use vocab::{TABLE3_SOURCE, TABLE3_TOML, Vocab};
 
 /// Which table an entry belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

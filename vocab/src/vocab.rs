@@ -11,8 +11,9 @@ use crate::{Entry, Kind};
 /// Source name of the vocabulary returned by [`Vocab::table3`].
 pub const TABLE3_SOURCE: &str = "<embedded table3>";
 
-/// The shipped `data/vocab/table3.toml`, compiled in so the default needs no file.
-const TABLE3_TOML: &str = include_str!("../../data/vocab/table3.toml");
+/// The shipped `data/vocab/table3.toml` with its comments, compiled in so the
+/// default needs no file (and `mtdata vocab init` can write an editable copy).
+pub const TABLE3_TOML: &str = include_str!("../../data/vocab/table3.toml");
 
 /// A validated command vocabulary: verbs and nouns with their values, aliases
 /// and stopwords.

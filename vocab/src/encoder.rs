@@ -1,0 +1,434 @@
+//! Encoders: how a parsed command becomes numbers for the network, and how
+//! the network's numbers become words again.
+//!
+//! Two kinds sit behind the [`Encoder`] trait: the lookup table (the paper's
+//! two numbers, one per word) and word embeddings (the paper's planned
+//! word2vec step: the verb's vector, then the noun's). Both parse transcripts
+//! with the same [`Vocab`], so aliases, stopwords and multi-word phrases work
+//! the same way; only the numbers differ.
+
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::decode::{Decoding, Metric};
+use crate::embed::{EmbeddingFormat, Embeddings};
+use crate::error::{Error, Result};
+use crate::{Encoding, Kind, Vocab};
+
+/// Turns commands into values and values back into words.
+pub trait Encoder: Send + Sync + std::fmt::Debug {
+    /// The vocabulary that parses transcripts.
+    fn vocab(&self) -> &Vocab;
+
+    /// Values per word: 1 for the lookup table, the vector size for embeddings.
+    fn dims_per_word(&self) -> usize;
+
+    /// The values of a command parsed by this encoder's vocabulary: the
+    /// verb's, then the noun's.
+    fn values(&self, encoding: &Encoding) -> Result<Vec<f64>>;
+
+    /// The nearest verb and noun to `values` (verb part, then noun part).
+    fn decode(&self, values: &[f64]) -> Result<Decoding>;
+
+    /// A description that [`from_record`] turns back into this encoder,
+    /// stored in dataset metadata so decoding needs no other file.
+    fn record(&self) -> EncoderRecord;
+
+    /// Total values per command.
+    fn dims(&self) -> usize {
+        2 * self.dims_per_word()
+    }
+
+    /// Column suffixes: `verb`, `noun` for one value per word, else
+    /// `verb.0` .. `verb.{k-1}`, `noun.0` .. `noun.{k-1}`.
+    fn channel_names(&self) -> Vec<String> {
+        let k = self.dims_per_word();
+        if k == 1 {
+            return vec!["verb".to_owned(), "noun".to_owned()];
+        }
+        ["verb", "noun"]
+            .iter()
+            .flat_map(|word| (0..k).map(move |i| format!("{word}.{i}")))
+            .collect()
+    }
+
+    /// Parses and encodes a transcript; `strict` makes unknown words errors.
+    fn encode(&self, text: &str, strict: bool) -> Result<(Encoding, Vec<f64>)> {
+        let encoding = if strict {
+            self.vocab().encode_strict(text)?
+        } else {
+            self.vocab().encode(text)?
+        };
+        let values = self.values(&encoding)?;
+        Ok((encoding, values))
+    }
+}
+
+/// What encoder to use, as written on the command line:
+/// `table3` (or `table`), `word2vec:PATH` (text or binary, detected) or `glove:PATH`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum EncoderChoice {
+    /// The vocabulary's lookup table.
+    Table,
+    /// A word2vec file, text or binary.
+    Word2Vec(PathBuf),
+    /// A GloVe text file.
+    Glove(PathBuf),
+}
+
+impl FromStr for EncoderChoice {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<EncoderChoice> {
+        let bad = || Error::BadEncoder {
+            found: s.to_owned(),
+        };
+        match s.split_once(':') {
+            None if s == "table3" || s == "table" => Ok(EncoderChoice::Table),
+            Some(("word2vec", path)) if !path.is_empty() => {
+                Ok(EncoderChoice::Word2Vec(PathBuf::from(path)))
+            }
+            Some(("glove", path)) if !path.is_empty() => {
+                Ok(EncoderChoice::Glove(PathBuf::from(path)))
+            }
+            _ => Err(bad()),
+        }
+    }
+}
+
+impl EncoderChoice {
+    /// Builds the encoder; an embedding file is read keeping only the words
+    /// the vocabulary's verbs and nouns use.
+    pub fn build(&self, vocab: Vocab) -> Result<Box<dyn Encoder>> {
+        let (path, format) = match self {
+            EncoderChoice::Table => return Ok(Box::new(TableEncoder { vocab })),
+            EncoderChoice::Word2Vec(path) => {
+                let format = EmbeddingFormat::detect_word2vec(&file_head(path)?);
+                (path, format)
+            }
+            EncoderChoice::Glove(path) => (path, EmbeddingFormat::GloveText),
+        };
+        let wanted: Vec<String> = entry_words(&vocab).map(|(_, w)| w.to_owned()).collect();
+        let keep = |word: &str| wanted.iter().any(|w| w == word);
+        let embeddings = Embeddings::read(path, format, &keep)?;
+        let encoder = EmbeddingEncoder::new(vocab, &embeddings, &path.display().to_string())?;
+        Ok(Box::new(encoder))
+    }
+}
+
+fn file_head(path: &std::path::Path) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let io = |error| {
+        Error::Embedding(crate::embed::EmbeddingError::Io {
+            file: path.display().to_string(),
+            error,
+        })
+    };
+    let mut head = Vec::new();
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(64 * 1024)
+        .read_to_end(&mut head)
+        .map_err(io)?;
+    Ok(head)
+}
+
+/// Every (phrase, word) of the vocabulary's verbs and nouns.
+fn entry_words(vocab: &Vocab) -> impl Iterator<Item = (&str, &str)> {
+    vocab
+        .verbs()
+        .iter()
+        .chain(vocab.nouns())
+        .flat_map(|e| e.phrase.split(' ').map(move |w| (e.phrase.as_str(), w)))
+}
+
+/// The lookup table: one value per word, decoded by nearest value.
+#[derive(Debug, Clone)]
+pub struct TableEncoder {
+    vocab: Vocab,
+}
+
+impl TableEncoder {
+    /// Encodes with `vocab`'s values.
+    pub fn new(vocab: Vocab) -> TableEncoder {
+        TableEncoder { vocab }
+    }
+}
+
+impl Encoder for TableEncoder {
+    fn vocab(&self) -> &Vocab {
+        &self.vocab
+    }
+
+    fn dims_per_word(&self) -> usize {
+        1
+    }
+
+    fn values(&self, encoding: &Encoding) -> Result<Vec<f64>> {
+        Ok(vec![encoding.verb_value, encoding.noun_value])
+    }
+
+    fn decode(&self, values: &[f64]) -> Result<Decoding> {
+        match values {
+            &[verb, noun] => self.vocab.decode(verb, noun),
+            _ => Err(Error::DecodeWidth {
+                expected: 2,
+                found: values.len(),
+            }),
+        }
+    }
+
+    fn record(&self) -> EncoderRecord {
+        EncoderRecord {
+            kind: "table".to_owned(),
+            source: self.vocab.source().to_owned(),
+            dims_per_word: 1,
+            verbs: Vec::new(),
+            nouns: Vec::new(),
+        }
+    }
+}
+
+/// A serialisable description of an encoder, kept in dataset metadata.
+/// For embeddings it holds every entry's vector, so a dataset can be decoded
+/// without the (often multi-gigabyte) embedding file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EncoderRecord {
+    /// `table`, `word2vec` or `glove`.
+    pub kind: String,
+    /// The vocabulary file (table) or embedding file it was built from.
+    pub source: String,
+    /// Values per word.
+    pub dims_per_word: usize,
+    /// Verb phrase and vector, in vocabulary order (empty for the table).
+    pub verbs: Vec<(String, Vec<f64>)>,
+    /// Noun phrase and vector, in vocabulary order (empty for the table).
+    pub nouns: Vec<(String, Vec<f64>)>,
+}
+
+/// Rebuilds the encoder a [`Encoder::record`] describes, with `vocab`
+/// parsing transcripts.
+pub fn from_record(vocab: Vocab, record: &EncoderRecord) -> Result<Box<dyn Encoder>> {
+    if record.kind == "table" {
+        return Ok(Box::new(TableEncoder { vocab }));
+    }
+    let vectors = |kind: Kind, stored: &[(String, Vec<f64>)]| -> Result<Vec<Vec<f64>>> {
+        vocab
+            .entries(kind)
+            .iter()
+            .map(|e| {
+                stored
+                    .iter()
+                    .find(|(phrase, _)| *phrase == e.phrase)
+                    .map(|(_, v)| v.clone())
+                    .ok_or_else(|| Error::MissingWords {
+                        source_file: record.source.clone(),
+                        missing: vec![(e.phrase.clone(), e.phrase.clone())],
+                    })
+            })
+            .collect()
+    };
+    let verbs = vectors(Kind::Verb, &record.verbs)?;
+    let nouns = vectors(Kind::Noun, &record.nouns)?;
+    let encoder = EmbeddingEncoder::from_vectors(vocab, record, verbs, nouns)?;
+    Ok(Box::new(encoder))
+}
+
+/// Word vectors: the verb's vector then the noun's, a multi-word phrase being
+/// the mean of its words; decoded by the cosine-nearest entry.
+#[derive(Debug, Clone)]
+pub struct EmbeddingEncoder {
+    vocab: Vocab,
+    kind: String,
+    source: String,
+    dim: usize,
+    verbs: Vec<Vec<f64>>,
+    nouns: Vec<Vec<f64>>,
+}
+
+impl EmbeddingEncoder {
+    /// Takes every verb and noun's vector from `embeddings`; a word missing
+    /// from the file is an error listing all missing words.
+    pub fn new(vocab: Vocab, embeddings: &Embeddings, source: &str) -> Result<EmbeddingEncoder> {
+        let mut missing = Vec::new();
+        let mut vector = |phrase: &str| -> Vec<f64> {
+            let mut sum = vec![0.0; embeddings.dim()];
+            let words: Vec<&str> = phrase.split(' ').collect();
+            for word in &words {
+                match embeddings.get(word) {
+                    Some(v) => sum.iter_mut().zip(v).for_each(|(s, x)| *s += f64::from(*x)),
+                    None => missing.push((phrase.to_owned(), (*word).to_owned())),
+                }
+            }
+            let n = words.len() as f64;
+            sum.iter_mut().for_each(|s| *s /= n);
+            sum
+        };
+        let verbs: Vec<Vec<f64>> = vocab.verbs().iter().map(|e| vector(&e.phrase)).collect();
+        let nouns: Vec<Vec<f64>> = vocab.nouns().iter().map(|e| vector(&e.phrase)).collect();
+        if !missing.is_empty() {
+            return Err(Error::MissingWords {
+                source_file: source.to_owned(),
+                missing,
+            });
+        }
+        let kind = match embeddings.format() {
+            EmbeddingFormat::GloveText => "glove",
+            _ => "word2vec",
+        };
+        let record = EncoderRecord {
+            kind: kind.to_owned(),
+            source: source.to_owned(),
+            dims_per_word: embeddings.dim(),
+            verbs: Vec::new(),
+            nouns: Vec::new(),
+        };
+        EmbeddingEncoder::from_vectors(vocab, &record, verbs, nouns)
+    }
+
+    fn from_vectors(
+        vocab: Vocab,
+        record: &EncoderRecord,
+        verbs: Vec<Vec<f64>>,
+        nouns: Vec<Vec<f64>>,
+    ) -> Result<EmbeddingEncoder> {
+        let encoder = EmbeddingEncoder {
+            vocab,
+            kind: record.kind.clone(),
+            source: record.source.clone(),
+            dim: record.dims_per_word,
+            verbs,
+            nouns,
+        };
+        for kind in [Kind::Verb, Kind::Noun] {
+            encoder.check_distinct(kind)?;
+        }
+        Ok(encoder)
+    }
+
+    fn vectors(&self, kind: Kind) -> &[Vec<f64>] {
+        match kind {
+            Kind::Verb => &self.verbs,
+            Kind::Noun => &self.nouns,
+        }
+    }
+
+    /// Cosine decoding needs every vector non-zero and no two entries of a
+    /// kind pointing the same way.
+    fn check_distinct(&self, kind: Kind) -> Result<()> {
+        let entries = self.vocab.entries(kind);
+        let vectors = self.vectors(kind);
+        for (i, (entry, v)) in entries.iter().zip(vectors).enumerate() {
+            if v.len() != self.dim || norm(v) == 0.0 || v.iter().any(|x| !x.is_finite()) {
+                return Err(Error::UnusableVector {
+                    source_file: self.source.clone(),
+                    kind,
+                    phrase: entry.phrase.clone(),
+                    other: None,
+                });
+            }
+            for (other, w) in entries.iter().zip(vectors).take(i) {
+                if cosine_distance(v, w) < 1e-9 {
+                    return Err(Error::UnusableVector {
+                        source_file: self.source.clone(),
+                        kind,
+                        phrase: entry.phrase.clone(),
+                        other: Some(other.phrase.clone()),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Encoder for EmbeddingEncoder {
+    fn vocab(&self) -> &Vocab {
+        &self.vocab
+    }
+
+    fn dims_per_word(&self) -> usize {
+        self.dim
+    }
+
+    fn values(&self, encoding: &Encoding) -> Result<Vec<f64>> {
+        let find = |kind: Kind, phrase: &str| -> Result<&[f64]> {
+            let entries = self.vocab.entries(kind);
+            entries
+                .iter()
+                .position(|e| e.phrase == phrase)
+                .and_then(|i| self.vectors(kind).get(i))
+                .map(Vec::as_slice)
+                .ok_or_else(|| Error::UnknownEntry {
+                    kind,
+                    phrase: phrase.to_owned(),
+                })
+        };
+        let mut values = find(Kind::Verb, &encoding.verb)?.to_vec();
+        values.extend_from_slice(find(Kind::Noun, &encoding.noun)?);
+        Ok(values)
+    }
+
+    fn decode(&self, values: &[f64]) -> Result<Decoding> {
+        if values.len() != 2 * self.dim {
+            return Err(Error::DecodeWidth {
+                expected: 2 * self.dim,
+                found: values.len(),
+            });
+        }
+        let (verb, noun) = values.split_at(self.dim);
+        for (kind, part) in [(Kind::Verb, verb), (Kind::Noun, noun)] {
+            if let Some(&value) = part.iter().find(|x| !x.is_finite()) {
+                return Err(Error::NotFiniteOutput { kind, value });
+            }
+        }
+        let rank = |kind: Kind, part: &[f64]| {
+            let entries = self.vocab.entries(kind);
+            Decoding::rank(
+                entries
+                    .iter()
+                    .zip(self.vectors(kind))
+                    .map(|(e, v)| (e.phrase.as_str(), cosine_distance(part, v))),
+            )
+        };
+        Ok(Decoding {
+            metric: Metric::Cosine,
+            verbs: rank(Kind::Verb, verb),
+            nouns: rank(Kind::Noun, noun),
+        })
+    }
+
+    fn record(&self) -> EncoderRecord {
+        let pairs = |kind: Kind| {
+            self.vocab
+                .entries(kind)
+                .iter()
+                .zip(self.vectors(kind))
+                .map(|(e, v)| (e.phrase.clone(), v.clone()))
+                .collect()
+        };
+        EncoderRecord {
+            kind: self.kind.clone(),
+            source: self.source.clone(),
+            dims_per_word: self.dim,
+            verbs: pairs(Kind::Verb),
+            nouns: pairs(Kind::Noun),
+        }
+    }
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// `1 - cos(a, b)`; an all-zero output is as far as can be (distance 1).
+fn cosine_distance(a: &[f64], b: &[f64]) -> f64 {
+    let (na, nb) = (norm(a), norm(b));
+    if na == 0.0 || nb == 0.0 {
+        return 1.0;
+    }
+    let dot: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    1.0 - dot / (na * nb)
+}
