@@ -423,12 +423,13 @@ fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-/// `1 - cos(a, b)`; an all-zero output is as far as can be (distance 1).
+/// `1 - cos(a, b)`, clamped at 0 (rounding can make it -1e-16); an all-zero
+/// output is as far as can be (distance 1).
 fn cosine_distance(a: &[f64], b: &[f64]) -> f64 {
     let (na, nb) = (norm(a), norm(b));
     if na == 0.0 || nb == 0.0 {
         return 1.0;
     }
     let dot: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
-    1.0 - dot / (na * nb)
+    (1.0 - dot / (na * nb)).max(0.0)
 }
