@@ -1,3 +1,68 @@
-//! MTRNN and MTGRU learners (hand-written BPTT on nalgebra): not yet
-//! implemented. This crate is reserved by the workspace layout so that the
-//! learner builds and tests without polars; its issue fills it in.
+//! MTRNN and MTGRU learners for mtdata: the networks of `shared/MODEL.md`
+//! trained by hand-written backpropagation through time on nalgebra.
+//!
+//! Main types:
+//! - [`TrainParams`] (all settings; [`Preset`] gives the paper's Case 1/2,
+//!   [`TrainOverlay`] applies a TOML config and then CLI flags) and
+//!   [`ValidTrainParams`] from [`TrainParams::check`], which training takes;
+//! - [`TrainData`] (sequences in data units, `T x D`), checked by
+//!   [`TrainData::validate`]; [`case1`] makes the paper's Case 1;
+//! - [`Trainer`]: Algorithm 1 or batch schedule, SGD or Adam, a progress
+//!   callback that can stop it, resumable via [`Model`] + [`TrainState`];
+//! - [`Model`]: network, channels, sequence ids and [`Normalization`], saved
+//!   as `model.safetensors`; [`evaluate`] gives per-sequence RMSE and
+//!   predictions in model and data units;
+//! - [`Network`]: the generic (f32/f64) forward and backward passes.
+//!
+//! ```
+//! use std::ops::ControlFlow;
+//! use mtdata_learner::{case1, evaluate, ModelKind, Preset, TrainOverlay, Trainer};
+//!
+//! let mut params = Preset::Case1.params(ModelKind::Mtgru);
+//! params.apply(&TrainOverlay::from_toml("fast = 8\nepochs = 1\nmax_iter = 3\n")?);
+//! let data = case1();
+//! let mut trainer = Trainer::new(params.check()?, &data, None)?;
+//! let report = trainer.run(|p| {
+//!     assert!(p.loss.is_finite());
+//!     ControlFlow::Continue(())
+//! })?;
+//! assert!(report.finished && report.curve.len() == 2);
+//! let model = trainer.model();
+//! let evals = evaluate(&model, &data, 0.0)?; // open loop
+//! assert_eq!(evals[1].sequence, "seq2");
+//! # Ok::<(), mtdata_learner::Error>(())
+//! ```
+
+pub mod case1;
+pub mod data;
+pub mod error;
+pub mod float;
+mod kernels;
+pub mod layout;
+mod mtgru;
+mod mtrnn;
+pub mod network;
+pub mod normalize;
+pub mod params;
+pub mod preset;
+
+pub use case1::case1;
+pub use data::{SequenceData, TrainData};
+pub use error::{Error, Result};
+pub use float::Float;
+pub use layout::{Layout, Sizes, TensorSpec};
+pub use network::{NetSpec, Network, Workspace};
+pub use normalize::{ChannelNorm, Normalization};
+pub use params::{
+    ModelKind, NormalizeMode, OptimizerKind, Schedule, TrainOverlay, TrainParams, ValidTrainParams,
+};
+pub use preset::Preset;
+pub mod checkpoint;
+pub mod eval;
+pub mod optim;
+pub mod train;
+
+pub use checkpoint::Model;
+pub use eval::{SequenceEval, evaluate};
+pub use optim::OptimizerState;
+pub use train::{CurveRow, Position, Progress, TrainReport, TrainState, Trainer};

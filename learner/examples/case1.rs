@@ -1,0 +1,132 @@
+//! Times GD steps and trains the paper's Case 1, for measuring the learner.
+//!
+//! ```text
+//! cargo run --release -p mtdata-learner --example case1 -- bench [--case case1|case2] [--steps N]
+//! cargo run --release -p mtdata-learner --example case1 -- fit --model mtgru --schedule batch \
+//!     --optimizer adam --lr 1e-3 [--steps 5000] [--epochs 30] [--threads 2]
+//! ```
+#![allow(clippy::unwrap_used)]
+
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+use mtdata_learner::{
+    ModelKind, NetSpec, Network, OptimizerKind, OptimizerState, Preset, Sizes, TrainOverlay,
+    Trainer, case1, evaluate,
+};
+use nalgebra::DMatrix;
+
+fn arg<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|i| args.get(i + 1))
+        .map(String::as_str)
+}
+
+fn bench(args: &[String]) {
+    let case = arg(args, "--case").unwrap_or("case1");
+    let steps: usize = arg(args, "--steps").map_or(300, |s| s.parse().unwrap());
+    let (d, f, s) = if case == "case2" {
+        (43, 450, 8)
+    } else {
+        (2, 100, 5)
+    };
+    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+        let spec = NetSpec {
+            kind,
+            sizes: Sizes {
+                input: d,
+                fast: f,
+                slow: s,
+                sequences: 1,
+            },
+            tau_fast: 1.0,
+            tau_slow: 20.0,
+        };
+        let mut net = Network::<f32>::init(spec, 0);
+        let x = DMatrix::from_fn(d, 100, |c, t| 0.9 * ((t as f32) * 0.1 + c as f32).sin());
+        let params = Preset::Case1.params(kind).check().unwrap();
+        let mut opt = OptimizerState::new(OptimizerKind::Sgd, net.params().len());
+        let mut ws = net.workspace(100);
+        let mut grad = vec![0.0f32; net.params().len()];
+        let mut times = Vec::new();
+        for i in 0..steps + 20 {
+            let t0 = Instant::now();
+            net.forward(&mut ws, &x, Some(0), 0.9).unwrap();
+            grad.fill(0.0);
+            net.backward(&mut ws, &x, Some(0), 0.9, true, &mut grad)
+                .unwrap();
+            opt.update(&params, net.params_mut(), &mut grad);
+            if i >= 20 {
+                times.push(t0.elapsed().as_secs_f64() * 1e3);
+            }
+        }
+        times.sort_by(f64::total_cmp);
+        println!(
+            "{case} {}: ms per GD step median {:.4} min {:.4} max {:.4} ({} steps, T = 100)",
+            kind.as_str(),
+            times[times.len() / 2],
+            times[0],
+            times[times.len() - 1],
+            times.len()
+        );
+    }
+}
+
+fn fit(args: &[String]) {
+    let kind = match arg(args, "--model").unwrap_or("mtgru") {
+        "mtrnn" => ModelKind::Mtrnn,
+        _ => ModelKind::Mtgru,
+    };
+    let mut p = Preset::Case1.params(kind);
+    let mut toml = String::new();
+    for key in ["schedule", "optimizer"] {
+        if let Some(v) = arg(args, &format!("--{key}")) {
+            toml += &format!("{key} = \"{v}\"\n");
+        }
+    }
+    for key in [
+        "lr", "steps", "epochs", "threads", "seed", "alpha", "clip", "max_iter",
+    ] {
+        if let Some(v) = arg(args, &format!("--{key}")) {
+            toml += &format!("{key} = {v}\n");
+        }
+    }
+    p.apply(&TrainOverlay::from_toml(&toml).unwrap());
+    let params = p.check().unwrap();
+    let data = case1();
+    let mut trainer = Trainer::new(params.clone(), &data, None).unwrap();
+    let t0 = Instant::now();
+    let report = trainer.run(|_| ControlFlow::Continue(())).unwrap();
+    let secs = t0.elapsed().as_secs_f64();
+    let every = (report.curve.len() / 20).max(1);
+    for (i, r) in report.curve.iter().enumerate() {
+        if i % every == 0 || i + 1 == report.curve.len() || r.epoch < 1 {
+            println!(
+                "epoch {:5} {:4} iters {:5} loss {:.6} rmse {:.5}",
+                r.epoch, r.sequence, r.iterations, r.loss, r.rmse
+            );
+        }
+    }
+    let model = trainer.model();
+    for alpha in [params.alpha, 0.0] {
+        for e in evaluate(&model, &data, alpha).unwrap() {
+            println!(
+                "eval alpha {alpha}: {} loss {:.6} rmse {:.5}",
+                e.sequence, e.loss, e.rmse
+            );
+        }
+    }
+    println!("{} updates in {secs:.2} s", trainer.state().optimizer.step);
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    match args.get(1).map(String::as_str) {
+        Some("bench") => bench(&args),
+        Some("fit") => fit(&args),
+        _ => eprintln!(
+            "usage: case1 bench [--case case1|case2] | fit [--model ..] [--schedule ..] ..."
+        ),
+    }
+}

@@ -1,0 +1,343 @@
+//! `model.safetensors` (the trained model) and `optimizer.safetensors` (what
+//! `--resume` needs besides it), written atomically.
+//!
+//! Tensors are f32, named as in the layout, row-major with shape
+//! `[to, from]` (biases `[to]`, `slow_init` `[sequences, S]`). Metadata
+//! (all strings): `format`, `model`, `tau_fast`, `tau_slow`, `alpha`,
+//! `input`, `fast`, `slow`, `channels` and `sequences` (JSON lists; the
+//! latter in `slow_init` row order) and `normalization` (JSON list of
+//! `{channel, offset, scale}`, `model = (data - offset) * scale`).
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::Path;
+
+use safetensors::{Dtype, SafeTensors, tensor::TensorView};
+
+use crate::error::{Error, Result};
+use crate::layout::Sizes;
+use crate::network::{NetSpec, Network};
+use crate::normalize::Normalization;
+use crate::optim::OptimizerState;
+use crate::params::{ModelKind, OptimizerKind};
+use crate::train::{Position, TrainState};
+
+/// Value of the `format` metadata key.
+pub const FORMAT: &str = "mtdata-learner/1";
+
+/// A trained network with what it needs to be used on data.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// Weights and settings.
+    pub network: Network<f32>,
+    /// Mixing ratio it was trained at.
+    pub alpha: f64,
+    /// Channel names, in input order.
+    pub channels: Vec<String>,
+    /// Training sequence ids, in `slow_init` row order.
+    pub sequences: Vec<String>,
+    /// Data units to model units.
+    pub normalization: Normalization,
+}
+
+fn f32_bytes(v: impl Iterator<Item = f32>) -> Vec<u8> {
+    v.flat_map(f32::to_le_bytes).collect()
+}
+
+fn json<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_string(v).unwrap_or_default()
+}
+
+/// Serialises named tensors (shape, little-endian f32 bytes) and metadata.
+fn to_safetensors(
+    tensors: &[(String, Vec<usize>, Vec<u8>)],
+    meta: HashMap<String, String>,
+    path: &Path,
+) -> Result<Vec<u8>> {
+    let views = tensors
+        .iter()
+        .map(|(name, shape, bytes)| {
+            Ok((
+                name.as_str(),
+                TensorView::new(Dtype::F32, shape.clone(), bytes)?,
+            ))
+        })
+        .collect::<std::result::Result<Vec<_>, safetensors::SafeTensorError>>()
+        .map_err(|e| bad(path, e.to_string()))?;
+    safetensors::serialize(views, Some(meta)).map_err(|e| bad(path, e.to_string()))
+}
+
+fn bad(path: &Path, message: String) -> Error {
+    Error::Checkpoint {
+        message,
+        path: path.to_path_buf(),
+    }
+}
+
+/// Writes `bytes` to a temporary file beside `path`, then renames it over
+/// `path`, so a reader (or a Ctrl-C) never sees a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let io = |action, error| Error::Io {
+        action,
+        error,
+        path: path.to_path_buf(),
+    };
+    let mut tmp =
+        tempfile::NamedTempFile::new_in(dir).map_err(|e| io("create a temporary file for", e))?;
+    tmp.write_all(bytes).map_err(|e| io("write", e))?;
+    tmp.as_file().sync_all().map_err(|e| io("sync", e))?;
+    tmp.persist(path).map_err(|e| io("replace", e.error))?;
+    Ok(())
+}
+
+fn read(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|error| Error::Io {
+        action: "read checkpoint",
+        error,
+        path: path.to_path_buf(),
+    })
+}
+
+fn meta_get<'a>(meta: &'a HashMap<String, String>, key: &str, path: &Path) -> Result<&'a str> {
+    meta.get(key)
+        .map(String::as_str)
+        .ok_or_else(|| bad(path, format!("metadata key `{key}` is missing")))
+}
+
+fn meta_parse<T: std::str::FromStr>(
+    meta: &HashMap<String, String>,
+    key: &str,
+    path: &Path,
+) -> Result<T> {
+    let v = meta_get(meta, key, path)?;
+    v.parse().map_err(|_| {
+        bad(
+            path,
+            format!("metadata `{key}` = {v:?} is not a valid number"),
+        )
+    })
+}
+
+fn meta_json<T: serde::de::DeserializeOwned>(
+    meta: &HashMap<String, String>,
+    key: &str,
+    path: &Path,
+) -> Result<T> {
+    let v = meta_get(meta, key, path)?;
+    serde_json::from_str(v).map_err(|e| {
+        bad(
+            path,
+            format!("metadata `{key}` is not the expected JSON: {e}"),
+        )
+    })
+}
+
+/// Reads an f32 tensor with the expected shape.
+fn tensor_f32(st: &SafeTensors, name: &str, shape: &[usize], path: &Path) -> Result<Vec<f32>> {
+    let t = st
+        .tensor(name)
+        .map_err(|_| bad(path, format!("tensor `{name}` is missing")))?;
+    if t.dtype() != Dtype::F32 || t.shape() != shape {
+        return Err(bad(
+            path,
+            format!(
+                "tensor `{name}` is {:?} {:?}, expected F32 {shape:?}",
+                t.dtype(),
+                t.shape()
+            ),
+        ));
+    }
+    Ok(t.data()
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect())
+}
+
+impl Model {
+    /// The safetensors bytes of this model (`path` only names errors).
+    pub fn to_bytes(&self, path: &Path) -> Result<Vec<u8>> {
+        let net = &self.network;
+        let spec = net.spec();
+        let params = net.params();
+        let tensors: Vec<_> = net
+            .layout()
+            .tensors
+            .iter()
+            .map(|t| {
+                // Column-major storage to row-major file order.
+                let v = (0..t.rows)
+                    .flat_map(|r| (0..t.cols).map(move |c| params[t.offset + c * t.rows + r]));
+                (t.name.clone(), t.shape(), f32_bytes(v))
+            })
+            .collect();
+        let meta: HashMap<String, String> = [
+            ("format", FORMAT.to_string()),
+            ("model", spec.kind.as_str().to_string()),
+            ("tau_fast", spec.tau_fast.to_string()),
+            ("tau_slow", spec.tau_slow.to_string()),
+            ("alpha", self.alpha.to_string()),
+            ("input", spec.sizes.input.to_string()),
+            ("fast", spec.sizes.fast.to_string()),
+            ("slow", spec.sizes.slow.to_string()),
+            ("channels", json(&self.channels)),
+            ("sequences", json(&self.sequences)),
+            ("normalization", json(&self.normalization)),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        to_safetensors(&tensors, meta, path)
+    }
+
+    /// Saves as `path` (normally `RUN/model.safetensors`), atomically.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        write_atomic(path, &self.to_bytes(path)?)
+    }
+
+    /// Loads a model saved by [`Self::save`].
+    pub fn load(path: &Path) -> Result<Self> {
+        Self::from_bytes(&read(path)?, path)
+    }
+
+    /// Parses safetensors bytes (`path` only names errors).
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self> {
+        let st = SafeTensors::deserialize(bytes).map_err(|e| bad(path, e.to_string()))?;
+        let (_, header) =
+            SafeTensors::read_metadata(bytes).map_err(|e| bad(path, e.to_string()))?;
+        let meta = header.metadata().clone().unwrap_or_default();
+        let kind = match meta_get(&meta, "model", path)? {
+            "mtrnn" => ModelKind::Mtrnn,
+            "mtgru" => ModelKind::Mtgru,
+            other => {
+                return Err(bad(
+                    path,
+                    format!("metadata `model` = {other:?}, expected \"mtrnn\" or \"mtgru\""),
+                ));
+            }
+        };
+        let channels: Vec<String> = meta_json(&meta, "channels", path)?;
+        let sequences: Vec<String> = meta_json(&meta, "sequences", path)?;
+        let normalization: Normalization = meta_json(&meta, "normalization", path)?;
+        if normalization.channels.len() != channels.len() {
+            return Err(bad(
+                path,
+                "`normalization` and `channels` differ in length".into(),
+            ));
+        }
+        let sizes = Sizes {
+            input: meta_parse(&meta, "input", path)?,
+            fast: meta_parse(&meta, "fast", path)?,
+            slow: meta_parse(&meta, "slow", path)?,
+            sequences: sequences.len(),
+        };
+        if sizes.input != channels.len() {
+            return Err(bad(
+                path,
+                format!("`input` = {} but {} channels", sizes.input, channels.len()),
+            ));
+        }
+        let spec = NetSpec {
+            kind,
+            sizes,
+            tau_fast: meta_parse(&meta, "tau_fast", path)?,
+            tau_slow: meta_parse(&meta, "tau_slow", path)?,
+        };
+        let mut network = Network::<f32>::zeros(spec);
+        let layout = network.layout().clone();
+        for t in &layout.tensors {
+            let v = tensor_f32(&st, &t.name, &t.shape(), path)?;
+            let p = network.params_mut();
+            for r in 0..t.rows {
+                for c in 0..t.cols {
+                    p[t.offset + c * t.rows + r] = v[r * t.cols + c];
+                }
+            }
+        }
+        Ok(Self {
+            network,
+            alpha: meta_parse(&meta, "alpha", path)?,
+            channels,
+            sequences,
+            normalization,
+        })
+    }
+}
+
+impl TrainState {
+    /// Saves as `path` (normally `RUN/optimizer.safetensors`), atomically:
+    /// tensors `adam.m`, `adam.v` (flat, layout order; Adam only) and the
+    /// counters as metadata.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let o = &self.optimizer;
+        let mut tensors = Vec::new();
+        if o.kind == OptimizerKind::Adam {
+            tensors.push((
+                "adam.m".to_string(),
+                vec![o.m.len()],
+                f32_bytes(o.m.iter().copied()),
+            ));
+            tensors.push((
+                "adam.v".to_string(),
+                vec![o.v.len()],
+                f32_bytes(o.v.iter().copied()),
+            ));
+        }
+        let meta: HashMap<String, String> = [
+            ("format", FORMAT.to_string()),
+            ("optimizer", json(&o.kind).trim_matches('"').to_string()),
+            ("step", o.step.to_string()),
+            ("position", json(&self.position)),
+            ("wall_ms", self.wall_ms.to_string()),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        write_atomic(path, &to_safetensors(&tensors, meta, path)?)
+    }
+
+    /// Loads a state saved by [`Self::save`].
+    pub fn load(path: &Path) -> Result<Self> {
+        let bytes = read(path)?;
+        let st = SafeTensors::deserialize(&bytes).map_err(|e| bad(path, e.to_string()))?;
+        let (_, header) =
+            SafeTensors::read_metadata(&bytes).map_err(|e| bad(path, e.to_string()))?;
+        let meta = header.metadata().clone().unwrap_or_default();
+        let kind = match meta_get(&meta, "optimizer", path)? {
+            "sgd" => OptimizerKind::Sgd,
+            "adam" => OptimizerKind::Adam,
+            other => {
+                return Err(bad(
+                    path,
+                    format!("metadata `optimizer` = {other:?}, expected \"sgd\" or \"adam\""),
+                ));
+            }
+        };
+        let (m, v) = if kind == OptimizerKind::Adam {
+            let len = st
+                .tensor("adam.m")
+                .map(|t| t.shape().iter().product())
+                .unwrap_or(0);
+            (
+                tensor_f32(&st, "adam.m", &[len], path)?,
+                tensor_f32(&st, "adam.v", &[len], path)?,
+            )
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let position: Position = meta_json(&meta, "position", path)?;
+        Ok(Self {
+            optimizer: OptimizerState {
+                kind,
+                step: meta_parse(&meta, "step", path)?,
+                m,
+                v,
+            },
+            position,
+            wall_ms: meta_parse(&meta, "wall_ms", path)?,
+        })
+    }
+}

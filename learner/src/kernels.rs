@@ -1,0 +1,156 @@
+//! The few dense kernels the models need, on column-major slices.
+//!
+//! The recurrent matrix-vector products must run step by step; everything
+//! that can wait until the backward sweep is over (weight gradients) is one
+//! matrix product over all steps, which nalgebra hands to matrixmultiply's
+//! SIMD `sgemm`/`dgemm`.
+
+use nalgebra::{DMatrixView, DMatrixViewMut};
+
+use crate::float::Float;
+
+/// `y += W x` for column-major `W` (`y.len() x x.len()`): one axpy per
+/// column, which vectorises. (Blocking four columns per pass over `y` was
+/// measured slower here: the five-way zip defeats the vectoriser.)
+#[inline]
+pub(crate) fn gemv<T: Float>(y: &mut [T], w: &[T], x: &[T]) {
+    let rows = y.len();
+    for (col, &xj) in w.chunks_exact(rows).zip(x) {
+        for (yi, &wij) in y.iter_mut().zip(col) {
+            *yi += wij * xj;
+        }
+    }
+}
+
+/// `y += W^T g` for column-major `W` (`g.len() x y.len()`): one dot product
+/// per column of `W`.
+#[inline]
+pub(crate) fn gemv_t<T: Float>(y: &mut [T], w: &[T], g: &[T]) {
+    let rows = g.len();
+    for (yj, col) in y.iter_mut().zip(w.chunks_exact(rows)) {
+        *yj += dot(col, g);
+    }
+}
+
+/// Dot product with 8 independent partial sums, so that the compiler may
+/// keep them in SIMD lanes (a single accumulator would serialise the adds).
+#[inline]
+pub(crate) fn dot<T: Float>(a: &[T], b: &[T]) -> T {
+    let mut acc = [T::zero(); 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for l in 0..8 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let mut tail = T::zero();
+    for (&x, &y) in ra.iter().zip(rb) {
+        tail += x * y;
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
+}
+
+/// `dW += A B^T` with `A` (`rows x n`) and `B` (`cols x n`) column-major: the
+/// weight gradient summed over `n` steps in one product. When both sides
+/// exceed 5, nalgebra hands it to matrixmultiply (`B^T` is a strided view,
+/// not a copy); below that nalgebra falls back to a slow generic loop, so the
+/// thin shapes (`F x D`, `F x S`, `S x F`, `D x F`) use [`thin_gemm`], and a
+/// short-and-wide `dW` goes through `scratch` as its transpose.
+pub(crate) fn grad_gemm<T: Float>(
+    dw: &mut [T],
+    rows: usize,
+    cols: usize,
+    a: &[T],
+    b: &[T],
+    n: usize,
+    scratch: &mut [T],
+) {
+    if n == 0 {
+        return;
+    }
+    const SMALL: usize = 5;
+    if rows > SMALL && cols > SMALL && n > SMALL {
+        let mut dw = DMatrixViewMut::from_slice(dw, rows, cols);
+        let a = DMatrixView::from_slice(&a[..rows * n], rows, n);
+        let bt = DMatrixView::from_slice_with_strides(&b[..cols * n], n, cols, cols, 1);
+        dw.gemm(T::one(), &a, &bt, T::one());
+    } else if cols <= rows {
+        thin_gemm(dw, rows, cols, a, b, n);
+    } else {
+        // dW^T (cols x rows) = B A^T, then added transposed.
+        let t = &mut scratch[..rows * cols];
+        t.fill(T::zero());
+        thin_gemm(t, cols, rows, b, a, n);
+        for j in 0..cols {
+            for i in 0..rows {
+                dw[j * rows + i] += t[i * cols + j];
+            }
+        }
+    }
+}
+
+/// `C += A B^T` for `C` (`rows x cols`) with few columns: each column of `C`
+/// (contiguous, `rows` long) gets `sum_t A[:, t] B[j, t]`, two steps at a time.
+fn thin_gemm<T: Float>(c: &mut [T], rows: usize, cols: usize, a: &[T], b: &[T], n: usize) {
+    let mut t = 0;
+    while t + 2 <= n {
+        let (a0, a1) = (
+            &a[t * rows..(t + 1) * rows],
+            &a[(t + 1) * rows..(t + 2) * rows],
+        );
+        let (b0, b1) = (
+            &b[t * cols..(t + 1) * cols],
+            &b[(t + 1) * cols..(t + 2) * cols],
+        );
+        for ((cj, &s0), &s1) in c.chunks_exact_mut(rows).zip(b0).zip(b1) {
+            for ((ci, &x0), &x1) in cj.iter_mut().zip(a0).zip(a1) {
+                *ci += x0 * s0 + x1 * s1;
+            }
+        }
+        t += 2;
+    }
+    if t < n {
+        let (a0, b0) = (&a[t * rows..(t + 1) * rows], &b[t * cols..(t + 1) * cols]);
+        for (cj, &s0) in c.chunks_exact_mut(rows).zip(b0) {
+            for (ci, &x0) in cj.iter_mut().zip(a0) {
+                *ci += x0 * s0;
+            }
+        }
+    }
+}
+
+/// `db += sum over columns of A` (`rows x n`): a bias gradient.
+pub(crate) fn add_col_sums<T: Float>(db: &mut [T], a: &[T], n: usize) {
+    let rows = db.len();
+    for col in a.chunks_exact(rows).take(n) {
+        for (b, &v) in db.iter_mut().zip(col) {
+            *b += v;
+        }
+    }
+}
+
+/// Logistic sigmoid.
+#[inline]
+pub(crate) fn sigmoid<T: Float>(x: T) -> T {
+    T::one() / (T::one() + (-x).exp())
+}
+
+/// Column `k` of a column-major buffer with `rows` rows.
+#[inline]
+pub(crate) fn col<T>(buf: &[T], rows: usize, k: usize) -> &[T] {
+    &buf[k * rows..(k + 1) * rows]
+}
+
+/// Column `k` of a column-major buffer, mutable.
+#[inline]
+pub(crate) fn col_mut<T>(buf: &mut [T], rows: usize, k: usize) -> &mut [T] {
+    &mut buf[k * rows..(k + 1) * rows]
+}
+
+/// Column `k` (read) and column `k + 1` (write) of one buffer.
+#[inline]
+pub(crate) fn col_pair<T>(buf: &mut [T], rows: usize, k: usize) -> (&[T], &mut [T]) {
+    let (a, b) = buf.split_at_mut((k + 1) * rows);
+    (&a[k * rows..], &mut b[..rows])
+}

@@ -1,0 +1,293 @@
+//! A network's settings and flat parameters ([`Network`]), and the buffers a
+//! forward/backward pass reuses from step to step ([`Workspace`]).
+
+use nalgebra::DMatrix;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::float::Float;
+use crate::layout::{Layout, Sizes};
+use crate::params::ModelKind;
+use crate::{mtgru, mtrnn};
+
+/// What defines a network apart from its weights.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NetSpec {
+    /// Unit type.
+    pub kind: ModelKind,
+    /// Layer sizes.
+    pub sizes: Sizes,
+    /// Fast time constant.
+    pub tau_fast: f64,
+    /// Slow time constant.
+    pub tau_slow: f64,
+}
+
+/// An MTRNN or MTGRU with all its parameters in one flat vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Network<T> {
+    spec: NetSpec,
+    layout: Layout,
+    params: Vec<T>,
+}
+
+impl<T: Float> Network<T> {
+    /// All parameters 0.
+    pub fn zeros(spec: NetSpec) -> Self {
+        let layout = Layout::new(spec.kind, spec.sizes);
+        let params = vec![T::zero(); layout.len];
+        Self {
+            spec,
+            layout,
+            params,
+        }
+    }
+
+    /// MODEL.md's initialisation: every weight matrix N(0, 1/fan_in), biases
+    /// and `slow_init` 0. Draws in f64 from ChaCha8 seeded with `seed`, tensor
+    /// by tensor in layout order, column-major within a tensor, so f32 and
+    /// f64 networks from one seed hold the same values up to rounding.
+    pub fn init(spec: NetSpec, seed: u64) -> Self {
+        let mut net = Self::zeros(spec);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        for t in &net.layout.tensors {
+            let fan_in = t.fan_in();
+            if fan_in == 0 {
+                continue;
+            }
+            let std = 1.0 / (fan_in as f64).sqrt();
+            for v in &mut net.params[t.offset..t.offset + t.len()] {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                *v = T::of_f64(z * std);
+            }
+        }
+        net
+    }
+
+    /// A network from given parameters in layout order.
+    pub fn from_params(spec: NetSpec, params: Vec<T>) -> Result<Self> {
+        let layout = Layout::new(spec.kind, spec.sizes);
+        if params.len() != layout.len {
+            return Err(Error::Mismatch {
+                what: "parameter count",
+                model: layout.len.to_string(),
+                data: params.len().to_string(),
+            });
+        }
+        Ok(Self {
+            spec,
+            layout,
+            params,
+        })
+    }
+
+    /// Settings.
+    pub fn spec(&self) -> &NetSpec {
+        &self.spec
+    }
+    /// Tensor layout.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+    /// All parameters, in layout order.
+    pub fn params(&self) -> &[T] {
+        &self.params
+    }
+    /// All parameters, mutable.
+    pub fn params_mut(&mut self) -> &mut [T] {
+        &mut self.params
+    }
+
+    /// Tensor `i` of the layout, column-major.
+    #[inline]
+    pub fn tensor(&self, i: usize) -> &[T] {
+        let t = &self.layout.tensors[i];
+        &self.params[t.offset..t.offset + t.len()]
+    }
+
+    /// The same network in another float type.
+    pub fn cast<U: Float>(&self) -> Network<U> {
+        Network {
+            spec: self.spec,
+            layout: self.layout.clone(),
+            params: self.params.iter().map(|&v| U::of_f64(v.as_f64())).collect(),
+        }
+    }
+
+    /// Buffers for sequences of up to `max_steps` steps.
+    pub fn workspace(&self, max_steps: usize) -> Workspace<T> {
+        Workspace::new(self.spec.kind, self.spec.sizes, max_steps)
+    }
+
+    fn check_input(&self, ws: &Workspace<T>, x: &DMatrix<T>, row: Option<usize>) -> Result<()> {
+        let s = self.spec.sizes;
+        if x.nrows() != s.input {
+            return Err(Error::Mismatch {
+                what: "channels",
+                model: s.input.to_string(),
+                data: x.nrows().to_string(),
+            });
+        }
+        if x.ncols() < 2 || x.ncols() > ws.max_steps + 1 {
+            return Err(Error::Mismatch {
+                what: "sequence length (steps; workspace limit)",
+                model: format!("2..={}", ws.max_steps + 1),
+                data: x.ncols().to_string(),
+            });
+        }
+        if let Some(r) = row
+            && r >= s.sequences
+        {
+            return Err(Error::Mismatch {
+                what: "slow_init row",
+                model: format!("{} rows", s.sequences),
+                data: r.to_string(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Forward pass over `x` (`D x T`, model units, one column per step) from
+    /// `slow_init` row `row` (`None`: p = 0) at mixing ratio `alpha`. Returns
+    /// the loss (MSE over steps 1..T-1); the states stay in `ws` for
+    /// [`Self::backward`] and [`Workspace::prediction`].
+    pub fn forward(
+        &self,
+        ws: &mut Workspace<T>,
+        x: &DMatrix<T>,
+        row: Option<usize>,
+        alpha: T,
+    ) -> Result<T> {
+        self.check_input(ws, x, row)?;
+        self.gather_slow_init(ws, row);
+        let n = x.ncols() - 1;
+        ws.steps = n;
+        Ok(match self.spec.kind {
+            ModelKind::Mtrnn => mtrnn::forward(self, ws, x.as_slice(), n, alpha),
+            ModelKind::Mtgru => mtgru::forward(self, ws, x.as_slice(), n, alpha),
+        })
+    }
+
+    /// Backward pass after [`Self::forward`] with the same `x`, `row` and
+    /// `alpha`: adds the loss gradient to `grad` (layout order). The
+    /// `slow_init` row gets its gradient only when `learn_slow_init`.
+    pub fn backward(
+        &self,
+        ws: &mut Workspace<T>,
+        x: &DMatrix<T>,
+        row: Option<usize>,
+        alpha: T,
+        learn_slow_init: bool,
+        grad: &mut [T],
+    ) -> Result<()> {
+        self.check_input(ws, x, row)?;
+        if grad.len() != self.layout.len || ws.steps + 1 != x.ncols() {
+            return Err(Error::Mismatch {
+                what: "gradient length / steps of the last forward pass",
+                model: format!("{} / {}", self.layout.len, ws.steps + 1),
+                data: format!("{} / {}", grad.len(), x.ncols()),
+            });
+        }
+        let n = ws.steps;
+        match self.spec.kind {
+            ModelKind::Mtrnn => mtrnn::backward(self, ws, x.as_slice(), n, alpha, grad),
+            ModelKind::Mtgru => mtgru::backward(self, ws, x.as_slice(), n, alpha, grad),
+        }
+        if let (true, Some(r)) = (learn_slow_init, row) {
+            let si = &self.layout.tensors[self.layout.tensors.len() - 1];
+            let rows = si.rows;
+            for (k, &g) in ws.dp.iter().enumerate() {
+                grad[si.offset + k * rows + r] += g;
+            }
+        }
+        Ok(())
+    }
+
+    /// Copies `slow_init` row `row` (column-major `sequences x S`) into `ws.p`.
+    fn gather_slow_init(&self, ws: &mut Workspace<T>, row: Option<usize>) {
+        let si = &self.layout.tensors[self.layout.tensors.len() - 1];
+        for (k, p) in ws.p.iter_mut().enumerate() {
+            *p = match row {
+                Some(r) => self.params[si.offset + k * si.rows + r],
+                None => T::zero(),
+            };
+        }
+    }
+}
+
+/// Preallocated buffers of one forward/backward pass: activations of all
+/// steps (column `k` holds step `k - 1`; column 0 the initial state) and
+/// the backward sweep's per-step gradients, so a GD step allocates nothing.
+#[derive(Debug, Clone)]
+pub struct Workspace<T> {
+    pub(crate) max_steps: usize,
+    pub(crate) steps: usize,
+    pub(crate) p: Vec<T>,
+    pub(crate) dp: Vec<T>,
+    pub(crate) xt: Vec<T>,
+    pub(crate) y: Vec<T>,
+    pub(crate) hf: Vec<T>,
+    pub(crate) hs: Vec<T>,
+    pub(crate) uf: Vec<T>,
+    pub(crate) us: Vec<T>,
+    // MTGRU gates (forward): reset, update, candidate, reset * h.
+    pub(crate) gf: [Vec<T>; 4],
+    pub(crate) gs: [Vec<T>; 4],
+    // Gradients w.r.t. pre-activations; MTRNN uses index 0 only.
+    pub(crate) af: [Vec<T>; 3],
+    pub(crate) as_: [Vec<T>; 3],
+    pub(crate) gout: Vec<T>,
+    pub(crate) vf: [Vec<T>; 4],
+    pub(crate) vs: [Vec<T>; 4],
+    pub(crate) vd: Vec<T>,
+    // Transposed weight gradient of a short-and-wide tensor (max(D, S) x F).
+    pub(crate) scratch: Vec<T>,
+}
+
+impl<T: Float> Workspace<T> {
+    /// Buffers for a `kind` network with `sizes` and sequences of up to
+    /// `max_len` steps (predictions `max_len - 1`).
+    pub fn new(kind: ModelKind, sizes: Sizes, max_len: usize) -> Self {
+        let n = max_len.saturating_sub(1);
+        let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
+        let z = |len: usize| vec![T::zero(); len];
+        let gru = kind == ModelKind::Mtgru;
+        let if_gru = |len: usize| if gru { z(len) } else { Vec::new() };
+        let if_rnn = |len: usize| if gru { Vec::new() } else { z(len) };
+        Self {
+            max_steps: n,
+            steps: 0,
+            p: z(s),
+            dp: z(s),
+            xt: z(d * n),
+            y: z(d * (n + 1)),
+            hf: z(f * (n + 1)),
+            hs: z(s * (n + 1)),
+            uf: if_rnn(f * (n + 1)),
+            us: if_rnn(s * (n + 1)),
+            gf: std::array::from_fn(|_| if_gru(f * n)),
+            gs: std::array::from_fn(|_| if_gru(s * n)),
+            af: std::array::from_fn(|i| if i == 0 { z(f * n) } else { if_gru(f * n) }),
+            as_: std::array::from_fn(|i| if i == 0 { z(s * n) } else { if_gru(s * n) }),
+            gout: z(d * n),
+            vf: std::array::from_fn(|_| z(f)),
+            vs: std::array::from_fn(|_| z(s)),
+            vd: z(d),
+            scratch: z(d.max(s) * f.max(d).max(s)),
+        }
+    }
+
+    /// Prediction of step `t` (1..T-1) for channel `d` from the last forward pass.
+    pub fn prediction(&self, t: usize, d: usize) -> T {
+        let dim = self.vd.len();
+        self.y[t * dim + d]
+    }
+
+    /// Steps predicted by the last forward pass (T - 1).
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+}

@@ -1,0 +1,84 @@
+//! Parameter updates: SGD, Adam, and global-norm clipping, on the flat
+//! parameter and gradient vectors.
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::{OptimizerKind, ValidTrainParams};
+
+/// Everything an optimiser carries from step to step (saved for `--resume`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OptimizerState {
+    /// Update rule the state belongs to.
+    pub kind: OptimizerKind,
+    /// Updates applied so far (Adam's bias-correction counter).
+    pub step: u64,
+    /// Adam's first moments (empty for SGD).
+    pub m: Vec<f32>,
+    /// Adam's second moments (empty for SGD).
+    pub v: Vec<f32>,
+}
+
+impl OptimizerState {
+    /// Fresh state for `len` parameters.
+    pub fn new(kind: OptimizerKind, len: usize) -> Self {
+        let moments = if kind == OptimizerKind::Adam { len } else { 0 };
+        Self {
+            kind,
+            step: 0,
+            m: vec![0.0; moments],
+            v: vec![0.0; moments],
+        }
+    }
+
+    /// Clips `grad` to `params.clip` (global L2 norm, summed in f64) and
+    /// applies one update to `weights`. Returns the gradient norm before
+    /// clipping.
+    pub fn update(
+        &mut self,
+        params: &ValidTrainParams,
+        weights: &mut [f32],
+        grad: &mut [f32],
+    ) -> f64 {
+        let norm = grad
+            .iter()
+            .map(|&g| f64::from(g) * f64::from(g))
+            .sum::<f64>()
+            .sqrt();
+        if let Some(clip) = params.clip
+            && norm > clip
+        {
+            let s = (clip / norm) as f32;
+            grad.iter_mut().for_each(|g| *g *= s);
+        }
+        self.step += 1;
+        match self.kind {
+            OptimizerKind::Sgd => {
+                let lr = params.lr as f32;
+                for (w, &g) in weights.iter_mut().zip(grad.iter()) {
+                    *w -= lr * g;
+                }
+            }
+            OptimizerKind::Adam => {
+                let (b1, b2) = (params.adam_beta1, params.adam_beta2);
+                // Bias corrections in f64 (b^t underflows gracefully), then
+                // PyTorch's arrangement: w -= lr/bc1 * m / (sqrt(v)/sqrt(bc2) + eps).
+                let bc1 = 1.0 - b1.powf(self.step as f64);
+                let bc2 = 1.0 - b2.powf(self.step as f64);
+                let step_size = (params.lr / bc1) as f32;
+                let inv_sqrt_bc2 = (1.0 / bc2.sqrt()) as f32;
+                let (b1, b2, eps) = (b1 as f32, b2 as f32, params.adam_eps as f32);
+                for (((w, &g), m), v) in weights
+                    .iter_mut()
+                    .zip(grad.iter())
+                    .zip(&mut self.m)
+                    .zip(&mut self.v)
+                {
+                    *m = b1 * *m + (1.0 - b1) * g;
+                    *v = b2 * *v + (1.0 - b2) * g * g;
+                    *w -= step_size * *m / (v.sqrt() * inv_sqrt_bc2 + eps);
+                }
+            }
+        }
+        norm
+    }
+}

@@ -1,0 +1,148 @@
+//! Central finite-difference checks of the hand-written BPTT, in f64, on
+//! tiny networks (D = 3, F = 4, S = 2, T = 6), for every parameter of every
+//! tensor (slow_init included), both models, alpha in {0, 0.5, 0.9},
+//! tau_s in {1, 5} (and tau_f in {1, 2}, so the fast leak is covered too).
+//!
+//! Relative error of one parameter: |a - n| / max(|a| + |n|, 1e-8), with `a`
+//! the analytic and `n` the numerical derivative. `n` is the fourth-order
+//! central difference (-L(+2h) + 8 L(+h) - 8 L(-h) + L(-2h)) / 12h with
+//! h = 1e-3: the two-point one at h = 1e-5 leaves ~3e-12 of round-off
+//! (eps * L / h), which is already 2e-6 relative on the smallest derivatives
+//! here (~1e-6). The floor only matters for derivatives that are zero in
+//! both, where it turns the error into an absolute one.
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)]
+
+mod common;
+
+use mtdata_learner::{ModelKind, Sizes};
+
+const SIZES: Sizes = Sizes {
+    input: 3,
+    fast: 4,
+    slow: 2,
+    sequences: 2,
+};
+
+/// Max relative error over every parameter, and the tensor where it occurs.
+fn max_error(kind: ModelKind, alpha: f64, tau_fast: f64, tau_slow: f64) -> (f64, String) {
+    max_error_at(kind, SIZES, 6, alpha, tau_fast, tau_slow)
+}
+
+fn max_error_at(
+    kind: ModelKind,
+    sizes: Sizes,
+    steps: usize,
+    alpha: f64,
+    tau_fast: f64,
+    tau_slow: f64,
+) -> (f64, String) {
+    let mut net = common::random_net(kind, sizes, tau_fast, tau_slow, 7, 0.8);
+    let x = common::random_seq(sizes.input, steps, 11);
+    let row = Some(1);
+    let mut ws = net.workspace(steps);
+    let mut grad = vec![0.0; net.params().len()];
+    net.forward(&mut ws, &x, row, alpha).unwrap();
+    net.backward(&mut ws, &x, row, alpha, true, &mut grad)
+        .unwrap();
+    let h = 1e-3;
+    let mut worst = (0.0, String::new());
+    let tensors = net.layout().tensors.clone();
+    for t in &tensors {
+        for i in t.offset..t.offset + t.len() {
+            let orig = net.params()[i];
+            let mut at = |delta: f64| {
+                net.params_mut()[i] = orig + delta;
+                net.forward(&mut ws, &x, row, alpha).unwrap()
+            };
+            let (p2, p1, m1, m2) = (at(2.0 * h), at(h), at(-h), at(-2.0 * h));
+            net.params_mut()[i] = orig;
+            // Differences first: summed as written, 7L - 8L + L rounds to ~1e-16
+            // even when the loss does not depend on the parameter at all.
+            let numeric = ((m2 - p2) + 8.0 * (p1 - m1)) / (12.0 * h);
+            let analytic = grad[i];
+            let rel = (analytic - numeric).abs() / (analytic.abs() + numeric.abs()).max(1e-8);
+            if rel > worst.0 {
+                worst = (
+                    rel,
+                    format!(
+                        "{}[{}] analytic {analytic:e} numeric {numeric:e}",
+                        t.name,
+                        i - t.offset
+                    ),
+                );
+            }
+        }
+    }
+    worst
+}
+
+fn check(kind: ModelKind) {
+    let mut overall: f64 = 0.0;
+    for alpha in [0.0, 0.5, 0.9] {
+        for tau_slow in [1.0, 5.0] {
+            for tau_fast in [1.0, 2.0] {
+                let (err, at) = max_error(kind, alpha, tau_fast, tau_slow);
+                println!(
+                    "{kind:?} alpha {alpha} tau_f {tau_fast} tau_s {tau_slow}: max rel err {err:.3e} at {at}"
+                );
+                assert!(
+                    err < 1e-6,
+                    "{kind:?} alpha {alpha} tau_s {tau_slow}: {err:e} at {at}"
+                );
+                overall = overall.max(err);
+            }
+        }
+    }
+    println!("{kind:?}: overall max relative error {overall:.3e}");
+}
+
+#[test]
+fn mtrnn_gradient_matches_finite_differences() {
+    check(ModelKind::Mtrnn);
+}
+
+#[test]
+fn mtgru_gradient_matches_finite_differences() {
+    check(ModelKind::Mtgru);
+}
+
+/// The slow_init row of another sequence, and all of slow_init when it is
+/// not learned, get no gradient.
+#[test]
+fn slow_init_gradient_only_on_the_sequence_row() {
+    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+        let net = common::random_net(kind, SIZES, 1.0, 5.0, 3, 0.8);
+        let x = common::random_seq(3, 6, 5);
+        let si = net.layout().find("slow_init").unwrap().clone();
+        let mut ws = net.workspace(6);
+        for learn in [true, false] {
+            let mut grad = vec![0.0; net.params().len()];
+            net.forward(&mut ws, &x, Some(1), 0.5).unwrap();
+            net.backward(&mut ws, &x, Some(1), 0.5, learn, &mut grad)
+                .unwrap();
+            for k in 0..si.cols {
+                let g0 = grad[si.offset + k * si.rows];
+                let g1 = grad[si.offset + k * si.rows + 1];
+                assert_eq!(g0, 0.0);
+                assert_eq!(g1 != 0.0, learn, "{kind:?} learn {learn}");
+            }
+        }
+    }
+}
+
+/// Sizes above 5 route the weight gradients through nalgebra's gemm
+/// (matrixmultiply) instead of the thin kernels the tiny nets use.
+#[test]
+fn gradient_through_the_gemm_path() {
+    let sizes = Sizes {
+        input: 7,
+        fast: 8,
+        slow: 6,
+        sequences: 2,
+    };
+    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+        let (err, at) = max_error_at(kind, sizes, 9, 0.9, 1.0, 5.0);
+        println!("{kind:?} D 7 F 8 S 6 T 9: max rel err {err:.3e} at {at}");
+        assert!(err < 1e-6, "{kind:?}: {err:e} at {at}");
+    }
+}
