@@ -35,6 +35,14 @@ pub enum Error {
         /// Why (in the message, so not also a `source`).
         error: mtdata_align::Error,
     },
+    /// Channels asked for (or needed by a model) that a dataset lacks.
+    #[error("{problem}: {}", path.display())]
+    Channels {
+        /// The dataset.
+        path: PathBuf,
+        /// What is missing, and what there is.
+        problem: String,
+    },
     /// The layout needs a port that the session lacks.
     #[error("layout group `{group}` needs a port matching `{glob}`, but the session has none; found: {found}. Fix the group's yarp_port glob in the layout, or record that port: {}", input.display())]
     MissingPort {

@@ -34,6 +34,7 @@ pub mod dataset;
 pub mod error;
 pub mod inspect;
 pub mod layout;
+pub mod learn;
 pub mod samples;
 
 pub use error::{Error, Result};

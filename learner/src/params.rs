@@ -149,18 +149,14 @@ pub struct TrainOverlay {
 impl TrainOverlay {
     /// Parses a TOML config (unknown keys are errors).
     pub fn from_toml(text: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| Error::Config {
-            message: e.to_string(),
-        })
+        toml::from_str(text).map_err(|e| config_error(text, &e))
     }
 }
 
 impl TrainParams {
     /// Parses a resolved `config.toml` (every field required).
     pub fn from_toml(text: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| Error::Config {
-            message: e.to_string(),
-        })
+        toml::from_str(text).map_err(|e| config_error(text, &e))
     }
 
     /// Serialises as TOML (the run's `config.toml`).
@@ -287,5 +283,19 @@ impl std::ops::Deref for ValidTrainParams {
     type Target = TrainParams;
     fn deref(&self) -> &TrainParams {
         &self.0
+    }
+}
+
+/// A one-line config error: `line L, column C: message`. The parser's own
+/// Display spans several lines with a source excerpt, which does not fit the
+/// CLI's one error line.
+fn config_error(text: &str, e: &toml::de::Error) -> Error {
+    let start = e.span().map_or(0, |s| s.start).min(text.len());
+    let before = text.get(..start).unwrap_or("");
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    let message = e.message().trim().replace('\n', " ");
+    Error::Config {
+        message: format!("line {line}, column {column}: {message}"),
     }
 }

@@ -1,8 +1,13 @@
 //! Clap types and the dispatch; one file per subcommand, each with `run`.
 
 mod bench;
+mod doctor;
+mod eval;
 mod ingest;
 mod inspect;
+mod run_dir;
+mod synth;
+mod train;
 mod vocab;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +31,10 @@ enum Command {
     Ingest(ingest::Args),
     Inspect(inspect::Args),
     Vocab(vocab::Args),
+    Synth(synth::Args),
+    Train(train::Args),
+    Eval(eval::Args),
+    Doctor(doctor::Args),
     Bench(bench::Args),
 }
 
@@ -35,6 +44,10 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Ingest(args) => ingest::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Vocab(args) => vocab::run(args),
+        Command::Synth(args) => synth::run(args),
+        Command::Train(args) => train::run(args),
+        Command::Eval(args) => eval::run(args),
+        Command::Doctor(args) => doctor::run(args),
         Command::Bench(args) => bench::run(args),
     }
 }

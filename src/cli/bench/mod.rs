@@ -47,7 +47,7 @@ struct ParseArgs {
     json: bool,
 }
 
-const READ_CSV_PY: &str = include_str!("../../bench/read_csv.py");
+const READ_CSV_PY: &str = include_str!("../../../bench/read_csv.py");
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.which {

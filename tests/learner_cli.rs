@@ -1,0 +1,242 @@
+#![allow(clippy::unwrap_used)]
+//! `mtdata synth`, `train` and `eval` as the real binary: the run folder,
+//! the `eval --json` contract, exact resume, and malformed datasets rejected
+//! before training with one clear error line.
+//!
+//! Networks here are small (a few units, a few steps) so the debug build
+//! runs them in seconds; the paper-sized runs are in the README.
+
+use std::fs;
+use std::path::Path;
+use std::process::{Command, Output};
+
+use mtdata::dataset::{Dataset, Sequence};
+
+fn mtdata(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+fn ok(out: Output) -> String {
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn fails(out: Output) -> String {
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("error: "), "{err}");
+    err
+}
+
+const SMALL: [&str; 6] = ["--fast", "6", "--slow", "2", "--max-iter", "5"];
+
+fn train(dir: &Path, extra: &[&str]) -> String {
+    let mut args = vec!["train", "c1.parquet"];
+    args.extend_from_slice(&SMALL);
+    if !extra.contains(&"--epochs") {
+        args.extend_from_slice(&["--epochs", "2"]);
+    }
+    args.extend_from_slice(extra);
+    ok(mtdata(&args, dir))
+}
+
+fn case1(dir: &Path) {
+    let out = ok(mtdata(&["synth", "case1", "-o", "c1.parquet"], dir));
+    assert!(out.contains("2 sequences, 200 rows"), "{out}");
+}
+
+#[test]
+fn synth_writes_case1_with_the_singularity_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    case1(dir.path());
+    let dataset = Dataset::read(&dir.path().join("c1.parquet")).unwrap();
+    assert_eq!(dataset.channels, ["case1.x1", "case1.x2"]);
+    let seq2 = &dataset.sequences[1];
+    // Step 50 is t = 0: x2 = (3/2)(1) - 0.5 = 1 exactly, not NaN.
+    assert_eq!(seq2.values[50 * 2 + 1], 1.0);
+    assert!(seq2.values.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn train_writes_the_run_folder_and_eval_reports_every_sequence() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    case1(d);
+    let out = train(d, &["--model", "mtgru", "-o", "run"]);
+    assert!(
+        out.contains("trained mtgru in run: 2 sequences, 20 GD steps"),
+        "{out}"
+    );
+    for file in [
+        "model.safetensors",
+        "optimizer.safetensors",
+        "config.toml",
+        "curve.csv",
+        "metrics.json",
+    ] {
+        assert!(d.join("run").join(file).is_file(), "{file}");
+    }
+    let curve = fs::read_to_string(d.join("run/curve.csv")).unwrap();
+    assert!(
+        curve.starts_with("epoch,sequence,iterations,loss,rmse,wall_ms\n"),
+        "{curve}"
+    );
+    assert_eq!(curve.lines().count(), 1 + 2 * 2);
+    let config = fs::read_to_string(d.join("run/config.toml")).unwrap();
+    assert!(
+        config.contains("model = \"mtgru\"") && config.contains("fast = 6"),
+        "{config}"
+    );
+
+    let json: serde_json::Value =
+        serde_json::from_str(&ok(mtdata(&["eval", "run", "c1.parquet", "--json"], d))).unwrap();
+    assert_eq!(json["model"], "mtgru");
+    let seqs = json["sequences"].as_array().unwrap();
+    assert_eq!(seqs.len(), 2);
+    assert_eq!(seqs[0]["sequence"], "seq1");
+    for s in seqs {
+        assert!(s["rmse"].as_f64().unwrap() > 0.0);
+        assert!(s["rmse_open_loop"].as_f64().unwrap() > 0.0);
+    }
+    // Predictions are a dataset with the source's sequences and channels.
+    ok(mtdata(
+        &["eval", "run", "c1.parquet", "--predictions", "p.parquet"],
+        d,
+    ));
+    let p = Dataset::read(&d.join("p.parquet")).unwrap();
+    assert_eq!(p.channels, ["case1.x1", "case1.x2"]);
+    assert_eq!(p.sequences.len(), 2);
+    assert_eq!(p.sequences[0].len(), 100);
+}
+
+#[test]
+fn resume_continues_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    case1(d);
+    let adam = ["--optimizer", "adam", "--lr", "1e-3"];
+    train(d, &[&adam[..], &["--epochs", "4", "-o", "whole"]].concat());
+    train(d, &[&adam[..], &["--epochs", "2", "-o", "part"]].concat());
+    ok(mtdata(
+        &["train", "c1.parquet", "--resume", "part", "--epochs", "4"],
+        d,
+    ));
+    let eval = |run: &str| ok(mtdata(&["eval", run, "c1.parquet", "--json"], d));
+    assert_eq!(eval("whole"), eval("part"));
+    let rows = |run: &str| {
+        fs::read_to_string(d.join(run).join("curve.csv"))
+            .unwrap()
+            .lines()
+            .count()
+    };
+    assert_eq!(rows("whole"), rows("part"));
+}
+
+#[test]
+fn an_existing_run_is_not_overwritten_without_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    case1(d);
+    train(d, &["-o", "run"]);
+    let before = fs::read(d.join("run/model.safetensors")).unwrap();
+    let err = fails(mtdata(&["train", "c1.parquet", "-o", "run"], d));
+    assert!(
+        err.contains("already holds a run; continue it with --resume run"),
+        "{err}"
+    );
+    assert_eq!(fs::read(d.join("run/model.safetensors")).unwrap(), before);
+    train(d, &["-o", "run", "--force", "--seed", "7"]);
+    assert_ne!(fs::read(d.join("run/model.safetensors")).unwrap(), before);
+}
+
+#[test]
+fn bad_settings_fail_before_any_data_is_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // No dataset exists: the settings error must come first.
+    let err = fails(mtdata(
+        &["train", "missing.parquet", "--alpha", "1.5", "-o", "r"],
+        d,
+    ));
+    assert!(err.contains("`alpha` = 1.5"), "{err}");
+    fs::write(d.join("bad.toml"), "fast = 8\nlearning_rate = 0.1\n").unwrap();
+    let err = fails(mtdata(
+        &[
+            "train",
+            "missing.parquet",
+            "--config",
+            "bad.toml",
+            "-o",
+            "r",
+        ],
+        d,
+    ));
+    assert!(err.contains("learning_rate"), "{err}");
+    assert!(err.contains("bad.toml"), "{err}");
+    assert!(!d.join("r").exists());
+}
+
+fn write_dataset(dir: &Path, name: &str, sequences: Vec<Sequence>) {
+    let dataset = Dataset {
+        channels: vec!["a.x".to_owned(), "a.y".to_owned()],
+        sequences,
+        metadata: Vec::new(),
+    };
+    dataset.write(&dir.join(name)).unwrap();
+}
+
+fn seq(id: &str, values: Vec<f64>) -> Sequence {
+    let steps = values.len() / 2;
+    Sequence {
+        id: id.to_owned(),
+        command: None,
+        stamp_ns: (0..steps as i64).map(|k| k * 100_000_000).collect(),
+        values,
+    }
+}
+
+#[test]
+fn malformed_datasets_are_clear_errors_before_training() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_dataset(
+        d,
+        "nan.parquet",
+        vec![seq("s", vec![0.1, 0.2, f64::NAN, 0.3, 0.2, 0.1])],
+    );
+    let err = fails(mtdata(&["train", "nan.parquet", "-o", "r"], d));
+    assert!(
+        err.contains("s") && err.contains("a.x") && err.contains("step 1"),
+        "{err}"
+    );
+    write_dataset(d, "short.parquet", vec![seq("one", vec![0.1, 0.2])]);
+    let err = fails(mtdata(&["train", "short.parquet", "-o", "r"], d));
+    assert!(err.contains("one") && err.contains("1 step"), "{err}");
+    write_dataset(d, "ok.parquet", vec![seq("s", vec![0.1, 0.2, 0.3, 0.4])]);
+    let err = fails(mtdata(
+        &["train", "ok.parquet", "--channels", "head", "-o", "r"],
+        d,
+    ));
+    assert!(
+        err.contains("no channel or group `head`; the dataset has a.x, a.y"),
+        "{err}"
+    );
+    fs::write(d.join("junk.parquet"), b"not parquet").unwrap();
+    let err = fails(mtdata(&["train", "junk.parquet", "-o", "r"], d));
+    assert!(err.contains("junk.parquet"), "{err}");
+    assert!(!d.join("r").join("model.safetensors").exists());
+    // A model's channels must be in the dataset it is evaluated on.
+    case1(d);
+    train(d, &["-o", "run"]);
+    let err = fails(mtdata(&["eval", "run", "ok.parquet"], d));
+    assert!(err.contains("lacks: case1.x1, case1.x2"), "{err}");
+}
