@@ -43,6 +43,12 @@ pub enum Error {
         /// What is missing, and what there is.
         problem: String,
     },
+    /// Synthetic data that cannot be generated as asked.
+    #[error("synth: {problem}")]
+    Synth {
+        /// What is wrong and how to fix it.
+        problem: String,
+    },
     /// The layout needs a port that the session lacks.
     #[error("layout group `{group}` needs a port matching `{glob}`, but the session has none; found: {found}. Fix the group's yarp_port glob in the layout, or record that port: {}", input.display())]
     MissingPort {

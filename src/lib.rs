@@ -32,6 +32,7 @@ pub mod command;
 pub mod convert;
 pub mod dataset;
 pub mod error;
+pub mod icub_synth;
 pub mod inspect;
 pub mod layout;
 pub mod learn;

@@ -10,7 +10,7 @@ use std::path::Path;
 use crate::error::{Error, Result};
 
 /// SplitMix64: a fixed, well-known integer mix for reproducible jitter.
-fn mix(mut x: u64) -> u64 {
+pub(crate) fn mix(mut x: u64) -> u64 {
     x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
     x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -18,7 +18,7 @@ fn mix(mut x: u64) -> u64 {
 }
 
 /// A number in [-1, 1) from `(seed, i)`.
-fn noise(seed: u64, i: u64) -> f64 {
+pub(crate) fn noise(seed: u64, i: u64) -> f64 {
     (mix(seed.wrapping_mul(0x1_0000_0001) ^ i) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
 }
 

@@ -1,13 +1,28 @@
-//! `mtdata synth`: synthetic datasets from the paper.
+//! `mtdata synth`: synthetic datasets and recordings.
 
 use std::path::PathBuf;
 
+use mtdata::icub_synth::{SynthOptions, plan, write_yarp_sessions};
 use mtdata::learn::dataset_from;
+use mtdata_vocab::Vocab;
 
-/// Write a synthetic dataset in the same Parquet schema `mtdata ingest` writes.
+/// Write synthetic data: the paper's Case 1 as a dataset, or iCub demonstrations as
+/// yarpdatadumper sessions.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    which: Which,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Which {
+    Case1(Case1Args),
+    Icub(IcubArgs),
+}
+
+/// The paper's Case 1 (Eqs. 14-15) as a dataset in the ingest schema.
 ///
-/// case1: the paper's Case 1 (Eqs. 14-15): two sequences of 100 steps, channels
-/// case1.x1 and case1.x2, with t_k = (k - 50) / 50 * pi:
+/// Two sequences of 100 steps, channels case1.x1 and case1.x2, with t_k = (k - 50) / 50 * pi:
 ///   seq1: x1 = sin 2t,           x2 = sin t
 ///   seq2: x1 = sin 2t * cos 3t,  x2 = (sin 3t / 2t) (sin t / t) - 0.5
 /// (at t = 0 seq2's x2 takes its limit, 1.0). Stamps are 100 ms apart.
@@ -15,27 +30,66 @@ use mtdata::learn::dataset_from;
 /// Example: mtdata synth case1 -o case1.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {
-    /// Which dataset.
-    #[arg(value_enum)]
-    which: Which,
+struct Case1Args {
     /// The Parquet file to write.
     #[arg(short, long, value_name = "OUT.parquet")]
     output: PathBuf,
 }
 
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum Which {
-    Case1,
+/// Synthetic iCub demonstrations (SYNTHETIC, not recordings): one yarpdatadumper session
+/// per verb x object x location x repeat, read by `mtdata ingest` like real ones.
+///
+/// The head turns to the object's table location, the torso leans with the reach, the arm
+/// on the object's side runs the verb's primitive towards it (slide left/right sideways,
+/// touch/reach extend, push/pull forward/back, point with the index open, grasp closes the
+/// hand, lift closes then raises), the hand opens to the object's size, and the other arm
+/// rests. Head and arms at 100 Hz, torso at 50 Hz, with stamp jitter, dropped packets and
+/// sensor noise; everything from --seed. Each session has a command.txt ("please grasp
+/// the ball", aliases sometimes used), and DIR/demos.csv lists what each session shows.
+///
+/// Example: mtdata synth icub -o demos --verbs lift,push --objects ball,car --locations 2
+///          mtdata ingest demos/*/ -o demos.parquet
+#[derive(Debug, clap::Args)]
+#[command(verbatim_doc_comment)]
+struct IcubArgs {
+    /// The folder to write (refused if it exists, unless --force).
+    #[arg(short, long, value_name = "DIR")]
+    output: PathBuf,
+    /// Verbs, comma-separated, or all.
+    #[arg(long, default_value = "all", value_name = "LIST")]
+    verbs: String,
+    /// Objects (nouns), comma-separated, or all.
+    #[arg(long, default_value = "all", value_name = "LIST")]
+    objects: String,
+    /// Table locations, spread from the robot's left to its right.
+    #[arg(long, default_value_t = 6, value_name = "N")]
+    locations: usize,
+    /// Demonstrations per verb, object and location.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    repeats: usize,
+    /// Seed of the jitter, drops, noise, placements and wordings.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// A vocab TOML file giving the verbs and nouns (default: the shipped Table III).
+    #[arg(long, value_name = "FILE")]
+    vocab: Option<PathBuf>,
+    /// Replace DIR if it exists.
+    #[arg(long)]
+    force: bool,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let (data, name) = match args.which {
-        Which::Case1 => (mtdata_learner::case1(), "case1"),
-    };
+    match args.which {
+        Which::Case1(a) => case1(a),
+        Which::Icub(a) => icub(a),
+    }
+}
+
+fn case1(args: Case1Args) -> anyhow::Result<()> {
+    let data = mtdata_learner::case1();
     let metadata = vec![
         ("mtdata.version".to_owned(), mtdata::VERSION.to_owned()),
-        ("mtdata.synth".to_owned(), name.to_owned()),
+        ("mtdata.synth".to_owned(), "case1".to_owned()),
         (
             "mtdata.rate_hz".to_owned(),
             (1e9 / mtdata::learn::SYNTH_STEP_NS as f64).to_string(),
@@ -45,10 +99,42 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     dataset.write(&args.output)?;
     let rows: usize = dataset.sequences.iter().map(|s| s.len()).sum();
     println!(
-        "wrote {}: {name}, {} sequences, {rows} rows, channels {}",
+        "wrote {}: case1, {} sequences, {rows} rows, channels {}",
         args.output.display(),
         dataset.sequences.len(),
         dataset.channels.join(", ")
+    );
+    Ok(())
+}
+
+fn list(text: &str) -> Option<Vec<String>> {
+    (text.trim() != "all").then(|| text.split(',').map(|s| s.trim().to_owned()).collect())
+}
+
+fn icub(args: IcubArgs) -> anyhow::Result<()> {
+    let vocab = match &args.vocab {
+        Some(path) => Vocab::load(path)?,
+        None => Vocab::table3(),
+    };
+    let options = SynthOptions {
+        verbs: list(&args.verbs),
+        objects: list(&args.objects),
+        locations: args.locations,
+        repeats: args.repeats,
+        seed: args.seed,
+    };
+    let demos = plan(&vocab, &options)?;
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_message(format!("writing {} sessions", demos.len()));
+    write_yarp_sessions(&args.output, &demos, args.force)?;
+    bar.finish_and_clear();
+    let seconds: f64 = demos.iter().map(|d| d.duration_us as f64 * 1e-6).sum();
+    println!(
+        "wrote {}: {} synthetic demonstrations ({:.0} s of recording), index in {}",
+        args.output.display(),
+        demos.len(),
+        seconds,
+        args.output.join("demos.csv").display()
     );
     Ok(())
 }

@@ -1,0 +1,217 @@
+//! Synthetic iCub demonstrations of verb x object commands (the paper's Case 2
+//! task; its recordings are not public), written as yarpdatadumper sessions
+//! that `mtdata ingest` reads like real ones.
+//!
+//! **This data is synthetic.** One session per demonstration (verbs x objects x
+//! table locations x repeats). The motion depends on the command as the paper
+//! describes: the head turns to the object's location, the torso leans with
+//! the reach, the acting arm (the one on the object's side) runs the verb's
+//! primitive towards the object, the hand opens to the object's size, and the
+//! other arm stays at rest (see [`motion`]). Ports run at different rates
+//! (head and arms 100 Hz, torso 50 Hz) with stamp jitter, an occasional
+//! dropped packet (the seq jumps) and sensor noise. Everything derives from
+//! the seed, with the same integer hash as the shipped samples, so a set is
+//! byte-identical across runs and platforms.
+
+pub mod motion;
+mod write;
+
+use mtdata_vocab::{Kind, Vocab};
+
+use crate::error::{Error, Result};
+use crate::samples::{mix, noise};
+
+pub use write::write_yarp_sessions;
+
+/// What to generate.
+#[derive(Debug, Clone)]
+pub struct SynthOptions {
+    /// Verbs (vocabulary phrases or aliases); `None`: every verb.
+    pub verbs: Option<Vec<String>>,
+    /// Objects (nouns); `None`: every noun.
+    pub objects: Option<Vec<String>>,
+    /// Table locations, spread from the robot's left to its right.
+    pub locations: usize,
+    /// Demonstrations per verb, object and location.
+    pub repeats: usize,
+    /// Seed of everything random.
+    pub seed: u64,
+}
+
+/// One demonstration to generate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Demo {
+    /// Session folder name, e.g. `lift-ball-loc2-r0`.
+    pub name: String,
+    /// Canonical verb.
+    pub verb: String,
+    /// Canonical noun.
+    pub noun: String,
+    /// Location index.
+    pub location: usize,
+    /// Repeat index.
+    pub repeat: usize,
+    /// Direction of the object from the robot, degrees (negative: its left).
+    pub azimuth_deg: f64,
+    /// How far the object is, 0 (near) to 1 (far).
+    pub distance: f64,
+    /// Object size, 0 (small) to 1 (large): how wide the hand opens.
+    pub size: f64,
+    /// Whether the right arm acts (objects on the right half).
+    pub right_arm: bool,
+    /// Length of the demonstration, microseconds.
+    pub duration_us: u64,
+    /// The spoken command, as a person might say it.
+    pub command: String,
+    /// Seed of this demonstration's jitter, drops and noise.
+    pub seed: u64,
+}
+
+/// Sizes of Table III's objects (0 small .. 1 large); other nouns get one
+/// from their name's hash.
+fn object_size(noun: &str) -> f64 {
+    match noun {
+        "tractor" => 0.8,
+        "hammer" => 0.35,
+        "ball" => 0.6,
+        "bus" => 0.9,
+        "modi" => 0.5,
+        "car" => 0.7,
+        "cup" => 0.55,
+        "cubes" => 0.45,
+        "spiky" => 0.65,
+        other => {
+            let h = other.bytes().fold(7u64, |h, b| mix(h ^ u64::from(b)));
+            0.3 + 0.6 * (h % 1000) as f64 / 1000.0
+        }
+    }
+}
+
+/// Resolves a list of phrases to canonical entries of `kind`.
+fn entries(vocab: &Vocab, kind: Kind, wanted: &Option<Vec<String>>) -> Result<Vec<String>> {
+    let all = || {
+        vocab
+            .entries(kind)
+            .iter()
+            .map(|e| e.phrase.clone())
+            .collect()
+    };
+    let Some(wanted) = wanted else {
+        return Ok(all());
+    };
+    let mut out: Vec<String> = Vec::new();
+    for w in wanted {
+        match vocab.lookup(w) {
+            Some((k, entry)) if k == kind => {
+                if !out.contains(&entry.phrase) {
+                    out.push(entry.phrase.clone());
+                }
+            }
+            _ => {
+                let known: Vec<String> = all();
+                return Err(Error::Synth {
+                    problem: format!(
+                        "{w:?} is not a {kind} of the vocabulary; the {kind}s are: {}",
+                        known.join(", ")
+                    ),
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Plans every demonstration: verbs x objects x locations x repeats, in that order.
+pub fn plan(vocab: &Vocab, options: &SynthOptions) -> Result<Vec<Demo>> {
+    if options.locations == 0 || options.repeats == 0 {
+        return Err(Error::Synth {
+            problem: "--locations and --repeats must be at least 1".to_owned(),
+        });
+    }
+    let verbs = entries(vocab, Kind::Verb, &options.verbs)?;
+    let nouns = entries(vocab, Kind::Noun, &options.objects)?;
+    let mut demos = Vec::new();
+    for verb in &verbs {
+        for noun in &nouns {
+            for location in 0..options.locations {
+                for repeat in 0..options.repeats {
+                    let seed = mix(options.seed ^ mix(demos.len() as u64 + 1));
+                    demos.push(demo(vocab, verb, noun, location, repeat, options, seed));
+                }
+            }
+        }
+    }
+    Ok(demos)
+}
+
+fn demo(
+    vocab: &Vocab,
+    verb: &str,
+    noun: &str,
+    location: usize,
+    repeat: usize,
+    options: &SynthOptions,
+    seed: u64,
+) -> Demo {
+    let spread = if options.locations > 1 {
+        location as f64 / (options.locations - 1) as f64
+    } else {
+        0.5
+    };
+    // Each repeat places the object a little differently.
+    let azimuth_deg = -35.0 + 70.0 * spread + 3.0 * noise(seed, 1);
+    let distance = (0.3 + 0.4 * (location % 2) as f64 + 0.1 * noise(seed, 2)).clamp(0.0, 1.0);
+    let duration_us = (4_000_000.0 * (1.0 + 0.2 * noise(seed, 3))) as u64;
+    Demo {
+        name: format!(
+            "{}-{}-loc{location}-r{repeat}",
+            verb.replace(' ', "_"),
+            noun.replace(' ', "_")
+        ),
+        verb: verb.to_owned(),
+        noun: noun.to_owned(),
+        location,
+        repeat,
+        azimuth_deg,
+        distance,
+        size: object_size(noun),
+        right_arm: azimuth_deg >= 0.0,
+        duration_us,
+        command: spoken(vocab, verb, noun, seed),
+        seed,
+    }
+}
+
+/// A way to say the command: the entry or one of its aliases, with the
+/// stopwords people add ("please", "the") when the vocabulary has them.
+fn spoken(vocab: &Vocab, verb: &str, noun: &str, seed: u64) -> String {
+    let say = |kind: Kind, phrase: &str, salt: u64| -> String {
+        let aliases = vocab
+            .entries(kind)
+            .iter()
+            .find(|e| e.phrase == phrase)
+            .map(|e| e.aliases.clone())
+            .unwrap_or_default();
+        let pick = mix(seed ^ salt);
+        if !aliases.is_empty() && pick.is_multiple_of(4) {
+            aliases[(pick / 4) as usize % aliases.len()].clone()
+        } else {
+            phrase.to_owned()
+        }
+    };
+    let (v, n) = (say(Kind::Verb, verb, 11), say(Kind::Noun, noun, 13));
+    let has = |w: &str| vocab.stopwords().iter().any(|s| s == w);
+    let the = if has("the") { "the " } else { "" };
+    match mix(seed ^ 17) % 4 {
+        0 if has("please") => format!("please {v} {the}{n}"),
+        1 => format!("{v} {n}"),
+        2 => {
+            let mut s = format!("{v} {the}{n}.");
+            if let Some(first) = s.get(..1) {
+                s = first.to_uppercase() + &s[1..];
+            }
+            s
+        }
+        _ => format!("{v} {the}{n}"),
+    }
+}

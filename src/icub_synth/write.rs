@@ -1,0 +1,161 @@
+//! Writing demonstrations as the iCub yarpdatadumper lays them out:
+//! `head/head`, `torso/torso`, `left_arm/left_arm`, `right_arm/right_arm`,
+//! each with an `info.log` naming `/icub/<part>/state:o` and a `data.log`,
+//! plus the session's `command.txt`. The whole set goes to a temporary
+//! folder first and is renamed into place, so a failed run leaves nothing.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::Demo;
+use super::motion::{self, Pose};
+use crate::error::{Error, Result};
+use crate::samples::{mix, noise};
+
+/// One port: folder, port name, which part of the pose, period.
+struct Port {
+    folder: &'static str,
+    name: &'static str,
+    part: fn(&Pose) -> &[f64],
+    period_us: u64,
+}
+
+const PORTS: [Port; 4] = [
+    Port {
+        folder: "head/head",
+        name: "/icub/head/state:o",
+        part: |p| &p.head,
+        period_us: 10_000,
+    },
+    Port {
+        folder: "torso/torso",
+        name: "/icub/torso/state:o",
+        part: |p| &p.torso,
+        period_us: 20_000,
+    },
+    Port {
+        folder: "left_arm/left_arm",
+        name: "/icub/left_arm/state:o",
+        part: |p| &p.left_arm,
+        period_us: 10_000,
+    },
+    Port {
+        folder: "right_arm/right_arm",
+        name: "/icub/right_arm/state:o",
+        part: |p| &p.right_arm,
+        period_us: 10_000,
+    },
+];
+
+/// Unix time of the first demonstration; each next one starts 10 s later.
+const START_US: u64 = 1_700_000_000_000_000;
+
+/// Writes every demonstration under `dir` (which must not exist unless
+/// `force`), with a `demos.csv` index of what each session shows.
+pub fn write_yarp_sessions(dir: &Path, demos: &[Demo], force: bool) -> Result<()> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |error| Error::Io { path, error }
+    };
+    if dir.exists() && !force {
+        return Err(Error::Synth {
+            problem: format!(
+                "{} already exists; pass --force to replace it, or pick another -o",
+                dir.display()
+            ),
+        });
+    }
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    std::fs::create_dir_all(parent).map_err(io(parent))?;
+    let tmp = tempfile::Builder::new()
+        .prefix(".mtdata-synth-")
+        .tempdir_in(parent)
+        .map_err(io(parent))?;
+    let mut index =
+        String::from("session,verb,noun,location,repeat,azimuth_deg,arm,duration_s,command\n");
+    for (k, demo) in demos.iter().enumerate() {
+        write_session(
+            &tmp.path().join(&demo.name),
+            demo,
+            START_US + k as u64 * 10_000_000,
+        )?;
+        let _ = writeln!(
+            index,
+            "{},{},{},{},{},{:.3},{},{:.3},\"{}\"",
+            demo.name,
+            demo.verb,
+            demo.noun,
+            demo.location,
+            demo.repeat,
+            demo.azimuth_deg,
+            if demo.right_arm { "right" } else { "left" },
+            demo.duration_us as f64 * 1e-6,
+            demo.command
+        );
+    }
+    let csv = tmp.path().join("demos.csv");
+    std::fs::write(&csv, index).map_err(io(&csv))?;
+    if dir.exists() {
+        std::fs::remove_dir_all(dir).map_err(io(dir))?;
+    }
+    let kept = tmp.keep();
+    std::fs::rename(&kept, dir).map_err(io(dir))?;
+    Ok(())
+}
+
+fn write_session(root: &Path, demo: &Demo, start_us: u64) -> Result<()> {
+    let write = |path: &Path, text: &str| -> Result<()> {
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|error| Error::Io {
+                path: parent.to_path_buf(),
+                error,
+            })?;
+        }
+        std::fs::write(path, text).map_err(|error| Error::Io {
+            path: path.to_path_buf(),
+            error,
+        })
+    };
+    let stamp = |us: u64| format!("{}.{:06}", us / 1_000_000, us % 1_000_000);
+    write(&root.join("command.txt"), &format!("{}\n", demo.command))?;
+    for (p, port) in PORTS.iter().enumerate() {
+        let seed = mix(demo.seed ^ (p as u64 + 1));
+        // Ports start a few ms apart, as separately connected dumpers do.
+        let offset_us = 1_000 + mix(seed) % 5_000;
+        let info = format!(
+            "Type: Bottle;\nStamp: rx;\n[{}] {} [connected]\n[{}] {} [disconnected]\n",
+            stamp(start_us),
+            port.name,
+            stamp(start_us + demo.duration_us + 50_000),
+            port.name
+        );
+        let mut data = String::new();
+        let mut seq = 0u64;
+        let mut t = offset_us;
+        while t < demo.duration_us {
+            let i = t / port.period_us;
+            seq += 1;
+            // About one packet in 200 is lost: the seq jumps over it.
+            if mix(seed ^ i).is_multiple_of(200) {
+                t += port.period_us;
+                continue;
+            }
+            let jitter = mix(seed.wrapping_add(i)) % 1_000;
+            let pose = motion::pose(demo, t as f64 / demo.duration_us as f64);
+            let _ = write!(data, "{seq} {}", stamp(start_us + t + jitter));
+            for (j, v) in (port.part)(&pose).iter().enumerate() {
+                let v = v + 0.05 * noise(seed ^ ((j as u64 + 1) << 20), i);
+                let _ = write!(data, " {v:.6}");
+            }
+            data.push('\n');
+            t += port.period_us;
+        }
+        let dir = root.join(port.folder);
+        write(&dir.join("info.log"), &info)?;
+        write(&dir.join("data.log"), &data)?;
+    }
+    Ok(())
+}
