@@ -36,6 +36,7 @@ pub mod icub_synth;
 pub mod inspect;
 pub mod layout;
 pub mod learn;
+pub mod lerobot;
 pub mod samples;
 
 pub use error::{Error, Result};

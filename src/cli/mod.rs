@@ -3,7 +3,9 @@
 mod bench;
 mod doctor;
 mod eval;
+mod export;
 mod ingest;
+mod import;
 mod inspect;
 mod run_dir;
 mod synth;
@@ -34,6 +36,8 @@ enum Command {
     Synth(synth::Args),
     Train(train::Args),
     Eval(eval::Args),
+    Export(export::Args),
+    Import(import::Args),
     Doctor(doctor::Args),
     Bench(bench::Args),
 }
@@ -47,6 +51,8 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Synth(args) => synth::run(args),
         Command::Train(args) => train::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Export(args) => export::run(args),
+        Command::Import(args) => import::run(args),
         Command::Doctor(args) => doctor::run(args),
         Command::Bench(args) => bench::run(args),
     }

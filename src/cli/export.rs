@@ -1,0 +1,142 @@
+//! `mtdata export`: datasets to other formats (LeRobot v3.0).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::anyhow;
+use mtdata::dataset::Dataset;
+use mtdata::lerobot::{self, ActionSpec, ExportOptions};
+
+/// Export a dataset to another format
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    format: Format,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Format {
+    Lerobot(LerobotArgs),
+}
+
+/// Write a LeRobot v3.0 dataset folder: one episode per sequence, the command as its task
+///
+/// observation.state is the joint channels (float32, named after the channels), action the
+/// next step's state by default, and each episode's task its recorded command text (else its
+/// command columns decoded by the dataset's vocab). Writes meta/info.json, meta/stats.json,
+/// meta/tasks.parquet, meta/episodes/chunk-000/file-000.parquet and data/chunk-*/file-*.parquet,
+/// as the `lerobot` package does; load it with LeRobotDataset("local/x", root=DIR).
+///
+/// The folder is written beside DIR under a temporary name and renamed into place when
+/// complete. An existing DIR is refused unless --force (which replaces only a LeRobot folder).
+///
+/// Example: mtdata export lerobot x.parquet -o lr/ --robot-type icub
+#[derive(Debug, clap::Args)]
+#[command(verbatim_doc_comment)]
+struct LerobotArgs {
+    /// The dataset written by `mtdata ingest`.
+    #[arg(value_name = "DATASET.parquet")]
+    dataset: PathBuf,
+    /// The LeRobot dataset folder to write.
+    #[arg(short, long, value_name = "DIR")]
+    output: PathBuf,
+    /// Groups that make observation.state, comma-separated (default: every non-command group).
+    #[arg(long, value_name = "GROUPS", value_delimiter = ',')]
+    state: Option<Vec<String>>,
+    /// `next` (the next step's state; the last frame repeats its own), `delta` (next minus
+    /// this), or comma-separated groups whose values at each step are the action.
+    #[arg(long, value_name = "next|delta|GROUPS", default_value = "next")]
+    action: String,
+    /// robot_type in info.json, e.g. icub.
+    #[arg(long, value_name = "NAME")]
+    robot_type: Option<String>,
+    /// Frames per second (default: the dataset's rate); steps must be 1/fps apart.
+    #[arg(long, value_name = "F")]
+    fps: Option<f64>,
+    /// Replace DIR if it is an earlier LeRobot export.
+    #[arg(long)]
+    force: bool,
+    /// Data files per chunk folder.
+    #[arg(long, value_name = "N", default_value_t = 1000)]
+    chunks_size: usize,
+    /// Start a new data file before one would reach this size.
+    #[arg(long, value_name = "MB", default_value_t = 100.0)]
+    data_files_size_mb: f64,
+    /// Print JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    match args.format {
+        Format::Lerobot(args) => run_lerobot(args),
+    }
+}
+
+fn action(text: &str) -> ActionSpec {
+    match text {
+        "next" => ActionSpec::Next,
+        "delta" => ActionSpec::Delta,
+        groups => ActionSpec::Groups(
+            groups
+                .split(',')
+                .map(|g| g.trim().to_owned())
+                .filter(|g| !g.is_empty())
+                .collect(),
+        ),
+    }
+}
+
+fn run_lerobot(args: LerobotArgs) -> anyhow::Result<()> {
+    let dataset = Dataset::read(&args.dataset)?;
+    let options = ExportOptions {
+        state_groups: args.state,
+        action: action(&args.action),
+        robot_type: args.robot_type,
+        fps: args.fps,
+        force: args.force,
+        chunks_size: args.chunks_size,
+        data_files_size_in_mb: args.data_files_size_mb,
+    };
+    let summary = lerobot::export(&dataset, &args.output, &options).map_err(|e| {
+        // Errors about the dataset's content name the dataset; those about
+        // the target already end with its path.
+        use lerobot::Error as E;
+        match e {
+            E::Io { .. } | E::Exists { .. } | E::NotAnExport { .. } | E::Parquet { .. } => {
+                anyhow!(e)
+            }
+            e => anyhow!("{e}: {}", args.dataset.display()),
+        }
+    })?;
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let json = serde_json::json!({
+            "output": summary.dir,
+            "episodes": summary.episodes,
+            "frames": summary.frames,
+            "tasks": summary.tasks,
+            "data_files": summary.data_files,
+            "fps": summary.fps,
+            "observation.state": summary.state_names,
+            "action": summary.action_names,
+        });
+        writeln!(out, "{}", serde_json::to_string_pretty(&json)?)?;
+        return Ok(());
+    }
+    let tasks: Vec<String> = summary.tasks.iter().map(|t| format!("\"{t}\"")).collect();
+    writeln!(
+        out,
+        "wrote {}: {} episodes, {} frames at {} fps, {} data file(s); observation.state {} values, action {} ({}); tasks: {}",
+        summary.dir.display(),
+        summary.episodes,
+        summary.frames,
+        summary.fps,
+        summary.data_files,
+        summary.state_names.len(),
+        summary.action_names.len(),
+        args.action,
+        tasks.join(", ")
+    )?;
+    Ok(())
+}

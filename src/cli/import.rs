@@ -1,0 +1,73 @@
+//! `mtdata import`: other formats (LeRobot v3.0) to datasets.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use mtdata::lerobot;
+use mtdata_vocab::Vocab;
+
+/// Import a dataset from another format
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    format: Format,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Format {
+    Lerobot(LerobotArgs),
+}
+
+/// Read a LeRobot v3.0 dataset folder into an mtdata dataset
+///
+/// Each episode becomes a sequence `episode_000000`, ... with its task as the command.
+/// observation.state becomes the channels (named from info.json's names). When every task
+/// parses with the vocab (verb and noun), `command.verb` and `command.noun` come first, as in
+/// icub43, so the result trains MTRNN/MTGRU; otherwise the tasks that do not parse are listed
+/// and the dataset has no command columns. action is dropped when it is the next state or the
+/// delta to it, and kept as action.* channels otherwise. Values are LeRobot's float32.
+///
+/// Example: mtdata import lerobot lr/ -o back.parquet
+#[derive(Debug, clap::Args)]
+#[command(verbatim_doc_comment)]
+struct LerobotArgs {
+    /// The LeRobot dataset folder (it has meta/info.json).
+    #[arg(value_name = "DIR")]
+    input: PathBuf,
+    /// The dataset to write.
+    #[arg(short, long, value_name = "DATASET.parquet")]
+    output: PathBuf,
+    /// A vocab TOML file that encodes the tasks (default: the shipped Table III).
+    #[arg(long, value_name = "FILE")]
+    vocab: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let Format::Lerobot(args) = args.format;
+    let vocab = match &args.vocab {
+        Some(path) => Some(Vocab::load(path)?),
+        None => None,
+    };
+    let summary = lerobot::import(&args.input, vocab)?;
+    summary.dataset.write(&args.output)?;
+    for (task, why) in &summary.unparsed {
+        eprintln!("note: task \"{task}\" does not encode ({why}); no command columns written");
+    }
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "wrote {}: {} sequences, {} rows, {} channels; {} task(s); action: {}",
+        args.output.display(),
+        summary.dataset.sequences.len(),
+        summary.frames,
+        summary.dataset.channels.len(),
+        summary.tasks.len(),
+        match summary.action {
+            "next" => "the next state, dropped",
+            "delta" => "the delta to the next state, dropped",
+            "kept" => "kept as action.* channels",
+            _ => "none",
+        }
+    )?;
+    Ok(())
+}

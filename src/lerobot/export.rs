@@ -1,0 +1,282 @@
+//! The export: frames, statistics, file plan, then every file into a
+//! temporary folder beside the target, renamed into place at the end.
+
+use std::path::{Path, PathBuf};
+
+use super::frames::{self, Frames};
+use super::info::{self, file_path};
+use super::parquet::{self, EpisodeRow, FileIndex};
+use super::stats::FeatureStats;
+use super::{Error, ExportOptions, Result, io};
+use crate::dataset::Dataset;
+
+/// What an export wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportSummary {
+    /// The dataset folder.
+    pub dir: PathBuf,
+    /// Episodes (one per sequence).
+    pub episodes: usize,
+    /// Frames in all episodes.
+    pub frames: usize,
+    /// The distinct tasks, by task_index.
+    pub tasks: Vec<String>,
+    /// Data files written.
+    pub data_files: usize,
+    /// `observation.state` names.
+    pub state_names: Vec<String>,
+    /// `action` names.
+    pub action_names: Vec<String>,
+    /// Frames per second.
+    pub fps: f64,
+}
+
+/// Exports `dataset` as a LeRobot v3.0 dataset in the folder `dir`.
+///
+/// Nothing is written at `dir` unless the whole export succeeds; an existing
+/// `dir` is refused unless `options.force`, and even then only when it is a
+/// LeRobot dataset folder (it has `meta/info.json`) or empty.
+pub fn export(dataset: &Dataset, dir: &Path, options: &ExportOptions) -> Result<ExportSummary> {
+    if options.chunks_size == 0
+        || !(options.data_files_size_in_mb.is_finite() && options.data_files_size_in_mb > 0.0)
+    {
+        return Err(Error::Options {
+            problem: format!(
+                "chunks_size ({}) and data_files_size_in_mb ({}) must be positive",
+                options.chunks_size, options.data_files_size_in_mb
+            ),
+        });
+    }
+    check_target(dir, options.force)?;
+    let frames = frames::build(dataset, options)?;
+    let limit = options.data_files_size_in_mb * 1024.0 * 1024.0;
+    let frame_bytes = 4 * (frames.state_names.len() + frames.action_names.len()) + 4 + 4 * 8;
+    let lengths: Vec<usize> = frames.episodes.iter().map(|e| e.to - e.from).collect();
+    let data_plan = plan(&lengths, frame_bytes as f64, limit, options.chunks_size);
+    // A row of meta/episodes is mostly its stats: 9 lists per feature of its width.
+    let row_bytes = 8 * 9 * (frames.state_names.len() + frames.action_names.len() + 5) + 256;
+    let meta_plan = plan(
+        &vec![1; lengths.len()],
+        row_bytes as f64,
+        limit,
+        options.chunks_size,
+    );
+
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let Some(name) = dir.file_name().and_then(|n| n.to_str()) else {
+        return Err(Error::Options {
+            problem: format!(
+                "-o must name a folder, found `{}`; for example -o lerobot/",
+                dir.display()
+            ),
+        });
+    };
+    let tmp = tempfile::Builder::new()
+        .prefix(&format!(".{name}.mtdata-"))
+        .tempdir_in(parent)
+        .map_err(io(parent))?;
+    let root = tmp.path();
+
+    let mut data_files = 0;
+    for (first, last) in runs(&data_plan) {
+        let at = data_plan[first];
+        let from = frames.episodes[first].from;
+        let to = frames.episodes[last].to;
+        let path = root.join(file_path("data", at.chunk, at.file));
+        parquet::write_data(&path, &frames, from, to)?;
+        data_files += 1;
+    }
+    let rows: Vec<EpisodeRow> = frames
+        .episodes
+        .iter()
+        .enumerate()
+        .map(|(e, ep)| EpisodeRow {
+            task: &frames.tasks[ep.task_index],
+            length: ep.to - ep.from,
+            data: data_plan[e],
+            from: ep.from,
+            to: ep.to,
+            meta: meta_plan[e],
+            stats: feature_stats(&frames, ep.from, ep.to),
+        })
+        .collect();
+    for (first, last) in runs(&meta_plan) {
+        let at = meta_plan[first];
+        let path = root.join(file_path("meta/episodes", at.chunk, at.file));
+        parquet::write_episodes(&path, first, &rows[first..=last])?;
+    }
+    parquet::write_tasks(&root.join("meta/tasks.parquet"), &frames.tasks)?;
+    let stats = feature_stats(&frames, 0, frames.len());
+    write_text(&root.join("meta/stats.json"), &info::stats_json(&stats))?;
+    write_text(
+        &root.join("meta/info.json"),
+        &info::info_json(&frames, options),
+    )?;
+
+    replace(tmp, dir, parent, name)?;
+    Ok(ExportSummary {
+        dir: dir.to_path_buf(),
+        episodes: frames.episodes.len(),
+        frames: frames.len(),
+        tasks: frames.tasks,
+        data_files,
+        state_names: frames.state_names,
+        action_names: frames.action_names,
+        fps: frames.fps,
+    })
+}
+
+fn check_target(dir: &Path, force: bool) -> Result<()> {
+    if !dir.exists() {
+        return Ok(());
+    }
+    if !force {
+        return Err(Error::Exists {
+            path: dir.to_path_buf(),
+        });
+    }
+    // --force replaces an earlier export, never some other folder by mistake.
+    let is_export = dir.join("meta/info.json").is_file();
+    let is_empty = dir.is_dir() && std::fs::read_dir(dir).map_err(io(dir))?.next().is_none();
+    if is_export || is_empty {
+        Ok(())
+    } else {
+        Err(Error::NotAnExport {
+            path: dir.to_path_buf(),
+        })
+    }
+}
+
+/// Moves the finished folder into place; an old one is moved aside first
+/// and put back if the move fails, then deleted.
+fn replace(tmp: tempfile::TempDir, dir: &Path, parent: &Path, name: &str) -> Result<()> {
+    if !dir.exists() {
+        std::fs::rename(tmp.path(), dir).map_err(io(dir))?;
+        let _ = tmp.keep();
+        return Ok(());
+    }
+    let old = parent.join(format!(".{name}.mtdata-old-{}", std::process::id()));
+    std::fs::rename(dir, &old).map_err(io(dir))?;
+    if let Err(error) = std::fs::rename(tmp.path(), dir) {
+        let _ = std::fs::rename(&old, dir);
+        return Err(Error::Io {
+            path: dir.to_path_buf(),
+            error,
+        });
+    }
+    let _ = tmp.keep();
+    std::fs::remove_dir_all(&old).map_err(io(old))
+}
+
+fn write_text(path: &Path, text: &str) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+    }
+    std::fs::write(path, text).map_err(io(path))
+}
+
+/// Stats of frames `from..to` for every feature, in feature order.
+fn feature_stats(frames: &Frames, from: usize, to: usize) -> Vec<(&'static str, FeatureStats)> {
+    let widen = |v: &[f32]| v.iter().map(|x| f64::from(*x)).collect::<Vec<_>>();
+    let ints = |v: &[i64]| v.iter().map(|x| *x as f64).collect::<Vec<_>>();
+    let ds = frames.state_names.len();
+    let da = frames.action_names.len();
+    let index: Vec<f64> = (from..to).map(|i| i as f64).collect();
+    vec![
+        (
+            "observation.state",
+            FeatureStats::compute(&widen(&frames.state[from * ds..to * ds]), ds, false),
+        ),
+        (
+            "action",
+            FeatureStats::compute(&widen(&frames.action[from * da..to * da]), da, false),
+        ),
+        (
+            "timestamp",
+            FeatureStats::compute(&widen(&frames.timestamp[from..to]), 1, false),
+        ),
+        (
+            "frame_index",
+            FeatureStats::compute(&ints(&frames.frame_index[from..to]), 1, true),
+        ),
+        (
+            "episode_index",
+            FeatureStats::compute(&ints(&frames.episode_index[from..to]), 1, true),
+        ),
+        ("index", FeatureStats::compute(&index, 1, true)),
+        (
+            "task_index",
+            FeatureStats::compute(&ints(&frames.task_index[from..to]), 1, true),
+        ),
+    ]
+}
+
+/// Assigns each episode a file as the reference writer does: an episode
+/// never spans files, and a new file starts when the current one's size
+/// plus this episode's would reach `limit` bytes; a chunk folder holds
+/// `chunks_size` files. Sizes are estimated from the raw column bytes (the
+/// reference measures the compressed file so far), so files stay under the limit.
+pub(crate) fn plan(
+    lengths: &[usize],
+    unit_bytes: f64,
+    limit: f64,
+    chunks_size: usize,
+) -> Vec<FileIndex> {
+    let mut at = FileIndex { chunk: 0, file: 0 };
+    let mut size = 0.0;
+    let mut out = Vec::with_capacity(lengths.len());
+    for (e, &n) in lengths.iter().enumerate() {
+        let grow = unit_bytes * n as f64;
+        if e > 0 && size + grow >= limit {
+            at = if at.file + 1 == chunks_size {
+                FileIndex {
+                    chunk: at.chunk + 1,
+                    file: 0,
+                }
+            } else {
+                FileIndex {
+                    chunk: at.chunk,
+                    file: at.file + 1,
+                }
+            };
+            size = 0.0;
+        }
+        size += grow;
+        out.push(at);
+    }
+    out
+}
+
+/// Runs of consecutive equal entries, as (first, last) indices.
+fn runs(plan: &[FileIndex]) -> Vec<(usize, usize)> {
+    let mut out: Vec<(usize, usize)> = Vec::new();
+    for (i, at) in plan.iter().enumerate() {
+        match out.last_mut() {
+            Some((first, last)) if plan[*first] == *at => *last = i,
+            _ => out.push((i, i)),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plan_starts_files_and_chunks_like_the_reference() {
+        // 10-byte frames, 25-byte limit, 2 files per chunk. Episode 0 (20 B)
+        // opens file 0. Episode 1: 20 + 20 >= 25, new file 1. Episode 2:
+        // 20 + 20 >= 25 again, and chunk 0 is full, so chunk 1 file 0.
+        // Episode 3 (10 B): 20 + 10 >= 25, chunk 1 file 1.
+        let plan = plan(&[2, 2, 2, 1], 10.0, 25.0, 2);
+        let at: Vec<(usize, usize)> = plan.iter().map(|f| (f.chunk, f.file)).collect();
+        assert_eq!(at, vec![(0, 0), (0, 1), (1, 0), (1, 1)]);
+        assert_eq!(runs(&plan), vec![(0, 0), (1, 1), (2, 2), (3, 3)]);
+        let one = super::plan(&[5, 5, 5], 1.0, 1e9, 1000);
+        assert_eq!(runs(&one), vec![(0, 2)]);
+    }
+}

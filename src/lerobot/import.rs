@@ -1,0 +1,356 @@
+//! The import: a LeRobot v3.0 folder (state, action, tasks) back into a
+//! [`Dataset`], so LeRobot recordings can train MTRNN/MTGRU.
+//!
+//! Episodes become sequences `episode_000000`, ... with their task as the
+//! command. When every task parses with the vocab, the command columns
+//! `command.verb`, `command.noun` come first, as in `icub43`. `action` is
+//! dropped when it is the next state or the delta to it (it adds nothing),
+//! else kept as `action.*` channels. Values come back as stored: float32.
+
+use std::path::{Path, PathBuf};
+
+use mtdata_vocab::Vocab;
+use mtdata_vocab::encoder::{Encoder, TableEncoder};
+use polars::prelude::*;
+use serde_json::Value;
+
+use super::{CODEBASE_VERSION, Error, Result, io};
+use crate::dataset::{Dataset, Sequence};
+
+/// What an import read.
+#[derive(Debug, Clone)]
+pub struct ImportSummary {
+    /// The dataset.
+    pub dataset: Dataset,
+    /// Frames read.
+    pub frames: usize,
+    /// The tasks, by task_index.
+    pub tasks: Vec<String>,
+    /// Tasks the vocab does not parse, with why (then no command columns).
+    pub unparsed: Vec<(String, String)>,
+    /// `next`, `delta` (both dropped) or `kept`.
+    pub action: &'static str,
+}
+
+fn format(path: &Path, problem: impl Into<String>) -> Error {
+    Error::Format {
+        path: path.to_path_buf(),
+        problem: problem.into(),
+    }
+}
+
+fn read_frame(path: &Path) -> Result<DataFrame> {
+    let file = std::fs::File::open(path).map_err(io(path))?;
+    ParquetReader::new(file)
+        .finish()
+        .map_err(|e| format(path, e.to_string()))
+}
+
+/// A vector feature's names from info.json: a list, `{"motors": [...]}`, or none.
+fn names(feature: &Value, width: usize, prefix: &str) -> Vec<String> {
+    let list = match &feature["names"] {
+        Value::Array(a) => Some(a.clone()),
+        Value::Object(o) => o.values().next().and_then(|v| v.as_array().cloned()),
+        _ => None,
+    };
+    let given: Vec<String> = list
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|v| v.as_str().map(str::to_owned))
+        .collect();
+    if given.len() != width {
+        return (0..width).map(|i| format!("{prefix}.{i}")).collect();
+    }
+    // mtdata channels are `group.channel`; names without a group get one.
+    given
+        .into_iter()
+        .map(|n| {
+            if n.contains('.') {
+                n
+            } else {
+                format!("{prefix}.{n}")
+            }
+        })
+        .collect()
+}
+
+/// Flattened f64 values of a list or fixed-size-list column, checked for `width`.
+fn vectors(frame: &DataFrame, name: &str, width: usize, path: &Path) -> Result<Vec<f64>> {
+    let fail = |e: PolarsError| format(path, format!("column `{name}`: {e}"));
+    let column = frame
+        .column(name)
+        .map_err(|_| format(path, format!("no `{name}` column")))?
+        .as_materialized_series();
+    let inner = match column.dtype() {
+        DataType::Array(_, _) => column.array().map_err(fail)?.get_inner(),
+        DataType::List(_) => column.list().map_err(fail)?.get_inner(),
+        other => return Err(format(path, format!("`{name}` is {other}, not a list"))),
+    };
+    let inner = inner.cast(&DataType::Float64).map_err(fail)?;
+    let values: Vec<f64> = inner
+        .f64()
+        .map_err(fail)?
+        .iter()
+        .map(|v| v.unwrap_or(f64::NAN))
+        .collect();
+    if values.len() != frame.height() * width {
+        return Err(format(
+            path,
+            format!("`{name}` has rows of a width other than {width}, its shape in info.json"),
+        ));
+    }
+    Ok(values)
+}
+
+fn ints(frame: &DataFrame, name: &str, path: &Path) -> Result<Vec<i64>> {
+    let fail = |e: PolarsError| format(path, format!("column `{name}`: {e}"));
+    let column = frame
+        .column(name)
+        .map_err(|_| format(path, format!("no `{name}` column")))?;
+    let cast = column.cast(&DataType::Int64).map_err(fail)?;
+    let values = cast.i64().map_err(fail)?;
+    values
+        .iter()
+        .enumerate()
+        .map(|(row, v)| v.ok_or_else(|| format(path, format!("null `{name}` at row {row}"))))
+        .collect()
+}
+
+fn tasks(dir: &Path) -> Result<Vec<String>> {
+    let path = dir.join("meta/tasks.parquet");
+    let frame = read_frame(&path)?;
+    let index = ints(&frame, "task_index", &path)?;
+    let text = ["__index_level_0__", "task"]
+        .iter()
+        .find_map(|n| frame.column(n).ok())
+        .ok_or_else(|| format(&path, "no task text column (`__index_level_0__` or `task`)"))?;
+    let text = text.str().map_err(|e| format(&path, e.to_string()))?;
+    let mut out = vec![String::new(); index.len()];
+    for (row, &i) in index.iter().enumerate() {
+        let slot = usize::try_from(i)
+            .ok()
+            .and_then(|i| out.get_mut(i))
+            .ok_or_else(|| format(&path, format!("task_index {i} out of range")))?;
+        *slot = text.get(row).unwrap_or_default().to_owned();
+    }
+    Ok(out)
+}
+
+/// Reads the LeRobot v3.0 dataset in `dir`; tasks are encoded by `vocab`
+/// (default: the shipped Table III) where every one parses.
+pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
+    let info_path = dir.join("meta/info.json");
+    let text = std::fs::read_to_string(&info_path).map_err(io(&info_path))?;
+    let info: Value = serde_json::from_str(&text).map_err(|e| format(&info_path, e.to_string()))?;
+    if info["codebase_version"] != CODEBASE_VERSION {
+        return Err(format(
+            &info_path,
+            format!(
+                "codebase_version is {}, not \"{CODEBASE_VERSION}\"; convert it with lerobot's v30 converter first",
+                info["codebase_version"]
+            ),
+        ));
+    }
+    let fps = info["fps"]
+        .as_f64()
+        .filter(|f| *f > 0.0)
+        .ok_or_else(|| format(&info_path, "no positive `fps`"))?;
+    let width = |key: &str| -> Option<usize> {
+        info["features"][key]["shape"][0]
+            .as_u64()
+            .map(|w| w as usize)
+    };
+    let state_width = width("observation.state")
+        .ok_or_else(|| format(&info_path, "no `observation.state` feature with a shape"))?;
+    let state_names = names(&info["features"]["observation.state"], state_width, "state");
+    let action_width = width("action");
+    let tasks = tasks(dir)?;
+
+    let mut files: Vec<PathBuf> = Vec::new();
+    let data = dir.join("data");
+    for chunk in std::fs::read_dir(&data).map_err(io(&data))? {
+        let chunk = chunk.map_err(io(&data))?.path();
+        if chunk.is_dir() {
+            for file in std::fs::read_dir(&chunk).map_err(io(&chunk))? {
+                let file = file.map_err(io(&chunk))?.path();
+                if file.extension().is_some_and(|e| e == "parquet") {
+                    files.push(file);
+                }
+            }
+        }
+    }
+    // The reference reader's order: sorted paths, chunk then file.
+    files.sort();
+    if files.is_empty() {
+        return Err(format(&data, "no chunk-*/file-*.parquet data file"));
+    }
+
+    let mut episodes: Vec<RawEpisode> = Vec::new();
+    for path in &files {
+        let frame = read_frame(path)?;
+        let state = vectors(&frame, "observation.state", state_width, path)?;
+        let action = match action_width {
+            Some(w) => vectors(&frame, "action", w, path)?,
+            None => Vec::new(),
+        };
+        let episode = ints(&frame, "episode_index", path)?;
+        let task = ints(&frame, "task_index", path)?;
+        let time = frame
+            .column("timestamp")
+            .and_then(|c| c.cast(&DataType::Float64))
+            .map_err(|e| format(path, format!("column `timestamp`: {e}")))?;
+        let time = time.f64().map_err(|e| format(path, e.to_string()))?.clone();
+        let aw = action_width.unwrap_or(0);
+        for row in 0..frame.height() {
+            if episodes.last().is_none_or(|e| e.0 != episode[row]) {
+                if episodes.iter().any(|e| e.0 == episode[row]) {
+                    return Err(format(
+                        path,
+                        format!("rows of episode {} are not contiguous", episode[row]),
+                    ));
+                }
+                episodes.push((episode[row], task[row], vec![], vec![], vec![]));
+            }
+            let Some(e) = episodes.last_mut() else {
+                continue;
+            };
+            e.2.push(time.get(row).unwrap_or(f64::NAN));
+            e.3.extend_from_slice(&state[row * state_width..(row + 1) * state_width]);
+            e.4.extend_from_slice(&action[row * aw..(row + 1) * aw]);
+        }
+    }
+    let action = match action_width {
+        None => "none",
+        Some(w) if w == state_width && episodes.iter().all(|e| is_next(&e.3, &e.4, w, false)) => {
+            "next"
+        }
+        Some(w) if w == state_width && episodes.iter().all(|e| is_next(&e.3, &e.4, w, true)) => {
+            "delta"
+        }
+        Some(_) => "kept",
+    };
+    let action_names = match action_width {
+        Some(w) if action == "kept" => names(&info["features"]["action"], w, "action")
+            .into_iter()
+            .map(|n| {
+                if n.starts_with("action.") {
+                    n
+                } else {
+                    format!("action.{n}")
+                }
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
+
+    let vocab = vocab.unwrap_or_else(Vocab::table3);
+    let encoder = TableEncoder::new(vocab);
+    let mut unparsed = Vec::new();
+    let mut encoded = Vec::with_capacity(tasks.len());
+    for task in &tasks {
+        match encoder.encode(task, false) {
+            Ok((_, values)) => encoded.push(values),
+            Err(e) => unparsed.push((task.clone(), e.to_string())),
+        }
+    }
+    let commands = if unparsed.is_empty() {
+        vec!["command.verb".to_owned(), "command.noun".to_owned()]
+    } else {
+        Vec::new()
+    };
+
+    let mut channels = commands.clone();
+    channels.extend(state_names);
+    channels.extend(action_names);
+    let mut sequences = Vec::with_capacity(episodes.len());
+    let mut frames = 0;
+    for (index, task, time, state, act) in episodes {
+        let task_i = usize::try_from(task)
+            .ok()
+            .filter(|t| *t < tasks.len())
+            .ok_or_else(|| {
+                format(
+                    dir,
+                    format!("episode {index}: task_index {task} not in meta/tasks.parquet"),
+                )
+            })?;
+        let n = time.len();
+        let mut values = Vec::with_capacity(n * channels.len());
+        for k in 0..n {
+            if !commands.is_empty() {
+                values.extend_from_slice(&encoded[task_i]);
+            }
+            values.extend_from_slice(&state[k * state_width..(k + 1) * state_width]);
+            if action == "kept" {
+                let aw = action_width.unwrap_or(0);
+                values.extend_from_slice(&act[k * aw..(k + 1) * aw]);
+            }
+        }
+        frames += n;
+        sequences.push(Sequence {
+            id: format!("episode_{index:06}"),
+            command: Some(tasks[task_i].clone()),
+            stamp_ns: time.iter().map(|t| (t * 1e9).round() as i64).collect(),
+            values,
+        });
+    }
+    let record = encoder.record();
+    let mut metadata = vec![
+        ("mtdata.version".to_owned(), crate::VERSION.to_owned()),
+        ("mtdata.rate_hz".to_owned(), fps.to_string()),
+        (
+            "mtdata.lerobot".to_owned(),
+            serde_json::json!({"source": dir, "robot_type": info["robot_type"], "action": action})
+                .to_string(),
+        ),
+    ];
+    if !commands.is_empty() {
+        metadata.extend([
+            ("mtdata.encoder".to_owned(), record.kind.clone()),
+            (
+                "mtdata.encoder_record".to_owned(),
+                serde_json::to_string(&record).unwrap_or_default(),
+            ),
+            (
+                "mtdata.command_columns".to_owned(),
+                serde_json::to_string(&commands).unwrap_or_default(),
+            ),
+            ("mtdata.vocab".to_owned(), encoder.vocab().to_toml_string()),
+            (
+                "mtdata.vocab_source".to_owned(),
+                encoder.vocab().source().to_owned(),
+            ),
+        ]);
+    }
+    Ok(ImportSummary {
+        dataset: Dataset {
+            channels,
+            sequences,
+            metadata,
+        },
+        frames,
+        tasks,
+        unparsed,
+        action,
+    })
+}
+
+/// An episode as read: (episode_index, task_index, timestamps, state rows, action rows).
+type RawEpisode = (i64, i64, Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// Whether `action` is the next state (or, with `delta`, the difference to
+/// it), the last frame repeating its own, to float32 precision.
+fn is_next(state: &[f64], action: &[f64], width: usize, delta: bool) -> bool {
+    let n = state.len() / width.max(1);
+    (0..n).all(|k| {
+        let next = (k + 1).min(n.saturating_sub(1));
+        (0..width).all(|c| {
+            let now = state[k * width + c];
+            let then = state[next * width + c];
+            let want = if delta { then - now } else { then };
+            let got = action[k * width + c];
+            // float32 rounding of both states, relative to their size.
+            (got - want).abs() <= 1e-6 * now.abs().max(then.abs()).max(1.0)
+        })
+    })
+}

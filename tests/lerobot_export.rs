@@ -1,0 +1,193 @@
+//! `mtdata export lerobot` end to end on the real iCub-simulator fixture:
+//! the binary ingests and exports, and `tests/py/check_lerobot.py`
+//! (pyarrow, pandas, numpy; no mtdata code) checks every file's schema
+//! against LEROBOT.md, the values against the dataset and the stats against
+//! numpy. `tests/py/load_lerobot.py` loads it with the real `lerobot`
+//! package in an ignored test (run with `LEROBOT_PYTHON=... -- --ignored`).
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const FIXTURE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../shared/fixtures/yarp/icubsim-csl-bgm-testss021"
+);
+
+fn show(output: &Output) -> String {
+    format!(
+        "status: {}\n--- stdout\n{}\n--- stderr\n{}",
+        output.status,
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    )
+}
+
+fn mtdata(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn ok(output: Output) -> String {
+    assert!(output.status.success(), "{}", show(&output));
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+fn python(var: &str, script: &str, args: &[&Path]) -> Output {
+    let python = std::env::var(var).unwrap_or_else(|_| "python3".to_owned());
+    Command::new(&python)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("HF_HUB_OFFLINE", "1")
+        .arg(script)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {python} {script}: {e}"))
+}
+
+/// Ingests the fixture with the command into `dir/x.parquet`.
+fn ingest(dir: &Path) -> PathBuf {
+    let out = dir.join("x.parquet");
+    let fixture = PathBuf::from(FIXTURE);
+    assert!(fixture.is_dir(), "the fixture is missing: {FIXTURE}");
+    ok(mtdata(&[
+        "ingest".as_ref(),
+        fixture.as_os_str(),
+        "--command".as_ref(),
+        "grasp the ball".as_ref(),
+        "-o".as_ref(),
+        out.as_os_str(),
+    ]));
+    out
+}
+
+fn export(dataset: &Path, out: &Path, extra: &[&str]) -> String {
+    let mut args: Vec<&std::ffi::OsStr> = vec![
+        "export".as_ref(),
+        "lerobot".as_ref(),
+        dataset.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+    ];
+    args.extend(
+        extra
+            .iter()
+            .map(|a: &&str| -> &std::ffi::OsStr { a.as_ref() }),
+    );
+    ok(mtdata(&args))
+}
+
+fn check(dir: &Path, dataset: &Path, extra: &[&str]) -> String {
+    let mut args = vec![dir, dataset];
+    args.extend(extra.iter().map(Path::new));
+    let output = python("PYTHON", "tests/py/check_lerobot.py", &args);
+    assert!(
+        output.status.success(),
+        "check_lerobot.py\n{}",
+        show(&output)
+    );
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+#[test]
+fn fixture_export_matches_the_format_values_and_numpy_stats() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dataset = ingest(tmp.path());
+    let lr = tmp.path().join("lr");
+    let stdout = export(&dataset, &lr, &["--robot-type", "icub"]);
+    assert!(stdout.contains("2 episodes"), "{stdout}");
+    assert!(stdout.contains("\"grasp the ball\""), "{stdout}");
+    for file in [
+        "meta/info.json",
+        "meta/stats.json",
+        "meta/tasks.parquet",
+        "meta/episodes/chunk-000/file-000.parquet",
+        "data/chunk-000/file-000.parquet",
+    ] {
+        assert!(lr.join(file).is_file(), "no {file}");
+    }
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(lr.join("meta/info.json")).unwrap()).unwrap();
+    assert_eq!(info["robot_type"], "icub");
+    assert_eq!(info["fps"], 10, "icub43 runs at 10 Hz");
+    assert_eq!(info["features"]["observation.state"]["shape"][0], 41);
+    let report = check(&lr, &dataset, &[]);
+    assert!(report.contains("ok: 2 episodes"), "{report}");
+    // Nothing but the export is left beside it (no temporary folders).
+    let mut names: Vec<String> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["lr", "x.parquet"]);
+}
+
+#[test]
+fn small_limits_split_data_into_files_and_chunks_like_the_reference() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dataset = ingest(tmp.path());
+    let lr = tmp.path().join("lr");
+    // Any episode exceeds 0.001 MB, so each gets its own file; with one
+    // file per chunk, episode 1 goes to chunk-001/file-000.
+    let stdout = export(
+        &dataset,
+        &lr,
+        &[
+            "--data-files-size-mb",
+            "0.001",
+            "--chunks-size",
+            "1",
+            "--action",
+            "delta",
+        ],
+    );
+    assert!(stdout.contains("2 data file(s)"), "{stdout}");
+    assert!(lr.join("data/chunk-000/file-000.parquet").is_file());
+    assert!(lr.join("data/chunk-001/file-000.parquet").is_file());
+    let report = check(&lr, &dataset, &["--action", "delta"]);
+    assert!(report.contains("2 data file(s)"), "{report}");
+}
+
+#[test]
+fn force_replaces_an_earlier_export() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dataset = ingest(tmp.path());
+    let lr = tmp.path().join("lr");
+    export(&dataset, &lr, &["--data-files-size-mb", "0.001"]);
+    assert!(lr.join("data/chunk-000/file-001.parquet").is_file());
+    export(&dataset, &lr, &["--force"]);
+    assert!(!lr.join("data/chunk-000/file-001.parquet").exists());
+    check(&lr, &dataset, &[]);
+}
+
+/// The "done when": the real `lerobot` package loads the export.
+/// Ignored by default, so `cargo test` reports it as ignored rather than
+/// passed: installing lerobot (torch, CUDA) took 17 minutes and 8 GB here,
+/// which does not fit CI. Run it with
+/// `LEROBOT_PYTHON=/path/to/python cargo test --test lerobot_export -- --ignored`.
+#[test]
+#[ignore = "needs the lerobot package: set LEROBOT_PYTHON and pass --ignored"]
+fn the_lerobot_package_loads_the_export() {
+    assert!(
+        std::env::var("LEROBOT_PYTHON").is_ok(),
+        "set LEROBOT_PYTHON to a Python with `pip install lerobot==0.4.4`"
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let dataset = ingest(tmp.path());
+    let lr = tmp.path().join("lr");
+    export(&dataset, &lr, &[]);
+    let output = python(
+        "LEROBOT_PYTHON",
+        "tests/py/load_lerobot.py",
+        &[&lr, &dataset],
+    );
+    assert!(
+        output.status.success(),
+        "load_lerobot.py\n{}",
+        show(&output)
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("ok: "), "{stdout}");
+    println!("{stdout}");
+}
