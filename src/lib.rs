@@ -28,6 +28,7 @@
 //! # Ok::<(), mtdata::Error>(())
 //! ```
 
+pub mod analysis;
 pub mod command;
 pub mod convert;
 pub mod dataset;
@@ -37,6 +38,7 @@ pub mod inspect;
 pub mod layout;
 pub mod learn;
 pub mod lerobot;
+pub mod plot;
 pub mod samples;
 
 pub use error::{Error, Result};

@@ -131,6 +131,13 @@ pub enum Error {
         path: PathBuf,
     },
 
+    /// An analysis request that cannot be met (PCA, generation, recognition).
+    #[error("{problem}")]
+    Analysis {
+        /// What is wrong and what would work.
+        problem: String,
+    },
+
     /// The rayon thread pool could not be built.
     #[error("cannot start {threads} training threads: {message}")]
     ThreadPool {

@@ -12,7 +12,11 @@
 //! - [`Model`]: network, channels, sequence ids and [`Normalization`], saved
 //!   as `model.safetensors`; [`evaluate`] gives per-sequence RMSE and
 //!   predictions in model and data units;
-//! - [`Network`]: the generic (f32/f64) forward and backward passes.
+//! - [`Network`]: the generic (f32/f64) forward and backward passes, with
+//!   per-channel feedback and loss [`Masks`] and a [`SlowStart`];
+//! - analysis: [`activity`] (Cf/Cs states per step), [`Pca`], [`generate`]
+//!   (closed-loop rollout, optionally with the command pinned) and
+//!   [`recognize`] (error regression: fit only the slow start, weights frozen).
 //!
 //! ```
 //! use std::ops::ControlFlow;
@@ -33,12 +37,14 @@
 //! # Ok::<(), mtdata_learner::Error>(())
 //! ```
 
+pub mod activity;
 pub mod case1;
 pub mod data;
 pub mod error;
 pub mod float;
 mod kernels;
 pub mod layout;
+pub mod masks;
 mod mtgru;
 mod mtrnn;
 pub mod network;
@@ -51,6 +57,7 @@ pub use data::{SequenceData, TrainData};
 pub use error::{Error, Result};
 pub use float::Float;
 pub use layout::{Layout, Sizes, TensorSpec};
+pub use masks::{Feed, Masks, SlowStart};
 pub use network::{NetSpec, Network, Workspace};
 pub use normalize::{ChannelNorm, Normalization};
 pub use params::{
@@ -59,10 +66,17 @@ pub use params::{
 pub use preset::Preset;
 pub mod checkpoint;
 pub mod eval;
+pub mod generate;
 pub mod optim;
+pub mod pca;
+pub mod recognize;
 pub mod train;
 
+pub use activity::{SequenceActivity, activity};
 pub use checkpoint::Model;
 pub use eval::{SequenceEval, evaluate};
+pub use generate::{GenerateRequest, generate};
 pub use optim::OptimizerState;
+pub use pca::Pca;
+pub use recognize::{Recognition, RecognizeParams, recognize};
 pub use train::{CurveRow, Position, Progress, TrainReport, TrainState, Trainer};

@@ -18,25 +18,21 @@
 use crate::float::Float;
 use crate::kernels::{add_col_sums, col, col_mut, gemv, gemv_t, grad_gemm, sigmoid};
 use crate::layout::mtgru_ix::*;
-use crate::mtrnn::{grad_of, leak, mix_input, output, output_backward};
+use crate::mtrnn::{grad_of, leak, mix_input, mix_of, output, output_backward};
 use crate::network::{Network, Workspace};
 
 const R: usize = 0;
 const Z: usize = 1;
 const C: usize = 2;
 
-pub(crate) fn forward<T: Float>(
-    net: &Network<T>,
-    ws: &mut Workspace<T>,
-    x: &[T],
-    n: usize,
-    alpha: T,
-) -> T {
+pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T], n: usize) -> T {
     let sz = net.spec().sizes;
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
     let (kf, lf) = leak::<T>(net.spec().tau_fast);
     let (ks, ls) = leak::<T>(net.spec().tau_slow);
     let (w_yf, b_y) = (net.tensor(OUTPUT_FROM_FAST), net.tensor(OUTPUT_BIAS));
+    let loss_channels = ws.loss_channels;
+    let mix = mix_of!(ws);
     let Workspace {
         p,
         xt,
@@ -53,7 +49,7 @@ pub(crate) fn forward<T: Float>(
     }
     let mut se = T::zero();
     for t in 0..n {
-        mix_input(xt, y, x, d, t, alpha);
+        mix_input(xt, y, x, &mix, t);
         let (xin, hf0, hs0) = (col(xt, d, t), col(hf, f, t), col(hs, s, t));
         // Fast cell.
         for g in [R, Z] {
@@ -96,9 +92,9 @@ pub(crate) fn forward<T: Float>(
         // New states.
         mix_state(hf, f, t, col(z_f, f, t), col(c_f, f, t), kf, lf);
         mix_state(hs, s, t, col(z_s, s, t), col(c_s, s, t), ks, ls);
-        se += output(y, w_yf, b_y, col(hf, f, t + 1), x, t + 1);
+        se += output(y, w_yf, b_y, col(hf, f, t + 1), x, mix.loss, t + 1);
     }
-    se / T::of_f64((n * d) as f64)
+    se / T::of_f64((n * loss_channels) as f64)
 }
 
 /// `h_t = k ((1 - z) h_{t-1} + z c) + l h_{t-1}` into column t + 1.
@@ -158,15 +154,15 @@ pub(crate) fn backward<T: Float>(
     ws: &mut Workspace<T>,
     x: &[T],
     n: usize,
-    alpha: T,
-    grad: &mut [T],
+    grad: Option<&mut [T]>,
 ) {
     let sz = net.spec().sizes;
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
     let (kf, lf) = leak::<T>(net.spec().tau_fast);
     let (ks, ls) = leak::<T>(net.spec().tau_slow);
     let w_yf = net.tensor(OUTPUT_FROM_FAST);
-    let scale = T::of_f64(2.0 / (n * d) as f64);
+    let scale = T::of_f64(2.0 / (n * ws.loss_channels) as f64);
+    let mix = mix_of!(ws);
     let Workspace {
         dp,
         xt,
@@ -190,7 +186,7 @@ pub(crate) fn backward<T: Float>(
         v.fill(T::zero());
     }
     for t in (0..n).rev() {
-        output_backward(gout, y, x, gx, t, scale, alpha);
+        output_backward(gout, y, x, gx, t, scale, &mix);
         cur_f.copy_from_slice(rec_f);
         gemv_t(cur_f, w_yf, col(gout, d, t));
         let (hf0, hs0) = (col(hf, f, t), col(hs, s, t));
@@ -241,6 +237,10 @@ pub(crate) fn backward<T: Float>(
     for ((g, &r), &h) in dp.iter_mut().zip(rec_s.iter()).zip(&hs[..s]) {
         *g = r * (T::one() - h * h);
     }
+    // Recognition freezes the weights: no weight gradients at all.
+    let Some(grad) = grad else {
+        return;
+    };
     for g in [R, Z, C] {
         let a = &af[g];
         grad_gemm(

@@ -29,40 +29,87 @@ pub(crate) fn grad_of<'g, T: Float>(net: &Network<T>, grad: &'g mut [T], i: usiz
     &mut grad[t.offset..t.offset + t.len()]
 }
 
-/// Mixed input x~_t into `xt` column t.
+/// Mixed input x~_t into `xt` column t: `first * x_0` at t = 0 (0 for a
+/// hidden channel), else `alpha y_t + (1 - alpha) x_t` per channel.
 #[inline]
-pub(crate) fn mix_input<T: Float>(xt: &mut [T], y: &[T], x: &[T], d: usize, t: usize, alpha: T) {
+pub(crate) fn mix_input<T: Float>(xt: &mut [T], y: &[T], x: &[T], m: &Mix<'_, T>, t: usize) {
+    let d = m.first.len();
     let out = col_mut(xt, d, t);
     let xs = col(x, d, t);
     if t == 0 {
-        out.copy_from_slice(xs);
+        for ((o, &xv), &w) in out.iter_mut().zip(xs).zip(m.first) {
+            *o = w * xv;
+        }
     } else {
         let ys = col(y, d, t);
-        let beta = T::one() - alpha;
-        for ((o, &yv), &xv) in out.iter_mut().zip(ys).zip(xs) {
-            *o = alpha * yv + beta * xv;
+        for (((o, &yv), &xv), &a) in out.iter_mut().zip(ys).zip(xs).zip(m.alpha(t)) {
+            *o = a * yv + (T::one() - a) * xv;
         }
     }
 }
 
-/// y_{t+1} = tanh(W_yf h^f_t + b_y) into `y` column k; returns its squared error.
+/// The per-channel masks of a pass, borrowed from the workspace.
+pub(crate) struct Mix<'a, T> {
+    pub first: &'a [T],
+    pub early: &'a [T],
+    pub late: &'a [T],
+    pub late_from: usize,
+    pub loss: &'a [T],
+}
+
+impl<T> Mix<'_, T> {
+    /// Per-channel ratio of step t >= 1.
+    #[inline]
+    pub fn alpha(&self, t: usize) -> &[T] {
+        if t >= self.late_from {
+            self.late
+        } else {
+            self.early
+        }
+    }
+}
+
+/// Splits the mask fields off a workspace so the pass can borrow the rest.
+macro_rules! mix_of {
+    ($ws:expr) => {
+        $crate::mtrnn::Mix {
+            first: &$ws.first_w,
+            early: &$ws.alpha_early,
+            late: &$ws.alpha_late,
+            late_from: $ws.late_from,
+            loss: &$ws.loss_w,
+        }
+    };
+}
+pub(crate) use mix_of;
+
+/// y_{t+1} = tanh(W_yf h^f_t + b_y) into `y` column k; returns its squared
+/// error over the channels in the loss.
 #[inline]
-pub(crate) fn output<T: Float>(y: &mut [T], w: &[T], b: &[T], h: &[T], x: &[T], k: usize) -> T {
+pub(crate) fn output<T: Float>(
+    y: &mut [T],
+    w: &[T],
+    b: &[T],
+    h: &[T],
+    x: &[T],
+    loss: &[T],
+    k: usize,
+) -> T {
     let d = b.len();
     let yk = col_mut(y, d, k);
     yk.copy_from_slice(b);
     gemv(yk, w, h);
     let mut se = T::zero();
-    for (v, &target) in yk.iter_mut().zip(col(x, d, k)) {
+    for ((v, &target), &lw) in yk.iter_mut().zip(col(x, d, k)).zip(loss) {
         *v = v.tanh();
         let e = *v - target;
-        se += e * e;
+        se += lw * e * e;
     }
     se
 }
 
 /// Output-layer backward of step t: gout_t from the loss and the feedback
-/// gradient `gx` (on x~_{t+1}).
+/// gradient `gx` (on x~_{t+1}, which took y_{t+1} with step t+1's ratio).
 #[inline]
 pub(crate) fn output_backward<T: Float>(
     gout: &mut [T],
@@ -71,13 +118,14 @@ pub(crate) fn output_backward<T: Float>(
     gx: &[T],
     t: usize,
     scale: T,
-    alpha: T,
+    m: &Mix<'_, T>,
 ) {
     let d = gx.len();
     let go = col_mut(gout, d, t);
     let (yk, xk) = (col(y, d, t + 1), col(x, d, t + 1));
+    let alpha = m.alpha(t + 1);
     for i in 0..d {
-        let gy = scale * (yk[i] - xk[i]) + alpha * gx[i];
+        let gy = scale * m.loss[i] * (yk[i] - xk[i]) + alpha[i] * gx[i];
         go[i] = gy * (T::one() - yk[i] * yk[i]);
     }
 }
@@ -88,13 +136,7 @@ pub(crate) fn leak<T: Float>(tau: f64) -> (T, T) {
     (k, T::one() - k)
 }
 
-pub(crate) fn forward<T: Float>(
-    net: &Network<T>,
-    ws: &mut Workspace<T>,
-    x: &[T],
-    n: usize,
-    alpha: T,
-) -> T {
+pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T], n: usize) -> T {
     let sz = net.spec().sizes;
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
     let (kf, lf) = leak::<T>(net.spec().tau_fast);
@@ -111,6 +153,8 @@ pub(crate) fn forward<T: Float>(
         net.tensor(SLOW_BIAS),
     );
     let (w_yf, b_y) = (net.tensor(OUTPUT_FROM_FAST), net.tensor(OUTPUT_BIAS));
+    let loss_channels = ws.loss_channels;
+    let mix = mix_of!(ws);
     let Workspace {
         p,
         xt,
@@ -133,7 +177,7 @@ pub(crate) fn forward<T: Float>(
     }
     let mut se = T::zero();
     for t in 0..n {
-        mix_input(xt, y, x, d, t, alpha);
+        mix_input(xt, y, x, &mix, t);
         let (xin, hf0, hs0) = (col(xt, d, t), col(hf, f, t), col(hs, s, t));
         pre_f.copy_from_slice(b_f);
         gemv(pre_f, w_fx, xin);
@@ -156,9 +200,9 @@ pub(crate) fn forward<T: Float>(
         for (h, &u) in col_mut(hs, s, t + 1).iter_mut().zip(col(us, s, t + 1)) {
             *h = u.tanh();
         }
-        se += output(y, w_yf, b_y, col(hf, f, t + 1), x, t + 1);
+        se += output(y, w_yf, b_y, col(hf, f, t + 1), x, mix.loss, t + 1);
     }
-    se / T::of_f64((n * d) as f64)
+    se / T::of_f64((n * loss_channels) as f64)
 }
 
 pub(crate) fn backward<T: Float>(
@@ -166,8 +210,7 @@ pub(crate) fn backward<T: Float>(
     ws: &mut Workspace<T>,
     x: &[T],
     n: usize,
-    alpha: T,
-    grad: &mut [T],
+    grad: Option<&mut [T]>,
 ) {
     let sz = net.spec().sizes;
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
@@ -183,7 +226,8 @@ pub(crate) fn backward<T: Float>(
         net.tensor(SLOW_FROM_SLOW),
         net.tensor(OUTPUT_FROM_FAST),
     );
-    let scale = T::of_f64(2.0 / (n * d) as f64);
+    let scale = T::of_f64(2.0 / (n * ws.loss_channels) as f64);
+    let mix = mix_of!(ws);
     let Workspace {
         dp,
         xt,
@@ -212,7 +256,7 @@ pub(crate) fn backward<T: Float>(
         v.fill(T::zero());
     }
     for t in (0..n).rev() {
-        output_backward(gout, y, x, gx, t, scale, alpha);
+        output_backward(gout, y, x, gx, t, scale, &mix);
         cur_f.copy_from_slice(rec_f);
         gemv_t(cur_f, w_yf, col(gout, d, t));
         let af_t = col_mut(a_f, f, t);
@@ -256,6 +300,10 @@ pub(crate) fn backward<T: Float>(
     {
         *g = r * (T::one() - h * h) + c;
     }
+    // Recognition freezes the weights: no weight gradients at all.
+    let Some(grad) = grad else {
+        return;
+    };
     grad_gemm(
         grad_of(net, grad, FAST_FROM_INPUT),
         f,

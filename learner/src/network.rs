@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::float::Float;
 use crate::layout::{Layout, Sizes};
+use crate::masks::{Masks, SlowStart};
 use crate::params::ModelKind;
 use crate::{mtgru, mtrnn};
 
@@ -162,13 +163,48 @@ impl<T: Float> Network<T> {
         alpha: T,
     ) -> Result<T> {
         self.check_input(ws, x, row)?;
-        self.gather_slow_init(ws, row);
+        let start = row.map_or(SlowStart::Zero, SlowStart::Row);
+        self.gather_slow_init(ws, start);
+        ws.set_uniform(alpha);
+        Ok(self.run_forward(ws, x))
+    }
+
+    /// Forward pass with per-channel feedback and loss ([`Masks`]) from any
+    /// slow start. The loss is the MSE over the channels in the loss only.
+    pub fn forward_masked(
+        &self,
+        ws: &mut Workspace<T>,
+        x: &DMatrix<T>,
+        start: SlowStart<'_, T>,
+        masks: &Masks,
+    ) -> Result<T> {
+        let row = match start {
+            SlowStart::Row(r) => Some(r),
+            _ => None,
+        };
+        self.check_input(ws, x, row)?;
+        masks.check(self.spec.sizes.input)?;
+        if let SlowStart::State(p) = start
+            && p.len() != self.spec.sizes.slow
+        {
+            return Err(Error::Mismatch {
+                what: "slow state length",
+                model: self.spec.sizes.slow.to_string(),
+                data: p.len().to_string(),
+            });
+        }
+        self.gather_slow_init(ws, start);
+        ws.set_masks(masks);
+        Ok(self.run_forward(ws, x))
+    }
+
+    fn run_forward(&self, ws: &mut Workspace<T>, x: &DMatrix<T>) -> T {
         let n = x.ncols() - 1;
         ws.steps = n;
-        Ok(match self.spec.kind {
-            ModelKind::Mtrnn => mtrnn::forward(self, ws, x.as_slice(), n, alpha),
-            ModelKind::Mtgru => mtgru::forward(self, ws, x.as_slice(), n, alpha),
-        })
+        match self.spec.kind {
+            ModelKind::Mtrnn => mtrnn::forward(self, ws, x.as_slice(), n),
+            ModelKind::Mtgru => mtgru::forward(self, ws, x.as_slice(), n),
+        }
     }
 
     /// Backward pass after [`Self::forward`] with the same `x`, `row` and
@@ -184,18 +220,8 @@ impl<T: Float> Network<T> {
         grad: &mut [T],
     ) -> Result<()> {
         self.check_input(ws, x, row)?;
-        if grad.len() != self.layout.len || ws.steps + 1 != x.ncols() {
-            return Err(Error::Mismatch {
-                what: "gradient length / steps of the last forward pass",
-                model: format!("{} / {}", self.layout.len, ws.steps + 1),
-                data: format!("{} / {}", grad.len(), x.ncols()),
-            });
-        }
-        let n = ws.steps;
-        match self.spec.kind {
-            ModelKind::Mtrnn => mtrnn::backward(self, ws, x.as_slice(), n, alpha, grad),
-            ModelKind::Mtgru => mtgru::backward(self, ws, x.as_slice(), n, alpha, grad),
-        }
+        debug_assert!(ws.alpha_early.iter().all(|&a| a == alpha));
+        self.backward_masked(ws, x, Some(&mut *grad))?;
         if let (true, Some(r)) = (learn_slow_init, row) {
             let si = &self.layout.tensors[self.layout.tensors.len() - 1];
             let rows = si.rows;
@@ -206,13 +232,44 @@ impl<T: Float> Network<T> {
         Ok(())
     }
 
-    /// Copies `slow_init` row `row` (column-major `sequences x S`) into `ws.p`.
-    fn gather_slow_init(&self, ws: &mut Workspace<T>, row: Option<usize>) {
+    /// Backward pass after [`Self::forward_masked`] (or [`Self::forward`])
+    /// with the same `x`, under the masks of that pass. Adds the weight
+    /// gradient to `grad` when given (the `slow_init` tensor is left alone);
+    /// the gradient with respect to the slow start p is always computed and
+    /// read with [`Workspace::slow_start_grad`]. Recognition passes `None`:
+    /// weights frozen, only p is fitted, and the weight GEMMs are skipped.
+    pub fn backward_masked(
+        &self,
+        ws: &mut Workspace<T>,
+        x: &DMatrix<T>,
+        grad: Option<&mut [T]>,
+    ) -> Result<()> {
+        self.check_input(ws, x, None)?;
+        let glen = grad.as_ref().map_or(self.layout.len, |g| g.len());
+        if glen != self.layout.len || ws.steps + 1 != x.ncols() {
+            return Err(Error::Mismatch {
+                what: "gradient length / steps of the last forward pass",
+                model: format!("{} / {}", self.layout.len, ws.steps + 1),
+                data: format!("{} / {}", glen, x.ncols()),
+            });
+        }
+        let n = ws.steps;
+        match self.spec.kind {
+            ModelKind::Mtrnn => mtrnn::backward(self, ws, x.as_slice(), n, grad),
+            ModelKind::Mtgru => mtgru::backward(self, ws, x.as_slice(), n, grad),
+        }
+        Ok(())
+    }
+
+    /// Copies the slow start (a `slow_init` row, column-major `sequences x S`,
+    /// a given state, or 0) into `ws.p`.
+    fn gather_slow_init(&self, ws: &mut Workspace<T>, start: SlowStart<'_, T>) {
         let si = &self.layout.tensors[self.layout.tensors.len() - 1];
         for (k, p) in ws.p.iter_mut().enumerate() {
-            *p = match row {
-                Some(r) => self.params[si.offset + k * si.rows + r],
-                None => T::zero(),
+            *p = match start {
+                SlowStart::Row(r) => self.params[si.offset + k * si.rows + r],
+                SlowStart::State(v) => v.get(k).copied().unwrap_or_else(T::zero),
+                SlowStart::Zero => T::zero(),
             };
         }
     }
@@ -245,6 +302,14 @@ pub struct Workspace<T> {
     pub(crate) vd: Vec<T>,
     // Transposed weight gradient of a short-and-wide tensor (max(D, S) x F).
     pub(crate) scratch: Vec<T>,
+    // Per-channel masks of the last forward pass (see `masks.rs`): input
+    // weight at step 0, ratio before / from `late_from`, loss weight.
+    pub(crate) first_w: Vec<T>,
+    pub(crate) alpha_early: Vec<T>,
+    pub(crate) alpha_late: Vec<T>,
+    pub(crate) late_from: usize,
+    pub(crate) loss_w: Vec<T>,
+    pub(crate) loss_channels: usize,
 }
 
 impl<T: Float> Workspace<T> {
@@ -277,7 +342,39 @@ impl<T: Float> Workspace<T> {
             vs: std::array::from_fn(|_| z(s)),
             vd: z(d),
             scratch: z(d.max(s) * f.max(d).max(s)),
+            first_w: vec![T::one(); d],
+            alpha_early: z(d),
+            alpha_late: z(d),
+            late_from: usize::MAX,
+            loss_w: vec![T::one(); d],
+            loss_channels: d,
         }
+    }
+
+    fn set_uniform(&mut self, alpha: T) {
+        self.first_w.fill(T::one());
+        self.alpha_early.fill(alpha);
+        self.alpha_late.fill(alpha);
+        self.late_from = usize::MAX;
+        self.loss_w.fill(T::one());
+        self.loss_channels = self.loss_w.len();
+    }
+
+    fn set_masks(&mut self, masks: &Masks) {
+        for c in 0..self.loss_w.len() {
+            let (first, early, late, loss) = masks.factors(c);
+            self.first_w[c] = T::of_f64(first);
+            self.alpha_early[c] = T::of_f64(early);
+            self.alpha_late[c] = T::of_f64(late);
+            self.loss_w[c] = T::of_f64(loss);
+        }
+        self.late_from = masks.closed_from.unwrap_or(usize::MAX);
+        self.loss_channels = masks.feed.len()
+            - masks
+                .feed
+                .iter()
+                .filter(|f| **f == crate::masks::Feed::Hidden)
+                .count();
     }
 
     /// Prediction of step `t` (1..T-1) for channel `d` from the last forward pass.
@@ -289,5 +386,25 @@ impl<T: Float> Workspace<T> {
     /// Steps predicted by the last forward pass (T - 1).
     pub fn steps(&self) -> usize {
         self.steps
+    }
+
+    /// Cf activations of the last forward pass: `k = 0` is the initial state
+    /// (0), `k = t + 1` the state after step t, which predicts frame t + 1;
+    /// `k` up to [`Self::steps`].
+    pub fn fast_state(&self, k: usize) -> &[T] {
+        let f = self.vf[0].len();
+        self.hf.get(k * f..(k + 1) * f).unwrap_or(&[])
+    }
+
+    /// Cs activations, indexed as [`Self::fast_state`] (`k = 0`: tanh p).
+    pub fn slow_state(&self, k: usize) -> &[T] {
+        let s = self.vs[0].len();
+        self.hs.get(k * s..(k + 1) * s).unwrap_or(&[])
+    }
+
+    /// dL/dp of the last backward pass: the gradient with respect to the
+    /// slow start (`u^s_{-1} = p` for the MTRNN, `h^s_{-1} = tanh p` for both).
+    pub fn slow_start_grad(&self) -> &[T] {
+        &self.dp
     }
 }

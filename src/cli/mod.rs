@@ -1,12 +1,17 @@
 //! Clap types and the dispatch; one file per subcommand, each with `run`.
 
+mod activity;
 mod bench;
+mod demo;
 mod doctor;
 mod eval;
 mod export;
-mod ingest;
+mod generate;
 mod import;
+mod ingest;
 mod inspect;
+mod plot;
+mod recognize;
 mod run_dir;
 mod synth;
 mod train;
@@ -36,6 +41,11 @@ enum Command {
     Synth(synth::Args),
     Train(train::Args),
     Eval(eval::Args),
+    Generate(generate::Args),
+    Recognize(recognize::Args),
+    Activity(activity::Args),
+    Plot(plot::Args),
+    Demo(demo::Args),
     Export(export::Args),
     Import(import::Args),
     Doctor(doctor::Args),
@@ -51,6 +61,11 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Synth(args) => synth::run(args),
         Command::Train(args) => train::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Generate(args) => generate::run(args),
+        Command::Recognize(args) => recognize::run(args),
+        Command::Activity(args) => activity::run(args),
+        Command::Plot(args) => plot::run(args),
+        Command::Demo(args) => demo::run(args),
         Command::Export(args) => export::run(args),
         Command::Import(args) => import::run(args),
         Command::Doctor(args) => doctor::run(args),

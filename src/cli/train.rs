@@ -291,6 +291,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     model.save(&files.model)?;
     trainer.state().save(&files.optimizer)?;
     write_curve(&files.curve, &report.curve, resumed)?;
+    // generate, recognize and plot find the dataset (and its vocab) through this.
+    mtdata::analysis::source::RunSource::of(&dataset, &args.dataset).save(&files.dir)?;
     let data = train_data_for(&dataset, &args.dataset, &model.channels)?;
     let trained = evaluate(&model, &data, model.alpha)?;
     let open = evaluate(&model, &data, 0.0)?;

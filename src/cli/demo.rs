@@ -1,0 +1,214 @@
+//! `mtdata demo`: the paper's Case 1 end to end.
+
+use std::fmt::Write as _;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use mtdata::analysis::source::RunSource;
+use mtdata::learn::dataset_from;
+use mtdata::plot::run::{PlotInput, plot_run};
+use mtdata_learner::{ModelKind, Preset, Trainer, case1, evaluate};
+
+use super::run_dir::{RunFiles, write_curve, write_metrics};
+
+/// Reproduce the paper's Case 1: synthesise the data, train an MTRNN and an MTGRU with
+/// Table I's settings (Algorithm 1, SGD at 1e-4, F 100, S 5, tau 1 / 20, alpha 0.9,
+/// threshold 1e-3), print a Table II-style comparison and draw every plot.
+///
+/// Budgets:
+///   paper  (default) 30 epochs, max_iter 2000: up to 120000 GD steps per model, about
+///          3 minutes for both in a release build on 2 cores
+///   quick  1 epoch, max_iter 5 (for CI: seconds even in a debug build; not trained)
+///
+/// Writes OUT/case1.parquet, OUT/runs/{mtrnn,mtgru}/ (run folders, as `mtdata train`
+/// writes them, plus source.json), OUT/plots/{mtrnn,mtgru}/*.{png,svg} and OUT/table.md.
+///
+/// Example: mtdata demo
+#[derive(Debug, clap::Args)]
+#[command(verbatim_doc_comment)]
+pub struct Args {
+    /// How much training.
+    #[arg(long, value_enum, default_value_t = Budget::Paper)]
+    budget: Budget,
+    /// The folder to write.
+    #[arg(short, long, default_value = "demo-out", value_name = "DIR")]
+    output: PathBuf,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Budget {
+    Paper,
+    Quick,
+}
+
+/// The paper's Table II, Case 1: error ("RMS after 30 epochs", measure not
+/// defined) and ms per GD step (Theano, GRID K520 GPU).
+const PAPER: [(ModelKind, f64, f64); 2] = [
+    (ModelKind::Mtrnn, 1.6353, 135.66),
+    (ModelKind::Mtgru, 1.5212, 226.26),
+];
+
+struct Row {
+    kind: ModelKind,
+    rmse: f64,
+    rmse_open: f64,
+    ms_per_step: f64,
+    steps: u64,
+    seconds: f64,
+}
+
+fn train_one(kind: ModelKind, budget: Budget, out: &Path, data_path: &Path) -> anyhow::Result<Row> {
+    let mut params = Preset::Case1.params(kind);
+    if budget == Budget::Quick {
+        params.epochs = 1;
+        params.max_iter = 5;
+    }
+    let valid = params.check()?;
+    let data = case1();
+    let files = RunFiles::new(&out.join("runs").join(kind.as_str()));
+    files.prepare(true)?;
+    std::fs::write(&files.config, params.to_toml())
+        .with_context(|| format!("cannot write {}", files.config.display()))?;
+    let mut trainer = Trainer::new(valid, &data, None)?;
+    let total = (params.epochs * params.max_iter * data.sequences.len()) as u64;
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{} {{bar:30}} {{pos}}/{{len}} GD steps (at most) {{elapsed}} {{msg}}",
+            kind.as_str()
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let started = Instant::now();
+    let report = trainer.run(|p| {
+        // Algorithm 1 may skip ahead at the threshold; count the budget it used.
+        let at = ((p.epoch * data.sequences.len() + p.sequence.unwrap_or(0)) * params.max_iter
+            + p.iteration) as u64;
+        bar.set_position(at);
+        if p.iteration % 50 == 0 {
+            bar.set_message(format!(
+                "epoch {} {} loss {:.3e}",
+                p.epoch,
+                p.sequence_id.unwrap_or(""),
+                p.loss
+            ));
+        }
+        ControlFlow::Continue(())
+    })?;
+    bar.finish_and_clear();
+    let seconds = started.elapsed().as_secs_f64();
+    let model = trainer.model();
+    model.save(&files.model)?;
+    trainer.state().save(&files.optimizer)?;
+    write_curve(&files.curve, &report.curve, false)?;
+    let trained = evaluate(&model, &data, model.alpha)?;
+    let open = evaluate(&model, &data, 0.0)?;
+    write_metrics(
+        &files,
+        &params,
+        &trained,
+        &open,
+        trainer.state(),
+        report.finished,
+    )?;
+    let dataset = mtdata::dataset::Dataset::read(data_path)?;
+    RunSource::of(&dataset, data_path).save(&files.dir)?;
+    let mean = |e: &[mtdata_learner::SequenceEval]| {
+        (e.iter().map(|s| s.loss).sum::<f64>() / e.len().max(1) as f64).sqrt()
+    };
+    let steps = trainer.state().optimizer.step;
+    Ok(Row {
+        kind,
+        rmse: mean(&trained),
+        rmse_open: mean(&open),
+        ms_per_step: trainer.state().wall_ms / steps.max(1) as f64,
+        steps,
+        seconds,
+    })
+}
+
+fn table(rows: &[Row], budget: Budget) -> String {
+    let mut t = String::new();
+    let _ = writeln!(t, "Case 1 (Table II style), budget {budget:?}");
+    let _ = writeln!(
+        t,
+        "| model | RMSE, alpha 0.9 | RMSE, open loop | ms per GD step | GD steps | paper's error | paper's ms per GD step |"
+    );
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|");
+    for r in rows {
+        let (_, err, ms) =
+            PAPER
+                .iter()
+                .find(|p| p.0 == r.kind)
+                .copied()
+                .unwrap_or((r.kind, f64::NAN, f64::NAN));
+        let _ = writeln!(
+            t,
+            "| {} | {:.4} | {:.4} | {:.3} | {} ({:.0} s) | {err} | {ms} |",
+            r.kind.as_str().to_uppercase(),
+            r.rmse,
+            r.rmse_open,
+            r.ms_per_step,
+            r.steps,
+            r.seconds
+        );
+    }
+    let _ = writeln!(
+        t,
+        "\nOur RMSE is per element in model units (MODEL.md: sqrt of the mean squared error over\n\
+         steps 1..T-1 and both channels, averaged over the two sequences). The paper does not\n\
+         define its error measure (its values exceed 1 for data in [-1, 1]), so the columns are\n\
+         not comparable. Its times are Theano on a GRID K520 GPU; ours are one CPU thread."
+    );
+    t
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let out = &args.output;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let data_path = out.join("case1.parquet");
+    let metadata = vec![
+        ("mtdata.version".to_owned(), mtdata::VERSION.to_owned()),
+        ("mtdata.synth".to_owned(), "case1".to_owned()),
+        (
+            "mtdata.rate_hz".to_owned(),
+            (1e9 / mtdata::learn::SYNTH_STEP_NS as f64).to_string(),
+        ),
+    ];
+    let dataset = dataset_from(&case1(), metadata);
+    dataset.write(&data_path)?;
+    println!(
+        "wrote {} (Case 1: 2 sequences of 100 steps)",
+        data_path.display()
+    );
+    let mut rows = Vec::new();
+    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+        let row = train_one(kind, args.budget, out, &data_path)?;
+        println!(
+            "trained {} in {:.1} s: {} GD steps, RMSE {:.4}",
+            kind.as_str(),
+            row.seconds,
+            row.steps,
+            row.rmse
+        );
+        let run = out.join("runs").join(kind.as_str());
+        let title = kind.as_str().to_uppercase();
+        let input = PlotInput {
+            run: &run,
+            dataset: Some((&dataset, &data_path)),
+            sequence: None,
+            title: &title,
+        };
+        let dir = out.join("plots").join(kind.as_str());
+        let files = plot_run(&input, &dir)?;
+        println!("  {} plots in {}", files.len(), dir.display());
+        rows.push(row);
+    }
+    let text = table(&rows, args.budget);
+    std::fs::write(out.join("table.md"), &text)
+        .with_context(|| format!("cannot write {}", out.join("table.md").display()))?;
+    println!("\n{text}");
+    Ok(())
+}

@@ -1,0 +1,65 @@
+//! `mtdata plot`: the paper's figures for a run, as PNG and SVG.
+
+use std::path::PathBuf;
+
+use mtdata::dataset::Dataset;
+use mtdata::plot::run::{PlotInput, plot_run};
+
+use super::generate::source_dataset;
+
+/// Draw a run's figures into a folder, each as NAME.png and NAME.svg.
+///
+///   curve              training loss per epoch, per sequence (log scale)
+///   predictions        predicted against recorded trajectories, one panel per channel group
+///   activity           Cf and Cs over time (each unit for layers up to 10, else first 3 PCs)
+///   slow_trajectories  every sequence's Cs trajectory in the plane of its first two PCs
+///   slow_states        the learned slow initial states in PC space, coloured by verb and
+///                      marked by noun when the dataset has commands
+///
+/// The dataset is --dataset, else the one in RUN/source.json; without either only curve
+/// and slow_states are drawn.
+///
+/// Example: mtdata plot run --dataset c1.parquet -o plots
+#[derive(Debug, clap::Args)]
+#[command(verbatim_doc_comment)]
+pub struct Args {
+    /// A run folder.
+    #[arg(value_name = "RUN")]
+    run: PathBuf,
+    /// A dataset with the model's channels.
+    #[arg(long, value_name = "DATASET")]
+    dataset: Option<PathBuf>,
+    /// The sequence for predictions and activity (default: the dataset's first).
+    #[arg(long, value_name = "ID")]
+    sequence: Option<String>,
+    /// Title prefix (default: the model kind).
+    #[arg(long)]
+    title: Option<String>,
+    /// The folder to write.
+    #[arg(short, long, value_name = "DIR")]
+    output: PathBuf,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let path = source_dataset(&args.run, args.dataset.as_deref())?;
+    let dataset = path.as_deref().map(Dataset::read).transpose()?;
+    let model = mtdata_learner::Model::load(&args.run.join("model.safetensors"))?;
+    let title = args
+        .title
+        .unwrap_or_else(|| model.network.spec().kind.as_str().to_uppercase());
+    let input = PlotInput {
+        run: &args.run,
+        dataset: dataset.as_ref().zip(path.as_deref()),
+        sequence: args.sequence.as_deref(),
+        title: &title,
+    };
+    let files = plot_run(&input, &args.output)?;
+    println!("wrote {} files to {}", files.len(), args.output.display());
+    for f in files
+        .iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "png"))
+    {
+        println!("  {}", f.display());
+    }
+    Ok(())
+}

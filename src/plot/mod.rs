@@ -1,0 +1,126 @@
+//! The paper's figures for any run, as PNG and SVG (plotters): training
+//! curve, predicted against real trajectories, Cf/Cs activity, Cs
+//! trajectories in PC space, and the slow initial states in PC space
+//! coloured by verb and marked by noun.
+//!
+//! Text renders with DejaVu Sans, embedded in the binary
+//! (`data/fonts/DejaVuSans.ttf`, licence beside it), so no system font is
+//! needed. [`charts`] draws from plain series, [`run`] computes them from a
+//! run folder and a dataset.
+
+pub mod charts;
+pub mod run;
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+/// The embedded font.
+static FONT: &[u8] = include_bytes!("../../data/fonts/DejaVuSans.ttf");
+/// The family name every chart asks for.
+pub const FAMILY: &str = "sans-serif";
+
+/// Errors of plotting.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// Drawing or writing a file failed.
+    #[error("cannot draw {what}: {message}: {}", path.display())]
+    Draw {
+        /// Which chart.
+        what: &'static str,
+        /// The backend's message.
+        message: String,
+        /// The file.
+        path: PathBuf,
+    },
+    /// The run or dataset cannot be plotted.
+    #[error(transparent)]
+    Data(#[from] crate::Error),
+    /// The learner refused (channels, sizes).
+    #[error(transparent)]
+    Learner(#[from] mtdata_learner::Error),
+    /// A run file is unreadable.
+    #[error("cannot read {}: {message}", path.display())]
+    RunFile {
+        /// What failed.
+        message: String,
+        /// The file.
+        path: PathBuf,
+    },
+}
+
+/// Result of plotting.
+pub type Result<T> = std::result::Result<T, PlotError>;
+
+/// Registers the embedded font once per process, for normal and bold text.
+pub fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        for style in [FontStyle::Normal, FontStyle::Bold] {
+            // The font is a fixed, valid file (tests render with it), so a
+            // failure here would only leave text undrawn; nothing to report.
+            let _ = plotters::style::register_font(FAMILY, style, FONT);
+        }
+    });
+}
+
+/// Draws `draw` into `DIR/NAME.png` and `DIR/NAME.svg` at `size` pixels;
+/// returns both paths.
+#[macro_export]
+macro_rules! plot_both {
+    ($dir:expr, $name:expr, $what:expr, $size:expr, $draw:expr) => {{
+        $crate::plot::register_font();
+        let dir: &std::path::Path = $dir;
+        let png = dir.join(format!("{}.png", $name));
+        let svg = dir.join(format!("{}.svg", $name));
+        let fail = |path: &std::path::Path, e: String| $crate::plot::PlotError::Draw {
+            what: $what,
+            message: e,
+            path: path.to_path_buf(),
+        };
+        {
+            let root = plotters::prelude::IntoDrawingArea::into_drawing_area(
+                plotters::prelude::BitMapBackend::new(&png, $size),
+            );
+            $draw(&root).map_err(|e| fail(&png, e.to_string()))?;
+            root.present().map_err(|e| fail(&png, e.to_string()))?;
+        }
+        {
+            let root = plotters::prelude::IntoDrawingArea::into_drawing_area(
+                plotters::prelude::SVGBackend::new(&svg, $size),
+            );
+            $draw(&root).map_err(|e| fail(&svg, e.to_string()))?;
+            root.present().map_err(|e| fail(&svg, e.to_string()))?;
+        }
+        vec![png, svg]
+    }};
+}
+
+/// Colour `i` of a palette that stays readable on white.
+pub fn color(i: usize) -> RGBColor {
+    const C: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+    C[i % C.len()]
+}
+
+/// Makes `dir` (and parents).
+pub fn ensure_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|error| {
+        PlotError::Data(crate::Error::Io {
+            path: dir.to_path_buf(),
+            error,
+        })
+    })
+}
