@@ -35,6 +35,9 @@ pub struct IngestOptions<'a> {
 pub struct InputSummary {
     /// The input path.
     pub input: PathBuf,
+    /// For ROS bags: the reader that read it (`native mcap ...`, `rosbags 0.11.9`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reader: Option<String>,
     /// The command, if any.
     pub command: Option<CommandSummary>,
     /// The streams used.
@@ -203,6 +206,7 @@ pub fn ingest_yarp(
     }
     let summary = InputSummary {
         input: input.to_path_buf(),
+        reader: None,
         command,
         streams: summaries,
         gaps,
@@ -219,7 +223,7 @@ pub fn ingest_yarp(
     Ok((sequences, summary))
 }
 
-fn encode_command(
+pub(crate) fn encode_command(
     input: &Path,
     command: Option<(String, String)>,
     options: &IngestOptions<'_>,
@@ -266,7 +270,12 @@ fn match_port<'p>(
     ports: &'p [Port],
     group: &crate::layout::Group,
 ) -> Result<&'p Port> {
-    let glob_text = group.yarp_port.clone().unwrap_or_default();
+    let Some(glob_text) = group.yarp_port.clone() else {
+        return Err(Error::Layout {
+            source_name: group.name.clone(),
+            problem: "this joint group has no yarp_port, which a yarpdatadumper session needs (ros_topic is for ROS bags)".into(),
+        });
+    };
     let glob = port_glob(&glob_text).map_err(|e| Error::Layout {
         source_name: group.name.clone(),
         problem: e.to_string(),
@@ -387,7 +396,7 @@ pub fn align_streams(
 
 /// Lays one part's stream values and the constant command values out in
 /// layout column order.
-fn interleave(layout: &Layout, part: &mtdata_align::Part, command: &[f64]) -> Vec<f64> {
+pub(crate) fn interleave(layout: &Layout, part: &mtdata_align::Part, command: &[f64]) -> Vec<f64> {
     let width: usize = layout.groups.iter().map(|g| g.channels.len()).sum();
     let mut values = Vec::with_capacity(part.len() * width);
     for step in 0..part.len() {

@@ -34,6 +34,35 @@ pub struct Group {
     pub yarp_port: Option<String>,
     /// Channel names, in the order the stream carries them.
     pub channels: Vec<String>,
+    /// For ROS bags: the topic, `sensor_msgs/JointState` for a joint group,
+    /// `std_msgs/String` for the command group.
+    #[serde(default)]
+    pub ros_topic: Option<String>,
+    /// For ROS bags: the JointState joint name of each channel, in channel
+    /// order (default: the channel names themselves).
+    #[serde(default)]
+    pub ros_joints: Option<Vec<String>>,
+    /// For the command group's ros_topic: which message is the command.
+    #[serde(default)]
+    pub ros_pick: RosPick,
+}
+
+/// Which `std_msgs/String` message of a command topic is a sequence's command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RosPick {
+    /// The first message of the topic.
+    #[default]
+    First,
+    /// The message whose log time is nearest the sequence's first step.
+    Nearest,
+}
+
+impl Group {
+    /// The JointState names this group reads, one per channel.
+    pub fn joint_names(&self) -> &[String] {
+        self.ros_joints.as_deref().unwrap_or(&self.channels)
+    }
 }
 
 fn default_kind() -> GroupKind {
@@ -153,17 +182,34 @@ impl Layout {
                 GroupKind::Command if group.yarp_port.is_some() => {
                     return Err(format!("command group `{}` takes no yarp_port", group.name));
                 }
-                GroupKind::Joints if group.yarp_port.is_none() => {
+                GroupKind::Command if group.ros_joints.is_some() => {
                     return Err(format!(
-                        "joint group `{}` needs a yarp_port glob",
+                        "command group `{}` takes no ros_joints",
+                        group.name
+                    ));
+                }
+                GroupKind::Joints if group.yarp_port.is_none() && group.ros_topic.is_none() => {
+                    return Err(format!(
+                        "joint group `{}` needs a yarp_port glob (yarp sessions) or a ros_topic (ROS bags)",
                         group.name
                     ));
                 }
                 GroupKind::Joints => {
-                    let glob = group.yarp_port.as_deref().unwrap_or_default();
-                    port_glob(glob).map_err(|e| {
-                        format!("group `{}`: bad yarp_port glob `{glob}`: {e}", group.name)
-                    })?;
+                    if let Some(glob) = group.yarp_port.as_deref() {
+                        port_glob(glob).map_err(|e| {
+                            format!("group `{}`: bad yarp_port glob `{glob}`: {e}", group.name)
+                        })?;
+                    }
+                    if let Some(names) = &group.ros_joints
+                        && names.len() != group.channels.len()
+                    {
+                        return Err(format!(
+                            "group `{}`: ros_joints has {} names but the group has {} channels",
+                            group.name,
+                            names.len(),
+                            group.channels.len()
+                        ));
+                    }
                 }
                 GroupKind::Command => {}
             }

@@ -31,6 +31,7 @@
 pub mod analysis;
 pub mod command;
 pub mod convert;
+pub mod convert_ros;
 pub mod dataset;
 pub mod error;
 pub mod icub_synth;

@@ -118,6 +118,40 @@ pub enum Error {
         /// The folder searched.
         path: PathBuf,
     },
+    /// A bag or MCAP file that cannot be read as a whole (truncated, corrupt, not a bag).
+    #[error("{problem}: {}", path.display())]
+    Bag {
+        /// The bag file or folder.
+        path: PathBuf,
+        /// What is wrong, with the byte offset where known.
+        problem: String,
+    },
+    /// A problem with one topic of a bag.
+    #[error("topic {topic}: {problem}: {}", path.display())]
+    RosTopic {
+        /// The bag file or folder.
+        path: PathBuf,
+        /// The topic.
+        topic: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// A bag that needs the rosbags bridge in a build without Python.
+    #[error("reading {kind} needs the rosbags bridge, but this mtdata was built without Python (--no-default-features); rebuild with default features, or give an .mcap file: {}", path.display())]
+    NoPython {
+        /// The bag.
+        path: PathBuf,
+        /// What kind of bag it is.
+        kind: &'static str,
+    },
+    /// The embedded Python cannot import rosbags (or numpy).
+    #[error("{problem}; fix: {fix} (run `mtdata doctor` for details)")]
+    Python {
+        /// What failed.
+        problem: String,
+        /// The command that fixes it.
+        fix: String,
+    },
 }
 
 /// Result of the ingest crate.

@@ -8,6 +8,10 @@
 //! layer ([`yarp::Port`], [`yarp::discover_ports`]) opens files and puts the
 //! path into every error.
 //!
+//! [`ros`] reads ROS recordings: plain MCAP natively (schema-driven CDR and
+//! ROS1 decoding), and ROS1 `.bag` / ROS2 `.db3` / bag folders through the
+//! Python `rosbags` library embedded with pyo3 (feature `python`, on by default).
+//!
 //! Main types: [`yarp::DataLog`] (a parsed data.log with its
 //! [`yarp::ParseReport`]: cut-off tail, skipped lines, reordering),
 //! [`yarp::InfoLog`], and [`NumericStream`], the reader-neutral stream the
@@ -29,6 +33,7 @@
 //! ```
 
 pub mod error;
+pub mod ros;
 pub mod stream;
 pub mod yarp;
 

@@ -7,22 +7,27 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use mtdata::command::{Manifest, command_for};
 use mtdata::convert::{IngestOptions, InputSummary, ingest_yarp};
+use mtdata::convert_ros::{RosOptions, ingest_ros};
 use mtdata::dataset::Dataset;
 use mtdata::layout::Layout;
 use mtdata_ingest::yarp::ParseOptions;
 use mtdata_vocab::Vocab;
 use mtdata_vocab::encoder::{Encoder, EncoderChoice};
 
-/// Convert recordings (iCub yarpdatadumper session folders) into one
+/// Convert recordings (iCub yarpdatadumper session folders, ROS bags) into one
 /// aligned, fixed-rate Parquet dataset: one sequence per input, split at gaps.
 ///
-/// Each input is a session folder; every port folder (info.log + data.log) below it is
-/// found and matched to the layout's groups by the port name in info.log. The streams are
+/// Each input is a session folder, or a ROS recording: a ROS1 .bag, a ROS2 bag folder
+/// (metadata.yaml + .db3/.mcap), a .db3 or a plain .mcap file. In a session, every port
+/// folder (info.log + data.log) is found and matched to the layout's groups by the port
+/// name in info.log; in a bag, each group names its ros_topic (sensor_msgs/JointState,
+/// joints picked by name; the command group may read a std_msgs/String topic). The streams are
 /// linearly interpolated onto steps at `t0 + k / rate_hz` between the latest first sample
 /// and the earliest last sample, never across a gap (a disconnect in info.log, or samples
 /// further apart than the layout's max_gap_s). The spoken command is encoded by the vocab.
 ///
-/// Example: mtdata ingest session/ --command "grasp the ball" -o grasp.parquet
+/// Examples: mtdata ingest session/ --command "grasp the ball" -o grasp.parquet
+///           mtdata ingest demo.bag --layout my-robot.toml -o demo.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct Args {
@@ -63,9 +68,32 @@ pub struct Args {
     /// Fail on command words the vocab does not know, instead of ignoring them.
     #[arg(long)]
     strict_words: bool,
+    /// ROS bags: the reader. auto = native for .mcap files, rosbags (Python) otherwise.
+    #[arg(long, value_enum, default_value_t = ReaderArg::Auto)]
+    reader: ReaderArg,
+    /// ROS bags: sample times from the message's header.stamp, or the bag's log (receive) time.
+    #[arg(long, value_enum, default_value_t = StampArg::Header)]
+    stamp: StampArg,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     json: bool,
+    /// Also write a LeRobot v3.0 dataset folder (robot type icub; refused if DIR exists).
+    /// See `mtdata export lerobot --help` for what it holds.
+    #[arg(long, value_name = "DIR")]
+    lerobot: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ReaderArg {
+    Auto,
+    Native,
+    Python,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum StampArg {
+    Header,
+    Log,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -107,6 +135,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         encoder: encoder.as_ref(),
         strict_words: args.strict_words,
     };
+    let ros_options = RosOptions {
+        reader: match args.reader {
+            ReaderArg::Auto => mtdata_ingest::ros::ReaderChoice::Auto,
+            ReaderArg::Native => mtdata_ingest::ros::ReaderChoice::Native,
+            ReaderArg::Python => mtdata_ingest::ros::ReaderChoice::Python,
+        },
+        stamp: match args.stamp {
+            StampArg::Header => mtdata_ingest::ros::StampSource::Header,
+            StampArg::Log => mtdata_ingest::ros::StampSource::Log,
+        },
+    };
     let progress = indicatif::ProgressBar::new(args.inputs.len() as u64);
     progress.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} inputs, {elapsed} {msg}")
@@ -118,7 +157,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for input in &args.inputs {
         progress.set_message(input.display().to_string());
         let command = command_for(input, args.command.as_deref(), manifest.as_ref())?;
-        let (seqs, summary) = ingest_yarp(input, command, &options)?;
+        let (seqs, summary) = if mtdata_ingest::ros::bag_kind(input).is_some() {
+            ingest_ros(input, command, &options, &ros_options)?
+        } else {
+            ingest_yarp(input, command, &options)?
+        };
         for seq in &seqs {
             if let Some(first) = seen.insert(seq.id.clone(), input.display().to_string()) {
                 progress.finish_and_clear();
@@ -140,7 +183,32 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         sequences,
         metadata: metadata(&layout, rate_hz, encoder.as_ref(), &summaries)?,
     };
-    dataset.write(&args.output)?;
+    // The export checks more (NaN, joint channels, steady steps), so it goes
+    // first: when it fails, nothing has been written.
+    let exported = match &args.lerobot {
+        Some(dir) => {
+            let options = mtdata::lerobot::ExportOptions {
+                robot_type: Some("icub".into()),
+                ..Default::default()
+            };
+            Some(mtdata::lerobot::export(&dataset, dir, &options)?)
+        }
+        None => None,
+    };
+    if let Err(err) = dataset.write(&args.output) {
+        if let Some(dir) = &args.lerobot {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+        return Err(err.into());
+    }
+    if let Some(s) = &exported {
+        eprintln!(
+            "wrote {}: LeRobot v3.0, {} episodes, {} frames",
+            s.dir.display(),
+            s.episodes,
+            s.frames
+        );
+    }
     let mut out = std::io::stdout().lock();
     if args.json {
         let json = serde_json::json!({ "output": args.output, "inputs": summaries });
@@ -193,7 +261,10 @@ fn metadata(
 }
 
 fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> {
-    writeln!(out, "{}", s.input.display())?;
+    match &s.reader {
+        Some(reader) => writeln!(out, "{} (read by {reader})", s.input.display())?,
+        None => writeln!(out, "{}", s.input.display())?,
+    }
     if let Some(c) = &s.command {
         let encoded = match (&c.verb, &c.noun) {
             (Some(v), Some(n)) => format!(" -> {v} {n} {:?}", c.values),

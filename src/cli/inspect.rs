@@ -9,8 +9,11 @@ use mtdata_ingest::yarp::ParseOptions;
 /// List every stream of a recording: folder, port, type, samples, rate,
 /// duration, width, gaps, dropped packets (seq jumps) and cut-off lines.
 /// Given a .parquet dataset instead, list its sequences and channel ranges.
+/// Given a ROS recording (.bag, .db3, .mcap, ROS2 bag folder), list its topics,
+/// types, message counts, rates and JointState joint names.
 ///
 /// Examples: mtdata inspect session/
+///           mtdata inspect demo.bag
 ///           mtdata inspect dataset.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
@@ -24,14 +27,27 @@ pub struct Args {
     /// Skip malformed lines (counted) instead of reporting the first one.
     #[arg(long)]
     lenient: bool,
+    /// ROS recordings: native (MCAP only) or python (rosbags); auto = native for .mcap.
+    #[arg(long, value_enum, default_value_t = ReaderArg::Auto)]
+    reader: ReaderArg,
     /// Print JSON on stdout.
     #[arg(long)]
     json: bool,
 }
 
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ReaderArg {
+    Auto,
+    Native,
+    Python,
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.input.extension().is_some_and(|e| e == "parquet") {
         return dataset(&args);
+    }
+    if mtdata_ingest::ros::bag_kind(&args.input).is_some() {
+        return bag(&args);
     }
     let parse = ParseOptions {
         lenient: args.lenient,
@@ -141,6 +157,44 @@ fn dataset(args: &Args) -> anyhow::Result<()> {
             "{:<36} {:>12.6} {:>12.6} {:>12.6}",
             c.name, c.min, c.mean, c.max
         )?;
+    }
+    Ok(())
+}
+
+fn bag(args: &Args) -> anyhow::Result<()> {
+    let reader = match args.reader {
+        ReaderArg::Auto => mtdata_ingest::ros::ReaderChoice::Auto,
+        ReaderArg::Native => mtdata_ingest::ros::ReaderChoice::Native,
+        ReaderArg::Python => mtdata_ingest::ros::ReaderChoice::Python,
+    };
+    let topics = mtdata::inspect::inspect_bag(&args.input, reader)?;
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let json = serde_json::json!({ "input": args.input, "topics": topics });
+        writeln!(out, "{}", serde_json::to_string_pretty(&json)?)?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "{:<44} {:<36} {:>8} {:>8} {:>9}  joints",
+        "topic", "type", "messages", "rate_hz", "duration"
+    )?;
+    for t in &topics {
+        writeln!(
+            out,
+            "{:<44} {:<36} {:>8} {:>8} {:>8.2}s  {}",
+            t.topic,
+            t.msgtype,
+            t.count,
+            t.rate_hz.map_or("-".into(), |h| format!("{h:.1}")),
+            t.duration_s,
+            t.joint_names
+                .as_ref()
+                .map_or(String::new(), |n| n.join(", "))
+        )?;
+    }
+    if topics.is_empty() {
+        writeln!(out, "(no topics)")?;
     }
     Ok(())
 }

@@ -9,6 +9,8 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use mtdata_ingest::yarp::{ParseOptions, parse_data_log, read_data_log};
 
+mod ros;
+
 /// Benchmarks. Figures are medians over repeated runs; these machines are
 /// noisy, so compare ratios measured in one run.
 #[derive(Debug, clap::Args)]
@@ -23,6 +25,9 @@ enum Which {
     /// print MB/s, single-threaded; with --compare also time pandas.read_csv
     /// and polars.read_csv (Python) on the same file.
     Parse(ParseArgs),
+    /// Read a generated MCAP of 16-joint JointState messages natively, through
+    /// the rosbags bridge, and with plain Python rosbags; print messages/s.
+    Ros(ros::RosArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -52,6 +57,7 @@ const READ_CSV_PY: &str = include_str!("../../../bench/read_csv.py");
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.which {
         Which::Parse(a) => parse(a),
+        Which::Ros(a) => ros::run(a),
     }
 }
 

@@ -1,0 +1,140 @@
+"""mtdata's side of the rosbags bridge, run inside the embedded interpreter.
+
+read() returns, per requested topic, column buffers (numpy arrays as bytes)
+so that Rust copies each topic once instead of crossing into Python per
+message. Problems the user can fix raise MtdataError(topic, message); the
+Rust side turns those, and any other exception, into one-line errors.
+"""
+
+from pathlib import Path
+
+import numpy as np
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
+
+JOINT_STATE = 'sensor_msgs/msg/JointState'
+STRING = 'std_msgs/msg/String'
+
+
+class MtdataError(Exception):
+    """A problem with one topic (or the whole bag when topic is None)."""
+
+    def __init__(self, topic, message):
+        super().__init__(topic, message)
+        self.topic = topic
+        self.message = message
+
+
+STORAGE_SUFFIX = {'sqlite3': '.db3', 'mcap': '.mcap'}
+
+
+def _check_metadata(path):
+    """metadata.yaml must name the storage the folder holds (rosbags says only 'bad magic')."""
+    meta = path / 'metadata.yaml'
+    if not path.is_dir() or not meta.is_file():
+        return
+    from ruamel.yaml import YAML
+    info = YAML(typ='safe').load(meta.read_text()).get('rosbag2_bagfile_information', {})
+    storage = info.get('storage_identifier')
+    suffix = STORAGE_SUFFIX.get(storage)
+    for rel in info.get('relative_file_paths', []):
+        if suffix and not rel.endswith(suffix):
+            raise MtdataError(None, f'metadata.yaml says storage_identifier {storage}, but '
+                              f'its storage file is {rel}')
+
+
+def _open(path):
+    _check_metadata(Path(path))
+    # Bags without embedded definitions (older rosbag2 .db3) need a typestore.
+    return AnyReader([Path(path)], default_typestore=get_typestore(Stores.LATEST))
+
+
+def _connections(reader, topic, msgtype):
+    conns = [c for c in reader.connections if c.topic == topic]
+    if not conns:
+        have = ', '.join(sorted(f'{c.topic} ({c.msgtype})' for c in reader.connections))
+        raise MtdataError(topic, f'the bag has no such topic; it has: {have or "no topics"}')
+    for c in conns:
+        if c.msgtype != msgtype:
+            raise MtdataError(
+                topic, f'the topic has type {c.msgtype}, but the layout reads {msgtype} from it')
+    return conns
+
+
+def read(path, joint_topics, string_topics):
+    import rosbags
+    with _open(path) as reader:
+        wanted = {}
+        for t in joint_topics:
+            for c in _connections(reader, t, JOINT_STATE):
+                wanted[c.id] = ('j', t)
+        for t in string_topics:
+            for c in _connections(reader, t, STRING):
+                wanted[c.id] = ('s', t)
+        joints = {t: {'header': [], 'log': [], 'sets': [], 'set': [], 'pos': [], 'prev': None,
+                      'prev_set': 0} for t in joint_topics}
+        strings = {t: {'log': [], 'texts': []} for t in string_topics}
+        conns = [c for c in reader.connections if c.id in wanted]
+        deserialize = reader.deserialize
+        for conn, timestamp, raw in reader.messages(connections=conns):
+            kind, topic = wanted[conn.id]
+            msg = deserialize(raw, conn.msgtype)
+            if kind == 's':
+                s = strings[topic]
+                s['log'].append(timestamp)
+                s['texts'].append(msg.data)
+                continue
+            j = joints[topic]
+            names = msg.name
+            position = msg.position
+            if len(position) != len(names):
+                raise MtdataError(topic, f'message {len(j["log"])}: message has {len(names)} '
+                                  f'names but {len(position)} positions')
+            if names != j['prev']:
+                names = list(names)
+                if names in j['sets']:
+                    j['prev_set'] = j['sets'].index(names)
+                else:
+                    j['sets'].append(names)
+                    j['prev_set'] = len(j['sets']) - 1
+                j['prev'] = names
+            stamp = msg.header.stamp
+            j['header'].append(stamp.sec * 1_000_000_000 + stamp.nanosec)
+            j['log'].append(timestamp)
+            j['set'].append(j['prev_set'])
+            j['pos'].append(position)
+        out_joints = []
+        for t in joint_topics:
+            j = joints[t]
+            pos = np.concatenate(j['pos']) if j['pos'] else np.zeros(0)
+            out_joints.append({
+                'topic': t,
+                'header_ns': np.asarray(j['header'], dtype='<i8').tobytes(),
+                'log_ns': np.asarray(j['log'], dtype='<i8').tobytes(),
+                'name_sets': j['sets'],
+                'name_set': np.asarray(j['set'], dtype='<u4').tobytes(),
+                'positions': np.ascontiguousarray(pos, dtype='<f8').tobytes(),
+            })
+        out_strings = [{'topic': t, 'log_ns': np.asarray(strings[t]['log'], dtype='<i8').tobytes(),
+                        'texts': strings[t]['texts']} for t in string_topics]
+        version = getattr(rosbags, '__version__', None)
+        if version is None:
+            from importlib.metadata import version as v
+            version = v('rosbags')
+        return {'reader': f'rosbags {version}', 'joints': out_joints, 'strings': out_strings}
+
+
+def inspect(path):
+    with _open(path) as reader:
+        stamps = {c.id: [] for c in reader.connections}
+        names = {}
+        for conn, timestamp, raw in reader.messages():
+            stamps[conn.id].append(timestamp)
+            if conn.msgtype == JOINT_STATE and conn.id not in names:
+                names[conn.id] = list(reader.deserialize(raw, conn.msgtype).name)
+        rows = []
+        for c in reader.connections:
+            rows.append({'topic': c.topic, 'msgtype': c.msgtype, 'count': len(stamps[c.id]),
+                         'log_ns': np.asarray(stamps[c.id], dtype='<i8').tobytes(),
+                         'joint_names': names.get(c.id)})
+        return rows

@@ -1,0 +1,345 @@
+//! Native MCAP reading: the `mcap` crate's sans-io [`LinearReader`] fed from
+//! the file in blocks (the file is never loaded whole), chunks decompressed
+//! (lz4, zstd) and CRC-checked by the crate, messages of the wanted topics
+//! decoded with plans built from each channel's `ros2msg`/`ros1msg` schema.
+
+use std::collections::HashMap;
+use std::io::Read;
+use std::path::Path;
+
+use mcap::records::Record;
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+
+use super::batch::{BagData, JointStates, Request, Strings, TopicInfo, rate_hz};
+use super::cdr::Wire;
+use super::plan::{JointPlan, TextPlan};
+use super::schema;
+use crate::error::{Error, Result};
+
+/// The MCAP opcodes read here (the crate parses the others).
+const OP_SCHEMA: u8 = 0x03;
+const OP_CHANNEL: u8 = 0x04;
+const OP_MESSAGE: u8 = 0x05;
+
+/// JointState and String type names, normalised.
+pub(crate) const JOINT_STATE: &str = "sensor_msgs/JointState";
+pub(crate) const STRING: &str = "std_msgs/String";
+
+#[derive(Debug, Clone)]
+struct SchemaRec {
+    name: String,
+    encoding: String,
+    text: String,
+}
+
+#[derive(Debug, Clone)]
+struct ChannelRec {
+    topic: String,
+    schema_id: u16,
+    encoding: String,
+}
+
+/// Streams every record of an MCAP file through `f(opcode, body, offset)`.
+fn for_each_record(path: &Path, mut f: impl FnMut(u8, &[u8], u64) -> Result<()>) -> Result<()> {
+    let mut file = std::fs::File::open(path).map_err(|error| Error::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    // A corrupt length must be an error, not an allocation of exabytes: no
+    // record is longer than the file, nor a chunk's content than 64x it
+    // (zstd and lz4 rarely compress recordings further). Chunk CRCs are
+    // checked before any record of the chunk is parsed.
+    let file_len = file.metadata().map_or(0, |m| m.len());
+    let limit = usize::try_from(file_len.saturating_mul(64).max(1 << 26)).unwrap_or(usize::MAX);
+    let options = LinearReaderOptions::default()
+        .with_prevalidate_chunk_crcs(true)
+        .with_record_length_limit(limit);
+    let mut reader = LinearReader::new_with_options(options);
+    let mut offset: u64 = 0;
+    while let Some(event) = reader.next_event() {
+        let event = event.map_err(|e| Error::Bag {
+            path: path.to_path_buf(),
+            problem: format!("not a readable MCAP file (after byte {offset}: {e})"),
+        })?;
+        match event {
+            LinearReadEvent::ReadRequest(n) => {
+                let buf = reader.insert(n.max(1 << 18));
+                let read = file.read(buf).map_err(|error| Error::Io {
+                    path: path.to_path_buf(),
+                    error,
+                })?;
+                reader.notify_read(read);
+                offset += read as u64;
+            }
+            LinearReadEvent::Record { data, opcode } => f(opcode, data, offset)?,
+        }
+    }
+    Ok(())
+}
+
+/// Channel and schema bookkeeping shared by reading and inspecting.
+#[derive(Default)]
+struct Catalog {
+    schemas: HashMap<u16, SchemaRec>,
+    channels: HashMap<u16, ChannelRec>,
+}
+
+impl Catalog {
+    /// Takes a schema or channel record; false for other opcodes.
+    fn take(&mut self, path: &Path, opcode: u8, body: &[u8]) -> Result<bool> {
+        if opcode != OP_SCHEMA && opcode != OP_CHANNEL {
+            return Ok(false);
+        }
+        let record = mcap::parse_record(opcode, body).map_err(|e| Error::Bag {
+            path: path.to_path_buf(),
+            problem: format!("bad MCAP schema or channel record: {e}"),
+        })?;
+        match record {
+            Record::Schema { header, data } => {
+                self.schemas.insert(
+                    header.id,
+                    SchemaRec {
+                        name: header.name,
+                        encoding: header.encoding,
+                        text: String::from_utf8_lossy(&data).into_owned(),
+                    },
+                );
+            }
+            Record::Channel(c) => {
+                self.channels.insert(
+                    c.id,
+                    ChannelRec {
+                        topic: c.topic,
+                        schema_id: c.schema_id,
+                        encoding: c.message_encoding,
+                    },
+                );
+            }
+            _ => {}
+        }
+        Ok(true)
+    }
+
+    /// The schema of `channel`, parsed, with its wire format.
+    fn defs(
+        &self,
+        channel: &ChannelRec,
+    ) -> std::result::Result<(String, schema::Defs, Wire), String> {
+        let s = self.schemas.get(&channel.schema_id).ok_or_else(|| {
+            format!(
+                "channel has schema id {}, which the file does not define",
+                channel.schema_id
+            )
+        })?;
+        let (wire, ros1) = match (s.encoding.as_str(), channel.encoding.as_str()) {
+            ("ros2msg", "cdr") => (Wire::Cdr, false),
+            ("ros1msg", "ros1") => (Wire::Ros1, true),
+            (se, me) => {
+                return Err(format!(
+                    "schema encoding `{se}` with message encoding `{me}` is not supported (ros2msg+cdr or ros1msg+ros1)"
+                ));
+            }
+        };
+        let defs = schema::parse(&s.name, &s.text, ros1)?;
+        Ok((schema::normalise(&s.name), defs, wire))
+    }
+
+    fn type_of(&self, channel: &ChannelRec) -> String {
+        self.schemas
+            .get(&channel.schema_id)
+            .map_or_else(|| "?".to_string(), |s| s.name.clone())
+    }
+}
+
+/// Splits a message record body: (channel id, log time ns, payload).
+fn message_parts(body: &[u8]) -> Option<(u16, i64, &[u8])> {
+    let channel = u16::from_le_bytes([*body.first()?, *body.get(1)?]);
+    let log: [u8; 8] = body.get(6..14)?.try_into().ok()?;
+    Some((channel, u64::from_le_bytes(log) as i64, body.get(22..)?))
+}
+
+enum Target {
+    Joints(usize, Box<JointPlan>),
+    Text(usize, TextPlan),
+    Skip,
+}
+
+/// Reads the requested topics of a plain MCAP file.
+pub fn read(path: &Path, request: &Request) -> Result<BagData> {
+    let mut data = BagData {
+        reader: format!("native mcap {}", env!("CARGO_PKG_VERSION")),
+        joints: request
+            .joint_topics
+            .iter()
+            .map(|t| JointStates::new(t))
+            .collect(),
+        strings: request
+            .string_topics
+            .iter()
+            .map(|t| Strings {
+                topic: t.clone(),
+                ..Strings::default()
+            })
+            .collect(),
+    };
+    let mut catalog = Catalog::default();
+    let mut targets: HashMap<u16, Target> = HashMap::new();
+    let topic_error = |topic: &str, problem: String| Error::RosTopic {
+        path: path.to_path_buf(),
+        topic: topic.to_string(),
+        problem,
+    };
+    for_each_record(path, |opcode, body, offset| {
+        if catalog.take(path, opcode, body)? || opcode != OP_MESSAGE {
+            return Ok(());
+        }
+        let (channel_id, log_ns, payload) = message_parts(body).ok_or_else(|| Error::Bag {
+            path: path.to_path_buf(),
+            problem: format!(
+                "message record of {} bytes is too short (before byte {offset})",
+                body.len()
+            ),
+        })?;
+        if let std::collections::hash_map::Entry::Vacant(slot) = targets.entry(channel_id) {
+            let channel = catalog.channels.get(&channel_id).ok_or_else(|| Error::Bag {
+                path: path.to_path_buf(),
+                problem: format!("message on channel {channel_id}, which the file does not define (before byte {offset})"),
+            })?;
+            let joint = request
+                .joint_topics
+                .iter()
+                .position(|t| *t == channel.topic);
+            let text = request
+                .string_topics
+                .iter()
+                .position(|t| *t == channel.topic);
+            let target = if joint.is_none() && text.is_none() {
+                Target::Skip
+            } else {
+                let (name, defs, wire) = catalog
+                    .defs(channel)
+                    .map_err(|p| topic_error(&channel.topic, p))?;
+                let want = if joint.is_some() { JOINT_STATE } else { STRING };
+                if name != want {
+                    return Err(topic_error(
+                        &channel.topic,
+                        format!(
+                            "the topic has type {}, but the layout reads {want} from it",
+                            catalog.type_of(channel)
+                        ),
+                    ));
+                }
+                match (joint, text) {
+                    (Some(j), _) => Target::Joints(
+                        j,
+                        Box::new(
+                            JointPlan::new(defs, wire)
+                                .map_err(|p| topic_error(&channel.topic, p))?,
+                        ),
+                    ),
+                    (None, Some(t)) => Target::Text(
+                        t,
+                        TextPlan::new(defs, wire).map_err(|p| topic_error(&channel.topic, p))?,
+                    ),
+                    (None, None) => Target::Skip,
+                }
+            };
+            slot.insert(target);
+        }
+        let problem = match targets.get_mut(&channel_id) {
+            Some(Target::Joints(j, plan)) => match data.joints.get_mut(*j) {
+                Some(out) => plan
+                    .decode(payload, log_ns, out)
+                    .err()
+                    .map(|p| (out.topic.clone(), format!("message {}: {p}", out.len()))),
+                None => None,
+            },
+            Some(Target::Text(t, plan)) => match data.strings.get_mut(*t) {
+                Some(out) => plan.decode(payload, log_ns, out).err().map(|p| {
+                    (
+                        out.topic.clone(),
+                        format!("message {}: {p}", out.texts.len()),
+                    )
+                }),
+                None => None,
+            },
+            _ => None,
+        };
+        match problem {
+            Some((topic, p)) => Err(topic_error(&topic, format!("{p} (before byte {offset})"))),
+            None => Ok(()),
+        }
+    })?;
+    let seen: Vec<&str> = catalog
+        .channels
+        .values()
+        .map(|c| c.topic.as_str())
+        .collect();
+    let wanted = request.joint_topics.iter().chain(&request.string_topics);
+    for topic in wanted {
+        if !seen.contains(&topic.as_str()) {
+            let mut topics: Vec<String> = catalog
+                .channels
+                .values()
+                .map(|c| format!("{} ({})", c.topic, catalog.type_of(c)))
+                .collect();
+            topics.sort();
+            return Err(topic_error(
+                topic,
+                format!("the file has no such topic; it has: {}", topics.join(", ")),
+            ));
+        }
+    }
+    Ok(data)
+}
+
+/// Every topic of an MCAP file with its type, count, rate and joint names.
+pub fn inspect(path: &Path) -> Result<Vec<TopicInfo>> {
+    let mut catalog = Catalog::default();
+    let mut stamps: HashMap<u16, Vec<i64>> = HashMap::new();
+    let mut names: HashMap<u16, Vec<String>> = HashMap::new();
+    for_each_record(path, |opcode, body, _| {
+        if catalog.take(path, opcode, body)? || opcode != OP_MESSAGE {
+            return Ok(());
+        }
+        let Some((channel_id, log_ns, payload)) = message_parts(body) else {
+            return Ok(());
+        };
+        let list = stamps.entry(channel_id).or_default();
+        list.push(log_ns);
+        if list.len() == 1
+            && let Some(channel) = catalog.channels.get(&channel_id)
+            && let Ok((name, defs, wire)) = catalog.defs(channel)
+            && name == JOINT_STATE
+            && let Ok(mut plan) = JointPlan::new(defs, wire)
+        {
+            let mut out = JointStates::new(&channel.topic);
+            if plan.decode(payload, log_ns, &mut out).is_ok()
+                && let Some(first) = out.name_sets.into_iter().next()
+            {
+                names.insert(channel_id, first);
+            }
+        }
+        Ok(())
+    })?;
+    let mut rows: Vec<TopicInfo> = catalog
+        .channels
+        .iter()
+        .map(|(id, c)| {
+            let s = stamps.remove(id).unwrap_or_default();
+            TopicInfo {
+                topic: c.topic.clone(),
+                msgtype: catalog.type_of(c),
+                count: s.len() as u64,
+                rate_hz: rate_hz(&s),
+                duration_s: match (s.first(), s.last()) {
+                    (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
+                    _ => 0.0,
+                },
+                joint_names: names.remove(id),
+            }
+        })
+        .collect();
+    rows.sort_by(|a, b| a.topic.cmp(&b.topic));
+    Ok(rows)
+}

@@ -1,0 +1,172 @@
+//! One ROS recording in, aligned sequences out: the layout's `ros_topic`s
+//! are read (natively for MCAP, else through rosbags), joints picked by
+//! name, streams aligned exactly as for yarp sessions, and the command taken
+//! from `--command`/manifest or the command group's `std_msgs/String` topic.
+
+use std::path::Path;
+
+use mtdata_ingest::NumericStream;
+use mtdata_ingest::ros::{self, ReaderChoice, Request, StampSource};
+
+use crate::convert::{
+    CommandSummary, IngestOptions, InputSummary, SequenceSummary, StreamSummary, align_streams,
+    encode_command, input_name, interleave,
+};
+use crate::dataset::Sequence;
+use crate::error::{Error, Result};
+use crate::layout::RosPick;
+
+/// ROS-specific settings of an ingest run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RosOptions {
+    /// Native MCAP or rosbags.
+    pub reader: ReaderChoice,
+    /// `header.stamp` or the log time.
+    pub stamp: StampSource,
+}
+
+/// The sequence id of a bag: its file name without the extension (so
+/// `demo.bag`, `demo.db3`, `demo.mcap` and a `demo/` folder agree).
+pub fn bag_name(input: &Path) -> String {
+    if input.is_file()
+        && let Some(stem) = input.file_stem()
+    {
+        return stem.to_string_lossy().into_owned();
+    }
+    input_name(input)
+}
+
+/// Converts one ROS recording (see [`mtdata_ingest::ros::bag_kind`]).
+pub fn ingest_ros(
+    input: &Path,
+    command: Option<(String, String)>,
+    options: &IngestOptions<'_>,
+    ros_options: &RosOptions,
+) -> Result<(Vec<Sequence>, InputSummary)> {
+    let layout = options.layout;
+    let mut request = Request::default();
+    for group in layout.joint_groups() {
+        let Some(topic) = &group.ros_topic else {
+            return Err(Error::Layout {
+                source_name: layout.source.clone(),
+                problem: format!(
+                    "joint group `{}` has no ros_topic, which a ROS bag needs",
+                    group.name
+                ),
+            });
+        };
+        if !request.joint_topics.contains(topic) {
+            request.joint_topics.push(topic.clone());
+        }
+    }
+    // An explicit --command or manifest row wins over the recorded one.
+    let command_group = layout.command_group();
+    let command_topic = match (&command, command_group) {
+        (None, Some(g)) => g.ros_topic.clone(),
+        _ => None,
+    };
+    if let Some(topic) = &command_topic {
+        request.string_topics.push(topic.clone());
+    }
+    let data = ros::read(input, &request, ros_options.reader)?;
+    let mut streams: Vec<NumericStream> = Vec::new();
+    let mut summaries = Vec::new();
+    for group in layout.joint_groups() {
+        let topic = group.ros_topic.clone().unwrap_or_default();
+        let Some(batch) = data.joints.iter().find(|j| j.topic == topic) else {
+            continue;
+        };
+        let stream = batch.select(group.joint_names(), ros_options.stamp, input)?;
+        summaries.push(StreamSummary {
+            group: group.name.clone(),
+            port: topic,
+            path: input.to_path_buf(),
+            samples: stream.len(),
+            width: batch.name_sets.first().map_or(0, Vec::len),
+            stamp_columns: 1,
+            skipped: Vec::new(),
+            truncated_tail: None,
+            reordered: 0,
+            duplicates_dropped: 0,
+            seq_jumps: 0,
+        });
+        streams.push(stream);
+    }
+    let (parts, gaps, dropped) = align_streams(input, &streams, options)?;
+    // One command per part: the same one, unless picked per part from the topic.
+    let mut commands: Vec<Option<CommandSummary>> = Vec::with_capacity(parts.len());
+    match (&command_topic, data.strings.first()) {
+        (Some(topic), Some(texts)) => {
+            if texts.texts.is_empty() {
+                return Err(Error::Ingest(mtdata_ingest::Error::RosTopic {
+                    path: input.to_path_buf(),
+                    topic: topic.clone(),
+                    problem: "the command topic has no messages; pass --command TEXT".into(),
+                }));
+            }
+            let pick = command_group.map_or(RosPick::First, |g| g.ros_pick);
+            for part in &parts {
+                let start = part.stamp_ns.first().copied().unwrap_or(0);
+                let index = match pick {
+                    RosPick::First => 0,
+                    RosPick::Nearest => texts
+                        .log_ns
+                        .iter()
+                        .enumerate()
+                        .min_by_key(|(_, t)| t.abs_diff(start))
+                        .map_or(0, |(i, _)| i),
+                };
+                let (Some(text), Some(t)) = (texts.texts.get(index), texts.log_ns.get(index))
+                else {
+                    continue;
+                };
+                let origin = format!("{topic} message {index} at {:.6} s", *t as f64 * 1e-9);
+                commands.push(encode_command(
+                    input,
+                    Some((text.trim().to_string(), origin)),
+                    options,
+                )?);
+            }
+        }
+        _ => {
+            let one = encode_command(input, command, options)?;
+            commands.resize(parts.len(), one);
+        }
+    }
+    let name = bag_name(input);
+    let mut sequences = Vec::with_capacity(parts.len());
+    for (k, (part, command)) in parts.iter().zip(&commands).enumerate() {
+        let id = if parts.len() > 1 {
+            format!("{name}#{}", k + 1)
+        } else {
+            name.clone()
+        };
+        let values = command
+            .as_ref()
+            .map(|c| c.values.clone())
+            .unwrap_or_default();
+        sequences.push(Sequence {
+            id,
+            command: command.as_ref().map(|c| c.text.clone()),
+            stamp_ns: part.stamp_ns.clone(),
+            values: interleave(layout, part, &values),
+        });
+    }
+    let summary = InputSummary {
+        input: input.to_path_buf(),
+        reader: Some(data.reader),
+        command: commands.into_iter().next().flatten(),
+        streams: summaries,
+        gaps,
+        dropped_parts: dropped,
+        sequences: sequences
+            .iter()
+            .map(|s| SequenceSummary {
+                id: s.id.clone(),
+                steps: s.len(),
+                duration_s: s.duration_s(),
+            })
+            .collect(),
+    };
+    Ok((sequences, summary))
+}
