@@ -35,6 +35,15 @@ pub struct Args {
     /// The folder to write.
     #[arg(short, long, default_value = "demo-out", value_name = "DIR")]
     output: PathBuf,
+    /// Run the paper's Case 2 study instead, on synthetic iCub demonstrations (into
+    /// DIR/case2): synth icub, ingest, train MTRNN and MTGRU (Table IV sizes, Adam, batch
+    /// schedule), evaluate and recognise held-out demonstrations' commands from the first
+    /// half of their motion, a Table V-style table, and plots.
+    #[arg(long)]
+    case2: bool,
+    /// With --case2: batch training steps instead of the budget's (quick 600, paper 300).
+    #[arg(long, value_name = "N", requires = "case2")]
+    steps: Option<usize>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -166,6 +175,10 @@ fn table(rows: &[Row], budget: Budget) -> String {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.case2 {
+        let quick = args.budget == Budget::Quick;
+        return super::demo_case2::run(quick, args.steps, &args.output.join("case2"));
+    }
     let out = &args.output;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let data_path = out.join("case1.parquet");

@@ -3,6 +3,7 @@
 mod activity;
 mod bench;
 mod demo;
+mod demo_case2;
 mod doctor;
 mod eval;
 mod export;
