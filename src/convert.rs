@@ -211,16 +211,21 @@ pub fn ingest_yarp(
         streams: summaries,
         gaps,
         dropped_parts: dropped,
-        sequences: sequences
-            .iter()
-            .map(|s| SequenceSummary {
-                id: s.id.clone(),
-                steps: s.len(),
-                duration_s: s.duration_s(),
-            })
-            .collect(),
+        sequences: sequence_summaries(&sequences),
     };
     Ok((sequences, summary))
+}
+
+/// The summary line of each sequence written.
+pub(crate) fn sequence_summaries(sequences: &[Sequence]) -> Vec<SequenceSummary> {
+    sequences
+        .iter()
+        .map(|s| SequenceSummary {
+            id: s.id.clone(),
+            steps: s.len(),
+            duration_s: s.duration_s(),
+        })
+        .collect()
 }
 
 pub(crate) fn encode_command(

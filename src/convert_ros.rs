@@ -9,8 +9,8 @@ use mtdata_ingest::NumericStream;
 use mtdata_ingest::ros::{self, ReaderChoice, Request, StampSource};
 
 use crate::convert::{
-    CommandSummary, IngestOptions, InputSummary, SequenceSummary, StreamSummary, align_streams,
-    encode_command, input_name, interleave,
+    CommandSummary, IngestOptions, InputSummary, StreamSummary, align_streams, encode_command,
+    input_name, interleave, sequence_summaries,
 };
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
@@ -159,14 +159,7 @@ pub fn ingest_ros(
         streams: summaries,
         gaps,
         dropped_parts: dropped,
-        sequences: sequences
-            .iter()
-            .map(|s| SequenceSummary {
-                id: s.id.clone(),
-                steps: s.len(),
-                duration_s: s.duration_s(),
-            })
-            .collect(),
+        sequences: sequence_summaries(&sequences),
     };
     Ok((sequences, summary))
 }

@@ -5,27 +5,12 @@
 
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output};
 
 use mtdata::dataset::Dataset;
 use mtdata_vocab::Vocab;
 
-fn mtdata(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mtdata"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn ok(out: Output) -> String {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
+mod common;
+use common::{mtdata, ok};
 
 /// 3 verbs x 2 objects x 3 locations, ingested into `d.parquet`.
 fn generated(dir: &Path) -> Dataset {

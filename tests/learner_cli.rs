@@ -8,34 +8,11 @@
 
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output};
 
 use mtdata::dataset::{Dataset, Sequence};
 
-fn mtdata(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mtdata"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn ok(out: Output) -> String {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-fn fails(out: Output) -> String {
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.starts_with("error: "), "{err}");
-    err
-}
+mod common;
+use common::{fails, mtdata, ok};
 
 const SMALL: [&str; 6] = ["--fast", "6", "--slow", "2", "--max-iter", "5"];
 
