@@ -276,3 +276,78 @@ fn bad_requests_are_clear_errors_that_write_nothing() {
         "something was left behind"
     );
 }
+
+#[test]
+fn ros2_mcap_output_ingests_to_the_yarp_dataset() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let synth = |out: &str, format: &str| {
+        let args = [
+            "synth",
+            "icub",
+            "-o",
+            out,
+            "--verbs",
+            "lift,point",
+            "--objects",
+            "cup",
+            "--locations",
+            "2",
+            "--seed",
+            "9",
+            "--format",
+            format,
+        ];
+        ok(mtdata(&args, d));
+    };
+    synth("y", "yarp");
+    synth("r", "ros2-mcap");
+    let layout = concat!(env!("CARGO_MANIFEST_DIR"), "/data/layouts/icub43-ros.toml");
+    let mut sessions: Vec<String> = fs::read_dir(d.join("y"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .map(|p| p.display().to_string())
+        .collect();
+    sessions.sort();
+    let bags: Vec<String> = sessions
+        .iter()
+        .map(|s| s.replace("/y/", "/r/") + ".mcap")
+        .collect();
+    let ingest = |inputs: &[String], extra: &[&str], out: &str| {
+        let mut args: Vec<&str> = vec!["ingest"];
+        args.extend(inputs.iter().map(String::as_str));
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["-o", out]);
+        ok(mtdata(&args, d));
+        Dataset::read(&d.join(out)).unwrap()
+    };
+    let yarp = ingest(&sessions, &[], "y.parquet");
+    let native = ingest(&bags, &["--layout", layout], "native.parquet");
+    // rosbags (a reader nobody here wrote) decodes the same file: the CDR is right.
+    let python = ingest(
+        &bags,
+        &["--layout", layout, "--reader", "python"],
+        "python.parquet",
+    );
+    assert_eq!(yarp.channels, native.channels);
+    assert_eq!(yarp.sequences.len(), 4);
+    for ((y, n), p) in yarp
+        .sequences
+        .iter()
+        .zip(&native.sequences)
+        .zip(&python.sequences)
+    {
+        assert_eq!(y.id, n.id);
+        assert_eq!(y.stamp_ns, n.stamp_ns, "{}", y.id);
+        assert_eq!(n.values, p.values, "{}", y.id);
+        // yarp text keeps 6 decimals of a degree; MCAP keeps the f64.
+        let worst = y
+            .values
+            .iter()
+            .zip(&n.values)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-5, "{}: {worst}", y.id);
+    }
+}

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use mtdata::icub_synth::{SynthOptions, plan, write_yarp_sessions};
+use mtdata::icub_synth::{Format, SynthOptions, plan, write_sessions};
 use mtdata::learn::dataset_from;
 use mtdata_vocab::Vocab;
 
@@ -76,6 +76,18 @@ struct IcubArgs {
     /// Replace DIR if it exists.
     #[arg(long)]
     force: bool,
+    /// yarp: yarpdatadumper session folders (ingest with the icub43 layout);
+    /// ros2-mcap: one ROS 2 .mcap per demonstration with a sensor_msgs/JointState topic per
+    /// part and the command on /command (ingest with --layout data/layouts/icub43-ros.toml).
+    #[arg(long, value_enum, default_value_t = FormatArg::Yarp)]
+    format: FormatArg,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum FormatArg {
+    Yarp,
+    #[value(name = "ros2-mcap")]
+    Ros2Mcap,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -126,7 +138,11 @@ fn icub(args: IcubArgs) -> anyhow::Result<()> {
     let demos = plan(&vocab, &options)?;
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message(format!("writing {} sessions", demos.len()));
-    write_yarp_sessions(&args.output, &demos, args.force)?;
+    let format = match args.format {
+        FormatArg::Yarp => Format::Yarp,
+        FormatArg::Ros2Mcap => Format::Ros2Mcap,
+    };
+    write_sessions(&args.output, &demos, format, args.force)?;
     bar.finish_and_clear();
     let seconds: f64 = demos.iter().map(|d| d.duration_us as f64 * 1e-6).sum();
     println!(

@@ -13,6 +13,7 @@
 //! the seed, with the same integer hash as the shipped samples, so a set is
 //! byte-identical across runs and platforms.
 
+mod mcap;
 pub mod motion;
 mod write;
 
@@ -21,7 +22,7 @@ use mtdata_vocab::{Kind, Vocab};
 use crate::error::{Error, Result};
 use crate::samples::{mix, noise};
 
-pub use write::write_yarp_sessions;
+pub use write::{Format, write_sessions};
 
 /// What to generate.
 #[derive(Debug, Clone)]

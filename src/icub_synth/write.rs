@@ -13,14 +13,56 @@ use crate::error::{Error, Result};
 use crate::samples::{mix, noise};
 
 /// One port: folder, port name, which part of the pose, period.
-struct Port {
-    folder: &'static str,
-    name: &'static str,
+pub(super) struct Port {
+    pub(super) folder: &'static str,
+    pub(super) name: &'static str,
     part: fn(&Pose) -> &[f64],
     period_us: u64,
 }
 
-const PORTS: [Port; 4] = [
+/// One sample a port sends.
+pub(super) struct Sample {
+    /// Envelope counter; it jumps over dropped packets.
+    pub(super) seq: u64,
+    /// Send time, unix microseconds (with jitter).
+    pub(super) stamp_us: u64,
+    /// Joint angles, degrees, with sensor noise.
+    pub(super) values: Vec<f64>,
+}
+
+/// Everything port `p` of `demo` sends, the same for every output format.
+pub(super) fn samples(demo: &Demo, p: usize, start_us: u64) -> Vec<Sample> {
+    let port = &PORTS[p];
+    let seed = mix(demo.seed ^ (p as u64 + 1));
+    // Ports start a few ms apart, as separately connected dumpers do.
+    let offset_us = 1_000 + mix(seed) % 5_000;
+    let mut out = Vec::new();
+    let mut seq = 0u64;
+    let mut t = offset_us;
+    while t < demo.duration_us {
+        let i = t / port.period_us;
+        seq += 1;
+        // About one packet in 200 is lost: the seq jumps over it.
+        if !mix(seed ^ i).is_multiple_of(200) {
+            let jitter = mix(seed.wrapping_add(i)) % 1_000;
+            let pose = motion::pose(demo, t as f64 / demo.duration_us as f64);
+            let values = (port.part)(&pose)
+                .iter()
+                .enumerate()
+                .map(|(j, v)| v + 0.05 * noise(seed ^ ((j as u64 + 1) << 20), i))
+                .collect();
+            out.push(Sample {
+                seq,
+                stamp_us: start_us + t + jitter,
+                values,
+            });
+        }
+        t += port.period_us;
+    }
+    out
+}
+
+pub(super) const PORTS: [Port; 4] = [
     Port {
         folder: "head/head",
         name: "/icub/head/state:o",
@@ -48,11 +90,20 @@ const PORTS: [Port; 4] = [
 ];
 
 /// Unix time of the first demonstration; each next one starts 10 s later.
-const START_US: u64 = 1_700_000_000_000_000;
+pub(super) const START_US: u64 = 1_700_000_000_000_000;
+
+/// How demonstrations are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// yarpdatadumper session folders.
+    Yarp,
+    /// One ROS 2 MCAP file per demonstration.
+    Ros2Mcap,
+}
 
 /// Writes every demonstration under `dir` (which must not exist unless
 /// `force`), with a `demos.csv` index of what each session shows.
-pub fn write_yarp_sessions(dir: &Path, demos: &[Demo], force: bool) -> Result<()> {
+pub fn write_sessions(dir: &Path, demos: &[Demo], format: Format, force: bool) -> Result<()> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |error| Error::Io { path, error }
@@ -76,12 +127,14 @@ pub fn write_yarp_sessions(dir: &Path, demos: &[Demo], force: bool) -> Result<()
         .map_err(io(parent))?;
     let mut index =
         String::from("session,verb,noun,location,repeat,azimuth_deg,arm,duration_s,command\n");
+    if format == Format::Ros2Mcap {
+        super::mcap::write_mcap(tmp.path(), demos)?;
+    }
     for (k, demo) in demos.iter().enumerate() {
-        write_session(
-            &tmp.path().join(&demo.name),
-            demo,
-            START_US + k as u64 * 10_000_000,
-        )?;
+        if format == Format::Yarp {
+            let start_us = START_US + k as u64 * 10_000_000;
+            write_session(&tmp.path().join(&demo.name), demo, start_us)?;
+        }
         let _ = writeln!(
             index,
             "{},{},{},{},{},{:.3},{},{:.3},\"{}\"",
@@ -122,9 +175,6 @@ fn write_session(root: &Path, demo: &Demo, start_us: u64) -> Result<()> {
     let stamp = |us: u64| format!("{}.{:06}", us / 1_000_000, us % 1_000_000);
     write(&root.join("command.txt"), &format!("{}\n", demo.command))?;
     for (p, port) in PORTS.iter().enumerate() {
-        let seed = mix(demo.seed ^ (p as u64 + 1));
-        // Ports start a few ms apart, as separately connected dumpers do.
-        let offset_us = 1_000 + mix(seed) % 5_000;
         let info = format!(
             "Type: Bottle;\nStamp: rx;\n[{}] {} [connected]\n[{}] {} [disconnected]\n",
             stamp(start_us),
@@ -133,25 +183,12 @@ fn write_session(root: &Path, demo: &Demo, start_us: u64) -> Result<()> {
             port.name
         );
         let mut data = String::new();
-        let mut seq = 0u64;
-        let mut t = offset_us;
-        while t < demo.duration_us {
-            let i = t / port.period_us;
-            seq += 1;
-            // About one packet in 200 is lost: the seq jumps over it.
-            if mix(seed ^ i).is_multiple_of(200) {
-                t += port.period_us;
-                continue;
-            }
-            let jitter = mix(seed.wrapping_add(i)) % 1_000;
-            let pose = motion::pose(demo, t as f64 / demo.duration_us as f64);
-            let _ = write!(data, "{seq} {}", stamp(start_us + t + jitter));
-            for (j, v) in (port.part)(&pose).iter().enumerate() {
-                let v = v + 0.05 * noise(seed ^ ((j as u64 + 1) << 20), i);
+        for sample in samples(demo, p, start_us) {
+            let _ = write!(data, "{} {}", sample.seq, stamp(sample.stamp_us));
+            for v in &sample.values {
                 let _ = write!(data, " {v:.6}");
             }
             data.push('\n');
-            t += port.period_us;
         }
         let dir = root.join(port.folder);
         write(&dir.join("info.log"), &info)?;
