@@ -278,7 +278,7 @@ fn bad_requests_are_clear_errors_that_write_nothing() {
 }
 
 #[test]
-fn ros2_mcap_output_ingests_to_the_yarp_dataset() {
+fn ros_outputs_ingest_to_the_yarp_dataset() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let synth = |out: &str, format: &str| {
@@ -302,6 +302,7 @@ fn ros2_mcap_output_ingests_to_the_yarp_dataset() {
     };
     synth("y", "yarp");
     synth("r", "ros2-mcap");
+    synth("b", "ros1");
     let layout = concat!(env!("CARGO_MANIFEST_DIR"), "/data/layouts/icub43-ros.toml");
     let mut sessions: Vec<String> = fs::read_dir(d.join("y"))
         .unwrap()

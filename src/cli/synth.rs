@@ -78,7 +78,8 @@ struct IcubArgs {
     force: bool,
     /// yarp: yarpdatadumper session folders (ingest with the icub43 layout);
     /// ros2-mcap: one ROS 2 .mcap per demonstration with a sensor_msgs/JointState topic per
-    /// part and the command on /command (ingest with --layout data/layouts/icub43-ros.toml).
+    /// part and the command on /command; ros1: the same as one ROS1 .bag per demonstration
+    /// (ingest either with --layout data/layouts/icub43-ros.toml).
     #[arg(long, value_enum, default_value_t = FormatArg::Yarp)]
     format: FormatArg,
 }
@@ -88,6 +89,7 @@ enum FormatArg {
     Yarp,
     #[value(name = "ros2-mcap")]
     Ros2Mcap,
+    Ros1,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -141,6 +143,7 @@ fn icub(args: IcubArgs) -> anyhow::Result<()> {
     let format = match args.format {
         FormatArg::Yarp => Format::Yarp,
         FormatArg::Ros2Mcap => Format::Ros2Mcap,
+        FormatArg::Ros1 => Format::Ros1,
     };
     write_sessions(&args.output, &demos, format, args.force)?;
     bar.finish_and_clear();

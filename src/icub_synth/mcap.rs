@@ -86,7 +86,7 @@ fn joint_state(stamp_ns: u64, names: &[String], positions: &[f64]) -> Vec<u8> {
 }
 
 /// Joint names of each port, from the shipped icub43 layout's groups.
-fn joint_names() -> Result<Vec<Vec<String>>> {
+pub(super) fn joint_names() -> Result<Vec<Vec<String>>> {
     let layout = Layout::resolve("icub43")?;
     PORTS
         .iter()

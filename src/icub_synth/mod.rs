@@ -13,6 +13,7 @@
 //! the seed, with the same integer hash as the shipped samples, so a set is
 //! byte-identical across runs and platforms.
 
+mod bag;
 mod mcap;
 pub mod motion;
 mod write;

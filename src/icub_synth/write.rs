@@ -99,6 +99,8 @@ pub enum Format {
     Yarp,
     /// One ROS 2 MCAP file per demonstration.
     Ros2Mcap,
+    /// One ROS1 bag per demonstration.
+    Ros1,
 }
 
 /// Writes every demonstration under `dir` (which must not exist unless
@@ -127,8 +129,10 @@ pub fn write_sessions(dir: &Path, demos: &[Demo], format: Format, force: bool) -
         .map_err(io(parent))?;
     let mut index =
         String::from("session,verb,noun,location,repeat,azimuth_deg,arm,duration_s,command\n");
-    if format == Format::Ros2Mcap {
-        super::mcap::write_mcap(tmp.path(), demos)?;
+    match format {
+        Format::Ros2Mcap => super::mcap::write_mcap(tmp.path(), demos)?,
+        Format::Ros1 => super::bag::write_bags(tmp.path(), demos, &super::mcap::joint_names()?)?,
+        Format::Yarp => {}
     }
     for (k, demo) in demos.iter().enumerate() {
         if format == Format::Yarp {
