@@ -3,16 +3,12 @@
 #![allow(clippy::unwrap_used)]
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use mtdata::dataset::{Dataset, Sequence};
 
-fn mtdata(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mtdata"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+mod common;
+use common::mtdata_os as mtdata;
 
 fn ok(output: Output) -> String {
     assert!(

@@ -7,10 +7,13 @@
 //! Then the real bags in ../shared/fixtures/ros are inspected and ingested.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 use mtdata::dataset::Dataset;
 use mtdata_ingest::ros::{self, ReaderChoice, Request};
+
+mod common;
+use common::{mtdata_os as mtdata, show};
 
 const LAYOUT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/layouts/ros-example.toml");
 const FIXTURE_LAYOUT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/layouts/ros-fixture.toml");
@@ -35,22 +38,6 @@ fn bags() -> tempfile::TempDir {
         String::from_utf8_lossy(&out.stderr)
     );
     dir
-}
-
-fn show(output: &Output) -> String {
-    format!(
-        "status: {}\n--- stdout\n{}\n--- stderr\n{}",
-        output.status,
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    )
-}
-
-fn mtdata(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mtdata"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 fn ingest(input: &Path, out: &Path, extra: &[&str]) -> Dataset {

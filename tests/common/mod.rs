@@ -37,3 +37,21 @@ pub fn fails(out: Output) -> String {
     assert!(err.starts_with("error: "), "{err}");
     err
 }
+
+/// Runs `mtdata ARGS` in the current folder, with arguments that may be paths.
+pub fn mtdata_os(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Exit status, stdout and stderr, for assertion messages.
+pub fn show(output: &Output) -> String {
+    format!(
+        "status: {}\n--- stdout\n{}\n--- stderr\n{}",
+        output.status,
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    )
+}
