@@ -103,10 +103,7 @@ enum OnGapArg {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let vocab = match &args.vocab {
-        Some(path) => Vocab::load(path)?,
-        None => Vocab::table3(),
-    };
+    let vocab = Vocab::load_or_table3(args.vocab.as_deref())?;
     let choice: EncoderChoice = args.encoder.parse()?;
     let encoder = choice.build(vocab)?;
     let layout = Layout::resolve(&args.layout)?.for_encoder(encoder.as_ref());

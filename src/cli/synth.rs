@@ -126,10 +126,7 @@ fn list(text: &str) -> Option<Vec<String>> {
 }
 
 fn icub(args: IcubArgs) -> anyhow::Result<()> {
-    let vocab = match &args.vocab {
-        Some(path) => Vocab::load(path)?,
-        None => Vocab::table3(),
-    };
+    let vocab = Vocab::load_or_table3(args.vocab.as_deref())?;
     let options = SynthOptions {
         verbs: list(&args.verbs),
         objects: list(&args.objects),

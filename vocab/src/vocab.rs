@@ -104,6 +104,12 @@ impl Vocab {
         Vocab::from_toml_str(&text, &path.display().to_string())
     }
 
+    /// The file at `path`, or the embedded Table III when there is none: what
+    /// every `--vocab FILE` option means.
+    pub fn load_or_table3(path: Option<&Path>) -> Result<Vocab> {
+        path.map_or_else(|| Ok(Vocab::table3()), Vocab::load)
+    }
+
     /// The vocabulary's `name` field.
     pub fn name(&self) -> &str {
         &self.name

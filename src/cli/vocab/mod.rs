@@ -72,10 +72,7 @@ struct VocabArg {
 
 impl VocabArg {
     fn load(&self) -> anyhow::Result<Vocab> {
-        Ok(match &self.vocab {
-            Some(path) => Vocab::load(path)?,
-            None => Vocab::table3(),
-        })
+        Ok(Vocab::load_or_table3(self.vocab.as_deref())?)
     }
 }
 
