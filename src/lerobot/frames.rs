@@ -3,7 +3,7 @@
 //! before anything is written.
 
 use mtdata_vocab::Vocab;
-use mtdata_vocab::encoder::{EncoderRecord, from_record};
+use mtdata_vocab::encoder::{Encoder, EncoderRecord, from_record};
 
 use super::{ActionSpec, Error, ExportOptions, Result};
 use crate::dataset::{Dataset, Sequence};
@@ -237,6 +237,8 @@ struct TaskTable<'a> {
     dataset: &'a Dataset,
     commands: &'a [String],
     tasks: Vec<String>,
+    /// Built from the metadata on first use, once for all sequences.
+    encoder: std::cell::OnceCell<std::result::Result<Box<dyn Encoder>, String>>,
 }
 
 impl<'a> TaskTable<'a> {
@@ -245,6 +247,7 @@ impl<'a> TaskTable<'a> {
             dataset,
             commands,
             tasks: Vec::new(),
+            encoder: std::cell::OnceCell::new(),
         }
     }
 
@@ -265,20 +268,29 @@ impl<'a> TaskTable<'a> {
         })
     }
 
-    fn decode(&self, seq: &Sequence) -> std::result::Result<String, String> {
+    /// The encoder the dataset's metadata describes.
+    fn build_encoder(&self) -> std::result::Result<Box<dyn Encoder>, String> {
         let meta = |key: &str| {
             self.dataset.meta(key).ok_or_else(|| {
                 format!("the dataset has no `{key}` metadata to decode its command columns")
             })
         };
-        if self.commands.is_empty() {
-            return Err("the dataset has no command columns".into());
-        }
         let vocab = Vocab::from_toml_str(meta("mtdata.vocab")?, "mtdata.vocab metadata")
             .map_err(|e| e.to_string())?;
         let record: EncoderRecord = serde_json::from_str(meta("mtdata.encoder_record")?)
             .map_err(|e| format!("malformed mtdata.encoder_record: {e}"))?;
-        let encoder = from_record(vocab, &record).map_err(|e| e.to_string())?;
+        from_record(vocab, &record).map_err(|e| e.to_string())
+    }
+
+    fn decode(&self, seq: &Sequence) -> std::result::Result<String, String> {
+        if self.commands.is_empty() {
+            return Err("the dataset has no command columns".into());
+        }
+        let encoder = self
+            .encoder
+            .get_or_init(|| self.build_encoder())
+            .as_deref()
+            .map_err(String::clone)?;
         let mut values = Vec::with_capacity(self.commands.len());
         for column in self.commands {
             let Some(c) = self.dataset.channels.iter().position(|ch| ch == column) else {
