@@ -4,9 +4,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
+use mtdata::analysis::commands::Commands;
 use mtdata::dataset::Dataset;
-use mtdata_vocab::encoder::{EncoderRecord, from_record};
-use mtdata_vocab::{Decoding, Vocab};
+use mtdata_vocab::Decoding;
 
 use super::{EncoderArg, VocabArg};
 
@@ -131,23 +131,15 @@ fn write_details(out: &mut impl Write, decoded: &Decoding) -> std::io::Result<()
 
 fn decode_dataset(path: &Path, json: bool) -> anyhow::Result<()> {
     let dataset = Dataset::read(path)?;
-    let meta = |key: &str| {
-        dataset.meta(key).with_context(|| {
-            format!(
-                "{} has no `{key}` metadata; decode works on datasets written by `mtdata ingest` 0.1 or later",
-                path.display()
-            )
-        })
+    // The same reading of the command metadata as recognize and generate use.
+    let Some(commands) = Commands::of_dataset(&dataset, path)? else {
+        bail!(
+            "{} has no command columns with mtdata.command_columns, mtdata.vocab and mtdata.encoder_record metadata; decode works on datasets written by `mtdata ingest` 0.1 or later",
+            path.display()
+        );
     };
-    let vocab = Vocab::from_toml_str(
-        meta("mtdata.vocab")?,
-        &format!("{} metadata", path.display()),
-    )?;
-    let record: EncoderRecord = serde_json::from_str(meta("mtdata.encoder_record")?)
-        .with_context(|| format!("{}: malformed mtdata.encoder_record", path.display()))?;
-    let columns: Vec<String> = serde_json::from_str(meta("mtdata.command_columns")?)
-        .with_context(|| format!("{}: malformed mtdata.command_columns", path.display()))?;
-    let encoder = from_record(vocab, &record)?;
+    let (columns, encoder) = (&commands.columns, &commands.encoder);
+    let record = encoder.record();
     let index: Vec<usize> = columns
         .iter()
         .map(|c| {
@@ -158,9 +150,6 @@ fn decode_dataset(path: &Path, json: bool) -> anyhow::Result<()> {
                 .with_context(|| format!("{}: command column {c} is missing", path.display()))
         })
         .collect::<anyhow::Result<_>>()?;
-    if index.is_empty() {
-        bail!("{}: the dataset has no command columns", path.display());
-    }
     let width = dataset.channels.len();
     let mut rows = Vec::new();
     for seq in &dataset.sequences {
