@@ -132,6 +132,20 @@ pub fn dataset_from(data: &TrainData, metadata: Vec<(String, String)>) -> Datase
     }
 }
 
+/// The paper's Case 1 as a dataset, with the metadata `mtdata synth case1`
+/// records (version, `mtdata.synth`, the nominal rate).
+pub fn case1_dataset() -> Dataset {
+    let metadata = vec![
+        ("mtdata.version".to_owned(), crate::VERSION.to_owned()),
+        ("mtdata.synth".to_owned(), "case1".to_owned()),
+        (
+            "mtdata.rate_hz".to_owned(),
+            (1e9 / SYNTH_STEP_NS as f64).to_string(),
+        ),
+    ];
+    dataset_from(&mtdata_learner::case1(), metadata)
+}
+
 /// Predictions in the dataset schema, data units: step 0 is the recorded
 /// first frame (the network's input), steps 1.. the network's predictions.
 /// Stamps and commands are the source's.

@@ -7,7 +7,6 @@ use std::time::Instant;
 
 use anyhow::Context;
 use mtdata::analysis::source::RunSource;
-use mtdata::learn::dataset_from;
 use mtdata::plot::run::{PlotInput, plot_run};
 use mtdata_learner::{ModelKind, Preset, Trainer, case1, evaluate};
 
@@ -182,15 +181,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let out = &args.output;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let data_path = out.join("case1.parquet");
-    let metadata = vec![
-        ("mtdata.version".to_owned(), mtdata::VERSION.to_owned()),
-        ("mtdata.synth".to_owned(), "case1".to_owned()),
-        (
-            "mtdata.rate_hz".to_owned(),
-            (1e9 / mtdata::learn::SYNTH_STEP_NS as f64).to_string(),
-        ),
-    ];
-    let dataset = dataset_from(&case1(), metadata);
+    let dataset = mtdata::learn::case1_dataset();
     dataset.write(&data_path)?;
     println!(
         "wrote {} (Case 1: 2 sequences of 100 steps)",

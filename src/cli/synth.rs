@@ -3,7 +3,6 @@
 use std::path::PathBuf;
 
 use mtdata::icub_synth::{Format, SynthOptions, plan, write_sessions};
-use mtdata::learn::dataset_from;
 use mtdata_vocab::Vocab;
 
 /// Write synthetic data: the paper's Case 1 as a dataset, or iCub demonstrations as
@@ -100,16 +99,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 fn case1(args: Case1Args) -> anyhow::Result<()> {
-    let data = mtdata_learner::case1();
-    let metadata = vec![
-        ("mtdata.version".to_owned(), mtdata::VERSION.to_owned()),
-        ("mtdata.synth".to_owned(), "case1".to_owned()),
-        (
-            "mtdata.rate_hz".to_owned(),
-            (1e9 / mtdata::learn::SYNTH_STEP_NS as f64).to_string(),
-        ),
-    ];
-    let dataset = dataset_from(&data, metadata);
+    let dataset = mtdata::learn::case1_dataset();
     dataset.write(&args.output)?;
     let rows: usize = dataset.sequences.iter().map(|s| s.len()).sum();
     println!(
