@@ -6,11 +6,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
-use mtdata::analysis::source::RunSource;
 use mtdata::plot::run::{PlotInput, plot_run};
-use mtdata_learner::{ModelKind, Preset, Trainer, case1, evaluate};
+use mtdata_learner::{ModelKind, Preset, Trainer, case1};
 
-use super::run_dir::{RunFiles, write_curve, write_metrics};
+use super::run_dir::{RunFiles, save_run};
 
 /// Reproduce the paper's Case 1: synthesise the data, train an MTRNN and an MTGRU with
 /// Table I's settings (Algorithm 1, SGD at 1e-4, F 100, S 5, tau 1 / 20, alpha 0.9,
@@ -67,7 +66,13 @@ struct Row {
     seconds: f64,
 }
 
-fn train_one(kind: ModelKind, budget: Budget, out: &Path, data_path: &Path) -> anyhow::Result<Row> {
+fn train_one(
+    kind: ModelKind,
+    budget: Budget,
+    out: &Path,
+    dataset: &mtdata::dataset::Dataset,
+    data_path: &Path,
+) -> anyhow::Result<Row> {
     let mut params = Preset::Case1.params(kind);
     if budget == Budget::Quick {
         params.epochs = 1;
@@ -107,22 +112,9 @@ fn train_one(kind: ModelKind, budget: Budget, out: &Path, data_path: &Path) -> a
     })?;
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
-    let model = trainer.model();
-    model.save(&files.model)?;
-    trainer.state().save(&files.optimizer)?;
-    write_curve(&files.curve, &report.curve, false)?;
-    let trained = evaluate(&model, &data, model.alpha)?;
-    let open = evaluate(&model, &data, 0.0)?;
-    write_metrics(
-        &files,
-        &params,
-        &trained,
-        &open,
-        trainer.state(),
-        report.finished,
+    let (trained, open) = save_run(
+        &files, &trainer, &params, &report, false, &data, dataset, data_path,
     )?;
-    let dataset = mtdata::dataset::Dataset::read(data_path)?;
-    RunSource::of(&dataset, data_path).save(&files.dir)?;
     let mean = |e: &[mtdata_learner::SequenceEval]| {
         (e.iter().map(|s| s.loss).sum::<f64>() / e.len().max(1) as f64).sqrt()
     };
@@ -189,7 +181,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     let mut rows = Vec::new();
     for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
-        let row = train_one(kind, args.budget, out, &data_path)?;
+        let row = train_one(kind, args.budget, out, &dataset, &data_path)?;
         println!(
             "trained {} in {:.1} s: {} GD steps, RMSE {:.4}",
             kind.as_str(),

@@ -3,8 +3,12 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
+use mtdata::analysis::source::RunSource;
+use mtdata::dataset::Dataset;
 use mtdata_learner::checkpoint::write_atomic;
-use mtdata_learner::{CurveRow, SequenceEval, TrainParams, TrainState};
+use mtdata_learner::{
+    CurveRow, SequenceEval, TrainData, TrainParams, TrainReport, TrainState, Trainer, evaluate,
+};
 
 /// Paths inside a run folder.
 pub struct RunFiles {
@@ -108,4 +112,37 @@ pub fn write_metrics(
         serde_json::to_string_pretty(&json)?.as_bytes(),
     )?;
     Ok(())
+}
+
+/// Saves a run after `Trainer::run` returned: the model, the optimizer state,
+/// the curve (after earlier rows when `append`), source.json (so generate,
+/// recognize and plot find the dataset and its vocab) and metrics.json from
+/// an evaluation at the trained alpha and in open loop, which it returns.
+#[allow(clippy::too_many_arguments)]
+pub fn save_run(
+    files: &RunFiles,
+    trainer: &Trainer,
+    params: &TrainParams,
+    report: &TrainReport,
+    append: bool,
+    data: &TrainData,
+    dataset: &Dataset,
+    dataset_path: &Path,
+) -> anyhow::Result<(Vec<SequenceEval>, Vec<SequenceEval>)> {
+    let model = trainer.model();
+    model.save(&files.model)?;
+    trainer.state().save(&files.optimizer)?;
+    write_curve(&files.curve, &report.curve, append)?;
+    RunSource::of(dataset, dataset_path).save(&files.dir)?;
+    let trained = evaluate(&model, data, model.alpha)?;
+    let open = evaluate(&model, data, 0.0)?;
+    write_metrics(
+        files,
+        params,
+        &trained,
+        &open,
+        trainer.state(),
+        report.finished,
+    )?;
+    Ok((trained, open))
 }

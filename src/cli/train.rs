@@ -10,10 +10,10 @@ use mtdata::dataset::Dataset;
 use mtdata::learn::{select_channels, train_data, train_data_for};
 use mtdata_learner::{
     Model, ModelKind, NormalizeMode, OptimizerKind, Preset, Schedule, TrainOverlay, TrainParams,
-    TrainState, Trainer, evaluate,
+    TrainState, Trainer,
 };
 
-use super::run_dir::{RunFiles, write_curve, write_metrics};
+use super::run_dir::{RunFiles, save_run};
 
 /// Train an MTRNN or MTGRU (MODEL.md) on a dataset and write a run folder.
 ///
@@ -287,17 +287,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     })?;
     bar.finish_and_clear();
 
-    let model = trainer.model();
-    model.save(&files.model)?;
-    trainer.state().save(&files.optimizer)?;
-    write_curve(&files.curve, &report.curve, resumed)?;
-    // generate, recognize and plot find the dataset (and its vocab) through this.
-    mtdata::analysis::source::RunSource::of(&dataset, &args.dataset).save(&files.dir)?;
-    let data = train_data_for(&dataset, &args.dataset, &model.channels)?;
-    let trained = evaluate(&model, &data, model.alpha)?;
-    let open = evaluate(&model, &data, 0.0)?;
+    let data = train_data_for(&dataset, &args.dataset, &trainer.model().channels)?;
+    let (trained, open) = save_run(
+        &files,
+        &trainer,
+        &params,
+        &report,
+        resumed,
+        &data,
+        &dataset,
+        &args.dataset,
+    )?;
     let state = trainer.state();
-    write_metrics(&files, &params, &trained, &open, state, report.finished)?;
 
     let what = if report.finished {
         "trained"
