@@ -17,11 +17,11 @@ pub fn select_channels(dataset: &Dataset, path: &Path, select: &[String]) -> Res
     if select.is_empty() {
         return Ok((0..dataset.channels.len()).collect());
     }
+    // A name selects itself, a group every `group.channel` of it.
+    let selects =
+        |want: &str, c: &str| c == want || c.split_once('.').is_some_and(|(g, _)| g == want);
     for want in select {
-        let known = dataset
-            .channels
-            .iter()
-            .any(|c| c == want || c.split_once('.').is_some_and(|(g, _)| g == want));
+        let known = dataset.channels.iter().any(|c| selects(want, c));
         if !known {
             return Err(Error::Channels {
                 path: path.to_path_buf(),
@@ -36,11 +36,7 @@ pub fn select_channels(dataset: &Dataset, path: &Path, select: &[String]) -> Res
         .channels
         .iter()
         .enumerate()
-        .filter(|(_, c)| {
-            select
-                .iter()
-                .any(|w| *c == w || c.split_once('.').is_some_and(|(g, _)| g == w))
-        })
+        .filter(|(_, c)| select.iter().any(|w| selects(w, c)))
         .map(|(i, _)| i)
         .collect())
 }
