@@ -1,5 +1,7 @@
 //! The float types the networks run on: f32 for training, f64 for checks.
 
+use crate::simd;
+
 /// A float the networks are generic over (implemented for `f32` and `f64`).
 ///
 /// `nalgebra::RealField` gives `tanh`, `exp` and `sqrt`; `'static` lets
@@ -9,9 +11,30 @@ pub trait Float: nalgebra::RealField + Copy + Send + Sync + 'static {
     fn of_f64(x: f64) -> Self;
     /// Converts to f64 (exact).
     fn as_f64(self) -> f64;
+    /// `y += W x` for column-major `W` (`y.len() x x.len()`), SIMD.
+    fn gemv(y: &mut [Self], w: &[Self], x: &[Self]);
+    /// `y += W^T g` for column-major `W` (`g.len() x y.len()`), SIMD.
+    fn gemv_t(y: &mut [Self], w: &[Self], g: &[Self]);
+    /// `tanh` of every element (f32: a vectorised rational approximation
+    /// within 4e-7; f64: libm).
+    fn tanh_all(v: &mut [Self]);
+    /// Logistic sigmoid of every element (f32 through the same `tanh`).
+    fn sigmoid_all(v: &mut [Self]);
 }
 
 impl Float for f32 {
+    fn gemv(y: &mut [Self], w: &[Self], x: &[Self]) {
+        simd::f32k::gemv(y, w, x);
+    }
+    fn gemv_t(y: &mut [Self], w: &[Self], g: &[Self]) {
+        simd::f32k::gemv_t(y, w, g);
+    }
+    fn tanh_all(v: &mut [Self]) {
+        simd::f32k::tanh_all(v);
+    }
+    fn sigmoid_all(v: &mut [Self]) {
+        simd::f32k::sigmoid_all(v);
+    }
     fn of_f64(x: f64) -> Self {
         x as f32
     }
@@ -21,6 +44,18 @@ impl Float for f32 {
 }
 
 impl Float for f64 {
+    fn gemv(y: &mut [Self], w: &[Self], x: &[Self]) {
+        simd::f64k::gemv(y, w, x);
+    }
+    fn gemv_t(y: &mut [Self], w: &[Self], g: &[Self]) {
+        simd::f64k::gemv_t(y, w, g);
+    }
+    fn tanh_all(v: &mut [Self]) {
+        simd::f64k::tanh_all(v);
+    }
+    fn sigmoid_all(v: &mut [Self]) {
+        simd::f64k::sigmoid_all(v);
+    }
     fn of_f64(x: f64) -> Self {
         x
     }

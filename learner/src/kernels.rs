@@ -9,46 +9,31 @@ use nalgebra::{DMatrixView, DMatrixViewMut};
 
 use crate::float::Float;
 
-/// `y += W x` for column-major `W` (`y.len() x x.len()`): one axpy per
-/// column, which vectorises. (Blocking four columns per pass over `y` was
-/// measured slower here: the five-way zip defeats the vectoriser.)
+/// `y += W x` for column-major `W` (`y.len() x x.len()`): SIMD, see
+/// [`crate::simd`].
 #[inline]
 pub(crate) fn gemv<T: Float>(y: &mut [T], w: &[T], x: &[T]) {
-    let rows = y.len();
-    for (col, &xj) in w.chunks_exact(rows).zip(x) {
-        for (yi, &wij) in y.iter_mut().zip(col) {
-            *yi += wij * xj;
-        }
-    }
+    T::gemv(y, w, x);
 }
 
 /// `y += W^T g` for column-major `W` (`g.len() x y.len()`): one dot product
-/// per column of `W`.
+/// per column of `W`, SIMD. For a `W` with few rows (the output layer's
+/// `D x F`, the slow layer's `S x F`) those dot products are too short to
+/// vectorise: keep `W^T` and use [`gemv`] instead ([`transpose_into`]).
 #[inline]
 pub(crate) fn gemv_t<T: Float>(y: &mut [T], w: &[T], g: &[T]) {
-    let rows = g.len();
-    for (yj, col) in y.iter_mut().zip(w.chunks_exact(rows)) {
-        *yj += dot(col, g);
-    }
+    T::gemv_t(y, w, g);
 }
 
-/// Dot product with 8 independent partial sums, so that the compiler may
-/// keep them in SIMD lanes (a single accumulator would serialise the adds).
-#[inline]
-pub(crate) fn dot<T: Float>(a: &[T], b: &[T]) -> T {
-    let mut acc = [T::zero(); 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for l in 0..8 {
-            acc[l] += x[l] * y[l];
+/// `out = W^T` for column-major `W` with `rows` rows (`out` column-major
+/// with `W`'s column count as its row count).
+pub(crate) fn transpose_into<T: Float>(out: &mut [T], w: &[T], rows: usize) {
+    let cols = w.len() / rows.max(1);
+    for (j, col) in w.chunks_exact(rows).enumerate() {
+        for (i, &v) in col.iter().enumerate() {
+            out[i * cols + j] = v;
         }
     }
-    let mut tail = T::zero();
-    for (&x, &y) in ra.iter().zip(rb) {
-        tail += x * y;
-    }
-    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
 /// `dW += A B^T` with `A` (`rows x n`) and `B` (`cols x n`) column-major: the
@@ -128,12 +113,6 @@ pub(crate) fn add_col_sums<T: Float>(db: &mut [T], a: &[T], n: usize) {
             *b += v;
         }
     }
-}
-
-/// Logistic sigmoid.
-#[inline]
-pub(crate) fn sigmoid<T: Float>(x: T) -> T {
-    T::one() / (T::one() + (-x).exp())
 }
 
 /// Column `k` of a column-major buffer with `rows` rows.

@@ -51,6 +51,7 @@ pub mod network;
 pub mod normalize;
 pub mod params;
 pub mod preset;
+mod simd;
 
 pub use case1::case1;
 pub use data::{SequenceData, TrainData};

@@ -16,7 +16,7 @@
 //! then every `a` flows back through its gate's weights to its sources.
 
 use crate::float::Float;
-use crate::kernels::{add_col_sums, col, col_mut, gemv, gemv_t, grad_gemm, sigmoid};
+use crate::kernels::{add_col_sums, col, col_mut, gemv, gemv_t, grad_gemm, transpose_into};
 use crate::layout::mtgru_ix::*;
 use crate::mtrnn::{grad_of, leak, mix_input, mix_of, output, output_backward};
 use crate::network::{Network, Workspace};
@@ -58,7 +58,7 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
             gemv(a, net.tensor(fast_from_input(g)), xin);
             gemv(a, net.tensor(fast_from_slow(g)), hs0);
             gemv(a, net.tensor(fast_from_fast(g)), hf0);
-            a.iter_mut().for_each(|v| *v = sigmoid(*v));
+            T::sigmoid_all(a);
         }
         let [r_f, z_f, c_f, rh_f] = &mut *gf;
         let rh = col_mut(rh_f, f, t);
@@ -70,14 +70,14 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         gemv(c, net.tensor(fast_from_input(C)), xin);
         gemv(c, net.tensor(fast_from_slow(C)), hs0);
         gemv(c, net.tensor(fast_from_fast(C)), col(rh_f, f, t));
-        c.iter_mut().for_each(|v| *v = v.tanh());
+        T::tanh_all(c);
         // Slow cell.
         for g in [R, Z] {
             let a = col_mut(&mut gs[g], s, t);
             a.copy_from_slice(net.tensor(slow_bias(g)));
             gemv(a, net.tensor(slow_from_fast(g)), hf0);
             gemv(a, net.tensor(slow_from_slow(g)), hs0);
-            a.iter_mut().for_each(|v| *v = sigmoid(*v));
+            T::sigmoid_all(a);
         }
         let [r_s, z_s, c_s, rh_s] = &mut *gs;
         let rh = col_mut(rh_s, s, t);
@@ -88,7 +88,7 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         c.copy_from_slice(net.tensor(slow_bias(C)));
         gemv(c, net.tensor(slow_from_fast(C)), hf0);
         gemv(c, net.tensor(slow_from_slow(C)), col(rh_s, s, t));
-        c.iter_mut().for_each(|v| *v = v.tanh());
+        T::tanh_all(c);
         // New states.
         mix_state(hf, f, t, col(z_f, f, t), col(c_f, f, t), kf, lf);
         mix_state(hs, s, t, col(z_s, s, t), col(c_s, s, t), ks, ls);
@@ -178,8 +178,14 @@ pub(crate) fn backward<T: Float>(
         vs,
         vd: gx,
         scratch,
+        wt_out,
+        wt_sf,
         ..
     } = ws;
+    transpose_into(wt_out, w_yf, d);
+    for (g, wt) in wt_sf.iter_mut().enumerate() {
+        transpose_into(wt, net.tensor(slow_from_fast(g)), s);
+    }
     let [rec_f, cur_f, grh_f, new_f] = vf;
     let [rec_s, grh_s, new_s, _] = vs;
     for v in [&mut *rec_f, &mut *rec_s, &mut *gx] {
@@ -188,7 +194,7 @@ pub(crate) fn backward<T: Float>(
     for t in (0..n).rev() {
         output_backward(gout, y, x, gx, t, scale, &mix);
         cur_f.copy_from_slice(rec_f);
-        gemv_t(cur_f, w_yf, col(gout, d, t));
+        gemv(cur_f, wt_out, col(gout, d, t));
         let (hf0, hs0) = (col(hf, f, t), col(hs, s, t));
         new_f.fill(T::zero());
         new_s.fill(T::zero());
@@ -225,7 +231,7 @@ pub(crate) fn backward<T: Float>(
                 gemv_t(new_f, net.tensor(fast_from_fast(g)), a);
             }
             let a = col(&as_[g], s, t);
-            gemv_t(new_f, net.tensor(slow_from_fast(g)), a);
+            gemv(new_f, &wt_sf[g], a);
             if g != C {
                 gemv_t(new_s, net.tensor(slow_from_slow(g)), a);
             }

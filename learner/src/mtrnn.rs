@@ -19,7 +19,9 @@
 //! GEMM over time afterwards: `dW = A H_prev^T`.
 
 use crate::float::Float;
-use crate::kernels::{add_col_sums, col, col_mut, col_pair, gemv, gemv_t, grad_gemm};
+use crate::kernels::{
+    add_col_sums, col, col_mut, col_pair, gemv, gemv_t, grad_gemm, transpose_into,
+};
 use crate::layout::mtrnn_ix::*;
 use crate::network::{Network, Workspace};
 
@@ -99,10 +101,10 @@ pub(crate) fn output<T: Float>(
     let yk = col_mut(y, d, k);
     yk.copy_from_slice(b);
     gemv(yk, w, h);
+    T::tanh_all(yk);
     let mut se = T::zero();
-    for ((v, &target), &lw) in yk.iter_mut().zip(col(x, d, k)).zip(loss) {
-        *v = v.tanh();
-        let e = *v - target;
+    for ((&v, &target), &lw) in yk.iter().zip(col(x, d, k)).zip(loss) {
+        let e = v - target;
         se += lw * e * e;
     }
     se
@@ -194,12 +196,12 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         for ((u1, &u0), &a) in u1.iter_mut().zip(u0).zip(pre_s.iter()) {
             *u1 = ls * u0 + ks * a;
         }
-        for (h, &u) in col_mut(hf, f, t + 1).iter_mut().zip(col(uf, f, t + 1)) {
-            *h = u.tanh();
-        }
-        for (h, &u) in col_mut(hs, s, t + 1).iter_mut().zip(col(us, s, t + 1)) {
-            *h = u.tanh();
-        }
+        let h = col_mut(hf, f, t + 1);
+        h.copy_from_slice(col(uf, f, t + 1));
+        T::tanh_all(h);
+        let h = col_mut(hs, s, t + 1);
+        h.copy_from_slice(col(us, s, t + 1));
+        T::tanh_all(h);
         se += output(y, w_yf, b_y, col(hf, f, t + 1), x, mix.loss, t + 1);
     }
     se / T::of_f64((n * loss_channels) as f64)
@@ -241,8 +243,12 @@ pub(crate) fn backward<T: Float>(
         vs,
         vd: gx,
         scratch,
+        wt_out,
+        wt_sf: [wt_sf, ..],
         ..
     } = ws;
+    transpose_into(wt_out, w_yf, d);
+    transpose_into(wt_sf, w_sf, s);
     let ([a_f, ..], [a_s, ..]) = (af, as_);
     let [rec_f, cur_f, carry_f, _] = vf;
     let [rec_s, carry_s, ..] = vs;
@@ -258,7 +264,7 @@ pub(crate) fn backward<T: Float>(
     for t in (0..n).rev() {
         output_backward(gout, y, x, gx, t, scale, &mix);
         cur_f.copy_from_slice(rec_f);
-        gemv_t(cur_f, w_yf, col(gout, d, t));
+        gemv(cur_f, wt_out, col(gout, d, t));
         let af_t = col_mut(a_f, f, t);
         for (((a, &g), &h), c) in af_t
             .iter_mut()
@@ -284,7 +290,7 @@ pub(crate) fn backward<T: Float>(
         let (af_t, as_t) = (col(a_f, f, t), col(a_s, s, t));
         rec_f.fill(T::zero());
         gemv_t(rec_f, w_ff, af_t);
-        gemv_t(rec_f, w_sf, as_t);
+        gemv(rec_f, wt_sf, as_t);
         rec_s.fill(T::zero());
         gemv_t(rec_s, w_fs, af_t);
         gemv_t(rec_s, w_ss, as_t);

@@ -302,6 +302,11 @@ pub struct Workspace<T> {
     pub(crate) vd: Vec<T>,
     // Transposed weight gradient of a short-and-wide tensor (max(D, S) x F).
     pub(crate) scratch: Vec<T>,
+    // W_yf^T (F x D) and the slow gates' from_fast^T (F x S; MTRNN: [0]),
+    // refreshed by each backward pass: their rows are too few for fast
+    // dot products, so the backward sweep multiplies by the transposes.
+    pub(crate) wt_out: Vec<T>,
+    pub(crate) wt_sf: [Vec<T>; 3],
     // Per-channel masks of the last forward pass (see `masks.rs`): input
     // weight at step 0, ratio before / from `late_from`, loss weight.
     pub(crate) first_w: Vec<T>,
@@ -342,6 +347,8 @@ impl<T: Float> Workspace<T> {
             vs: std::array::from_fn(|_| z(s)),
             vd: z(d),
             scratch: z(d.max(s) * f.max(d).max(s)),
+            wt_out: z(f * d),
+            wt_sf: std::array::from_fn(|i| if i == 0 { z(f * s) } else { if_gru(f * s) }),
             first_w: vec![T::one(); d],
             alpha_early: z(d),
             alpha_late: z(d),

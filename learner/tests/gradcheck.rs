@@ -14,7 +14,7 @@
 
 mod common;
 
-use mtdata_learner::{ModelKind, Sizes};
+use mtdata_learner::{ModelKind, NetSpec, Network, Sizes};
 
 const SIZES: Sizes = Sizes {
     input: 3,
@@ -144,5 +144,79 @@ fn gradient_through_the_gemm_path() {
         let (err, at) = max_error_at(kind, sizes, 9, 0.9, 1.0, 5.0);
         println!("{kind:?} D 7 F 8 S 6 T 9: max rel err {err:.3e} at {at}");
         assert!(err < 1e-6, "{kind:?}: {err:e} at {at}");
+    }
+}
+
+/// Sizes that take the SIMD kernels through full vectors, several column
+/// blocks and a partial vector (F = 21: 2 x 8 + 5 f64 lanes on AVX-512,
+/// 5 x 4 + 1 on AVX2), with the transposed slow and output weights.
+#[test]
+fn gradient_through_the_simd_tiles() {
+    let sizes = Sizes {
+        input: 5,
+        fast: 21,
+        slow: 9,
+        sequences: 2,
+    };
+    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+        let (err, at) = max_error_at(kind, sizes, 4, 0.9, 1.0, 5.0);
+        println!("{kind:?} D 5 F 21 S 9 T 4: max rel err {err:.3e} at {at}");
+        assert!(err < 1e-6, "{kind:?}: {err:e} at {at}");
+    }
+}
+
+/// Training runs in f32, with the vectorised activations; from MODEL.md's
+/// initialisation, at Case 2's input width and 30 steps, its loss and
+/// gradient match f64's up to f32 rounding. (The uniform [-0.8, 0.8]
+/// weights of the checks above are chaotic at F = 150: there f32 and f64
+/// part ways after a few steps, whatever the kernels.)
+#[test]
+fn f32_pass_matches_f64() {
+    let sizes = Sizes {
+        input: 43,
+        fast: 150,
+        slow: 8,
+        sequences: 1,
+    };
+    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+        let spec = NetSpec {
+            kind,
+            sizes,
+            tau_fast: 1.0,
+            tau_slow: 20.0,
+        };
+        let net = Network::<f64>::init(spec, 5);
+        let x = common::random_seq(43, 30, 9);
+        let mut ws = net.workspace(30);
+        let mut g64 = vec![0.0; net.params().len()];
+        let l64 = net.forward(&mut ws, &x, Some(0), 0.9).unwrap();
+        net.backward(&mut ws, &x, Some(0), 0.9, true, &mut g64)
+            .unwrap();
+        let net32 = net.cast::<f32>();
+        let x32 = x.map(|v| v as f32);
+        let mut ws32 = net32.workspace(30);
+        let mut g32 = vec![0.0f32; net.params().len()];
+        let l32 = net32.forward(&mut ws32, &x32, Some(0), 0.9).unwrap();
+        net32
+            .backward(&mut ws32, &x32, Some(0), 0.9, true, &mut g32)
+            .unwrap();
+        let loss_err = (f64::from(l32) - l64).abs() / l64;
+        let diff: f64 = g64
+            .iter()
+            .zip(&g32)
+            .map(|(a, &b)| (a - f64::from(b)).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let norm: f64 = g64.iter().map(|a| a * a).sum::<f64>().sqrt();
+        println!(
+            "{kind:?}: loss rel err {loss_err:.2e}, gradient rel err {:.2e}",
+            diff / norm
+        );
+        assert!(loss_err < 1e-5, "{kind:?} loss {l32} vs {l64}");
+        assert!(
+            diff / norm < 2e-5,
+            "{kind:?} gradient rel err {}",
+            diff / norm
+        );
     }
 }

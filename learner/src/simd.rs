@@ -1,0 +1,341 @@
+//! SIMD matrix-vector kernels and element-wise activations, dispatched at run
+//! time to the widest instruction set the CPU has (AVX-512, AVX2 + FMA, or
+//! scalar) through `pulp`, which keeps `unsafe` out of this crate.
+//!
+//! Why these and not nalgebra's `gemv`: nalgebra hands matrix-vector products
+//! to a generic loop (matrixmultiply has GEMM only), and the time loop of a
+//! recurrent network is nothing but matrix-vector products on the previous
+//! step's state. Measured on the Case 2 MTGRU (`mtdata bench train`), the
+//! autovectorised SSE2 loops these replace ran 26 ms per GD step.
+//!
+//! - [`gemv`] keeps a tile of up to 8 SIMD vectors of `y` in registers and
+//!   streams the columns of `W` through it (one load and one FMA per vector).
+//! - [`gemv_t`] takes 4 columns of `W` at a time against one load of `g`, with
+//!   two accumulators per column so the FMA latency is hidden.
+//!
+//! Results differ from a scalar loop only by float rounding (FMA and a
+//! different summation order).
+
+use std::sync::LazyLock;
+
+use pulp::{Arch, Simd, WithSimd};
+
+/// The instruction set, detected once.
+static ARCH: LazyLock<Arch> = LazyLock::new(Arch::new);
+
+macro_rules! kernels {
+    ($t:ty, $vt:ident, $lanes:ident, $as_simd:ident, $as_mut_simd:ident, $splat:ident,
+     $fma:ident, $add:ident, $sum:ident, $pload:ident, $pstore:ident) => {
+        /// `y += W x`, `W` column-major `y.len() x x.len()`.
+        pub(crate) fn gemv(y: &mut [$t], w: &[$t], x: &[$t]) {
+            debug_assert_eq!(w.len(), y.len() * x.len());
+            struct Op<'a>(&'a mut [$t], &'a [$t], &'a [$t]);
+            impl WithSimd for Op<'_> {
+                type Output = ();
+                #[inline(always)]
+                fn with_simd<S: Simd>(self, simd: S) {
+                    let Op(y, w, x) = self;
+                    let (m, lanes) = (y.len(), S::$lanes);
+                    let mut r = 0;
+                    while r + 8 * lanes <= m {
+                        tile::<S, 8>(simd, &mut y[r..], w, m, r, x);
+                        r += 8 * lanes;
+                    }
+                    if r + 4 * lanes <= m {
+                        tile::<S, 4>(simd, &mut y[r..], w, m, r, x);
+                        r += 4 * lanes;
+                    }
+                    if r + 2 * lanes <= m {
+                        tile::<S, 2>(simd, &mut y[r..], w, m, r, x);
+                        r += 2 * lanes;
+                    }
+                    if r + lanes <= m {
+                        tile::<S, 1>(simd, &mut y[r..], w, m, r, x);
+                        r += lanes;
+                    }
+                    if r < m {
+                        let mut acc = simd.$pload(&y[r..]);
+                        for (col, &xj) in w.chunks_exact(m).zip(x) {
+                            acc = simd.$fma(simd.$pload(&col[r..]), simd.$splat(xj), acc);
+                        }
+                        simd.$pstore(&mut y[r..], acc);
+                    }
+                }
+            }
+            /// Rows `r..r + N * lanes` of `y += W x`, held in registers.
+            #[inline(always)]
+            fn tile<S: Simd, const N: usize>(
+                simd: S,
+                y: &mut [$t],
+                w: &[$t],
+                m: usize,
+                r: usize,
+                x: &[$t],
+            ) {
+                let len = N * S::$lanes;
+                let (yv, _) = S::$as_mut_simd(&mut y[..len]);
+                let yv = &mut yv[..N];
+                let mut acc: [S::$vt; N] = std::array::from_fn(|i| yv[i]);
+                for (col, &xj) in w.chunks_exact(m).zip(x) {
+                    let (cv, _) = S::$as_simd(&col[r..r + len]);
+                    let cv = &cv[..N];
+                    let xs = simd.$splat(xj);
+                    for i in 0..N {
+                        acc[i] = simd.$fma(cv[i], xs, acc[i]);
+                    }
+                }
+                yv.copy_from_slice(&acc);
+            }
+            ARCH.dispatch(Op(y, w, x));
+        }
+
+        /// `y += W^T g`, `W` column-major `g.len() x y.len()`: one dot
+        /// product per column of `W`, four columns per pass over `g`.
+        pub(crate) fn gemv_t(y: &mut [$t], w: &[$t], g: &[$t]) {
+            debug_assert_eq!(w.len(), y.len() * g.len());
+            struct Op<'a>(&'a mut [$t], &'a [$t], &'a [$t]);
+            impl WithSimd for Op<'_> {
+                type Output = ();
+                #[inline(always)]
+                fn with_simd<S: Simd>(self, simd: S) {
+                    let Op(y, w, g) = self;
+                    let m = g.len();
+                    if m == 0 {
+                        return;
+                    }
+                    let (gv, gt) = S::$as_simd(g);
+                    let nv = gv.len();
+                    let gl = simd.$pload(gt);
+                    let zero = simd.$splat(0.0);
+                    let mut cols = w.chunks_exact(m);
+                    let mut ys = y.iter_mut();
+                    loop {
+                        let block: [Option<&[$t]>; 4] = std::array::from_fn(|_| cols.next());
+                        let n = block.iter().flatten().count();
+                        if n == 0 {
+                            break;
+                        }
+                        let c: [(&[S::$vt], &[$t]); 4] = std::array::from_fn(|k| {
+                            S::$as_simd(block[k].unwrap_or(block[0].unwrap_or(&[])))
+                        });
+                        let mut a0 = [zero; 4];
+                        let mut a1 = [zero; 4];
+                        // Zipped slices of known length: no bounds checks inside.
+                        let pairs = gv
+                            .chunks_exact(2)
+                            .zip(c[0].0.chunks_exact(2))
+                            .zip(c[1].0.chunks_exact(2))
+                            .zip(c[2].0.chunks_exact(2))
+                            .zip(c[3].0.chunks_exact(2));
+                        for ((((gp, w0), w1), w2), w3) in pairs {
+                            for (j, wj) in [w0, w1, w2, w3].into_iter().enumerate() {
+                                a0[j] = simd.$fma(wj[0], gp[0], a0[j]);
+                                a1[j] = simd.$fma(wj[1], gp[1], a1[j]);
+                            }
+                        }
+                        if nv % 2 == 1 {
+                            let k = nv - 1;
+                            for j in 0..4 {
+                                a0[j] = simd.$fma(c[j].0[k], gv[k], a0[j]);
+                            }
+                        }
+                        if !gt.is_empty() {
+                            for j in 0..4 {
+                                a1[j] = simd.$fma(simd.$pload(c[j].1), gl, a1[j]);
+                            }
+                        }
+                        for j in 0..n {
+                            if let Some(yj) = ys.next() {
+                                *yj += simd.$sum(simd.$add(a0[j], a1[j]));
+                            }
+                        }
+                    }
+                }
+            }
+            ARCH.dispatch(Op(y, w, g));
+        }
+    };
+}
+
+/// f32 kernels.
+pub(crate) mod f32k {
+    use super::*;
+    kernels!(
+        f32,
+        f32s,
+        F32_LANES,
+        as_simd_f32s,
+        as_mut_simd_f32s,
+        splat_f32s,
+        mul_add_e_f32s,
+        add_f32s,
+        reduce_sum_f32s,
+        partial_load_f32s,
+        partial_store_f32s
+    );
+
+    /// `tanh` of every element, by [`tanh`] under the widest instruction set
+    /// (the loop autovectorises: the approximation has no branch).
+    pub(crate) fn tanh_all(v: &mut [f32]) {
+        ARCH.dispatch(|| v.iter_mut().for_each(|x| *x = tanh(*x)));
+    }
+
+    /// Logistic sigmoid of every element: `(1 + tanh(x / 2)) / 2`.
+    pub(crate) fn sigmoid_all(v: &mut [f32]) {
+        ARCH.dispatch(|| v.iter_mut().for_each(|x| *x = 0.5 + 0.5 * tanh(0.5 * *x)));
+    }
+
+    /// `tanh` for f32 as a [13/6] rational function on [-7.99, 7.99]
+    /// (Eigen's `ptanh_float`), which autovectorises where libm's `tanhf` is
+    /// a scalar call. Its largest error against the exact value is 4e-7
+    /// (7 ulp just below 1; `tests` checks it on a dense grid), against
+    /// the 6e-8 of rounding f32 once.
+    #[inline(always)]
+    pub(crate) fn tanh(x: f32) -> f32 {
+        const CLAMP: f32 = 7.998_811_7;
+        const A: [f32; 7] = [
+            4.893_524_6e-3,
+            6.372_619_3e-4,
+            1.485_722_4e-5,
+            5.122_297e-8,
+            -8.604_672e-11,
+            2.000_188e-13,
+            -2.760_768_5e-16,
+        ];
+        const B: [f32; 4] = [4.893_525e-3, 2.268_434_6e-3, 1.185_347_1e-4, 1.198_258_4e-6];
+        let xc = x.clamp(-CLAMP, CLAMP);
+        let x2 = xc * xc;
+        let p = ((((((A[6] * x2 + A[5]) * x2 + A[4]) * x2 + A[3]) * x2 + A[2]) * x2 + A[1]) * x2
+            + A[0])
+            * xc;
+        let q = ((B[3] * x2 + B[2]) * x2 + B[1]) * x2 + B[0];
+        if x.abs() < 4e-4 { x } else { p / q }
+    }
+}
+
+/// f64 kernels. f64 is the checking type (gradient checks, the reference
+/// forward test), so its activations are libm's exact ones.
+pub(crate) mod f64k {
+    use super::*;
+    kernels!(
+        f64,
+        f64s,
+        F64_LANES,
+        as_simd_f64s,
+        as_mut_simd_f64s,
+        splat_f64s,
+        mul_add_e_f64s,
+        add_f64s,
+        reduce_sum_f64s,
+        partial_load_f64s,
+        partial_store_f64s
+    );
+
+    /// `tanh` of every element (libm).
+    pub(crate) fn tanh_all(v: &mut [f64]) {
+        v.iter_mut().for_each(|x| *x = x.tanh());
+    }
+
+    /// Logistic sigmoid of every element.
+    pub(crate) fn sigmoid_all(v: &mut [f64]) {
+        v.iter_mut().for_each(|x| *x = 1.0 / (1.0 + (-*x).exp()));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic values in [-1, 1].
+    fn vals(len: usize, seed: u64) -> Vec<f64> {
+        (0..len)
+            .map(|i| ((i as f64 + 1.0) * (seed as f64 + 0.618)).sin())
+            .collect()
+    }
+
+    /// Every tile path (8, 4, 2, 1 vectors and a partial one, for 2, 4, 8
+    /// and 16 lanes) against a scalar f64 loop, in f32 and f64.
+    #[test]
+    fn gemv_and_gemv_t_match_a_scalar_loop() {
+        for m in 0..=150 {
+            for n in [0, 1, 2, 3, 5, 8, 13] {
+                let w = vals(m * n, 1);
+                let (x, y0) = (vals(n, 2), vals(m, 3));
+                let mut want = y0.clone();
+                for j in 0..n {
+                    for i in 0..m {
+                        want[i] += w[j * m + i] * x[j];
+                    }
+                }
+                let mut got = y0.clone();
+                f64k::gemv(&mut got, &w, &x);
+                let mut got32: Vec<f32> = y0.iter().map(|&v| v as f32).collect();
+                let w32: Vec<f32> = w.iter().map(|&v| v as f32).collect();
+                let x32: Vec<f32> = x.iter().map(|&v| v as f32).collect();
+                f32k::gemv(&mut got32, &w32, &x32);
+                for i in 0..m {
+                    assert!((got[i] - want[i]).abs() < 1e-12, "f64 gemv {m}x{n} row {i}");
+                    assert!(
+                        (f64::from(got32[i]) - want[i]).abs() < 1e-5,
+                        "f32 gemv {m}x{n}"
+                    );
+                }
+                // y (n) += W^T g (m).
+                let (g, z0) = (vals(m, 4), vals(n, 5));
+                let mut want = z0.clone();
+                for j in 0..n {
+                    for i in 0..m {
+                        want[j] += w[j * m + i] * g[i];
+                    }
+                }
+                let mut got = z0.clone();
+                f64k::gemv_t(&mut got, &w, &g);
+                let mut got32: Vec<f32> = z0.iter().map(|&v| v as f32).collect();
+                let g32: Vec<f32> = g.iter().map(|&v| v as f32).collect();
+                f32k::gemv_t(&mut got32, &w32, &g32);
+                for j in 0..n {
+                    assert!(
+                        (got[j] - want[j]).abs() < 1e-12,
+                        "f64 gemv_t {m}x{n} col {j}"
+                    );
+                    let tol = 1e-6 * (m as f64 + 1.0);
+                    assert!(
+                        (f64::from(got32[j]) - want[j]).abs() < tol,
+                        "f32 gemv_t {m}x{n}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The f32 `tanh` and sigmoid on a dense grid of [-12, 12] plus tiny and
+    /// huge values, against libm in f64.
+    #[test]
+    fn f32_activations_are_within_their_stated_error() {
+        let mut xs: Vec<f32> = (-1_200_000..=1_200_000).map(|i| i as f32 * 1e-5).collect();
+        xs.extend([
+            1e-30,
+            -1e-30,
+            3.9e-4,
+            4.1e-4,
+            1e4,
+            -1e4,
+            f32::MAX,
+            f32::MIN,
+            0.0,
+        ]);
+        let mut t = xs.clone();
+        f32k::tanh_all(&mut t);
+        let mut s = xs.clone();
+        f32k::sigmoid_all(&mut s);
+        let (mut worst_t, mut worst_s) = (0.0f64, 0.0f64);
+        for ((&x, &tv), &sv) in xs.iter().zip(&t).zip(&s) {
+            let x = f64::from(x);
+            worst_t = worst_t.max((f64::from(tv) - x.tanh()).abs());
+            worst_s = worst_s.max((f64::from(sv) - 1.0 / (1.0 + (-x).exp())).abs());
+            assert!(tv.abs() <= 1.0 && (0.0..=1.0).contains(&sv), "range at {x}");
+        }
+        assert!(worst_t < 4.5e-7, "tanh error {worst_t:e}");
+        assert!(worst_s < 3e-7, "sigmoid error {worst_s:e}");
+    }
+}
