@@ -31,7 +31,12 @@ fn bench(args: &[String]) {
     } else {
         (2, 100, 5)
     };
-    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+    let kinds = match arg(args, "--model") {
+        Some("mtrnn") => vec![ModelKind::Mtrnn],
+        Some("mtgru") => vec![ModelKind::Mtgru],
+        _ => vec![ModelKind::Mtrnn, ModelKind::Mtgru],
+    };
+    for kind in kinds {
         let spec = NetSpec {
             kind,
             sizes: Sizes {
@@ -47,7 +52,8 @@ fn bench(args: &[String]) {
         let x = DMatrix::from_fn(d, 100, |c, t| 0.9 * ((t as f32) * 0.1 + c as f32).sin());
         let params = Preset::Case1.params(kind).check().unwrap();
         let mut opt = OptimizerState::new(OptimizerKind::Sgd, net.params().len());
-        let mut ws = net.workspace(100);
+        let threads: usize = arg(args, "--threads").map_or(1, |s| s.parse().unwrap());
+        let mut ws = net.workspace_threads(100, threads);
         let mut grad = vec![0.0f32; net.params().len()];
         let mut times = Vec::new();
         for i in 0..steps + 20 {

@@ -11,10 +11,12 @@ pub trait Float: nalgebra::RealField + Copy + Send + Sync + 'static {
     fn of_f64(x: f64) -> Self;
     /// Converts to f64 (exact).
     fn as_f64(self) -> f64;
-    /// `y += W x` for column-major `W` (`y.len() x x.len()`), SIMD.
-    fn gemv(y: &mut [Self], w: &[Self], x: &[Self]);
-    /// `y += W^T g` for column-major `W` (`g.len() x y.len()`), SIMD.
-    fn gemv_t(y: &mut [Self], w: &[Self], g: &[Self]);
+    /// `y += W[r0.., :] x` for column-major `W` with `ld` rows and
+    /// `x.len()` columns (rows `r0..r0 + y.len()`), SIMD.
+    fn gemv(y: &mut [Self], w: &[Self], ld: usize, r0: usize, x: &[Self]);
+    /// `y += W[r0.., :]^T g` for column-major `W` with `ld` rows and
+    /// `y.len()` columns (rows `r0..r0 + g.len()`), SIMD.
+    fn gemv_t(y: &mut [Self], w: &[Self], ld: usize, r0: usize, g: &[Self]);
     /// `tanh` of every element (f32: a vectorised rational approximation
     /// within 4e-7; f64: libm).
     fn tanh_all(v: &mut [Self]);
@@ -23,11 +25,11 @@ pub trait Float: nalgebra::RealField + Copy + Send + Sync + 'static {
 }
 
 impl Float for f32 {
-    fn gemv(y: &mut [Self], w: &[Self], x: &[Self]) {
-        simd::f32k::gemv(y, w, x);
+    fn gemv(y: &mut [Self], w: &[Self], ld: usize, r0: usize, x: &[Self]) {
+        simd::f32k::gemv(y, w, ld, r0, x);
     }
-    fn gemv_t(y: &mut [Self], w: &[Self], g: &[Self]) {
-        simd::f32k::gemv_t(y, w, g);
+    fn gemv_t(y: &mut [Self], w: &[Self], ld: usize, r0: usize, g: &[Self]) {
+        simd::f32k::gemv_t(y, w, ld, r0, g);
     }
     fn tanh_all(v: &mut [Self]) {
         simd::f32k::tanh_all(v);
@@ -44,11 +46,11 @@ impl Float for f32 {
 }
 
 impl Float for f64 {
-    fn gemv(y: &mut [Self], w: &[Self], x: &[Self]) {
-        simd::f64k::gemv(y, w, x);
+    fn gemv(y: &mut [Self], w: &[Self], ld: usize, r0: usize, x: &[Self]) {
+        simd::f64k::gemv(y, w, ld, r0, x);
     }
-    fn gemv_t(y: &mut [Self], w: &[Self], g: &[Self]) {
-        simd::f64k::gemv_t(y, w, g);
+    fn gemv_t(y: &mut [Self], w: &[Self], ld: usize, r0: usize, g: &[Self]) {
+        simd::f64k::gemv_t(y, w, ld, r0, g);
     }
     fn tanh_all(v: &mut [Self]) {
         simd::f64k::tanh_all(v);

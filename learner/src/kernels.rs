@@ -13,7 +13,14 @@ use crate::float::Float;
 /// [`crate::simd`].
 #[inline]
 pub(crate) fn gemv<T: Float>(y: &mut [T], w: &[T], x: &[T]) {
-    T::gemv(y, w, x);
+    T::gemv(y, w, y.len(), 0, x);
+}
+
+/// `y += W[r0..r0 + y.len(), :] x` for column-major `W` with `ld` rows: the
+/// rows one thread owns (see `crate::par`).
+#[inline]
+pub(crate) fn gemv_rows<T: Float>(y: &mut [T], w: &[T], ld: usize, r0: usize, x: &[T]) {
+    T::gemv(y, w, ld, r0, x);
 }
 
 /// `y += W^T g` for column-major `W` (`g.len() x y.len()`): one dot product
@@ -22,7 +29,14 @@ pub(crate) fn gemv<T: Float>(y: &mut [T], w: &[T], x: &[T]) {
 /// vectorise: keep `W^T` and use [`gemv`] instead ([`transpose_into`]).
 #[inline]
 pub(crate) fn gemv_t<T: Float>(y: &mut [T], w: &[T], g: &[T]) {
-    T::gemv_t(y, w, g);
+    T::gemv_t(y, w, g.len(), 0, g);
+}
+
+/// `y += W[r0..r0 + g.len(), :]^T g` for column-major `W` with `ld` rows: one
+/// thread's share of `W^T g`, summed with the others' afterwards.
+#[inline]
+pub(crate) fn gemv_t_rows<T: Float>(y: &mut [T], w: &[T], ld: usize, r0: usize, g: &[T]) {
+    T::gemv_t(y, w, ld, r0, g);
 }
 
 /// `out = W^T` for column-major `W` with `rows` rows (`out` column-major

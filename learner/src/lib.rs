@@ -38,6 +38,7 @@
 //! ```
 
 pub mod activity;
+pub mod bench;
 pub mod case1;
 pub mod data;
 pub mod error;
@@ -46,9 +47,12 @@ mod kernels;
 pub mod layout;
 pub mod masks;
 mod mtgru;
+mod mtgru_par;
 mod mtrnn;
+mod mtrnn_par;
 pub mod network;
 pub mod normalize;
+mod par;
 pub mod params;
 pub mod preset;
 mod simd;

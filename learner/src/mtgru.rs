@@ -247,6 +247,28 @@ pub(crate) fn backward<T: Float>(
     let Some(grad) = grad else {
         return;
     };
+    weight_grads(net, grad, af, as_, gf, gs, hf, hs, xt, gout, scratch, n);
+}
+
+/// Every weight gradient as one GEMM over the `n` steps, from the per-step
+/// pre-activation gradients `af`/`as_` and the forward pass's states.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn weight_grads<T: Float>(
+    net: &Network<T>,
+    grad: &mut [T],
+    af: &[Vec<T>; 3],
+    as_: &[Vec<T>; 3],
+    gf: &[Vec<T>; 4],
+    gs: &[Vec<T>; 4],
+    hf: &[T],
+    hs: &[T],
+    xt: &[T],
+    gout: &[T],
+    scratch: &mut [T],
+    n: usize,
+) {
+    let sz = net.spec().sizes;
+    let (d, f, s) = (sz.input, sz.fast, sz.slow);
     for g in [R, Z, C] {
         let a = &af[g];
         grad_gemm(
@@ -267,7 +289,7 @@ pub(crate) fn backward<T: Float>(
             n,
             scratch,
         );
-        let from_fast = if g == C { &gf[3] } else { &*hf };
+        let from_fast = if g == C { &gf[3][..] } else { hf };
         grad_gemm(
             grad_of(net, grad, fast_from_fast(g)),
             f,
@@ -288,7 +310,7 @@ pub(crate) fn backward<T: Float>(
             n,
             scratch,
         );
-        let from_slow = if g == C { &gs[3] } else { &*hs };
+        let from_slow = if g == C { &gs[3][..] } else { hs };
         grad_gemm(
             grad_of(net, grad, slow_from_slow(g)),
             s,

@@ -310,6 +310,25 @@ pub(crate) fn backward<T: Float>(
     let Some(grad) = grad else {
         return;
     };
+    weight_grads(net, grad, a_f, a_s, hf, hs, xt, gout, scratch, n);
+}
+
+/// Every weight gradient as one GEMM over the `n` steps: `dW = A H_prev^T`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn weight_grads<T: Float>(
+    net: &Network<T>,
+    grad: &mut [T],
+    a_f: &[T],
+    a_s: &[T],
+    hf: &[T],
+    hs: &[T],
+    xt: &[T],
+    gout: &[T],
+    scratch: &mut [T],
+    n: usize,
+) {
+    let sz = net.spec().sizes;
+    let (d, f, s) = (sz.input, sz.fast, sz.slow);
     grad_gemm(
         grad_of(net, grad, FAST_FROM_INPUT),
         f,

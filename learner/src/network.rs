@@ -11,8 +11,9 @@ use crate::error::{Error, Result};
 use crate::float::Float;
 use crate::layout::{Layout, Sizes};
 use crate::masks::{Masks, SlowStart};
+use crate::par::Par;
 use crate::params::ModelKind;
-use crate::{mtgru, mtrnn};
+use crate::{mtgru_par, mtrnn_par};
 
 /// What defines a network apart from its weights.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -123,6 +124,16 @@ impl<T: Float> Network<T> {
         Workspace::new(self.spec.kind, self.spec.sizes, max_steps)
     }
 
+    /// Buffers for sequences of up to `max_steps` steps whose passes run on
+    /// `threads` threads ([`Workspace::with_threads`]).
+    pub fn workspace_threads(&self, max_steps: usize, threads: usize) -> Workspace<T> {
+        Workspace::new(self.spec.kind, self.spec.sizes, max_steps).with_threads(
+            self.spec.kind,
+            self.spec.sizes,
+            threads,
+        )
+    }
+
     fn check_input(&self, ws: &Workspace<T>, x: &DMatrix<T>, row: Option<usize>) -> Result<()> {
         let s = self.spec.sizes;
         if x.nrows() != s.input {
@@ -202,8 +213,8 @@ impl<T: Float> Network<T> {
         let n = x.ncols() - 1;
         ws.steps = n;
         match self.spec.kind {
-            ModelKind::Mtrnn => mtrnn::forward(self, ws, x.as_slice(), n),
-            ModelKind::Mtgru => mtgru::forward(self, ws, x.as_slice(), n),
+            ModelKind::Mtrnn => mtrnn_par::forward(self, ws, x.as_slice(), n),
+            ModelKind::Mtgru => mtgru_par::forward(self, ws, x.as_slice(), n),
         }
     }
 
@@ -255,8 +266,8 @@ impl<T: Float> Network<T> {
         }
         let n = ws.steps;
         match self.spec.kind {
-            ModelKind::Mtrnn => mtrnn::backward(self, ws, x.as_slice(), n, grad),
-            ModelKind::Mtgru => mtgru::backward(self, ws, x.as_slice(), n, grad),
+            ModelKind::Mtrnn => mtrnn_par::backward(self, ws, x.as_slice(), n, grad),
+            ModelKind::Mtgru => mtgru_par::backward(self, ws, x.as_slice(), n, grad),
         }
         Ok(())
     }
@@ -307,6 +318,8 @@ pub struct Workspace<T> {
     // dot products, so the backward sweep multiplies by the transposes.
     pub(crate) wt_out: Vec<T>,
     pub(crate) wt_sf: [Vec<T>; 3],
+    // Several threads on one sequence (`par.rs`); None: one thread.
+    pub(crate) par: Option<Par<T>>,
     // Per-channel masks of the last forward pass (see `masks.rs`): input
     // weight at step 0, ratio before / from `late_from`, loss weight.
     pub(crate) first_w: Vec<T>,
@@ -347,6 +360,7 @@ impl<T: Float> Workspace<T> {
             vs: std::array::from_fn(|_| z(s)),
             vd: z(d),
             scratch: z(d.max(s) * f.max(d).max(s)),
+            par: None,
             wt_out: z(f * d),
             wt_sf: std::array::from_fn(|i| if i == 0 { z(f * s) } else { if_gru(f * s) }),
             first_w: vec![T::one(); d],
@@ -356,6 +370,32 @@ impl<T: Float> Workspace<T> {
             loss_w: vec![T::one(); d],
             loss_channels: d,
         }
+    }
+
+    /// The same buffers, with the passes split over `threads` threads by
+    /// rows of the fast layer (one thread: as [`Self::new`]; at most one
+    /// thread per 16 fast units). Worth it where the fast layer is wide
+    /// (Case 2: F = 450); results differ from one thread's by float
+    /// rounding only.
+    pub fn with_threads(mut self, _kind: ModelKind, sizes: Sizes, threads: usize) -> Self {
+        self.par = (threads > 1).then(|| {
+            Par::new(
+                threads.min(sizes.fast.div_ceil(16)).max(1),
+                sizes.input,
+                sizes.fast,
+                sizes.slow,
+                self.max_steps,
+            )
+        });
+        if self.par.as_ref().is_some_and(|p| p.threads < 2) {
+            self.par = None;
+        }
+        self
+    }
+
+    /// Threads the passes run on.
+    pub fn threads(&self) -> usize {
+        self.par.as_ref().map_or(1, |p| p.threads)
     }
 
     fn set_uniform(&mut self, alpha: T) {

@@ -102,7 +102,10 @@ pub struct TrainParams {
     pub clip: Option<f64>,
     /// Seed of the weight initialisation (the only randomness).
     pub seed: u64,
-    /// Worker threads for the batch schedule (results do not depend on it).
+    /// Threads: over sequences in the batch schedule (results do not depend
+    /// on how many); those left over (Algorithm 1, or fewer sequences than
+    /// threads) split an MTGRU's passes by fast rows when F >= 256, which
+    /// changes results by float rounding only.
     pub threads: usize,
     /// Learn one slow initial state per sequence (MODEL.md); `false` keeps
     /// them all at 0.

@@ -26,49 +26,54 @@ static ARCH: LazyLock<Arch> = LazyLock::new(Arch::new);
 macro_rules! kernels {
     ($t:ty, $vt:ident, $lanes:ident, $as_simd:ident, $as_mut_simd:ident, $splat:ident,
      $fma:ident, $add:ident, $sum:ident, $pload:ident, $pstore:ident) => {
-        /// `y += W x`, `W` column-major `y.len() x x.len()`.
-        pub(crate) fn gemv(y: &mut [$t], w: &[$t], x: &[$t]) {
-            debug_assert_eq!(w.len(), y.len() * x.len());
-            struct Op<'a>(&'a mut [$t], &'a [$t], &'a [$t]);
+        /// `y += W[r0..r0 + y.len(), :] x`, `W` column-major with `ld` rows
+        /// and `x.len()` columns.
+        pub(crate) fn gemv(y: &mut [$t], w: &[$t], ld: usize, r0: usize, x: &[$t]) {
+            debug_assert!(w.len() == ld * x.len() && r0 + y.len() <= ld);
+            if y.is_empty() || x.is_empty() {
+                return;
+            }
+            struct Op<'a>(&'a mut [$t], &'a [$t], usize, &'a [$t]);
             impl WithSimd for Op<'_> {
                 type Output = ();
                 #[inline(always)]
                 fn with_simd<S: Simd>(self, simd: S) {
-                    let Op(y, w, x) = self;
+                    let Op(y, w, ld, x) = self;
                     let (m, lanes) = (y.len(), S::$lanes);
                     let mut r = 0;
                     while r + 8 * lanes <= m {
-                        tile::<S, 8>(simd, &mut y[r..], w, m, r, x);
+                        tile::<S, 8>(simd, &mut y[r..], w, ld, r, x);
                         r += 8 * lanes;
                     }
                     if r + 4 * lanes <= m {
-                        tile::<S, 4>(simd, &mut y[r..], w, m, r, x);
+                        tile::<S, 4>(simd, &mut y[r..], w, ld, r, x);
                         r += 4 * lanes;
                     }
                     if r + 2 * lanes <= m {
-                        tile::<S, 2>(simd, &mut y[r..], w, m, r, x);
+                        tile::<S, 2>(simd, &mut y[r..], w, ld, r, x);
                         r += 2 * lanes;
                     }
                     if r + lanes <= m {
-                        tile::<S, 1>(simd, &mut y[r..], w, m, r, x);
+                        tile::<S, 1>(simd, &mut y[r..], w, ld, r, x);
                         r += lanes;
                     }
                     if r < m {
                         let mut acc = simd.$pload(&y[r..]);
-                        for (col, &xj) in w.chunks_exact(m).zip(x) {
-                            acc = simd.$fma(simd.$pload(&col[r..]), simd.$splat(xj), acc);
+                        for (col, &xj) in w.chunks(ld).zip(x) {
+                            acc = simd.$fma(simd.$pload(&col[r..m]), simd.$splat(xj), acc);
                         }
                         simd.$pstore(&mut y[r..], acc);
                     }
                 }
             }
-            /// Rows `r..r + N * lanes` of `y += W x`, held in registers.
+            /// Rows `r..r + N * lanes` of `y += W x` (`w` starting at row
+            /// r0 of column 0), held in registers.
             #[inline(always)]
             fn tile<S: Simd, const N: usize>(
                 simd: S,
                 y: &mut [$t],
                 w: &[$t],
-                m: usize,
+                ld: usize,
                 r: usize,
                 x: &[$t],
             ) {
@@ -76,7 +81,7 @@ macro_rules! kernels {
                 let (yv, _) = S::$as_mut_simd(&mut y[..len]);
                 let yv = &mut yv[..N];
                 let mut acc: [S::$vt; N] = std::array::from_fn(|i| yv[i]);
-                for (col, &xj) in w.chunks_exact(m).zip(x) {
+                for (col, &xj) in w.chunks(ld).zip(x) {
                     let (cv, _) = S::$as_simd(&col[r..r + len]);
                     let cv = &cv[..N];
                     let xs = simd.$splat(xj);
@@ -86,19 +91,20 @@ macro_rules! kernels {
                 }
                 yv.copy_from_slice(&acc);
             }
-            ARCH.dispatch(Op(y, w, x));
+            ARCH.dispatch(Op(y, &w[r0..], ld, x));
         }
 
-        /// `y += W^T g`, `W` column-major `g.len() x y.len()`: one dot
-        /// product per column of `W`, four columns per pass over `g`.
-        pub(crate) fn gemv_t(y: &mut [$t], w: &[$t], g: &[$t]) {
-            debug_assert_eq!(w.len(), y.len() * g.len());
-            struct Op<'a>(&'a mut [$t], &'a [$t], &'a [$t]);
+        /// `y += W[r0..r0 + g.len(), :]^T g`, `W` column-major with `ld`
+        /// rows and `y.len()` columns: one dot product per column of `W`,
+        /// four columns per pass over `g`.
+        pub(crate) fn gemv_t(y: &mut [$t], w: &[$t], ld: usize, r0: usize, g: &[$t]) {
+            debug_assert!(w.len() == ld * y.len() && r0 + g.len() <= ld);
+            struct Op<'a>(&'a mut [$t], &'a [$t], usize, &'a [$t]);
             impl WithSimd for Op<'_> {
                 type Output = ();
                 #[inline(always)]
                 fn with_simd<S: Simd>(self, simd: S) {
-                    let Op(y, w, g) = self;
+                    let Op(y, w, ld, g) = self;
                     let m = g.len();
                     if m == 0 {
                         return;
@@ -107,7 +113,7 @@ macro_rules! kernels {
                     let nv = gv.len();
                     let gl = simd.$pload(gt);
                     let zero = simd.$splat(0.0);
-                    let mut cols = w.chunks_exact(m);
+                    let mut cols = w.chunks(ld).map(|c| &c[..m]);
                     let mut ys = y.iter_mut();
                     loop {
                         let block: [Option<&[$t]>; 4] = std::array::from_fn(|_| cols.next());
@@ -152,7 +158,10 @@ macro_rules! kernels {
                     }
                 }
             }
-            ARCH.dispatch(Op(y, w, g));
+            if y.is_empty() {
+                return;
+            }
+            ARCH.dispatch(Op(y, &w[r0..], ld, g));
         }
     };
 }
@@ -268,11 +277,11 @@ mod tests {
                     }
                 }
                 let mut got = y0.clone();
-                f64k::gemv(&mut got, &w, &x);
+                f64k::gemv(&mut got, &w, m, 0, &x);
                 let mut got32: Vec<f32> = y0.iter().map(|&v| v as f32).collect();
                 let w32: Vec<f32> = w.iter().map(|&v| v as f32).collect();
                 let x32: Vec<f32> = x.iter().map(|&v| v as f32).collect();
-                f32k::gemv(&mut got32, &w32, &x32);
+                f32k::gemv(&mut got32, &w32, m, 0, &x32);
                 for i in 0..m {
                     assert!((got[i] - want[i]).abs() < 1e-12, "f64 gemv {m}x{n} row {i}");
                     assert!(
@@ -289,10 +298,10 @@ mod tests {
                     }
                 }
                 let mut got = z0.clone();
-                f64k::gemv_t(&mut got, &w, &g);
+                f64k::gemv_t(&mut got, &w, m, 0, &g);
                 let mut got32: Vec<f32> = z0.iter().map(|&v| v as f32).collect();
                 let g32: Vec<f32> = g.iter().map(|&v| v as f32).collect();
-                f32k::gemv_t(&mut got32, &w32, &g32);
+                f32k::gemv_t(&mut got32, &w32, m, 0, &g32);
                 for j in 0..n {
                     assert!(
                         (got[j] - want[j]).abs() < 1e-12,
@@ -304,6 +313,31 @@ mod tests {
                         "f32 gemv_t {m}x{n}"
                     );
                 }
+            }
+        }
+    }
+
+    /// Row ranges `r0..r0 + m` of a taller matrix (what one thread of the
+    /// two-thread passes multiplies) against the same rows copied out.
+    #[test]
+    fn row_ranges_match_the_rows_copied_out() {
+        for (m, r0, extra) in [(0, 0, 3), (5, 2, 1), (37, 0, 40), (40, 37, 0), (150, 9, 11)] {
+            let ld = r0 + m + extra;
+            for n in [1, 4, 9] {
+                let w = vals(ld * n, 6);
+                let sub: Vec<f64> = (0..n)
+                    .flat_map(|j| w[j * ld + r0..j * ld + r0 + m].to_vec())
+                    .collect();
+                let (x, y0) = (vals(n, 7), vals(m, 8));
+                let (mut a, mut b) = (y0.clone(), y0.clone());
+                f64k::gemv(&mut a, &w, ld, r0, &x);
+                f64k::gemv(&mut b, &sub, m, 0, &x);
+                assert_eq!(a, b, "gemv m {m} r0 {r0} n {n}");
+                let (g, z0) = (vals(m, 9), vals(n, 10));
+                let (mut a, mut b) = (z0.clone(), z0.clone());
+                f64k::gemv_t(&mut a, &w, ld, r0, &g);
+                f64k::gemv_t(&mut b, &sub, m, 0, &g);
+                assert_eq!(a, b, "gemv_t m {m} r0 {r0} n {n}");
             }
         }
     }

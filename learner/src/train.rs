@@ -228,9 +228,19 @@ impl Trainer {
             Schedule::Algorithm1 => 1,
             Schedule::Batch => params.threads.min(seqs.len()).max(1),
         };
+        // Threads left over by the schedule go inside each sequence's passes
+        // (see `Workspace::with_threads`), where the fast layer
+        // is wide enough to pay for two meetings per step: at F = 100 they
+        // cost more than they save, at F = 450 they halve each core's
+        // share of the weights.
+        let intra = if model.network.spec().sizes.fast >= 256 {
+            (params.threads / n_workers).max(1)
+        } else {
+            1
+        };
         let workers = (0..n_workers)
             .map(|_| Worker {
-                ws: model.network.workspace(max_len),
+                ws: model.network.workspace_threads(max_len, intra),
                 grad: vec![0.0; len],
                 loss: 0.0,
             })

@@ -36,10 +36,23 @@ fn max_error_at(
     tau_fast: f64,
     tau_slow: f64,
 ) -> (f64, String) {
+    max_error_threads(kind, sizes, steps, alpha, tau_fast, tau_slow, 1)
+}
+
+fn max_error_threads(
+    kind: ModelKind,
+    sizes: Sizes,
+    steps: usize,
+    alpha: f64,
+    tau_fast: f64,
+    tau_slow: f64,
+    threads: usize,
+) -> (f64, String) {
     let mut net = common::random_net(kind, sizes, tau_fast, tau_slow, 7, 0.8);
     let x = common::random_seq(sizes.input, steps, 11);
     let row = Some(1);
-    let mut ws = net.workspace(steps);
+    let mut ws = net.workspace_threads(steps, threads);
+    assert_eq!(ws.threads(), threads);
     let mut grad = vec![0.0; net.params().len()];
     net.forward(&mut ws, &x, row, alpha).unwrap();
     net.backward(&mut ws, &x, row, alpha, true, &mut grad)
@@ -218,5 +231,103 @@ fn f32_pass_matches_f64() {
             "{kind:?} gradient rel err {}",
             diff / norm
         );
+    }
+}
+
+/// The two-thread backward passes against finite differences, at the sizes
+/// of `gradient_through_the_simd_tiles` (F = 21: rows 0..16 and 16..21).
+#[test]
+fn threaded_gradient_matches_finite_differences() {
+    let sizes = Sizes {
+        input: 5,
+        fast: 21,
+        slow: 9,
+        sequences: 2,
+    };
+    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+        for alpha in [0.0, 0.9] {
+            let (err, at) = max_error_threads(kind, sizes, 4, alpha, 1.0, 5.0, 2);
+            println!("{kind:?} on 2 threads, alpha {alpha}: max rel err {err:.3e} at {at}");
+            assert!(err < 1e-6, "{kind:?}: {err:e} at {at}");
+        }
+    }
+}
+
+/// The passes split over 2 and 3 threads (`Workspace::with_threads`) give
+/// one thread's loss, predictions, states and gradient up to rounding,
+/// under masks and from a given slow state too.
+#[test]
+fn threaded_passes_match_one_thread() {
+    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+        threaded_matches_one_thread(kind);
+    }
+}
+
+fn threaded_matches_one_thread(kind: ModelKind) {
+    use mtdata_learner::{Feed, Masks, SlowStart};
+    let sizes = Sizes {
+        input: 5,
+        fast: 45,
+        slow: 4,
+        sequences: 2,
+    };
+    let net = common::random_net(kind, sizes, 1.0, 5.0, 3, 0.3);
+    let x = common::random_seq(5, 12, 4);
+    for threads in [2, 3] {
+        let mut one = net.workspace(12);
+        let mut g1 = vec![0.0; net.params().len()];
+        let l1 = net.forward(&mut one, &x, Some(1), 0.7).unwrap();
+        net.backward(&mut one, &x, Some(1), 0.7, true, &mut g1)
+            .unwrap();
+        let mut ws = net.workspace_threads(12, threads);
+        assert_eq!(ws.threads(), threads);
+        let mut g = vec![0.0; net.params().len()];
+        let l = net.forward(&mut ws, &x, Some(1), 0.7).unwrap();
+        net.backward(&mut ws, &x, Some(1), 0.7, true, &mut g)
+            .unwrap();
+        assert!(
+            (l - l1).abs() < 1e-13,
+            "{kind:?} {threads} threads: loss {l} vs {l1}"
+        );
+        for t in 1..12 {
+            for c in 0..5 {
+                let (a, b) = (ws.prediction(t, c), one.prediction(t, c));
+                assert!(
+                    (a - b).abs() < 1e-13,
+                    "{threads} threads: y[{t}][{c}] {a} vs {b}"
+                );
+            }
+        }
+        for k in 0..12 {
+            for (a, b) in ws.fast_state(k).iter().zip(one.fast_state(k)) {
+                assert!((a - b).abs() < 1e-13);
+            }
+        }
+        let worst = g
+            .iter()
+            .zip(&g1)
+            .map(|(a, b)| (a - b).abs() / (a.abs() + b.abs()).max(1e-8))
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-10,
+            "{threads} threads: gradient rel diff {worst:e}"
+        );
+        // Masks (a hidden channel, closed loop from step 6) and a given state.
+        let masks = Masks::uniform(5, 0.5)
+            .with(&[2], Feed::Hidden)
+            .closed_from(6);
+        let p = [0.3, -0.2, 0.1, 0.05];
+        let la = net
+            .forward_masked(&mut ws, &x, SlowStart::State(&p), &masks)
+            .unwrap();
+        net.backward_masked(&mut ws, &x, None).unwrap();
+        let lb = net
+            .forward_masked(&mut one, &x, SlowStart::State(&p), &masks)
+            .unwrap();
+        net.backward_masked(&mut one, &x, None).unwrap();
+        assert!((la - lb).abs() < 1e-13);
+        for (a, b) in ws.slow_start_grad().iter().zip(one.slow_start_grad()) {
+            assert!((a - b).abs() < 1e-12 * (a.abs() + 1.0), "dp {a} vs {b}");
+        }
     }
 }

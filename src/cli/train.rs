@@ -109,7 +109,9 @@ struct Flags {
     /// Seed of the weight initialisation.
     #[arg(long)]
     seed: Option<u64>,
-    /// Worker threads (batch schedule; results do not depend on it).
+    /// Threads: one sequence each in the batch schedule (results do not
+    /// depend on it); the rest split an MTGRU's fast layer when F >= 256
+    /// (Case 2), which changes results by float rounding only.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Which channels are rescaled into [-0.9, 0.9]: auto (those outside [-1, 1]), always, never.

@@ -1,0 +1,146 @@
+//! Timing of GD steps at the paper's sizes, through the real training loop
+//! ([`Trainer`], batch schedule): for `mtdata bench train` and the criterion
+//! benches. One GD step is one forward pass, one full BPTT backward pass and
+//! one update per sequence of T = 100 steps (the paper's "Time per GD" with
+//! one sequence); with more sequences and threads it is one data-parallel
+//! batch step.
+
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+use nalgebra::DMatrix;
+
+use crate::data::{SequenceData, TrainData};
+use crate::error::Result;
+use crate::params::{ModelKind, Schedule};
+use crate::preset::Preset;
+use crate::train::Trainer;
+
+/// What to time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchSpec {
+    /// Case 1 (D = 2, F = 100, S = 5) or Case 2 (D = 43, F = 450, S = 8).
+    pub preset: Preset,
+    /// MTRNN or MTGRU.
+    pub model: ModelKind,
+    /// Timed GD steps.
+    pub steps: usize,
+    /// Untimed GD steps before them.
+    pub warmup: usize,
+    /// Sequences per GD step (the batch).
+    pub sequences: usize,
+    /// Worker threads of the batch schedule.
+    pub threads: usize,
+    /// Steps per sequence.
+    pub seq_len: usize,
+}
+
+impl BenchSpec {
+    /// The paper's setting: one sequence of 100 steps, one thread.
+    pub fn paper(preset: Preset, model: ModelKind, steps: usize) -> Self {
+        Self {
+            preset,
+            model,
+            steps,
+            warmup: (steps / 10).clamp(3, 20),
+            sequences: 1,
+            threads: 1,
+            seq_len: 100,
+        }
+    }
+
+    /// Input width of the preset: 2 (Case 1's Lissajous data) or 43 (the
+    /// iCub's 41 joints plus the two command values).
+    pub fn input(&self) -> usize {
+        match self.preset {
+            Preset::Case1 => 2,
+            Preset::Case2 => 43,
+        }
+    }
+}
+
+/// Milliseconds of every timed GD step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchResult {
+    /// The spec that was timed.
+    pub spec: BenchSpec,
+    /// (D, F, S).
+    pub sizes: (usize, usize, usize),
+    /// Parameters of the network.
+    pub params: usize,
+    /// Wall time of each timed step, ms, in order.
+    pub ms: Vec<f64>,
+}
+
+impl BenchResult {
+    fn sorted(&self) -> Vec<f64> {
+        let mut v = self.ms.clone();
+        v.sort_by(f64::total_cmp);
+        v
+    }
+    /// Median ms per GD step.
+    pub fn median(&self) -> f64 {
+        let v = self.sorted();
+        match v.len() {
+            0 => f64::NAN,
+            n if n % 2 == 1 => v[n / 2],
+            n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+        }
+    }
+    /// Fastest step, ms.
+    pub fn min(&self) -> f64 {
+        self.sorted().first().copied().unwrap_or(f64::NAN)
+    }
+    /// Slowest step, ms.
+    pub fn max(&self) -> f64 {
+        self.sorted().last().copied().unwrap_or(f64::NAN)
+    }
+}
+
+/// Synthetic sequences in [-0.9, 0.9]: sines of different frequency per
+/// channel and phase per sequence.
+pub fn bench_data(input: usize, sequences: usize, seq_len: usize) -> TrainData {
+    let d = input as f64;
+    TrainData {
+        channels: (0..input).map(|c| format!("bench.c{c}")).collect(),
+        sequences: (0..sequences)
+            .map(|k| SequenceData {
+                id: format!("seq{k}"),
+                values: DMatrix::from_fn(seq_len, input, |t, c| {
+                    0.9 * (0.1 * t as f64 * (1.0 + c as f64 / d) + c as f64 + k as f64).sin()
+                }),
+            })
+            .collect(),
+    }
+}
+
+/// Runs `spec.warmup + spec.steps` GD steps of the preset's SGD (lr 1e-4)
+/// and times each; `on_step` hears the number of steps done so far.
+pub fn run(spec: &BenchSpec, mut on_step: impl FnMut(usize)) -> Result<BenchResult> {
+    let data = bench_data(spec.input(), spec.sequences.max(1), spec.seq_len);
+    let mut p = spec.preset.params(spec.model);
+    p.schedule = Schedule::Batch;
+    p.steps = spec.warmup + spec.steps;
+    p.threads = spec.threads.max(1);
+    p.log_every = p.steps.max(1);
+    let mut trainer = Trainer::new(p.check()?, &data, None)?;
+    let params = trainer.network().params().len();
+    let mut ms = Vec::with_capacity(spec.steps);
+    let mut last = Instant::now();
+    trainer.run(|progress| {
+        let now = Instant::now();
+        if progress.iteration > spec.warmup {
+            ms.push((now - last).as_secs_f64() * 1e3);
+        }
+        on_step(progress.iteration);
+        last = Instant::now();
+        ControlFlow::Continue(())
+    })?;
+    let s = trainer.network().spec().sizes;
+    Ok(BenchResult {
+        spec: spec.clone(),
+        sizes: (s.input, s.fast, s.slow),
+        params,
+        ms,
+    })
+}
