@@ -398,8 +398,8 @@ impl Trainer {
         let n_seq = self.seqs.len();
         let inv_n = 1.0 / n_seq as f32;
         while self.state.position.batch_step < p.steps {
-            self.grad.fill(0.0);
             let mut total = 0.0f64;
+            let mut first = true;
             // Each sequence's gradient goes to its own zeroed buffer and is
             // added in sequence order, so the sum does not depend on which
             // thread computed what, nor on the thread count.
@@ -427,14 +427,24 @@ impl Trainer {
                         .enumerate()
                         .try_for_each(job)?,
                 }
-                for w in &self.workers[..chunk.len()] {
-                    for (g, &v) in self.grad.iter_mut().zip(&w.grad) {
-                        *g += v;
+                for w in &mut self.workers[..chunk.len()] {
+                    if first {
+                        // 0 + g is g: take the first gradient's buffer
+                        // instead of adding it to zeros (a 2.8 MB pass at
+                        // Case 2 sizes).
+                        std::mem::swap(&mut self.grad, &mut w.grad);
+                        first = false;
+                    } else {
+                        for (g, &v) in self.grad.iter_mut().zip(&w.grad) {
+                            *g += v;
+                        }
                     }
                     total += f64::from(w.loss);
                 }
             }
-            self.grad.iter_mut().for_each(|g| *g *= inv_n);
+            if n_seq > 1 {
+                self.grad.iter_mut().for_each(|g| *g *= inv_n);
+            }
             self.state
                 .optimizer
                 .update(&p, self.net.params_mut(), &mut self.grad);

@@ -9,7 +9,9 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use mtdata_ingest::yarp::{ParseOptions, parse_data_log, read_data_log};
 
+mod all;
 mod ros;
+mod train;
 
 /// Benchmarks. Figures are medians over repeated runs; these machines are
 /// noisy, so compare ratios measured in one run.
@@ -28,6 +30,13 @@ enum Which {
     /// Read a generated MCAP of 16-joint JointState messages natively, through
     /// the rosbags bridge, and with plain Python rosbags; print messages/s.
     Ros(ros::RosArgs),
+    /// Time GD steps (forward, full BPTT backward, update) of MTRNN or MTGRU
+    /// at Case 1 or Case 2 sizes; print median/min/max ms per step, the
+    /// settings and the peak RSS; with --compare also the same model in JAX.
+    Train(train::TrainArgs),
+    /// Run the four learner cases, the parser and the ROS readers, and print
+    /// one table (with --compare, beside JAX, pandas/polars and rosbags).
+    All(all::AllArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -58,6 +67,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     match args.which {
         Which::Parse(a) => parse(a),
         Which::Ros(a) => ros::run(a),
+        Which::Train(a) => train::run(a),
+        Which::All(a) => all::run(a),
     }
 }
 

@@ -1,0 +1,240 @@
+//! `mtdata bench train`: milliseconds per GD step of the learner at the
+//! paper's sizes, optionally beside the same model in JAX, in the same run.
+
+use std::io::Write;
+use std::process::Command;
+
+use anyhow::{Context, bail};
+use mtdata_learner::bench::{BenchResult, BenchSpec};
+use mtdata_learner::{ModelKind, Preset};
+
+const LEARNER_JAX_PY: &str = include_str!("../../../bench/learner_jax.py");
+
+/// Which case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Case {
+    /// D = 2, F = 100, S = 5 (Table I).
+    Case1,
+    /// D = 43, F = 450, S = 8 (Table IV).
+    Case2,
+}
+
+impl Case {
+    pub fn preset(self) -> Preset {
+        match self {
+            Self::Case1 => Preset::Case1,
+            Self::Case2 => Preset::Case2,
+        }
+    }
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Case1 => "case1",
+            Self::Case2 => "case2",
+        }
+    }
+}
+
+/// Which model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Model {
+    /// Leaky-integrator MTRNN.
+    Mtrnn,
+    /// Multiple-time-scale GRU.
+    Mtgru,
+}
+
+impl Model {
+    pub fn kind(self) -> ModelKind {
+        match self {
+            Self::Mtrnn => ModelKind::Mtrnn,
+            Self::Mtgru => ModelKind::Mtgru,
+        }
+    }
+}
+
+#[derive(Debug, clap::Args)]
+pub struct TrainArgs {
+    /// Network sizes and data width: case1 (D 2, F 100, S 5) or case2
+    /// (D 43, F 450, S 8); T = 100 steps per sequence, synthetic data in
+    /// [-0.9, 0.9].
+    #[arg(long, value_enum, default_value = "case1")]
+    case: Case,
+    /// mtrnn or mtgru.
+    #[arg(long, value_enum, default_value = "mtrnn")]
+    model: Model,
+    /// Timed GD steps (after a warm-up of a tenth of them, 3 to 20).
+    #[arg(long, value_name = "N")]
+    steps: Option<usize>,
+    /// Threads. With one sequence, an MTGRU at Case 2 sizes splits its fast
+    /// layer over them (MTRNN and Case 1 stay on one thread); with several
+    /// sequences, the batch schedule gives each thread a sequence.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    threads: usize,
+    /// Sequences per GD step: 1 is the paper's "Time per GD"; more times one
+    /// data-parallel batch step over that many sequences.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    sequences: usize,
+    /// Also time the same model in JAX (bench/learner_jax.py; needs `pip
+    /// install jax`) in this run.
+    #[arg(long)]
+    compare: bool,
+    /// Python interpreter for --compare.
+    #[arg(long, default_value = "python3", value_name = "PATH")]
+    python: String,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Default timed steps: about 10 s of the slowest case in a release build.
+pub fn default_steps(case: Case, model: Model) -> usize {
+    match (case, model) {
+        (Case::Case1, _) => 500,
+        (Case::Case2, Model::Mtrnn) => 200,
+        (Case::Case2, Model::Mtgru) => 60,
+    }
+}
+
+/// Times one case; prints a progress line on stderr unless `quiet`.
+pub fn time_case(
+    case: Case,
+    model: Model,
+    steps: usize,
+    threads: usize,
+    sequences: usize,
+) -> anyhow::Result<BenchResult> {
+    if steps == 0 || threads == 0 || sequences == 0 {
+        bail!("--steps, --threads and --sequences must be at least 1");
+    }
+    let mut spec = BenchSpec::paper(case.preset(), model.kind(), steps);
+    spec.threads = threads;
+    spec.sequences = sequences;
+    let total = spec.warmup + spec.steps;
+    let bar = indicatif::ProgressBar::new(total as u64).with_style(
+        indicatif::ProgressStyle::with_template(
+            "{prefix} [{bar:30}] {pos}/{len} GD steps ({elapsed})",
+        )
+        .context("progress bar template")?
+        .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("{} {}", case.as_str(), model.kind().as_str()));
+    let result = mtdata_learner::bench::run(&spec, |done| bar.set_position(done as u64))
+        .context("running the benchmark")?;
+    bar.finish_and_clear();
+    Ok(result)
+}
+
+/// Runs bench/learner_jax.py for one case; the error says what is missing.
+pub fn time_jax(
+    python: &str,
+    case: Case,
+    model: Model,
+    steps: usize,
+) -> anyhow::Result<serde_json::Value> {
+    let output = Command::new(python)
+        .arg("-c")
+        .arg(LEARNER_JAX_PY)
+        .args(["--case", case.as_str(), "--model", model.kind().as_str()])
+        .args(["--steps", &steps.to_string()])
+        .output()
+        .with_context(|| format!("running {python} for the JAX comparison"))?;
+    if !output.status.success() {
+        let err = String::from_utf8_lossy(&output.stderr);
+        let last = err.trim().lines().last().unwrap_or("").to_string();
+        bail!("{python} bench/learner_jax.py failed ({last}); `pip install jax` installs JAX");
+    }
+    serde_json::from_slice(&output.stdout).context("reading the JAX timings")
+}
+
+/// Peak resident set size of this process so far, MB (Linux; None elsewhere).
+pub fn peak_rss_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// The JSON object `--json` prints.
+pub fn to_json(r: &BenchResult, case: Case, jax: Option<&serde_json::Value>) -> serde_json::Value {
+    let (d, f, s) = r.sizes;
+    serde_json::json!({
+        "case": case.as_str(),
+        "model": r.spec.model.as_str(),
+        "threads": r.spec.threads,
+        "sequences": r.spec.sequences,
+        "steps": r.spec.steps,
+        "warmup": r.spec.warmup,
+        "seq_len": r.spec.seq_len,
+        "sizes": { "input": d, "fast": f, "slow": s },
+        "params": r.params,
+        "ms_per_step": { "median": r.median(), "min": r.min(), "max": r.max() },
+        "ms_per_sequence": r.median() / r.spec.sequences as f64,
+        "peak_rss_mb": peak_rss_mb(),
+        "jax": jax,
+    })
+}
+
+pub fn run(args: TrainArgs) -> anyhow::Result<()> {
+    let steps = args
+        .steps
+        .unwrap_or_else(|| default_steps(args.case, args.model));
+    let r = time_case(args.case, args.model, steps, args.threads, args.sequences)?;
+    let jax = if args.compare {
+        Some(time_jax(
+            &args.python,
+            args.case,
+            args.model,
+            steps.min(100),
+        )?)
+    } else {
+        None
+    };
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        writeln!(out, "{}", to_json(&r, args.case, jax.as_ref()))?;
+        return Ok(());
+    }
+    let (d, f, s) = r.sizes;
+    writeln!(
+        out,
+        "{} {}: D {d}, F {f}, S {s}, T {}, {} parameters; {} sequence(s) per GD step on {} thread(s), SGD",
+        args.case.as_str(),
+        r.spec.model.as_str(),
+        r.spec.seq_len,
+        r.params,
+        r.spec.sequences,
+        r.spec.threads
+    )?;
+    writeln!(
+        out,
+        "mtdata  ms per GD step: median {:.3}  min {:.3}  max {:.3}  ({} timed after {} warm-up)",
+        r.median(),
+        r.min(),
+        r.max(),
+        r.spec.steps,
+        r.spec.warmup
+    )?;
+    if r.spec.sequences > 1 {
+        writeln!(
+            out,
+            "        ms per sequence: {:.3}",
+            r.median() / r.spec.sequences as f64
+        )?;
+    }
+    if let Some(j) = &jax {
+        let m = &j["ms_per_step"];
+        let med = m["median"].as_f64().unwrap_or(f64::NAN);
+        writeln!(
+            out,
+            "JAX     ms per GD step: median {med:.3}  min {:.3}  max {:.3}  ({}; one sequence)",
+            m["min"].as_f64().unwrap_or(f64::NAN),
+            m["max"].as_f64().unwrap_or(f64::NAN),
+            j["tool"].as_str().unwrap_or("JAX"),
+        )?;
+        writeln!(out, "JAX / mtdata: {:.2}x", med / r.median())?;
+    }
+    if let Some(mb) = peak_rss_mb() {
+        writeln!(out, "peak RSS {mb:.1} MB")?;
+    }
+    Ok(())
+}

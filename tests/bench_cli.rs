@@ -1,0 +1,66 @@
+//! `mtdata bench train`: the figures it prints are benchmarks, not tests;
+//! this checks that the command runs the real training loop at the sizes
+//! it names and reports them, and that bad settings are refused.
+
+#![allow(clippy::unwrap_used)]
+
+mod common;
+
+use common::{fails, mtdata, ok};
+
+#[test]
+fn bench_train_reports_the_settings_and_timings_as_json() {
+    let dir = tempfile::tempdir().unwrap();
+    for (case, model, params) in [
+        // Case 1 MTRNN: 100x2 + 100x100 + 100x5 + 100 + 5x100 + 5x5 + 5
+        // + 2x100 + 2 + 1x5 (slow_init).
+        ("case1", "mtrnn", 11_537),
+        ("case2", "mtgru", 708_117),
+    ] {
+        let out = ok(mtdata(
+            &[
+                "bench",
+                "train",
+                "--case",
+                case,
+                "--model",
+                model,
+                "--steps",
+                "2",
+                "--threads",
+                "2",
+                "--json",
+            ],
+            dir.path(),
+        ));
+        let j: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+        assert_eq!(j["case"], case);
+        assert_eq!(j["model"], model);
+        assert_eq!(j["threads"], 2);
+        assert_eq!(j["steps"], 2);
+        assert_eq!(j["params"], params);
+        assert_eq!(j["seq_len"], 100);
+        let ms = &j["ms_per_step"];
+        let (min, med, max) = (
+            ms["min"].as_f64().unwrap(),
+            ms["median"].as_f64().unwrap(),
+            ms["max"].as_f64().unwrap(),
+        );
+        assert!(0.0 < min && min <= med && med <= max, "{ms}");
+        assert!(j["peak_rss_mb"].as_f64().unwrap() > 1.0);
+    }
+}
+
+#[test]
+fn bench_train_refuses_zero_steps_or_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    for flag in ["--steps", "--threads", "--sequences"] {
+        let err = fails(mtdata(&["bench", "train", flag, "0"], dir.path()));
+        assert!(err.contains("must be at least 1"), "{flag}: {err}");
+    }
+    // clap's own usage error (exit code 2) lists the cases.
+    let out = mtdata(&["bench", "train", "--case", "case3"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let err = common::stderr(&out);
+    assert!(err.contains("case1") && err.contains("case2"), "{err}");
+}
