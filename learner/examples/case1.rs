@@ -56,17 +56,33 @@ fn bench(args: &[String]) {
         let mut ws = net.workspace_threads(100, threads);
         let mut grad = vec![0.0f32; net.params().len()];
         let mut times = Vec::new();
+        let mut phases = [Vec::new(), Vec::new(), Vec::new()];
         for i in 0..steps + 20 {
             let t0 = Instant::now();
             net.forward(&mut ws, &x, Some(0), 0.9).unwrap();
+            let t1 = Instant::now();
             grad.fill(0.0);
             net.backward(&mut ws, &x, Some(0), 0.9, true, &mut grad)
                 .unwrap();
+            let t2 = Instant::now();
             opt.update(&params, net.params_mut(), &mut grad);
             if i >= 20 {
                 times.push(t0.elapsed().as_secs_f64() * 1e3);
+                phases[0].push((t1 - t0).as_secs_f64() * 1e3);
+                phases[1].push((t2 - t1).as_secs_f64() * 1e3);
+                phases[2].push(t2.elapsed().as_secs_f64() * 1e3);
             }
         }
+        for p in &mut phases {
+            p.sort_by(f64::total_cmp);
+        }
+        let mid = |p: &Vec<f64>| p[p.len() / 2];
+        println!(
+            "  medians: forward {:.4}, backward (with weight GEMMs) {:.4}, update {:.4} ms",
+            mid(&phases[0]),
+            mid(&phases[1]),
+            mid(&phases[2])
+        );
         times.sort_by(f64::total_cmp);
         println!(
             "{case} {}: ms per GD step median {:.4} min {:.4} max {:.4} ({} steps, T = 100)",

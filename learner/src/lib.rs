@@ -43,6 +43,7 @@ pub mod case1;
 pub mod data;
 pub mod error;
 pub mod float;
+mod grads;
 mod kernels;
 pub mod layout;
 pub mod masks;

@@ -16,9 +16,10 @@
 //! then every `a` flows back through its gate's weights to its sources.
 
 use crate::float::Float;
-use crate::kernels::{add_col_sums, col, col_mut, gemv, gemv_t, grad_gemm, transpose_into};
+use crate::grads::{self, Job};
+use crate::kernels::{col, col_mut, gemv, gemv_t};
 use crate::layout::mtgru_ix::*;
-use crate::mtrnn::{grad_of, leak, mix_input, mix_of, output, output_backward};
+use crate::mtrnn::{leak, mix_input, mix_of, output, output_backward};
 use crate::network::{Network, Workspace};
 
 const R: usize = 0;
@@ -30,7 +31,7 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
     let (kf, lf) = leak::<T>(net.spec().tau_fast);
     let (ks, ls) = leak::<T>(net.spec().tau_slow);
-    let (w_yf, b_y) = (net.tensor(OUTPUT_FROM_FAST), net.tensor(OUTPUT_BIAS));
+    let b_y = net.tensor(OUTPUT_BIAS);
     let loss_channels = ws.loss_channels;
     let mix = mix_of!(ws);
     let Workspace {
@@ -41,6 +42,8 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         hs,
         gf,
         gs,
+        wt_out,
+        wt_sf,
         ..
     } = ws;
     hf[..f].fill(T::zero());
@@ -75,7 +78,7 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         for g in [R, Z] {
             let a = col_mut(&mut gs[g], s, t);
             a.copy_from_slice(net.tensor(slow_bias(g)));
-            gemv(a, net.tensor(slow_from_fast(g)), hf0);
+            gemv_t(a, &wt_sf[g], hf0);
             gemv(a, net.tensor(slow_from_slow(g)), hs0);
             T::sigmoid_all(a);
         }
@@ -86,13 +89,13 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         }
         let c = col_mut(c_s, s, t);
         c.copy_from_slice(net.tensor(slow_bias(C)));
-        gemv(c, net.tensor(slow_from_fast(C)), hf0);
+        gemv_t(c, &wt_sf[C], hf0);
         gemv(c, net.tensor(slow_from_slow(C)), col(rh_s, s, t));
         T::tanh_all(c);
         // New states.
         mix_state(hf, f, t, col(z_f, f, t), col(c_f, f, t), kf, lf);
         mix_state(hs, s, t, col(z_s, s, t), col(c_s, s, t), ks, ls);
-        se += output(y, w_yf, b_y, col(hf, f, t + 1), x, mix.loss, t + 1);
+        se += output(y, wt_out, b_y, col(hf, f, t + 1), x, mix.loss, t + 1);
     }
     se / T::of_f64((n * loss_channels) as f64)
 }
@@ -160,7 +163,6 @@ pub(crate) fn backward<T: Float>(
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
     let (kf, lf) = leak::<T>(net.spec().tau_fast);
     let (ks, ls) = leak::<T>(net.spec().tau_slow);
-    let w_yf = net.tensor(OUTPUT_FROM_FAST);
     let scale = T::of_f64(2.0 / (n * ws.loss_channels) as f64);
     let mix = mix_of!(ws);
     let Workspace {
@@ -182,10 +184,6 @@ pub(crate) fn backward<T: Float>(
         wt_sf,
         ..
     } = ws;
-    transpose_into(wt_out, w_yf, d);
-    for (g, wt) in wt_sf.iter_mut().enumerate() {
-        transpose_into(wt, net.tensor(slow_from_fast(g)), s);
-    }
     let [rec_f, cur_f, grh_f, new_f] = vf;
     let [rec_s, grh_s, new_s, _] = vs;
     for v in [&mut *rec_f, &mut *rec_s, &mut *gx] {
@@ -247,11 +245,25 @@ pub(crate) fn backward<T: Float>(
     let Some(grad) = grad else {
         return;
     };
-    weight_grads(net, grad, af, as_, gf, gs, hf, hs, xt, gout, scratch, n);
+    weight_grads(
+        net,
+        grad,
+        af,
+        as_,
+        gf,
+        gs,
+        hf,
+        hs,
+        xt,
+        gout,
+        std::slice::from_mut(scratch),
+        n,
+    );
 }
 
 /// Every weight gradient as one GEMM over the `n` steps, from the per-step
-/// pre-activation gradients `af`/`as_` and the forward pass's states.
+/// pre-activation gradients `af`/`as_` and the forward pass's states, on
+/// as many threads as `scratch` has buffers (`grads.rs`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn weight_grads<T: Float>(
     net: &Network<T>,
@@ -264,72 +276,34 @@ pub(crate) fn weight_grads<T: Float>(
     hs: &[T],
     xt: &[T],
     gout: &[T],
-    scratch: &mut [T],
+    scratch: &mut [Vec<T>],
     n: usize,
 ) {
     let sz = net.spec().sizes;
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
+    let job = |tensor, rows, cols, a, b| Job {
+        tensor,
+        rows,
+        cols,
+        a,
+        b,
+    };
+    let mut jobs = Vec::with_capacity(24);
     for g in [R, Z, C] {
-        let a = &af[g];
-        grad_gemm(
-            grad_of(net, grad, fast_from_input(g)),
-            f,
-            d,
-            a,
-            xt,
-            n,
-            scratch,
-        );
-        grad_gemm(
-            grad_of(net, grad, fast_from_slow(g)),
-            f,
-            s,
-            a,
-            hs,
-            n,
-            scratch,
-        );
+        let (a, a_s) = (&af[g][..], &as_[g][..]);
         let from_fast = if g == C { &gf[3][..] } else { hf };
-        grad_gemm(
-            grad_of(net, grad, fast_from_fast(g)),
-            f,
-            f,
-            a,
-            from_fast,
-            n,
-            scratch,
-        );
-        add_col_sums(grad_of(net, grad, fast_bias(g)), a, n);
-        let a = &as_[g];
-        grad_gemm(
-            grad_of(net, grad, slow_from_fast(g)),
-            s,
-            f,
-            a,
-            hf,
-            n,
-            scratch,
-        );
         let from_slow = if g == C { &gs[3][..] } else { hs };
-        grad_gemm(
-            grad_of(net, grad, slow_from_slow(g)),
-            s,
-            s,
-            a,
-            from_slow,
-            n,
-            scratch,
-        );
-        add_col_sums(grad_of(net, grad, slow_bias(g)), a, n);
+        jobs.extend([
+            job(fast_from_input(g), f, d, a, Some(xt)),
+            job(fast_from_slow(g), f, s, a, Some(hs)),
+            job(fast_from_fast(g), f, f, a, Some(from_fast)),
+            job(fast_bias(g), f, 0, a, None),
+            job(slow_from_fast(g), s, f, a_s, Some(hf)),
+            job(slow_from_slow(g), s, s, a_s, Some(from_slow)),
+            job(slow_bias(g), s, 0, a_s, None),
+        ]);
     }
-    grad_gemm(
-        grad_of(net, grad, OUTPUT_FROM_FAST),
-        d,
-        f,
-        gout,
-        &hf[f..],
-        n,
-        scratch,
-    );
-    add_col_sums(grad_of(net, grad, OUTPUT_BIAS), gout, n);
+    jobs.push(job(OUTPUT_FROM_FAST, d, f, gout, Some(&hf[f..])));
+    jobs.push(job(OUTPUT_BIAS, d, 0, gout, None));
+    grads::run(net, grad, jobs, n, scratch);
 }

@@ -6,7 +6,7 @@
 //! are split per thread and added in thread order.
 
 use crate::float::Float;
-use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_rows, transpose_into};
+use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_rows};
 use crate::layout::mtgru_ix::*;
 use crate::mtgru::weight_grads;
 use crate::mtrnn::{leak, mix_of};
@@ -38,6 +38,8 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         hs,
         gf,
         gs,
+        wt_out,
+        wt_sf,
         par: Some(par),
         ..
     } = ws
@@ -53,6 +55,8 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         threads: par.threads,
         barrier: &par.barrier,
         slots: [&par.fwd_a, &par.fwd_b],
+        wt_out,
+        wt_sf,
     };
     let main = MainFwd {
         xt,
@@ -80,7 +84,7 @@ fn fwd_worker<T: Float>(
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
     let (kf, lf) = leak::<T>(net.spec().tau_fast);
     let (ks, ls) = leak::<T>(net.spec().tau_slow);
-    let (w_yf, b_y) = (net.tensor(OUTPUT_FROM_FAST), net.tensor(OUTPUT_BIAS));
+    let b_y = net.tensor(OUTPUT_BIAS);
     let one = T::one();
     let (r0, r1) = (part.r0, part.r1);
     let m = r1 - r0;
@@ -150,7 +154,7 @@ fn fwd_worker<T: Float>(
         let [rs, zs, cs, rhs, ..] = &mut *slow;
         for (g, a) in [(R, &mut *rs), (Z, &mut *zs)] {
             a.copy_from_slice(net.tensor(slow_bias(g)));
-            gemv(a, net.tensor(slow_from_fast(g)), hf);
+            gemv_t(a, &sh.wt_sf[g], hf);
             gemv(a, net.tensor(slow_from_slow(g)), hs);
             T::sigmoid_all(a);
         }
@@ -158,7 +162,7 @@ fn fwd_worker<T: Float>(
             *o = r * h;
         }
         cs.copy_from_slice(net.tensor(slow_bias(C)));
-        gemv(cs, net.tensor(slow_from_fast(C)), hf);
+        gemv_t(cs, &sh.wt_sf[C], hf);
         gemv(cs, net.tensor(slow_from_slow(C)), rhs);
         T::tanh_all(cs);
         for i in 0..s {
@@ -177,7 +181,7 @@ fn fwd_worker<T: Float>(
         hs.copy_from_slice(hs_new);
         // The output, in every thread alike.
         y.copy_from_slice(b_y);
-        gemv(y, w_yf, hf);
+        gemv_t(y, sh.wt_out, hf);
         T::tanh_all(y);
         if let Some(mo) = &mut main {
             col_mut(mo.hf, f, t + 1).copy_from_slice(hf);
@@ -195,8 +199,6 @@ struct SharedBwd<'a, T> {
     hf: &'a [T],
     hs: &'a [T],
     gs: &'a [Vec<T>; 4],
-    wt_out: &'a [T],
-    wt_sf: &'a [Vec<T>; 3],
     scale: T,
 }
 
@@ -218,7 +220,7 @@ pub(crate) fn backward<T: Float>(
         return crate::mtgru::backward(net, ws, x, n, grad);
     }
     let sz = net.spec().sizes;
-    let (d, f, s) = (sz.input, sz.fast, sz.slow);
+    let f = sz.fast;
     let scale = T::of_f64(2.0 / (n * ws.loss_channels) as f64);
     let mix = mix_of!(ws);
     let Workspace {
@@ -232,7 +234,6 @@ pub(crate) fn backward<T: Float>(
         af,
         as_,
         gout,
-        scratch,
         wt_out,
         wt_sf,
         par: Some(par),
@@ -241,10 +242,6 @@ pub(crate) fn backward<T: Float>(
     else {
         return;
     };
-    transpose_into(wt_out, net.tensor(OUTPUT_FROM_FAST), d);
-    for (g, wt) in wt_sf.iter_mut().enumerate() {
-        transpose_into(wt, net.tensor(slow_from_fast(g)), s);
-    }
     let sh = Shared {
         net,
         x,
@@ -253,14 +250,14 @@ pub(crate) fn backward<T: Float>(
         threads: par.threads,
         barrier: &par.barrier,
         slots: [&par.bwd_a, &par.bwd_b],
+        wt_out,
+        wt_sf,
     };
     let sb = SharedBwd {
         y,
         hf,
         hs,
         gs,
-        wt_out,
-        wt_sf,
         scale,
     };
     let main = MainBwd { gout, as_, dp };
@@ -280,7 +277,20 @@ pub(crate) fn backward<T: Float>(
             }
         }
     }
-    weight_grads(net, grad, af, as_, gf, gs, hf, hs, xt, gout, scratch, n);
+    weight_grads(
+        net,
+        grad,
+        af,
+        as_,
+        gf,
+        gs,
+        hf,
+        hs,
+        xt,
+        gout,
+        &mut par.scratch,
+        n,
+    );
 }
 
 fn bwd_worker<T: Float>(
@@ -322,7 +332,7 @@ fn bwd_worker<T: Float>(
             col_mut(mo.gout, d, t).copy_from_slice(gout);
         }
         cur_f.copy_from_slice(rec_f);
-        gemv_rows(cur_f, sb.wt_out, f, r0, gout);
+        gemv_rows(cur_f, sh.wt_out, f, r0, gout);
         // Own rows of the fast cell: z and c first, r after the swap.
         let h0 = &col(sb.hf, f, t)[r0..r1];
         let (r, z, c) = (
@@ -416,7 +426,7 @@ fn bwd_worker<T: Float>(
             }
         });
         for (g, a_s) in [&*ar_s, &*az_s, &*ac_s].into_iter().enumerate() {
-            gemv_rows(new_f, &sb.wt_sf[g], f, r0, a_s);
+            gemv_rows(new_f, &sh.wt_sf[g], f, r0, a_s);
             if g != C {
                 gemv_t(new_s, net.tensor(slow_from_slow(g)), a_s);
             }

@@ -19,17 +19,10 @@
 //! GEMM over time afterwards: `dW = A H_prev^T`.
 
 use crate::float::Float;
-use crate::kernels::{
-    add_col_sums, col, col_mut, col_pair, gemv, gemv_t, grad_gemm, transpose_into,
-};
+use crate::grads::{self, Job};
+use crate::kernels::{col, col_mut, col_pair, gemv, gemv_t};
 use crate::layout::mtrnn_ix::*;
 use crate::network::{Network, Workspace};
-
-/// Mutable slice of tensor `i` in a gradient vector.
-pub(crate) fn grad_of<'g, T: Float>(net: &Network<T>, grad: &'g mut [T], i: usize) -> &'g mut [T] {
-    let t = &net.layout().tensors[i];
-    &mut grad[t.offset..t.offset + t.len()]
-}
 
 /// Mixed input x~_t into `xt` column t: `first * x_0` at t = 0 (0 for a
 /// hidden channel), else `alpha y_t + (1 - alpha) x_t` per channel.
@@ -85,12 +78,12 @@ macro_rules! mix_of {
 }
 pub(crate) use mix_of;
 
-/// y_{t+1} = tanh(W_yf h^f_t + b_y) into `y` column k; returns its squared
-/// error over the channels in the loss.
+/// y_{t+1} = tanh(W_yf h^f_t + b_y) into `y` column k, from `wt` = W_yf^T
+/// (F x D); returns its squared error over the channels in the loss.
 #[inline]
 pub(crate) fn output<T: Float>(
     y: &mut [T],
-    w: &[T],
+    wt: &[T],
     b: &[T],
     h: &[T],
     x: &[T],
@@ -100,7 +93,7 @@ pub(crate) fn output<T: Float>(
     let d = b.len();
     let yk = col_mut(y, d, k);
     yk.copy_from_slice(b);
-    gemv(yk, w, h);
+    gemv_t(yk, wt, h);
     T::tanh_all(yk);
     let mut se = T::zero();
     for ((&v, &target), &lw) in yk.iter().zip(col(x, d, k)).zip(loss) {
@@ -149,12 +142,8 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         net.tensor(FAST_FROM_SLOW),
         net.tensor(FAST_BIAS),
     );
-    let (w_sf, w_ss, b_s) = (
-        net.tensor(SLOW_FROM_FAST),
-        net.tensor(SLOW_FROM_SLOW),
-        net.tensor(SLOW_BIAS),
-    );
-    let (w_yf, b_y) = (net.tensor(OUTPUT_FROM_FAST), net.tensor(OUTPUT_BIAS));
+    let (w_ss, b_s) = (net.tensor(SLOW_FROM_SLOW), net.tensor(SLOW_BIAS));
+    let b_y = net.tensor(OUTPUT_BIAS);
     let loss_channels = ws.loss_channels;
     let mix = mix_of!(ws);
     let Workspace {
@@ -167,6 +156,8 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         us,
         vf,
         vs,
+        wt_out,
+        wt_sf: [wt_sf, ..],
         ..
     } = ws;
     let [pre_f, ..] = vf;
@@ -186,7 +177,7 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         gemv(pre_f, w_ff, hf0);
         gemv(pre_f, w_fs, hs0);
         pre_s.copy_from_slice(b_s);
-        gemv(pre_s, w_sf, hf0);
+        gemv_t(pre_s, wt_sf, hf0);
         gemv(pre_s, w_ss, hs0);
         let (u0, u1) = col_pair(uf, f, t);
         for ((u1, &u0), &a) in u1.iter_mut().zip(u0).zip(pre_f.iter()) {
@@ -202,7 +193,7 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         let h = col_mut(hs, s, t + 1);
         h.copy_from_slice(col(us, s, t + 1));
         T::tanh_all(h);
-        se += output(y, w_yf, b_y, col(hf, f, t + 1), x, mix.loss, t + 1);
+        se += output(y, wt_out, b_y, col(hf, f, t + 1), x, mix.loss, t + 1);
     }
     se / T::of_f64((n * loss_channels) as f64)
 }
@@ -223,11 +214,7 @@ pub(crate) fn backward<T: Float>(
         net.tensor(FAST_FROM_FAST),
         net.tensor(FAST_FROM_SLOW),
     );
-    let (w_sf, w_ss, w_yf) = (
-        net.tensor(SLOW_FROM_FAST),
-        net.tensor(SLOW_FROM_SLOW),
-        net.tensor(OUTPUT_FROM_FAST),
-    );
+    let w_ss = net.tensor(SLOW_FROM_SLOW);
     let scale = T::of_f64(2.0 / (n * ws.loss_channels) as f64);
     let mix = mix_of!(ws);
     let Workspace {
@@ -247,8 +234,6 @@ pub(crate) fn backward<T: Float>(
         wt_sf: [wt_sf, ..],
         ..
     } = ws;
-    transpose_into(wt_out, w_yf, d);
-    transpose_into(wt_sf, w_sf, s);
     let ([a_f, ..], [a_s, ..]) = (af, as_);
     let [rec_f, cur_f, carry_f, _] = vf;
     let [rec_s, carry_s, ..] = vs;
@@ -310,10 +295,22 @@ pub(crate) fn backward<T: Float>(
     let Some(grad) = grad else {
         return;
     };
-    weight_grads(net, grad, a_f, a_s, hf, hs, xt, gout, scratch, n);
+    weight_grads(
+        net,
+        grad,
+        a_f,
+        a_s,
+        hf,
+        hs,
+        xt,
+        gout,
+        std::slice::from_mut(scratch),
+        n,
+    );
 }
 
-/// Every weight gradient as one GEMM over the `n` steps: `dW = A H_prev^T`.
+/// Every weight gradient as one GEMM over the `n` steps: `dW = A H_prev^T`,
+/// on as many threads as `scratch` has buffers (`grads.rs`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn weight_grads<T: Float>(
     net: &Network<T>,
@@ -324,66 +321,28 @@ pub(crate) fn weight_grads<T: Float>(
     hs: &[T],
     xt: &[T],
     gout: &[T],
-    scratch: &mut [T],
+    scratch: &mut [Vec<T>],
     n: usize,
 ) {
     let sz = net.spec().sizes;
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
-    grad_gemm(
-        grad_of(net, grad, FAST_FROM_INPUT),
-        f,
-        d,
-        a_f,
-        xt,
-        n,
-        scratch,
-    );
-    grad_gemm(
-        grad_of(net, grad, FAST_FROM_FAST),
-        f,
-        f,
-        a_f,
-        hf,
-        n,
-        scratch,
-    );
-    grad_gemm(
-        grad_of(net, grad, FAST_FROM_SLOW),
-        f,
-        s,
-        a_f,
-        hs,
-        n,
-        scratch,
-    );
-    add_col_sums(grad_of(net, grad, FAST_BIAS), a_f, n);
-    grad_gemm(
-        grad_of(net, grad, SLOW_FROM_FAST),
-        s,
-        f,
-        a_s,
-        hf,
-        n,
-        scratch,
-    );
-    grad_gemm(
-        grad_of(net, grad, SLOW_FROM_SLOW),
-        s,
-        s,
-        a_s,
-        hs,
-        n,
-        scratch,
-    );
-    add_col_sums(grad_of(net, grad, SLOW_BIAS), a_s, n);
-    grad_gemm(
-        grad_of(net, grad, OUTPUT_FROM_FAST),
-        d,
-        f,
-        gout,
-        &hf[f..],
-        n,
-        scratch,
-    );
-    add_col_sums(grad_of(net, grad, OUTPUT_BIAS), gout, n);
+    let job = |tensor, rows, cols, a, b| Job {
+        tensor,
+        rows,
+        cols,
+        a,
+        b,
+    };
+    let jobs = vec![
+        job(FAST_FROM_INPUT, f, d, a_f, Some(xt)),
+        job(FAST_FROM_FAST, f, f, a_f, Some(hf)),
+        job(FAST_FROM_SLOW, f, s, a_f, Some(hs)),
+        job(FAST_BIAS, f, 0, a_f, None),
+        job(SLOW_FROM_FAST, s, f, a_s, Some(hf)),
+        job(SLOW_FROM_SLOW, s, s, a_s, Some(hs)),
+        job(SLOW_BIAS, s, 0, a_s, None),
+        job(OUTPUT_FROM_FAST, d, f, gout, Some(&hf[f..])),
+        job(OUTPUT_BIAS, d, 0, gout, None),
+    ];
+    grads::run(net, grad, jobs, n, scratch);
 }

@@ -5,7 +5,7 @@
 //! into the next step never overwrites what a slower one is still reading.
 
 use crate::float::Float;
-use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_rows, transpose_into};
+use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_rows};
 use crate::layout::mtrnn_ix::*;
 use crate::mtrnn::{leak, mix_of, weight_grads};
 use crate::network::{Network, Workspace};
@@ -27,6 +27,8 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         y,
         hf,
         hs,
+        wt_out,
+        wt_sf,
         par: Some(par),
         ..
     } = ws
@@ -42,6 +44,8 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         threads: par.threads,
         barrier: &par.barrier,
         slots: [&par.fwd_a, &par.fwd_b],
+        wt_out,
+        wt_sf,
     };
     let main = MainFwd { xt, y, hf, hs };
     let se = run(&mut par.parts, main, |k, part, main| {
@@ -68,12 +72,8 @@ fn fwd_worker<T: Float>(
         net.tensor(FAST_FROM_SLOW),
         net.tensor(FAST_BIAS),
     );
-    let (w_sf, w_ss, b_s) = (
-        net.tensor(SLOW_FROM_FAST),
-        net.tensor(SLOW_FROM_SLOW),
-        net.tensor(SLOW_BIAS),
-    );
-    let (w_yf, b_y) = (net.tensor(OUTPUT_FROM_FAST), net.tensor(OUTPUT_BIAS));
+    let (w_ss, b_s) = (net.tensor(SLOW_FROM_SLOW), net.tensor(SLOW_BIAS));
+    let b_y = net.tensor(OUTPUT_BIAS);
     let (r0, r1) = (part.r0, part.r1);
     let Part {
         hf,
@@ -118,7 +118,7 @@ fn fwd_worker<T: Float>(
         slots.put(k, h_own);
         // The slow layer, in every thread alike.
         pre_s.copy_from_slice(b_s);
-        gemv(pre_s, w_sf, hf);
+        gemv_t(pre_s, &sh.wt_sf[0], hf);
         gemv(pre_s, w_ss, hs);
         for (u, &a) in us.iter_mut().zip(pre_s.iter()) {
             *u = ls * *u + ks * a;
@@ -131,7 +131,7 @@ fn fwd_worker<T: Float>(
             hf[a0..a1].copy_from_slice(&v[..a1 - a0]);
         });
         y.copy_from_slice(b_y);
-        gemv(y, w_yf, hf);
+        gemv_t(y, sh.wt_out, hf);
         T::tanh_all(y);
         if let Some(mo) = &mut main {
             col_mut(mo.hf, f, t + 1).copy_from_slice(hf);
@@ -147,8 +147,6 @@ struct SharedBwd<'a, T> {
     y: &'a [T],
     hf: &'a [T],
     hs: &'a [T],
-    wt_out: &'a [T],
-    wt_sf: &'a [T],
     scale: T,
 }
 
@@ -169,7 +167,7 @@ pub(crate) fn backward<T: Float>(
         return crate::mtrnn::backward(net, ws, x, n, grad);
     }
     let sz = net.spec().sizes;
-    let (d, f, s) = (sz.input, sz.fast, sz.slow);
+    let f = sz.fast;
     let scale = T::of_f64(2.0 / (n * ws.loss_channels) as f64);
     let mix = mix_of!(ws);
     let Workspace {
@@ -181,17 +179,14 @@ pub(crate) fn backward<T: Float>(
         af,
         as_,
         gout,
-        scratch,
         wt_out,
-        wt_sf: [wt_sf, ..],
+        wt_sf,
         par: Some(par),
         ..
     } = ws
     else {
         return;
     };
-    transpose_into(wt_out, net.tensor(OUTPUT_FROM_FAST), d);
-    transpose_into(wt_sf, net.tensor(SLOW_FROM_FAST), s);
     let sh = Shared {
         net,
         x,
@@ -200,15 +195,10 @@ pub(crate) fn backward<T: Float>(
         threads: par.threads,
         barrier: &par.barrier,
         slots: [&par.bwd_a, &par.bwd_b],
-    };
-    let sb = SharedBwd {
-        y,
-        hf,
-        hs,
         wt_out,
         wt_sf,
-        scale,
     };
+    let sb = SharedBwd { y, hf, hs, scale };
     let [a_f, ..] = af;
     let [a_s, ..] = as_;
     let main = MainBwd { gout, a_s, dp };
@@ -224,7 +214,7 @@ pub(crate) fn backward<T: Float>(
             a_f[t * f + part.r0..t * f + part.r1].copy_from_slice(&part.a[0][t * m..(t + 1) * m]);
         }
     }
-    weight_grads(net, grad, a_f, a_s, hf, hs, xt, gout, scratch, n);
+    weight_grads(net, grad, a_f, a_s, hf, hs, xt, gout, &mut par.scratch, n);
 }
 
 fn bwd_worker<T: Float>(
@@ -275,7 +265,7 @@ fn bwd_worker<T: Float>(
             col_mut(mo.gout, d, t).copy_from_slice(gout);
         }
         cur_f.copy_from_slice(rec_f);
-        gemv_rows(cur_f, sb.wt_out, f, r0, gout);
+        gemv_rows(cur_f, sh.wt_out, f, r0, gout);
         let af_t = col_mut(&mut a[0], m, t);
         let h1 = &col(sb.hf, f, t + 1)[r0..r1];
         for (((a, &g), &h), c) in af_t
@@ -329,7 +319,7 @@ fn bwd_worker<T: Float>(
                 *o += p;
             }
         });
-        gemv_rows(rec_f, sb.wt_sf, f, r0, a_s);
+        gemv_rows(rec_f, &sh.wt_sf[0], f, r0, a_s);
         gemv_t(rec_s, w_ss, a_s);
     }
     if let Some(mo) = &mut main {

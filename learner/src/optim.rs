@@ -39,11 +39,7 @@ impl OptimizerState {
         weights: &mut [f32],
         grad: &mut [f32],
     ) -> f64 {
-        let norm = grad
-            .iter()
-            .map(|&g| f64::from(g) * f64::from(g))
-            .sum::<f64>()
-            .sqrt();
+        let norm = l2_norm(grad);
         if let Some(clip) = params.clip
             && norm > clip
         {
@@ -81,4 +77,23 @@ impl OptimizerState {
         }
         norm
     }
+}
+
+/// L2 norm in f64 with 8 partial sums: one running sum made this a
+/// latency-bound chain of dependent adds, 0.85 ms of a 10 ms Case 2 MTGRU
+/// step (708k parameters).
+fn l2_norm(v: &[f32]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let chunks = v.chunks_exact(8);
+    let tail: f64 = chunks
+        .remainder()
+        .iter()
+        .map(|&g| f64::from(g) * f64::from(g))
+        .sum();
+    for c in chunks {
+        for (a, &g) in acc.iter_mut().zip(c) {
+            *a += f64::from(g) * f64::from(g);
+        }
+    }
+    (acc.iter().sum::<f64>() + tail).sqrt()
 }

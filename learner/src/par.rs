@@ -133,6 +133,8 @@ pub(crate) struct Par<T> {
     pub fwd_b: Slots<T>,
     pub bwd_a: Slots<T>,
     pub bwd_b: Slots<T>,
+    /// One weight-gradient scratch per thread (`grads.rs`).
+    pub scratch: Vec<Vec<T>>,
 }
 
 impl<T: Float> Par<T> {
@@ -167,6 +169,9 @@ impl<T: Float> Par<T> {
             fwd_b: Slots::new(threads, f),
             bwd_a: Slots::new(threads, d + s + f),
             bwd_b: Slots::new(threads, d + s + f),
+            scratch: (0..threads)
+                .map(|_| z(d.max(s) * f.max(d).max(s)))
+                .collect(),
         }
     }
 }
@@ -188,6 +193,7 @@ impl<T: Clone> Clone for Par<T> {
             fwd_b: slots(&self.fwd_b),
             bwd_a: slots(&self.bwd_a),
             bwd_b: slots(&self.bwd_b),
+            scratch: self.scratch.clone(),
         }
     }
 }
@@ -202,6 +208,9 @@ pub(crate) struct Shared<'a, T> {
     pub threads: usize,
     pub barrier: &'a SpinBarrier,
     pub slots: [&'a Slots<T>; 2],
+    /// W_yf^T and the slow layer's from_fast^T (`Network::run_forward`).
+    pub wt_out: &'a [T],
+    pub wt_sf: &'a [Vec<T>; 3],
 }
 
 /// Runs `work(k, part k, main)` on one thread per part; the calling thread

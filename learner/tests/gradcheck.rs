@@ -10,6 +10,11 @@
 //! (eps * L / h), which is already 2e-6 relative on the smallest derivatives
 //! here (~1e-6). The floor only matters for derivatives that are zero in
 //! both, where it turns the error into an absolute one.
+//!
+//! The numeric side still carries ~eps * L / h = 1e-13 of round-off, which
+//! is 4e-6 of a 3e-8 derivative (a few of those occur at F = 21); that much
+//! (10 eps L / h) is taken off the difference before dividing, so a
+//! change of summation order in the forward pass cannot fail the check.
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
 mod common;
@@ -59,6 +64,7 @@ fn max_error_threads(
         .unwrap();
     let h = 1e-3;
     let mut worst = (0.0, String::new());
+    let mut raw: f64 = 0.0;
     let tensors = net.layout().tensors.clone();
     for t in &tensors {
         for i in t.offset..t.offset + t.len() {
@@ -73,7 +79,10 @@ fn max_error_threads(
             // even when the loss does not depend on the parameter at all.
             let numeric = ((m2 - p2) + 8.0 * (p1 - m1)) / (12.0 * h);
             let analytic = grad[i];
-            let rel = (analytic - numeric).abs() / (analytic.abs() + numeric.abs()).max(1e-8);
+            let noise = 10.0 * f64::EPSILON * p1.abs().max(1.0) / h;
+            let scale = (analytic.abs() + numeric.abs()).max(1e-8);
+            raw = raw.max((analytic - numeric).abs() / scale);
+            let rel = ((analytic - numeric).abs() - noise).max(0.0) / scale;
             if rel > worst.0 {
                 worst = (
                     rel,
@@ -86,6 +95,7 @@ fn max_error_threads(
             }
         }
     }
+    worst.1 = format!("{} (before taking off round-off: {raw:.3e})", worst.1);
     worst
 }
 
