@@ -91,7 +91,23 @@ pub(crate) fn grad_gemm<T: Float>(
 
 /// `C += A B^T` for `C` (`rows x cols`) with few columns: each column of `C`
 /// (contiguous, `rows` long) gets `sum_t A[:, t] B[j, t]`, two steps at a time.
+/// The loop autovectorises; run under [`crate::simd::vectorized`] it uses the
+/// CPU's widest vectors instead of SSE2.
 fn thin_gemm<T: Float>(c: &mut [T], rows: usize, cols: usize, a: &[T], b: &[T], n: usize) {
+    struct Op<'a, T>(&'a mut [T], usize, usize, &'a [T], &'a [T], usize);
+    impl<T: Float> pulp::WithSimd for Op<'_, T> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _: S) {
+            let Op(c, rows, cols, a, b, n) = self;
+            thin_gemm_body(c, rows, cols, a, b, n);
+        }
+    }
+    crate::simd::vectorized(Op(c, rows, cols, a, b, n));
+}
+
+#[inline(always)]
+fn thin_gemm_body<T: Float>(c: &mut [T], rows: usize, cols: usize, a: &[T], b: &[T], n: usize) {
     let mut t = 0;
     while t + 2 <= n {
         let (a0, a1) = (

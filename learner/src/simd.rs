@@ -23,6 +23,14 @@ use pulp::{Arch, Simd, WithSimd};
 /// The instruction set, detected once.
 static ARCH: LazyLock<Arch> = LazyLock::new(Arch::new);
 
+/// Runs `op` compiled for the widest instruction set the CPU has, so that
+/// the loops in it autovectorise to those vectors. (A closure would not do:
+/// it stays a function of its own, compiled for the baseline, unless it is
+/// `#[inline(always)]`, which closures cannot be on stable Rust.)
+pub(crate) fn vectorized<Op: WithSimd>(op: Op) -> Op::Output {
+    ARCH.dispatch(op)
+}
+
 macro_rules! kernels {
     ($t:ty, $vt:ident, $lanes:ident, $as_simd:ident, $as_mut_simd:ident, $splat:ident,
      $fma:ident, $add:ident, $sum:ident, $pload:ident, $pstore:ident) => {
@@ -186,12 +194,30 @@ pub(crate) mod f32k {
     /// `tanh` of every element, by [`tanh`] under the widest instruction set
     /// (the loop autovectorises: the approximation has no branch).
     pub(crate) fn tanh_all(v: &mut [f32]) {
-        ARCH.dispatch(|| v.iter_mut().for_each(|x| *x = tanh(*x)));
+        struct Op<'a>(&'a mut [f32]);
+        impl WithSimd for Op<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: Simd>(self, _: S) {
+                self.0.iter_mut().for_each(|x| *x = tanh(*x));
+            }
+        }
+        ARCH.dispatch(Op(v));
     }
 
     /// Logistic sigmoid of every element: `(1 + tanh(x / 2)) / 2`.
     pub(crate) fn sigmoid_all(v: &mut [f32]) {
-        ARCH.dispatch(|| v.iter_mut().for_each(|x| *x = 0.5 + 0.5 * tanh(0.5 * *x)));
+        struct Op<'a>(&'a mut [f32]);
+        impl WithSimd for Op<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: Simd>(self, _: S) {
+                self.0
+                    .iter_mut()
+                    .for_each(|x| *x = 0.5 + 0.5 * tanh(0.5 * *x));
+            }
+        }
+        ARCH.dispatch(Op(v));
     }
 
     /// `tanh` for f32 as a [13/6] rational function on [-7.99, 7.99]

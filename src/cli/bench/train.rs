@@ -86,12 +86,14 @@ pub struct TrainArgs {
     json: bool,
 }
 
-/// Default timed steps: about 10 s of the slowest case in a release build.
+/// Default timed steps: one to three seconds per case in a release build,
+/// enough for a stable median on a shared machine.
 pub fn default_steps(case: Case, model: Model) -> usize {
     match (case, model) {
-        (Case::Case1, _) => 500,
-        (Case::Case2, Model::Mtrnn) => 200,
-        (Case::Case2, Model::Mtgru) => 60,
+        (Case::Case1, Model::Mtrnn) => 5000,
+        (Case::Case1, Model::Mtgru) => 2000,
+        (Case::Case2, Model::Mtrnn) => 400,
+        (Case::Case2, Model::Mtgru) => 150,
     }
 }
 
