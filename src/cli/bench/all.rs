@@ -22,9 +22,9 @@ pub struct AllArgs {
     /// quick look; the README's figures use the defaults.
     #[arg(long)]
     quick: bool,
-    /// Also time each learner case on this many threads (the fast layer
-    /// split by rows; Case 1 stays on one) [default: the cores, at most 2
-    /// is what was measured].
+    /// Also time each learner case on this many threads (Case 2 splits the
+    /// fast layer by rows; Case 1 stays on one) [default: the number of
+    /// cores].
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Print one JSON object holding every benchmark's own JSON.
