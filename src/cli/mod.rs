@@ -11,6 +11,7 @@ mod generate;
 mod import;
 mod ingest;
 mod inspect;
+mod model_args;
 mod plot;
 mod recognize;
 mod run_dir;

@@ -9,10 +9,11 @@ use anyhow::{Context, bail};
 use mtdata::dataset::Dataset;
 use mtdata::learn::{select_channels, train_data, train_data_for};
 use mtdata_learner::{
-    Model, ModelKind, NormalizeMode, OptimizerKind, Preset, Schedule, TrainOverlay, TrainParams,
+    Model, ModelKind, NormalizeMode, OptimizerKind, Schedule, TrainOverlay, TrainParams,
     TrainState, Trainer,
 };
 
+use super::model_args::{ModelArg, PresetArg};
 use super::run_dir::{RunFiles, save_run};
 
 /// Train an MTRNN or MTGRU (MODEL.md) on a dataset and write a run folder.
@@ -123,18 +124,6 @@ struct Flags {
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum PresetArg {
-    Case1,
-    Case2,
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum ModelArg {
-    Mtrnn,
-    Mtgru,
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
 enum OptimizerArg {
     Sgd,
     Adam,
@@ -156,10 +145,7 @@ enum NormalizeArg {
 impl Flags {
     fn overlay(&self) -> TrainOverlay {
         TrainOverlay {
-            model: self.model.map(|m| match m {
-                ModelArg::Mtrnn => ModelKind::Mtrnn,
-                ModelArg::Mtgru => ModelKind::Mtgru,
-            }),
+            model: self.model.map(ModelArg::kind),
             optimizer: self.optimizer.map(|o| match o {
                 OptimizerArg::Sgd => OptimizerKind::Sgd,
                 OptimizerArg::Adam => OptimizerKind::Adam,
@@ -194,10 +180,7 @@ impl Flags {
 
 /// Preset, then config file, then flags.
 fn resolve(args: &Args) -> anyhow::Result<TrainParams> {
-    let preset = match args.preset {
-        PresetArg::Case1 => Preset::Case1,
-        PresetArg::Case2 => Preset::Case2,
-    };
+    let preset = args.preset.preset();
     let config = match &args.config {
         Some(path) => {
             let text = std::fs::read_to_string(path)

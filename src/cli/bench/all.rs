@@ -7,7 +7,8 @@ use std::process::Command;
 
 use anyhow::{Context, bail};
 
-use super::train::{Case, Model, default_steps, time_jax};
+use super::train::{default_steps, time_jax};
+use crate::cli::model_args::{ModelArg, PresetArg};
 
 #[derive(Debug, clap::Args)]
 pub struct AllArgs {
@@ -33,22 +34,22 @@ pub struct AllArgs {
 }
 
 /// The paper's Theano-on-GPU "Time per GD", ms (Cases 1 and 2).
-fn paper_ms(case: Case, model: Model) -> f64 {
+fn paper_ms(case: PresetArg, model: ModelArg) -> f64 {
     match (case, model) {
-        (Case::Case1, Model::Mtrnn) => 135.66,
-        (Case::Case1, Model::Mtgru) => 226.26,
-        (Case::Case2, Model::Mtrnn) => 31.79,
-        (Case::Case2, Model::Mtgru) => 62.54,
+        (PresetArg::Case1, ModelArg::Mtrnn) => 135.66,
+        (PresetArg::Case1, ModelArg::Mtgru) => 226.26,
+        (PresetArg::Case2, ModelArg::Mtrnn) => 31.79,
+        (PresetArg::Case2, ModelArg::Mtgru) => 62.54,
     }
 }
 
 /// The targets: 3x faster than its JAX figures, ms.
-fn target_ms(case: Case, model: Model) -> f64 {
+fn target_ms(case: PresetArg, model: ModelArg) -> f64 {
     match (case, model) {
-        (Case::Case1, Model::Mtrnn) => 0.19,
-        (Case::Case1, Model::Mtgru) => 1.0,
-        (Case::Case2, Model::Mtrnn) => 2.0,
-        (Case::Case2, Model::Mtgru) => 12.5,
+        (PresetArg::Case1, ModelArg::Mtrnn) => 0.19,
+        (PresetArg::Case1, ModelArg::Mtgru) => 1.0,
+        (PresetArg::Case2, ModelArg::Mtrnn) => 2.0,
+        (PresetArg::Case2, ModelArg::Mtgru) => 12.5,
     }
 }
 
@@ -76,8 +77,8 @@ pub fn run(args: AllArgs) -> anyhow::Result<()> {
             .unwrap_or(1)
     });
     let mut learner = Vec::new();
-    for case in [Case::Case1, Case::Case2] {
-        for model in [Model::Mtrnn, Model::Mtgru] {
+    for case in [PresetArg::Case1, PresetArg::Case2] {
+        for model in [ModelArg::Mtrnn, ModelArg::Mtgru] {
             let steps = (default_steps(case, model) / if args.quick { 5 } else { 1 }).max(5);
             let steps_s = steps.to_string();
             let timed = |threads: usize| {

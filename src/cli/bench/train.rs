@@ -6,51 +6,10 @@ use std::process::Command;
 
 use anyhow::{Context, bail};
 use mtdata_learner::bench::{BenchResult, BenchSpec};
-use mtdata_learner::{ModelKind, Preset};
+
+use crate::cli::model_args::{ModelArg, PresetArg};
 
 const LEARNER_JAX_PY: &str = include_str!("../../../bench/learner_jax.py");
-
-/// Which case.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Case {
-    /// D = 2, F = 100, S = 5 (Table I).
-    Case1,
-    /// D = 43, F = 450, S = 8 (Table IV).
-    Case2,
-}
-
-impl Case {
-    pub fn preset(self) -> Preset {
-        match self {
-            Self::Case1 => Preset::Case1,
-            Self::Case2 => Preset::Case2,
-        }
-    }
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Case1 => "case1",
-            Self::Case2 => "case2",
-        }
-    }
-}
-
-/// Which model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Model {
-    /// Leaky-integrator MTRNN.
-    Mtrnn,
-    /// Multiple-time-scale GRU.
-    Mtgru,
-}
-
-impl Model {
-    pub fn kind(self) -> ModelKind {
-        match self {
-            Self::Mtrnn => ModelKind::Mtrnn,
-            Self::Mtgru => ModelKind::Mtgru,
-        }
-    }
-}
 
 #[derive(Debug, clap::Args)]
 pub struct TrainArgs {
@@ -58,16 +17,16 @@ pub struct TrainArgs {
     /// (D 43, F 450, S 8); T = 100 steps per sequence, synthetic data in
     /// [-0.9, 0.9].
     #[arg(long, value_enum, default_value = "case1")]
-    case: Case,
+    case: PresetArg,
     /// mtrnn or mtgru.
     #[arg(long, value_enum, default_value = "mtrnn")]
-    model: Model,
+    model: ModelArg,
     /// Timed GD steps (after a warm-up of a tenth of them, 3 to 20).
     #[arg(long, value_name = "N")]
     steps: Option<usize>,
-    /// Threads. With one sequence, an MTGRU at Case 2 sizes splits its fast
-    /// layer over them (MTRNN and Case 1 stay on one thread); with several
-    /// sequences, the batch schedule gives each thread a sequence.
+    /// Threads. With one sequence, Case 2 (F = 450) splits its fast layer
+    /// over them (Case 1 stays on one thread); with several sequences, the
+    /// batch schedule gives each thread a sequence.
     #[arg(long, default_value_t = 1, value_name = "N")]
     threads: usize,
     /// Sequences per GD step: 1 is the paper's "Time per GD"; more times one
@@ -88,19 +47,19 @@ pub struct TrainArgs {
 
 /// Default timed steps: one to three seconds per case in a release build,
 /// enough for a stable median on a shared machine.
-pub fn default_steps(case: Case, model: Model) -> usize {
+pub fn default_steps(case: PresetArg, model: ModelArg) -> usize {
     match (case, model) {
-        (Case::Case1, Model::Mtrnn) => 5000,
-        (Case::Case1, Model::Mtgru) => 2000,
-        (Case::Case2, Model::Mtrnn) => 400,
-        (Case::Case2, Model::Mtgru) => 150,
+        (PresetArg::Case1, ModelArg::Mtrnn) => 5000,
+        (PresetArg::Case1, ModelArg::Mtgru) => 2000,
+        (PresetArg::Case2, ModelArg::Mtrnn) => 400,
+        (PresetArg::Case2, ModelArg::Mtgru) => 150,
     }
 }
 
 /// Times one case; prints a progress line on stderr unless `quiet`.
 pub fn time_case(
-    case: Case,
-    model: Model,
+    case: PresetArg,
+    model: ModelArg,
     steps: usize,
     threads: usize,
     sequences: usize,
@@ -129,8 +88,8 @@ pub fn time_case(
 /// Runs bench/learner_jax.py for one case; the error says what is missing.
 pub fn time_jax(
     python: &str,
-    case: Case,
-    model: Model,
+    case: PresetArg,
+    model: ModelArg,
     steps: usize,
 ) -> anyhow::Result<serde_json::Value> {
     let output = Command::new(python)
@@ -157,7 +116,11 @@ pub fn peak_rss_mb() -> Option<f64> {
 }
 
 /// The JSON object `--json` prints.
-pub fn to_json(r: &BenchResult, case: Case, jax: Option<&serde_json::Value>) -> serde_json::Value {
+pub fn to_json(
+    r: &BenchResult,
+    case: PresetArg,
+    jax: Option<&serde_json::Value>,
+) -> serde_json::Value {
     let (d, f, s) = r.sizes;
     serde_json::json!({
         "case": case.as_str(),
