@@ -16,6 +16,18 @@ pub enum Preset {
 }
 
 impl Preset {
+    /// What the paper reports for this case and model (Tables II and V):
+    /// its prediction error ("RMS", a measure it does not define) and its
+    /// "Time per GD" in ms (Theano on a GRID K520 GPU).
+    pub fn paper_result(self, model: ModelKind) -> (f64, f64) {
+        match (self, model) {
+            (Self::Case1, ModelKind::Mtrnn) => (1.6353, 135.66),
+            (Self::Case1, ModelKind::Mtgru) => (1.5212, 226.26),
+            (Self::Case2, ModelKind::Mtrnn) => (2.2255, 31.79),
+            (Self::Case2, ModelKind::Mtgru) => (1.3677, 62.54),
+        }
+    }
+
     /// The preset's settings for the given model.
     ///
     /// Values the paper does not give are ours and the same in both presets:

@@ -50,13 +50,6 @@ enum Budget {
     Quick,
 }
 
-/// The paper's Table II, Case 1: error ("RMS after 30 epochs", measure not
-/// defined) and ms per GD step (Theano, GRID K520 GPU).
-const PAPER: [(ModelKind, f64, f64); 2] = [
-    (ModelKind::Mtrnn, 1.6353, 135.66),
-    (ModelKind::Mtgru, 1.5212, 226.26),
-];
-
 struct Row {
     kind: ModelKind,
     rmse: f64,
@@ -138,12 +131,7 @@ fn table(rows: &[Row], budget: Budget) -> String {
     );
     let _ = writeln!(t, "|---|---|---|---|---|---|---|");
     for r in rows {
-        let (_, err, ms) =
-            PAPER
-                .iter()
-                .find(|p| p.0 == r.kind)
-                .copied()
-                .unwrap_or((r.kind, f64::NAN, f64::NAN));
+        let (err, ms) = Preset::Case1.paper_result(r.kind);
         let _ = writeln!(
             t,
             "| {} | {:.4} | {:.4} | {:.3} | {} ({:.0} s) | {err} | {ms} |",

@@ -8,10 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{Context, bail};
-
-/// Paper's Table V (Case 2): error (measure not defined) and ms per GD step
-/// (Theano, GRID K520 GPU).
-const PAPER: [(&str, f64, f64); 2] = [("mtrnn", 2.2255, 31.79), ("mtgru", 1.3677, 62.54)];
+use mtdata_learner::{ModelKind, Preset};
 
 /// What one budget runs.
 struct Plan {
@@ -150,7 +147,9 @@ pub fn run(quick: bool, steps: Option<usize>, out: &Path) -> anyhow::Result<()> 
         "| model | train RMSE | held-out RMSE (slow state 0) | held-out recognition: command / verb / noun (chance 1/81, 1/9, 1/9) | ms per batch step | paper's error | paper's ms per GD step |"
     );
     let _ = writeln!(table, "|---|---|---|---|---|---|---|");
-    for (model, paper_err, paper_ms) in PAPER {
+    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+        let model = kind.as_str();
+        let (paper_err, paper_ms) = Preset::Case2.paper_result(kind);
         let run = out.join("runs").join(model);
         let mut args = vec!["train", "--model", model, "--force", "-o"];
         let run_s = s(&run);

@@ -33,16 +33,6 @@ pub struct AllArgs {
     json: bool,
 }
 
-/// The paper's Theano-on-GPU "Time per GD", ms (Cases 1 and 2).
-fn paper_ms(case: PresetArg, model: ModelArg) -> f64 {
-    match (case, model) {
-        (PresetArg::Case1, ModelArg::Mtrnn) => 135.66,
-        (PresetArg::Case1, ModelArg::Mtgru) => 226.26,
-        (PresetArg::Case2, ModelArg::Mtrnn) => 31.79,
-        (PresetArg::Case2, ModelArg::Mtgru) => 62.54,
-    }
-}
-
 /// The targets: 3x faster than its JAX figures, ms.
 fn target_ms(case: PresetArg, model: ModelArg) -> f64 {
     match (case, model) {
@@ -164,7 +154,7 @@ pub fn run(args: AllArgs) -> anyhow::Result<()> {
             cell(&j["on_threads"]["ms_per_step"]),
             jax.map_or("-".into(), |v| format!("{v:.3}")),
             jax.map_or("-".into(), |v| format!("{:.2}x", v / best)),
-            paper_ms(*case, *model),
+            case.preset().paper_result(model.kind()).1,
             target,
             if best <= target { "met" } else { "NOT met" },
         )?;
