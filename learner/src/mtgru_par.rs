@@ -216,9 +216,6 @@ pub(crate) fn backward<T: Float>(
     n: usize,
     grad: Option<&mut [T]>,
 ) {
-    if ws.par.is_none() {
-        return crate::mtgru::backward(net, ws, x, n, grad);
-    }
     let sz = net.spec().sizes;
     let f = sz.fast;
     let scale = T::of_f64(2.0 / (n * ws.loss_channels) as f64);
@@ -240,7 +237,7 @@ pub(crate) fn backward<T: Float>(
         ..
     } = ws
     else {
-        return;
+        return crate::mtgru::backward(net, ws, x, n, grad);
     };
     let sh = Shared {
         net,
@@ -268,14 +265,8 @@ pub(crate) fn backward<T: Float>(
         return;
     };
     // The weight GEMMs want every row of the gate gradients.
-    for part in &par.parts {
-        let m = part.r1 - part.r0;
-        for g in [R, Z, C] {
-            for t in 0..n {
-                af[g][t * f + part.r0..t * f + part.r1]
-                    .copy_from_slice(&part.a[g][t * m..(t + 1) * m]);
-            }
-        }
+    for (g, a) in af.iter_mut().enumerate() {
+        par.gather_rows(g, a, f, n);
     }
     weight_grads(
         net,

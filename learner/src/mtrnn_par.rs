@@ -163,9 +163,6 @@ pub(crate) fn backward<T: Float>(
     n: usize,
     grad: Option<&mut [T]>,
 ) {
-    if ws.par.is_none() {
-        return crate::mtrnn::backward(net, ws, x, n, grad);
-    }
     let sz = net.spec().sizes;
     let f = sz.fast;
     let scale = T::of_f64(2.0 / (n * ws.loss_channels) as f64);
@@ -185,7 +182,7 @@ pub(crate) fn backward<T: Float>(
         ..
     } = ws
     else {
-        return;
+        return crate::mtrnn::backward(net, ws, x, n, grad);
     };
     let sh = Shared {
         net,
@@ -208,12 +205,7 @@ pub(crate) fn backward<T: Float>(
     let Some(grad) = grad else {
         return;
     };
-    for part in &par.parts {
-        let m = part.r1 - part.r0;
-        for t in 0..n {
-            a_f[t * f + part.r0..t * f + part.r1].copy_from_slice(&part.a[0][t * m..(t + 1) * m]);
-        }
-    }
+    par.gather_rows(0, a_f, f, n);
     weight_grads(net, grad, a_f, a_s, hf, hs, xt, gout, &mut par.scratch, n);
 }
 

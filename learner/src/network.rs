@@ -402,19 +402,9 @@ impl<T: Float> Workspace<T> {
     /// thread per 16 fast units). Worth it where the fast layer is wide
     /// (Case 2: F = 450); results differ from one thread's by float
     /// rounding only.
-    pub fn with_threads(mut self, _kind: ModelKind, sizes: Sizes, threads: usize) -> Self {
-        self.par = (threads > 1).then(|| {
-            Par::new(
-                threads.min(sizes.fast.div_ceil(16)).max(1),
-                sizes.input,
-                sizes.fast,
-                sizes.slow,
-                self.max_steps,
-            )
-        });
-        if self.par.as_ref().is_some_and(|p| p.threads < 2) {
-            self.par = None;
-        }
+    pub fn with_threads(mut self, kind: ModelKind, sizes: Sizes, threads: usize) -> Self {
+        let threads = threads.min(sizes.fast.div_ceil(16));
+        self.par = (threads > 1).then(|| Par::new(kind, threads, sizes, self.max_steps));
         self
     }
 

@@ -15,8 +15,10 @@ use std::sync::{Mutex, PoisonError};
 
 use crate::float::Float;
 use crate::kernels::col;
+use crate::layout::Sizes;
 use crate::mtrnn::Mix;
 use crate::network::Network;
+use crate::params::ModelKind;
 
 /// A barrier that spins (then yields), for meetings microseconds apart where
 /// `std::sync::Barrier`'s sleep and wake-up would cost more than the work.
@@ -103,9 +105,11 @@ pub(crate) fn row_range(rows: usize, threads: usize, k: usize) -> (usize, usize)
 pub(crate) struct Part<T> {
     pub r0: usize,
     pub r1: usize,
-    /// Own rows of r, z, c (MTGRU) or of the pre-activation gradient
-    /// (MTRNN: index 0), `rows x steps`.
+    /// Own rows of the MTGRU's r, z, c, `rows x steps` (empty for the
+    /// MTRNN).
     pub gates: [Vec<T>; 3],
+    /// Own rows of the pre-activation gradients, `rows x steps` (MTGRU:
+    /// r, z, c; MTRNN: index 0 only).
     pub a: [Vec<T>; 3],
     /// Full-length working vectors: fast state, reset-gated fast state,
     /// slow state, mixed input, prediction, and a scratch of each size.
@@ -138,7 +142,11 @@ pub(crate) struct Par<T> {
 }
 
 impl<T: Float> Par<T> {
-    pub(crate) fn new(threads: usize, d: usize, f: usize, s: usize, n: usize) -> Self {
+    /// Buffers for `threads` threads over `sizes` and `n` predicted steps;
+    /// the per-step gates (and gradients beyond the first) for the MTGRU only.
+    pub(crate) fn new(kind: ModelKind, threads: usize, sizes: Sizes, n: usize) -> Self {
+        let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
+        let gru = kind == ModelKind::Mtgru;
         let z = |len: usize| vec![T::zero(); len];
         let parts = (0..threads)
             .map(|k| {
@@ -147,8 +155,8 @@ impl<T: Float> Par<T> {
                 Part {
                     r0,
                     r1,
-                    gates: std::array::from_fn(|_| z(m * n)),
-                    a: std::array::from_fn(|_| z(m * n)),
+                    gates: std::array::from_fn(|_| if gru { z(m * n) } else { Vec::new() }),
+                    a: std::array::from_fn(|i| if gru || i == 0 { z(m * n) } else { Vec::new() }),
                     hf: z(f),
                     rh: z(f),
                     hs: z(s),
@@ -172,6 +180,20 @@ impl<T: Float> Par<T> {
             scratch: (0..threads)
                 .map(|_| z(d.max(s) * f.max(d).max(s)))
                 .collect(),
+        }
+    }
+}
+
+impl<T: Float> Par<T> {
+    /// Every thread's rows of its gradients `a[g]` (`rows x n` each) into
+    /// `out` (`f x n`), which the weight GEMMs read whole.
+    pub(crate) fn gather_rows(&self, g: usize, out: &mut [T], f: usize, n: usize) {
+        for part in &self.parts {
+            let m = part.r1 - part.r0;
+            for t in 0..n {
+                out[t * f + part.r0..t * f + part.r1]
+                    .copy_from_slice(&part.a[g][t * m..(t + 1) * m]);
+            }
         }
     }
 }
