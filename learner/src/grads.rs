@@ -20,7 +20,23 @@ pub(crate) struct Job<'a, T> {
     pub b: Option<&'a [T]>,
 }
 
-impl<T> Job<'_, T> {
+impl<'a, T> Job<'a, T> {
+    pub(crate) fn new(
+        tensor: usize,
+        rows: usize,
+        cols: usize,
+        a: &'a [T],
+        b: Option<&'a [T]>,
+    ) -> Self {
+        Self {
+            tensor,
+            rows,
+            cols,
+            a,
+            b,
+        }
+    }
+
     fn cost(&self) -> usize {
         self.rows * self.cols.max(1)
     }

@@ -281,13 +281,7 @@ pub(crate) fn weight_grads<T: Float>(
 ) {
     let sz = net.spec().sizes;
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
-    let job = |tensor, rows, cols, a, b| Job {
-        tensor,
-        rows,
-        cols,
-        a,
-        b,
-    };
+    let job = Job::new;
     let mut jobs = Vec::with_capacity(24);
     for g in [R, Z, C] {
         let (a, a_s) = (&af[g][..], &as_[g][..]);

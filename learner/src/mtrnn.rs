@@ -326,13 +326,7 @@ pub(crate) fn weight_grads<T: Float>(
 ) {
     let sz = net.spec().sizes;
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
-    let job = |tensor, rows, cols, a, b| Job {
-        tensor,
-        rows,
-        cols,
-        a,
-        b,
-    };
+    let job = Job::new;
     let jobs = vec![
         job(FAST_FROM_INPUT, f, d, a_f, Some(xt)),
         job(FAST_FROM_FAST, f, f, a_f, Some(hf)),
