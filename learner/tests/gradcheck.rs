@@ -163,9 +163,18 @@ fn gradient_through_the_gemm_path() {
         slow: 6,
         sequences: 2,
     };
+    check_both_at(sizes, 9, 0.9, 1);
+}
+
+/// Both models at `sizes` over `steps` steps (tau_f 1, tau_s 5) on
+/// `threads` threads: max relative error below 1e-6.
+fn check_both_at(sizes: Sizes, steps: usize, alpha: f64, threads: usize) {
     for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
-        let (err, at) = max_error_at(kind, sizes, 9, 0.9, 1.0, 5.0);
-        println!("{kind:?} D 7 F 8 S 6 T 9: max rel err {err:.3e} at {at}");
+        let (err, at) = max_error_threads(kind, sizes, steps, alpha, 1.0, 5.0, threads);
+        println!(
+            "{kind:?} D {} F {} S {} T {steps}, alpha {alpha}, {threads} thread(s): max rel err {err:.3e} at {at}",
+            sizes.input, sizes.fast, sizes.slow
+        );
         assert!(err < 1e-6, "{kind:?}: {err:e} at {at}");
     }
 }
@@ -181,11 +190,7 @@ fn gradient_through_the_simd_tiles() {
         slow: 9,
         sequences: 2,
     };
-    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
-        let (err, at) = max_error_at(kind, sizes, 4, 0.9, 1.0, 5.0);
-        println!("{kind:?} D 5 F 21 S 9 T 4: max rel err {err:.3e} at {at}");
-        assert!(err < 1e-6, "{kind:?}: {err:e} at {at}");
-    }
+    check_both_at(sizes, 4, 0.9, 1);
 }
 
 /// Training runs in f32, with the vectorised activations; from MODEL.md's
@@ -254,12 +259,8 @@ fn threaded_gradient_matches_finite_differences() {
         slow: 9,
         sequences: 2,
     };
-    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
-        for alpha in [0.0, 0.9] {
-            let (err, at) = max_error_threads(kind, sizes, 4, alpha, 1.0, 5.0, 2);
-            println!("{kind:?} on 2 threads, alpha {alpha}: max rel err {err:.3e} at {at}");
-            assert!(err < 1e-6, "{kind:?}: {err:e} at {at}");
-        }
+    for alpha in [0.0, 0.9] {
+        check_both_at(sizes, 4, alpha, 2);
     }
 }
 
