@@ -1,7 +1,8 @@
 //! Times GD steps and trains the paper's Case 1, for measuring the learner.
 //!
 //! ```text
-//! cargo run --release -p mtdata-learner --example case1 -- bench [--case case1|case2] [--steps N]
+//! cargo run --release -p mtdata-learner --example case1 -- bench [--case case1|case2] \
+//!     [--model mtrnn|mtgru] [--threads N] [--steps N]
 //! cargo run --release -p mtdata-learner --example case1 -- fit --model mtgru --schedule batch \
 //!     --optimizer adam --lr 1e-3 [--steps 5000] [--epochs 30] [--threads 2]
 //! ```
@@ -10,11 +11,8 @@
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-use mtdata_learner::{
-    ModelKind, NetSpec, Network, OptimizerKind, OptimizerState, Preset, Sizes, TrainOverlay,
-    Trainer, case1, evaluate,
-};
-use nalgebra::DMatrix;
+use mtdata_learner::bench::{BenchSpec, GdStep};
+use mtdata_learner::{ModelKind, Preset, TrainOverlay, Trainer, case1, evaluate};
 
 fn arg<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
     args.iter()
@@ -25,47 +23,31 @@ fn arg<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
 
 fn bench(args: &[String]) {
     let case = arg(args, "--case").unwrap_or("case1");
-    let steps: usize = arg(args, "--steps").map_or(300, |s| s.parse().unwrap());
-    let (d, f, s) = if case == "case2" {
-        (43, 450, 8)
+    let preset = if case == "case2" {
+        Preset::Case2
     } else {
-        (2, 100, 5)
+        Preset::Case1
     };
+    let steps: usize = arg(args, "--steps").map_or(300, |s| s.parse().unwrap());
+    let threads: usize = arg(args, "--threads").map_or(1, |s| s.parse().unwrap());
     let kinds = match arg(args, "--model") {
         Some("mtrnn") => vec![ModelKind::Mtrnn],
         Some("mtgru") => vec![ModelKind::Mtgru],
         _ => vec![ModelKind::Mtrnn, ModelKind::Mtgru],
     };
     for kind in kinds {
-        let spec = NetSpec {
-            kind,
-            sizes: Sizes {
-                input: d,
-                fast: f,
-                slow: s,
-                sequences: 1,
-            },
-            tau_fast: 1.0,
-            tau_slow: 20.0,
-        };
-        let mut net = Network::<f32>::init(spec, 0);
-        let x = DMatrix::from_fn(d, 100, |c, t| 0.9 * ((t as f32) * 0.1 + c as f32).sin());
-        let params = Preset::Case1.params(kind).check().unwrap();
-        let mut opt = OptimizerState::new(OptimizerKind::Sgd, net.params().len());
-        let threads: usize = arg(args, "--threads").map_or(1, |s| s.parse().unwrap());
-        let mut ws = net.workspace_threads(100, threads);
-        let mut grad = vec![0.0f32; net.params().len()];
+        let mut spec = BenchSpec::paper(preset, kind, steps);
+        spec.threads = threads;
+        let mut step = GdStep::new(&spec).unwrap();
         let mut times = Vec::new();
         let mut phases = [Vec::new(), Vec::new(), Vec::new()];
         for i in 0..steps + 20 {
             let t0 = Instant::now();
-            net.forward(&mut ws, &x, Some(0), 0.9).unwrap();
+            step.forward().unwrap();
             let t1 = Instant::now();
-            grad.fill(0.0);
-            net.backward(&mut ws, &x, Some(0), 0.9, true, &mut grad)
-                .unwrap();
+            step.backward().unwrap();
             let t2 = Instant::now();
-            opt.update(&params, net.params_mut(), &mut grad);
+            step.update();
             if i >= 20 {
                 times.push(t0.elapsed().as_secs_f64() * 1e3);
                 phases[0].push((t1 - t0).as_secs_f64() * 1e3);

@@ -12,7 +12,10 @@ use nalgebra::DMatrix;
 
 use crate::data::{SequenceData, TrainData};
 use crate::error::Result;
-use crate::params::{ModelKind, Schedule};
+use crate::layout::Sizes;
+use crate::network::{NetSpec, Network, Workspace};
+use crate::optim::OptimizerState;
+use crate::params::{ModelKind, Schedule, ValidTrainParams};
 use crate::preset::Preset;
 use crate::train::Trainer;
 
@@ -143,4 +146,79 @@ pub fn run(spec: &BenchSpec, mut on_step: impl FnMut(usize)) -> Result<BenchResu
         params,
         ms,
     })
+}
+
+/// One GD step's parts at a spec's sizes (one sequence, `spec.threads`
+/// threads in the passes), outside the training loop: for the criterion
+/// benches and for timing the forward pass, the backward pass and the
+/// update apart. The same network, data and SGD as [`run`].
+pub struct GdStep {
+    net: Network<f32>,
+    x: DMatrix<f32>,
+    params: ValidTrainParams,
+    opt: OptimizerState,
+    ws: Workspace<f32>,
+    grad: Vec<f32>,
+}
+
+impl GdStep {
+    /// The preset's network from seed 0 on [`bench_data`]'s first sequence.
+    pub fn new(spec: &BenchSpec) -> Result<Self> {
+        let params = spec.preset.params(spec.model).check()?;
+        let net = Network::init(
+            NetSpec {
+                kind: spec.model,
+                sizes: Sizes {
+                    input: spec.input(),
+                    fast: params.fast,
+                    slow: params.slow,
+                    sequences: 1,
+                },
+                tau_fast: params.tau_fast,
+                tau_slow: params.tau_slow,
+            },
+            params.seed,
+        );
+        let values = &bench_data(spec.input(), 1, spec.seq_len).sequences[0].values;
+        let x = DMatrix::from_fn(values.ncols(), values.nrows(), |c, t| values[(t, c)] as f32);
+        let opt = OptimizerState::new(params.optimizer, net.params().len());
+        let ws = net.workspace_threads(spec.seq_len, spec.threads);
+        let grad = vec![0.0; net.params().len()];
+        Ok(Self {
+            net,
+            x,
+            params,
+            opt,
+            ws,
+            grad,
+        })
+    }
+
+    /// The forward pass; returns the loss.
+    pub fn forward(&mut self) -> Result<f32> {
+        let alpha = self.params.alpha as f32;
+        self.net.forward(&mut self.ws, &self.x, Some(0), alpha)
+    }
+
+    /// The backward pass after [`Self::forward`], into a zeroed gradient.
+    pub fn backward(&mut self) -> Result<()> {
+        let alpha = self.params.alpha as f32;
+        self.grad.fill(0.0);
+        self.net
+            .backward(&mut self.ws, &self.x, Some(0), alpha, true, &mut self.grad)
+    }
+
+    /// The SGD update with the gradient of [`Self::backward`].
+    pub fn update(&mut self) {
+        self.opt
+            .update(&self.params, self.net.params_mut(), &mut self.grad);
+    }
+
+    /// All three.
+    pub fn step(&mut self) -> Result<()> {
+        self.forward()?;
+        self.backward()?;
+        self.update();
+        Ok(())
+    }
 }
