@@ -4,9 +4,11 @@
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use mtdata::dataset::{Dataset, Sequence};
+
+mod common;
+use common::{export_lerobot, mtdata_os};
 
 fn dataset(dir: &Path, channels: &[&str], value: impl Fn(usize, usize) -> f64) -> PathBuf {
     let seq = |id: &str| Sequence {
@@ -34,39 +36,15 @@ fn dataset(dir: &Path, channels: &[&str], value: impl Fn(usize, usize) -> f64) -
     path
 }
 
-/// Runs the binary, asserting failure with one `error:` line; returns it.
-fn fails(args: &[&std::ffi::OsStr]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_mtdata"))
-        .args(args)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(
-        out.stdout.is_empty(),
-        "stdout: {}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "{stderr}");
-    assert!(lines[0].starts_with("error: "), "{stderr}");
-    stderr
+/// Asserts failure (exit 1) with one `error:` line and nothing on stdout;
+/// returns the line.
+fn fails(out: std::process::Output) -> String {
+    assert!(out.stdout.is_empty(), "{}", common::show(&out));
+    common::fails(out)
 }
 
 fn export_fails(dataset: &Path, out: &Path, extra: &[&str]) -> String {
-    let mut args: Vec<&std::ffi::OsStr> = vec![
-        "export".as_ref(),
-        "lerobot".as_ref(),
-        dataset.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-    ];
-    args.extend(
-        extra
-            .iter()
-            .map(|a: &&str| -> &std::ffi::OsStr { a.as_ref() }),
-    );
-    fails(&args)
+    fails(export_lerobot(dataset, out, extra))
 }
 
 fn entries(dir: &Path) -> Vec<String> {
@@ -134,13 +112,13 @@ fn unknown_group_and_wrong_fps_say_what_to_fix() {
 fn import_of_a_folder_that_is_not_lerobot() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("back.parquet");
-    let err = fails(&[
+    let err = fails(mtdata_os(&[
         "import".as_ref(),
         "lerobot".as_ref(),
         tmp.path().as_os_str(),
         "-o".as_ref(),
         out.as_os_str(),
-    ]);
+    ]));
     assert!(err.contains("meta/info.json"), "{err}");
     assert!(!out.exists());
 }

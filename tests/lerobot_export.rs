@@ -10,17 +10,12 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod common;
-use common::{mtdata_os as mtdata, show};
+use common::{export_lerobot, mtdata_os as mtdata, ok, show};
 
 const FIXTURE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../shared/fixtures/yarp/icubsim-csl-bgm-testss021"
 );
-
-fn ok(output: Output) -> String {
-    assert!(output.status.success(), "{}", show(&output));
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
 
 fn python(var: &str, script: &str, args: &[&Path]) -> Output {
     let python = std::env::var(var).unwrap_or_else(|_| "python3".to_owned());
@@ -50,19 +45,7 @@ fn ingest(dir: &Path) -> PathBuf {
 }
 
 fn export(dataset: &Path, out: &Path, extra: &[&str]) -> String {
-    let mut args: Vec<&std::ffi::OsStr> = vec![
-        "export".as_ref(),
-        "lerobot".as_ref(),
-        dataset.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-    ];
-    args.extend(
-        extra
-            .iter()
-            .map(|a: &&str| -> &std::ffi::OsStr { a.as_ref() }),
-    );
-    ok(mtdata(&args))
+    ok(export_lerobot(dataset, out, extra))
 }
 
 fn check(dir: &Path, dataset: &Path, extra: &[&str]) -> String {

@@ -3,23 +3,11 @@
 #![allow(clippy::unwrap_used)]
 
 use std::path::Path;
-use std::process::Output;
 
 use mtdata::dataset::{Dataset, Sequence};
 
 mod common;
-use common::mtdata_os as mtdata;
-
-fn ok(output: Output) -> String {
-    assert!(
-        output.status.success(),
-        "status {}\n{}\n{}",
-        output.status,
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
+use common::{mtdata_os as mtdata, ok};
 
 fn roundtrip(dataset: &Path, dir: &Path, extra: &[&str]) -> (String, Dataset) {
     let lr = dir.join("lr");

@@ -25,7 +25,7 @@ pub fn stderr(out: &Output) -> String {
 
 /// Asserts success and returns stdout.
 pub fn ok(out: Output) -> String {
-    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    assert!(out.status.success(), "{}", show(&out));
     stdout(&out)
 }
 
@@ -44,6 +44,19 @@ pub fn mtdata_os(args: &[&std::ffi::OsStr]) -> Output {
         .args(args)
         .output()
         .unwrap()
+}
+
+/// `mtdata export lerobot DATASET -o OUT EXTRA...`.
+pub fn export_lerobot(dataset: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args: Vec<&std::ffi::OsStr> = vec![
+        "export".as_ref(),
+        "lerobot".as_ref(),
+        dataset.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+    ];
+    args.extend(extra.iter().map(|a| -> &std::ffi::OsStr { a.as_ref() }));
+    mtdata_os(&args)
 }
 
 /// Exit status, stdout and stderr, for assertion messages.
