@@ -5,7 +5,8 @@ use nalgebra::DMatrix;
 
 use crate::checkpoint::Model;
 use crate::data::TrainData;
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::eval::{check_data, model_input};
 
 /// One sequence's context activity, `T` rows: row `k` is the state from
 /// which frame `k` is predicted, so row 0 is the initial state (Cf 0, Cs
@@ -25,14 +26,7 @@ pub struct SequenceActivity {
 /// Runs `model` over every sequence of `data` at mixing ratio `alpha` (as
 /// [`crate::evaluate`] does) and keeps the context states.
 pub fn activity(model: &Model, data: &TrainData, alpha: f64) -> Result<Vec<SequenceActivity>> {
-    data.validate()?;
-    if data.channels != model.channels {
-        return Err(Error::Mismatch {
-            what: "channels",
-            model: format!("{:?}", model.channels),
-            data: format!("{:?}", data.channels),
-        });
-    }
+    check_data(model, data)?;
     let net = &model.network;
     let sizes = net.spec().sizes;
     let mut ws = net.workspace(data.max_len());
@@ -57,11 +51,4 @@ pub fn activity(model: &Model, data: &TrainData, alpha: f64) -> Result<Vec<Seque
             })
         })
         .collect()
-}
-
-/// A `T x D` data-unit recording as the network's `D x T` model-unit input.
-pub(crate) fn model_input(model: &Model, values: &DMatrix<f64>) -> DMatrix<f32> {
-    let norm = &model.normalization;
-    let (t_len, d) = values.shape();
-    DMatrix::from_fn(d, t_len, |c, t| norm.to_model(c, values[(t, c)]) as f32)
 }

@@ -36,14 +36,7 @@ pub struct SequenceEval {
 /// (0: open loop / teacher forcing; `model.alpha`: as trained). The channels
 /// must be the model's, in the same order.
 pub fn evaluate(model: &Model, data: &TrainData, alpha: f64) -> Result<Vec<SequenceEval>> {
-    data.validate()?;
-    if data.channels != model.channels {
-        return Err(Error::Mismatch {
-            what: "channels",
-            model: format!("{:?}", model.channels),
-            data: format!("{:?}", data.channels),
-        });
-    }
+    check_data(model, data)?;
     if !(0.0..=1.0).contains(&alpha) {
         return Err(Error::InvalidParam {
             field: "alpha",
@@ -59,7 +52,7 @@ pub fn evaluate(model: &Model, data: &TrainData, alpha: f64) -> Result<Vec<Seque
         .map(|s| {
             let row = model.sequences.iter().position(|id| *id == s.id);
             let (t_len, d) = s.values.shape();
-            let x = DMatrix::from_fn(d, t_len, |c, t| norm.to_model(c, s.values[(t, c)]) as f32);
+            let x = model_input(model, &s.values);
             let loss = f64::from(net.forward(&mut ws, &x, row, alpha as f32)?);
             let predictions =
                 DMatrix::from_fn(t_len - 1, d, |t, c| f64::from(ws.prediction(t + 1, c)));
@@ -79,4 +72,24 @@ pub fn evaluate(model: &Model, data: &TrainData, alpha: f64) -> Result<Vec<Seque
             })
         })
         .collect()
+}
+
+/// `data` is valid and has the model's channels, in the same order.
+pub(crate) fn check_data(model: &Model, data: &TrainData) -> Result<()> {
+    data.validate()?;
+    if data.channels != model.channels {
+        return Err(Error::Mismatch {
+            what: "channels",
+            model: format!("{:?}", model.channels),
+            data: format!("{:?}", data.channels),
+        });
+    }
+    Ok(())
+}
+
+/// A `T x D` data-unit recording as the network's `D x T` model-unit input.
+pub(crate) fn model_input(model: &Model, values: &DMatrix<f64>) -> DMatrix<f32> {
+    let norm = &model.normalization;
+    let (t_len, d) = values.shape();
+    DMatrix::from_fn(d, t_len, |c, t| norm.to_model(c, values[(t, c)]) as f32)
 }

@@ -3,7 +3,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::activity::model_input;
+use crate::eval::model_input;
 use crate::checkpoint::Model;
 use crate::error::{Error, Result};
 use crate::masks::{Feed, Masks, SlowStart};

@@ -11,7 +11,7 @@
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use crate::activity::model_input;
+use crate::eval::model_input;
 use crate::checkpoint::Model;
 use crate::data::SequenceData;
 use crate::error::{Error, Result};
