@@ -185,25 +185,7 @@ pub fn ingest_yarp(
         streams.push(stream);
     }
     let (parts, gaps, dropped) = align_streams(input, &streams, options)?;
-    let name = input_name(input);
-    let values_of_command = command
-        .as_ref()
-        .map(|c| c.values.clone())
-        .unwrap_or_default();
-    let mut sequences = Vec::with_capacity(parts.len());
-    for (k, part) in parts.iter().enumerate() {
-        let id = if parts.len() > 1 {
-            format!("{name}#{}", k + 1)
-        } else {
-            name.clone()
-        };
-        sequences.push(Sequence {
-            id,
-            command: command.as_ref().map(|c| c.text.clone()),
-            stamp_ns: part.stamp_ns.clone(),
-            values: interleave(layout, part, &values_of_command),
-        });
-    }
+    let sequences = part_sequences(&input_name(input), layout, &parts, |_| command.as_ref());
     let summary = InputSummary {
         input: input.to_path_buf(),
         reader: None,
@@ -401,6 +383,34 @@ pub fn align_streams(
 
 /// Lays one part's stream values and the constant command values out in
 /// layout column order.
+/// One sequence per aligned part: named `name`, or `name#1`, `name#2`, ...
+/// when gaps split the recording, with part k's command `command_of(k)`.
+pub(crate) fn part_sequences<'c>(
+    name: &str,
+    layout: &Layout,
+    parts: &[mtdata_align::Part],
+    command_of: impl Fn(usize) -> Option<&'c CommandSummary>,
+) -> Vec<Sequence> {
+    parts
+        .iter()
+        .enumerate()
+        .map(|(k, part)| {
+            let command = command_of(k);
+            let values = command.map(|c| c.values.clone()).unwrap_or_default();
+            Sequence {
+                id: if parts.len() > 1 {
+                    format!("{name}#{}", k + 1)
+                } else {
+                    name.to_string()
+                },
+                command: command.map(|c| c.text.clone()),
+                stamp_ns: part.stamp_ns.clone(),
+                values: interleave(layout, part, &values),
+            }
+        })
+        .collect()
+}
+
 pub(crate) fn interleave(layout: &Layout, part: &mtdata_align::Part, command: &[f64]) -> Vec<f64> {
     let width: usize = layout.groups.iter().map(|g| g.channels.len()).sum();
     let mut values = Vec::with_capacity(part.len() * width);

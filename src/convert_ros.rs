@@ -10,7 +10,7 @@ use mtdata_ingest::ros::{self, ReaderChoice, Request, StampSource};
 
 use crate::convert::{
     CommandSummary, IngestOptions, InputSummary, StreamSummary, align_streams, encode_command,
-    input_name, interleave, sequence_summaries,
+    input_name, part_sequences, sequence_summaries,
 };
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
@@ -133,25 +133,9 @@ pub fn ingest_ros(
             commands.resize(parts.len(), one);
         }
     }
-    let name = bag_name(input);
-    let mut sequences = Vec::with_capacity(parts.len());
-    for (k, (part, command)) in parts.iter().zip(&commands).enumerate() {
-        let id = if parts.len() > 1 {
-            format!("{name}#{}", k + 1)
-        } else {
-            name.clone()
-        };
-        let values = command
-            .as_ref()
-            .map(|c| c.values.clone())
-            .unwrap_or_default();
-        sequences.push(Sequence {
-            id,
-            command: command.as_ref().map(|c| c.text.clone()),
-            stamp_ns: part.stamp_ns.clone(),
-            values: interleave(layout, part, &values),
-        });
-    }
+    let sequences = part_sequences(&bag_name(input), layout, &parts, |k| {
+        commands.get(k).and_then(Option::as_ref)
+    });
     let summary = InputSummary {
         input: input.to_path_buf(),
         reader: Some(data.reader),
