@@ -177,37 +177,10 @@ pub fn describe_dataset(path: &Path) -> Result<DatasetInfo> {
     })
 }
 
-/// One topic of a ROS recording.
-#[derive(Debug, Clone, Serialize)]
-pub struct TopicRow {
-    /// The topic.
-    pub topic: String,
-    /// Message type as the bag names it.
-    pub msgtype: String,
-    /// Messages.
-    pub count: u64,
-    /// 1 / median log-time interval, Hz.
-    pub rate_hz: Option<f64>,
-    /// First to last message, s.
-    pub duration_s: f64,
-    /// JointState joint names (of the first message).
-    pub joint_names: Option<Vec<String>>,
-}
-
 /// Lists every topic of a ROS recording.
 pub fn inspect_bag(
     input: &Path,
     reader: mtdata_ingest::ros::ReaderChoice,
-) -> Result<Vec<TopicRow>> {
-    Ok(mtdata_ingest::ros::inspect(input, reader)?
-        .into_iter()
-        .map(|t| TopicRow {
-            topic: t.topic,
-            msgtype: t.msgtype,
-            count: t.count,
-            rate_hz: t.rate_hz,
-            duration_s: t.duration_s,
-            joint_names: t.joint_names,
-        })
-        .collect())
+) -> Result<Vec<mtdata_ingest::ros::TopicInfo>> {
+    Ok(mtdata_ingest::ros::inspect(input, reader)?)
 }

@@ -3,9 +3,9 @@
 
 use nalgebra::DMatrix;
 
-use crate::eval::model_input;
 use crate::checkpoint::Model;
 use crate::error::{Error, Result};
+use crate::eval::model_input;
 use crate::masks::{Feed, Masks, SlowStart};
 
 /// What to generate.

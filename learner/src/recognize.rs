@@ -11,10 +11,10 @@
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use crate::eval::model_input;
 use crate::checkpoint::Model;
 use crate::data::SequenceData;
 use crate::error::{Error, Result};
+use crate::eval::model_input;
 use crate::masks::{Feed, Masks, SlowStart};
 
 /// Settings of one recognition.

@@ -181,8 +181,8 @@ pub struct Request {
     pub string_topics: Vec<String>,
 }
 
-/// One topic of a bag, for `mtdata inspect`.
-#[derive(Debug, Clone, PartialEq)]
+/// One topic of a bag, for `mtdata inspect` (and its `--json`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct TopicInfo {
     /// The topic.
     pub topic: String,
