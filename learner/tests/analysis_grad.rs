@@ -5,8 +5,9 @@
 //! and the gradient with respect to a given slow start p, which is all
 //! recognition descends on.
 //!
-//! Same measure as `gradcheck.rs`: relative error |a - n| / max(|a| + |n|,
-//! 1e-8) against the fourth-order central difference with h = 1e-3.
+//! The measure of `gradcheck.rs` without its round-off allowance: relative
+//! error |a - n| / max(|a| + |n|, 1e-8) against the fourth-order central
+//! difference with h = 1e-3.
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
 mod common;
