@@ -313,7 +313,9 @@ impl<T: Float> Network<T> {
 
 /// Preallocated buffers of one forward/backward pass: activations of all
 /// steps (column `k` holds step `k - 1`; column 0 the initial state) and
-/// the backward sweep's per-step gradients, so a GD step allocates nothing.
+/// the backward sweep's per-step gradients, so the time loops allocate
+/// nothing. (Once per backward pass, the weight-gradient job list is a few
+/// small vectors, and a threaded pass spawns its threads.)
 #[derive(Debug, Clone)]
 pub struct Workspace<T> {
     pub(crate) max_steps: usize,
