@@ -347,6 +347,40 @@ fn out_of_order_stamps_lenient_are_reordered_and_reported() {
     );
 }
 
+/// Failure 2 of issue 14: a real iCub dump whose `rightArm` port has 4 pairs
+/// of consecutive lines with the same stamp was refused without `--lenient`.
+#[test]
+fn equal_stamps_keep_the_last_sample_and_are_counted_without_a_flag() {
+    let s = Session::new();
+    let width = Session::width("right_arm");
+    for k in [10, 30, 50, 70] {
+        // Sample k + 1 repeats the stamp of sample k, with its own values.
+        let line = format!(
+            "{} {} {}",
+            k + 1,
+            stamp_of(k),
+            values_of(k + 1, width).join(" ")
+        );
+        s.set_line("right_arm", k + 2, &line);
+    }
+    let stdout = s.assert_ingests(&[]);
+    assert!(
+        stdout.contains(
+            "/icub/right_arm/state:o: 96 samples, 16 values; 4 samples dropped for repeated stamps"
+        ),
+        "{stdout}"
+    );
+    // The count is in the summary JSON, which is what mtdata.sources holds.
+    let json = s.assert_ingests(&["--json"]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let streams = v["inputs"][0]["streams"].as_array().unwrap();
+    let right = streams
+        .iter()
+        .find(|st| st["group"] == "right_arm")
+        .unwrap();
+    assert_eq!(right["duplicates_dropped"], 4, "{right}");
+}
+
 #[test]
 fn cut_off_last_line_is_skipped_and_reported() {
     let s = Session::new();

@@ -37,8 +37,8 @@ pub enum Problem {
     /// A `(` group that is never closed, or nested groups in the positions group.
     #[error("unbalanced or nested parentheses in the payload")]
     Parens,
-    /// A stamp not after the one before it.
-    #[error("stamp {stamp_s} is not after the previous stamp {prev_s} (use --lenient to reorder)")]
+    /// A stamp before the one before it (equal stamps are allowed).
+    #[error("stamp {stamp_s} is before the previous stamp {prev_s} (use --lenient to reorder)")]
     OutOfOrder {
         /// This line's stamp, seconds.
         stamp_s: String,

@@ -291,10 +291,14 @@ fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> 
         if let Some(line) = st.truncated_tail {
             notes.push(format!("cut-off last line {line} skipped"));
         }
-        if st.reordered + st.duplicates_dropped > 0 {
-            notes.push(format!(
-                "{} reordered, {} duplicate stamps dropped",
-                st.reordered, st.duplicates_dropped
+        if st.reordered > 0 {
+            notes.push(format!("{} reordered", st.reordered));
+        }
+        if st.duplicates_dropped > 0 {
+            notes.push(plural(
+                st.duplicates_dropped,
+                "sample dropped for a repeated stamp (the last is kept)",
+                "samples dropped for repeated stamps (the last of each is kept)",
             ));
         }
         let notes = if notes.is_empty() {

@@ -74,7 +74,9 @@ pub struct ParseReport {
     pub skipped: Vec<(usize, Problem)>,
     /// Samples moved to restore stamp order (lenient mode).
     pub reordered: usize,
-    /// Samples dropped for repeating the stamp of the sample before (lenient mode).
+    /// Samples dropped because a later sample has the same stamp: of a run of
+    /// equal stamps (a device that published twice within the stamp's
+    /// resolution) the last sample is kept.
     pub duplicates_dropped: usize,
     /// Places where `seq` does not follow its predecessor (dropped packets, restarts).
     pub seq_jumps: usize,
@@ -395,9 +397,11 @@ impl Builder {
         } else {
             None
         };
+        // Equal stamps are normal in real dumps and are resolved in
+        // `finish`; only a stamp that goes backwards is an error.
         if check_order
             && let Some(&prev) = self.stamp_ns.last()
-            && stamp <= prev
+            && stamp < prev
         {
             return Err((
                 stamp_tok.0,
@@ -551,21 +555,21 @@ impl Builder {
         }
     }
 
-    /// Lenient mode only: stable sort by stamp, then drop repeated stamps
-    /// (keeping the first), counting both.
+    /// Stable sort by stamp (a no-op unless lenient mode let a stamp go
+    /// backwards), then keep the last sample of each run of equal stamps,
+    /// counting both.
     fn restore_order(&mut self, report: &mut ParseReport) {
         let mut order: Vec<usize> = (0..self.stamp_ns.len()).collect();
         order.sort_by_key(|&i| self.stamp_ns[i]);
         report.reordered = order.iter().enumerate().filter(|(k, i)| k != *i).count();
         let mut keep: Vec<usize> = Vec::with_capacity(order.len());
         for i in order {
-            if keep
-                .last()
-                .is_some_and(|&last| self.stamp_ns[last] == self.stamp_ns[i])
-            {
-                report.duplicates_dropped += 1;
-            } else {
-                keep.push(i);
+            match keep.last_mut() {
+                Some(last) if self.stamp_ns[*last] == self.stamp_ns[i] => {
+                    *last = i;
+                    report.duplicates_dropped += 1;
+                }
+                _ => keep.push(i),
             }
         }
         let pick = |v: &[i64]| keep.iter().map(|&i| v[i]).collect::<Vec<_>>();

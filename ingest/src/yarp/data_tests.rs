@@ -180,16 +180,30 @@ fn out_of_order_stamps_fail_or_are_reordered() {
     let err = strict(text).unwrap_err();
     assert_eq!((err.line, err.column), (3, 3));
     assert!(matches!(err.problem, Problem::OutOfOrder { .. }));
+    // Sorted: seq 1, 3, 2, 4, 5; seq 2 and 4 share 10.02, and the later one
+    // (4, value 9.0) is kept.
     let log = lenient(text);
-    assert_eq!(log.seq, vec![1, 3, 2, 5]);
-    assert_eq!(numbers(&log).1, &[1.0, 2.0, 3.0, 4.0]);
+    assert_eq!(log.seq, vec![1, 3, 4, 5]);
+    assert_eq!(numbers(&log).1, &[1.0, 2.0, 9.0, 4.0]);
     assert_eq!(log.report.duplicates_dropped, 1);
     assert!(log.report.reordered > 0);
 }
 
 #[test]
-fn repeated_stamp_is_out_of_order_when_strict() {
-    let err = strict("1 10.000000 1.0\n2 10.000000 1.0\n").unwrap_err();
+fn repeated_stamps_keep_the_last_sample_without_lenient() {
+    // Two runs of equal stamps (2 and 3 samples): the last of each is kept.
+    let text = "1 10.000000 1.0\n2 10.000000 2.0\n3 10.010000 3.0\n4 10.010000 4.0\n\
+                5 10.010000 5.0\n6 10.020000 6.0\n";
+    let log = strict(text).unwrap();
+    assert_eq!(log.seq, vec![2, 5, 6]);
+    assert_eq!(numbers(&log).1, &[2.0, 5.0, 6.0]);
+    assert_eq!(log.report.duplicates_dropped, 3);
+    assert_eq!(log.report.reordered, 0);
+}
+
+#[test]
+fn a_stamp_that_goes_back_is_an_error_when_strict() {
+    let err = strict("1 10.010000 1.0\n2 10.000000 1.0\n").unwrap_err();
     assert!(matches!(err.problem, Problem::OutOfOrder { .. }));
 }
 
