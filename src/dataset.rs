@@ -104,40 +104,27 @@ impl Dataset {
         DataFrame::new_infer_height(columns)
     }
 
-    /// Writes the dataset atomically: to a temporary file beside `path`,
-    /// renamed over it only when complete, so a failure leaves no partial
-    /// file and an existing one untouched.
+    /// Writes the dataset atomically (see `mtdata_output::AtomicFile`): a
+    /// failure or a kill leaves no partial file and an existing one untouched.
     pub fn write(&self, path: &Path) -> Result<()> {
+        let mut file = mtdata_output::AtomicFile::create(path)?;
+        self.write_to(&mut file, path)?;
+        file.commit()?;
+        Ok(())
+    }
+
+    /// Writes the dataset's Parquet bytes to `out` (`path` names errors).
+    pub fn write_to(&self, out: &mut impl std::io::Write, path: &Path) -> Result<()> {
         let fail = |message: String| Error::Dataset {
             path: path.to_path_buf(),
             message,
         };
         let mut frame = self.to_frame().map_err(|e| fail(e.to_string()))?;
-        let dir = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        let mut tmp = tempfile::Builder::new()
-            .prefix(".mtdata-")
-            .suffix(".parquet.tmp")
-            .tempfile_in(dir)
-            .map_err(|error| Error::Io {
-                path: dir.to_path_buf(),
-                error,
-            })?;
         let metadata = KeyValueMetadata::from_static(self.metadata.clone());
-        ParquetWriter::new(&mut tmp)
+        ParquetWriter::new(out)
             .with_key_value_metadata(Some(metadata))
             .finish(&mut frame)
             .map_err(|e| fail(e.to_string()))?;
-        tmp.flush().map_err(|error| Error::Io {
-            path: path.to_path_buf(),
-            error,
-        })?;
-        tmp.persist(path).map_err(|e| Error::Io {
-            path: path.to_path_buf(),
-            error: e.error,
-        })?;
         Ok(())
     }
 

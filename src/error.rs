@@ -24,6 +24,9 @@ pub enum Error {
     /// A recording that cannot be parsed.
     #[error(transparent)]
     Ingest(#[from] mtdata_ingest::Error),
+    /// An output that is refused or cannot be written.
+    #[error(transparent)]
+    Output(#[from] mtdata_output::Error),
     /// A vocab file that cannot be read.
     #[error(transparent)]
     Vocab(Box<mtdata_vocab::Error>),

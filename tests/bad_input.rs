@@ -237,7 +237,7 @@ fn assert_no_temp_files(dir: &Path) {
     let stray: Vec<String> = fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with(".mtdata-"))
+        .filter(|n| n.contains(".mtdata-"))
         .collect();
     assert!(
         stray.is_empty(),
@@ -371,7 +371,7 @@ fn equal_stamps_keep_the_last_sample_and_are_counted_without_a_flag() {
         "{stdout}"
     );
     // The count is in the summary JSON, which is what mtdata.sources holds.
-    let json = s.assert_ingests(&["--json"]);
+    let json = s.assert_ingests(&["--json", "--force"]);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     let streams = v["inputs"][0]["streams"].as_array().unwrap();
     let right = streams
@@ -606,7 +606,8 @@ fn failed_run_leaves_previous_output_untouched() {
     let before = fs::read(&s.out).unwrap();
     let line = format!("49 {} 1.0 abc 3.0", stamp_of(49));
     s.set_line("torso", 50, &line);
-    let output = s.ingest(&[]);
+    // With --force, since the output exists: a failed run must still keep it.
+    let output = s.ingest(&["--force"]);
     assert_error(&output, &[&display(&s.data_log("torso")), "line 50", "abc"]);
     assert_eq!(
         fs::read(&s.out).unwrap(),

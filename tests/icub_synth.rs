@@ -254,7 +254,10 @@ fn bad_requests_are_clear_errors_that_write_nothing() {
         "{err}"
     );
     assert!(!d.join("x").exists());
+    // An existing folder with something in it is refused without --force
+    // (an empty one counts as absent), and nothing is left behind.
     fs::create_dir(d.join("y")).unwrap();
+    fs::write(d.join("y/notes.txt"), "mine").unwrap();
     let out = mtdata(
         &[
             "synth",
@@ -269,12 +272,16 @@ fn bad_requests_are_clear_errors_that_write_nothing() {
         d,
     );
     let err = String::from_utf8(out.stderr).unwrap();
-    assert!(err.contains("already exists; pass --force"), "{err}");
+    assert!(
+        err.contains("already exists; replace it with --force"),
+        "{err}"
+    );
     assert_eq!(
         fs::read_dir(d).unwrap().count(),
         1,
         "something was left behind"
     );
+    assert_eq!(fs::read_dir(d.join("y")).unwrap().count(), 1);
 }
 
 #[test]

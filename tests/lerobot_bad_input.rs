@@ -85,10 +85,16 @@ fn an_existing_target_is_refused_and_untouched() {
     std::fs::create_dir(&lr).unwrap();
     std::fs::write(lr.join("mine.txt"), "keep me").unwrap();
     let err = export_fails(&d, &lr, &[]);
-    assert!(err.contains("already exists; pass --force"), "{err}");
+    assert!(
+        err.contains("already exists; replace it with --force"),
+        "{err}"
+    );
     // --force replaces only a LeRobot folder, never this one.
     let err = export_fails(&d, &lr, &["--force"]);
-    assert!(err.contains("not a LeRobot dataset folder"), "{err}");
+    assert!(
+        err.contains("holds `mine.txt` that this command did not write"),
+        "{err}"
+    );
     assert_eq!(entries(&lr), ["mine.txt"]);
     assert_eq!(entries(tmp.path()), ["d.parquet", "lr"]);
 }

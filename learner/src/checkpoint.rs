@@ -9,7 +9,6 @@
 //! `{channel, offset, scale}`, `model = (data - offset) * scale`).
 
 use std::collections::HashMap;
-use std::io::Write;
 use std::path::Path;
 
 use safetensors::{Dtype, SafeTensors, tensor::TensorView};
@@ -74,24 +73,26 @@ fn bad(path: &Path, message: String) -> Error {
     }
 }
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it over
-/// `path`, so a reader (or a Ctrl-C) never sees a half-written file.
+/// Writes `bytes` to `path` atomically through `mtdata_output` (temporary
+/// file beside it, fsync, rename), so a reader, a Ctrl-C or a kill never
+/// leaves a half-written file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let io = |action, error| Error::Io {
-        action,
-        error,
-        path: path.to_path_buf(),
-    };
-    let mut tmp =
-        tempfile::NamedTempFile::new_in(dir).map_err(|e| io("create a temporary file for", e))?;
-    tmp.write_all(bytes).map_err(|e| io("write", e))?;
-    tmp.as_file().sync_all().map_err(|e| io("sync", e))?;
-    tmp.persist(path).map_err(|e| io("replace", e.error))?;
-    Ok(())
+    mtdata_output::write_atomic(path, bytes).map_err(|e| match e {
+        mtdata_output::Error::Io {
+            action,
+            error,
+            path,
+        } => Error::Io {
+            action,
+            error,
+            path,
+        },
+        other => Error::Io {
+            action: "write",
+            error: std::io::Error::other(other.to_string()),
+            path: path.to_path_buf(),
+        },
+    })
 }
 
 fn read(path: &Path) -> Result<Vec<u8>> {

@@ -31,7 +31,7 @@
 
 mod atomic;
 mod error;
-mod target;
+pub mod target;
 
 pub use atomic::{AtomicDir, AtomicFile, TEMP_SUFFIX, temp_path, write_atomic};
 pub use error::{Error, Result};

@@ -41,9 +41,9 @@ impl Checked {
     }
 }
 
-/// Files whose presence marks a folder as a recording: a yarp port folder, a
-/// ROS 2 bag folder.
-const RECORDING_MARKERS: [&str; 3] = ["info.log", "data.log", "metadata.yaml"];
+/// Files whose presence marks a folder as a recording, which an output may not
+/// lie inside: a yarp port folder, a ROS 2 bag folder, a LeRobot dataset.
+const RECORDING_MARKERS: [&str; 4] = ["info.log", "data.log", "metadata.yaml", "meta/info.json"];
 
 impl Target {
     /// A file output.

@@ -47,7 +47,7 @@ impl RunSource {
     pub fn save(&self, run: &Path) -> Result<()> {
         let path = run.join(FILE);
         let text = serde_json::to_string_pretty(self).unwrap_or_default();
-        std::fs::write(&path, text).map_err(|error| Error::Io { path, error })
+        Ok(mtdata_output::write_atomic(&path, text.as_bytes())?)
     }
 
     /// Reads `RUN/source.json`; `Ok(None)` when the run has none.

@@ -8,6 +8,7 @@ use mtdata::learn::train_data_for;
 use mtdata_learner::{Model, Pca, TrainData, activity};
 use nalgebra::DMatrix;
 
+use super::outputs::{self, Force};
 use super::run_dir::RunFiles;
 
 /// Export a run's context activity on a dataset, step by step, with principal components.
@@ -41,6 +42,8 @@ pub struct Args {
     /// The Parquet file to write.
     #[arg(short, long, value_name = "OUT.parquet")]
     output: PathBuf,
+    #[command(flatten)]
+    force: Force,
 }
 
 fn stack(blocks: &[&DMatrix<f64>]) -> DMatrix<f64> {
@@ -59,6 +62,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.components == 0 {
         bail!("--components must be at least 1");
     }
+    let output = outputs::parquet(&args.output, &[&args.run, &args.dataset], args.force)?;
     let model = Model::load(&RunFiles::new(&args.run).model)?;
     let dataset = Dataset::read(&args.dataset)?;
     let mut data = train_data_for(&dataset, &args.dataset, &model.channels)?;
@@ -140,7 +144,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         sequences,
         metadata,
     }
-    .write(&args.output)?;
+    .write(&output)?;
     let pct = |p: &Pca| {
         p.explained_variance_ratio
             .iter()

@@ -7,6 +7,7 @@ use mtdata::dataset::Dataset;
 use mtdata::learn::{predictions_dataset, train_data_for};
 use mtdata_learner::{Model, evaluate};
 
+use super::outputs::{self, Force};
 use super::run_dir::RunFiles;
 
 /// Report per-sequence RMSE of a trained run on a dataset, in open loop (alpha = 0: the
@@ -32,9 +33,16 @@ pub struct Args {
     /// Also write the predictions at the trained alpha, in data units, as a dataset.
     #[arg(long, value_name = "OUT.parquet")]
     predictions: Option<PathBuf>,
+    #[command(flatten)]
+    force: Force,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let predictions = args
+        .predictions
+        .as_deref()
+        .map(|out| outputs::parquet(out, &[&args.run, &args.dataset], args.force))
+        .transpose()?;
     let files = RunFiles::new(&args.run);
     let model = Model::load(&files.model)?;
     let dataset = Dataset::read(&args.dataset)?;
@@ -42,7 +50,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let trained = evaluate(&model, &data, model.alpha)?;
     let open = evaluate(&model, &data, 0.0)?;
     let kind = model.network.spec().kind.as_str();
-    if let Some(out) = &args.predictions {
+    if let Some(out) = &predictions {
         let mut metadata = vec![
             ("mtdata.version".to_owned(), mtdata::VERSION.to_owned()),
             (

@@ -7,6 +7,8 @@ use anyhow::anyhow;
 use mtdata::dataset::Dataset;
 use mtdata::lerobot::{self, ActionSpec, ExportOptions};
 
+use super::outputs::{self, Force};
+
 /// Export a dataset to another format
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -28,7 +30,8 @@ enum Format {
 /// as the `lerobot` package does; load it with LeRobotDataset("local/x", root=DIR).
 ///
 /// The folder is written beside DIR under a temporary name and renamed into place when
-/// complete. An existing DIR is refused unless --force (which replaces only a LeRobot folder).
+/// complete. An existing DIR is refused unless --force, which replaces only a folder that holds
+/// nothing but a LeRobot dataset (meta/, data/, videos/, images/, README.md).
 ///
 /// Example: mtdata export lerobot x.parquet -o lr/ --robot-type icub
 #[derive(Debug, clap::Args)]
@@ -53,9 +56,8 @@ struct LerobotArgs {
     /// Frames per second (default: the dataset's rate); steps must be 1/fps apart.
     #[arg(long, value_name = "F")]
     fps: Option<f64>,
-    /// Replace DIR if it is an earlier LeRobot export.
-    #[arg(long)]
-    force: bool,
+    #[command(flatten)]
+    force: Force,
     /// Data files per chunk folder.
     #[arg(long, value_name = "N", default_value_t = 1000)]
     chunks_size: usize,
@@ -88,22 +90,28 @@ fn action(text: &str) -> ActionSpec {
 }
 
 fn run_lerobot(args: LerobotArgs) -> anyhow::Result<()> {
+    let output = outputs::dir(
+        &args.output,
+        lerobot::is_export_entry,
+        &[&args.dataset],
+        args.force,
+    )?;
     let dataset = Dataset::read(&args.dataset)?;
     let options = ExportOptions {
         state_groups: args.state,
         action: action(&args.action),
         robot_type: args.robot_type,
         fps: args.fps,
-        force: args.force,
+        force: args.force.force,
         chunks_size: args.chunks_size,
         data_files_size_in_mb: args.data_files_size_mb,
     };
-    let summary = lerobot::export(&dataset, &args.output, &options).map_err(|e| {
+    let summary = lerobot::export(&dataset, &output, &options).map_err(|e| {
         // Errors about the dataset's content name the dataset; those about
         // the target already end with its path.
         use lerobot::Error as E;
         match e {
-            E::Io { .. } | E::Exists { .. } | E::NotAnExport { .. } | E::Parquet { .. } => {
+            E::Io { .. } | E::Output(_) | E::Parquet { .. } => {
                 anyhow!(e)
             }
             e => anyhow!("{e}: {}", args.dataset.display()),

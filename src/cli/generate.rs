@@ -9,6 +9,7 @@ use mtdata::dataset::{Dataset, Sequence};
 use mtdata::learn::train_data_for;
 use mtdata_learner::{GenerateRequest, Model, generate};
 
+use super::outputs::{self, Force};
 use super::run_dir::RunFiles;
 
 /// Generate a trajectory in closed loop from a training sequence's learned slow state
@@ -49,6 +50,8 @@ pub struct Args {
     /// The Parquet file to write.
     #[arg(short, long, value_name = "OUT.parquet")]
     output: PathBuf,
+    #[command(flatten)]
+    force: Force,
 }
 
 /// The dataset given, or the run's training dataset.
@@ -60,13 +63,14 @@ pub fn source_dataset(run: &Path, given: Option<&Path>) -> anyhow::Result<Option
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let model = Model::load(&RunFiles::new(&args.run).model)?;
     let Some(path) = source_dataset(&args.run, args.dataset.as_deref())? else {
         bail!(
             "{} has no source.json naming its training dataset; give it with --dataset",
             args.run.display()
         );
     };
+    let output = outputs::parquet(&args.output, &[&args.run, &path], args.force)?;
+    let model = Model::load(&RunFiles::new(&args.run).model)?;
     let dataset = Dataset::read(&path)?;
     let data = train_data_for(&dataset, &path, &model.channels)?;
     let Some(row) = model.sequences.iter().position(|s| *s == args.sequence) else {
@@ -162,7 +166,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         sequences: vec![sequence],
         metadata,
     }
-    .write(&args.output)?;
+    .write(&output)?;
     println!(
         "wrote {}: {} frames of `{}` from its learned slow state, alpha {}{}",
         args.output.display(),

@@ -6,6 +6,8 @@ use std::path::PathBuf;
 use mtdata::lerobot;
 use mtdata_vocab::Vocab;
 
+use super::outputs::{self, Force};
+
 /// Import a dataset from another format
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -40,16 +42,21 @@ struct LerobotArgs {
     /// A vocab TOML file that encodes the tasks (default: the shipped Table III).
     #[arg(long, value_name = "FILE")]
     vocab: Option<PathBuf>,
+    #[command(flatten)]
+    force: Force,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let Format::Lerobot(args) = args.format;
+    let mut inputs = vec![args.input.as_path()];
+    inputs.extend(args.vocab.as_deref());
+    let output = outputs::parquet(&args.output, &inputs, args.force)?;
     let vocab = match &args.vocab {
         Some(path) => Some(Vocab::load(path)?),
         None => None,
     };
     let summary = lerobot::import(&args.input, vocab)?;
-    summary.dataset.write(&args.output)?;
+    summary.dataset.write(&output)?;
     for (task, why) in &summary.unparsed {
         eprintln!("note: task \"{task}\" does not encode ({why}); no command columns written");
     }

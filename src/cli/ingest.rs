@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use mtdata::command::{Manifest, command_for};
@@ -13,6 +13,8 @@ use mtdata::layout::Layout;
 use mtdata_ingest::yarp::ParseOptions;
 use mtdata_vocab::Vocab;
 use mtdata_vocab::encoder::{Encoder, EncoderChoice};
+
+use super::outputs::{self, Force};
 
 /// Convert recordings (iCub yarpdatadumper session folders, ROS bags) into one
 /// aligned, fixed-rate Parquet dataset: one sequence per input, split at gaps.
@@ -34,9 +36,12 @@ pub struct Args {
     /// Session folders to convert (one sequence each, before gap splits).
     #[arg(required = true, value_name = "INPUT")]
     inputs: Vec<PathBuf>,
-    /// The Parquet file to write (replaced only when the whole run succeeds).
+    /// The Parquet file to write (written beside it and renamed into place only when the
+    /// whole run succeeds). It may not be an input nor lie inside an input's port folder.
     #[arg(short, long, value_name = "OUT.parquet")]
     output: PathBuf,
+    #[command(flatten)]
+    force: Force,
     /// A shipped layout name (icub43) or a layout TOML file.
     #[arg(long, default_value = "icub43", value_name = "NAME|FILE")]
     layout: String,
@@ -77,7 +82,8 @@ pub struct Args {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     json: bool,
-    /// Also write a LeRobot v3.0 dataset folder (robot type icub; refused if DIR exists).
+    /// Also write a LeRobot v3.0 dataset folder (robot type icub; an existing one is
+    /// replaced only with --force).
     /// See `mtdata export lerobot --help` for what it holds.
     #[arg(long, value_name = "DIR")]
     lerobot: Option<PathBuf>,
@@ -103,6 +109,20 @@ enum OnGapArg {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    // The outputs are checked against every input before anything is read.
+    let mut inputs: Vec<&Path> = args.inputs.iter().map(PathBuf::as_path).collect();
+    inputs.extend(args.manifest.as_deref());
+    inputs.extend(args.vocab.as_deref());
+    inputs.push(Path::new(&args.layout));
+    if let Some((_, path)) = args.encoder.split_once(':') {
+        inputs.push(Path::new(path));
+    }
+    let output = outputs::parquet(&args.output, &inputs, args.force)?;
+    let lerobot_dir = args
+        .lerobot
+        .as_deref()
+        .map(|dir| outputs::dir(dir, mtdata::lerobot::is_export_entry, &inputs, args.force))
+        .transpose()?;
     let vocab = Vocab::load_or_table3(args.vocab.as_deref())?;
     let choice: EncoderChoice = args.encoder.parse()?;
     let encoder = choice.build(vocab)?;
@@ -110,12 +130,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let rate_hz = args.rate_hz.unwrap_or(layout.rate_hz);
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         bail!("--rate-hz must be a positive number of steps per second, found {rate_hz}");
-    }
-    if args.output.is_dir() {
-        bail!(
-            "the output is a folder; give a file name such as out.parquet: {}",
-            args.output.display()
-        );
     }
     let manifest = args.manifest.as_deref().map(Manifest::load).transpose()?;
     let options = IngestOptions {
@@ -180,24 +194,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         sequences,
         metadata: metadata(&layout, rate_hz, encoder.as_ref(), &summaries)?,
     };
-    // The export checks more (NaN, joint channels, steady steps), so it goes
-    // first: when it fails, nothing has been written.
-    let exported = match &args.lerobot {
+    // Both outputs are built under temporary names and published at the end
+    // (the dataset first), so a failure or a kill leaves neither half-written.
+    let mut file = mtdata_output::AtomicFile::create(&output)?;
+    dataset.write_to(&mut file, &output)?;
+    let exported = match &lerobot_dir {
         Some(dir) => {
             let options = mtdata::lerobot::ExportOptions {
                 robot_type: Some("icub".into()),
+                force: args.force.force,
                 ..Default::default()
             };
-            Some(mtdata::lerobot::export(&dataset, dir, &options)?)
+            Some(mtdata::lerobot::export_staged(&dataset, dir, &options)?)
         }
         None => None,
     };
-    if let Err(err) = dataset.write(&args.output) {
-        if let Some(dir) = &args.lerobot {
-            let _ = std::fs::remove_dir_all(dir);
+    file.commit()?;
+    let exported = match exported {
+        Some((staged, summary)) => {
+            staged.commit()?;
+            Some(summary)
         }
-        return Err(err.into());
-    }
+        None => None,
+    };
     if let Some(s) = &exported {
         eprintln!(
             "wrote {}: LeRobot v3.0, {} episodes, {} frames",

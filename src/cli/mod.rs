@@ -12,6 +12,7 @@ mod import;
 mod ingest;
 mod inspect;
 mod model_args;
+mod outputs;
 mod plot;
 mod recognize;
 mod run_dir;

@@ -1,11 +1,12 @@
 //! `mtdata plot`: the paper's figures for a run, as PNG and SVG.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use mtdata::dataset::Dataset;
 use mtdata::plot::run::{PlotInput, plot_run};
 
 use super::generate::source_dataset;
+use super::outputs::{self, Force};
 
 /// Draw a run's figures into a folder, each as NAME.png and NAME.svg.
 ///
@@ -35,13 +36,23 @@ pub struct Args {
     /// Title prefix (default: the model kind).
     #[arg(long)]
     title: Option<String>,
-    /// The folder to write.
+    /// The folder to write (built beside it and renamed into place when complete).
     #[arg(short, long, value_name = "DIR")]
     output: PathBuf,
+    #[command(flatten)]
+    force: Force,
+}
+
+/// What `plot` writes: pictures only, so --force never replaces other files.
+fn is_plot(entry: &Path) -> bool {
+    entry.is_file() && entry.extension().is_some_and(|e| e == "png" || e == "svg")
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let path = source_dataset(&args.run, args.dataset.as_deref())?;
+    let mut inputs = vec![args.run.as_path()];
+    inputs.extend(path.as_deref());
+    let output = outputs::dir(&args.output, is_plot, &inputs, args.force)?;
     let dataset = path.as_deref().map(Dataset::read).transpose()?;
     let model = mtdata_learner::Model::load(&args.run.join("model.safetensors"))?;
     let title = args
@@ -53,7 +64,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         sequence: args.sequence.as_deref(),
         title: &title,
     };
-    let files = plot_run(&input, &args.output)?;
+    let tmp = mtdata_output::AtomicDir::create(&output)?;
+    let files = plot_run(&input, tmp.path())?;
+    tmp.commit()?;
+    let files: Vec<PathBuf> = files
+        .iter()
+        .filter_map(|f| f.file_name())
+        .map(|name| args.output.join(name))
+        .collect();
     println!("wrote {} files to {}", files.len(), args.output.display());
     for f in files
         .iter()

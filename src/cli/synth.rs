@@ -2,8 +2,10 @@
 
 use std::path::PathBuf;
 
-use mtdata::icub_synth::{Format, SynthOptions, plan, write_sessions};
+use mtdata::icub_synth::{Format, SynthOptions, is_synth_entry, plan, write_sessions};
 use mtdata_vocab::Vocab;
+
+use super::outputs::{self, Force};
 
 /// Write synthetic data: the paper's Case 1 as a dataset, or iCub demonstrations as
 /// yarpdatadumper sessions.
@@ -33,6 +35,8 @@ struct Case1Args {
     /// The Parquet file to write.
     #[arg(short, long, value_name = "OUT.parquet")]
     output: PathBuf,
+    #[command(flatten)]
+    force: Force,
 }
 
 /// Synthetic iCub demonstrations (SYNTHETIC, not recordings): one yarpdatadumper session
@@ -51,7 +55,7 @@ struct Case1Args {
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 struct IcubArgs {
-    /// The folder to write (refused if it exists, unless --force).
+    /// The folder to write (refused if it exists and is not empty, unless --force).
     #[arg(short, long, value_name = "DIR")]
     output: PathBuf,
     /// Verbs, comma-separated, or all.
@@ -72,9 +76,8 @@ struct IcubArgs {
     /// A vocab TOML file giving the verbs and nouns (default: the shipped Table III).
     #[arg(long, value_name = "FILE")]
     vocab: Option<PathBuf>,
-    /// Replace DIR if it exists.
-    #[arg(long)]
-    force: bool,
+    #[command(flatten)]
+    force: Force,
     /// yarp: yarpdatadumper session folders (ingest with the icub43 layout);
     /// ros2-mcap: one ROS 2 .mcap per demonstration with a sensor_msgs/JointState topic per
     /// part and the command on /command; ros1: the same as one ROS1 .bag per demonstration
@@ -99,8 +102,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 fn case1(args: Case1Args) -> anyhow::Result<()> {
+    let output = outputs::parquet(&args.output, &[], args.force)?;
     let dataset = mtdata::learn::case1_dataset();
-    dataset.write(&args.output)?;
+    dataset.write(&output)?;
     let rows: usize = dataset.sequences.iter().map(|s| s.len()).sum();
     println!(
         "wrote {}: case1, {} sequences, {rows} rows, channels {}",
@@ -116,6 +120,8 @@ fn list(text: &str) -> Option<Vec<String>> {
 }
 
 fn icub(args: IcubArgs) -> anyhow::Result<()> {
+    let inputs: Vec<&std::path::Path> = args.vocab.as_deref().into_iter().collect();
+    let output = outputs::dir(&args.output, is_synth_entry, &inputs, args.force)?;
     let vocab = Vocab::load_or_table3(args.vocab.as_deref())?;
     let options = SynthOptions {
         verbs: list(&args.verbs),
@@ -132,7 +138,7 @@ fn icub(args: IcubArgs) -> anyhow::Result<()> {
         FormatArg::Ros2Mcap => Format::Ros2Mcap,
         FormatArg::Ros1 => Format::Ros1,
     };
-    write_sessions(&args.output, &demos, format, args.force)?;
+    write_sessions(&output, &demos, format, args.force.force)?;
     bar.finish_and_clear();
     let seconds: f64 = demos.iter().map(|d| d.duration_us as f64 * 1e-6).sum();
     println!(

@@ -23,7 +23,7 @@ use mtdata_vocab::{Kind, Vocab};
 use crate::error::{Error, Result};
 use crate::samples::{mix, noise};
 
-pub use write::{Format, write_sessions};
+pub use write::{Format, is_synth_entry, write_sessions};
 
 /// What to generate.
 #[derive(Debug, Clone)]

@@ -103,30 +103,21 @@ pub enum Format {
     Ros1,
 }
 
-/// Writes every demonstration under `dir` (which must not exist unless
-/// `force`), with a `demos.csv` index of what each session shows.
+/// Writes every demonstration under `dir`, with a `demos.csv` index of what
+/// each session shows. The folder is built as `DIR.mtdata-tmp` and renamed
+/// into place when complete. An existing, non-empty `dir` is refused unless
+/// `force`, and even then only when it holds nothing but what this writes
+/// (see [`is_synth_entry`]).
 pub fn write_sessions(dir: &Path, demos: &[Demo], format: Format, force: bool) -> Result<()> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |error| Error::Io { path, error }
     };
-    if dir.exists() && !force {
-        return Err(Error::Synth {
-            problem: format!(
-                "{} already exists; pass --force to replace it, or pick another -o",
-                dir.display()
-            ),
-        });
-    }
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    std::fs::create_dir_all(parent).map_err(io(parent))?;
-    let tmp = tempfile::Builder::new()
-        .prefix(".mtdata-synth-")
-        .tempdir_in(parent)
-        .map_err(io(parent))?;
+    let dir = mtdata_output::Target::dir(dir, is_synth_entry)
+        .check(&[], force)?
+        .path()
+        .to_path_buf();
+    let tmp = mtdata_output::AtomicDir::create(&dir)?;
     let mut index =
         String::from("session,verb,noun,location,repeat,azimuth_deg,arm,duration_s,command\n");
     match format {
@@ -155,12 +146,18 @@ pub fn write_sessions(dir: &Path, demos: &[Demo], format: Format, force: bool) -
     }
     let csv = tmp.path().join("demos.csv");
     std::fs::write(&csv, index).map_err(io(&csv))?;
-    if dir.exists() {
-        std::fs::remove_dir_all(dir).map_err(io(dir))?;
-    }
-    let kept = tmp.keep();
-    std::fs::rename(&kept, dir).map_err(io(dir))?;
+    tmp.commit()?;
     Ok(())
+}
+
+/// The entries `synth icub` writes: `demos.csv`, session folders (with a
+/// `command.txt`), `.mcap` files and `.bag` files.
+pub fn is_synth_entry(entry: &Path) -> bool {
+    let name = entry.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    name == "demos.csv"
+        || name.ends_with(".mcap")
+        || name.ends_with(".bag")
+        || entry.join("command.txt").is_file()
 }
 
 fn write_session(root: &Path, demo: &Demo, start_us: u64) -> Result<()> {

@@ -33,10 +33,24 @@ pub struct ExportSummary {
 
 /// Exports `dataset` as a LeRobot v3.0 dataset in the folder `dir`.
 ///
-/// Nothing is written at `dir` unless the whole export succeeds; an existing
-/// `dir` is refused unless `options.force`, and even then only when it is a
-/// LeRobot dataset folder (it has `meta/info.json`) or empty.
+/// Nothing is written at `dir` unless the whole export succeeds (the folder
+/// is built as `DIR.mtdata-tmp` and renamed); an existing, non-empty `dir` is
+/// refused unless `options.force`, and even then only when it holds nothing
+/// but a LeRobot dataset's entries (see [`is_export_entry`]).
 pub fn export(dataset: &Dataset, dir: &Path, options: &ExportOptions) -> Result<ExportSummary> {
+    let (staged, summary) = export_staged(dataset, dir, options)?;
+    staged.commit()?;
+    Ok(summary)
+}
+
+/// [`export`] without the final rename: the finished folder waits under its
+/// temporary name until the caller commits it (dropped, it is removed), so a
+/// command that writes several outputs publishes them together at its end.
+pub fn export_staged(
+    dataset: &Dataset,
+    dir: &Path,
+    options: &ExportOptions,
+) -> Result<(mtdata_output::AtomicDir, ExportSummary)> {
     if options.chunks_size == 0
         || !(options.data_files_size_in_mb.is_finite() && options.data_files_size_in_mb > 0.0)
     {
@@ -47,7 +61,11 @@ pub fn export(dataset: &Dataset, dir: &Path, options: &ExportOptions) -> Result<
             ),
         });
     }
-    check_target(dir, options.force)?;
+    let dir = mtdata_output::Target::dir(dir, is_export_entry)
+        .check(&[], options.force)?
+        .path()
+        .to_path_buf();
+    let dir = dir.as_path();
     let frames = frames::build(dataset, options)?;
     let limit = options.data_files_size_in_mb * 1024.0 * 1024.0;
     let frame_bytes = 4 * (frames.state_names.len() + frames.action_names.len()) + 4 + 4 * 8;
@@ -62,22 +80,7 @@ pub fn export(dataset: &Dataset, dir: &Path, options: &ExportOptions) -> Result<
         options.chunks_size,
     );
 
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let Some(name) = dir.file_name().and_then(|n| n.to_str()) else {
-        return Err(Error::Options {
-            problem: format!(
-                "-o must name a folder, found `{}`; for example -o lerobot/",
-                dir.display()
-            ),
-        });
-    };
-    let tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}.mtdata-"))
-        .tempdir_in(parent)
-        .map_err(io(parent))?;
+    let tmp = mtdata_output::AtomicDir::create(dir)?;
     let root = tmp.path();
 
     let mut data_files = 0;
@@ -116,8 +119,7 @@ pub fn export(dataset: &Dataset, dir: &Path, options: &ExportOptions) -> Result<
         &info::info_json(&frames, options),
     )?;
 
-    replace(tmp, dir, parent, name)?;
-    Ok(ExportSummary {
+    let summary = ExportSummary {
         dir: dir.to_path_buf(),
         episodes: frames.episodes.len(),
         frames: frames.len(),
@@ -126,49 +128,14 @@ pub fn export(dataset: &Dataset, dir: &Path, options: &ExportOptions) -> Result<
         state_names: frames.state_names,
         action_names: frames.action_names,
         fps: frames.fps,
-    })
+    };
+    Ok((tmp, summary))
 }
 
-fn check_target(dir: &Path, force: bool) -> Result<()> {
-    if !dir.exists() {
-        return Ok(());
-    }
-    if !force {
-        return Err(Error::Exists {
-            path: dir.to_path_buf(),
-        });
-    }
-    // --force replaces an earlier export, never some other folder by mistake.
-    let is_export = dir.join("meta/info.json").is_file();
-    let is_empty = dir.is_dir() && std::fs::read_dir(dir).map_err(io(dir))?.next().is_none();
-    if is_export || is_empty {
-        Ok(())
-    } else {
-        Err(Error::NotAnExport {
-            path: dir.to_path_buf(),
-        })
-    }
-}
-
-/// Moves the finished folder into place; an old one is moved aside first
-/// and put back if the move fails, then deleted.
-fn replace(tmp: tempfile::TempDir, dir: &Path, parent: &Path, name: &str) -> Result<()> {
-    if !dir.exists() {
-        std::fs::rename(tmp.path(), dir).map_err(io(dir))?;
-        let _ = tmp.keep();
-        return Ok(());
-    }
-    let old = parent.join(format!(".{name}.mtdata-old-{}", std::process::id()));
-    std::fs::rename(dir, &old).map_err(io(dir))?;
-    if let Err(error) = std::fs::rename(tmp.path(), dir) {
-        let _ = std::fs::rename(&old, dir);
-        return Err(Error::Io {
-            path: dir.to_path_buf(),
-            error,
-        });
-    }
-    let _ = tmp.keep();
-    std::fs::remove_dir_all(&old).map_err(io(old))
+/// The entries of a LeRobot dataset folder, which `--force` may replace.
+pub fn is_export_entry(entry: &Path) -> bool {
+    let name = entry.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    matches!(name, "meta" | "data" | "videos" | "images" | "README.md")
 }
 
 fn write_text(path: &Path, text: &str) -> Result<()> {

@@ -30,7 +30,7 @@ mod stats;
 
 use std::path::PathBuf;
 
-pub use export::{ExportSummary, export};
+pub use export::{ExportSummary, export, export_staged, is_export_entry};
 pub use import::{ImportSummary, import};
 pub use stats::FeatureStats;
 
@@ -93,18 +93,9 @@ pub enum Error {
         /// The OS error (in the message, so not also a `source`).
         error: std::io::Error,
     },
-    /// The export target exists.
-    #[error("the target already exists; pass --force to replace it, or choose another -o: {}", path.display())]
-    Exists {
-        /// The target folder.
-        path: PathBuf,
-    },
-    /// `--force` on something that is not a LeRobot export.
-    #[error("refusing to replace a target that is not a LeRobot dataset folder (no meta/info.json) and not empty; remove it yourself or choose another -o: {}", path.display())]
-    NotAnExport {
-        /// The target.
-        path: PathBuf,
-    },
+    /// The export target is refused, or cannot be written.
+    #[error(transparent)]
+    Output(#[from] mtdata_output::Error),
     /// The dataset cannot become `observation.state`.
     #[error("no channels for observation.state: {problem}")]
     NoState {

@@ -9,7 +9,6 @@
 //! the file byte-identical.
 
 use std::fmt;
-use std::io::Write;
 use std::path::Path;
 
 use toml_edit::{DocumentMut, Item, Key, Table, Value};
@@ -160,23 +159,14 @@ pub fn edit_file(path: &Path, edit: &Edit) -> Result<Edited> {
     Ok(edited)
 }
 
-/// Writes `bytes` to `path` through a temporary file renamed over it, so a
-/// reader never sees half a file.
+/// Writes `bytes` to `path` atomically through `mtdata_output` (temporary
+/// file beside it, fsync, the file's permissions kept, rename), so a reader
+/// never sees half a file.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".mtdata-vocab-")
-        .tempfile_in(dir)?;
-    tmp.write_all(bytes)?;
-    tmp.as_file().sync_all()?;
-    if let Ok(meta) = std::fs::metadata(path) {
-        tmp.as_file().set_permissions(meta.permissions())?;
-    }
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
+    mtdata_output::write_atomic(path, bytes).map_err(|e| match e {
+        mtdata_output::Error::Io { error, .. } => error,
+        other => std::io::Error::other(other.to_string()),
+    })
 }
 
 /// Semantic checks against the vocabulary as loaded.

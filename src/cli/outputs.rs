@@ -1,0 +1,44 @@
+//! The CLI's one overwrite policy. Every command that writes checks its
+//! outputs here before it reads anything: an output that is an input, lies
+//! inside an input recording or holds an input is refused; an existing output
+//! is refused unless --force, and even then only when this command wrote it.
+//! The checks themselves are `mtdata_output`'s; this module names the flag.
+
+use std::path::{Path, PathBuf};
+
+use mtdata_output::{Error, Target};
+
+/// `--force`, shared by every command that writes.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct Force {
+    /// Replace an existing output. Only an output of the same kind (one this command
+    /// writes) is replaced, atomically; anything else is refused.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Checks a Parquet output; returns the path to write (symlinks resolved).
+pub fn parquet(out: &Path, inputs: &[&Path], force: Force) -> anyhow::Result<PathBuf> {
+    checked(Target::file_of_kind(out, b"PAR1"), inputs, force)
+}
+
+/// Checks a folder output whose entries `owns` recognises as this command's.
+pub fn dir(
+    out: &Path,
+    owns: mtdata_output::target::Owns,
+    inputs: &[&Path],
+    force: Force,
+) -> anyhow::Result<PathBuf> {
+    checked(Target::dir(out, owns), inputs, force)
+}
+
+fn checked(target: Target, inputs: &[&Path], force: Force) -> anyhow::Result<PathBuf> {
+    match target.check(inputs, force.force) {
+        Ok(c) => Ok(c.path().to_path_buf()),
+        Err(Error::Exists { path }) => Err(anyhow::anyhow!(
+            "the output already exists; replace it with --force, or choose another output: {}",
+            path.display()
+        )),
+        Err(e) => Err(e.into()),
+    }
+}
