@@ -28,6 +28,8 @@ pub struct RosOptions {
 /// The sequence id of a bag: its file name without the extension (so
 /// `demo.bag`, `demo.db3`, `demo.mcap` and a `demo/` folder agree).
 pub fn bag_name(input: &Path) -> String {
+    // A bag folder's metadata.yaml stands for its folder.
+    let input = ros::bag_root(input);
     if input.is_file()
         && let Some(stem) = input.file_stem()
     {
@@ -76,7 +78,13 @@ pub fn ingest_ros(
         let Some(batch) = data.joints.iter().find(|j| j.topic == topic) else {
             continue;
         };
-        let stream = batch.select(group.joint_names(), ros_options.stamp, input)?;
+        let selected = batch.select_counted(
+            group.joint_names(),
+            ros_options.stamp,
+            options.parse.lenient,
+            input,
+        )?;
+        let stream = selected.stream;
         summaries.push(StreamSummary {
             group: group.name.clone(),
             port: topic,
@@ -86,8 +94,8 @@ pub fn ingest_ros(
             stamp_columns: 1,
             skipped: Vec::new(),
             truncated_tail: None,
-            reordered: 0,
-            duplicates_dropped: 0,
+            reordered: selected.reordered,
+            duplicates_dropped: selected.duplicates_dropped,
             seq_jumps: 0,
         });
         streams.push(stream);

@@ -277,3 +277,138 @@ fn empty_and_message_less_bags() {
         &["no such topic", "no topics", "no-messages.bag"],
     );
 }
+
+fn rewrite_mcap(from: &Path, to: &Path, args: &[&str]) {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/rewrite_mcap.py");
+    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_string());
+    let out = Command::new(python)
+        .arg(script)
+        .arg(from)
+        .arg(to)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "rewrite_mcap.py failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn storage_count_differs_from_metadata_yaml() {
+    // metadata.yaml counts 90 arm messages; the storage holds 100.
+    let dir = bags();
+    for (folder, reader) in [
+        ("db3/rec", "auto"),
+        ("mcap/rec", "auto"),
+        ("mcap/rec", "native"),
+        ("mcap/rec", "python"),
+    ] {
+        let folder = dir.path().join(folder);
+        let meta = folder.join("metadata.yaml");
+        let text = std::fs::read_to_string(&meta).unwrap();
+        let arm = "- message_count: 100\n    topic_metadata:\n      name: /arm/joint_states";
+        assert!(text.contains(arm), "{text}");
+        std::fs::write(&meta, text.replace(arm, &arm.replace("100", "90"))).unwrap();
+        let (output, out) = ingest(
+            dir.path(),
+            &folder,
+            Path::new(LAYOUT),
+            &["--reader", reader],
+        );
+        fails_cleanly(
+            &output,
+            &out,
+            &["topic /arm/joint_states", "100", "90", "metadata.yaml"],
+        );
+        let output = Command::new(env!("CARGO_BIN_EXE_mtdata"))
+            .arg("inspect")
+            .arg(&folder)
+            .args(["--reader", reader])
+            .output()
+            .unwrap();
+        fails_cleanly(
+            &output,
+            &out,
+            &["topic /arm/joint_states", "100", "90", "metadata.yaml"],
+        );
+        std::fs::write(&meta, text).unwrap();
+    }
+}
+
+#[test]
+fn backwards_header_stamps_need_lenient() {
+    // Arm message 20 carries message 18's header stamp: an error naming the
+    // message, unless --lenient, which sorts (messages 19 and 20 move) and drops
+    // the repeated stamp.
+    let dir = bags();
+    let back = dir.path().join("back.mcap");
+    rewrite_mcap(
+        &dir.path().join("mcap/rec/rec.mcap"),
+        &back,
+        &["--backwards", "/arm/joint_states:20"],
+    );
+    for reader in ["native", "python"] {
+        let (output, out) = ingest(dir.path(), &back, Path::new(LAYOUT), &["--reader", reader]);
+        fails_cleanly(
+            &output,
+            &out,
+            &[
+                "topic /arm/joint_states",
+                "header stamps",
+                "message 20",
+                "--lenient",
+            ],
+        );
+        let (output, out) = ingest(
+            dir.path(),
+            &back,
+            Path::new(LAYOUT),
+            &["--reader", reader, "--lenient"],
+        );
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let text = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            text.contains("2 reordered, 1 duplicate stamps dropped"),
+            "{text}"
+        );
+        std::fs::remove_file(out).unwrap();
+    }
+}
+
+#[test]
+fn mcap_errors_name_the_byte_where_reading_failed() {
+    // The third top-level record gets a declared length of 2^50 bytes: the error
+    // names the byte after its length field, not the file's length.
+    let dir = bags();
+    let mut bytes = std::fs::read(dir.path().join("mcap/rec/rec.mcap")).unwrap();
+    let mut at = 8usize; // after the magic
+    for _ in 0..2 {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap());
+        at += 9 + len as usize;
+    }
+    bytes[at + 1..at + 9].copy_from_slice(&(1u64 << 50).to_le_bytes());
+    let path = dir.path().join("long.mcap");
+    std::fs::write(&path, &bytes).unwrap();
+    let want = format!("byte {}", at + 9);
+    for layout in [LAYOUT] {
+        let (output, out) = ingest(dir.path(), &path, Path::new(layout), &[]);
+        fails_cleanly(&output, &out, &[&want, "long.mcap"]);
+    }
+    let output = Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .arg("inspect")
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains(&want), "{stderr}");
+    assert!(
+        !stderr.contains(&format!("byte {}", bytes.len())),
+        "{stderr}"
+    );
+}

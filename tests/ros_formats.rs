@@ -277,3 +277,197 @@ fn doctor_reports_rosbags_usable() {
         "{text}"
     );
 }
+
+/// Runs tests/py/rewrite_mcap.py FROM TO ARGS (the `mcap` package's writer).
+fn rewrite_mcap(from: &Path, to: &Path, args: &[&str]) {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/rewrite_mcap.py");
+    let out = Command::new(python())
+        .arg(script)
+        .arg(from)
+        .arg(to)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "rewrite_mcap.py failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// `mtdata inspect PATH --json --reader READER`: topic -> (count, duration_s).
+fn inspect_json(path: &Path, reader: &str) -> Vec<(String, u64, f64)> {
+    let output = mtdata(&[
+        "inspect".as_ref(),
+        path.as_os_str(),
+        "--json".as_ref(),
+        "--reader".as_ref(),
+        reader.as_ref(),
+    ]);
+    assert!(output.status.success(), "{}", show(&output));
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    json["topics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| {
+            (
+                t["topic"].as_str().unwrap().to_string(),
+                t["count"].as_u64().unwrap(),
+                t["duration_s"].as_f64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn messages_out_of_log_time_order_are_read_in_order() {
+    // The same recording written in blocks of 7 messages, each block backwards,
+    // in 1 KiB chunks: the MCAP spec allows it, and the readers must sort by log time.
+    let dir = bags();
+    let ordered = dir.path().join("mcap/rec/rec.mcap");
+    // Named rec.mcap as well: the sequence id is the file's stem.
+    std::fs::create_dir_all(dir.path().join("unordered")).unwrap();
+    let unordered = dir.path().join("unordered/rec.mcap");
+    rewrite_mcap(&ordered, &unordered, &["--reverse-blocks", "7"]);
+    let want = inspect_json(&ordered, "native");
+    for reader in ["native", "python"] {
+        let got = inspect_json(&unordered, reader);
+        assert_eq!(got.len(), want.len(), "{reader}: {got:?}");
+        for (g, w) in got.iter().zip(&want) {
+            assert_eq!((&g.0, g.1), (&w.0, w.1), "{reader}");
+            assert!((g.2 - w.2).abs() < 1e-9, "{reader}: {g:?} vs {w:?}");
+        }
+    }
+    let first = ingest(&ordered, &dir.path().join("o.parquet"), &[]);
+    for extra in [&["--reader", "native"][..], &["--reader", "python"][..]] {
+        let other = ingest(&unordered, &dir.path().join("u.parquet"), extra);
+        assert!(comparable(&other) == comparable(&first), "{extra:?}");
+    }
+}
+
+#[test]
+fn qos_text_that_differs_from_the_storage_loses_nothing() {
+    // As in ros2 bag's own talker bags: metadata.yaml's offered_qos_profiles is
+    // not the text the storage holds. Topics pair by name and type.
+    let dir = bags();
+    let qos = concat!(
+        r#""- history: 3\n  depth: 0\n  reliability: 1\n  durability: 2\n  deadline:\n"#,
+        r#"    sec: 0\n    nsec: 0\n  lifespan:\n    sec: 0\n    nsec: 0\n  liveliness: 1\n"#,
+        r#"  liveliness_lease_duration:\n    sec: 0\n    nsec: 0\n"#,
+        r#"  avoid_ros_namespace_conventions: false""#
+    );
+    for folder in ["db3/rec", "mcap/rec"] {
+        let meta = dir.path().join(folder).join("metadata.yaml");
+        let text = std::fs::read_to_string(&meta).unwrap();
+        assert!(text.contains("offered_qos_profiles: []"), "{text}");
+        std::fs::write(
+            &meta,
+            text.replace(
+                "offered_qos_profiles: []",
+                &format!("offered_qos_profiles: {qos}"),
+            ),
+        )
+        .unwrap();
+    }
+    let first = ingest(
+        &dir.path().join("bag/rec.bag"),
+        &dir.path().join("b.parquet"),
+        &[],
+    );
+    for (folder, reader) in [
+        ("db3/rec", "auto"),
+        ("mcap/rec", "auto"),
+        ("mcap/rec", "native"),
+        ("mcap/rec", "python"),
+    ] {
+        let path = dir.path().join(folder);
+        let counts: Vec<(String, u64)> = inspect_json(&path, reader)
+            .into_iter()
+            .map(|(t, c, _)| (t, c))
+            .collect();
+        assert!(
+            counts.contains(&("/arm/joint_states".to_string(), 100)),
+            "{folder} {reader}: {counts:?}"
+        );
+        let other = ingest(&path, &dir.path().join("q.parquet"), &["--reader", reader]);
+        assert!(
+            comparable(&other) == comparable(&first),
+            "{folder} {reader}"
+        );
+    }
+}
+
+#[test]
+fn equal_header_stamps_keep_the_last_and_are_counted() {
+    // Four arm messages published twice with the same header stamp (the copy's
+    // positions + 0.5): no error, the copy is kept, and 4 drops are reported.
+    let dir = bags();
+    let dup = dir.path().join("dup.mcap");
+    rewrite_mcap(
+        &dir.path().join("mcap/rec/rec.mcap"),
+        &dup,
+        &["--duplicate", "/arm/joint_states:10,30,50,70"],
+    );
+    for reader in ["native", "python"] {
+        let out = dir.path().join(format!("{reader}.parquet"));
+        let output = mtdata(&[
+            "ingest".as_ref(),
+            dup.as_os_str(),
+            "--layout".as_ref(),
+            LAYOUT.as_ref(),
+            "--reader".as_ref(),
+            reader.as_ref(),
+            "-o".as_ref(),
+            out.as_os_str(),
+        ]);
+        assert!(output.status.success(), "{}", show(&output));
+        let text = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            text.contains("stream arm <- /arm/joint_states: 100 samples")
+                && text.contains("4 duplicate stamps dropped"),
+            "{text}"
+        );
+        let d = Dataset::read(&out).unwrap();
+        let sources = d
+            .metadata
+            .iter()
+            .find(|(k, _)| k == "mtdata.sources")
+            .map(|(_, v)| v.clone())
+            .unwrap();
+        let sources: serde_json::Value = serde_json::from_str(&sources).unwrap();
+        let arm = &sources[0]["streams"][0];
+        assert_eq!(arm["port"], "/arm/joint_states");
+        assert_eq!(arm["duplicates_dropped"], 4, "{arm}");
+    }
+    // The kept one is the last: message 10's stamp carries the copy's positions.
+    let request = Request {
+        joint_topics: vec!["/arm/joint_states".into()],
+        string_topics: vec![],
+    };
+    let wanted: Vec<String> = vec!["wrist".into()];
+    let original = ros::read(
+        &dir.path().join("mcap/rec/rec.mcap"),
+        &request,
+        ReaderChoice::Native,
+    )
+    .unwrap();
+    let doubled = ros::read(&dup, &request, ReaderChoice::Native).unwrap();
+    assert_eq!(doubled.joints[0].len(), 104);
+    let path = dup.as_path();
+    let a = original.joints[0]
+        .select_counted(&wanted, Default::default(), false, path)
+        .unwrap();
+    let b = doubled.joints[0]
+        .select_counted(&wanted, Default::default(), false, path)
+        .unwrap();
+    assert_eq!(b.duplicates_dropped, 4);
+    assert_eq!(a.stream.stamp_ns, b.stream.stamp_ns);
+    for k in [10, 30, 50, 70] {
+        assert!(
+            (b.stream.values[k] - a.stream.values[k] - 0.5).abs() < 1e-12,
+            "{k}"
+        );
+    }
+    assert_eq!(a.stream.values[11], b.stream.values[11]);
+}

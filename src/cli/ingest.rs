@@ -68,7 +68,7 @@ pub struct Args {
     /// Fail on command words the vocab does not know, instead of ignoring them.
     #[arg(long)]
     strict_words: bool,
-    /// ROS bags: the reader. auto = native for .mcap files, rosbags (Python) otherwise.
+    /// ROS bags: the reader. auto = native for .mcap files and MCAP bag folders, rosbags (Python) otherwise.
     #[arg(long, value_enum, default_value_t = ReaderArg::Auto)]
     reader: ReaderArg,
     /// ROS bags: sample times from the message's header.stamp, or the bag's log (receive) time.

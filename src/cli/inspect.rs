@@ -9,8 +9,9 @@ use mtdata_ingest::yarp::ParseOptions;
 /// List every stream of a recording: folder, port, type, samples, rate,
 /// duration, width, gaps, dropped packets (seq jumps) and cut-off lines.
 /// Given a .parquet dataset instead, list its sequences and channel ranges.
-/// Given a ROS recording (.bag, .db3, .mcap, ROS2 bag folder), list its topics,
-/// types, message counts, rates and JointState joint names.
+/// Given a ROS recording (.bag, .db3, .mcap, ROS2 bag folder), list its topics (one row
+/// per topic, however many connections carry it), types, message counts, rates and
+/// JointState joint names; a bag folder's counts are checked against its metadata.yaml.
 ///
 /// Examples: mtdata inspect session/
 ///           mtdata inspect demo.bag
@@ -18,7 +19,8 @@ use mtdata_ingest::yarp::ParseOptions;
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct Args {
-    /// A session folder (yarpdatadumper port folders at any depth), or a .parquet dataset.
+    /// A session folder (yarpdatadumper port folders at any depth), a ROS recording
+    /// (.bag, .db3, .mcap, a bag folder or its metadata.yaml), or a .parquet dataset.
     #[arg(value_name = "INPUT")]
     input: PathBuf,
     /// Count sample intervals longer than this as gaps, seconds.
@@ -27,7 +29,7 @@ pub struct Args {
     /// Skip malformed lines (counted) instead of reporting the first one.
     #[arg(long)]
     lenient: bool,
-    /// ROS recordings: native (MCAP only) or python (rosbags); auto = native for .mcap.
+    /// ROS recordings: native (MCAP only) or python (rosbags); auto = native for .mcap files and MCAP bag folders.
     #[arg(long, value_enum, default_value_t = ReaderArg::Auto)]
     reader: ReaderArg,
     /// Print JSON on stdout.

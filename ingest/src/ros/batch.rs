@@ -63,15 +63,31 @@ impl JointStates {
         (self.name_sets.len() - 1) as u32
     }
 
-    /// The joints `wanted`, by name, as a stream of `wanted.len()` values.
-    /// A missing name is an error listing the names the topic has; stamps
-    /// that do not increase are an error that suggests `--stamp log`.
+    /// The joints `wanted`, by name, as a stream of `wanted.len()` values
+    /// (see [`JointStates::select_counted`], strict).
     pub fn select(
         &self,
         wanted: &[String],
         stamp: StampSource,
         path: &Path,
     ) -> Result<NumericStream> {
+        Ok(self.select_counted(wanted, stamp, false, path)?.stream)
+    }
+
+    /// The joints `wanted`, by name, as a stream of `wanted.len()` values.
+    /// A missing name is an error listing the names the topic has. In a run
+    /// of messages with the same stamp the last one is kept (a device that
+    /// publishes twice within the stamp's resolution; the later value is the
+    /// newer) and the others are counted. A stamp that goes backwards is an
+    /// error that suggests `--stamp log` or `--lenient`, unless `lenient`:
+    /// then the messages are sorted by stamp (stably) first.
+    pub fn select_counted(
+        &self,
+        wanted: &[String],
+        stamp: StampSource,
+        lenient: bool,
+        path: &Path,
+    ) -> Result<Selected> {
         let fail = |problem: String| Error::RosTopic {
             path: path.to_path_buf(),
             topic: self.topic.clone(),
@@ -104,50 +120,116 @@ impl JointStates {
             StampSource::Header => &self.header_ns,
             StampSource::Log => &self.log_ns,
         };
-        if let Some(i) = stamps.windows(2).position(|w| w[1] <= w[0]) {
-            let what = match stamp {
-                StampSource::Header => "header stamps",
-                StampSource::Log => "log times",
-            };
-            let hint = match stamp {
-                StampSource::Header => "; use --stamp log to use the bag's receive times",
-                StampSource::Log => "",
-            };
-            return Err(fail(format!(
-                "{what} do not increase at message {} ({} ns after {} ns){hint}",
-                i + 1,
-                stamps[i + 1],
-                stamps[i]
-            )));
+        let mut order: Vec<usize> = (0..stamps.len()).collect();
+        let mut reordered = 0;
+        if let Some(i) = stamps.windows(2).position(|w| w[1] < w[0]) {
+            if !lenient {
+                let (what, hint) = match stamp {
+                    StampSource::Header => (
+                        "header stamps",
+                        "use --stamp log to use the bag's receive times, or --lenient to sort by stamp",
+                    ),
+                    StampSource::Log => ("log times", "use --lenient to sort by log time"),
+                };
+                return Err(fail(format!(
+                    "{what} go backwards at message {} ({} ns after {} ns); {hint}",
+                    i + 1,
+                    stamps[i + 1],
+                    stamps[i]
+                )));
+            }
+            order.sort_by_key(|&i| stamps[i]);
+            reordered = order.iter().enumerate().filter(|(k, i)| k != *i).count();
         }
-        let mut values = Vec::with_capacity(self.len() * wanted.len());
+        // Keep the last of each run of equal stamps.
+        let mut keep: Vec<usize> = Vec::with_capacity(order.len());
+        for &i in &order {
+            match keep.last_mut() {
+                Some(last) if stamps[*last] == stamps[i] => *last = i,
+                _ => keep.push(i),
+            }
+        }
+        let duplicates_dropped = order.len() - keep.len();
+        // Where each message's positions start.
+        let mut starts = Vec::with_capacity(self.len());
         let mut start = 0usize;
         for &set in &self.name_set {
-            let set = set as usize;
-            let (Some(cols), Some(names)) = (columns.get(set), self.name_sets.get(set)) else {
+            starts.push(start);
+            start += self.name_sets.get(set as usize).map_or(0, Vec::len);
+        }
+        let mut values = Vec::with_capacity(keep.len() * wanted.len());
+        for &i in &keep {
+            let set = self.name_set.get(i).map_or(usize::MAX, |&s| s as usize);
+            let (Some(cols), Some(names), Some(&start)) =
+                (columns.get(set), self.name_sets.get(set), starts.get(i))
+            else {
                 return Err(fail("internal: name set index out of range".into()));
             };
             let Some(row) = self.positions.get(start..start + names.len()) else {
                 return Err(fail("internal: fewer positions than names".into()));
             };
             values.extend(cols.iter().map(|&c| row[c]));
-            start += names.len();
         }
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
             return Err(fail(format!(
                 "non-finite position in message {} (joint `{}`)",
-                i / wanted.len(),
+                keep[i / wanted.len()],
                 wanted[i % wanted.len()]
             )));
         }
-        Ok(NumericStream {
-            source: self.topic.clone(),
-            stamp_ns: stamps.clone(),
-            width: wanted.len(),
-            values,
-            holes_ns: Vec::new(),
+        Ok(Selected {
+            stream: NumericStream {
+                source: self.topic.clone(),
+                stamp_ns: keep.iter().map(|&i| stamps[i]).collect(),
+                width: wanted.len(),
+                values,
+                holes_ns: Vec::new(),
+            },
+            reordered,
+            duplicates_dropped,
         })
     }
+
+    /// Sorts the messages by log time (stably), as the MCAP spec allows a
+    /// file to hold them in another order.
+    pub fn sort_by_log_time(&mut self) {
+        if self.log_ns.is_sorted() {
+            return;
+        }
+        let mut order: Vec<usize> = (0..self.len()).collect();
+        order.sort_by_key(|&i| self.log_ns[i]);
+        let mut starts = Vec::with_capacity(self.len());
+        let mut start = 0usize;
+        for &set in &self.name_set {
+            starts.push(start);
+            start += self.name_sets.get(set as usize).map_or(0, Vec::len);
+        }
+        let mut positions = Vec::with_capacity(self.positions.len());
+        for &i in &order {
+            let n = self
+                .name_sets
+                .get(self.name_set[i] as usize)
+                .map_or(0, Vec::len);
+            if let Some(row) = self.positions.get(starts[i]..starts[i] + n) {
+                positions.extend_from_slice(row);
+            }
+        }
+        self.positions = positions;
+        self.header_ns = order.iter().map(|&i| self.header_ns[i]).collect();
+        self.log_ns = order.iter().map(|&i| self.log_ns[i]).collect();
+        self.name_set = order.iter().map(|&i| self.name_set[i]).collect();
+    }
+}
+
+/// A selected stream and what making it in stamp order took.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Selected {
+    /// The stream.
+    pub stream: NumericStream,
+    /// Messages moved to sort by stamp (lenient only).
+    pub reordered: usize,
+    /// Messages dropped for a stamp equal to the next one's.
+    pub duplicates_dropped: usize,
 }
 
 /// All `std_msgs/String` messages of one topic.
@@ -161,6 +243,19 @@ pub struct Strings {
     pub texts: Vec<String>,
 }
 
+impl Strings {
+    /// Sorts the messages by log time (stably).
+    pub fn sort_by_log_time(&mut self) {
+        if self.log_ns.is_sorted() {
+            return;
+        }
+        let mut pairs: Vec<(i64, String)> =
+            self.log_ns.drain(..).zip(self.texts.drain(..)).collect();
+        pairs.sort_by_key(|p| p.0);
+        (self.log_ns, self.texts) = pairs.into_iter().unzip();
+    }
+}
+
 /// The topics a layout uses, read from one bag.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct BagData {
@@ -170,6 +265,16 @@ pub struct BagData {
     pub joints: Vec<JointStates>,
     /// Per requested string topic, in request order.
     pub strings: Vec<Strings>,
+}
+
+impl BagData {
+    /// Sorts every topic's messages by log time.
+    pub fn sort_by_log_time(&mut self) {
+        self.joints
+            .iter_mut()
+            .for_each(JointStates::sort_by_log_time);
+        self.strings.iter_mut().for_each(Strings::sort_by_log_time);
+    }
 }
 
 /// The topics to read.
@@ -205,4 +310,55 @@ pub fn rate_hz(stamps_ns: &[i64]) -> Option<f64> {
     d.get(d.len() / 2)
         .filter(|&&x| x > 0)
         .map(|&x| 1e9 / x as f64)
+}
+
+/// What a reader saw of one channel (an MCAP channel, a bag connection), for
+/// [`topic_rows`].
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ChannelSeen {
+    pub topic: String,
+    pub msgtype: String,
+    /// Log times, in the order read.
+    pub log_ns: Vec<i64>,
+    pub joint_names: Option<Vec<String>>,
+}
+
+/// One row per topic, however many channels (connections) carry it, sorted
+/// by topic; rates and durations from the log times in time order.
+pub(crate) fn topic_rows(channels: Vec<ChannelSeen>) -> Vec<TopicInfo> {
+    let mut by_topic: std::collections::BTreeMap<String, ChannelSeen> = Default::default();
+    for c in channels {
+        match by_topic.entry(c.topic.clone()) {
+            std::collections::btree_map::Entry::Vacant(slot) => {
+                slot.insert(c);
+            }
+            std::collections::btree_map::Entry::Occupied(mut slot) => {
+                let row = slot.get_mut();
+                row.log_ns.extend(c.log_ns);
+                if !row.msgtype.split(" | ").any(|t| t == c.msgtype) {
+                    row.msgtype = format!("{} | {}", row.msgtype, c.msgtype);
+                }
+                if row.joint_names.is_none() {
+                    row.joint_names = c.joint_names;
+                }
+            }
+        }
+    }
+    by_topic
+        .into_values()
+        .map(|mut c| {
+            c.log_ns.sort_unstable();
+            TopicInfo {
+                count: c.log_ns.len() as u64,
+                rate_hz: rate_hz(&c.log_ns),
+                duration_s: match (c.log_ns.first(), c.log_ns.last()) {
+                    (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
+                    _ => 0.0,
+                },
+                topic: c.topic,
+                msgtype: c.msgtype,
+                joint_names: c.joint_names,
+            }
+        })
+        .collect()
 }

@@ -6,6 +6,7 @@ message. Problems the user can fix raise MtdataError(topic, message); the
 Rust side turns those, and any other exception, into one-line errors.
 """
 
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -43,10 +44,36 @@ def _check_metadata(path):
                               f'its storage file is {rel}')
 
 
+@contextmanager
 def _open(path):
     _check_metadata(Path(path))
     # Bags without embedded definitions (older rosbag2 .db3) need a typestore.
-    return AnyReader([Path(path)], default_typestore=get_typestore(Stores.LATEST))
+    with AnyReader([Path(path)], default_typestore=get_typestore(Stores.LATEST)) as reader:
+        _pair_by_name_and_type(reader)
+        yield reader
+
+
+def _pair_by_name_and_type(reader):
+    """Pair a bag folder's metadata.yaml topics with its storage's by topic and type.
+
+    rosbags pairs them only when their QoS text (and type hash) are identical too; ros2 bag's own
+    bags often differ there (metadata.yaml rewritten by `ros2 bag convert`, MCAP channels without
+    QoS), and then every message of the topic is silently skipped. Where exactly one metadata
+    topic has the storage connection's name and type, the storage connection takes its QoS and
+    hash, so that rosbags' pairing finds it. Counts are checked against metadata.yaml afterwards.
+    """
+    for bag in reader.readers:
+        folder = getattr(bag, 'storage', None)
+        storages = getattr(folder, 'storages', None)
+        if not storages:
+            continue
+        listed = folder.connections
+        for storage in storages:
+            conns = storage.connections
+            for i, x in enumerate(conns):
+                same = [y for y in listed if y.topic == x.topic and y.msgtype == x.msgtype]
+                if len(same) == 1 and (x.ext != same[0].ext or x.digest != same[0].digest):
+                    conns[i] = x._replace(ext=same[0].ext, digest=same[0].digest)
 
 
 def _connections(reader, topic, msgtype):

@@ -5,12 +5,12 @@
 
 use std::collections::HashMap;
 use std::io::Read;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
-use super::batch::{BagData, JointStates, Request, Strings, TopicInfo, rate_hz};
+use super::batch::{BagData, ChannelSeen, JointStates, Request, Strings, TopicInfo, topic_rows};
 use super::cdr::Wire;
 use super::plan::{JointPlan, TextPlan};
 use super::schema;
@@ -39,9 +39,10 @@ struct ChannelRec {
     encoding: String,
 }
 
-/// Streams every record of an MCAP file through `f(opcode, body, offset)`.
+/// Streams every record of an MCAP file through `f(opcode, body, offset)`,
+/// `offset` being the end of the record (of its chunk, for records in one).
 fn for_each_record(path: &Path, mut f: impl FnMut(u8, &[u8], u64) -> Result<()>) -> Result<()> {
-    let mut file = std::fs::File::open(path).map_err(|error| Error::Io {
+    let file = std::fs::File::open(path).map_err(|error| Error::Io {
         path: path.to_path_buf(),
         error,
     })?;
@@ -55,15 +56,18 @@ fn for_each_record(path: &Path, mut f: impl FnMut(u8, &[u8], u64) -> Result<()>)
         .with_prevalidate_chunk_crcs(true)
         .with_record_length_limit(limit);
     let mut reader = LinearReader::new_with_options(options);
+    // The reader is given exactly the bytes it asks for (from a buffered
+    // file), so `offset`, the bytes given so far, is where reading failed.
+    let mut file = std::io::BufReader::with_capacity(1 << 18, file);
     let mut offset: u64 = 0;
     while let Some(event) = reader.next_event() {
         let event = event.map_err(|e| Error::Bag {
             path: path.to_path_buf(),
-            problem: format!("not a readable MCAP file (after byte {offset}: {e})"),
+            problem: format!("not a readable MCAP file (at byte {offset} of {file_len}: {e})"),
         })?;
         match event {
             LinearReadEvent::ReadRequest(n) => {
-                let buf = reader.insert(n.max(1 << 18));
+                let buf = reader.insert(n);
                 let read = file.read(buf).map_err(|error| Error::Io {
                     path: path.to_path_buf(),
                     error,
@@ -166,6 +170,14 @@ enum Target {
 
 /// Reads the requested topics of a plain MCAP file.
 pub fn read(path: &Path, request: &Request) -> Result<BagData> {
+    read_files(&[path.to_path_buf()], path, request)
+}
+
+/// Reads the requested topics of MCAP files (a bag folder's, named `shown`
+/// in topic errors), each topic's messages in log-time order, which the
+/// files need not keep (the spec allows any order; sorting what was read
+/// costs no more memory than holding it).
+pub(crate) fn read_files(files: &[PathBuf], shown: &Path, request: &Request) -> Result<BagData> {
     let mut data = BagData {
         reader: format!("native mcap {}", env!("CARGO_PKG_VERSION")),
         joints: request
@@ -182,6 +194,34 @@ pub fn read(path: &Path, request: &Request) -> Result<BagData> {
             })
             .collect(),
     };
+    let mut topics: Vec<(String, String)> = Vec::new();
+    for path in files {
+        for t in read_into(path, request, &mut data)? {
+            if !topics.contains(&t) {
+                topics.push(t);
+            }
+        }
+    }
+    let wanted = request.joint_topics.iter().chain(&request.string_topics);
+    for topic in wanted {
+        if !topics.iter().any(|(t, _)| t == topic) {
+            let mut topics: Vec<String> =
+                topics.iter().map(|(t, m)| format!("{t} ({m})")).collect();
+            topics.sort();
+            return Err(Error::RosTopic {
+                path: shown.to_path_buf(),
+                topic: topic.clone(),
+                problem: format!("the file has no such topic; it has: {}", topics.join(", ")),
+            });
+        }
+    }
+    data.sort_by_log_time();
+    Ok(data)
+}
+
+/// Adds the requested topics of one MCAP file to `data`; returns its
+/// topics and their types.
+fn read_into(path: &Path, request: &Request, data: &mut BagData) -> Result<Vec<(String, String)>> {
     let mut catalog = Catalog::default();
     let mut targets: HashMap<u16, Target> = HashMap::new();
     let topic_error = |topic: &str, problem: String| Error::RosTopic {
@@ -270,41 +310,50 @@ pub fn read(path: &Path, request: &Request) -> Result<BagData> {
             None => Ok(()),
         }
     })?;
-    let seen: Vec<&str> = catalog
+    Ok(catalog
         .channels
         .values()
-        .map(|c| c.topic.as_str())
-        .collect();
-    let wanted = request.joint_topics.iter().chain(&request.string_topics);
-    for topic in wanted {
-        if !seen.contains(&topic.as_str()) {
-            let mut topics: Vec<String> = catalog
-                .channels
-                .values()
-                .map(|c| format!("{} ({})", c.topic, catalog.type_of(c)))
-                .collect();
-            topics.sort();
-            return Err(topic_error(
-                topic,
-                format!("the file has no such topic; it has: {}", topics.join(", ")),
-            ));
-        }
-    }
-    Ok(data)
+        .map(|c| (c.topic.clone(), catalog.type_of(c)))
+        .collect())
 }
 
 /// Every topic of an MCAP file with its type, count, rate and joint names.
 pub fn inspect(path: &Path) -> Result<Vec<TopicInfo>> {
+    inspect_files(&[path.to_path_buf()])
+}
+
+/// Every topic of MCAP files (a bag folder's): one row per topic.
+pub(crate) fn inspect_files(files: &[PathBuf]) -> Result<Vec<TopicInfo>> {
+    let mut seen = Vec::new();
+    for path in files {
+        seen.extend(inspect_file(path)?);
+    }
+    Ok(topic_rows(seen))
+}
+
+fn inspect_file(path: &Path) -> Result<Vec<ChannelSeen>> {
     let mut catalog = Catalog::default();
     let mut stamps: HashMap<u16, Vec<i64>> = HashMap::new();
     let mut names: HashMap<u16, Vec<String>> = HashMap::new();
-    for_each_record(path, |opcode, body, _| {
+    for_each_record(path, |opcode, body, offset| {
         if catalog.take(path, opcode, body)? || opcode != OP_MESSAGE {
             return Ok(());
         }
-        let Some((channel_id, log_ns, payload)) = message_parts(body) else {
-            return Ok(());
-        };
+        let (channel_id, log_ns, payload) = message_parts(body).ok_or_else(|| Error::Bag {
+            path: path.to_path_buf(),
+            problem: format!(
+                "message record of {} bytes is too short (before byte {offset})",
+                body.len()
+            ),
+        })?;
+        if !catalog.channels.contains_key(&channel_id) {
+            return Err(Error::Bag {
+                path: path.to_path_buf(),
+                problem: format!(
+                    "message on channel {channel_id}, which the file does not define (before byte {offset})"
+                ),
+            });
+        }
         let list = stamps.entry(channel_id).or_default();
         list.push(log_ns);
         if list.len() == 1
@@ -322,24 +371,14 @@ pub fn inspect(path: &Path) -> Result<Vec<TopicInfo>> {
         }
         Ok(())
     })?;
-    let mut rows: Vec<TopicInfo> = catalog
+    Ok(catalog
         .channels
         .iter()
-        .map(|(id, c)| {
-            let s = stamps.remove(id).unwrap_or_default();
-            TopicInfo {
-                topic: c.topic.clone(),
-                msgtype: catalog.type_of(c),
-                count: s.len() as u64,
-                rate_hz: rate_hz(&s),
-                duration_s: match (s.first(), s.last()) {
-                    (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
-                    _ => 0.0,
-                },
-                joint_names: names.remove(id),
-            }
+        .map(|(id, c)| ChannelSeen {
+            topic: c.topic.clone(),
+            msgtype: catalog.type_of(c),
+            log_ns: stamps.remove(id).unwrap_or_default(),
+            joint_names: names.remove(id),
         })
-        .collect();
-    rows.sort_by(|a, b| a.topic.cmp(&b.topic));
-    Ok(rows)
+        .collect())
 }

@@ -5,11 +5,19 @@
 //! ([`mcap`], schema-driven CDR / ROS1 decoding, no Python) and, with the
 //! `python` feature, the `rosbags` bridge ([`python`]: the Python library's
 //! `AnyReader` in an embedded interpreter, which reads every format).
-//! `.mcap` files go to the native reader unless the caller asks otherwise.
+//! `.mcap` files, and bag folders whose storage is uncompressed MCAP, go to
+//! the native reader unless the caller asks otherwise: it decodes only the
+//! schemas of the topics it reads, so a bag with schemas rosbags cannot
+//! parse (service events) still reads, and it needs no Python.
+//!
+//! For a bag folder, both readers check the messages read per topic against
+//! `metadata.yaml` ([`metadata`]): a difference is an error, never a silent
+//! loss. Topics pair with the storage's by name and type, not by QoS text.
 
 pub mod batch;
 pub mod cdr;
 pub mod mcap;
+pub mod metadata;
 pub mod plan;
 #[cfg(feature = "python")]
 pub mod python;
@@ -17,7 +25,7 @@ pub mod schema;
 
 use std::path::Path;
 
-pub use batch::{BagData, JointStates, Request, StampSource, Strings, TopicInfo};
+pub use batch::{BagData, JointStates, Request, Selected, StampSource, Strings, TopicInfo};
 
 use crate::error::{Error, Result};
 
@@ -46,13 +54,18 @@ impl BagKind {
     }
 }
 
-/// The kind of ROS recording at `path`, or None when it is not one (a yarp session).
+/// The kind of ROS recording at `path`, or None when it is not one (a yarp
+/// session). A folder of `.mcap`/`.db3` files without `metadata.yaml`, and a
+/// `metadata.yaml` path, count as bag folders (reading then says what to do).
 pub fn bag_kind(path: &Path) -> Option<BagKind> {
     if path.is_dir() {
-        return path
-            .join("metadata.yaml")
-            .is_file()
-            .then_some(BagKind::Ros2Folder);
+        if path.join("metadata.yaml").is_file() || !storage_files(path).is_empty() {
+            return Some(BagKind::Ros2Folder);
+        }
+        return None;
+    }
+    if is_metadata_yaml(path) {
+        return Some(BagKind::Ros2Folder);
     }
     match path.extension()?.to_str()? {
         "bag" => Some(BagKind::Ros1),
@@ -62,76 +75,236 @@ pub fn bag_kind(path: &Path) -> Option<BagKind> {
     }
 }
 
+fn is_metadata_yaml(path: &Path) -> bool {
+    path.file_name().is_some_and(|n| n == "metadata.yaml") && path.is_file()
+}
+
+/// The recording a path names: a bag folder's `metadata.yaml` names its folder.
+pub fn bag_root(path: &Path) -> &Path {
+    match path.parent() {
+        Some(folder) if is_metadata_yaml(path) => {
+            if folder.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                folder
+            }
+        }
+        _ => path,
+    }
+}
+
+/// The `.mcap` and `.db3` files directly in `folder`, sorted.
+fn storage_files(folder: &Path) -> Vec<std::path::PathBuf> {
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return Vec::new();
+    };
+    let mut files: Vec<_> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == "mcap" || e == "db3"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// The bag folder's metadata.yaml, or an error that says what to do without one.
+fn folder_metadata(folder: &Path) -> Result<metadata::Metadata> {
+    if !folder.join("metadata.yaml").is_file() {
+        let files = storage_files(folder);
+        let names: Vec<String> = files
+            .iter()
+            .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .collect();
+        let first = files
+            .first()
+            .map_or_else(|| folder.join("FILE.mcap"), Clone::clone);
+        return Err(Error::Bag {
+            path: folder.to_path_buf(),
+            problem: format!(
+                "a ROS2 bag folder with no metadata.yaml (storage files: {}); give its storage files one at a time (e.g. {}), or recreate metadata.yaml with `ros2 bag reindex {}`",
+                names.join(", "),
+                first.display(),
+                folder.display()
+            ),
+        });
+    }
+    let meta = metadata::read(folder)?;
+    let suffix = match meta.storage.as_str() {
+        "mcap" => Some("mcap"),
+        "sqlite3" => Some("db3"),
+        _ => None,
+    };
+    for file in meta.storage_files(folder) {
+        let name = file
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        // rosbags says only "bad magic" here, the native reader "not a readable MCAP file".
+        if let Some(suffix) = suffix
+            && file.extension().is_some_and(|e| e != suffix)
+        {
+            return Err(Error::Bag {
+                path: folder.to_path_buf(),
+                problem: format!(
+                    "metadata.yaml says storage_identifier {}, but its storage file is {name}",
+                    meta.storage
+                ),
+            });
+        }
+        if !file.is_file() {
+            return Err(Error::Bag {
+                path: folder.to_path_buf(),
+                problem: format!(
+                    "metadata.yaml lists the storage file {name}, which the folder does not hold"
+                ),
+            });
+        }
+    }
+    Ok(meta)
+}
+
 /// Which reader to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ReaderChoice {
-    /// Native for `.mcap` files, rosbags for the rest.
+    /// Native for `.mcap` files and uncompressed MCAP bag folders, rosbags for the rest.
     #[default]
     Auto,
-    /// The native MCAP reader (`.mcap` files, or a ROS2 folder holding one).
+    /// The native MCAP reader (`.mcap` files, or a ROS2 folder of them).
     Native,
     /// The rosbags bridge.
     Python,
 }
 
-/// The `.mcap` file the native reader reads for `path`.
-fn native_file(path: &Path, kind: BagKind) -> Result<std::path::PathBuf> {
-    match kind {
-        BagKind::Mcap => Ok(path.to_path_buf()),
-        BagKind::Ros2Folder => {
-            let entries = std::fs::read_dir(path).map_err(|error| Error::Io {
-                path: path.to_path_buf(),
-                error,
-            })?;
-            let mcaps: Vec<_> = entries
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
-                .collect();
-            match mcaps.as_slice() {
-                [one] => Ok(one.clone()),
-                _ => Err(Error::Bag {
-                    path: path.to_path_buf(),
-                    problem: format!(
-                        "the native reader needs exactly one .mcap file in a bag folder, found {}; use --reader python",
-                        mcaps.len()
-                    ),
-                }),
-            }
-        }
-        BagKind::Ros1 | BagKind::Db3 => Err(Error::Bag {
-            path: path.to_path_buf(),
-            problem: format!(
-                "the native reader reads MCAP only, not {}; use --reader python",
-                kind.describe()
-            ),
-        }),
-    }
+/// How a recording is read.
+enum Plan {
+    /// Natively, these `.mcap` files, checked against metadata.yaml when there is one.
+    Native(Vec<std::path::PathBuf>, Option<metadata::Metadata>),
+    /// With rosbags, checked against metadata.yaml when there is one.
+    Python(BagKind, Option<metadata::Metadata>),
 }
 
-fn use_native(kind: BagKind, choice: ReaderChoice) -> bool {
-    match choice {
-        ReaderChoice::Auto => kind == BagKind::Mcap,
-        ReaderChoice::Native => true,
-        ReaderChoice::Python => false,
+fn plan(path: &Path, choice: ReaderChoice) -> Result<Plan> {
+    let kind = kind_of(path)?;
+    let native_only = |what: String| Error::Bag {
+        path: path.to_path_buf(),
+        problem: format!(
+            "the native reader reads uncompressed MCAP only, not {what}; use --reader python"
+        ),
+    };
+    match kind {
+        BagKind::Mcap => match choice {
+            ReaderChoice::Python => Ok(Plan::Python(kind, None)),
+            _ => Ok(Plan::Native(vec![path.to_path_buf()], None)),
+        },
+        BagKind::Ros1 | BagKind::Db3 => match choice {
+            ReaderChoice::Native => Err(native_only(kind.describe().to_string())),
+            _ => Ok(Plan::Python(kind, None)),
+        },
+        BagKind::Ros2Folder => {
+            let meta = folder_metadata(path)?;
+            let mcap = meta.storage == "mcap" && !meta.compressed();
+            match choice {
+                ReaderChoice::Python => Ok(Plan::Python(kind, Some(meta))),
+                ReaderChoice::Auto if !mcap => Ok(Plan::Python(kind, Some(meta))),
+                _ if !mcap => Err(native_only(format!(
+                    "a bag folder with {} storage{}",
+                    meta.storage,
+                    if meta.compressed() {
+                        format!(", compression_mode {}", meta.compression_mode)
+                    } else {
+                        String::new()
+                    }
+                ))),
+                _ => Ok(Plan::Native(meta.storage_files(path), Some(meta))),
+            }
+        }
     }
 }
 
 /// Reads the requested topics of the recording at `path`.
 pub fn read(path: &Path, request: &Request, choice: ReaderChoice) -> Result<BagData> {
-    let kind = kind_of(path)?;
-    if use_native(kind, choice) {
-        return mcap::read(&native_file(path, kind)?, request);
+    let path = bag_root(path);
+    let (data, meta) = match plan(path, choice)? {
+        Plan::Native(files, meta) => (mcap::read_files(&files, path, request)?, meta),
+        Plan::Python(kind, meta) => (read_python(path, kind, request)?, meta),
+    };
+    if let Some(meta) = meta {
+        let read: Vec<(String, &str, u64)> = data
+            .joints
+            .iter()
+            .map(|j| (j.topic.clone(), mcap::JOINT_STATE, j.len() as u64))
+            .chain(
+                data.strings
+                    .iter()
+                    .map(|s| (s.topic.clone(), mcap::STRING, s.texts.len() as u64)),
+            )
+            .collect();
+        for (topic, msgtype, count) in read {
+            check_count(path, &meta, &topic, msgtype, count)?;
+        }
     }
-    read_python(path, kind, request)
+    Ok(data)
 }
 
-/// Every topic of the recording at `path`.
+/// Every topic of the recording at `path`, one row per topic.
 pub fn inspect(path: &Path, choice: ReaderChoice) -> Result<Vec<TopicInfo>> {
-    let kind = kind_of(path)?;
-    if use_native(kind, choice) {
-        return mcap::inspect(&native_file(path, kind)?);
+    let path = bag_root(path);
+    let (rows, meta) = match plan(path, choice)? {
+        Plan::Native(files, meta) => (mcap::inspect_files(&files)?, meta),
+        Plan::Python(kind, meta) => (inspect_python(path, kind)?, meta),
+    };
+    if let Some(meta) = meta {
+        for row in &rows {
+            check_count(path, &meta, &row.topic, &row.msgtype, row.count)?;
+        }
+        for t in &meta.topics {
+            if t.count > 0 && !rows.iter().any(|r| r.topic == t.topic) {
+                check_count(path, &meta, &t.topic, &t.msgtype, 0)?;
+            }
+        }
     }
-    inspect_python(path, kind)
+    Ok(rows)
+}
+
+/// `count` messages of `topic` (of type `msgtype`) were read: metadata.yaml
+/// must count as many for that name and type.
+fn check_count(
+    path: &Path,
+    meta: &metadata::Metadata,
+    topic: &str,
+    msgtype: &str,
+    count: u64,
+) -> Result<()> {
+    let same = |a: &str| schema::normalise(a) == schema::normalise(msgtype);
+    let listed: Vec<&metadata::TopicCount> =
+        meta.topics.iter().filter(|t| t.topic == topic).collect();
+    let expected: u64 = listed
+        .iter()
+        .filter(|t| same(&t.msgtype))
+        .map(|t| t.count)
+        .sum();
+    if expected == count {
+        return Ok(());
+    }
+    let problem = if listed.is_empty() {
+        format!("the storage holds {count} messages, but metadata.yaml does not list the topic")
+    } else if !listed.iter().any(|t| same(&t.msgtype)) {
+        format!(
+            "the storage holds {count} messages of type {msgtype}, but metadata.yaml lists the topic as {}",
+            listed
+                .iter()
+                .map(|t| t.msgtype.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    } else {
+        format!(
+            "{count} messages read from the storage, but metadata.yaml counts {expected}; the folder's metadata.yaml does not describe its storage (recreate it with `ros2 bag reindex`, or give the storage file itself)"
+        )
+    };
+    Err(Error::RosTopic {
+        path: path.to_path_buf(),
+        topic: topic.to_string(),
+        problem,
+    })
 }
 
 fn kind_of(path: &Path) -> Result<BagKind> {

@@ -18,7 +18,7 @@ use std::sync::OnceLock;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyList};
 
-use super::batch::{BagData, JointStates, Request, Strings, TopicInfo, rate_hz};
+use super::batch::{BagData, ChannelSeen, JointStates, Request, Strings, TopicInfo, topic_rows};
 use crate::error::{Error, Result};
 
 const BRIDGE: &str = include_str!("bridge.py");
@@ -362,7 +362,9 @@ pub fn read(path: &Path, request: &Request) -> Result<BagData> {
                 ),
             )
             .map_err(|e| translate(py, e, path, &bridge))?;
-        convert(py, &out).map_err(|e| internal(py, e))
+        let mut data = convert(py, &out).map_err(|e| internal(py, e))?;
+        data.sort_by_log_time();
+        Ok(data)
     })
 }
 
@@ -374,28 +376,22 @@ pub fn inspect(path: &Path) -> Result<Vec<TopicInfo>> {
         let rows = bridge
             .call_method1("inspect", (path.to_string_lossy().into_owned(),))
             .map_err(|e| translate(py, e, path, &bridge))?;
-        let mut out = Vec::new();
+        let mut seen = Vec::new();
         for row in rows.try_iter().map_err(|e| internal(py, e))? {
-            let row = (|| -> PyResult<TopicInfo> {
+            let row = (|| -> PyResult<ChannelSeen> {
                 let row = row?;
-                let stamps = i64s(buffer(&row, "log_ns")?.as_bytes());
-                Ok(TopicInfo {
+                Ok(ChannelSeen {
                     topic: row.get_item("topic")?.extract()?,
                     msgtype: row.get_item("msgtype")?.extract()?,
-                    count: row.get_item("count")?.extract()?,
-                    rate_hz: rate_hz(&stamps),
-                    duration_s: match (stamps.first(), stamps.last()) {
-                        (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
-                        _ => 0.0,
-                    },
+                    log_ns: i64s(buffer(&row, "log_ns")?.as_bytes()),
                     joint_names: row.get_item("joint_names")?.extract()?,
                 })
             })()
             .map_err(|e| internal(py, e))?;
-            out.push(row);
+            seen.push(row);
         }
-        out.sort_by(|a, b| a.topic.cmp(&b.topic));
-        Ok(out)
+        // One row per topic, however many connections carry it (ROS1 bags).
+        Ok(topic_rows(seen))
     })
 }
 
