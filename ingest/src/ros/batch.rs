@@ -362,3 +362,109 @@ pub(crate) fn topic_rows(channels: Vec<ChannelSeen>) -> Vec<TopicInfo> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// One joint `j`, message k at header stamp `stamps[k]`, position k.
+    fn batch(stamps: &[i64]) -> JointStates {
+        let mut b = JointStates::new("/t");
+        for (k, &s) in stamps.iter().enumerate() {
+            b.header_ns.push(s);
+            b.log_ns.push(100 + k as i64);
+            let set = b.intern(vec!["j".into()]);
+            b.name_set.push(set);
+            b.positions.push(k as f64);
+        }
+        b
+    }
+
+    fn pick(b: &JointStates, lenient: bool) -> Result<Selected> {
+        b.select_counted(
+            &["j".into()],
+            StampSource::Header,
+            lenient,
+            Path::new("x.mcap"),
+        )
+    }
+
+    #[test]
+    fn equal_stamps_keep_the_last_of_each_run() {
+        // Stamps 1 1 2 3 3 3 4: messages 1, 2, 5 and 6 stay (the last of each run).
+        let s = pick(&batch(&[1, 1, 2, 3, 3, 3, 4]), false).unwrap();
+        assert_eq!(s.stream.stamp_ns, [1, 2, 3, 4]);
+        assert_eq!(s.stream.values, [1.0, 2.0, 5.0, 6.0]);
+        assert_eq!((s.reordered, s.duplicates_dropped), (0, 3));
+    }
+
+    #[test]
+    fn backwards_stamps_need_lenient() {
+        let b = batch(&[1, 3, 2, 4]);
+        let err = pick(&b, false).unwrap_err().to_string();
+        assert!(
+            err.contains("header stamps go backwards at message 2") && err.contains("--lenient"),
+            "{err}"
+        );
+        // Sorted stably: 1 2 3 4 from messages 0 2 1 3 (two moved).
+        let s = pick(&b, true).unwrap();
+        assert_eq!(s.stream.stamp_ns, [1, 2, 3, 4]);
+        assert_eq!(s.stream.values, [0.0, 2.0, 1.0, 3.0]);
+        assert_eq!((s.reordered, s.duplicates_dropped), (2, 0));
+        // Sorting can make a run: 2 1 2 -> 1 2 2, keeping the later 2 (message 2).
+        let s = pick(&batch(&[2, 1, 2]), true).unwrap();
+        assert_eq!(s.stream.values, [1.0, 2.0]);
+        assert_eq!(s.duplicates_dropped, 1);
+    }
+
+    #[test]
+    fn sort_by_log_time_moves_positions_with_their_message() {
+        // Two name sets of different widths, so the positions' offsets matter.
+        let mut b = JointStates::new("/t");
+        for (log, names, pos) in [
+            (30, vec!["a", "b"], vec![3.0, 3.5]),
+            (10, vec!["a"], vec![1.0]),
+            (20, vec!["a", "b"], vec![2.0, 2.5]),
+        ] {
+            b.header_ns.push(log - 1);
+            b.log_ns.push(log);
+            let set = b.intern(names.into_iter().map(String::from).collect());
+            b.name_set.push(set);
+            b.positions.extend(pos);
+        }
+        b.sort_by_log_time();
+        assert_eq!(b.log_ns, [10, 20, 30]);
+        assert_eq!(b.header_ns, [9, 19, 29]);
+        assert_eq!(b.name_set, [1, 0, 0]);
+        assert_eq!(b.positions, [1.0, 2.0, 2.5, 3.0, 3.5]);
+        let mut s = Strings {
+            topic: "/c".into(),
+            log_ns: vec![2, 1, 2],
+            texts: vec!["b".into(), "a".into(), "c".into()],
+        };
+        s.sort_by_log_time();
+        assert_eq!(s.texts, ["a", "b", "c"]);
+    }
+
+    #[test]
+    fn one_row_per_topic_over_connections() {
+        let seen = |topic: &str, log_ns: Vec<i64>| ChannelSeen {
+            topic: topic.into(),
+            msgtype: "rosgraph_msgs/msg/Log".into(),
+            log_ns,
+            joint_names: None,
+        };
+        let rows = topic_rows(vec![
+            seen("/rosout", vec![3_000_000_000]),
+            seen("/b", vec![]),
+            seen("/rosout", vec![1_000_000_000, 2_000_000_000]),
+        ]);
+        assert_eq!(rows.len(), 2);
+        assert_eq!(rows[1].topic, "/rosout");
+        assert_eq!(rows[1].count, 3);
+        assert_eq!(rows[1].msgtype, "rosgraph_msgs/msg/Log");
+        assert_eq!(rows[1].duration_s, 2.0);
+        assert_eq!(rows[1].rate_hz, Some(1.0));
+    }
+}
