@@ -396,10 +396,8 @@ fn mcap_errors_name_the_byte_where_reading_failed() {
     let path = dir.path().join("long.mcap");
     std::fs::write(&path, &bytes).unwrap();
     let want = format!("byte {}", at + 9);
-    for layout in [LAYOUT] {
-        let (output, out) = ingest(dir.path(), &path, Path::new(layout), &[]);
-        fails_cleanly(&output, &out, &[&want, "long.mcap"]);
-    }
+    let (output, out) = ingest(dir.path(), &path, Path::new(LAYOUT), &[]);
+    fails_cleanly(&output, &out, &[&want, "long.mcap"]);
     let output = Command::new(env!("CARGO_BIN_EXE_mtdata"))
         .arg("inspect")
         .arg(&path)

@@ -210,6 +210,14 @@ fn service_schemas_read_natively() {
         rows.contains(&("/test_service1/_service_event".to_string(), 4)),
         "{rows:?}"
     );
+    // Asked for, rosbags still cannot: one short line that points at the native reader.
+    let err = fails(mtdata(&[
+        "inspect".as_ref(),
+        folder.as_os_str(),
+        "--reader".as_ref(),
+        "python".as_ref(),
+    ]));
+    assert!(err.contains("--reader native") && err.len() < 500, "{err}");
 }
 
 #[test]

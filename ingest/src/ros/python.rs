@@ -290,14 +290,27 @@ fn translate(py: Python<'_>, err: PyErr, path: &Path, bridge: &Bound<'_, PyModul
         .get_type(py)
         .name()
         .map_or_else(|_| "error".to_string(), |n| n.to_string());
+    // rosbags quotes whole message definitions in its errors: keep the start.
+    let mut text = one_line(&value.to_string());
+    if let Some((cut, _)) = text.char_indices().nth(MAX_ERROR_CHARS) {
+        text.truncate(cut);
+        text.push_str("...");
+    }
+    let hint = match path.extension() {
+        Some(e) if e == "mcap" => "; the native reader (--reader native) may read it",
+        _ if path.is_dir() => {
+            "; if its storage is MCAP, the native reader (--reader native) may read it"
+        }
+        _ => "",
+    };
     Error::Bag {
         path: path.to_path_buf(),
-        problem: format!(
-            "rosbags cannot read it ({kind}: {})",
-            one_line(&value.to_string())
-        ),
+        problem: format!("rosbags cannot read it ({kind}: {text}){hint}"),
     }
 }
+
+/// How much of a rosbags error message is kept.
+const MAX_ERROR_CHARS: usize = 200;
 
 fn buffer<'py>(item: &Bound<'py, PyAny>, key: &str) -> PyResult<Bound<'py, PyBytes>> {
     Ok(item.get_item(key)?.cast_into::<PyBytes>()?)
