@@ -410,3 +410,38 @@ fn mcap_errors_name_the_byte_where_reading_failed() {
         "{stderr}"
     );
 }
+
+#[test]
+fn message_errors_name_the_chunk_end() {
+    // Arm message 5 cut to 12 bytes, in a file of one chunk: the error names the byte
+    // where that chunk ends (found here by walking the top-level records), not the file's end.
+    let dir = bags();
+    let path = dir.path().join("short.mcap");
+    rewrite_mcap(
+        &dir.path().join("mcap/rec/rec.mcap"),
+        &path,
+        &["--truncate", "/arm/joint_states:5"],
+    );
+    let bytes = std::fs::read(&path).unwrap();
+    let mut at = 8usize;
+    let chunk_end = loop {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        if bytes[at] == 0x06 {
+            break at + 9 + len;
+        }
+        at += 9 + len;
+    };
+    assert!(chunk_end < bytes.len());
+    let want = format!("before byte {chunk_end})");
+    let (output, out) = ingest(
+        dir.path(),
+        &path,
+        Path::new(LAYOUT),
+        &["--reader", "native"],
+    );
+    fails_cleanly(
+        &output,
+        &out,
+        &["topic /arm/joint_states", "message 5", &want],
+    );
+}

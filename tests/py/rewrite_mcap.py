@@ -13,6 +13,7 @@ only what a test needs, for tests/ros_formats.rs and tests/ros_bad_input.rs:
                     resolution).
 --backwards T:K     gives message K of topic T the header stamp of message K-2 (a stamp that
                     goes backwards).
+--truncate T:K      cuts message K of topic T to its first 12 bytes (a message that ends early).
 
 Messages are decoded and re-encoded with rosbags' typestore (ROS 2 Humble) only where changed.
 """
@@ -39,6 +40,7 @@ def main():
     parser.add_argument('--reverse-blocks', type=int, default=0)
     parser.add_argument('--duplicate', type=spec, action='append', default=[])
     parser.add_argument('--backwards', type=spec, action='append', default=[])
+    parser.add_argument('--truncate', type=spec, action='append', default=[])
     args = parser.parse_args()
     ts = get_typestore(Stores.ROS2_HUMBLE)
 
@@ -53,6 +55,7 @@ def main():
     topic_of = {cid: c.topic for cid, c in channels.items()}
     duplicate = {t: set(ks) for t, ks in args.duplicate}
     backwards = {t: set(ks) for t, ks in args.backwards}
+    truncate = {t: set(ks) for t, ks in args.truncate}
     out = []
     index = {}
     stamps = {}
@@ -60,6 +63,8 @@ def main():
         topic = topic_of[cid]
         k = index.get(topic, 0)
         index[topic] = k + 1
+        if k in truncate.get(topic, ()):
+            data = data[:12]
         if topic in backwards or topic in duplicate:
             msg = ts.deserialize_cdr(data, JS)
             stamps.setdefault(topic, []).append(msg.header.stamp)

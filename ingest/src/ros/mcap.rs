@@ -39,9 +39,69 @@ struct ChannelRec {
     encoding: String,
 }
 
-/// Streams every record of an MCAP file through `f(opcode, body, offset)`,
-/// `offset` being the end of the record (of its chunk, for records in one).
-fn for_each_record(path: &Path, mut f: impl FnMut(u8, &[u8], u64) -> Result<()>) -> Result<()> {
+/// Streams every record of an MCAP file through `f(opcode, body, at)`;
+/// `at()` is the byte where the record ends (its chunk, for a record in
+/// one), for error messages: it costs a second pass (see [`scan`]).
+fn for_each_record(
+    path: &Path,
+    mut f: impl FnMut(u8, &[u8], &dyn Fn() -> u64) -> Result<()>,
+) -> Result<()> {
+    let mut index = 0usize;
+    let failed = scan(path, 1 << 18, |opcode, data| {
+        let k = index;
+        index += 1;
+        f(opcode, data, &|| locate(path, Some(k)))
+    })?;
+    match failed {
+        None => Ok(()),
+        Some((e, file_len)) => Err(Error::Bag {
+            path: path.to_path_buf(),
+            problem: format!(
+                "not a readable MCAP file (at byte {} of {file_len}: {e})",
+                locate(path, None)
+            ),
+        }),
+    }
+}
+
+/// Where record `k` (counted from 0) ends, or with None where reading fails:
+/// the file read again, giving the reader exactly the bytes it asks for, so
+/// that the bytes given so far are that offset. (Exact feeding is 5x slower,
+/// so only errors take this pass.)
+fn locate(path: &Path, k: Option<usize>) -> u64 {
+    let mut offset = 0u64;
+    let mut index = 0usize;
+    let _ = scan_fed(path, 0, &mut offset, |_, _| {
+        if Some(index) == k {
+            // Stop here: an error ends the scan (its text is not used).
+            return Err(Error::Bag {
+                path: path.to_path_buf(),
+                problem: String::new(),
+            });
+        }
+        index += 1;
+        Ok(())
+    });
+    offset
+}
+
+/// Reads every record through `f`, feeding the reader at least `block` bytes
+/// at a time; a reader error is returned as `Some((error, file length))`.
+fn scan(
+    path: &Path,
+    block: usize,
+    f: impl FnMut(u8, &[u8]) -> Result<()>,
+) -> Result<Option<(mcap::McapError, u64)>> {
+    let mut offset = 0u64;
+    scan_fed(path, block, &mut offset, f)
+}
+
+fn scan_fed(
+    path: &Path,
+    block: usize,
+    offset: &mut u64,
+    mut f: impl FnMut(u8, &[u8]) -> Result<()>,
+) -> Result<Option<(mcap::McapError, u64)>> {
     let file = std::fs::File::open(path).map_err(|error| Error::Io {
         path: path.to_path_buf(),
         error,
@@ -56,29 +116,26 @@ fn for_each_record(path: &Path, mut f: impl FnMut(u8, &[u8], u64) -> Result<()>)
         .with_prevalidate_chunk_crcs(true)
         .with_record_length_limit(limit);
     let mut reader = LinearReader::new_with_options(options);
-    // The reader is given exactly the bytes it asks for (from a buffered
-    // file), so `offset`, the bytes given so far, is where reading failed.
     let mut file = std::io::BufReader::with_capacity(1 << 18, file);
-    let mut offset: u64 = 0;
     while let Some(event) = reader.next_event() {
-        let event = event.map_err(|e| Error::Bag {
-            path: path.to_path_buf(),
-            problem: format!("not a readable MCAP file (at byte {offset} of {file_len}: {e})"),
-        })?;
+        let event = match event {
+            Ok(event) => event,
+            Err(e) => return Ok(Some((e, file_len))),
+        };
         match event {
             LinearReadEvent::ReadRequest(n) => {
-                let buf = reader.insert(n);
+                let buf = reader.insert(n.max(block));
                 let read = file.read(buf).map_err(|error| Error::Io {
                     path: path.to_path_buf(),
                     error,
                 })?;
                 reader.notify_read(read);
-                offset += read as u64;
+                *offset += read as u64;
             }
-            LinearReadEvent::Record { data, opcode } => f(opcode, data, offset)?,
+            LinearReadEvent::Record { data, opcode } => f(opcode, data)?,
         }
     }
-    Ok(())
+    Ok(None)
 }
 
 /// Channel and schema bookkeeping shared by reading and inspecting.
@@ -229,21 +286,22 @@ fn read_into(path: &Path, request: &Request, data: &mut BagData) -> Result<Vec<(
         topic: topic.to_string(),
         problem,
     };
-    for_each_record(path, |opcode, body, offset| {
+    for_each_record(path, |opcode, body, at| {
         if catalog.take(path, opcode, body)? || opcode != OP_MESSAGE {
             return Ok(());
         }
         let (channel_id, log_ns, payload) = message_parts(body).ok_or_else(|| Error::Bag {
             path: path.to_path_buf(),
             problem: format!(
-                "message record of {} bytes is too short (before byte {offset})",
-                body.len()
+                "message record of {} bytes is too short (before byte {})",
+                body.len(),
+                at()
             ),
         })?;
         if let std::collections::hash_map::Entry::Vacant(slot) = targets.entry(channel_id) {
             let channel = catalog.channels.get(&channel_id).ok_or_else(|| Error::Bag {
                 path: path.to_path_buf(),
-                problem: format!("message on channel {channel_id}, which the file does not define (before byte {offset})"),
+                problem: format!("message on channel {channel_id}, which the file does not define (before byte {})", at()),
             })?;
             let joint = request
                 .joint_topics
@@ -306,7 +364,7 @@ fn read_into(path: &Path, request: &Request, data: &mut BagData) -> Result<Vec<(
             _ => None,
         };
         match problem {
-            Some((topic, p)) => Err(topic_error(&topic, format!("{p} (before byte {offset})"))),
+            Some((topic, p)) => Err(topic_error(&topic, format!("{p} (before byte {})", at()))),
             None => Ok(()),
         }
     })?;
@@ -335,22 +393,24 @@ fn inspect_file(path: &Path) -> Result<Vec<ChannelSeen>> {
     let mut catalog = Catalog::default();
     let mut stamps: HashMap<u16, Vec<i64>> = HashMap::new();
     let mut names: HashMap<u16, Vec<String>> = HashMap::new();
-    for_each_record(path, |opcode, body, offset| {
+    for_each_record(path, |opcode, body, at| {
         if catalog.take(path, opcode, body)? || opcode != OP_MESSAGE {
             return Ok(());
         }
         let (channel_id, log_ns, payload) = message_parts(body).ok_or_else(|| Error::Bag {
             path: path.to_path_buf(),
             problem: format!(
-                "message record of {} bytes is too short (before byte {offset})",
-                body.len()
+                "message record of {} bytes is too short (before byte {})",
+                body.len(),
+                at()
             ),
         })?;
         if !catalog.channels.contains_key(&channel_id) {
             return Err(Error::Bag {
                 path: path.to_path_buf(),
                 problem: format!(
-                    "message on channel {channel_id}, which the file does not define (before byte {offset})"
+                    "message on channel {channel_id}, which the file does not define (before byte {})",
+                    at()
                 ),
             });
         }
