@@ -267,3 +267,36 @@ fn metadata_yaml_path_reads_its_folder() {
         }
     }
 }
+
+#[test]
+fn split_bag_reads_every_file() {
+    // The three files of rosbag2's reindex test, in a temporary folder with the
+    // metadata.yaml that `ros2 bag reindex` would write (counts from count_ros.py).
+    let from = fixture("rosbag2/mcap_multiple_files_no_metadata");
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("split");
+    std::fs::create_dir(&folder).unwrap();
+    let mut files = String::new();
+    for k in 0..3 {
+        let name = format!("multiple_files_{k}.mcap");
+        std::fs::copy(from.join(&name), folder.join(&name)).unwrap();
+        files.push_str(&format!("  - {name}\n"));
+    }
+    let want = storage_counts(&folder);
+    assert_eq!(want.get("/chatter"), Some(&3177));
+    let meta = format!(
+        "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: mcap\n  message_count: 3177\n  \
+         duration:\n    nanoseconds: 6352112906\n  starting_time:\n    nanoseconds_since_epoch: 1616653333034080451\n  \
+         relative_file_paths:\n{files}  \
+         topics_with_message_count:\n    - topic_metadata:\n        name: /chatter\n        type: std_msgs/msg/String\n        \
+         serialization_format: cdr\n        offered_qos_profiles: ''\n      message_count: 3177\n  compression_format: ''\n  compression_mode: ''\n"
+    );
+    std::fs::write(folder.join("metadata.yaml"), meta).unwrap();
+    for reader in ["auto", "native", "python"] {
+        assert_eq!(
+            inspect_rows(&folder, reader),
+            [("/chatter".to_string(), 3177)],
+            "{reader}"
+        );
+    }
+}
