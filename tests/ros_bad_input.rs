@@ -374,7 +374,7 @@ fn backwards_header_stamps_need_lenient() {
         );
         let text = String::from_utf8_lossy(&output.stdout);
         assert!(
-            text.contains("2 reordered, 1 duplicate stamps dropped"),
+            text.contains("2 reordered; 1 sample dropped for a repeated stamp (the last is kept)"),
             "{text}"
         );
         std::fs::remove_file(out).unwrap();

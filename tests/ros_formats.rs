@@ -48,6 +48,8 @@ fn ingest(input: &Path, out: &Path, extra: &[&str]) -> Dataset {
         LAYOUT.as_ref(),
         "-o".as_ref(),
         out.as_os_str(),
+        // The tests write each reader's output to the same path in turn.
+        "--force".as_ref(),
     ];
     args.extend(extra.iter().map(std::ffi::OsStr::new));
     let output = mtdata(&args);
@@ -425,7 +427,7 @@ fn equal_header_stamps_keep_the_last_and_are_counted() {
         let text = String::from_utf8_lossy(&output.stdout);
         assert!(
             text.contains("stream arm <- /arm/joint_states: 100 samples")
-                && text.contains("4 duplicate stamps dropped"),
+                && text.contains("4 samples dropped for repeated stamps"),
             "{text}"
         );
         let d = Dataset::read(&out).unwrap();
