@@ -1,5 +1,6 @@
-//! `model.safetensors` (the trained model) and `optimizer.safetensors` (what
-//! `--resume` needs besides it), written atomically.
+//! A run's model files, written atomically: `model.safetensors` (the best
+//! weights, for using the model) and `last.safetensors` (a [`Checkpoint`]:
+//! the last weights and everything `--resume` needs).
 //!
 //! Tensors are f32, named as in the layout, row-major with shape
 //! `[to, from]` (biases `[to]`, `slow_init` `[sequences, S]`). Metadata
@@ -7,6 +8,18 @@
 //! `input`, `fast`, `slow`, `channels` and `sequences` (JSON lists; the
 //! latter in `slow_init` row order) and `normalization` (JSON list of
 //! `{channel, offset, scale}`, `model = (data - offset) * scale`).
+//!
+//! Both files also carry `weights` (`best` or `last`) and, once a finite
+//! loss was seen, `best` (JSON `{loss, step, epoch}`, see
+//! [`crate::train::Best`]). `last.safetensors` is a model file of the last
+//! weights (any model reader takes it) plus the best weights as tensors
+//! named `best.<name>`, Adam's `adam.m` and `adam.v` (flat, layout order),
+//! and metadata `optimizer`, `step`, `position`, `wall_ms` and `curve_rows`.
+//!
+//! Run folders written before `last.safetensors` existed hold the last
+//! weights in `model.safetensors` and the rest in `optimizer.safetensors`
+//! (tensors `adam.m`, `adam.v`; metadata `optimizer`, `step`, `position`,
+//! `wall_ms`), which [`TrainState::load`] still reads.
 
 use std::collections::HashMap;
 use std::io::Write;
@@ -20,7 +33,7 @@ use crate::network::{NetSpec, Network};
 use crate::normalize::Normalization;
 use crate::optim::OptimizerState;
 use crate::params::{ModelKind, OptimizerKind};
-use crate::train::{Position, TrainState};
+use crate::train::{Best, BestMark, Position, TrainState};
 
 /// Value of the `format` metadata key.
 pub const FORMAT: &str = "mtdata-learner/1";
@@ -158,12 +171,9 @@ fn tensor_f32(st: &SafeTensors, name: &str, shape: &[usize], path: &Path) -> Res
 }
 
 impl Model {
-    /// The safetensors bytes of this model (`path` only names errors).
-    pub fn to_bytes(&self, path: &Path) -> Result<Vec<u8>> {
-        let net = &self.network;
-        let spec = net.spec();
-        let params = net.params();
-        let tensors: Vec<_> = net
+    /// The weights as named row-major tensors, each name after `prefix`.
+    fn tensors(&self, params: &[f32], prefix: &str) -> Vec<(String, Vec<usize>, Vec<u8>)> {
+        self.network
             .layout()
             .tensors
             .iter()
@@ -171,10 +181,15 @@ impl Model {
                 // Column-major storage to row-major file order.
                 let v = (0..t.rows)
                     .flat_map(|r| (0..t.cols).map(move |c| params[t.offset + c * t.rows + r]));
-                (t.name.clone(), t.shape(), f32_bytes(v))
+                (format!("{prefix}{}", t.name), t.shape(), f32_bytes(v))
             })
-            .collect();
-        let meta: HashMap<String, String> = [
+            .collect()
+    }
+
+    /// The metadata keys of the module docs.
+    fn meta(&self) -> HashMap<String, String> {
+        let spec = self.network.spec();
+        [
             ("format", FORMAT.to_string()),
             ("model", spec.kind.as_str().to_string()),
             ("tau_fast", spec.tau_fast.to_string()),
@@ -189,8 +204,13 @@ impl Model {
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
-        .collect();
-        to_safetensors(&tensors, meta, path)
+        .collect()
+    }
+
+    /// The safetensors bytes of this model (`path` only names errors).
+    pub fn to_bytes(&self, path: &Path) -> Result<Vec<u8>> {
+        let tensors = self.tensors(self.network.params(), "");
+        to_safetensors(&tensors, self.meta(), path)
     }
 
     /// Saves as `path` (normally `RUN/model.safetensors`), atomically.
@@ -338,6 +358,205 @@ impl TrainState {
             },
             position,
             wall_ms: meta_parse(&meta, "wall_ms", path)?,
+            best: None,
+            curve_rows: 0,
         })
+    }
+}
+
+/// Metadata key naming which weights a file holds: `best` or `last`.
+const WEIGHTS: &str = "weights";
+/// Prefix of the best weights' tensor names in a checkpoint.
+const BEST_PREFIX: &str = "best.";
+
+/// Everything `--resume` needs, in one file (`RUN/last.safetensors`): the
+/// last model, the optimizer, the schedule position and the best weights.
+/// One file, replaced atomically, so a kill at any instant leaves either
+/// the previous checkpoint or this one, never a mix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Checkpoint {
+    /// The model with the last weights.
+    pub model: Model,
+    /// Optimizer, position, best weights and curve rows.
+    pub state: TrainState,
+}
+
+/// Reads the layout's tensors named `prefix` + name into a flat vector.
+fn read_params(
+    st: &SafeTensors,
+    network: &Network<f32>,
+    prefix: &str,
+    path: &Path,
+) -> Result<Vec<f32>> {
+    let mut params = vec![0.0; network.params().len()];
+    for t in &network.layout().tensors {
+        let v = tensor_f32(st, &format!("{prefix}{}", t.name), &t.shape(), path)?;
+        for r in 0..t.rows {
+            for c in 0..t.cols {
+                params[t.offset + c * t.rows + r] = v[r * t.cols + c];
+            }
+        }
+    }
+    Ok(params)
+}
+
+impl Checkpoint {
+    /// The weights that `model.safetensors` holds: the best ones, or the
+    /// last before any finite loss was seen.
+    fn best_params(&self) -> &[f32] {
+        match &self.state.best {
+            Some(best) => &best.params,
+            None => self.model.network.params(),
+        }
+    }
+
+    fn check_best(&self, path: &Path) -> Result<()> {
+        let (n, m) = (self.model.network.params().len(), self.best_params().len());
+        if n == m {
+            Ok(())
+        } else {
+            Err(bad(
+                path,
+                format!("the best weights have {m} values, the model {n}"),
+            ))
+        }
+    }
+
+    /// The bytes of `last.safetensors` (`path` only names errors).
+    pub fn to_bytes(&self, path: &Path) -> Result<Vec<u8>> {
+        self.check_best(path)?;
+        let (model, state) = (&self.model, &self.state);
+        let o = &state.optimizer;
+        let mut tensors = model.tensors(model.network.params(), "");
+        if let Some(best) = &state.best {
+            tensors.extend(model.tensors(&best.params, BEST_PREFIX));
+        }
+        if o.kind == OptimizerKind::Adam {
+            tensors.push((
+                "adam.m".to_string(),
+                vec![o.m.len()],
+                f32_bytes(o.m.iter().copied()),
+            ));
+            tensors.push((
+                "adam.v".to_string(),
+                vec![o.v.len()],
+                f32_bytes(o.v.iter().copied()),
+            ));
+        }
+        let mut meta = model.meta();
+        meta.extend(
+            [
+                (WEIGHTS, "last".to_string()),
+                ("optimizer", json(&o.kind).trim_matches('"').to_string()),
+                ("step", o.step.to_string()),
+                ("position", json(&state.position)),
+                ("wall_ms", state.wall_ms.to_string()),
+                ("curve_rows", state.curve_rows.to_string()),
+            ]
+            .map(|(k, v)| (k.to_string(), v)),
+        );
+        if let Some(best) = &state.best {
+            meta.insert("best".into(), json(&best.mark()));
+        }
+        to_safetensors(&tensors, meta, path)
+    }
+
+    /// Saves as `path` (normally `RUN/last.safetensors`), atomically.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        write_atomic(path, &self.to_bytes(path)?)
+    }
+
+    /// The bytes of `model.safetensors`: a model file of the best weights
+    /// (the last ones before any finite loss was seen), with `weights` and
+    /// `best` in its metadata.
+    pub fn best_bytes(&self, path: &Path) -> Result<Vec<u8>> {
+        self.check_best(path)?;
+        let model = &self.model;
+        let mut meta = model.meta();
+        match &self.state.best {
+            Some(best) => {
+                meta.insert(WEIGHTS.into(), "best".into());
+                meta.insert("best".into(), json(&best.mark()));
+            }
+            None => {
+                meta.insert(WEIGHTS.into(), "last".into());
+            }
+        }
+        to_safetensors(&model.tensors(self.best_params(), ""), meta, path)
+    }
+
+    /// Saves [`Self::best_bytes`] as `path` (normally
+    /// `RUN/model.safetensors`), atomically.
+    pub fn save_best(&self, path: &Path) -> Result<()> {
+        write_atomic(path, &self.best_bytes(path)?)
+    }
+
+    /// Loads a checkpoint saved by [`Self::save`].
+    pub fn load(path: &Path) -> Result<Self> {
+        Self::from_bytes(&read(path)?, path)
+    }
+
+    /// Parses the bytes of `last.safetensors` (`path` only names errors).
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self> {
+        let model = Model::from_bytes(bytes, path)?;
+        let st = SafeTensors::deserialize(bytes).map_err(|e| bad(path, e.to_string()))?;
+        let (_, header) =
+            SafeTensors::read_metadata(bytes).map_err(|e| bad(path, e.to_string()))?;
+        let meta = header.metadata().clone().unwrap_or_default();
+        match meta.get(WEIGHTS).map(String::as_str) {
+            Some("last") => {}
+            other => {
+                return Err(bad(
+                    path,
+                    format!(
+                        "metadata `{WEIGHTS}` = {other:?}, expected \"last\": this is a model file, not a training checkpoint (RUN/last.safetensors)"
+                    ),
+                ));
+            }
+        }
+        let kind = match meta_get(&meta, "optimizer", path)? {
+            "sgd" => OptimizerKind::Sgd,
+            "adam" => OptimizerKind::Adam,
+            other => {
+                return Err(bad(
+                    path,
+                    format!("metadata `optimizer` = {other:?}, expected \"sgd\" or \"adam\""),
+                ));
+            }
+        };
+        let len = model.network.params().len();
+        let (m, v) = if kind == OptimizerKind::Adam {
+            (
+                tensor_f32(&st, "adam.m", &[len], path)?,
+                tensor_f32(&st, "adam.v", &[len], path)?,
+            )
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let best = match meta.get("best") {
+            Some(_) => {
+                let mark: BestMark = meta_json(&meta, "best", path)?;
+                Some(Best {
+                    loss: mark.loss,
+                    step: mark.step,
+                    epoch: mark.epoch,
+                    params: read_params(&st, &model.network, BEST_PREFIX, path)?,
+                })
+            }
+            None => None,
+        };
+        let state = TrainState {
+            optimizer: OptimizerState {
+                kind,
+                step: meta_parse(&meta, "step", path)?,
+                m,
+                v,
+            },
+            position: meta_json(&meta, "position", path)?,
+            wall_ms: meta_parse(&meta, "wall_ms", path)?,
+            best,
+            curve_rows: meta_parse(&meta, "curve_rows", path)?,
+        };
+        Ok(Self { model, state })
     }
 }

@@ -8,7 +8,8 @@
 //! - [`TrainData`] (sequences in data units, `T x D`), checked by
 //!   [`TrainData::validate`]; [`case1`] makes the paper's Case 1;
 //! - [`Trainer`]: Algorithm 1 or batch schedule, SGD or Adam, a progress
-//!   callback that can stop it, resumable via [`Model`] + [`TrainState`];
+//!   callback that can stop it, keeping the best weights seen ([`Best`]),
+//!   resumable exactly from a [`Checkpoint`] ([`Model`] + [`TrainState`]);
 //! - [`Model`]: network, channels, sequence ids and [`Normalization`], saved
 //!   as `model.safetensors`; [`evaluate`] gives per-sequence RMSE and
 //!   predictions in model and data units;
@@ -79,10 +80,10 @@ pub mod recognize;
 pub mod train;
 
 pub use activity::{SequenceActivity, activity};
-pub use checkpoint::Model;
+pub use checkpoint::{Checkpoint, Model};
 pub use eval::{SequenceEval, evaluate};
 pub use generate::{GenerateRequest, generate};
 pub use optim::OptimizerState;
 pub use pca::Pca;
 pub use recognize::{Recognition, RecognizeParams, recognize};
-pub use train::{CurveRow, Position, Progress, TrainReport, TrainState, Trainer};
+pub use train::{Best, BestMark, CurveRow, Position, Progress, TrainReport, TrainState, Trainer};

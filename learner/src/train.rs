@@ -1,5 +1,18 @@
 //! Training loops: the paper's Algorithm 1 and the full-batch schedule,
-//! resumable at any GD step.
+//! resumable at any GD step, keeping the best weights seen.
+//!
+//! "Best" is by training loss, measured where the schedule measures it
+//! anyway or where it is comparable across the run:
+//! - batch: the forward-pass loss of a step is the loss of the weights
+//!   before that step's update, so those weights are kept when it is the
+//!   lowest so far; when the schedule ends, one more forward pass over every
+//!   sequence scores the final weights too;
+//! - Algorithm 1: a step's loss is one sequence's, which says nothing about
+//!   the others, so the weights are scored at the start of training and at
+//!   every epoch end by the mean training loss (at the trained alpha, from
+//!   each sequence's learned slow state) over all sequences.
+//!
+//! Ties keep the earlier weights; a non-finite loss is never best.
 
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -8,7 +21,7 @@ use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::checkpoint::Model;
+use crate::checkpoint::{Checkpoint, Model};
 use crate::data::TrainData;
 use crate::error::{Error, Result};
 use crate::layout::Sizes;
@@ -17,11 +30,16 @@ use crate::normalize::Normalization;
 use crate::optim::OptimizerState;
 use crate::params::{Schedule, ValidTrainParams};
 
-/// Reported to the callback after every parameter update.
+/// Reported to the callback after every parameter update, and (Algorithm
+/// 1) at every epoch end, after the epoch's best-weights check.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Progress<'a> {
     /// Epoch (Algorithm 1, from 0) or batch step (batch schedule, from 0).
     pub epoch: usize,
+    /// True for the report at the end of an Algorithm 1 epoch (`epoch` is
+    /// the epoch that ended, `loss` the mean over all sequences, no update
+    /// was made); false after an update.
+    pub epoch_end: bool,
     /// Sequence index (Algorithm 1), `None` for the batch schedule.
     pub sequence: Option<usize>,
     /// Its id.
@@ -67,8 +85,46 @@ pub struct Position {
     pub batch_step: usize,
 }
 
-/// Optimiser state and position: with the model, all `--resume` needs. No
-/// random numbers are drawn after initialisation, so there is no RNG state.
+/// The best weights so far (see the module docs for "best").
+#[derive(Debug, Clone, PartialEq)]
+pub struct Best {
+    /// Their training loss (mean squared error, model units).
+    pub loss: f64,
+    /// Updates that had been applied to reach them.
+    pub step: u64,
+    /// Algorithm 1: epochs completed when they were scored (0: the initial
+    /// weights). `None` for the batch schedule, or for weights scored
+    /// mid-epoch (when a run from before best-keeping was resumed).
+    pub epoch: Option<usize>,
+    /// The weights, flat in layout order (as [`Network::params`]).
+    pub params: Vec<f32>,
+}
+
+/// [`Best`] without its weights: what a checkpoint's metadata records.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BestMark {
+    /// See [`Best::loss`].
+    pub loss: f64,
+    /// See [`Best::step`].
+    pub step: u64,
+    /// See [`Best::epoch`].
+    pub epoch: Option<usize>,
+}
+
+impl Best {
+    /// Its loss and where it was reached.
+    pub fn mark(&self) -> BestMark {
+        BestMark {
+            loss: self.loss,
+            step: self.step,
+            epoch: self.epoch,
+        }
+    }
+}
+
+/// Optimiser state, position and best weights: with the model, all
+/// `--resume` needs. No random numbers are drawn after initialisation, so
+/// there is no RNG state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrainState {
     /// Optimiser moments and counter.
@@ -77,6 +133,11 @@ pub struct TrainState {
     pub position: Position,
     /// Wall-clock ms spent so far.
     pub wall_ms: f64,
+    /// The best weights so far; `None` before any finite loss was seen.
+    pub best: Option<Best>,
+    /// Curve rows produced so far, over resumes: a resumed run drops rows
+    /// of `curve.csv` past this many, written after its checkpoint.
+    pub curve_rows: u64,
 }
 
 /// What [`Trainer::run`] did.
@@ -136,6 +197,8 @@ impl Trainer {
             optimizer: OptimizerState::new(params.optimizer, net.params().len()),
             position: Position::default(),
             wall_ms: 0.0,
+            best: None,
+            curve_rows: 0,
         };
         let model = Model {
             network: net,
@@ -214,6 +277,13 @@ impl Trainer {
             moments.to_string(),
             state.optimizer.v.len().to_string(),
         )?;
+        if let Some(best) = &state.best {
+            same(
+                "best weights",
+                len.to_string(),
+                best.params.len().to_string(),
+            )?;
+        }
         let seqs: Vec<DMatrix<f32>> = data
             .sequences
             .iter()
@@ -288,9 +358,68 @@ impl Trainer {
         }
     }
 
-    /// Optimiser state and position (for saving with the model).
+    /// Optimiser state, position and best weights (for saving with the model).
     pub fn state(&self) -> &TrainState {
         &self.state
+    }
+
+    /// The last model and the state: what `last.safetensors` holds.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            model: self.model(),
+            state: self.state.clone(),
+        }
+    }
+
+    /// The model with the best weights so far, or the current ones before
+    /// any finite loss was seen.
+    pub fn best_model(&self) -> Model {
+        let mut model = self.model();
+        if let Some(best) = &self.state.best {
+            model.network.params_mut().copy_from_slice(&best.params);
+        }
+        model
+    }
+
+    /// Keeps the current weights as the best when `loss` is finite and lower
+    /// than the best so far.
+    fn offer_best(&mut self, loss: f64, epoch: Option<usize>) {
+        if !loss.is_finite() || self.state.best.as_ref().is_some_and(|b| loss >= b.loss) {
+            return;
+        }
+        let step = self.state.optimizer.step;
+        let params = self.net.params();
+        match &mut self.state.best {
+            Some(best) => {
+                // Reuse the buffer: this runs on most batch steps.
+                best.params.copy_from_slice(params);
+                best.loss = loss;
+                best.step = step;
+                best.epoch = epoch;
+            }
+            None => {
+                self.state.best = Some(Best {
+                    loss,
+                    step,
+                    epoch,
+                    params: params.to_vec(),
+                });
+            }
+        }
+    }
+
+    /// Algorithm 1's score of the current weights: the mean training loss
+    /// over all sequences (one forward pass each, no update).
+    fn mean_loss(&mut self) -> Result<f64> {
+        let alpha = self.params.alpha as f32;
+        let Some(worker) = self.workers.first_mut() else {
+            return Ok(f64::NAN);
+        };
+        let mut total = 0.0f64;
+        for (i, x) in self.seqs.iter().enumerate() {
+            total += f64::from(self.net.forward(&mut worker.ws, x, Some(i), alpha)?);
+        }
+        Ok(total / self.seqs.len().max(1) as f64)
     }
 
     /// Runs the schedule from the current position to its end, or until
@@ -322,10 +451,18 @@ impl Trainer {
     ) -> Result<bool> {
         let p = self.params.clone();
         let alpha = p.alpha as f32;
-        let Some(worker) = self.workers.first_mut() else {
-            return Ok(true);
-        };
+        if self.state.best.is_none() {
+            // A fresh run scores its initial weights; a run resumed from
+            // before best-keeping scores the weights it resumes with.
+            let loss = self.mean_loss()?;
+            let pos = self.state.position;
+            let at_epoch_start = pos.sequence == 0 && pos.iteration == 0;
+            self.offer_best(loss, at_epoch_start.then_some(pos.epoch));
+        }
         while self.state.position.epoch < p.epochs {
+            let Some(worker) = self.workers.first_mut() else {
+                return Ok(true);
+            };
             while self.state.position.sequence < self.seqs.len() {
                 let pos = &mut self.state.position;
                 let i = pos.sequence;
@@ -354,6 +491,7 @@ impl Trainer {
                     pos.iteration += 1;
                     let progress = Progress {
                         epoch: pos.epoch,
+                        epoch_end: false,
                         sequence: Some(i),
                         sequence_id: Some(&self.ids[i]),
                         iteration: pos.iteration,
@@ -377,13 +515,91 @@ impl Trainer {
                     rmse: loss.sqrt(),
                     wall_ms: base_ms + start.elapsed().as_secs_f64() * 1e3,
                 });
+                self.state.curve_rows += 1;
                 pos.sequence += 1;
                 pos.iteration = 0;
             }
             self.state.position.epoch += 1;
             self.state.position.sequence = 0;
+            let ended = self.state.position.epoch;
+            let loss = self.mean_loss()?;
+            self.offer_best(loss, Some(ended));
+            let progress = Progress {
+                epoch: ended - 1,
+                epoch_end: true,
+                sequence: None,
+                sequence_id: None,
+                iteration: 0,
+                loss,
+                updates: self.state.optimizer.step,
+            };
+            if on_step(&progress).is_break() {
+                return Ok(ended >= p.epochs);
+            }
         }
         Ok(true)
+    }
+
+    /// One forward pass (and, when `learn`, one backward pass into
+    /// `self.grad`, averaged) over every sequence; returns the mean loss.
+    fn batch_pass(&mut self, learn: bool) -> Result<f64> {
+        let alpha = self.params.alpha as f32;
+        let learn_slow = self.params.learn_slow_init;
+        let n_seq = self.seqs.len();
+        let mut total = 0.0f64;
+        let mut first = true;
+        // Each sequence's gradient goes to its own zeroed buffer and is
+        // added in sequence order, so the sum does not depend on which
+        // thread computed what, nor on the thread count.
+        for (c, chunk) in self.seqs.chunks(self.workers.len()).enumerate() {
+            let base = c * self.workers.len();
+            let net = &self.net;
+            let job = |(k, (w, x)): (usize, (&mut Worker, &DMatrix<f32>))| -> Result<()> {
+                w.loss = net.forward(&mut w.ws, x, Some(base + k), alpha)?;
+                if learn {
+                    w.grad.fill(0.0);
+                    net.backward(&mut w.ws, x, Some(base + k), alpha, learn_slow, &mut w.grad)?;
+                }
+                Ok(())
+            };
+            let workers = &mut self.workers[..chunk.len()];
+            match &self.pool {
+                Some(pool) => pool.install(|| {
+                    workers
+                        .par_iter_mut()
+                        .zip(chunk.par_iter())
+                        .enumerate()
+                        .try_for_each(job)
+                })?,
+                None => workers
+                    .iter_mut()
+                    .zip(chunk.iter())
+                    .enumerate()
+                    .try_for_each(job)?,
+            }
+            for w in &mut self.workers[..chunk.len()] {
+                total += f64::from(w.loss);
+                if !learn {
+                    continue;
+                }
+                if first {
+                    // 0 + g is g: take the first gradient's buffer
+                    // instead of adding it to zeros (a 2.8 MB pass at
+                    // Case 2 sizes).
+                    std::mem::swap(&mut self.grad, &mut w.grad);
+                    first = false;
+                } else {
+                    for (g, &v) in self.grad.iter_mut().zip(&w.grad) {
+                        *g += v;
+                    }
+                }
+            }
+        }
+        if learn && n_seq > 1 {
+            let inv_n = 1.0 / n_seq as f32;
+            self.grad.iter_mut().for_each(|g| *g *= inv_n);
+        }
+        Ok(total / n_seq as f64)
     }
 
     fn run_batch(
@@ -394,63 +610,15 @@ impl Trainer {
         base_ms: f64,
     ) -> Result<bool> {
         let p = self.params.clone();
-        let alpha = p.alpha as f32;
-        let n_seq = self.seqs.len();
-        let inv_n = 1.0 / n_seq as f32;
         while self.state.position.batch_step < p.steps {
-            let mut total = 0.0f64;
-            let mut first = true;
-            // Each sequence's gradient goes to its own zeroed buffer and is
-            // added in sequence order, so the sum does not depend on which
-            // thread computed what, nor on the thread count.
-            for (c, chunk) in self.seqs.chunks(self.workers.len()).enumerate() {
-                let base = c * self.workers.len();
-                let net = &self.net;
-                let learn = p.learn_slow_init;
-                let job = |(k, (w, x)): (usize, (&mut Worker, &DMatrix<f32>))| -> Result<()> {
-                    w.grad.fill(0.0);
-                    w.loss = net.forward(&mut w.ws, x, Some(base + k), alpha)?;
-                    net.backward(&mut w.ws, x, Some(base + k), alpha, learn, &mut w.grad)
-                };
-                let workers = &mut self.workers[..chunk.len()];
-                match &self.pool {
-                    Some(pool) => pool.install(|| {
-                        workers
-                            .par_iter_mut()
-                            .zip(chunk.par_iter())
-                            .enumerate()
-                            .try_for_each(job)
-                    })?,
-                    None => workers
-                        .iter_mut()
-                        .zip(chunk.iter())
-                        .enumerate()
-                        .try_for_each(job)?,
-                }
-                for w in &mut self.workers[..chunk.len()] {
-                    if first {
-                        // 0 + g is g: take the first gradient's buffer
-                        // instead of adding it to zeros (a 2.8 MB pass at
-                        // Case 2 sizes).
-                        std::mem::swap(&mut self.grad, &mut w.grad);
-                        first = false;
-                    } else {
-                        for (g, &v) in self.grad.iter_mut().zip(&w.grad) {
-                            *g += v;
-                        }
-                    }
-                    total += f64::from(w.loss);
-                }
-            }
-            if n_seq > 1 {
-                self.grad.iter_mut().for_each(|g| *g *= inv_n);
-            }
+            let loss = self.batch_pass(true)?;
+            // The loss is the weights' before this update: keep them now.
+            self.offer_best(loss, None);
             self.state
                 .optimizer
                 .update(&p, self.net.params_mut(), &mut self.grad);
             let pos = &mut self.state.position;
             pos.batch_step += 1;
-            let loss = total / n_seq as f64;
             if pos.batch_step.is_multiple_of(p.log_every) || pos.batch_step == p.steps {
                 curve.push(CurveRow {
                     epoch: pos.batch_step,
@@ -460,9 +628,11 @@ impl Trainer {
                     rmse: loss.sqrt(),
                     wall_ms: base_ms + start.elapsed().as_secs_f64() * 1e3,
                 });
+                self.state.curve_rows += 1;
             }
             let progress = Progress {
                 epoch: pos.batch_step - 1,
+                epoch_end: false,
                 sequence: None,
                 sequence_id: None,
                 iteration: pos.batch_step,
@@ -473,6 +643,9 @@ impl Trainer {
                 return Ok(false);
             }
         }
+        // No step scores the final weights: one more pass does.
+        let loss = self.batch_pass(false)?;
+        self.offer_best(loss, None);
         Ok(true)
     }
 }

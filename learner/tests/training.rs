@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::Command;
 
 use mtdata_learner::{
-    Model, ModelKind, OptimizerKind, Preset, Schedule, TrainParams, TrainState, Trainer, case1,
+    Checkpoint, Model, ModelKind, OptimizerKind, Preset, Schedule, TrainParams, Trainer, case1,
     evaluate,
 };
 
@@ -40,8 +40,9 @@ fn bits(v: &[f32]) -> Vec<u32> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
-/// Training N updates equals training k, saving model and optimizer state,
-/// loading both and training the remaining N - k, bit for bit.
+/// Training N updates equals training k, saving a checkpoint, loading it
+/// and training the remaining N - k, bit for bit: the last weights, the
+/// best weights and where they were reached, and the optimizer state.
 #[test]
 fn resume_continues_exactly() {
     let dir = tempfile::tempdir().unwrap();
@@ -49,7 +50,9 @@ fn resume_continues_exactly() {
         for schedule in [Schedule::Algorithm1, Schedule::Batch] {
             for opt in [OptimizerKind::Sgd, OptimizerKind::Adam] {
                 let p = small(kind, schedule, opt);
-                let (full, full_curve) = run_all(&p);
+                let mut t = Trainer::new(p.check().unwrap(), &case1(), None).unwrap();
+                let full_curve = t.run(|_| ControlFlow::Continue(())).unwrap().curve;
+                let full = t.checkpoint();
                 // Stop at update 23: mid-sequence for Algorithm 1 (15 per sequence).
                 let mut t = Trainer::new(p.check().unwrap(), &case1(), None).unwrap();
                 let r = t
@@ -62,35 +65,140 @@ fn resume_continues_exactly() {
                     })
                     .unwrap();
                 assert!(!r.finished);
-                let (mp, sp) = (
-                    dir.path().join("model.safetensors"),
-                    dir.path().join("optimizer.safetensors"),
-                );
-                t.model().save(&mp).unwrap();
-                t.state().save(&sp).unwrap();
+                let path = dir.path().join("last.safetensors");
+                t.checkpoint().save(&path).unwrap();
                 drop(t);
-                let state = TrainState::load(&sp).unwrap();
-                assert_eq!(state.optimizer.step, 23);
-                let mut t = Trainer::resume(
-                    p.check().unwrap(),
-                    &case1(),
-                    Model::load(&mp).unwrap(),
-                    state,
-                )
-                .unwrap();
+                let back = Checkpoint::load(&path).unwrap();
+                assert_eq!(back.state.optimizer.step, 23);
+                assert_eq!(back.state.curve_rows, r.curve.len() as u64);
+                let mut t =
+                    Trainer::resume(p.check().unwrap(), &case1(), back.model, back.state).unwrap();
                 let r2 = t.run(|_| ControlFlow::Continue(())).unwrap();
                 assert!(r2.finished);
                 let ctx = format!("{kind:?} {schedule:?} {opt:?}");
-                assert_eq!(bits(t.network().params()), bits(&full), "{ctx}");
+                let resumed = t.checkpoint();
+                assert_eq!(
+                    bits(resumed.model.network.params()),
+                    bits(full.model.network.params()),
+                    "{ctx}"
+                );
+                let (a, b) = (
+                    resumed.state.best.as_ref().unwrap(),
+                    full.state.best.as_ref().unwrap(),
+                );
+                assert_eq!(bits(&a.params), bits(&b.params), "{ctx}");
+                assert_eq!(a.mark(), b.mark(), "{ctx}");
+                assert_eq!(
+                    bits(&resumed.state.optimizer.m),
+                    bits(&full.state.optimizer.m)
+                );
+                assert_eq!(
+                    bits(&resumed.state.optimizer.v),
+                    bits(&full.state.optimizer.v)
+                );
+                assert_eq!(resumed.state.position, full.state.position, "{ctx}");
+                assert_eq!(resumed.state.curve_rows, full.state.curve_rows, "{ctx}");
                 let last = r2.curve.last().unwrap().loss;
                 assert_eq!(
                     last.to_bits(),
-                    full_curve.last().unwrap().to_bits(),
+                    full_curve.last().unwrap().loss.to_bits(),
                     "{ctx}"
                 );
             }
         }
     }
+}
+
+/// The checkpoint file holds the state exactly, and `model.safetensors`
+/// (its best weights) loads as a model with those weights.
+#[test]
+fn checkpoint_round_trips_and_its_best_is_a_model_file() {
+    let dir = tempfile::tempdir().unwrap();
+    for opt in [OptimizerKind::Sgd, OptimizerKind::Adam] {
+        let p = small(ModelKind::Mtgru, Schedule::Batch, opt);
+        let mut t = Trainer::new(p.check().unwrap(), &case1(), None).unwrap();
+        t.run(|_| ControlFlow::Continue(())).unwrap();
+        let ck = t.checkpoint();
+        let (last, best) = (
+            dir.path().join("last.safetensors"),
+            dir.path().join("model.safetensors"),
+        );
+        ck.save(&last).unwrap();
+        ck.save_best(&best).unwrap();
+        let back = Checkpoint::load(&last).unwrap();
+        assert_eq!(back.state.wall_ms.to_bits(), ck.state.wall_ms.to_bits());
+        assert_eq!(back, ck);
+        assert_eq!(
+            Model::load(&last).unwrap(),
+            ck.model,
+            "a model reader takes it"
+        );
+        assert_eq!(Model::load(&best).unwrap(), t.best_model());
+        let err = Checkpoint::load(&best).unwrap_err().to_string();
+        assert!(err.contains("not a training checkpoint"), "{err}");
+    }
+}
+
+/// Batch: the best weights are those of the lowest forward-pass loss (the
+/// loss of the weights before that step's update), found again by
+/// evaluating them; here Adam at a high rate makes the last weights worse.
+#[test]
+fn batch_keeps_the_weights_of_the_lowest_loss() {
+    let mut p = small(ModelKind::Mtrnn, Schedule::Batch, OptimizerKind::Adam);
+    p.lr = 0.05;
+    p.steps = 40;
+    let mut t = Trainer::new(p.check().unwrap(), &case1(), None).unwrap();
+    let r = t.run(|_| ControlFlow::Continue(())).unwrap();
+    let best = t.state().best.clone().unwrap();
+    let lowest = r.curve.iter().map(|c| c.loss).fold(f64::INFINITY, f64::min);
+    let mean = |m: &Model| {
+        let e = evaluate(m, &case1(), p.alpha).unwrap();
+        e.iter().map(|s| s.loss).sum::<f64>() / e.len() as f64
+    };
+    let (best_loss, last_loss) = (mean(&t.best_model()), mean(&t.model()));
+    println!("lowest curve loss {lowest}, best {best_loss}, last {last_loss}");
+    assert!(best.loss <= lowest);
+    assert!(
+        (best_loss - best.loss).abs() <= 1e-6 * best.loss,
+        "{best_loss} vs {best:?}"
+    );
+    assert!(
+        last_loss > 1.2 * best_loss,
+        "the setting must end worse than its best"
+    );
+    let at = r.curve.iter().position(|c| c.loss == best.loss).unwrap();
+    assert_eq!(
+        best.step, at as u64,
+        "step k's loss is that of the weights after k updates"
+    );
+    assert_eq!(best.epoch, None);
+}
+
+/// Algorithm 1 scores the initial weights and each epoch end by the mean
+/// loss over all sequences, and reports each epoch end to the callback.
+#[test]
+fn algorithm1_scores_epoch_ends() {
+    let mut p = small(ModelKind::Mtrnn, Schedule::Algorithm1, OptimizerKind::Adam);
+    p.epochs = 3;
+    let mut t = Trainer::new(p.check().unwrap(), &case1(), None).unwrap();
+    let mut ends = Vec::new();
+    t.run(|s| {
+        if s.epoch_end {
+            ends.push((s.epoch, s.loss, s.updates));
+        }
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert_eq!(ends.iter().map(|e| e.0).collect::<Vec<_>>(), [0, 1, 2]);
+    let best = t.state().best.clone().unwrap();
+    let (e, loss, step) = ends
+        .iter()
+        .copied()
+        .fold((0, f64::INFINITY, 0), |a, b| if b.1 < a.1 { b } else { a });
+    // Unless training made every epoch worse than the initial weights.
+    assert_eq!(best.loss.to_bits(), loss.to_bits());
+    assert_eq!(best.epoch, Some(e + 1));
+    assert_eq!(best.step, step);
 }
 
 #[test]
