@@ -44,7 +44,7 @@ def main() -> int:
                 print("$", " ".join(cmd), file=sys.stderr, flush=True)
                 subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
                 m = json.loads((run / "metrics.json").read_text())
-                seqs = m["sequences"]
+                seqs = m["best"]["sequences"]
                 rows.append((model, opt, lr, schedule, m["gd_steps"],
                              " / ".join(f"{s['rmse']:.4f}" for s in seqs),
                              " / ".join(f"{s['rmse_open_loop']:.4f}" for s in seqs),

@@ -1,6 +1,7 @@
 #![allow(clippy::unwrap_used)]
 //! `mtdata synth`, `train` and `eval` as the real binary: the run folder,
-//! the `eval --json` contract, exact resume, and malformed datasets rejected
+//! the `eval --json` contract, exact resume (also of run folders from before
+//! last.safetensors), the best weights kept, and malformed datasets rejected
 //! before training with one clear error line.
 //!
 //! Networks here are small (a few units, a few steps) so the debug build
@@ -10,6 +11,7 @@ use std::fs;
 use std::path::Path;
 
 use mtdata::dataset::{Dataset, Sequence};
+use mtdata_learner::{Checkpoint, CurveRow, Model};
 
 mod common;
 use common::{fails, mtdata, ok};
@@ -55,13 +57,15 @@ fn train_writes_the_run_folder_and_eval_reports_every_sequence() {
     );
     for file in [
         "model.safetensors",
-        "optimizer.safetensors",
+        "last.safetensors",
         "config.toml",
         "curve.csv",
         "metrics.json",
+        "source.json",
     ] {
         assert!(d.join("run").join(file).is_file(), "{file}");
     }
+    assert!(!d.join("run/optimizer.safetensors").exists(), "retired");
     let curve = fs::read_to_string(d.join("run/curve.csv")).unwrap();
     assert!(
         curve.starts_with("epoch,sequence,iterations,loss,rmse,wall_ms\n"),
@@ -216,4 +220,200 @@ fn malformed_datasets_are_clear_errors_before_training() {
     train(d, &["-o", "run"]);
     let err = fails(mtdata(&["eval", "run", "ok.parquet"], d));
     assert!(err.contains("lacks: case1.x1, case1.x2"), "{err}");
+}
+
+fn bits(v: &[f32]) -> Vec<u32> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+fn curve(run: &Path) -> Vec<CurveRow> {
+    csv::Reader::from_path(run.join("curve.csv"))
+        .unwrap()
+        .deserialize()
+        .map(Result::unwrap)
+        .collect()
+}
+
+/// Mean of the per-sequence RMSE squared of `eval --json` (the training
+/// loss of the weights eval used, at the trained alpha).
+fn eval_loss(d: &Path, run: &str, extra: &[&str]) -> f64 {
+    let mut args = vec!["eval", run, "c1.parquet", "--json"];
+    args.extend_from_slice(extra);
+    let json: serde_json::Value = serde_json::from_str(&ok(mtdata(&args, d))).unwrap();
+    let seqs = json["sequences"].as_array().unwrap();
+    seqs.iter()
+        .map(|s| s["rmse"].as_f64().unwrap().powi(2))
+        .sum::<f64>()
+        / seqs.len() as f64
+}
+
+/// The issue's failure 3: Adam at a high rate spikes late in a batch run, and
+/// the run kept the last, worse weights. Here (lr 0.03, 150 steps, the curve
+/// logged every step) the lowest loss is at step 44 (0.222) and the last
+/// about 0.38. The model eval uses must be as good as the best weights the
+/// run saw; `--last` still gives the last ones.
+#[test]
+fn a_run_keeps_its_best_weights() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    case1(d);
+    fs::write(d.join("log.toml"), "log_every = 1\n").unwrap();
+    let args = [
+        "train",
+        "c1.parquet",
+        "--model",
+        "mtrnn",
+        "--optimizer",
+        "adam",
+        "--lr",
+        "0.03",
+        "--schedule",
+        "batch",
+        "--steps",
+        "150",
+        "--fast",
+        "10",
+        "--slow",
+        "2",
+        "--seed",
+        "1",
+        "--config",
+        "log.toml",
+        "-o",
+        "run",
+    ];
+    ok(mtdata(&args, d));
+    let rows = curve(&d.join("run"));
+    assert_eq!(rows.len(), 150);
+    let lowest = rows.iter().map(|r| r.loss).fold(f64::INFINITY, f64::min);
+    let used = eval_loss(d, "run", &[]);
+    println!("lowest curve loss {lowest}, eval's {used}");
+    assert!(
+        used <= lowest * (1.0 + 1e-5),
+        "eval's model has loss {used}, but the run reached {lowest}"
+    );
+    let last = eval_loss(d, "run", &["--last"]);
+    assert!(
+        last > 1.5 * used,
+        "the setting must end worse: {last} vs {used}"
+    );
+    let metrics: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(d.join("run/metrics.json")).unwrap()).unwrap();
+    let best = &metrics["best"];
+    assert_eq!(best["loss"].as_f64().unwrap(), lowest);
+    // Row k holds step k's forward loss: the weights after k - 1 updates.
+    let at = rows.iter().position(|r| r.loss == lowest).unwrap() as u64;
+    assert_eq!(best["gd_step"].as_u64().unwrap(), at);
+    assert_eq!(metrics["last"]["gd_step"].as_u64().unwrap(), 150);
+    assert!((metrics["last"]["loss"].as_f64().unwrap() - last).abs() < 1e-6 * last);
+    for which in ["best", "last"] {
+        let seqs = metrics[which]["sequences"].as_array().unwrap();
+        assert_eq!(seqs.len(), 2, "{which}");
+        assert!(seqs.iter().all(|s| s["rmse"].as_f64().unwrap() > 0.0));
+    }
+    // Every command that uses a run takes --last.
+    let generated = |extra: &[&str]| {
+        let mut a = vec![
+            "generate",
+            "run",
+            "--sequence",
+            "seq1",
+            "--steps",
+            "20",
+            "-o",
+            "g.parquet",
+        ];
+        a.extend_from_slice(extra);
+        ok(mtdata(&a, d));
+        let g = Dataset::read(&d.join("g.parquet")).unwrap();
+        fs::remove_file(d.join("g.parquet")).unwrap();
+        g.sequences[0].values.clone()
+    };
+    assert_ne!(generated(&[]), generated(&["--last"]));
+    for args in [
+        &[
+            "recognize",
+            "run",
+            "c1.parquet",
+            "--iterations",
+            "2",
+            "--last",
+        ][..],
+        &["activity", "run", "c1.parquet", "-o", "a.parquet", "--last"],
+        &["plot", "run", "-o", "plots", "--last"],
+    ] {
+        ok(mtdata(args, d));
+    }
+}
+
+/// A run folder from before last.safetensors (model.safetensors with the
+/// last weights, optimizer.safetensors with the state) still resumes, to the
+/// same last weights as an uninterrupted run; its optimizer.safetensors is
+/// then retired.
+#[test]
+fn an_old_run_folder_still_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    case1(d);
+    let adam = ["--optimizer", "adam", "--lr", "1e-3", "--schedule", "batch"];
+    train(d, &[&adam[..], &["--steps", "30", "-o", "whole"]].concat());
+    train(d, &[&adam[..], &["--steps", "20", "-o", "old"]].concat());
+    // Make it an old run folder: what train wrote before last.safetensors.
+    let old = d.join("old");
+    let ck = Checkpoint::load(&old.join("last.safetensors")).unwrap();
+    ck.model.save(&old.join("model.safetensors")).unwrap();
+    ck.state.save(&old.join("optimizer.safetensors")).unwrap();
+    fs::remove_file(old.join("last.safetensors")).unwrap();
+    // --last of an old folder is its model.safetensors.
+    assert_eq!(eval_loss(d, "old", &["--last"]), eval_loss(d, "old", &[]));
+    let out = mtdata(
+        &["train", "c1.parquet", "--resume", "old", "--steps", "30"],
+        d,
+    );
+    assert!(
+        common::stderr(&out).contains("from before last.safetensors"),
+        "{}",
+        common::show(&out)
+    );
+    ok(out);
+    assert!(!old.join("optimizer.safetensors").exists());
+    let (a, b) = (
+        Checkpoint::load(&d.join("whole/last.safetensors")).unwrap(),
+        Checkpoint::load(&old.join("last.safetensors")).unwrap(),
+    );
+    assert_eq!(
+        bits(a.model.network.params()),
+        bits(b.model.network.params())
+    );
+    assert_eq!(bits(&a.state.optimizer.m), bits(&b.state.optimizer.m));
+    assert_eq!(a.state.position, b.state.position);
+    assert_eq!(curve(&d.join("whole")).len(), curve(&old).len());
+    // Its best is tracked from the resume on, so it is a model the run reached.
+    let best = Model::load(&old.join("model.safetensors")).unwrap();
+    assert_eq!(
+        bits(best.network.params()),
+        bits(&b.state.best.as_ref().unwrap().params)
+    );
+}
+
+#[test]
+fn resume_without_a_checkpoint_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    case1(d);
+    fs::create_dir(d.join("empty")).unwrap();
+    let err = fails(mtdata(&["train", "c1.parquet", "--resume", "empty"], d));
+    assert!(err.contains("config.toml"), "{err}");
+    train(d, &["-o", "run"]);
+    fs::remove_file(d.join("run/last.safetensors")).unwrap();
+    let err = fails(mtdata(&["train", "c1.parquet", "--resume", "run"], d));
+    assert!(
+        err.contains("no checkpoint (last.safetensors) to resume") && err.contains("--force"),
+        "{err}"
+    );
+    let err = fails(mtdata(
+        &["train", "c1.parquet", "--checkpoint-every", "0", "-o", "r"],
+        d,
+    ));
+    assert!(err.contains("--checkpoint-every 0"), "{err}");
 }

@@ -5,8 +5,10 @@
 //! The file holds the dataset's absolute path and, copied from its
 //! metadata, `mtdata.command_columns`, `mtdata.vocab` and
 //! `mtdata.encoder_record`, so commands still encode and decode when the
-//! dataset has moved. `mtdata demo` writes it; for runs of `mtdata train`
-//! (which does not write it), pass `--dataset` or write it with [`RunSource::save`].
+//! dataset has moved. `mtdata train` and `mtdata demo` write it; for runs
+//! without one, pass `--dataset` or write it with [`RunSource::save`].
+//!
+//! [`model_file`] says which file of a run holds the weights a command uses.
 
 use std::path::{Path, PathBuf};
 
@@ -17,6 +19,35 @@ use crate::error::{Error, Result};
 
 /// File name inside a run folder.
 pub const FILE: &str = "source.json";
+
+/// The best weights of a run (lowest training loss), in `RUN/model.safetensors`.
+pub const BEST_FILE: &str = "model.safetensors";
+/// The last weights of a run and its training state, in `RUN/last.safetensors`.
+pub const LAST_FILE: &str = "last.safetensors";
+/// What a run folder written before `last.safetensors` existed kept for
+/// `--resume`; its `model.safetensors` holds the last weights.
+pub const OLD_STATE_FILE: &str = "optimizer.safetensors";
+
+/// Which weights of a run a command uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Weights {
+    /// Those of the lowest training loss (the default).
+    Best,
+    /// Those training ended with.
+    Last,
+}
+
+/// The model file of `run` that holds `weights`. A run folder from before
+/// `last.safetensors` existed (one with `optimizer.safetensors`) kept only
+/// the last weights, in `model.safetensors`: both choices give that file.
+pub fn model_file(run: &Path, weights: Weights) -> PathBuf {
+    let last = run.join(LAST_FILE);
+    match weights {
+        Weights::Best => run.join(BEST_FILE),
+        Weights::Last if !last.exists() && run.join(OLD_STATE_FILE).exists() => run.join(BEST_FILE),
+        Weights::Last => last,
+    }
+}
 
 /// The training dataset of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -43,11 +74,17 @@ impl RunSource {
         }
     }
 
-    /// Writes `RUN/source.json`.
+    /// Writes `RUN/source.json`, atomically.
     pub fn save(&self, run: &Path) -> Result<()> {
         let path = run.join(FILE);
         let text = serde_json::to_string_pretty(self).unwrap_or_default();
-        std::fs::write(&path, text).map_err(|error| Error::Io { path, error })
+        mtdata_learner::checkpoint::write_atomic(&path, text.as_bytes()).map_err(|e| {
+            let error = match e {
+                mtdata_learner::Error::Io { error, .. } => error,
+                other => std::io::Error::other(other.to_string()),
+            };
+            Error::Io { path, error }
+        })
     }
 
     /// Reads `RUN/source.json`; `Ok(None)` when the run has none.

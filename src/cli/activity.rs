@@ -8,7 +8,7 @@ use mtdata::learn::train_data_for;
 use mtdata_learner::{Model, Pca, TrainData, activity};
 use nalgebra::DMatrix;
 
-use super::run_dir::RunFiles;
+use super::run_dir::WeightsArg;
 
 /// Export a run's context activity on a dataset, step by step, with principal components.
 ///
@@ -41,6 +41,8 @@ pub struct Args {
     /// The Parquet file to write.
     #[arg(short, long, value_name = "OUT.parquet")]
     output: PathBuf,
+    #[command(flatten)]
+    weights: WeightsArg,
 }
 
 fn stack(blocks: &[&DMatrix<f64>]) -> DMatrix<f64> {
@@ -59,7 +61,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.components == 0 {
         bail!("--components must be at least 1");
     }
-    let model = Model::load(&RunFiles::new(&args.run).model)?;
+    let model = Model::load(&args.weights.model_file(&args.run))?;
     let dataset = Dataset::read(&args.dataset)?;
     let mut data = train_data_for(&dataset, &args.dataset, &model.channels)?;
     if !args.sequence.is_empty() {

@@ -6,10 +6,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
+use mtdata::analysis::source::{RunSource, Weights};
 use mtdata::plot::run::{PlotInput, plot_run};
 use mtdata_learner::{ModelKind, Preset, Trainer, case1};
 
-use super::run_dir::{RunFiles, save_run};
+use super::run_dir::{RunFiles, save_checkpoint};
 
 /// Reproduce the paper's Case 1: synthesise the data, train an MTRNN and an MTGRU with
 /// Table I's settings (Algorithm 1, SGD at 1e-4, F 100, S 5, tau 1 / 20, alpha 0.9,
@@ -105,9 +106,16 @@ fn train_one(
     })?;
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
-    let (trained, open) = save_run(
-        &files, &trainer, &params, &report, false, &data, dataset, data_path,
+    RunSource::of(dataset, data_path).save(&files.dir)?;
+    let evals = save_checkpoint(
+        &files,
+        &trainer,
+        &params,
+        &report.curve,
+        report.finished,
+        &data,
     )?;
+    let (trained, open) = (evals.best.trained, evals.best.open);
     let mean = |e: &[mtdata_learner::SequenceEval]| {
         (e.iter().map(|s| s.loss).sum::<f64>() / e.len().max(1) as f64).sqrt()
     };
@@ -184,6 +192,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             dataset: Some((&dataset, &data_path)),
             sequence: None,
             title: &title,
+            weights: Weights::Best,
         };
         let dir = out.join("plots").join(kind.as_str());
         let files = plot_run(&input, &dir)?;

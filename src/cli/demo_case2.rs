@@ -182,7 +182,7 @@ pub fn run(quick: bool, steps: Option<usize>, out: &Path) -> anyhow::Result<()> 
             table,
             "| {} | {:.4} | {:.4} | {:.1}% / {:.1}% / {:.1}% of {} | {:.2} | {paper_err} | {paper_ms} |",
             model.to_uppercase(),
-            mean("rmse", &metrics),
+            mean("rmse", &metrics["best"]),
             mean("rmse", &eval),
             pct("accuracy"),
             pct("verb_accuracy"),
@@ -191,7 +191,7 @@ pub fn run(quick: bool, steps: Option<usize>, out: &Path) -> anyhow::Result<()> 
             metrics["ms_per_gd_step"].as_f64().unwrap_or(f64::NAN),
         );
         // The paper shows its 50th sequence; with fewer, the last one.
-        let ids: Vec<String> = metrics["sequences"]
+        let ids: Vec<String> = metrics["best"]["sequences"]
             .as_array()
             .map(|a| {
                 a.iter()

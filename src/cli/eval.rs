@@ -7,7 +7,7 @@ use mtdata::dataset::Dataset;
 use mtdata::learn::{predictions_dataset, train_data_for};
 use mtdata_learner::{Model, evaluate};
 
-use super::run_dir::RunFiles;
+use super::run_dir::WeightsArg;
 
 /// Report per-sequence RMSE of a trained run on a dataset, in open loop (alpha = 0: the
 /// input is always the recording) and at the alpha it was trained with (its own
@@ -32,11 +32,12 @@ pub struct Args {
     /// Also write the predictions at the trained alpha, in data units, as a dataset.
     #[arg(long, value_name = "OUT.parquet")]
     predictions: Option<PathBuf>,
+    #[command(flatten)]
+    weights: WeightsArg,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let files = RunFiles::new(&args.run);
-    let model = Model::load(&files.model)?;
+    let model = Model::load(&args.weights.model_file(&args.run))?;
     let dataset = Dataset::read(&args.dataset)?;
     let data = train_data_for(&dataset, &args.dataset, &model.channels)?;
     let trained = evaluate(&model, &data, model.alpha)?;

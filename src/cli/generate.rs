@@ -9,7 +9,7 @@ use mtdata::dataset::{Dataset, Sequence};
 use mtdata::learn::train_data_for;
 use mtdata_learner::{GenerateRequest, Model, generate};
 
-use super::run_dir::RunFiles;
+use super::run_dir::WeightsArg;
 
 /// Generate a trajectory in closed loop from a training sequence's learned slow state
 /// and its first frame.
@@ -49,6 +49,8 @@ pub struct Args {
     /// The Parquet file to write.
     #[arg(short, long, value_name = "OUT.parquet")]
     output: PathBuf,
+    #[command(flatten)]
+    weights: WeightsArg,
 }
 
 /// The dataset given, or the run's training dataset.
@@ -60,7 +62,7 @@ pub fn source_dataset(run: &Path, given: Option<&Path>) -> anyhow::Result<Option
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let model = Model::load(&RunFiles::new(&args.run).model)?;
+    let model = Model::load(&args.weights.model_file(&args.run))?;
     let Some(path) = source_dataset(&args.run, args.dataset.as_deref())? else {
         bail!(
             "{} has no source.json naming its training dataset; give it with --dataset",

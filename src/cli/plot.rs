@@ -6,6 +6,7 @@ use mtdata::dataset::Dataset;
 use mtdata::plot::run::{PlotInput, plot_run};
 
 use super::generate::source_dataset;
+use super::run_dir::WeightsArg;
 
 /// Draw a run's figures into a folder, each as NAME.png and NAME.svg.
 ///
@@ -38,12 +39,14 @@ pub struct Args {
     /// The folder to write.
     #[arg(short, long, value_name = "DIR")]
     output: PathBuf,
+    #[command(flatten)]
+    weights: WeightsArg,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let path = source_dataset(&args.run, args.dataset.as_deref())?;
     let dataset = path.as_deref().map(Dataset::read).transpose()?;
-    let model = mtdata_learner::Model::load(&args.run.join("model.safetensors"))?;
+    let model = mtdata_learner::Model::load(&args.weights.model_file(&args.run))?;
     let title = args
         .title
         .unwrap_or_else(|| model.network.spec().kind.as_str().to_uppercase());
@@ -52,6 +55,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         dataset: dataset.as_ref().zip(path.as_deref()),
         sequence: args.sequence.as_deref(),
         title: &title,
+        weights: args.weights.weights(),
     };
     let files = plot_run(&input, &args.output)?;
     println!("wrote {} files to {}", files.len(), args.output.display());

@@ -9,7 +9,7 @@ use mtdata::dataset::Dataset;
 use mtdata::learn::train_data_for;
 use mtdata_learner::{Model, RecognizeParams, recognize};
 
-use super::run_dir::RunFiles;
+use super::run_dir::WeightsArg;
 
 /// Infer each sequence's slow initial state with the weights frozen ("error
 /// regression"), and the command it shows.
@@ -48,10 +48,12 @@ pub struct Args {
     /// Print JSON on stdout.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    weights: WeightsArg,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let model = Model::load(&RunFiles::new(&args.run).model)?;
+    let model = Model::load(&args.weights.model_file(&args.run))?;
     let dataset = Dataset::read(&args.dataset)?;
     let data = train_data_for(&dataset, &args.dataset, &model.channels)?;
     let commands = match Commands::of_dataset(&dataset, &args.dataset)? {

@@ -1,19 +1,24 @@
-//! The files of a run folder, shared by `train` and `eval`.
+//! The files of a run folder, shared by `train`, `demo` and the commands
+//! that use a trained run.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use mtdata::analysis::source::RunSource;
-use mtdata::dataset::Dataset;
+use mtdata::analysis::source::{BEST_FILE, LAST_FILE, OLD_STATE_FILE, Weights, model_file};
 use mtdata_learner::checkpoint::write_atomic;
 use mtdata_learner::{
-    CurveRow, SequenceEval, TrainData, TrainParams, TrainReport, TrainState, Trainer, evaluate,
+    Checkpoint, CurveRow, Model, SequenceEval, TrainData, TrainParams, TrainState, Trainer,
+    evaluate,
 };
 
 /// Paths inside a run folder.
 pub struct RunFiles {
     pub dir: PathBuf,
+    /// The best weights.
     pub model: PathBuf,
+    /// The last weights and the training state (the checkpoint).
+    pub last: PathBuf,
+    /// What older run folders kept for `--resume` instead of `last`.
     pub optimizer: PathBuf,
     pub config: PathBuf,
     pub curve: PathBuf,
@@ -24,17 +29,35 @@ impl RunFiles {
     pub fn new(dir: &Path) -> RunFiles {
         RunFiles {
             dir: dir.to_path_buf(),
-            model: dir.join("model.safetensors"),
-            optimizer: dir.join("optimizer.safetensors"),
+            model: dir.join(BEST_FILE),
+            last: dir.join(LAST_FILE),
+            optimizer: dir.join(OLD_STATE_FILE),
             config: dir.join("config.toml"),
             curve: dir.join("curve.csv"),
             metrics: dir.join("metrics.json"),
         }
     }
 
-    /// Creates the folder for a fresh run; an existing run is kept unless `force`.
+    /// The files a run writes as it trains, which a fresh run must not mix
+    /// with an older run's.
+    fn trained(&self) -> [&PathBuf; 5] {
+        [
+            &self.model,
+            &self.last,
+            &self.optimizer,
+            &self.curve,
+            &self.metrics,
+        ]
+    }
+
+    /// Creates the folder for a fresh run. An existing run is kept unless
+    /// `force`, which removes that run's files (only those, so a stale
+    /// checkpoint can never be resumed with the new run's settings).
     pub fn prepare(&self, force: bool) -> anyhow::Result<()> {
-        if self.model.exists() && !force {
+        let held = [&self.model, &self.last, &self.optimizer]
+            .into_iter()
+            .any(|p| p.exists());
+        if held && !force {
             bail!(
                 "{} already holds a run; continue it with --resume {}, replace it with --force, or pick another -o",
                 self.dir.display(),
@@ -43,30 +66,105 @@ impl RunFiles {
         }
         std::fs::create_dir_all(&self.dir)
             .with_context(|| format!("cannot create {}", self.dir.display()))?;
-        if force && self.curve.exists() {
-            std::fs::remove_file(&self.curve)
-                .with_context(|| format!("cannot replace {}", self.curve.display()))?;
+        if force {
+            for path in self.trained().into_iter().filter(|p| p.exists()) {
+                std::fs::remove_file(path)
+                    .with_context(|| format!("cannot replace {}", path.display()))?;
+            }
         }
         Ok(())
     }
+
+    /// The last model and the state to resume from: `last.safetensors`, or
+    /// `model.safetensors` + `optimizer.safetensors` of an older run folder.
+    /// Also the curve rows the checkpoint covers (later ones, written by a
+    /// run killed before its next checkpoint, are dropped).
+    pub fn load_resume(&self) -> anyhow::Result<(Model, TrainState, Vec<CurveRow>)> {
+        let rows = read_curve(&self.curve)?;
+        if self.last.exists() {
+            let Checkpoint { model, state } = Checkpoint::load(&self.last)?;
+            let mut rows = rows;
+            let covered = usize::try_from(state.curve_rows).unwrap_or(usize::MAX);
+            if rows.len() < covered {
+                bail!(
+                    "{} has {} rows but the checkpoint {} was saved after {covered}; restore curve.csv, or start a new run with --force",
+                    self.curve.display(),
+                    rows.len(),
+                    self.last.display()
+                );
+            }
+            rows.truncate(covered);
+            return Ok((model, state, rows));
+        }
+        if self.optimizer.exists() {
+            let model = Model::load(&self.model)?;
+            let mut state = TrainState::load(&self.optimizer)?;
+            state.curve_rows = rows.len() as u64;
+            eprintln!(
+                "note: {} is a run folder from before last.safetensors; its model.safetensors holds the last weights, so the best weights are tracked from here on",
+                self.dir.display()
+            );
+            return Ok((model, state, rows));
+        }
+        if self.config.exists() {
+            bail!(
+                "{} has no checkpoint ({LAST_FILE}) to resume: it stopped before its first one; start it again with -o {} --force",
+                self.dir.display(),
+                self.dir.display()
+            );
+        }
+        bail!(
+            "{} is not a run folder (no {LAST_FILE}); give the folder `mtdata train -o` wrote",
+            self.dir.display()
+        )
+    }
 }
 
-/// Writes `rows` to curve.csv, after the existing rows when `append`.
-pub fn write_curve(path: &Path, rows: &[CurveRow], append: bool) -> anyhow::Result<()> {
-    let mut all: Vec<CurveRow> = Vec::new();
-    if append && path.exists() {
-        let mut reader = csv::Reader::from_path(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        for row in reader.deserialize() {
-            all.push(row.with_context(|| format!("malformed row in {}", path.display()))?);
+/// Which weights of a run a command uses (flattened into eval, generate,
+/// recognize, activity and plot).
+#[derive(Debug, clap::Args)]
+pub struct WeightsArg {
+    /// Use the weights training ended with (RUN/last.safetensors) instead of the best ones
+    /// by training loss (RUN/model.safetensors).
+    #[arg(long)]
+    last: bool,
+}
+
+impl WeightsArg {
+    pub fn weights(&self) -> Weights {
+        if self.last {
+            Weights::Last
+        } else {
+            Weights::Best
         }
     }
-    all.extend_from_slice(rows);
+
+    /// The model file of `run` these weights are in.
+    pub fn model_file(&self, run: &Path) -> PathBuf {
+        model_file(run, self.weights())
+    }
+}
+
+/// Reads curve.csv; no file is no rows.
+fn read_curve(path: &Path) -> anyhow::Result<Vec<CurveRow>> {
+    if !path.exists() {
+        return Ok(Vec::new());
+    }
+    let mut reader =
+        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    reader
+        .deserialize()
+        .map(|row| row.with_context(|| format!("malformed row in {}", path.display())))
+        .collect()
+}
+
+/// Writes every row of the run to curve.csv.
+pub fn write_curve(path: &Path, rows: &[CurveRow]) -> anyhow::Result<()> {
     let mut writer = csv::Writer::from_writer(Vec::new());
-    for row in &all {
+    for row in rows {
         writer.serialize(row)?;
     }
-    if all.is_empty() {
+    if rows.is_empty() {
         writer.write_record(["epoch", "sequence", "iterations", "loss", "rmse", "wall_ms"])?;
     }
     let bytes = writer.into_inner().context("writing curve.csv")?;
@@ -74,30 +172,104 @@ pub fn write_curve(path: &Path, rows: &[CurveRow], append: bool) -> anyhow::Resu
     Ok(())
 }
 
-/// metrics.json: the final per-sequence RMSE (model and data units) at the
-/// trained alpha and in open loop, and the cost of a GD step.
+/// Per-sequence figures of one set of weights, at the trained alpha and in
+/// open loop.
+pub struct Evals {
+    pub trained: Vec<SequenceEval>,
+    pub open: Vec<SequenceEval>,
+}
+
+impl Evals {
+    fn of(model: &Model, data: &TrainData) -> anyhow::Result<Evals> {
+        Ok(Evals {
+            trained: evaluate(model, data, model.alpha)?,
+            open: evaluate(model, data, 0.0)?,
+        })
+    }
+
+    /// Mean training loss (at the trained alpha) over the sequences.
+    pub fn loss(&self) -> f64 {
+        self.trained.iter().map(|s| s.loss).sum::<f64>() / self.trained.len().max(1) as f64
+    }
+
+    fn json(&self) -> Vec<serde_json::Value> {
+        self.trained
+            .iter()
+            .zip(&self.open)
+            .map(|(t, o)| {
+                serde_json::json!({
+                    "sequence": t.sequence,
+                    "rmse": t.rmse,
+                    "rmse_open_loop": o.rmse,
+                    "rmse_data": t.rmse_data,
+                    "rmse_data_open_loop": o.rmse_data,
+                })
+            })
+            .collect()
+    }
+}
+
+/// The run's best and last weights, evaluated.
+pub struct RunEvals {
+    pub best: Evals,
+    pub last: Evals,
+}
+
+/// Saves a checkpoint of a run, in progress or done, and returns it.
+///
+/// The order makes a kill at any instant harmless; each file is replaced
+/// atomically, so none is ever half-written:
+/// 1. curve.csv, every row so far. Killed after it, the folder has rows the
+///    checkpoint (3) does not cover: `--resume` drops rows past the
+///    checkpoint's `curve_rows`.
+/// 2. model.safetensors, the best weights so far. Killed after it, it is
+///    one checkpoint ahead of last.safetensors: weights the run did reach,
+///    which the resumed run reaches again and writes again bit for bit.
+/// 3. last.safetensors, the commit point. `--resume` reads only it (and
+///    config.toml, written before training, and curve.csv, cut to it).
+/// 4. metrics.json (see [`write_metrics`]), from 2 and 3. Killed before
+///    it, the previous one stays until the next checkpoint.
+/// 5. An older run folder's optimizer.safetensors, which 3 replaces, is
+///    removed. Killed before that, `--resume` prefers 3.
+pub fn save_checkpoint(
+    files: &RunFiles,
+    trainer: &Trainer,
+    params: &TrainParams,
+    curve: &[CurveRow],
+    finished: bool,
+    data: &TrainData,
+) -> anyhow::Result<RunEvals> {
+    let ck = trainer.checkpoint();
+    write_curve(&files.curve, curve)?;
+    ck.save_best(&files.model)?;
+    ck.save(&files.last)?;
+    let evals = write_metrics(files, params, &ck, trainer, finished, data)?;
+    if files.optimizer.exists() {
+        std::fs::remove_file(&files.optimizer)
+            .with_context(|| format!("cannot remove {}", files.optimizer.display()))?;
+    }
+    Ok(evals)
+}
+
+/// metrics.json: for the best and the last weights, the training loss,
+/// the GD step they were reached at and the per-sequence RMSE (model and
+/// data units) at the trained alpha and in open loop; and the cost of a GD
+/// step.
 pub fn write_metrics(
     files: &RunFiles,
     params: &TrainParams,
-    trained: &[SequenceEval],
-    open: &[SequenceEval],
-    state: &TrainState,
+    ck: &Checkpoint,
+    trainer: &Trainer,
     finished: bool,
-) -> anyhow::Result<()> {
+    data: &TrainData,
+) -> anyhow::Result<RunEvals> {
+    let state = &ck.state;
     let steps = state.optimizer.step;
-    let sequences: Vec<serde_json::Value> = trained
-        .iter()
-        .zip(open)
-        .map(|(t, o)| {
-            serde_json::json!({
-                "sequence": t.sequence,
-                "rmse": t.rmse,
-                "rmse_open_loop": o.rmse,
-                "rmse_data": t.rmse_data,
-                "rmse_data_open_loop": o.rmse_data,
-            })
-        })
-        .collect();
+    let evals = RunEvals {
+        best: Evals::of(&trainer.best_model(), data)?,
+        last: Evals::of(&ck.model, data)?,
+    };
+    let mark = state.best.as_ref().map(|b| b.mark());
     let json = serde_json::json!({
         "model": params.model.as_str(),
         "alpha": params.alpha,
@@ -105,44 +277,25 @@ pub fn write_metrics(
         "gd_steps": steps,
         "wall_ms": state.wall_ms,
         "ms_per_gd_step": if steps > 0 { state.wall_ms / steps as f64 } else { 0.0 },
-        "sequences": sequences,
+        "best": {
+            "file": BEST_FILE,
+            // What chose them (see `mtdata_learner::train`); null before
+            // any finite loss, when the file holds the last weights.
+            "loss": mark.map(|m| m.loss),
+            "gd_step": mark.map(|m| m.step),
+            "epoch": mark.and_then(|m| m.epoch),
+            "sequences": evals.best.json(),
+        },
+        "last": {
+            "file": LAST_FILE,
+            "loss": evals.last.loss(),
+            "gd_step": steps,
+            "sequences": evals.last.json(),
+        },
     });
     write_atomic(
         &files.metrics,
         serde_json::to_string_pretty(&json)?.as_bytes(),
     )?;
-    Ok(())
-}
-
-/// Saves a run after `Trainer::run` returned: the model, the optimizer state,
-/// the curve (after earlier rows when `append`), source.json (so generate,
-/// recognize and plot find the dataset and its vocab) and metrics.json from
-/// an evaluation at the trained alpha and in open loop, which it returns.
-#[allow(clippy::too_many_arguments)]
-pub fn save_run(
-    files: &RunFiles,
-    trainer: &Trainer,
-    params: &TrainParams,
-    report: &TrainReport,
-    append: bool,
-    data: &TrainData,
-    dataset: &Dataset,
-    dataset_path: &Path,
-) -> anyhow::Result<(Vec<SequenceEval>, Vec<SequenceEval>)> {
-    let model = trainer.model();
-    model.save(&files.model)?;
-    trainer.state().save(&files.optimizer)?;
-    write_curve(&files.curve, &report.curve, append)?;
-    RunSource::of(dataset, dataset_path).save(&files.dir)?;
-    let trained = evaluate(&model, data, model.alpha)?;
-    let open = evaluate(&model, data, 0.0)?;
-    write_metrics(
-        files,
-        params,
-        &trained,
-        &open,
-        trainer.state(),
-        report.finished,
-    )?;
-    Ok((trained, open))
+    Ok(evals)
 }

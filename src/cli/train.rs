@@ -4,17 +4,20 @@ use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
+use mtdata::analysis::source::RunSource;
 use mtdata::dataset::Dataset;
 use mtdata::learn::{select_channels, train_data, train_data_for};
+use mtdata_learner::checkpoint::write_atomic;
 use mtdata_learner::{
-    Model, ModelKind, NormalizeMode, OptimizerKind, Schedule, TrainOverlay, TrainParams,
-    TrainState, Trainer,
+    ModelKind, NormalizeMode, OptimizerKind, Schedule, TrainOverlay, TrainParams, Trainer,
 };
 
 use super::model_args::{ModelArg, PresetArg};
-use super::run_dir::{RunFiles, save_run};
+use super::run_dir::{RunFiles, save_checkpoint};
+use crate::Interrupted;
 
 /// Train an MTRNN or MTGRU (MODEL.md) on a dataset and write a run folder.
 ///
@@ -22,11 +25,22 @@ use super::run_dir::{RunFiles, save_run};
 /// a --config TOML file, then the flags: each later one wins. The resolved settings are
 /// checked once, before any data is touched, and saved as RUN/config.toml.
 ///
-/// The run folder holds model.safetensors (all weights, the learned slow initial states,
-/// and metadata: model kind, sizes, tau, alpha, channels, sequence ids, normalisation),
-/// optimizer.safetensors (for --resume), config.toml, curve.csv (epoch, sequence,
-/// iterations, loss, rmse, wall_ms) and metrics.json. Ctrl-C stops after the current GD
-/// step and saves a complete checkpoint; `--resume RUN` continues it exactly.
+/// The run folder holds model.safetensors (the best weights by training loss, with the
+/// learned slow initial states and metadata: model kind, sizes, tau, alpha, channels,
+/// sequence ids, normalisation), last.safetensors (the last weights, the optimizer state,
+/// the schedule position and the best weights: all --resume needs), config.toml, curve.csv
+/// (epoch, sequence, iterations, loss, rmse, wall_ms), source.json (the dataset) and
+/// metrics.json (best and last: loss, GD step, RMSE per sequence). eval, generate,
+/// recognize, activity and plot use the best weights unless given --last.
+///
+/// "Best": in the batch schedule a step's loss is that of the weights before its update,
+/// and the final weights are scored once more at the end; in algorithm1 the initial
+/// weights and each epoch end are scored by the mean loss over all sequences.
+///
+/// The folder is checkpointed every --checkpoint-every seconds and at every algorithm1
+/// epoch end, so a killed run loses at most that much; `--resume RUN` continues from the
+/// last checkpoint exactly, to the same bits as an uninterrupted run. Ctrl-C stops after
+/// the current GD step, saves, and exits with status 130.
 ///
 /// Examples:
 ///   mtdata synth case1 -o c1.parquet
@@ -48,6 +62,11 @@ pub struct Args {
     /// Replace an existing run folder's files.
     #[arg(long)]
     force: bool,
+    /// Seconds of training between checkpoints (fractions allowed). A checkpoint is taken
+    /// after the GD step in progress when the time is up: in the batch schedule, which has
+    /// no epochs, only then; in algorithm1 also at every epoch end.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    checkpoint_every: f64,
     /// Channels to train on: names (head.neck_pitch) or groups (head), comma-separated.
     /// Default: every channel of the dataset.
     #[arg(long, value_delimiter = ',', value_name = "NAMES")]
@@ -204,6 +223,11 @@ fn resolve(args: &Args) -> anyhow::Result<TrainParams> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let every = args.checkpoint_every;
+    if !(every.is_finite() && every > 0.0) {
+        bail!("--checkpoint-every {every}: give a number of seconds > 0, e.g. 60 or 0.5");
+    }
+    let every = Duration::from_secs_f64(every);
     let (files, params, resumed) = match &args.resume {
         Some(run) => {
             let files = RunFiles::new(run);
@@ -230,62 +254,71 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // Checked before any data is read: a typo in a flag fails at once.
     let valid = params.check()?;
     let dataset = Dataset::read(&args.dataset)?;
-    let mut trainer = if resumed {
-        let model = Model::load(&files.model)?;
-        let state = TrainState::load(&files.optimizer)?;
+    let (mut trainer, mut curve) = if resumed {
+        let (model, state, curve) = files.load_resume()?;
         let data = train_data_for(&dataset, &args.dataset, &model.channels)?;
-        Trainer::resume(valid, &data, model, state)?
+        (Trainer::resume(valid, &data, model, state)?, curve)
     } else {
         files.prepare(args.force)?;
         let columns = select_channels(&dataset, &args.dataset, &args.channels)?;
         let data = train_data(&dataset, &columns);
-        Trainer::new(valid, &data, None)?
+        (Trainer::new(valid, &data, None)?, Vec::new())
     };
-    std::fs::write(&files.config, params.to_toml())
-        .with_context(|| format!("cannot write {}", files.config.display()))?;
+    write_atomic(&files.config, params.to_toml().as_bytes())?;
+    RunSource::of(&dataset, &args.dataset).save(&files.dir)?;
+    let data = train_data_for(&dataset, &args.dataset, &trainer.model().channels)?;
 
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = Arc::clone(&stop);
-        // A second handler cannot be installed (tests call run once per
-        // process), and without one Ctrl-C still ends the process, with
-        // the last checkpoint intact because every write is atomic.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+        // A second Ctrl-C ends the process at once: every file of the run
+        // folder is replaced atomically and in an order that resumes (see
+        // `save_checkpoint`), so the last checkpoint is intact. A second
+        // handler cannot be installed (tests call run once per process);
+        // without one Ctrl-C still ends the process, just as safely.
+        let _ = ctrlc::set_handler(move || {
+            if stop.swap(true, Ordering::SeqCst) {
+                std::process::exit(i32::from(crate::EXIT_INTERRUPTED));
+            }
+        });
     }
     let bar = progress_bar(&params, dataset.sequences.len());
-    let report = trainer.run(|p| {
-        let seq = p.sequence_id.unwrap_or("all");
-        bar.set_message(format!(
-            "seq {seq}  iter {}  loss {:.3e}",
-            p.iteration, p.loss
-        ));
-        if p.sequence.is_none() {
-            bar.set_position(p.iteration as u64);
-        } else {
-            bar.set_position((p.epoch * dataset.sequences.len() + p.sequence.unwrap_or(0)) as u64);
+    let n_seq = dataset.sequences.len();
+    let mut saved = Instant::now();
+    let (evals, finished) = loop {
+        let report = trainer.run(|p| {
+            if p.epoch_end {
+                bar.set_position(((p.epoch + 1) * n_seq) as u64);
+            } else {
+                let seq = p.sequence_id.unwrap_or("all");
+                bar.set_message(format!(
+                    "seq {seq}  iter {}  loss {:.3e}",
+                    p.iteration, p.loss
+                ));
+                match p.sequence {
+                    None => bar.set_position(p.iteration as u64),
+                    Some(i) => bar.set_position((p.epoch * n_seq + i) as u64),
+                }
+            }
+            let checkpoint =
+                (p.epoch_end && p.epoch + 1 < params.epochs) || saved.elapsed() >= every;
+            if stop.load(Ordering::SeqCst) || checkpoint {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })?;
+        curve.extend(report.curve);
+        let evals = save_checkpoint(&files, &trainer, &params, &curve, report.finished, &data)?;
+        saved = Instant::now();
+        if report.finished || stop.load(Ordering::SeqCst) {
+            break (evals, report.finished);
         }
-        if stop.load(Ordering::SeqCst) {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
-    })?;
+    };
     bar.finish_and_clear();
 
-    let data = train_data_for(&dataset, &args.dataset, &trainer.model().channels)?;
-    let (trained, open) = save_run(
-        &files,
-        &trainer,
-        &params,
-        &report,
-        resumed,
-        &data,
-        &dataset,
-        &args.dataset,
-    )?;
     let state = trainer.state();
-
-    let what = if report.finished {
+    let what = if finished {
         "trained"
     } else {
         "stopped by Ctrl-C (continue with --resume), saved"
@@ -294,16 +327,40 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "{what} {} in {}: {} sequences, {} GD steps, {:.1} s ({:.3} ms per GD step)",
         params.model.as_str(),
         files.dir.display(),
-        trained.len(),
+        evals.last.trained.len(),
         state.optimizer.step,
         state.wall_ms / 1e3,
         state.wall_ms / state.optimizer.step.max(1) as f64
     );
-    for (t, o) in trained.iter().zip(&open) {
-        println!(
-            "  {}: rmse {:.4} (alpha {}), open loop {:.4}; data units {:.4}",
-            t.sequence, t.rmse, params.alpha, o.rmse, t.rmse_data
-        );
+    let best = match &state.best {
+        Some(b) => format!("loss {:.4e} after {} GD steps", b.loss, b.step),
+        None => "no finite loss yet: the last weights".into(),
+    };
+    for (name, file, e, about) in [
+        ("best", "model.safetensors", &evals.best, best),
+        (
+            "last",
+            "last.safetensors",
+            &evals.last,
+            format!("loss {:.4e}", evals.last.loss()),
+        ),
+    ] {
+        println!("  {name} ({file}): {about}");
+        for (t, o) in e.trained.iter().zip(&e.open) {
+            println!(
+                "    {}: rmse {:.4} (alpha {}), open loop {:.4}; data units {:.4}",
+                t.sequence, t.rmse, params.alpha, o.rmse, t.rmse_data
+            );
+        }
+    }
+    if !finished {
+        return Err(Interrupted(format!(
+            "interrupted after {} GD steps; continue with: mtdata train {} --resume {}",
+            state.optimizer.step,
+            args.dataset.display(),
+            files.dir.display()
+        ))
+        .into());
     }
     Ok(())
 }

@@ -9,6 +9,7 @@ use nalgebra::DMatrix;
 use super::charts::{self, Line, Marked, Panel};
 use super::{PlotError, Result, ensure_dir};
 use crate::analysis::commands::Commands;
+use crate::analysis::source::{Weights, model_file};
 use crate::dataset::Dataset;
 use crate::learn::train_data_for;
 
@@ -28,6 +29,8 @@ pub struct PlotInput<'a> {
     pub sequence: Option<&'a str>,
     /// Prefix of every title, e.g. `MTGRU`.
     pub title: &'a str,
+    /// The run's best or last weights.
+    pub weights: Weights,
 }
 
 fn read_curve(path: &Path) -> Result<Vec<CurveRow>> {
@@ -48,7 +51,7 @@ fn read_curve(path: &Path) -> Result<Vec<CurveRow>> {
 /// Draws every chart the inputs allow into `out`; returns the files written.
 pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
     ensure_dir(out)?;
-    let model = Model::load(&input.run.join("model.safetensors"))?;
+    let model = Model::load(&model_file(input.run, input.weights))?;
     let mut files = Vec::new();
     let t = input.title;
 
