@@ -1,0 +1,399 @@
+#![allow(clippy::unwrap_used)]
+//! `mtdata train` killed for real: SIGKILL mid-run (also at random instants,
+//! many inside a checkpoint's writes) and SIGINT, each followed by `--resume`,
+//! end with the same best and last weights, optimizer state, curve and
+//! metrics as an uninterrupted run, bit for bit. Training is deterministic,
+//! so nothing less is right. Only wall times may differ.
+//!
+//! The networks are small (F 10, S 2 on Case 1) so that the debug build
+//! runs a whole schedule in a second or two.
+
+use std::os::unix::process::ExitStatusExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+use mtdata_learner::{Checkpoint, CurveRow, Model};
+
+mod common;
+use common::{mtdata, ok, show};
+
+const SIZES: [&str; 4] = ["--fast", "10", "--slow", "2"];
+
+fn case1(dir: &Path) {
+    ok(mtdata(&["synth", "case1", "-o", "c1.parquet"], dir));
+}
+
+fn spawn(dir: &Path, args: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// `train c1.parquet SETTING... EXTRA...`.
+fn train_args<'a>(setting: &[&'a str], extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["train", "c1.parquet"];
+    args.extend_from_slice(&SIZES);
+    args.extend_from_slice(setting);
+    args.extend_from_slice(extra);
+    args
+}
+
+/// Waits until `path` exists, failing if the process ends first.
+fn wait_for(path: &Path, child: &mut Child) {
+    let start = Instant::now();
+    while !path.exists() {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("train ended ({status}) before {} existed", path.display());
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no {}",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+/// SIGKILL (what `Child::kill` sends on Unix), then reap.
+fn kill9(child: &mut Child) -> ExitStatus {
+    let _ = child.kill();
+    child.wait().unwrap()
+}
+
+fn bits(v: &[f32]) -> Vec<u32> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+fn curve(run: &Path) -> Vec<CurveRow> {
+    csv::Reader::from_path(run.join("curve.csv"))
+        .unwrap()
+        .deserialize()
+        .map(Result::unwrap)
+        .collect()
+}
+
+fn metrics(run: &Path) -> serde_json::Value {
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("metrics.json")).unwrap()).unwrap();
+    let o = m.as_object_mut().unwrap();
+    o.remove("wall_ms");
+    o.remove("ms_per_gd_step");
+    m
+}
+
+/// GD steps in the checkpoint of `run`.
+fn checkpoint_step(run: &Path) -> u64 {
+    Checkpoint::load(&run.join("last.safetensors"))
+        .unwrap()
+        .state
+        .optimizer
+        .step
+}
+
+/// Everything but wall time equal, bit for bit: the last weights, the best
+/// weights and where they were reached, the optimizer, the position, the
+/// model file of the best weights, the curve and the metrics.
+fn assert_same_run(full: &Path, part: &Path) {
+    let (a, b) = (
+        Checkpoint::load(&full.join("last.safetensors")).unwrap(),
+        Checkpoint::load(&part.join("last.safetensors")).unwrap(),
+    );
+    let (ma, mb) = (&a.model, &b.model);
+    assert_eq!(
+        bits(ma.network.params()),
+        bits(mb.network.params()),
+        "last weights"
+    );
+    assert_eq!(ma.network.spec(), mb.network.spec());
+    assert_eq!(ma.alpha.to_bits(), mb.alpha.to_bits());
+    assert_eq!(
+        (&ma.channels, &ma.sequences, &ma.normalization),
+        (&mb.channels, &mb.sequences, &mb.normalization)
+    );
+    let (sa, sb) = (&a.state, &b.state);
+    assert_eq!(sa.optimizer.kind, sb.optimizer.kind);
+    assert_eq!(sa.optimizer.step, sb.optimizer.step);
+    assert_eq!(bits(&sa.optimizer.m), bits(&sb.optimizer.m), "adam m");
+    assert_eq!(bits(&sa.optimizer.v), bits(&sb.optimizer.v), "adam v");
+    assert_eq!(sa.position, sb.position);
+    assert_eq!(sa.curve_rows, sb.curve_rows);
+    let (ba, bb) = (sa.best.as_ref().unwrap(), sb.best.as_ref().unwrap());
+    assert_eq!(ba.loss.to_bits(), bb.loss.to_bits(), "best loss");
+    assert_eq!(
+        (ba.step, ba.epoch),
+        (bb.step, bb.epoch),
+        "where the best was"
+    );
+    assert_eq!(bits(&ba.params), bits(&bb.params), "best weights");
+    let (fa, fb) = (
+        Model::load(&full.join("model.safetensors")).unwrap(),
+        Model::load(&part.join("model.safetensors")).unwrap(),
+    );
+    assert_eq!(bits(fa.network.params()), bits(&ba.params));
+    assert_eq!(bits(fb.network.params()), bits(&bb.params));
+    let strip = |rows: Vec<CurveRow>| -> Vec<_> {
+        rows.into_iter()
+            .map(|r| {
+                (
+                    r.epoch,
+                    r.sequence,
+                    r.iterations,
+                    r.loss.to_bits(),
+                    r.rmse.to_bits(),
+                )
+            })
+            .collect()
+    };
+    let (ca, cb) = (strip(curve(full)), strip(curve(part)));
+    assert_eq!(ca.len() as u64, sa.curve_rows);
+    assert_eq!(ca, cb, "curve.csv");
+    assert_eq!(metrics(full), metrics(part), "metrics.json");
+    assert_eq!(metrics(part)["finished"], true);
+}
+
+/// Trains `setting` whole into `full`, then into `part` with a kill -9 a
+/// little after its first checkpoint, resumes `part`, and compares.
+fn kill_then_resume(setting: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    case1(d);
+    let full = d.join("full");
+    ok(mtdata(&train_args(setting, &["-o", "full"]), d));
+    let total = checkpoint_step(&full);
+
+    let part = d.join("part");
+    let mut child = spawn(
+        d,
+        &train_args(setting, &["--checkpoint-every", "0.2", "-o", "part"]),
+    );
+    wait_for(&part.join("last.safetensors"), &mut child);
+    std::thread::sleep(Duration::from_millis(150));
+    let status = kill9(&mut child);
+    assert_eq!(status.signal(), Some(9), "train must still run when killed");
+    let at = checkpoint_step(&part);
+    println!("{setting:?}: killed with a checkpoint at GD step {at} of {total}");
+    assert!(at > 0 && at < total, "{at} of {total}");
+
+    let out = mtdata(&["train", "c1.parquet", "--resume", "part"], d);
+    assert!(out.status.success(), "{}", show(&out));
+    assert_same_run(&full, &part);
+}
+
+#[test]
+fn kill_9_batch_mtrnn_adam() {
+    kill_then_resume(&[
+        "--model",
+        "mtrnn",
+        "--schedule",
+        "batch",
+        "--optimizer",
+        "adam",
+        "--lr",
+        "0.01",
+        "--steps",
+        "200",
+    ]);
+}
+
+#[test]
+fn kill_9_algorithm1_mtgru_adam() {
+    // 4 epochs x 2 sequences x 20 steps: the first checkpoint may be an
+    // epoch end or the clock's, and the kill lands mid-epoch or at one.
+    kill_then_resume(&[
+        "--model",
+        "mtgru",
+        "--schedule",
+        "algorithm1",
+        "--optimizer",
+        "adam",
+        "--lr",
+        "0.01",
+        "--epochs",
+        "4",
+        "--max-iter",
+        "20",
+        "--threshold",
+        "0",
+    ]);
+}
+
+#[test]
+fn kill_9_algorithm1_mtrnn_sgd() {
+    kill_then_resume(&[
+        "--model",
+        "mtrnn",
+        "--schedule",
+        "algorithm1",
+        "--optimizer",
+        "sgd",
+        "--lr",
+        "0.01",
+        "--epochs",
+        "3",
+        "--max-iter",
+        "40",
+        "--threshold",
+        "0",
+    ]);
+}
+
+#[test]
+fn kill_9_batch_mtgru_sgd() {
+    kill_then_resume(&[
+        "--model",
+        "mtgru",
+        "--schedule",
+        "batch",
+        "--optimizer",
+        "sgd",
+        "--lr",
+        "0.05",
+        "--steps",
+        "100",
+    ]);
+}
+
+/// A small deterministic generator for the kill delays (the real timing
+/// varies anyway).
+struct XorShift(u64);
+
+impl XorShift {
+    fn below(&mut self, n: u64) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0 % n
+    }
+}
+
+/// A checkpoint after every GD step, so the process spends most of its time
+/// writing one, and kill -9 at random instants: many land inside the
+/// writes. Every resume continues, and the end is the uninterrupted run's.
+#[test]
+fn kill_9_at_random_instants_including_checkpoint_writes() {
+    let setting = [
+        "--model",
+        "mtrnn",
+        "--schedule",
+        "batch",
+        "--optimizer",
+        "adam",
+        "--lr",
+        "0.03",
+        "--steps",
+        "40",
+        "--seed",
+        "3",
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    case1(d);
+    // A curve row every step, so that kills also land between a
+    // checkpoint's curve.csv and its last.safetensors.
+    std::fs::write(d.join("log.toml"), "log_every = 1\n").unwrap();
+    let setting = [&setting[..], &["--config", "log.toml"]].concat();
+    let full = d.join("full");
+    ok(mtdata(&train_args(&setting, &["-o", "full"]), d));
+    let part: PathBuf = d.join("part");
+    let every = ["--checkpoint-every", "0.001"];
+    let mut child = spawn(
+        d,
+        &train_args(&setting, &[&every[..], &["-o", "part"]].concat()),
+    );
+    wait_for(&part.join("last.safetensors"), &mut child);
+    let mut rng = XorShift(0x9E37_79B9_7F4A_7C15);
+    let mut kills = Vec::new();
+    let mut finished = false;
+    for _ in 0..12 {
+        let delay = 20 + rng.below(300);
+        std::thread::sleep(Duration::from_millis(delay));
+        let status = kill9(&mut child);
+        if status.success() {
+            finished = true;
+            break;
+        }
+        assert_eq!(status.signal(), Some(9), "{status}");
+        // Signs of a kill inside a checkpoint: a temporary file that was
+        // never renamed, or curve rows past the checkpoint's.
+        let temporaries = std::fs::read_dir(&part)
+            .unwrap()
+            .filter(|e| {
+                let name = e.as_ref().unwrap().file_name();
+                !name.to_string_lossy().ends_with(".csv")
+                    && !name.to_string_lossy().ends_with(".json")
+                    && !name.to_string_lossy().ends_with(".toml")
+                    && !name.to_string_lossy().ends_with(".safetensors")
+            })
+            .count();
+        let ck = Checkpoint::load(&part.join("last.safetensors")).unwrap();
+        let ahead = curve(&part).len() as u64 - ck.state.curve_rows;
+        kills.push((delay, ck.state.optimizer.step, temporaries, ahead));
+        let mut resume = vec!["train", "c1.parquet", "--resume", "part"];
+        resume.extend_from_slice(&every);
+        child = spawn(d, &resume);
+    }
+    if !finished {
+        let out = child.wait_with_output().unwrap();
+        assert!(out.status.success(), "{}", show(&out));
+    }
+    println!(
+        "kills (delay ms, checkpoint step, temporary files so far, curve rows ahead): {kills:?}"
+    );
+    assert!(kills.len() >= 3, "too few kills landed: {kills:?}");
+    assert_same_run(&full, &part);
+}
+
+/// The issue's failure 10: Ctrl-C used to print "stopped by Ctrl-C ...
+/// saved" and exit 0. Now train saves, says how to continue, and exits 130
+/// (no `error:` line: nothing failed); the saved run resumes exactly.
+#[test]
+fn ctrl_c_saves_and_exits_130() {
+    let setting = [
+        "--model",
+        "mtrnn",
+        "--schedule",
+        "batch",
+        "--optimizer",
+        "adam",
+        "--lr",
+        "0.01",
+        "--steps",
+        "300",
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    case1(d);
+    let mut child = spawn(
+        d,
+        &train_args(&setting, &["--checkpoint-every", "0.2", "-o", "part"]),
+    );
+    let part = d.join("part");
+    // The handler is installed before training, so before any checkpoint.
+    wait_for(&part.join("last.safetensors"), &mut child);
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    let (stdout, stderr) = (common::stdout(&out), common::stderr(&out));
+    assert_eq!(out.status.code(), Some(130), "{}", show(&out));
+    assert!(stdout.contains("stopped by Ctrl-C"), "{stdout}");
+    assert!(
+        stderr.contains("interrupted after") && stderr.contains("--resume part"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("error:"), "{stderr}");
+    assert_eq!(metrics(&part)["finished"], false);
+    let at = checkpoint_step(&part);
+    assert!(at > 0 && at < 300, "{at}");
+
+    ok(mtdata(&train_args(&setting, &["-o", "full"]), d));
+    ok(mtdata(&["train", "c1.parquet", "--resume", "part"], d));
+    assert_same_run(&d.join("full"), &part);
+}
