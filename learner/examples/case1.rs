@@ -112,13 +112,17 @@ fn fit(args: &[String]) {
             );
         }
     }
-    let model = trainer.model();
-    for alpha in [params.alpha, 0.0] {
-        for e in evaluate(&model, &data, alpha).unwrap() {
-            println!(
-                "eval alpha {alpha}: {} loss {:.6} rmse {:.5}",
-                e.sequence, e.loss, e.rmse
-            );
+    if let Some(b) = &trainer.state().best {
+        println!("best: loss {:.6} after {} updates", b.loss, b.step);
+    }
+    for (which, model) in [("last", trainer.model()), ("best", trainer.best_model())] {
+        for alpha in [params.alpha, 0.0] {
+            for e in evaluate(&model, &data, alpha).unwrap() {
+                println!(
+                    "eval {which} alpha {alpha}: {} loss {:.6} rmse {:.5}",
+                    e.sequence, e.loss, e.rmse
+                );
+            }
         }
     }
     println!("{} updates in {secs:.2} s", trainer.state().optimizer.step);

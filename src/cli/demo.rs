@@ -90,6 +90,9 @@ fn train_one(
     );
     let started = Instant::now();
     let report = trainer.run(|p| {
+        if p.epoch_end {
+            return ControlFlow::Continue(());
+        }
         // Algorithm 1 may skip ahead at the threshold; count the budget it used.
         let at = ((p.epoch * data.sequences.len() + p.sequence.unwrap_or(0)) * params.max_iter
             + p.iteration) as u64;

@@ -50,12 +50,15 @@ impl RunFiles {
         ]
     }
 
-    /// Creates the folder for a fresh run. An existing run is kept unless
-    /// `force`, which removes that run's files (only those, so a stale
-    /// checkpoint can never be resumed with the new run's settings).
+    /// Creates the folder for a fresh run. An existing run (even one killed
+    /// before its first checkpoint) is kept unless `force`, which removes
+    /// that run's files: only those, and all of them, so a stale checkpoint
+    /// or curve can never be resumed with the new run's settings.
     pub fn prepare(&self, force: bool) -> anyhow::Result<()> {
-        let held = [&self.model, &self.last, &self.optimizer]
+        let held = self
+            .trained()
             .into_iter()
+            .chain([&self.config])
             .any(|p| p.exists());
         if held && !force {
             bail!(
