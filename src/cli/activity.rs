@@ -9,7 +9,7 @@ use mtdata_learner::{Model, Pca, TrainData, activity};
 use nalgebra::DMatrix;
 
 use super::outputs::{self, Force};
-use super::run_dir::RunFiles;
+use super::run_dir::WeightsArg;
 
 /// Export a run's context activity on a dataset, step by step, with principal components.
 ///
@@ -44,6 +44,8 @@ pub struct Args {
     output: PathBuf,
     #[command(flatten)]
     force: Force,
+    #[command(flatten)]
+    weights: WeightsArg,
 }
 
 fn stack(blocks: &[&DMatrix<f64>]) -> DMatrix<f64> {
@@ -63,7 +65,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--components must be at least 1");
     }
     let output = outputs::parquet(&args.output, &[&args.run, &args.dataset], args.force)?;
-    let model = Model::load(&RunFiles::new(&args.run).model)?;
+    let model = Model::load(&args.weights.model_file(&args.run))?;
     let dataset = Dataset::read(&args.dataset)?;
     let mut data = train_data_for(&dataset, &args.dataset, &model.channels)?;
     if !args.sequence.is_empty() {

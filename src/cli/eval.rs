@@ -8,7 +8,7 @@ use mtdata::learn::{predictions_dataset, train_data_for};
 use mtdata_learner::{Model, evaluate};
 
 use super::outputs::{self, Force};
-use super::run_dir::RunFiles;
+use super::run_dir::WeightsArg;
 
 /// Report per-sequence RMSE of a trained run on a dataset, in open loop (alpha = 0: the
 /// input is always the recording) and at the alpha it was trained with (its own
@@ -35,6 +35,8 @@ pub struct Args {
     predictions: Option<PathBuf>,
     #[command(flatten)]
     force: Force,
+    #[command(flatten)]
+    weights: WeightsArg,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -43,8 +45,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .as_deref()
         .map(|out| outputs::parquet(out, &[&args.run, &args.dataset], args.force))
         .transpose()?;
-    let files = RunFiles::new(&args.run);
-    let model = Model::load(&files.model)?;
+    let model = Model::load(&args.weights.model_file(&args.run))?;
     let dataset = Dataset::read(&args.dataset)?;
     let data = train_data_for(&dataset, &args.dataset, &model.channels)?;
     let trained = evaluate(&model, &data, model.alpha)?;

@@ -10,7 +10,7 @@ use mtdata::learn::train_data_for;
 use mtdata_learner::{GenerateRequest, Model, generate};
 
 use super::outputs::{self, Force};
-use super::run_dir::RunFiles;
+use super::run_dir::WeightsArg;
 
 /// Generate a trajectory in closed loop from a training sequence's learned slow state
 /// and its first frame.
@@ -52,6 +52,8 @@ pub struct Args {
     output: PathBuf,
     #[command(flatten)]
     force: Force,
+    #[command(flatten)]
+    weights: WeightsArg,
 }
 
 /// The dataset given, or the run's training dataset.
@@ -70,7 +72,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     };
     let output = outputs::parquet(&args.output, &[&args.run, &path], args.force)?;
-    let model = Model::load(&RunFiles::new(&args.run).model)?;
+    let model = Model::load(&args.weights.model_file(&args.run))?;
     let dataset = Dataset::read(&path)?;
     let data = train_data_for(&dataset, &path, &model.channels)?;
     let Some(row) = model.sequences.iter().position(|s| *s == args.sequence) else {

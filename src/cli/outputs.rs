@@ -32,6 +32,14 @@ pub fn dir(
     checked(Target::dir(out, owns), inputs, force)
 }
 
+/// Checks a folder that a command writes its own files into (a run folder)
+/// against the inputs, and that it is a folder. Whether files already in it
+/// may be replaced is the command's to decide: `train` replaces only its run
+/// files, and only with --force.
+pub fn own_files_dir(out: &Path, inputs: &[&Path]) -> anyhow::Result<PathBuf> {
+    checked(Target::dir(out, |_| true), inputs, Force { force: true })
+}
+
 fn checked(target: Target, inputs: &[&Path], force: Force) -> anyhow::Result<PathBuf> {
     match target.check(inputs, force.force) {
         Ok(c) => Ok(c.path().to_path_buf()),

@@ -7,6 +7,7 @@ use mtdata::plot::run::{PlotInput, plot_run};
 
 use super::generate::source_dataset;
 use super::outputs::{self, Force};
+use super::run_dir::WeightsArg;
 
 /// Draw a run's figures into a folder, each as NAME.png and NAME.svg.
 ///
@@ -41,6 +42,8 @@ pub struct Args {
     output: PathBuf,
     #[command(flatten)]
     force: Force,
+    #[command(flatten)]
+    weights: WeightsArg,
 }
 
 /// What `plot` writes: pictures only, so --force never replaces other files.
@@ -54,7 +57,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     inputs.extend(path.as_deref());
     let output = outputs::dir(&args.output, is_plot, &inputs, args.force)?;
     let dataset = path.as_deref().map(Dataset::read).transpose()?;
-    let model = mtdata_learner::Model::load(&args.run.join("model.safetensors"))?;
+    let model = mtdata_learner::Model::load(&args.weights.model_file(&args.run))?;
     let title = args
         .title
         .unwrap_or_else(|| model.network.spec().kind.as_str().to_uppercase());
@@ -63,6 +66,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         dataset: dataset.as_ref().zip(path.as_deref()),
         sequence: args.sequence.as_deref(),
         title: &title,
+        weights: args.weights.weights(),
     };
     let tmp = mtdata_output::AtomicDir::create(&output)?;
     let files = plot_run(&input, tmp.path())?;
