@@ -135,6 +135,33 @@ fn an_existing_run_is_not_overwritten_without_force() {
         "{err}"
     );
     assert_eq!(fs::read(d.join("run/model.safetensors")).unwrap(), before);
+    // --force on input that fails leaves the old run whole.
+    let files = [
+        "model.safetensors",
+        "last.safetensors",
+        "curve.csv",
+        "metrics.json",
+    ];
+    let old: Vec<Vec<u8>> = files
+        .iter()
+        .map(|f| fs::read(d.join("run").join(f)).unwrap())
+        .collect();
+    let err = fails(mtdata(
+        &[
+            "train",
+            "c1.parquet",
+            "--channels",
+            "nope",
+            "--force",
+            "-o",
+            "run",
+        ],
+        d,
+    ));
+    assert!(err.contains("no channel or group `nope`"), "{err}");
+    for (f, bytes) in files.iter().zip(&old) {
+        assert_eq!(&fs::read(d.join("run").join(f)).unwrap(), bytes, "{f}");
+    }
     train(d, &["-o", "run", "--force", "--seed", "7"]);
     assert_ne!(fs::read(d.join("run/model.safetensors")).unwrap(), before);
 }

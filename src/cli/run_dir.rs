@@ -50,11 +50,9 @@ impl RunFiles {
         ]
     }
 
-    /// Creates the folder for a fresh run. An existing run (even one killed
-    /// before its first checkpoint) is kept unless `force`, which removes
-    /// that run's files: only those, and all of them, so a stale checkpoint
-    /// or curve can never be resumed with the new run's settings.
-    pub fn prepare(&self, force: bool) -> anyhow::Result<()> {
+    /// Refuses a folder that holds a run, unless `force`: checked before
+    /// any data is read, and again by [`Self::prepare`].
+    pub fn refuse_a_run(&self, force: bool) -> anyhow::Result<()> {
         let held = self
             .trained()
             .into_iter()
@@ -67,6 +65,15 @@ impl RunFiles {
                 self.dir.display()
             );
         }
+        Ok(())
+    }
+
+    /// Creates the folder for a fresh run. An existing run (even one killed
+    /// before its first checkpoint) is kept unless `force`, which removes
+    /// that run's files: only those, and all of them, so a stale checkpoint
+    /// or curve can never be resumed with the new run's settings.
+    pub fn prepare(&self, force: bool) -> anyhow::Result<()> {
+        self.refuse_a_run(force)?;
         std::fs::create_dir_all(&self.dir)
             .with_context(|| format!("cannot create {}", self.dir.display()))?;
         if force {

@@ -253,16 +253,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     // Checked before any data is read: a typo in a flag fails at once.
     let valid = params.check()?;
+    if !resumed {
+        files.refuse_a_run(args.force)?;
+    }
     let dataset = Dataset::read(&args.dataset)?;
     let (mut trainer, mut curve) = if resumed {
         let (model, state, curve) = files.load_resume()?;
         let data = train_data_for(&dataset, &args.dataset, &model.channels)?;
         (Trainer::resume(valid, &data, model, state)?, curve)
     } else {
-        files.prepare(args.force)?;
         let columns = select_channels(&dataset, &args.dataset, &args.channels)?;
         let data = train_data(&dataset, &columns);
-        (Trainer::new(valid, &data, None)?, Vec::new())
+        let trainer = Trainer::new(valid, &data, None)?;
+        // Only now that the data is known good may --force clear the folder.
+        files.prepare(args.force)?;
+        (trainer, Vec::new())
     };
     write_atomic(&files.config, params.to_toml().as_bytes())?;
     RunSource::of(&dataset, &args.dataset).save(&files.dir)?;
