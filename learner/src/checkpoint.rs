@@ -288,9 +288,11 @@ impl Model {
 }
 
 impl TrainState {
-    /// Saves as `path` (normally `RUN/optimizer.safetensors`), atomically:
-    /// tensors `adam.m`, `adam.v` (flat, layout order; Adam only) and the
-    /// counters as metadata.
+    /// Saves as `path` in the format of an older run folder's
+    /// `optimizer.safetensors`, atomically: tensors `adam.m`, `adam.v` (flat,
+    /// layout order; Adam only) and the counters as metadata, without the
+    /// best weights. Runs now save a [`Checkpoint`]; this stays so tests can
+    /// make an old run folder.
     pub fn save(&self, path: &Path) -> Result<()> {
         let o = &self.optimizer;
         let mut tensors = Vec::new();
