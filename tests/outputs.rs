@@ -443,3 +443,33 @@ fn a_killed_ingest_or_export_leaves_no_output() {
     w.ok(&ingest);
     assert_no_temp_files(&w.dir);
 }
+
+/// train: the run folder may not be the dataset, nor a folder that holds it;
+/// a file given as the run folder says so (it said "File exists (os error
+/// 17)" with --force).
+#[test]
+fn train_refuses_run_folders_that_clobber_its_inputs() {
+    let w = Work::new();
+    let train = |out: &'static str| {
+        vec![
+            "train",
+            "c1.parquet",
+            "-o",
+            out,
+            "--schedule",
+            "batch",
+            "--steps",
+            "2",
+            "--force",
+        ]
+    };
+    w.refused(&train("c1.parquet"), &["is also an input"], "c1.parquet");
+    w.refused(&train("."), &["holds the input"], "c1.parquet");
+    fs::write(w.path("notes.txt"), "mine").unwrap();
+    let err = w.refused(
+        &train("notes.txt"),
+        &["should be a folder but is a file"],
+        "notes.txt",
+    );
+    assert!(!err.contains("os error"), "{err}");
+}
