@@ -6,7 +6,8 @@
 
 /// Parses `digits[.digits]` (unix seconds, as the dumper prints with `%.6f`)
 /// into nanoseconds. Digits past the ninth decimal are truncated (below 1 ns).
-/// Returns `None` for anything else, including a sign or an empty part.
+/// Returns `None` for anything else, including a sign, an empty part, or a
+/// stamp past `i64::MAX` ns (year 2262).
 pub fn parse_stamp_ns(token: &[u8]) -> Option<i64> {
     let (int_part, frac_part) = match memchr::memchr(b'.', token) {
         Some(dot) => (&token[..dot], &token[dot + 1..]),
@@ -31,7 +32,8 @@ pub fn parse_stamp_ns(token: &[u8]) -> Option<i64> {
         frac_ns += i64::from(b - b'0') * scale;
         scale /= 10;
     }
-    Some(seconds * 1_000_000_000 + frac_ns)
+    // Ten digits of seconds can pass i64::MAX ns: refuse, never wrap.
+    seconds.checked_mul(1_000_000_000)?.checked_add(frac_ns)
 }
 
 /// True when a token has the exact shape the dumper prints stamps in:
@@ -149,6 +151,16 @@ mod tests {
         assert_eq!(parse_stamp_ns(b"1.2.3"), None);
         assert_eq!(parse_stamp_ns(b"12345678901.0"), None);
         assert_eq!(parse_stamp_ns(b""), None);
+    }
+
+    #[test]
+    fn stamps_past_the_i64_range_are_refused_not_wrapped() {
+        // Ten integer digits can exceed i64::MAX ns (9223372036.854775807 s):
+        // this overflowed (a panic in debug builds, a wrapped stamp in release).
+        assert_eq!(parse_stamp_ns(b"9223372036.854775807"), Some(i64::MAX));
+        assert_eq!(parse_stamp_ns(b"9223372036.854775808"), None);
+        assert_eq!(parse_stamp_ns(b"9999999999.0"), None);
+        assert_eq!(parse_stamp_ns(b"9999999999"), None);
     }
 
     #[test]
