@@ -134,6 +134,8 @@ impl<'a> Cursor<'a> {
         };
         match ty {
             Ty::Prim(Prim::Str) => {
+                // Each string takes at least its 4-byte length.
+                self.check_count(count, 4, "strings")?;
                 for _ in 0..count {
                     self.string()?;
                 }
@@ -151,12 +153,32 @@ impl<'a> Cursor<'a> {
                 let Some(msg) = defs.msgs.get(m) else {
                     return Err("internal: message type index out of range".into());
                 };
+                if msg.zero_size {
+                    return Ok(());
+                }
+                // Each element takes at least a byte, so a count past the
+                // bytes left is an error now, not after `count` steps.
+                self.check_count(count, 1, &msg.name)?;
                 for _ in 0..count {
                     for f in &msg.fields {
                         self.skip(defs, f.ty, f.arity)?;
                     }
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// Fails when `count` elements of at least `min_bytes` each cannot fit
+    /// in the rest of the message.
+    fn check_count(&self, count: usize, min_bytes: usize, what: &str) -> Result<(), String> {
+        let remain = self.data.len().saturating_sub(self.pos);
+        if count.saturating_mul(min_bytes) > remain {
+            return Err(format!(
+                "a sequence of {count} {what} needs at least {} bytes from byte {}, but {remain} bytes remain (a corrupt length, or the wrong schema)",
+                count.saturating_mul(min_bytes),
+                self.pos
+            ));
         }
         Ok(())
     }
@@ -220,6 +242,47 @@ mod tests {
         let mut c = Cursor::message(&m, Wire::Cdr).unwrap();
         let err = c.string().unwrap_err();
         assert!(err.contains("needs 9 bytes from byte 8"), "{err}");
+    }
+
+    /// Runs `f` on a thread; fails if it takes more than 5 s (a hang).
+    fn within_5_s(f: impl FnOnce() -> Result<(), String> + Send + 'static) -> Result<(), String> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || tx.send(f()));
+        rx.recv_timeout(std::time::Duration::from_secs(5))
+            .expect("decoding hung")
+    }
+
+    #[test]
+    fn arrays_of_empty_messages_take_no_time() {
+        // ROS1 empty messages take no bytes: 2^32 x 2^32 of them used to be
+        // walked one by one (a hang on a 13-byte message).
+        let text = "a/B[4294967295] b\n===\nMSG: a/B\na/E[] e\n===\nMSG: a/E\n";
+        let defs = super::super::schema::parse("a/Root", text, true).unwrap();
+        let mut message = Vec::new();
+        message.extend(u32::MAX.to_le_bytes());
+        let result = within_5_s(move || {
+            let mut c = Cursor::message(&message, Wire::Ros1)?;
+            c.skip(&defs, Ty::Msg(0), Arity::One)
+        });
+        // Each B holds a count: 4 bytes, so the bytes run out, quickly.
+        let err = result.unwrap_err();
+        assert!(err.contains("4294967295"), "{err}");
+    }
+
+    #[test]
+    fn a_count_past_the_message_end_is_an_error_before_any_work() {
+        // A sequence of 2^32-1 strings in a 12-byte message.
+        let text = "string[] s\n";
+        let defs = super::super::schema::parse("a/Root", text, false).unwrap();
+        let mut m = vec![0, 1, 0, 0];
+        m.extend(u32::MAX.to_le_bytes());
+        m.extend(3u32.to_le_bytes());
+        let mut c = Cursor::message(&m, Wire::Cdr).unwrap();
+        let err = c.skip(&defs, Ty::Msg(0), Arity::One).unwrap_err();
+        assert!(
+            err.contains("4294967295 strings") && err.contains("4 bytes remain"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -76,7 +76,18 @@ pub struct Msg {
     pub name: String,
     /// Fields in wire order.
     pub fields: Vec<Field>,
+    /// Whether a value takes no bytes on the wire (a ROS1 message with no
+    /// fields, or only empty ones), so arrays of it are skipped at once.
+    pub zero_size: bool,
 }
+
+/// Deepest nesting of message types accepted. Real ROS messages nest a
+/// few levels; the limit bounds the decoder's recursion (its stack).
+pub const MAX_DEPTH: usize = 64;
+
+/// The field rosidl gives a ROS2 structure without fields, so that it has
+/// one byte on the wire (`std_msgs/msg/Empty` is one `uint8` in CDR).
+const EMPTY_MEMBER: &str = "structure_needs_at_least_one_member";
 
 /// All message types of one schema; `msgs[0]` is the root.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -208,9 +219,17 @@ fn resolve(sections: Vec<(String, Vec<RawField>)>, ros1: bool) -> Result<Defs, S
                 arity: f.arity,
             });
         }
+        if fields.is_empty() && !ros1 {
+            fields.push(Field {
+                name: EMPTY_MEMBER.to_string(),
+                ty: Ty::Prim(Prim::B1),
+                arity: Arity::One,
+            });
+        }
         msgs.push(Msg {
             name: name.clone(),
             fields,
+            zero_size: false,
         });
     }
     for name in names.iter().skip(sections.len()) {
@@ -222,9 +241,63 @@ fn resolve(sections: Vec<(String, Vec<RawField>)>, ros1: bool) -> Result<Defs, S
         msgs.push(Msg {
             name: name.clone(),
             fields: vec![field("sec", Prim::B4), field("nanosec", Prim::B4)],
+            zero_size: false,
         });
     }
+    let zero_size = check_nesting(&msgs)?;
+    for (msg, zero) in msgs.iter_mut().zip(zero_size) {
+        msg.zero_size = zero;
+    }
     Ok(Defs { msgs })
+}
+
+/// Refuses a type that contains itself (the decoder would recurse without
+/// end) or nests deeper than [`MAX_DEPTH`]; returns which types take no
+/// bytes on the wire.
+fn check_nesting(msgs: &[Msg]) -> Result<Vec<bool>, String> {
+    #[derive(Clone, Copy, PartialEq)]
+    enum State {
+        New,
+        Open,
+        Done(bool),
+    }
+    fn visit(msgs: &[Msg], i: usize, depth: usize, state: &mut [State]) -> Result<bool, String> {
+        let name = msgs.get(i).map_or("?", |m| m.name.as_str());
+        match state.get(i).copied() {
+            Some(State::Done(zero)) => return Ok(zero),
+            Some(State::Open) => {
+                return Err(format!(
+                    "the schema's type {name} contains itself, which no ROS message can"
+                ));
+            }
+            Some(State::New) => {}
+            None => return Err("internal: message type index out of range".into()),
+        }
+        if depth > MAX_DEPTH {
+            return Err(format!(
+                "the schema's types nest more than {MAX_DEPTH} levels deep (at {name})"
+            ));
+        }
+        state[i] = State::Open;
+        let mut zero = true;
+        for f in msgs.get(i).map_or(&[][..], |m| &m.fields) {
+            let inner_zero = match f.ty {
+                Ty::Msg(m) => visit(msgs, m, depth + 1, state)?,
+                Ty::Prim(_) => false,
+            };
+            zero &= match f.arity {
+                Arity::Fixed(0) => true,
+                Arity::Seq => false,
+                Arity::One | Arity::Fixed(_) => inner_zero,
+            };
+        }
+        state[i] = State::Done(zero);
+        Ok(zero)
+    }
+    let mut state = vec![State::New; msgs.len()];
+    (0..msgs.len())
+        .map(|i| visit(msgs, i, 0, &mut state))
+        .collect()
 }
 
 #[cfg(test)]
@@ -261,6 +334,44 @@ mod tests {
             panic!()
         };
         assert_eq!(defs.msgs[h].fields[1].ty, Ty::Prim(Prim::Ros1Time));
+    }
+
+    #[test]
+    fn a_type_that_contains_itself_is_an_error() {
+        // Decoding one recursed until the stack overflowed.
+        for text in [
+            "Node[] children\n",
+            "a/B b\n===\nMSG: a/B\nNode n\n===\nMSG: a/Node\n",
+        ] {
+            let err = parse("a/Node", text, false).unwrap_err();
+            assert!(err.contains("contains itself"), "{err}");
+        }
+    }
+
+    #[test]
+    fn nesting_deeper_than_the_limit_is_an_error() {
+        let mut text = String::from("a/T0 x\n");
+        for i in 0..=MAX_DEPTH {
+            text.push_str(&format!("===\nMSG: a/T{i}\na/T{} x\n", i + 1));
+        }
+        text.push_str(&format!("===\nMSG: a/T{}\nint32 y\n", MAX_DEPTH + 1));
+        let err = parse("a/Root", &text, true).unwrap_err();
+        assert!(err.contains("nest"), "{err}");
+    }
+
+    #[test]
+    fn ros2_empty_messages_get_rosidl_s_placeholder_byte() {
+        // rosidl gives an empty structure one uint8 member; CDR carries it.
+        let defs = parse("a/Root", "a/Empty e\nint32 x\n===\nMSG: a/Empty\n", false).unwrap();
+        let empty = &defs.msgs[1];
+        assert_eq!(empty.fields.len(), 1);
+        assert_eq!(empty.fields[0].name, "structure_needs_at_least_one_member");
+        assert!(!empty.zero_size);
+        // ROS1 serialises an empty message as no bytes.
+        let defs = parse("a/Root", "a/Empty e\nint32 x\n===\nMSG: a/Empty\n", true).unwrap();
+        assert!(defs.msgs[1].fields.is_empty());
+        assert!(defs.msgs[1].zero_size);
+        assert!(!defs.msgs[0].zero_size);
     }
 
     #[test]
