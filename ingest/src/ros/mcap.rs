@@ -7,11 +7,11 @@ use std::collections::HashMap;
 use std::io::Read;
 use std::path::Path;
 
-use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use super::batch::{BagData, JointStates, Request, Strings, TopicInfo, rate_hz};
 use super::cdr::Wire;
+use super::mcap_records;
 use super::plan::{JointPlan, TextPlan};
 use super::schema;
 use crate::error::{Error, Result};
@@ -63,7 +63,11 @@ fn for_each_record(path: &Path, mut f: impl FnMut(u8, &[u8], u64) -> Result<()>)
         })?;
         match event {
             LinearReadEvent::ReadRequest(n) => {
-                let buf = reader.insert(n.max(1 << 18));
+                let size = read_size(n, offset, file_len).map_err(|problem| Error::Bag {
+                    path: path.to_path_buf(),
+                    problem,
+                })?;
+                let buf = reader.insert(size);
                 let read = file.read(buf).map_err(|error| Error::Io {
                     path: path.to_path_buf(),
                     error,
@@ -75,6 +79,25 @@ fn for_each_record(path: &Path, mut f: impl FnMut(u8, &[u8], u64) -> Result<()>)
         }
     }
     Ok(())
+}
+
+/// How many bytes to read next when the reader asks for `wanted` more
+/// after `offset` bytes of a `file_len`-byte file: at least 256 KiB, at
+/// most what the file has left. The reader asks for exactly the bytes the
+/// record (or chunk) it is in declares, so asking for more than the file
+/// holds is a corrupt length or a cut file: an error before the buffer
+/// grows to the declared size.
+fn read_size(wanted: usize, offset: u64, file_len: u64) -> std::result::Result<usize, String> {
+    // With the default options the reader asks for nothing once it has
+    // the end magic, so any request past the end is a cut or corrupt file.
+    let left = file_len.saturating_sub(offset);
+    if wanted as u64 > left {
+        return Err(format!(
+            "after {offset} bytes the reader needs {wanted} more bytes for the record it is in, but the file has only {left} more bytes (a corrupt length, or the file is cut short)"
+        ));
+    }
+    let size = (wanted.max(1 << 18) as u64).min(left).max(1);
+    Ok(usize::try_from(size).unwrap_or(wanted))
 }
 
 /// Channel and schema bookkeeping shared by reading and inspecting.
@@ -90,32 +113,34 @@ impl Catalog {
         if opcode != OP_SCHEMA && opcode != OP_CHANNEL {
             return Ok(false);
         }
-        let record = mcap::parse_record(opcode, body).map_err(|e| Error::Bag {
+        // Parsed by `mcap_records`, whose lengths are checked before any
+        // allocation (the crate's `parse_record` reserves them unchecked).
+        let bad = |problem: String| Error::Bag {
             path: path.to_path_buf(),
-            problem: format!("bad MCAP schema or channel record: {e}"),
-        })?;
-        match record {
-            Record::Schema { header, data } => {
-                self.schemas.insert(
-                    header.id,
-                    SchemaRec {
-                        name: header.name,
-                        encoding: header.encoding,
-                        text: String::from_utf8_lossy(&data).into_owned(),
-                    },
-                );
-            }
-            Record::Channel(c) => {
-                self.channels.insert(
-                    c.id,
-                    ChannelRec {
-                        topic: c.topic,
-                        schema_id: c.schema_id,
-                        encoding: c.message_encoding,
-                    },
-                );
-            }
-            _ => {}
+            problem: format!("bad MCAP {problem}"),
+        };
+        if opcode == OP_SCHEMA {
+            let s = mcap_records::parse_schema(body).map_err(bad)?;
+            let text = String::from_utf8_lossy(s.data).into_owned();
+            let (name, encoding) = (s.name.to_string(), s.encoding.to_string());
+            self.schemas.insert(
+                s.id,
+                SchemaRec {
+                    name,
+                    encoding,
+                    text,
+                },
+            );
+        } else {
+            let c = mcap_records::parse_channel(body).map_err(bad)?;
+            self.channels.insert(
+                c.id,
+                ChannelRec {
+                    topic: c.topic.to_string(),
+                    schema_id: c.schema_id,
+                    encoding: c.message_encoding.to_string(),
+                },
+            );
         }
         Ok(true)
     }

@@ -7,9 +7,11 @@
 //! `AnyReader` in an embedded interpreter, which reads every format).
 //! `.mcap` files go to the native reader unless the caller asks otherwise.
 
+pub mod bag1;
 pub mod batch;
 pub mod cdr;
 pub mod mcap;
+pub mod mcap_records;
 pub mod plan;
 #[cfg(feature = "python")]
 pub mod python;
@@ -122,6 +124,9 @@ pub fn read(path: &Path, request: &Request, choice: ReaderChoice) -> Result<BagD
     if use_native(kind, choice) {
         return mcap::read(&native_file(path, kind)?, request);
     }
+    if kind == BagKind::Ros1 {
+        bag1::check_record_lengths(path)?;
+    }
     read_python(path, kind, request)
 }
 
@@ -130,6 +135,9 @@ pub fn inspect(path: &Path, choice: ReaderChoice) -> Result<Vec<TopicInfo>> {
     let kind = kind_of(path)?;
     if use_native(kind, choice) {
         return mcap::inspect(&native_file(path, kind)?);
+    }
+    if kind == BagKind::Ros1 {
+        bag1::check_record_lengths(path)?;
     }
     inspect_python(path, kind)
 }
