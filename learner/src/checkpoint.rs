@@ -15,7 +15,7 @@ use std::path::Path;
 use safetensors::{Dtype, SafeTensors, tensor::TensorView};
 
 use crate::error::{Error, Result};
-use crate::layout::Sizes;
+use crate::layout::{Layout, Sizes};
 use crate::network::{NetSpec, Network};
 use crate::normalize::Normalization;
 use crate::optim::OptimizerState;
@@ -136,6 +136,28 @@ fn meta_json<T: serde::de::DeserializeOwned>(
     })
 }
 
+/// Refuses layer sizes that no tensor of a `file_len`-byte file can hold,
+/// before they size anything: each layer has a bias of that many f32s, and
+/// 2^24 units bounds every tensor's element count well inside `usize`.
+fn check_sizes(sizes: &Sizes, file_len: usize, path: &Path) -> Result<()> {
+    let most = (file_len / 4).min(1 << 24);
+    for (key, n) in [
+        ("input", sizes.input),
+        ("fast", sizes.fast),
+        ("slow", sizes.slow),
+    ] {
+        if n == 0 || n > most {
+            return Err(bad(
+                path,
+                format!(
+                    "metadata `{key}` = {n} is not a layer size this {file_len}-byte file can hold (1 to {most})"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Reads an f32 tensor with the expected shape.
 fn tensor_f32(st: &SafeTensors, name: &str, shape: &[usize], path: &Path) -> Result<Vec<f32>> {
     let t = st
@@ -240,16 +262,24 @@ impl Model {
                 format!("`input` = {} but {} channels", sizes.input, channels.len()),
             ));
         }
+        check_sizes(&sizes, bytes.len(), path)?;
         let spec = NetSpec {
             kind,
             sizes,
             tau_fast: meta_parse(&meta, "tau_fast", path)?,
             tau_slow: meta_parse(&meta, "tau_slow", path)?,
         };
+        // Every tensor is read (and its shape checked against the layout)
+        // before the network is allocated: the file's tensors are in
+        // `bytes`, so what is allocated is bounded by the file.
+        let layout = Layout::new(kind, sizes);
+        let values = layout
+            .tensors
+            .iter()
+            .map(|t| tensor_f32(&st, &t.name, &t.shape(), path))
+            .collect::<Result<Vec<_>>>()?;
         let mut network = Network::<f32>::zeros(spec);
-        let layout = network.layout().clone();
-        for t in &layout.tensors {
-            let v = tensor_f32(&st, &t.name, &t.shape(), path)?;
+        for (t, v) in layout.tensors.iter().zip(values) {
             let p = network.params_mut();
             for r in 0..t.rows {
                 for c in 0..t.cols {
@@ -301,10 +331,16 @@ impl TrainState {
 
     /// Loads a state saved by [`Self::save`].
     pub fn load(path: &Path) -> Result<Self> {
-        let bytes = read(path)?;
-        let st = SafeTensors::deserialize(&bytes).map_err(|e| bad(path, e.to_string()))?;
+        Self::from_bytes(&read(path)?, path)
+    }
+
+    /// Parses the safetensors bytes of an optimizer state (`path` only
+    /// names errors); the bytes-level twin of [`Self::load`], which the
+    /// fuzz target `checkpoint_optimizer` drives.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self> {
+        let st = SafeTensors::deserialize(bytes).map_err(|e| bad(path, e.to_string()))?;
         let (_, header) =
-            SafeTensors::read_metadata(&bytes).map_err(|e| bad(path, e.to_string()))?;
+            SafeTensors::read_metadata(bytes).map_err(|e| bad(path, e.to_string()))?;
         let meta = header.metadata().clone().unwrap_or_default();
         let kind = match meta_get(&meta, "optimizer", path)? {
             "sgd" => OptimizerKind::Sgd,
