@@ -93,7 +93,7 @@ fn vectors(frame: &DataFrame, name: &str, width: usize, path: &Path) -> Result<V
         .iter()
         .map(|v| v.unwrap_or(f64::NAN))
         .collect();
-    if values.len() != frame.height() * width {
+    if frame.height().checked_mul(width) != Some(values.len()) {
         return Err(format(
             path,
             format!("`{name}` has rows of a width other than {width}, its shape in info.json"),
@@ -162,7 +162,6 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
     };
     let state_width = width("observation.state")
         .ok_or_else(|| format(&info_path, "no `observation.state` feature with a shape"))?;
-    let state_names = names(&info["features"]["observation.state"], state_width, "state");
     let action_width = width("action");
     let tasks = tasks(dir)?;
 
@@ -219,6 +218,12 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
             e.4.extend_from_slice(&action[row * aw..(row + 1) * aw]);
         }
     }
+    // The widths are checked against the data only where there are rows:
+    // without any, a width from info.json would size the names unchecked.
+    if episodes.is_empty() {
+        return Err(format(&data, "the data files hold no frames"));
+    }
+    let state_names = names(&info["features"]["observation.state"], state_width, "state");
     let action = match action_width {
         None => "none",
         Some(w) if w == state_width && episodes.iter().all(|e| is_next(&e.3, &e.4, w, false)) => {
@@ -353,4 +358,69 @@ fn is_next(state: &[f64], action: &[f64], width: usize, delta: bool) -> bool {
             (got - want).abs() <= 1e-6 * now.abs().max(then.abs()).max(1.0)
         })
     })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::lerobot::{ExportOptions, export};
+
+    /// A real export of two 6-step sequences of two joints.
+    fn exported() -> (tempfile::TempDir, PathBuf) {
+        let sequence = |id: &str, command: &str| Sequence {
+            id: id.to_string(),
+            command: Some(command.to_string()),
+            stamp_ns: (0..6).map(|k| k * 100_000_000).collect(),
+            values: (0..12).map(|k| f64::from(k) * 0.1).collect(),
+        };
+        let dataset = Dataset {
+            channels: vec!["arm.j0".to_string(), "arm.j1".to_string()],
+            sequences: vec![
+                sequence("a", "touch the ball"),
+                sequence("b", "push the box"),
+            ],
+            metadata: vec![("mtdata.rate_hz".to_string(), "10".to_string())],
+        };
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path().join("lr");
+        export(&dataset, &dir, &ExportOptions::default()).unwrap();
+        (root, dir)
+    }
+
+    fn set_state_width(dir: &Path, width: u64) {
+        let path = dir.join("meta/info.json");
+        let mut info: Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        info["features"]["observation.state"]["shape"][0] = width.into();
+        std::fs::write(&path, info.to_string()).unwrap();
+    }
+
+    #[test]
+    fn a_huge_state_width_is_an_error_before_names_are_made() {
+        // shape [2^62]: the default names `state.0 ..` were made for the
+        // declared width before any row was read (an endless allocation),
+        // and rows x width overflowed.
+        let (_root, dir) = exported();
+        assert!(import(&dir, None).is_ok());
+        set_state_width(&dir, 1 << 62);
+        let err = import(&dir, None).unwrap_err().to_string();
+        assert!(
+            err.contains("width other than 4611686018427387904"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn data_without_frames_is_an_error() {
+        // With no rows a declared width cannot be checked, so it is refused.
+        let (_root, dir) = exported();
+        let data = dir.join("data/chunk-000/file-000.parquet");
+        let mut frame = read_frame(&data).unwrap().head(Some(0));
+        let file = std::fs::File::create(&data).unwrap();
+        ParquetWriter::new(file).finish(&mut frame).unwrap();
+        set_state_width(&dir, 1 << 40);
+        let err = import(&dir, None).unwrap_err().to_string();
+        assert!(err.contains("no frames"), "{err}");
+    }
 }
