@@ -1,0 +1,301 @@
+//! Fuzz entry points: one `pub fn <target>(data: &[u8])` per fuzz target,
+//! each driving a real parser of outside bytes through the library API.
+//!
+//! The same file is compiled twice: by each `fuzz_targets/<target>.rs`
+//! (nightly, `cargo fuzz`) and by the stable test `tests/fuzz_corpus.rs`,
+//! which replays every file of `fuzz/corpus/<target>/` through the matching
+//! function, so a regression fails `cargo test` without nightly.
+//!
+//! An entry function returns normally on any input; an `Err` from the
+//! parser is the expected outcome for most inputs. A panic, an abort, an
+//! allocation past libFuzzer's `-malloc_limit_mb` or a hang is a bug.
+//! Where an input needs options (strict or lenient, ROS1 or ROS2), its
+//! first byte holds them as flag bits, documented per function.
+
+#![allow(dead_code)]
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use mtdata_ingest::ros::batch::{JointStates, Request, Strings};
+use mtdata_ingest::ros::cdr::{Cursor, Wire};
+use mtdata_ingest::ros::plan::{JointPlan, TextPlan};
+use mtdata_ingest::ros::schema::{self, Arity, Ty};
+use mtdata_ingest::yarp::{self, ParseOptions};
+use mtdata_vocab::embed::{EmbeddingFormat, Embeddings};
+
+/// Every target, with its entry function, in the order of `fuzz/README.md`.
+pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+    ("yarp_data_log", yarp_data_log),
+    ("yarp_info_log", yarp_info_log),
+    ("yarp_number", yarp_number),
+    ("ros_schema", ros_schema),
+    ("ros_cdr", ros_cdr),
+    ("mcap", mcap),
+    ("layout_toml", layout_toml),
+    ("vocab_toml", vocab_toml),
+    ("embeddings", embeddings),
+    ("checkpoint", checkpoint),
+    ("lerobot_import", lerobot_import),
+];
+
+/// `(flags, rest)`: the first byte and the bytes after it.
+fn split_flags(data: &[u8]) -> (u8, &[u8]) {
+    match data.split_first() {
+        Some((&flags, rest)) => (flags, rest),
+        None => (0, data),
+    }
+}
+
+/// yarp `data.log`. Flags: bit 0 image port (frames), bit 1 lenient, bit 2
+/// a 64-byte line limit (small buffers, so the streaming reader refills
+/// and carries lines across its buffer ends). The rest is the file; both
+/// the in-memory and the streaming parser read it.
+pub fn yarp_data_log(data: &[u8]) {
+    let (flags, body) = split_flags(data);
+    let frames = flags & 1 != 0;
+    let mut options = ParseOptions {
+        lenient: flags & 2 != 0,
+        ..ParseOptions::default()
+    };
+    if flags & 4 != 0 {
+        options.max_line_bytes = 64;
+    }
+    if let Ok(log) = yarp::parse_data_log(body, frames, &options) {
+        let _ = log.len();
+    }
+    let _ = yarp::read_data_log(body, body.len(), frames, &options);
+}
+
+/// yarp `info.log`, the whole input.
+pub fn yarp_info_log(data: &[u8]) {
+    if let Ok(info) = yarp::parse_info_log(data) {
+        let _ = info.port();
+        let _ = info.holes_ns();
+        let _ = info.data_type.is_frames();
+    }
+}
+
+/// The number parsers a data.log line starts with, on the whole input as
+/// one token. `parse_plain_decimal` must agree exactly with Rust's own
+/// correctly rounded `f64` parsing of the bytes it says it used.
+pub fn yarp_number(data: &[u8]) {
+    use yarp::number::{format_stamp, looks_like_stamp, parse_plain_decimal, parse_seq};
+    if let Some(ns) = yarp::number::parse_stamp_ns(data) {
+        let _ = format_stamp(ns);
+    }
+    let _ = looks_like_stamp(data);
+    let _ = parse_seq(data);
+    if let Some((value, used)) = parse_plain_decimal(data) {
+        let text = data.get(..used).and_then(|b| std::str::from_utf8(b).ok());
+        let reference = text.and_then(|t| t.parse::<f64>().ok());
+        assert_eq!(
+            Some(value),
+            reference,
+            "parse_plain_decimal({text:?}) used {used} bytes"
+        );
+    }
+}
+
+/// Schema text: flags bit 0 selects ROS1 builtins; the rest is the text
+/// (lossy UTF-8, as the MCAP reader takes it). Parsed defs go on to build
+/// the JointState and String plans.
+pub fn ros_schema(data: &[u8]) {
+    let (flags, text) = split_flags(data);
+    let text = String::from_utf8_lossy(text);
+    if let Ok(defs) = schema::parse("fuzz_pkg/msg/Root", &text, flags & 1 != 0) {
+        let wire = if flags & 1 != 0 {
+            Wire::Ros1
+        } else {
+            Wire::Cdr
+        };
+        let _ = JointPlan::new(defs.clone(), wire);
+        let _ = TextPlan::new(defs, wire);
+    }
+}
+
+/// A message decoded with a schema. Flags: bit 0 ROS1 (builtins and wire
+/// format); bits 1-2 the schema: 1 sensor_msgs/JointState, 2
+/// std_msgs/String (fixed texts, the rest of the input is the message),
+/// 0 or 3 picked by the input: the schema text up to the first NUL byte,
+/// then the message. The message is walked field by field (every field
+/// skipped by length, as the plans skip the ones they do not read), then
+/// decoded by the JointState and String plans where the schema has their
+/// shape.
+pub fn ros_cdr(data: &[u8]) {
+    let (flags, rest) = split_flags(data);
+    let ros1 = flags & 1 != 0;
+    let wire = if ros1 { Wire::Ros1 } else { Wire::Cdr };
+    let (root, text, message) = match (flags >> 1) & 3 {
+        1 if ros1 => ("sensor_msgs/JointState", JOINT_STATE_ROS1.into(), rest),
+        1 => ("sensor_msgs/msg/JointState", JOINT_STATE_ROS2.into(), rest),
+        2 => ("std_msgs/msg/String", "string data\n".into(), rest),
+        _ => {
+            let (text, message) = match rest.iter().position(|&b| b == 0) {
+                Some(nul) => (&rest[..nul], &rest[nul + 1..]),
+                None => (rest, &[][..]),
+            };
+            ("fuzz_pkg/msg/Root", String::from_utf8_lossy(text), message)
+        }
+    };
+    let Ok(defs) = schema::parse(root, &text, ros1) else {
+        return;
+    };
+    if let Ok(mut cursor) = Cursor::message(message, wire) {
+        let _ = cursor.skip(&defs, Ty::Msg(0), Arity::One);
+    }
+    decode_with(defs, wire, message);
+}
+
+/// Decodes `message` twice (the second time through the plans' cache of
+/// the last name list) with the JointState and String plans of `defs`.
+fn decode_with(defs: schema::Defs, wire: Wire, message: &[u8]) {
+    if let Ok(mut plan) = JointPlan::new(defs.clone(), wire) {
+        let mut out = JointStates::new("/fuzz");
+        for _ in 0..2 {
+            let _ = plan.decode(message, 0, &mut out);
+        }
+    }
+    if let Ok(plan) = TextPlan::new(defs, wire) {
+        let mut out = Strings::default();
+        let _ = plan.decode(message, 0, &mut out);
+    }
+}
+
+/// sensor_msgs/JointState as rosbag2 writes its ROS2 schema (with
+/// dependencies) and as ROS1 bags carry it.
+const JOINT_STATE_ROS2: &str = "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n\
+================================================================================\nMSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n\
+================================================================================\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n";
+const JOINT_STATE_ROS1: &str = "Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n\
+================================================================================\nMSG: std_msgs/Header\nuint32 seq\ntime stamp\nstring frame_id\n";
+
+/// A scratch file per thread, rewritten for each input: the MCAP reader
+/// and the LeRobot import read from paths.
+fn scratch(name: &str, bytes: &[u8]) -> Option<PathBuf> {
+    thread_local! {
+        static DIR: Option<tempfile::TempDir> = tempfile::Builder::new()
+            .prefix("mtdata-fuzz-")
+            .tempdir()
+            .ok();
+    }
+    DIR.with(|dir| {
+        let path = dir.as_ref()?.path().join(name);
+        let mut file = std::fs::File::create(&path).ok()?;
+        file.write_all(bytes).ok()?;
+        Some(path)
+    })
+}
+
+/// A whole MCAP file: `inspect`, then `read` of every topic `inspect` saw
+/// with a JointState or String type, which decodes their messages.
+pub fn mcap(data: &[u8]) {
+    let Some(path) = scratch("fuzz.mcap", data) else {
+        return;
+    };
+    use mtdata_ingest::ros::mcap as native;
+    let Ok(topics) = native::inspect(&path) else {
+        return;
+    };
+    let mut request = Request::default();
+    for t in topics {
+        match schema::normalise(&t.msgtype).as_str() {
+            "sensor_msgs/JointState" => request.joint_topics.push(t.topic),
+            "std_msgs/String" => request.string_topics.push(t.topic),
+            _ => {}
+        }
+    }
+    let _ = native::read(&path, &request);
+}
+
+/// A layout TOML file.
+pub fn layout_toml(data: &[u8]) {
+    if let Ok(text) = std::str::from_utf8(data) {
+        let _ = mtdata::layout::Layout::from_toml(text, "fuzz.toml");
+    }
+}
+
+/// A vocab TOML file. One that parses must write back to TOML that
+/// parses to the same vocab: vocab edits rewrite the file.
+pub fn vocab_toml(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    if let Ok(vocab) = mtdata_vocab::Vocab::from_toml_str(text, "fuzz.toml") {
+        let written = vocab.to_toml_string();
+        let again = mtdata_vocab::Vocab::from_toml_str(&written, "fuzz.toml");
+        assert!(
+            again.as_ref().is_ok_and(|v| *v == vocab),
+            "vocab did not survive a write and read: {again:?}\n{written}"
+        );
+    }
+}
+
+/// An embedding file. Flags: 0 word2vec text, 1 word2vec binary, 2 GloVe
+/// text (the flag byte modulo 3).
+pub fn embeddings(data: &[u8]) {
+    let (flags, file) = split_flags(data);
+    let format = match flags % 3 {
+        0 => EmbeddingFormat::Word2VecText,
+        1 => EmbeddingFormat::Word2VecBinary,
+        _ => EmbeddingFormat::GloveText,
+    };
+    let _ = EmbeddingFormat::detect_word2vec(file);
+    let _ = Embeddings::from_reader(file, format, "fuzz.vec", &|_| true);
+}
+
+/// A checkpoint file. Flags: bit 0 clear `model.safetensors`
+/// (`Model::from_bytes`), set `optimizer.safetensors` (`TrainState::from_bytes`).
+pub fn checkpoint(data: &[u8]) {
+    let (flags, file) = split_flags(data);
+    if flags & 1 == 0 {
+        let _ = mtdata_learner::Model::from_bytes(file, Path::new("fuzz/model.safetensors"));
+    } else {
+        let _ = mtdata_learner::TrainState::from_bytes(file, Path::new("fuzz/optimizer.safetensors"));
+    }
+}
+
+/// A LeRobot v3.0 folder: the input is its `meta/info.json`; the Parquet
+/// files beside it are a small real export (made once per thread by
+/// `mtdata::lerobot::export`), so the import gets past info.json to the
+/// data it describes.
+pub fn lerobot_import(data: &[u8]) {
+    thread_local! {
+        static EXPORT: Option<(tempfile::TempDir, PathBuf)> = small_export();
+    }
+    EXPORT.with(|export| {
+        let Some((_root, dir)) = export else {
+            return;
+        };
+        if std::fs::write(dir.join("meta/info.json"), data).is_ok() {
+            let _ = mtdata::lerobot::import(dir, None);
+        }
+    });
+}
+
+/// Two 6-step sequences of two joints with Table III commands, exported
+/// into a temporary folder (kept with the export's path).
+pub fn small_export() -> Option<(tempfile::TempDir, PathBuf)> {
+    use mtdata::dataset::{Dataset, Sequence};
+    let sequence = |id: &str, command: &str, phase: f64| Sequence {
+        id: id.to_string(),
+        command: Some(command.to_string()),
+        stamp_ns: (0..6).map(|k| 1_000_000_000 + k * 100_000_000).collect(),
+        values: (0..12).map(|k| (k as f64 * 0.3 + phase).sin()).collect(),
+    };
+    let dataset = Dataset {
+        channels: vec!["arm.j0".to_string(), "arm.j1".to_string()],
+        sequences: vec![
+            sequence("a", "touch the ball", 0.0),
+            sequence("b", "push the box", 1.0),
+        ],
+        metadata: vec![("mtdata.rate_hz".to_string(), "10".to_string())],
+    };
+    let root = tempfile::Builder::new()
+        .prefix("mtdata-fuzz-lerobot-")
+        .tempdir()
+        .ok()?;
+    let dir = root.path().join("lr");
+    mtdata::lerobot::export(&dataset, &dir, &mtdata::lerobot::ExportOptions::default()).ok()?;
+    Some((root, dir))
+}
