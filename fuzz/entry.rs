@@ -251,7 +251,8 @@ pub fn checkpoint(data: &[u8]) {
     if flags & 1 == 0 {
         let _ = mtdata_learner::Model::from_bytes(file, Path::new("fuzz/model.safetensors"));
     } else {
-        let _ = mtdata_learner::TrainState::from_bytes(file, Path::new("fuzz/optimizer.safetensors"));
+        let _ =
+            mtdata_learner::TrainState::from_bytes(file, Path::new("fuzz/optimizer.safetensors"));
     }
 }
 

@@ -139,6 +139,31 @@ fn an_mcap_record_longer_than_the_file_is_an_error_before_reading_it() {
     );
 }
 
+#[test]
+fn a_record_longer_than_its_chunk_is_an_error() {
+    // The rosbags writer's MCAP: uncompressed chunks without CRCs. The first
+    // message's length set past its chunk made the mcap crate's reader
+    // subtract past zero: a panic in debug builds, and in release a wrapped
+    // size that read the records after the chunk as if inside it.
+    let (dir, _) = ros1_bag();
+    let mut bytes = std::fs::read(dir.path().join("mcap/rec/rec.mcap")).unwrap();
+    let (chunk, _, _) = *mcap_records(&bytes)
+        .iter()
+        .find(|(_, op, _)| *op == 0x06)
+        .unwrap();
+    let body = chunk + 9;
+    let compression_len = u32::from_le_bytes(bytes[body + 28..body + 32].try_into().unwrap());
+    let records = body + 32 + compression_len as usize + 8;
+    let inner = mcap_records(&[&[0u8; 8][..], &bytes[records..]].concat());
+    let (message, _, _) = *inner.iter().find(|(_, op, _)| *op == 0x05).unwrap();
+    let len_at = records + message - 8 + 1;
+    bytes[len_at + 3] = 0x01;
+    let bad = dir.path().join("inner.mcap");
+    std::fs::write(&bad, &bytes).unwrap();
+    let output = mtdata_limited(&["inspect".as_ref(), &bad]);
+    fails_cleanly(&output, &["inside a chunk", "opcode 0x05", "inner.mcap"]);
+}
+
 /// A ROS1 bag written by the rosbags writer (`tests/py/make_bags.py`).
 fn ros1_bag() -> (tempfile::TempDir, Vec<u8>) {
     let dir = tempfile::tempdir().unwrap();

@@ -20,6 +20,7 @@ use crate::error::{Error, Result};
 const OP_SCHEMA: u8 = 0x03;
 const OP_CHANNEL: u8 = 0x04;
 const OP_MESSAGE: u8 = 0x05;
+const OP_CHUNK: u8 = 0x06;
 
 /// JointState and String type names, normalised.
 pub(crate) const JOINT_STATE: &str = "sensor_msgs/JointState";
@@ -51,7 +52,10 @@ fn for_each_record(path: &Path, mut f: impl FnMut(u8, &[u8], u64) -> Result<()>)
     // checked before any record of the chunk is parsed.
     let file_len = file.metadata().map_or(0, |m| m.len());
     let limit = usize::try_from(file_len.saturating_mul(64).max(1 << 26)).unwrap_or(usize::MAX);
+    // Chunks come whole and are read by `mcap_records::for_each_in_chunk`,
+    // which checks their inner record lengths first.
     let options = LinearReaderOptions::default()
+        .with_emit_chunks(true)
         .with_prevalidate_chunk_crcs(true)
         .with_record_length_limit(limit);
     let mut reader = LinearReader::new_with_options(options);
@@ -74,6 +78,17 @@ fn for_each_record(path: &Path, mut f: impl FnMut(u8, &[u8], u64) -> Result<()>)
                 })?;
                 reader.notify_read(read);
                 offset += read as u64;
+            }
+            LinearReadEvent::Record { data, opcode } if opcode == OP_CHUNK => {
+                mcap_records::for_each_in_chunk(
+                    data,
+                    limit,
+                    |op, body| f(op, body, offset),
+                    |problem| Error::Bag {
+                        path: path.to_path_buf(),
+                        problem: format!("{problem} (in the chunk before byte {offset})"),
+                    },
+                )?;
             }
             LinearReadEvent::Record { data, opcode } => f(opcode, data, offset)?,
         }

@@ -130,6 +130,87 @@ pub fn parse_channel(body: &[u8]) -> Result<ChannelRecord<'_>, String> {
     Ok(channel)
 }
 
+/// Streams the records inside one Chunk record `body` (after opcode and
+/// length) through `f`; chunk-level problems become errors by `problem`.
+///
+/// The file's reader hands chunks over whole (`emit_chunks`), and a reader
+/// of its own reads each: the `mcap` crate's reader subtracted an inner
+/// record's declared length from an uncompressed chunk's remaining size
+/// unchecked (an overflow panic in debug builds; in release it wrapped and
+/// read the records after the chunk as if inside it). Here the inner
+/// records of an uncompressed chunk are checked against the chunk first;
+/// compressed chunks are bounded by the crate's decompression, which
+/// checks the declared uncompressed size, and CRCs are checked before any
+/// record of the chunk is used.
+pub fn for_each_in_chunk<E>(
+    body: &[u8],
+    record_length_limit: usize,
+    mut f: impl FnMut(u8, &[u8]) -> Result<(), E>,
+    problem: impl Fn(String) -> E,
+) -> Result<(), E> {
+    let mut h = Fields {
+        body,
+        pos: 0,
+        record: "Chunk",
+    };
+    let header = (|| {
+        h.take(8 + 8 + 8 + 4, "times, uncompressed size and crc")?;
+        let compression = h.string("compression")?;
+        let size = h.take(8, "compressed_size")?;
+        let size = u64::from_le_bytes(size.try_into().unwrap_or([0xff; 8]));
+        let size = usize::try_from(size).unwrap_or(usize::MAX);
+        Ok::<_, String>((compression.is_empty(), h.take(size, "records")?))
+    })();
+    let (uncompressed, records) = header.map_err(&problem)?;
+    if uncompressed {
+        check_framing(records).map_err(&problem)?;
+    }
+    let options = mcap::sans_io::LinearReaderOptions::default()
+        .with_skip_start_magic(true)
+        .with_skip_end_magic(true)
+        .with_prevalidate_chunk_crcs(true)
+        .with_record_length_limit(record_length_limit);
+    let mut reader = mcap::sans_io::LinearReader::new_with_options(options);
+    let mut framing = [0x06u8; 9];
+    framing[1..].copy_from_slice(&(body.len() as u64).to_le_bytes());
+    let mut input = std::io::Read::chain(&framing[..], body);
+    while let Some(event) = reader.next_event() {
+        match event.map_err(|e| problem(format!("bad MCAP chunk: {e}")))? {
+            mcap::sans_io::LinearReadEvent::ReadRequest(n) => {
+                let buf = reader.insert(n.max(1));
+                // Reading from memory cannot fail; 0 bytes is the end.
+                let read = std::io::Read::read(&mut input, buf).unwrap_or(0);
+                reader.notify_read(read);
+            }
+            mcap::sans_io::LinearReadEvent::Record { data, opcode } => f(opcode, data)?,
+        }
+    }
+    Ok(())
+}
+
+/// Checks that the records of an uncompressed chunk each fit in it.
+fn check_framing(records: &[u8]) -> Result<(), String> {
+    let mut at = 0usize;
+    while at < records.len() {
+        let left = records.len() - at;
+        let Some(head) = records.get(at..at + 9) else {
+            return Err(format!(
+                "a record inside a chunk at byte {at} of its records is cut: {left} bytes left, 9 needed for its opcode and length"
+            ));
+        };
+        let len = u64::from_le_bytes(head[1..9].try_into().unwrap_or([0xff; 8]));
+        if len > (left - 9) as u64 {
+            return Err(format!(
+                "a record (opcode 0x{:02x}) inside a chunk at byte {at} of its records declares {len} bytes, but the chunk has only {} left (a corrupt length)",
+                head[0],
+                left - 9
+            ));
+        }
+        at += 9 + len as usize;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
@@ -158,6 +239,66 @@ mod tests {
         b.extend((map.len() as u32).to_le_bytes());
         b.extend(map);
         b
+    }
+
+    /// A Chunk record body holding `records` uncompressed, CRC 0 (none).
+    fn chunk(records: &[u8]) -> Vec<u8> {
+        let mut b = Vec::new();
+        b.extend([0u8; 16]); // start and end times
+        b.extend((records.len() as u64).to_le_bytes());
+        b.extend(0u32.to_le_bytes());
+        string(&mut b, "");
+        b.extend((records.len() as u64).to_le_bytes());
+        b.extend(records);
+        b
+    }
+
+    fn record(out: &mut Vec<u8>, opcode: u8, body: &[u8]) {
+        out.push(opcode);
+        out.extend((body.len() as u64).to_le_bytes());
+        out.extend(body);
+    }
+
+    fn inner(body: &[u8]) -> Result<Vec<(u8, Vec<u8>)>, String> {
+        let mut seen = Vec::new();
+        for_each_in_chunk(
+            body,
+            1 << 20,
+            |op, b| {
+                seen.push((op, b.to_vec()));
+                Ok(())
+            },
+            |p| p,
+        )?;
+        Ok(seen)
+    }
+
+    #[test]
+    fn records_inside_an_uncompressed_chunk_stream_out() {
+        let mut records = Vec::new();
+        record(&mut records, 0x04, &channel(None));
+        record(&mut records, 0x05, &[1; 30]);
+        let seen = inner(&chunk(&records)).unwrap();
+        assert_eq!(seen.len(), 2);
+        assert_eq!(seen[1], (0x05, vec![1; 30]));
+    }
+
+    #[test]
+    fn an_inner_record_longer_than_its_chunk_is_an_error_not_an_overflow() {
+        // The mcap crate's reader subtracted this length from the chunk's
+        // remaining size unchecked: an overflow panic in debug builds.
+        let mut records = Vec::new();
+        record(&mut records, 0x05, &[1; 30]);
+        records[1..9].copy_from_slice(&1000u64.to_le_bytes());
+        let err = inner(&chunk(&records)).unwrap_err();
+        assert!(
+            err.contains("opcode 0x05")
+                && err.contains("declares 1000 bytes")
+                && err.contains("only 30"),
+            "{err}"
+        );
+        let err = inner(&chunk(&records[..5])).unwrap_err();
+        assert!(err.contains("is cut"), "{err}");
     }
 
     #[test]
