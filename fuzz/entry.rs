@@ -24,8 +24,11 @@ use mtdata_ingest::ros::schema::{self, Arity, Ty};
 use mtdata_ingest::yarp::{self, ParseOptions};
 use mtdata_vocab::embed::{EmbeddingFormat, Embeddings};
 
+/// A target's entry function.
+pub type Entry = fn(&[u8]);
+
 /// Every target, with its entry function, in the order of `fuzz/README.md`.
-pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+pub const TARGETS: &[(&str, Entry)] = &[
     ("yarp_data_log", yarp_data_log),
     ("yarp_info_log", yarp_info_log),
     ("yarp_number", yarp_number),

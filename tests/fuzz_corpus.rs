@@ -11,7 +11,7 @@ mod entry;
 use std::path::Path;
 
 /// Replays every file of `fuzz/corpus/<target>/`; returns how many.
-fn replay(target: &str, run: fn(&[u8])) -> usize {
+fn replay(target: &str, run: entry::Entry) -> usize {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("fuzz/corpus")
         .join(target);
