@@ -232,3 +232,40 @@ fn corrupt_ros1_bag_record_lengths_are_errors_not_memory_errors() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn log_times_past_i64_do_not_overflow_inspect() {
+    // Found by the mcap fuzz target: log times 2^63 - 1 and 2^63 (as i64,
+    // the most and the least) overflowed the interval in rate_hz, a panic.
+    // The file is written by the `mcap` Python package's writer.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("late.mcap");
+    let script = r#"
+import sys
+from mcap.writer import Writer
+with open(sys.argv[1], 'wb') as f:
+    w = Writer(f)
+    w.start()
+    s = w.register_schema(name='std_msgs/msg/String', encoding='ros2msg', data=b'string data\n')
+    c = w.register_channel(topic='/command', message_encoding='cdr', schema_id=s)
+    msg = b'\x00\x01\x00\x00' + (5).to_bytes(4, 'little') + b'lift\x00'
+    for t in (2**63 - 1, 2**63):
+        w.add_message(channel_id=c, log_time=t, publish_time=t, data=msg)
+    w.finish()
+"#;
+    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_string());
+    let out = std::process::Command::new(python)
+        .args(["-c", script])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let output = mtdata_limited(&["inspect".as_ref(), &path]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(output.status.success(), "{stderr}");
+}

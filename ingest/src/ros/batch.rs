@@ -200,7 +200,11 @@ pub struct TopicInfo {
 
 /// `1 / median interval` of sorted stamps, Hz.
 pub fn rate_hz(stamps_ns: &[i64]) -> Option<f64> {
-    let mut d: Vec<i64> = stamps_ns.windows(2).map(|w| w[1] - w[0]).collect();
+    // Saturating: a corrupt log time near the ends of i64 must not overflow.
+    let mut d: Vec<i64> = stamps_ns
+        .windows(2)
+        .map(|w| w[1].saturating_sub(w[0]))
+        .collect();
     d.sort_unstable();
     d.get(d.len() / 2)
         .filter(|&&x| x > 0)

@@ -373,7 +373,7 @@ pub fn inspect(path: &Path) -> Result<Vec<TopicInfo>> {
                 count: s.len() as u64,
                 rate_hz: rate_hz(&s),
                 duration_s: match (s.first(), s.last()) {
-                    (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
+                    (Some(a), Some(b)) => b.saturating_sub(*a) as f64 * 1e-9,
                     _ => 0.0,
                 },
                 joint_names: names.remove(id),
