@@ -4,8 +4,9 @@
 # (fuzz/corpus-work/), merged by `cargo fuzz cmin`; then drops files over
 # 64 KiB and any file equal to a shared fixture (also after a flag byte, or
 # as a leading part of one). Regression inputs (regress-*) are always kept.
-# Features are edges only (-use_counters=0, override with CMIN_ARGS), which
-# keeps the corpus small.
+# Features are edges only (-use_counters=0, override with CMIN_ARGS), and
+# past BUDGET_KIB (default 500) per target only the seeds and the smallest
+# files are kept, so the whole corpus stays near 3 MB.
 #
 #   fuzz/cmin.sh TARGET...
 set -eu
@@ -18,7 +19,7 @@ for t in "$@"; do
     done
     nice -n 19 cargo +nightly fuzz cmin -a "$t" "$tmp" -- \
         -rss_limit_mb=2048 -malloc_limit_mb=512 -timeout=10 ${CMIN_ARGS--use_counters=0} \
-        > "fuzz/logs/cmin-$t.log" 2>&1
+        > "fuzz/logs/cmin-$t.txt" 2>&1
     python3 - "$tmp" "$fixtures" <<'PY'
 import os, sys
 tmp, fixtures = sys.argv[1], sys.argv[2]
@@ -35,9 +36,20 @@ for name in os.listdir(tmp):
     if len(b) > 64 * 1024 or copy:
         print(f'dropped {name}: {len(b)} bytes' + (', a fixture copy' if copy else ''))
         os.remove(p)
+# A budget per target keeps the committed corpus small: the seeds are kept,
+# then the other files smallest first while they fit.
+budget = int(os.environ.get('BUDGET_KIB', '500')) * 1024
+names = sorted(os.listdir(tmp), key=lambda n: (not n.startswith('seed-'), os.path.getsize(os.path.join(tmp, n)), n))
+used = 0
+for name in names:
+    size = os.path.getsize(os.path.join(tmp, name))
+    if used + size > budget and not name.startswith('seed-'):
+        os.remove(os.path.join(tmp, name))
+    else:
+        used += size
 PY
     find "fuzz/corpus/$t" -maxdepth 1 -type f ! -name 'regress-*' -delete
     mv "$tmp"/* "fuzz/corpus/$t/" 2>/dev/null || true
     rmdir "$tmp" 2>/dev/null || rm -rf "$tmp"
-    echo "$t: $(ls fuzz/corpus/$t | wc -l) files, $(du -sk fuzz/corpus/$t | cut -f1) KiB"
+    echo "$t: $(ls fuzz/corpus/$t | wc -l) files, $(cat fuzz/corpus/$t/* | wc -c) bytes"
 done
