@@ -305,7 +305,11 @@ pub struct TopicInfo {
 
 /// `1 / median interval` of sorted stamps, Hz.
 pub fn rate_hz(stamps_ns: &[i64]) -> Option<f64> {
-    let mut d: Vec<i64> = stamps_ns.windows(2).map(|w| w[1] - w[0]).collect();
+    // Saturating: a corrupt log time near the ends of i64 must not overflow.
+    let mut d: Vec<i64> = stamps_ns
+        .windows(2)
+        .map(|w| w[1].saturating_sub(w[0]))
+        .collect();
     d.sort_unstable();
     d.get(d.len() / 2)
         .filter(|&&x| x > 0)
@@ -352,7 +356,7 @@ pub(crate) fn topic_rows(channels: Vec<ChannelSeen>) -> Vec<TopicInfo> {
                 count: c.log_ns.len() as u64,
                 rate_hz: rate_hz(&c.log_ns),
                 duration_s: match (c.log_ns.first(), c.log_ns.last()) {
-                    (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
+                    (Some(a), Some(b)) => b.saturating_sub(*a) as f64 * 1e-9,
                     _ => 0.0,
                 },
                 topic: c.topic,

@@ -7,11 +7,11 @@ use std::collections::HashMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use super::batch::{BagData, ChannelSeen, JointStates, Request, Strings, TopicInfo, topic_rows};
 use super::cdr::Wire;
+use super::mcap_records;
 use super::plan::{JointPlan, TextPlan};
 use super::schema;
 use crate::error::{Error, Result};
@@ -20,6 +20,7 @@ use crate::error::{Error, Result};
 const OP_SCHEMA: u8 = 0x03;
 const OP_CHANNEL: u8 = 0x04;
 const OP_MESSAGE: u8 = 0x05;
+const OP_CHUNK: u8 = 0x06;
 
 /// JointState and String type names, normalised.
 pub(crate) const JOINT_STATE: &str = "sensor_msgs/JointState";
@@ -91,7 +92,7 @@ fn scan(
     path: &Path,
     block: usize,
     f: impl FnMut(u8, &[u8]) -> Result<()>,
-) -> Result<Option<(mcap::McapError, u64)>> {
+) -> Result<Option<(String, u64)>> {
     let mut offset = 0u64;
     scan_fed(path, block, &mut offset, f)
 }
@@ -101,7 +102,7 @@ fn scan_fed(
     block: usize,
     offset: &mut u64,
     mut f: impl FnMut(u8, &[u8]) -> Result<()>,
-) -> Result<Option<(mcap::McapError, u64)>> {
+) -> Result<Option<(String, u64)>> {
     let file = std::fs::File::open(path).map_err(|error| Error::Io {
         path: path.to_path_buf(),
         error,
@@ -112,7 +113,10 @@ fn scan_fed(
     // checked before any record of the chunk is parsed.
     let file_len = file.metadata().map_or(0, |m| m.len());
     let limit = usize::try_from(file_len.saturating_mul(64).max(1 << 26)).unwrap_or(usize::MAX);
+    // Chunks come whole and are read by `mcap_records::for_each_in_chunk`,
+    // which checks their inner record lengths first.
     let options = LinearReaderOptions::default()
+        .with_emit_chunks(true)
         .with_prevalidate_chunk_crcs(true)
         .with_record_length_limit(limit);
     let mut reader = LinearReader::new_with_options(options);
@@ -120,11 +124,15 @@ fn scan_fed(
     while let Some(event) = reader.next_event() {
         let event = match event {
             Ok(event) => event,
-            Err(e) => return Ok(Some((e, file_len))),
+            Err(e) => return Ok(Some((e.to_string(), file_len))),
         };
         match event {
             LinearReadEvent::ReadRequest(n) => {
-                let buf = reader.insert(n.max(block));
+                let size = match read_size(n, block, *offset, file_len) {
+                    Ok(size) => size,
+                    Err(problem) => return Ok(Some((problem, file_len))),
+                };
+                let buf = reader.insert(size);
                 let read = file.read(buf).map_err(|error| Error::Io {
                     path: path.to_path_buf(),
                     error,
@@ -132,10 +140,57 @@ fn scan_fed(
                 reader.notify_read(read);
                 *offset += read as u64;
             }
+            LinearReadEvent::Record { data, opcode } if opcode == OP_CHUNK => {
+                // A malformed chunk is a reading failure like the reader's
+                // own (its byte is found by the exact pass); an error of `f`
+                // is passed on as it is.
+                let bad = std::cell::RefCell::new(None);
+                let walked = mcap_records::for_each_in_chunk(
+                    data,
+                    limit,
+                    |op, body| f(op, body).map_err(Some),
+                    |problem| {
+                        *bad.borrow_mut() = Some(problem);
+                        None
+                    },
+                );
+                match walked {
+                    Ok(()) => {}
+                    Err(Some(error)) => return Err(error),
+                    Err(None) => {
+                        let problem = bad.take().unwrap_or_default();
+                        return Ok(Some((format!("{problem}, in a chunk"), file_len)));
+                    }
+                }
+            }
             LinearReadEvent::Record { data, opcode } => f(opcode, data)?,
         }
     }
     Ok(None)
+}
+
+/// How many bytes to read next when the reader asks for `wanted` more
+/// after `offset` bytes of a `file_len`-byte file: at least `block`, at
+/// most what the file has left. The reader asks for exactly the bytes the
+/// record (or chunk) it is in declares, so asking for more than the file
+/// holds is a corrupt length or a cut file: an error before the buffer
+/// grows to the declared size.
+fn read_size(
+    wanted: usize,
+    block: usize,
+    offset: u64,
+    file_len: u64,
+) -> std::result::Result<usize, String> {
+    // With the default options the reader asks for nothing once it has
+    // the end magic, so any request past the end is a cut or corrupt file.
+    let left = file_len.saturating_sub(offset);
+    if wanted as u64 > left {
+        return Err(format!(
+            "the reader needs {wanted} more bytes for the record it is in, but the file has only {left} more bytes (a corrupt length, or the file is cut short)"
+        ));
+    }
+    let size = (wanted.max(block) as u64).min(left).max(1);
+    Ok(usize::try_from(size).unwrap_or(wanted))
 }
 
 /// Channel and schema bookkeeping shared by reading and inspecting.
@@ -151,32 +206,34 @@ impl Catalog {
         if opcode != OP_SCHEMA && opcode != OP_CHANNEL {
             return Ok(false);
         }
-        let record = mcap::parse_record(opcode, body).map_err(|e| Error::Bag {
+        // Parsed by `mcap_records`, whose lengths are checked before any
+        // allocation (the crate's `parse_record` reserves them unchecked).
+        let bad = |problem: String| Error::Bag {
             path: path.to_path_buf(),
-            problem: format!("bad MCAP schema or channel record: {e}"),
-        })?;
-        match record {
-            Record::Schema { header, data } => {
-                self.schemas.insert(
-                    header.id,
-                    SchemaRec {
-                        name: header.name,
-                        encoding: header.encoding,
-                        text: String::from_utf8_lossy(&data).into_owned(),
-                    },
-                );
-            }
-            Record::Channel(c) => {
-                self.channels.insert(
-                    c.id,
-                    ChannelRec {
-                        topic: c.topic,
-                        schema_id: c.schema_id,
-                        encoding: c.message_encoding,
-                    },
-                );
-            }
-            _ => {}
+            problem: format!("bad MCAP {problem}"),
+        };
+        if opcode == OP_SCHEMA {
+            let s = mcap_records::parse_schema(body).map_err(bad)?;
+            let text = String::from_utf8_lossy(s.data).into_owned();
+            let (name, encoding) = (s.name.to_string(), s.encoding.to_string());
+            self.schemas.insert(
+                s.id,
+                SchemaRec {
+                    name,
+                    encoding,
+                    text,
+                },
+            );
+        } else {
+            let c = mcap_records::parse_channel(body).map_err(bad)?;
+            self.channels.insert(
+                c.id,
+                ChannelRec {
+                    topic: c.topic.to_string(),
+                    schema_id: c.schema_id,
+                    encoding: c.message_encoding.to_string(),
+                },
+            );
         }
         Ok(true)
     }

@@ -14,9 +14,11 @@
 //! `metadata.yaml` ([`metadata`]): a difference is an error, never a silent
 //! loss. Topics pair with the storage's by name and type, not by QoS text.
 
+pub mod bag1;
 pub mod batch;
 pub mod cdr;
 pub mod mcap;
+pub mod mcap_records;
 pub mod metadata;
 pub mod plan;
 #[cfg(feature = "python")]
@@ -224,7 +226,12 @@ pub fn read(path: &Path, request: &Request, choice: ReaderChoice) -> Result<BagD
     let path = bag_root(path);
     let (data, meta) = match plan(path, choice)? {
         Plan::Native(files, meta) => (mcap::read_files(&files, path, request)?, meta),
-        Plan::Python(kind, meta) => (read_python(path, kind, request)?, meta),
+        Plan::Python(kind, meta) => {
+            if kind == BagKind::Ros1 {
+                bag1::check_record_lengths(path)?;
+            }
+            (read_python(path, kind, request)?, meta)
+        }
     };
     if let Some(meta) = meta {
         let read: Vec<(String, &str, u64)> = data
@@ -249,7 +256,12 @@ pub fn inspect(path: &Path, choice: ReaderChoice) -> Result<Vec<TopicInfo>> {
     let path = bag_root(path);
     let (rows, meta) = match plan(path, choice)? {
         Plan::Native(files, meta) => (mcap::inspect_files(&files)?, meta),
-        Plan::Python(kind, meta) => (inspect_python(path, kind)?, meta),
+        Plan::Python(kind, meta) => {
+            if kind == BagKind::Ros1 {
+                bag1::check_record_lengths(path)?;
+            }
+            (inspect_python(path, kind)?, meta)
+        }
     };
     if let Some(meta) = meta {
         for row in &rows {
