@@ -79,6 +79,24 @@ fn to_safetensors(
     safetensors::serialize(views, Some(meta)).map_err(|e| bad(path, e.to_string()))
 }
 
+/// Adam's moments as the tensors `adam.m` and `adam.v` (none for SGD), as
+/// both checkpoint formats store them.
+fn adam_tensors(o: &OptimizerState) -> Vec<(String, Vec<usize>, Vec<u8>)> {
+    if o.kind != OptimizerKind::Adam {
+        return Vec::new();
+    }
+    [("adam.m", &o.m), ("adam.v", &o.v)]
+        .into_iter()
+        .map(|(name, v)| {
+            (
+                name.to_string(),
+                vec![v.len()],
+                f32_bytes(v.iter().copied()),
+            )
+        })
+        .collect()
+}
+
 fn bad(path: &Path, message: String) -> Error {
     Error::Checkpoint {
         message,
@@ -326,19 +344,7 @@ impl TrainState {
     /// make an old run folder.
     pub fn save(&self, path: &Path) -> Result<()> {
         let o = &self.optimizer;
-        let mut tensors = Vec::new();
-        if o.kind == OptimizerKind::Adam {
-            tensors.push((
-                "adam.m".to_string(),
-                vec![o.m.len()],
-                f32_bytes(o.m.iter().copied()),
-            ));
-            tensors.push((
-                "adam.v".to_string(),
-                vec![o.v.len()],
-                f32_bytes(o.v.iter().copied()),
-            ));
-        }
+        let tensors = adam_tensors(o);
         let meta: HashMap<String, String> = [
             ("format", FORMAT.to_string()),
             ("optimizer", json(&o.kind).trim_matches('"').to_string()),
@@ -470,18 +476,7 @@ impl Checkpoint {
         if let Some(best) = &state.best {
             tensors.extend(model.tensors(&best.params, BEST_PREFIX));
         }
-        if o.kind == OptimizerKind::Adam {
-            tensors.push((
-                "adam.m".to_string(),
-                vec![o.m.len()],
-                f32_bytes(o.m.iter().copied()),
-            ));
-            tensors.push((
-                "adam.v".to_string(),
-                vec![o.v.len()],
-                f32_bytes(o.v.iter().copied()),
-            ));
-        }
+        tensors.extend(adam_tensors(o));
         let mut meta = model.meta();
         meta.extend(
             [
