@@ -79,6 +79,18 @@ fn to_safetensors(
     safetensors::serialize(views, Some(meta)).map_err(|e| bad(path, e.to_string()))
 }
 
+/// The `optimizer` metadata of both checkpoint formats.
+fn optimizer_kind(meta: &HashMap<String, String>, path: &Path) -> Result<OptimizerKind> {
+    match meta_get(meta, "optimizer", path)? {
+        "sgd" => Ok(OptimizerKind::Sgd),
+        "adam" => Ok(OptimizerKind::Adam),
+        other => Err(bad(
+            path,
+            format!("metadata `optimizer` = {other:?}, expected \"sgd\" or \"adam\""),
+        )),
+    }
+}
+
 /// Adam's moments as the tensors `adam.m` and `adam.v` (none for SGD), as
 /// both checkpoint formats store them.
 fn adam_tensors(o: &OptimizerState) -> Vec<(String, Vec<usize>, Vec<u8>)> {
@@ -371,16 +383,7 @@ impl TrainState {
         let (_, header) =
             SafeTensors::read_metadata(bytes).map_err(|e| bad(path, e.to_string()))?;
         let meta = header.metadata().clone().unwrap_or_default();
-        let kind = match meta_get(&meta, "optimizer", path)? {
-            "sgd" => OptimizerKind::Sgd,
-            "adam" => OptimizerKind::Adam,
-            other => {
-                return Err(bad(
-                    path,
-                    format!("metadata `optimizer` = {other:?}, expected \"sgd\" or \"adam\""),
-                ));
-            }
-        };
+        let kind = optimizer_kind(&meta, path)?;
         let (m, v) = if kind == OptimizerKind::Adam {
             let len = st
                 .tensor("adam.m")
@@ -548,16 +551,7 @@ impl Checkpoint {
                 ));
             }
         }
-        let kind = match meta_get(&meta, "optimizer", path)? {
-            "sgd" => OptimizerKind::Sgd,
-            "adam" => OptimizerKind::Adam,
-            other => {
-                return Err(bad(
-                    path,
-                    format!("metadata `optimizer` = {other:?}, expected \"sgd\" or \"adam\""),
-                ));
-            }
-        };
+        let kind = optimizer_kind(&meta, path)?;
         let len = model.network.params().len();
         let (m, v) = if kind == OptimizerKind::Adam {
             (

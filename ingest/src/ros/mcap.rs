@@ -269,6 +269,22 @@ impl Catalog {
     }
 }
 
+/// [`message_parts`], or an error naming the record's end (`at`).
+fn message_of<'a>(
+    path: &Path,
+    body: &'a [u8],
+    at: &dyn Fn() -> u64,
+) -> Result<(u16, i64, &'a [u8])> {
+    message_parts(body).ok_or_else(|| Error::Bag {
+        path: path.to_path_buf(),
+        problem: format!(
+            "message record of {} bytes is too short (before byte {})",
+            body.len(),
+            at()
+        ),
+    })
+}
+
 /// Splits a message record body: (channel id, log time ns, payload).
 fn message_parts(body: &[u8]) -> Option<(u16, i64, &[u8])> {
     let channel = u16::from_le_bytes([*body.first()?, *body.get(1)?]);
@@ -347,14 +363,7 @@ fn read_into(path: &Path, request: &Request, data: &mut BagData) -> Result<Vec<(
         if catalog.take(path, opcode, body)? || opcode != OP_MESSAGE {
             return Ok(());
         }
-        let (channel_id, log_ns, payload) = message_parts(body).ok_or_else(|| Error::Bag {
-            path: path.to_path_buf(),
-            problem: format!(
-                "message record of {} bytes is too short (before byte {})",
-                body.len(),
-                at()
-            ),
-        })?;
+        let (channel_id, log_ns, payload) = message_of(path, body, at)?;
         if let std::collections::hash_map::Entry::Vacant(slot) = targets.entry(channel_id) {
             let channel = catalog.channels.get(&channel_id).ok_or_else(|| Error::Bag {
                 path: path.to_path_buf(),
@@ -454,14 +463,7 @@ fn inspect_file(path: &Path) -> Result<Vec<ChannelSeen>> {
         if catalog.take(path, opcode, body)? || opcode != OP_MESSAGE {
             return Ok(());
         }
-        let (channel_id, log_ns, payload) = message_parts(body).ok_or_else(|| Error::Bag {
-            path: path.to_path_buf(),
-            problem: format!(
-                "message record of {} bytes is too short (before byte {})",
-                body.len(),
-                at()
-            ),
-        })?;
+        let (channel_id, log_ns, payload) = message_of(path, body, at)?;
         if !catalog.channels.contains_key(&channel_id) {
             return Err(Error::Bag {
                 path: path.to_path_buf(),
