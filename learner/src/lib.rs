@@ -85,5 +85,8 @@ pub use eval::{SequenceEval, evaluate};
 pub use generate::{GenerateRequest, generate};
 pub use optim::OptimizerState;
 pub use pca::Pca;
-pub use recognize::{Recognition, RecognizeParams, recognize};
+pub use recognize::{
+    Candidate, CandidateScores, NearestState, RawNearest, Recognition, RecognizeParams, recognize,
+    recognize_candidates, recognize_nearest,
+};
 pub use train::{Best, BestMark, CurveRow, Position, Progress, TrainReport, TrainState, Trainer};

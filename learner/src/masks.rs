@@ -11,6 +11,8 @@
 //!   the other channels alone;
 //! - **pinned** (generation's `--command`): always the given value,
 //!   `x~_t = x_t`;
+//! - **given** (recognition's candidate command): pinned, but not in the
+//!   loss, so a candidate is scored by the error on the motion alone;
 //! - **mixed**: as in training, and from [`Masks::closed_from`] on pure
 //!   closed loop (`x~_t = y_t`), so the part of a sequence after it is
 //!   predicted, not tracked.
@@ -30,6 +32,15 @@ pub enum Feed {
     Hidden,
     /// The data only (alpha 0 at every step); in the loss.
     Pinned,
+    /// The data only (alpha 0 at every step); not in the loss.
+    Given,
+}
+
+impl Feed {
+    /// Whether the channel's error counts in the loss.
+    pub fn in_loss(self) -> bool {
+        matches!(self, Feed::Mixed | Feed::Pinned)
+    }
 }
 
 /// Per-channel feedback and loss of one pass.
@@ -86,9 +97,9 @@ impl Masks {
                 allowed: "in [0, 1]",
             });
         }
-        if self.feed.iter().all(|f| *f == Feed::Hidden) {
+        if !self.feed.iter().any(|f| f.in_loss()) {
             return Err(Error::InvalidParam {
-                field: "hidden channels",
+                field: "hidden or given channels",
                 value: format!("all {channels}"),
                 allowed: "fewer than all channels: the loss needs at least one",
             });
@@ -102,6 +113,7 @@ impl Masks {
             Feed::Mixed => (1.0, self.alpha, 1.0, 1.0),
             Feed::Hidden => (0.0, 1.0, 1.0, 0.0),
             Feed::Pinned => (1.0, 0.0, 0.0, 1.0),
+            Feed::Given => (1.0, 0.0, 0.0, 0.0),
         }
     }
 }

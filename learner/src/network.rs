@@ -433,12 +433,7 @@ impl<T: Float> Workspace<T> {
             self.loss_w[c] = T::of_f64(loss);
         }
         self.late_from = masks.closed_from.unwrap_or(usize::MAX);
-        self.loss_channels = masks.feed.len()
-            - masks
-                .feed
-                .iter()
-                .filter(|f| **f == crate::masks::Feed::Hidden)
-                .count();
+        self.loss_channels = masks.feed.iter().filter(|f| f.in_loss()).count();
     }
 
     /// Prediction of step `t` (1..T-1) for channel `d` from the last forward pass.

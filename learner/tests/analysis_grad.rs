@@ -1,6 +1,6 @@
 //! Finite-difference checks of the masked passes that generation and
 //! recognition use (`masks.rs`): per-channel feedback (hidden, pinned,
-//! mixed, closed loop from a step) and the loss mask, in f64 on tiny
+//! given, mixed, closed loop from a step) and the loss mask, in f64 on tiny
 //! networks (D = 3, F = 4, S = 2, T = 7), both models, every parameter,
 //! and the gradient with respect to a given slow start p, which is all
 //! recognition descends on.
@@ -44,6 +44,12 @@ fn cases() -> Vec<(&'static str, Masks)> {
                 .with(&[2], Feed::Pinned),
         ),
         ("closed from 4", Masks::uniform(3, 0.5).closed_from(4)),
+        (
+            "given/mixed/hidden",
+            Masks::uniform(3, 0.9)
+                .with(&[0], Feed::Given)
+                .with(&[1], Feed::Hidden),
+        ),
         (
             "hidden + closed from 3",
             Masks::uniform(3, 0.3)

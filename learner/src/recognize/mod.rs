@@ -4,9 +4,23 @@
 //! in closed loop from the fitted state, which measures how much of the
 //! sequence the state captured.
 //!
-//! Hidden channels (the command) are not in the loss and are fed back from
-//! the network's own predictions from the first step on (`Feed::Hidden`), so
-//! whatever the network predicts for them comes from the other channels.
+//! Three ways to read the command of a demonstration from its motion:
+//!
+//! - [`recognize_candidates`] (analysis by synthesis): for each candidate
+//!   command, pin the command channels to it (`Feed::Given`), fit p to the
+//!   observed motion, and score by the remaining error; the best-scoring
+//!   candidate is the answer and its margin to the runner-up a confidence;
+//! - [`recognize_nearest`]: fit p with the command hidden, from 0 and from
+//!   the best-fitting learned training states, and name the nearest learned
+//!   state; its training sequence's command is the answer;
+//! - [`recognize`] (`output`): fit p from 0 with the command channels hidden
+//!   (`Feed::Hidden`: not in the loss, fed back from the network's own
+//!   predictions from the first step on), and read the mean predicted
+//!   command. With the command hidden the network's command outputs drift
+//!   to their training mean, so this is kept as the reference, not used.
+//!
+//! [`RawNearest`] is the baseline that uses no model: the nearest training
+//! sequence by the raw observed motion.
 
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -16,6 +30,16 @@ use crate::data::SequenceData;
 use crate::error::{Error, Result};
 use crate::eval::model_input;
 use crate::masks::{Feed, Masks, SlowStart};
+use crate::network::Workspace;
+
+mod candidates;
+mod fit;
+mod nearest;
+mod raw;
+
+pub use candidates::{Candidate, CandidateScores, recognize_candidates};
+pub use nearest::{NearestState, recognize_nearest};
+pub use raw::{POINTS as RAW_POINTS, RawNearest};
 
 /// Settings of one recognition.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,6 +53,10 @@ pub struct RecognizeParams {
     pub lr: f64,
     /// Channels hidden from the network (not in the loss, fed back).
     pub hidden: Vec<usize>,
+    /// Candidates only: weight of the prior `prior * |p - start|^2` added to
+    /// the loss, which keeps a candidate's fit near the learned state it
+    /// starts from (0: a free fit).
+    pub prior: f64,
 }
 
 impl Default for RecognizeParams {
@@ -41,6 +69,7 @@ impl Default for RecognizeParams {
             iterations: 300,
             lr: 0.05,
             hidden: Vec::new(),
+            prior: 1.0,
         }
     }
 }
@@ -78,13 +107,23 @@ pub struct Recognition {
     pub predictions_data: DMatrix<f64>,
 }
 
-/// Fits p to the first `params.observed` of `seq` (data units, the model's channels).
-pub fn recognize(
+/// A sequence checked against the model and `params`, in model units, with
+/// the part that is observed.
+pub(crate) struct Observed {
+    /// Frames observed (fitted on).
+    pub n_obs: usize,
+    /// The whole sequence, `D x T`, model units.
+    pub x: DMatrix<f32>,
+    /// Its first `n_obs` frames.
+    pub x_obs: DMatrix<f32>,
+}
+
+/// Checks `seq` and `params` and converts `seq` to model units.
+pub(crate) fn observe(
     model: &Model,
     seq: &SequenceData,
     params: &RecognizeParams,
-) -> Result<Recognition> {
-    let net = &model.network;
+) -> Result<Observed> {
     let (t_len, d) = seq.values.shape();
     if d != model.channels.len() || t_len < 3 {
         return Err(Error::Analysis {
@@ -95,54 +134,92 @@ pub fn recognize(
             ),
         });
     }
-    if !(params.observed > 0.0 && params.observed <= 1.0) || params.lr <= 0.0 {
+    if !(params.observed > 0.0 && params.observed <= 1.0)
+        || !(params.lr > 0.0 && params.lr.is_finite())
+        || !(params.prior >= 0.0 && params.prior.is_finite())
+    {
         return Err(Error::InvalidParam {
-            field: "observed / lr",
-            value: format!("{} / {}", params.observed, params.lr),
-            allowed: "observed in (0, 1] and lr > 0",
+            field: "observed / lr / prior",
+            value: format!("{} / {} / {}", params.observed, params.lr, params.prior),
+            allowed: "observed in (0, 1], lr > 0 and prior >= 0",
         });
     }
-    let n_obs = ((params.observed * t_len as f64).round() as usize).clamp(2, t_len);
+    if let Some(&c) = params.hidden.iter().find(|&&c| c >= d) {
+        return Err(Error::InvalidParam {
+            field: "hidden channels",
+            value: c.to_string(),
+            allowed: "indices of the model's channels",
+        });
+    }
+    let n_obs = observed_frames(params.observed, t_len);
     let x = model_input(model, &seq.values);
     let x_obs = x.columns(0, n_obs).into_owned();
+    Ok(Observed { n_obs, x, x_obs })
+}
+
+/// Frames observed of a `t_len`-frame sequence: the fraction, rounded, and
+/// at least two.
+pub fn observed_frames(observed: f64, t_len: usize) -> usize {
+    ((observed * t_len as f64).round() as usize).clamp(2, t_len)
+}
+
+/// The learned slow initial state p of training sequence `row`.
+pub fn learned_state(model: &Model, row: usize) -> Vec<f64> {
+    let net = &model.network;
+    let si = &net.layout().tensors[net.layout().tensors.len() - 1];
+    (0..net.spec().sizes.slow)
+        .map(|k| f64::from(net.params()[si.offset + k * si.rows + row]))
+        .collect()
+}
+
+/// Fits p to the first `params.observed` of `seq` (data units, the model's
+/// channels) with the hidden channels fed back, from p = 0: the state the
+/// `output` method reads the command from.
+pub fn recognize(
+    model: &Model,
+    seq: &SequenceData,
+    params: &RecognizeParams,
+) -> Result<Recognition> {
+    let net = &model.network;
+    let obs = observe(model, seq, params)?;
+    let d = model.channels.len();
     let fit_masks = Masks::uniform(d, model.alpha).with(&params.hidden, Feed::Hidden);
     let s = net.spec().sizes.slow;
-    let mut ws = net.workspace(t_len);
-    // Adam on p, in f64 (p is tiny); the passes run in the model's f32.
-    let (b1, b2, eps) = (0.9f64, 0.999f64, 1e-8f64);
-    let (mut m, mut v) = (vec![0.0; s], vec![0.0; s]);
-    let mut p = vec![0.0f64; s];
-    let mut best = (f64::INFINITY, p.clone());
-    for step in 1..=params.iterations {
-        let p32: Vec<f32> = p.iter().map(|&q| q as f32).collect();
-        let loss =
-            f64::from(net.forward_masked(&mut ws, &x_obs, SlowStart::State(&p32), &fit_masks)?);
-        if loss < best.0 {
-            best = (loss, p.clone());
-        }
-        net.backward_masked(&mut ws, &x_obs, None)?;
-        let (bc1, bc2) = (1.0 - b1.powi(step as i32), 1.0 - b2.powi(step as i32));
-        for (k, &g) in ws.slow_start_grad().iter().enumerate() {
-            let g = f64::from(g);
-            m[k] = b1 * m[k] + (1.0 - b1) * g;
-            v[k] = b2 * v[k] + (1.0 - b2) * g * g;
-            p[k] -= params.lr * (m[k] / bc1) / ((v[k] / bc2).sqrt() + eps);
-        }
-    }
-    let p32: Vec<f32> = p.iter().map(|&q| q as f32).collect();
-    let last =
-        f64::from(net.forward_masked(&mut ws, &x_obs, SlowStart::State(&p32), &fit_masks)?);
-    if last < best.0 {
-        best = (last, p);
-    }
-    let state = best.1;
-    // Full pass: tracking the observed part as during the fit, closed loop after.
+    let mut ws = net.workspace(seq.values.nrows());
+    let zero = vec![0.0f64; s];
+    let mut fit = fit::Fit::new(zero, f64::INFINITY);
+    fit.run(
+        net,
+        &mut ws,
+        &obs.x_obs,
+        &fit_masks,
+        params.iterations,
+        params.lr,
+    )?;
+    let state = fit.best_state().to_vec();
+    describe(model, seq, params, &mut ws, &obs, state)
+}
+
+/// The full-sequence figures of a fitted `state`: tracking the observed
+/// part as during the fit, closed loop after, and the same from p = 0.
+pub(crate) fn describe(
+    model: &Model,
+    seq: &SequenceData,
+    params: &RecognizeParams,
+    ws: &mut Workspace<f32>,
+    obs: &Observed,
+    state: Vec<f64>,
+) -> Result<Recognition> {
+    let d = model.channels.len();
+    let s = model.network.spec().sizes.slow;
+    let n_obs = obs.n_obs;
+    let fit_masks = Masks::uniform(d, model.alpha).with(&params.hidden, Feed::Hidden);
     let full_masks = fit_masks.closed_from(n_obs);
-    let fitted = full_pass(model, &mut ws, &x, &seq.values, &state, &full_masks, n_obs)?;
+    let fitted = full_pass(model, ws, &obs.x, &seq.values, &state, &full_masks, n_obs)?;
     let zero = full_pass(
         model,
-        &mut ws,
-        &x,
+        ws,
+        &obs.x,
         &seq.values,
         &vec![0.0; s],
         &full_masks,
@@ -178,7 +255,7 @@ struct Pass {
 /// One pass over the whole sequence from `state`, with RMSEs split at `n_obs`.
 fn full_pass(
     model: &Model,
-    ws: &mut crate::network::Workspace<f32>,
+    ws: &mut Workspace<f32>,
     x: &DMatrix<f32>,
     values: &DMatrix<f64>,
     state: &[f64],
@@ -194,7 +271,7 @@ fn full_pass(
     let predictions = DMatrix::from_fn(t_len - 1, d, |t, c| f64::from(ws.prediction(t + 1, c)));
     let predictions_data = norm.matrix_to_data(&predictions);
     let visible: Vec<usize> = (0..d)
-        .filter(|&c| masks.feed.get(c) != Some(&Feed::Hidden))
+        .filter(|&c| masks.feed.get(c).is_none_or(|f| f.in_loss()))
         .collect();
     let rmse = |frames: std::ops::Range<usize>, data_units: bool| -> Option<f64> {
         let mut se = 0.0;
