@@ -140,6 +140,15 @@ pub enum Error {
         /// What failed.
         message: String,
     },
+    /// An analysis of a run that cannot be done as asked.
+    #[error("{problem}")]
+    Analysis {
+        /// What is wrong, and what to do instead.
+        problem: String,
+    },
+    /// The learner refused (a model, parameters or data that do not fit).
+    #[error(transparent)]
+    Learner(#[from] mtdata_learner::Error),
 }
 
 // Boxed: vocab errors carry the words found and suggested, which would

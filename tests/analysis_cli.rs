@@ -312,6 +312,8 @@ fn recognize_reports_command_accuracy_on_a_held_out_split() {
             "--json",
             "--iterations",
             "100",
+            "--method",
+            "output",
         ],
         d,
     ));
@@ -333,6 +335,33 @@ fn recognize_reports_command_accuracy_on_a_held_out_split() {
         );
     }
     println!("held-out command accuracy {acc}: {out}");
+    // Every method answers every judged sequence, from the same run.
+    for method in ["candidates", "nearest", "raw-nearest"] {
+        let out = ok(mtdata(
+            &[
+                "recognize",
+                "run",
+                "test.parquet",
+                "--json",
+                "--iterations",
+                "40",
+                "--method",
+                method,
+            ],
+            d,
+        ));
+        let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(json["method"], method);
+        assert_eq!(json["commands_judged"], 4);
+        for s in json["sequences"].as_array().unwrap() {
+            assert!(
+                s["decoded_verb"].is_string() && s["recorded_noun"].is_string(),
+                "{s}"
+            );
+        }
+        let acc = json["accuracy"].as_f64().unwrap();
+        assert!((0.5..=1.0).contains(&acc), "{method}: accuracy {acc}");
+    }
     let text = ok(mtdata(
         &["recognize", "run", "test.parquet", "--iterations", "50"],
         d,

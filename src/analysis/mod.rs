@@ -1,6 +1,8 @@
 //! What the analysis commands (`activity`, `generate`, `recognize`, `plot`,
 //! `demo`) share: where a run's training data and command vocabulary come
-//! from ([`source`]) and the command codec ([`commands`]).
+//! from ([`source`]), the command codec ([`commands`]), and reading the
+//! command back from the motion ([`recognition`]).
 
 pub mod commands;
+pub mod recognition;
 pub mod source;

@@ -1,32 +1,47 @@
-//! `mtdata recognize`: error regression, the slow state of new sequences.
+//! `mtdata recognize`: read the command of new demonstrations from their motion.
 
 use std::io::Write;
 use std::path::PathBuf;
 
 use mtdata::analysis::commands::Commands;
+use mtdata::analysis::recognition::{
+    Answer, CandidateSet, Method, Request, accuracy, recognise_all,
+};
 use mtdata::analysis::source::RunSource;
 use mtdata::dataset::Dataset;
 use mtdata::learn::train_data_for;
-use mtdata_learner::{Model, RecognizeParams, recognize};
+use mtdata_learner::{Model, RecognizeParams};
 
 use super::run_dir::WeightsArg;
 
-/// Infer each sequence's slow initial state with the weights frozen ("error
-/// regression"), and the command it shows.
+/// Recognise the command of each demonstration of DATASET from the first part of its motion,
+/// with a trained run's weights frozen, and score it against the recorded command.
 ///
-/// For every sequence of DATASET, only the slow initial state p is fitted, by gradient
-/// descent (Adam on p) on the prediction error of the first --observed fraction of its
-/// frames. The rest is then predicted in closed loop from the fitted state. Reported: p,
-/// RMSE (model units, channels that are not hidden) on the observed part and on the rest,
-/// and the same from p = 0 as a baseline.
+/// Methods (--method):
+///   candidates   analysis by synthesis (default): for each candidate command, pin the
+///                command channels to it, fit the slow initial state p to the observed
+///                motion (Adam on p), and score by the remaining error; the best-scoring
+///                candidate is the answer, and its margin to the runner-up
+///                (1 - RMSE best / RMSE runner-up) a confidence. Candidates are the
+///                training set's commands, or with --candidates vocab every verb x noun.
+///   nearest      fit p with the command hidden, from p = 0 and from the best-fitting
+///                learned training states, and answer the command of the nearest learned
+///                state.
+///   output       fit p from 0 with the command hidden (fed back from the network's own
+///                predictions) and decode the mean predicted command. The reference: with
+///                the command hidden its outputs drift to their training mean.
+///   raw-nearest  no network: the nearest training sequence by the raw observed motion
+///                (each joint resampled to 20 points and standardised). A baseline that
+///                tells whether a failure is the data's or the model's.
+/// candidates, nearest and raw-nearest read the run's training dataset (RUN/source.json) for
+/// its sequences' commands.
 ///
-/// When the model was trained on the dataset's command channels (its mtdata.command_columns
-/// metadata), those channels are hidden: they are left out of the loss and the network's
-/// own predictions replace them as inputs from the first step, so the command comes from
-/// the motion alone. The mean predicted command is decoded by the dataset's vocab and
-/// compared with the recorded one; the accuracy is over the sequences with a command.
+/// The model must have been trained on the dataset's command channels (its
+/// mtdata.command_columns). Accuracy is over the sequences with a recorded command.
 ///
-/// Example: mtdata recognize run held-out.parquet --observed 0.5
+/// Examples:
+///   mtdata recognize run heldout.parquet
+///   mtdata recognize run heldout.parquet --method raw-nearest --observed 0.5 --json
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct Args {
@@ -36,20 +51,47 @@ pub struct Args {
     /// Sequences to recognise (any, usually held out from training).
     #[arg(value_name = "DATASET")]
     dataset: PathBuf,
+    /// How the command is read [default: candidates; output, which only fits the slow
+    /// state, when the data has no command channels].
+    #[arg(long, value_enum)]
+    method: Option<MethodArg>,
+    /// Commands the candidates method tries.
+    #[arg(long, value_enum, default_value_t = CandidatesArg::Train)]
+    candidates: CandidatesArg,
     /// Fraction of each sequence observed (fitted on).
     #[arg(long, default_value_t = 0.5, value_name = "FRACTION")]
     observed: f64,
-    /// Gradient steps on p.
+    /// Gradient steps on p (per candidate finalist or start).
     #[arg(long, default_value_t = 300, value_name = "N")]
     iterations: usize,
     /// Adam learning rate on p.
     #[arg(long, default_value_t = 0.05, value_name = "ETA")]
     lr: f64,
+    /// candidates: weight W of the prior W |p - p0|^2 that keeps each candidate's fit near
+    /// the learned state p0 it starts from (0: a free fit, which explains any motion).
+    #[arg(long, default_value_t = 1.0, value_name = "W")]
+    prior: f64,
     /// Print JSON on stdout.
     #[arg(long)]
     json: bool,
     #[command(flatten)]
     weights: WeightsArg,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum MethodArg {
+    Candidates,
+    Nearest,
+    Output,
+    RawNearest,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum CandidatesArg {
+    /// The training set's commands.
+    Train,
+    /// Every verb x noun of the vocabulary.
+    Vocab,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -58,143 +100,159 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let data = train_data_for(&dataset, &args.dataset, &model.channels)?;
     let commands = match Commands::of_dataset(&dataset, &args.dataset)? {
         Some(c) => Some(c),
-        None => match RunSource::load(&args.run)? {
-            Some(s) => Commands::of_source(&s, &args.run)?,
-            None => None,
+        None => RunSource::load(&args.run)?
+            .map(|s| Commands::of_source(&s, &args.run))
+            .transpose()?
+            .flatten(),
+    };
+    let method = match (args.method, &commands) {
+        (Some(MethodArg::Candidates), _) => Method::Candidates,
+        (Some(MethodArg::Nearest), _) => Method::Nearest,
+        (Some(MethodArg::Output), _) => Method::Output,
+        (Some(MethodArg::RawNearest), _) => Method::RawNearest,
+        (None, Some(_)) => Method::Candidates,
+        (None, None) => Method::Output,
+    };
+    let request = Request {
+        method,
+        candidates: match args.candidates {
+            CandidatesArg::Train => CandidateSet::Train,
+            CandidatesArg::Vocab => CandidateSet::Vocab,
+        },
+        params: RecognizeParams {
+            observed: args.observed,
+            iterations: args.iterations,
+            lr: args.lr,
+            hidden: Vec::new(),
+            prior: args.prior,
         },
     };
-    let hidden = commands
-        .as_ref()
-        .and_then(|c| c.indices(&model.channels))
-        .unwrap_or_default();
-    let params = RecognizeParams {
-        observed: args.observed,
-        iterations: args.iterations,
-        lr: args.lr,
-        hidden: hidden.clone(),
-    };
-    let mut rows = Vec::new();
-    let (mut judged, mut right, mut verbs, mut nouns) = (0usize, 0usize, 0usize, 0usize);
-    for seq in &data.sequences {
-        let r = recognize(&model, seq, &params)?;
-        let mut decoded = None;
-        let mut recorded = None;
-        if let (Some(c), false) = (&commands, hidden.is_empty()) {
-            let d = c.decode(&r.hidden_mean_data)?;
-            let text = dataset
-                .sequences
-                .iter()
-                .find(|s| s.id == seq.id)
-                .and_then(|s| s.command.clone());
-            recorded = text.as_deref().and_then(|t| c.canonical(t));
-            if let Some((v, n)) = &recorded {
-                judged += 1;
-                verbs += usize::from(d.verb().phrase == *v);
-                nouns += usize::from(d.noun().phrase == *n);
-                right += usize::from(d.verb().phrase == *v && d.noun().phrase == *n);
-            }
-            decoded = Some(d);
-        }
-        rows.push((r, decoded, recorded));
-    }
-    let ratio = |k: usize| {
-        if judged > 0 {
-            Some(k as f64 / judged as f64)
-        } else {
-            None
-        }
-    };
+    let bar = indicatif::ProgressBar::new(data.sequences.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "recognize ({}) {{bar:30}} {{pos}}/{{len}} sequences, {{elapsed}} (eta {{eta}})",
+            method.as_str()
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let answers = recognise_all(
+        &model,
+        &args.run,
+        &dataset,
+        &data.sequences,
+        commands.as_ref(),
+        &request,
+        &|| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    let acc = accuracy(&answers);
     let mut out = std::io::stdout().lock();
     if args.json {
-        let items: Vec<serde_json::Value> = rows
+        let words = |w: &Option<(String, String)>, i: usize| {
+            w.as_ref()
+                .map(|w| if i == 0 { w.0.clone() } else { w.1.clone() })
+        };
+        let items: Vec<serde_json::Value> = answers
             .iter()
-            .map(|(r, d, rec)| {
+            .map(|a| {
                 serde_json::json!({
-                    "sequence": r.sequence,
-                    "trained_sequence": model.sequences.contains(&r.sequence),
-                    "state": r.state,
-                    "observed_frames": r.observed_frames,
-                    "rmse_observed": r.rmse_observed,
-                    "rmse_rest": r.rmse_rest,
-                    "rmse_observed_data": r.rmse_observed_data,
-                    "rmse_rest_data": r.rmse_rest_data,
-                    "zero_state_rmse_observed": r.zero_rmse_observed,
-                    "zero_state_rmse_rest": r.zero_rmse_rest,
-                    "command_values": r.hidden_mean_data,
-                    "decoded": d.as_ref().map(|d| d.words()),
-                    "recorded": rec.as_ref().map(|(v, n)| format!("{v} {n}")),
-                    "matches": match (d, rec) {
-                        (Some(d), Some((v, n))) => Some(d.verb().phrase == *v && d.noun().phrase == *n),
-                        _ => None,
-                    },
+                    "sequence": a.sequence,
+                    "trained_sequence": a.trained,
+                    "observed_frames": a.observed_frames,
+                    "recorded_verb": words(&a.recorded, 0),
+                    "recorded_noun": words(&a.recorded, 1),
+                    "decoded_verb": words(&a.decoded, 0),
+                    "decoded_noun": words(&a.decoded, 1),
+                    "recorded": a.recorded.as_ref().map(|(v, n)| format!("{v} {n}")),
+                    "decoded": a.decoded.as_ref().map(|(v, n)| format!("{v} {n}")),
+                    "matches": a.right(),
+                    "margin": a.margin,
+                    "rmse_observed": a.rmse_observed,
+                    "rmse_rest": a.rmse_rest,
+                    "zero_state_rmse_observed": a.zero_rmse.map(|z| z.0),
+                    "zero_state_rmse_rest": a.zero_rmse.and_then(|z| z.1),
+                    "state": a.state,
+                    "neighbour": a.neighbour,
+                    "command_values": a.values,
                 })
             })
             .collect();
         let json = serde_json::json!({
             "model": model.network.spec().kind.as_str(),
+            "method": method.as_str(),
             "observed": args.observed,
             "iterations": args.iterations,
-            "hidden_channels": hidden.iter().map(|&i| &model.channels[i]).collect::<Vec<_>>(),
+            "hidden_channels": commands.as_ref().map(|c| c.columns.clone()).unwrap_or_default(),
             "sequences": items,
-            "commands_judged": judged,
-            "accuracy": ratio(right),
-            "verb_accuracy": ratio(verbs),
-            "noun_accuracy": ratio(nouns),
+            "commands_judged": acc.map_or(0, |a| a.judged),
+            "accuracy": acc.map(|a| a.command),
+            "verb_accuracy": acc.map(|a| a.verb),
+            "noun_accuracy": acc.map(|a| a.noun),
         });
         writeln!(out, "{}", serde_json::to_string_pretty(&json)?)?;
         return Ok(());
     }
     writeln!(
         out,
-        "{} on {}: slow state fitted to the first {:.0}% of each sequence ({} steps); RMSE in model units",
+        "{} on {}, method {}: the first {:.0}% of each sequence observed",
         model.network.spec().kind.as_str(),
         args.dataset.display(),
+        method.as_str(),
         args.observed * 100.0,
-        args.iterations
     )?;
-    if !hidden.is_empty() {
-        writeln!(
+    match &commands {
+        Some(c) => writeln!(out, "  command channels hidden: {}", c.columns.join(", "))?,
+        None => writeln!(
             out,
-            "  hidden (predicted, never read): {}",
-            hidden
-                .iter()
-                .map(|&i| model.channels[i].as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        )?;
+            "  no command channels: only the slow state is fitted (RMSE in model units)"
+        )?,
     }
-    for (r, d, rec) in &rows {
-        let state: Vec<String> = r.state.iter().map(|v| format!("{v:.3}")).collect();
-        let rest = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.4}"));
-        writeln!(
-            out,
-            "  {}: observed {:.4} (p = 0: {:.4}), rest {} (p = 0: {})  p = [{}]",
-            r.sequence,
-            r.rmse_observed,
-            r.zero_rmse_observed,
-            rest(r.rmse_rest),
-            rest(r.zero_rmse_rest),
-            state.join(", ")
-        )?;
-        if let Some(d) = d {
-            let verdict = match rec {
-                Some((v, n)) if d.verb().phrase == *v && d.noun().phrase == *n => {
-                    "right".to_owned()
-                }
-                Some((v, n)) => format!("WRONG, recorded {v} {n}"),
-                None => "no recorded command".to_owned(),
-            };
-            writeln!(out, "      command: {} ({verdict})", d.words())?;
-        }
+    for a in &answers {
+        writeln!(out, "  {}", line(a))?;
     }
-    if let Some(acc) = ratio(right) {
+    if let Some(acc) = acc {
         writeln!(
             out,
-            "command accuracy {right}/{judged} = {:.1}% (verb {:.1}%, noun {:.1}%)",
-            acc * 100.0,
-            ratio(verbs).unwrap_or(0.0) * 100.0,
-            ratio(nouns).unwrap_or(0.0) * 100.0
+            "command accuracy {:.0}/{} = {:.1}% (verb {:.1}%, noun {:.1}%)",
+            acc.command * acc.judged as f64,
+            acc.judged,
+            acc.command * 100.0,
+            acc.verb * 100.0,
+            acc.noun * 100.0
         )?;
     }
     Ok(())
+}
+
+fn line(a: &Answer) -> String {
+    let words = |w: &Option<(String, String)>| {
+        w.as_ref()
+            .map_or("-".to_owned(), |(v, n)| format!("{v} {n}"))
+    };
+    let verdict = match (a.right(), &a.recorded) {
+        (Some(true), _) => "right".to_owned(),
+        (Some(false), Some((v, n))) => format!("WRONG, recorded {v} {n}"),
+        _ => "no recorded command".to_owned(),
+    };
+    let mut s = format!("{}: {} ({verdict})", a.sequence, words(&a.decoded));
+    if let Some(m) = a.margin {
+        s += &format!(", margin {m:.3}");
+    }
+    if let Some(r) = a.rmse_observed {
+        s += &format!(", observed RMSE {r:.4}");
+    }
+    if let Some((zero, _)) = a.zero_rmse {
+        s += &format!(" (p = 0: {zero:.4})");
+    }
+    if let Some(r) = a.rmse_rest {
+        s += &format!(", rest {r:.4}");
+    }
+    if let Some(p) = &a.state {
+        let p: Vec<String> = p.iter().map(|v| format!("{v:.3}")).collect();
+        s += &format!(", p = [{}]", p.join(", "));
+    }
+    if let Some(n) = &a.neighbour {
+        s += &format!(", nearest {n}");
+    }
+    s
 }

@@ -1,0 +1,441 @@
+//! Reading the commands of a dataset back from its motion with a trained
+//! run, by one of four [`Method`]s, and scoring them against the recorded
+//! commands. The numeric work is `mtdata_learner::recognize`; this module
+//! knows the words: which training sequence showed which command, what a
+//! candidate's values are, and how values decode.
+//!
+//! Sequences are recognised in parallel (rayon), one per thread.
+
+use std::path::Path;
+
+use mtdata_learner::{
+    Candidate, Model, RawNearest, RecognizeParams, SequenceData, recognize, recognize_candidates,
+    recognize_nearest,
+};
+use mtdata_vocab::Kind;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::commands::Commands;
+use super::source::RunSource;
+use crate::dataset::Dataset;
+use crate::error::{Error, Result};
+use crate::learn::train_data_for;
+
+/// How a command is read from the motion (see `mtdata_learner::recognize`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Analysis by synthesis: the candidate command that best explains the motion.
+    Candidates,
+    /// The command of the nearest learned slow state.
+    Nearest,
+    /// The mean of the network's command outputs (the reference).
+    Output,
+    /// No network: the nearest training sequence by raw observed motion.
+    RawNearest,
+}
+
+impl Method {
+    /// Every method, the default first.
+    pub const ALL: [Method; 4] = [
+        Method::Candidates,
+        Method::Nearest,
+        Method::Output,
+        Method::RawNearest,
+    ];
+
+    /// Its name on the command line and in JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Candidates => "candidates",
+            Method::Nearest => "nearest",
+            Method::Output => "output",
+            Method::RawNearest => "raw-nearest",
+        }
+    }
+}
+
+/// Which commands `candidates` tries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CandidateSet {
+    /// The commands of the training set.
+    Train,
+    /// Every verb x noun of the vocabulary.
+    Vocab,
+}
+
+/// A verb and a noun, canonical.
+pub type Words = (String, String);
+
+/// One sequence's answer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Answer {
+    /// Sequence id.
+    pub sequence: String,
+    /// Whether it was a training sequence of the run.
+    pub trained: bool,
+    /// The recorded command, when it has one the vocab parses.
+    pub recorded: Option<Words>,
+    /// The recognised command.
+    pub decoded: Option<Words>,
+    /// Confidence in [0, 1] (candidates, nearest: the margin to the runner-up).
+    pub margin: Option<f64>,
+    /// Observed-motion RMSE of the fitted state, model units (model methods).
+    pub rmse_observed: Option<f64>,
+    /// RMSE of the closed-loop rest from the fitted state (output only).
+    pub rmse_rest: Option<f64>,
+    /// The same two from p = 0, the baseline (output only).
+    pub zero_rmse: Option<(f64, Option<f64>)>,
+    /// The fitted slow state (model methods).
+    pub state: Option<Vec<f64>>,
+    /// The training sequence the answer came from (nearest, raw-nearest).
+    pub neighbour: Option<String>,
+    /// The command channels' values read (output only), data units.
+    pub values: Option<Vec<f64>>,
+    /// Frames observed.
+    pub observed_frames: usize,
+}
+
+impl Answer {
+    /// Whether verb and noun both match the recorded command.
+    pub fn right(&self) -> Option<bool> {
+        Some(self.recorded.as_ref()? == self.decoded.as_ref()?)
+    }
+}
+
+/// Fractions right, over the sequences with a recorded command.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Accuracy {
+    /// Verb and noun both right.
+    pub command: f64,
+    /// Verb right.
+    pub verb: f64,
+    /// Noun right.
+    pub noun: f64,
+    /// Sequences judged.
+    pub judged: usize,
+}
+
+/// Accuracy of `answers`; `None` when no sequence has a recorded command.
+pub fn accuracy(answers: &[Answer]) -> Option<Accuracy> {
+    let judged: Vec<(&Words, Option<&Words>)> = answers
+        .iter()
+        .filter_map(|a| Some((a.recorded.as_ref()?, a.decoded.as_ref())))
+        .collect();
+    if judged.is_empty() {
+        return None;
+    }
+    let n = judged.len() as f64;
+    let count = |f: &dyn Fn(&Words, &Words) -> bool| {
+        judged
+            .iter()
+            .filter(|(r, d)| d.is_some_and(|d| f(r, d)))
+            .count() as f64
+            / n
+    };
+    Some(Accuracy {
+        command: count(&|r, d| r == d),
+        verb: count(&|r, d| r.0 == d.0),
+        noun: count(&|r, d| r.1 == d.1),
+        judged: judged.len(),
+    })
+}
+
+/// What to recognise, and how.
+#[derive(Debug, Clone)]
+pub struct Request {
+    /// The method.
+    pub method: Method,
+    /// Candidates' commands (method `candidates`).
+    pub candidates: CandidateSet,
+    /// Observed fraction and the descent on p; `hidden` is filled in from
+    /// the command channels.
+    pub params: RecognizeParams,
+}
+
+/// The run's training set: its sequences in the model's channels and each
+/// one's command.
+struct TrainingSet {
+    data: Vec<SequenceData>,
+    commands: Vec<Option<Words>>,
+}
+
+fn training_set(model: &Model, run: &Path, commands: &Commands) -> Result<TrainingSet> {
+    let source = RunSource::load(run)?.ok_or_else(|| Error::Analysis {
+        problem: format!(
+            "{} has no source.json, so its training sequences' commands are unknown; this method needs them (try --method output)",
+            run.display()
+        ),
+    })?;
+    let dataset = Dataset::read(&source.dataset).map_err(|e| Error::Analysis {
+        problem: format!(
+            "cannot read the run's training dataset {} (named in {}/source.json): {e}",
+            source.dataset.display(),
+            run.display()
+        ),
+    })?;
+    let data = train_data_for(&dataset, &source.dataset, &model.channels)?;
+    let command_of = |id: &str| {
+        dataset
+            .sequences
+            .iter()
+            .find(|s| s.id == id)
+            .and_then(|s| s.command.as_deref())
+            .and_then(|t| commands.canonical(t))
+    };
+    let commands = data.sequences.iter().map(|s| command_of(&s.id)).collect();
+    Ok(TrainingSet {
+        data: data.sequences,
+        commands,
+    })
+}
+
+/// Recognises every sequence of `data` (the model's channels, from
+/// `dataset`), whose command channels `commands` describes. Without
+/// commands only [`Method::Output`] runs, and only fits the slow state.
+/// `done` is called once per sequence recognised, from any thread.
+pub fn recognise_all(
+    model: &Model,
+    run: &Path,
+    dataset: &Dataset,
+    data: &[SequenceData],
+    commands: Option<&Commands>,
+    request: &Request,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<Answer>> {
+    let hidden = match commands {
+        Some(c) => c.indices(&model.channels).ok_or_else(|| Error::Analysis {
+            problem: format!(
+                "the model was not trained on the command channels {:?}, so it cannot recognise commands; train it on them, or use --method output to fit the slow state only",
+                c.columns
+            ),
+        })?,
+        None if request.method == Method::Output => Vec::new(),
+        None => {
+            return Err(Error::Analysis {
+                problem: format!(
+                    "the dataset has no command channels (mtdata.command_columns), so method {} has no command to recognise; --method output fits the slow state only",
+                    request.method.as_str()
+                ),
+            });
+        }
+    };
+    let params = RecognizeParams {
+        hidden: hidden.clone(),
+        ..request.params.clone()
+    };
+    let recorded_of = |id: &str| {
+        dataset
+            .sequences
+            .iter()
+            .find(|s| s.id == id)
+            .and_then(|s| s.command.as_deref())
+            .and_then(|t| commands?.canonical(t))
+    };
+    let blank = |seq: &SequenceData, n_obs: usize| Answer {
+        sequence: seq.id.clone(),
+        trained: model.sequences.contains(&seq.id),
+        recorded: recorded_of(&seq.id),
+        decoded: None,
+        margin: None,
+        rmse_observed: None,
+        rmse_rest: None,
+        zero_rmse: None,
+        state: None,
+        neighbour: None,
+        values: None,
+        observed_frames: n_obs,
+    };
+    let frames = |seq: &SequenceData| {
+        mtdata_learner::recognize::observed_frames(params.observed, seq.values.nrows())
+    };
+    let train = match (request.method, commands) {
+        (Method::Output, _) | (_, None) => None,
+        (_, Some(c)) => Some(training_set(model, run, c)?),
+    };
+    let answers: Vec<Answer> = match request.method {
+        Method::Output => {
+            let fits: Vec<_> = data
+                .par_iter()
+                .map(|seq| {
+                    let r = recognize(model, seq, &params);
+                    done();
+                    r
+                })
+                .collect::<std::result::Result<_, _>>()?;
+            fits.into_iter()
+                .zip(data)
+                .map(|(r, seq)| {
+                    let decoded = match commands {
+                        Some(c) => {
+                            let d = c.decode(&r.hidden_mean_data)?;
+                            Some((d.verb().phrase.clone(), d.noun().phrase.clone()))
+                        }
+                        None => None,
+                    };
+                    Ok(Answer {
+                        decoded,
+                        rmse_observed: Some(r.rmse_observed),
+                        rmse_rest: r.rmse_rest,
+                        zero_rmse: Some((r.zero_rmse_observed, r.zero_rmse_rest)),
+                        state: Some(r.state),
+                        values: Some(r.hidden_mean_data),
+                        ..blank(seq, r.observed_frames)
+                    })
+                })
+                .collect::<Result<_>>()?
+        }
+        Method::RawNearest => {
+            let train = train.as_ref().ok_or_else(no_training)?;
+            let joints: Vec<usize> = (0..model.channels.len())
+                .filter(|c| !hidden.contains(c))
+                .collect();
+            let raw = RawNearest::fit(
+                &train.data,
+                &joints,
+                params.observed,
+                mtdata_learner::recognize::RAW_POINTS,
+            )?;
+            data.iter()
+                .map(|seq| {
+                    let (i, _) = raw.nearest(seq)?;
+                    done();
+                    Ok(Answer {
+                        decoded: train.commands[i].clone(),
+                        neighbour: Some(train.data[i].id.clone()),
+                        ..blank(seq, frames(seq))
+                    })
+                })
+                .collect::<Result<_>>()?
+        }
+        Method::Nearest => {
+            let train = train.as_ref().ok_or_else(no_training)?;
+            // The command of each slow_init row, as a label for the margin.
+            let labels: Vec<Option<Words>> = model
+                .sequences
+                .iter()
+                .map(|id| {
+                    let i = train.data.iter().position(|s| s.id == *id)?;
+                    train.commands[i].clone()
+                })
+                .collect();
+            let keys = label_keys(&labels);
+            let fits: Vec<_> = data
+                .par_iter()
+                .map(|seq| {
+                    let r = recognize_nearest(model, seq, &params, Some(&keys));
+                    done();
+                    r
+                })
+                .collect::<std::result::Result<_, _>>()?;
+            fits.into_iter()
+                .zip(data)
+                .map(|(r, seq)| Answer {
+                    decoded: labels[r.row].clone(),
+                    margin: r.margin,
+                    rmse_observed: Some(r.rmse_observed),
+                    state: Some(r.state),
+                    neighbour: Some(model.sequences[r.row].clone()),
+                    ..blank(seq, r.observed_frames)
+                })
+                .collect()
+        }
+        Method::Candidates => {
+            let train = train.as_ref().ok_or_else(no_training)?;
+            let commands = commands.ok_or_else(no_training)?;
+            let words = candidate_words(commands, train, request.candidates);
+            let candidates: Vec<Candidate> = words
+                .iter()
+                .map(|w| {
+                    let starts = model
+                        .sequences
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, id)| {
+                            train
+                                .data
+                                .iter()
+                                .position(|s| s.id == **id)
+                                .is_some_and(|i| train.commands[i].as_ref() == Some(w))
+                        })
+                        .map(|(row, _)| mtdata_learner::recognize::learned_state(model, row))
+                        .collect();
+                    Ok(Candidate {
+                        values: commands.encode(&format!("{} {}", w.0, w.1))?,
+                        starts,
+                    })
+                })
+                .collect::<Result<_>>()?;
+            let fits: Vec<_> = data
+                .par_iter()
+                .map(|seq| {
+                    let r = recognize_candidates(model, seq, &params, &candidates);
+                    done();
+                    r
+                })
+                .collect::<std::result::Result<_, _>>()?;
+            fits.into_iter()
+                .zip(data)
+                .map(|(r, seq)| Answer {
+                    decoded: Some(words[r.best].clone()),
+                    margin: Some(r.margin),
+                    rmse_observed: r.rmse.get(r.best).copied(),
+                    state: Some(r.state),
+                    ..blank(seq, r.observed_frames)
+                })
+                .collect()
+        }
+    };
+    Ok(answers)
+}
+
+fn no_training() -> Error {
+    Error::Analysis {
+        problem: "internal: the training set or the commands were not loaded".to_owned(),
+    }
+}
+
+/// A small integer per distinct label (unlabelled rows get their own).
+fn label_keys(labels: &[Option<Words>]) -> Vec<usize> {
+    let mut seen: Vec<&Words> = Vec::new();
+    labels
+        .iter()
+        .enumerate()
+        .map(|(row, l)| match l {
+            Some(w) => match seen.iter().position(|s| *s == w) {
+                Some(k) => k,
+                None => {
+                    seen.push(w);
+                    seen.len() - 1
+                }
+            },
+            None => usize::MAX - row,
+        })
+        .collect()
+}
+
+/// The candidates' words: the training set's distinct commands in the
+/// order first seen, or every verb x noun of the vocab.
+fn candidate_words(commands: &Commands, train: &TrainingSet, set: CandidateSet) -> Vec<Words> {
+    match set {
+        CandidateSet::Train => {
+            let mut out: Vec<Words> = Vec::new();
+            for w in train.commands.iter().flatten() {
+                if !out.contains(w) {
+                    out.push(w.clone());
+                }
+            }
+            out
+        }
+        CandidateSet::Vocab => {
+            let vocab = commands.encoder.vocab();
+            let nouns = vocab.entries(Kind::Noun);
+            vocab
+                .entries(Kind::Verb)
+                .iter()
+                .flat_map(|v| nouns.iter().map(|n| (v.phrase.clone(), n.phrase.clone())))
+                .collect()
+        }
+    }
+}
