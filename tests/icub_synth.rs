@@ -14,22 +14,33 @@ use common::{mtdata, ok};
 
 /// 3 verbs x 2 objects x 3 locations, ingested into `d.parquet`.
 fn generated(dir: &Path) -> Dataset {
+    let d = generate(dir, "lift,reach,push", "ball,cup", "3", 18);
+    assert_eq!(d.sequences.len(), 18);
+    d
+}
+
+/// `synth icub` of these verbs x objects x locations (seed 5; `count`
+/// sessions) into `demos/`, every session ingested into `d.parquet`.
+fn generate(dir: &Path, verbs: &str, objects: &str, locations: &str, count: usize) -> Dataset {
     let args = [
         "synth",
         "icub",
         "-o",
         "demos",
         "--verbs",
-        "lift,reach,push",
+        verbs,
         "--objects",
-        "ball,cup",
+        objects,
         "--locations",
-        "3",
+        locations,
         "--seed",
         "5",
     ];
     let out = ok(mtdata(&args, dir));
-    assert!(out.contains("18 synthetic demonstrations"), "{out}");
+    assert!(
+        out.contains(&format!("{count} synthetic demonstrations")),
+        "{out}"
+    );
     let mut sessions: Vec<String> = fs::read_dir(dir.join("demos"))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -43,6 +54,21 @@ fn generated(dir: &Path) -> Dataset {
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     ok(mtdata(&args, dir));
     Dataset::read(&dir.join("d.parquet")).unwrap()
+}
+
+/// The channel prefix of the arm that acts in `session`, from `demos.csv`:
+/// the one on the object's side, which at the centre depends on the placement.
+fn acting(dir: &Path, session: &str) -> &'static str {
+    let index = fs::read_to_string(dir.join("demos/demos.csv")).unwrap();
+    let line = index
+        .lines()
+        .find(|l| l.starts_with(&format!("{session},")))
+        .unwrap();
+    if line.split(',').nth(6) == Some("right") {
+        "right_arm.r_"
+    } else {
+        "left_arm.l_"
+    }
 }
 
 /// Values of one channel of one sequence.
@@ -149,7 +175,9 @@ fn the_head_follows_the_location_and_the_verb_shapes_the_arm() {
         spread(&left)
     );
     // Lift raises the arm higher than reach (more negative shoulder pitch)
-    // and closes the hand; push extends the elbow further than reach.
+    // and closes the hand (the index flexes; the spread, hand_finger, is
+    // the grasp's and need not change); push extends the elbow further
+    // than reach.
     let min = |seq: &str, ch: &str| {
         channel(&d, seq, ch)
             .iter()
@@ -162,21 +190,7 @@ fn the_head_follows_the_location_and_the_verb_shapes_the_arm() {
             .cloned()
             .fold(f64::MIN, f64::max)
     };
-    let index = fs::read_to_string(dir.path().join("demos/demos.csv")).unwrap();
-    let acting = |session: &str| {
-        let line = index
-            .lines()
-            .find(|l| l.starts_with(&format!("{session},")))
-            .unwrap();
-        if line.split(',').nth(6) == Some("right") {
-            "right_arm.r_"
-        } else {
-            "left_arm.l_"
-        }
-    };
-    // Each session's acting arm is the one on the object's side, which at
-    // the centre depends on the placement.
-    let joint = |seq: &str, j: &str| format!("{}{j}", acting(seq));
+    let joint = |seq: &str, j: &str| format!("{}{j}", acting(dir.path(), seq));
     for loc in 0..3 {
         let (lift, reach, push) = (
             format!("lift-cup-loc{loc}-r0"),
@@ -192,8 +206,8 @@ fn the_head_follows_the_location_and_the_verb_shapes_the_arm() {
             "loc {loc}: shoulder pitch {p_lift} vs {p_reach}"
         );
         let (f_lift, f_reach) = (
-            max(&lift, &joint(&lift, "hand_finger")),
-            max(&reach, &joint(&reach, "hand_finger")),
+            max(&lift, &joint(&lift, "index_distal")),
+            max(&reach, &joint(&reach, "index_distal")),
         );
         assert!(
             f_lift > f_reach + 10.0,
@@ -208,6 +222,139 @@ fn the_head_follows_the_location_and_the_verb_shapes_the_arm() {
             "loc {loc}: elbow {e_push} vs {e_reach}"
         );
     }
+}
+
+/// The value of `name` in `seq` at fraction `s` of its steps (the nearest).
+fn at(d: &Dataset, seq: &str, name: &str, s: f64) -> f64 {
+    let v = channel(d, seq, name);
+    v[((v.len() - 1) as f64 * s).round() as usize]
+}
+
+/// Each object property acts on the joints as the README's table says, and
+/// already at the end of the approach (s = 0.35) for the verbs that never
+/// grasp (push, point) as well as for those that do. The objects are paired
+/// to differ in the property under test: tractor (9 cm) and ball (6 cm),
+/// both power grasps, in width; bus (12 cm high) and ball (5 cm), both
+/// power, in height; tractor (0.45 kg) and ball (0.05 kg) in mass; ball,
+/// cubes, spiky and hammer in grasp type (power, pinch, precision, handle).
+#[test]
+fn each_object_property_acts_on_the_joints_as_documented() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let objects = "ball,tractor,bus,cubes,spiky,hammer";
+    let d = generate(dir, "grasp,lift,push,point", objects, "2", 48);
+    assert_eq!(d.sequences.len(), 48);
+    let session = |verb: &str, noun: &str, loc: usize| format!("{verb}-{noun}-loc{loc}-r0");
+    // Joint `j` of the acting arm at fraction `s` of `verb` on `noun`.
+    let arm = |verb: &str, noun: &str, loc: usize, j: &str, s: f64| {
+        let seq = session(verb, noun, loc);
+        at(&d, &seq, &format!("{}{j}", acting(dir, &seq)), s)
+    };
+    const APPROACHED: f64 = 0.35;
+    for loc in 0..2 {
+        for verb in ["grasp", "lift", "push", "point"] {
+            let q = |noun: &str, j: &str| arm(verb, noun, loc, j, APPROACHED);
+            let at_loc = format!("{verb} loc{loc}");
+            // Width: the hand spreads wider for the wider object.
+            let (wide, narrow) = (q("tractor", "hand_finger"), q("ball", "hand_finger"));
+            assert!(wide > narrow + 3.0, "{at_loc}: spread {wide} vs {narrow}");
+            // Height: a taller object raises the shoulder (more negative
+            // pitch) and the wrist, and the head looks less far down.
+            let (tall, low) = (q("bus", "shoulder_pitch"), q("ball", "shoulder_pitch"));
+            assert!(tall < low - 4.0, "{at_loc}: shoulder {tall} vs {low}");
+            let (tall, low) = (q("bus", "wrist_pitch"), q("ball", "wrist_pitch"));
+            assert!(tall > low + 8.0, "{at_loc}: wrist {tall} vs {low}");
+            let neck =
+                |noun: &str| at(&d, &session(verb, noun, loc), "head.neck_pitch", APPROACHED);
+            let (tall, low) = (neck("bus"), neck("ball"));
+            assert!(tall > low + 4.0, "{at_loc}: neck {tall} vs {low}");
+            // Grasp type: a pinch curls the middle finger in while a power
+            // grasp keeps it open; a handle turns the wrist.
+            let (pinch, power) = (q("cubes", "middle_proximal"), q("ball", "middle_proximal"));
+            assert!(pinch > power + 5.0, "{at_loc}: middle {pinch} vs {power}");
+            let (handle, power) = (q("hammer", "wrist_prosup"), q("ball", "wrist_prosup"));
+            assert!(
+                handle < -10.0 && power.abs() < 3.0,
+                "{at_loc}: prosup {handle} vs {power}"
+            );
+            // A precision grasp keeps the fingertips straight (pointing
+            // straightens every index anyway).
+            if verb != "point" {
+                let (precision, power) = (q("spiky", "index_distal"), q("ball", "index_distal"));
+                assert!(
+                    precision < power - 5.0,
+                    "{at_loc}: index distal {precision} vs {power}"
+                );
+            }
+        }
+        // Closing (grasp, from the approach to the hold): only the fingers
+        // the grasp uses flex.
+        let closing = |noun: &str, j: &str| {
+            arm("grasp", noun, loc, j, 0.75) - arm("grasp", noun, loc, j, APPROACHED)
+        };
+        for (noun, middle_closes, pinky_closes) in [
+            ("ball", true, true),
+            ("hammer", true, true),
+            ("spiky", true, false),
+            ("cubes", false, false),
+        ] {
+            let (index, middle, pinky) = (
+                closing(noun, "index_proximal"),
+                closing(noun, "middle_proximal"),
+                closing(noun, "pinky"),
+            );
+            assert!(index > 10.0, "{noun} loc{loc}: index closes by {index}");
+            assert_eq!(
+                middle > 10.0,
+                middle_closes,
+                "{noun} loc{loc}: middle {middle}"
+            );
+            assert!(
+                middle_closes || middle.abs() < 1.0,
+                "{noun} loc{loc}: middle {middle}"
+            );
+            assert_eq!(pinky > 10.0, pinky_closes, "{noun} loc{loc}: pinky {pinky}");
+            assert!(
+                pinky_closes || pinky.abs() < 1.0,
+                "{noun} loc{loc}: pinky {pinky}"
+            );
+        }
+        // Mass (lift): the heavy tractor comes up more slowly than the
+        // light ball (the fastest rise of the shoulder per unit of the
+        // demonstration), and its load makes the elbow sag while held.
+        let rise = |noun: &str| {
+            let seq = session("lift", noun, loc);
+            let v = channel(&d, &seq, &format!("{}shoulder_pitch", acting(dir, &seq)));
+            let n = v.len() - 1;
+            (n * 45 / 100..n * 80 / 100)
+                .map(|k| (v[k] - v[k + 1]) * n as f64)
+                .fold(f64::MIN, f64::max)
+        };
+        let (heavy, light) = (rise("tractor"), rise("ball"));
+        assert!(heavy < 0.7 * light, "loc{loc}: rise {heavy} vs {light}");
+        let sag = |noun: &str| {
+            arm("lift", noun, loc, "elbow", 0.78) - arm("lift", noun, loc, "elbow", 0.45)
+        };
+        let (heavy, light) = (sag("tractor"), sag("ball"));
+        assert!(
+            heavy < light - 4.0,
+            "loc{loc}: elbow moves {heavy} vs {light}"
+        );
+    }
+    // demos.csv says how each demonstration handled its object.
+    let index = fs::read_to_string(dir.join("demos/demos.csv")).unwrap();
+    assert!(
+        index.starts_with("session,verb,noun,location,repeat,azimuth_deg,arm,duration_s,grasp,width_cm,height_cm,mass_kg,command\n"),
+        "{index}"
+    );
+    let row = index
+        .lines()
+        .find(|l| l.starts_with("grasp-hammer-loc0-r0,"))
+        .unwrap();
+    let fields: Vec<&str> = row.split(',').collect();
+    assert_eq!(fields[8], "handle", "{row}");
+    let width: f64 = fields[9].parse().unwrap();
+    assert!((2.25..=2.75).contains(&width), "{row}");
 }
 
 #[test]

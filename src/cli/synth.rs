@@ -45,10 +45,21 @@ struct Case1Args {
 /// The head turns to the object's table location, the torso leans with the reach, the arm
 /// on the object's side runs the verb's primitive towards it (slide left/right sideways,
 /// touch/reach extend, push/pull forward/back, point with the index open, grasp closes the
-/// hand, lift closes then raises), the hand opens to the object's size, and the other arm
-/// rests. Head and arms at 100 Hz, torso at 50 Hz, with stamp jitter, dropped packets and
-/// sensor noise; everything from --seed. Each session has a command.txt ("please grasp
-/// the ball", aliases sometimes used), and DIR/demos.csv lists what each session shows.
+/// hand, lift closes then raises; each verb sets up its contact already on the way in),
+/// and the other arm rests.
+///
+/// Each object has physical properties (README table; other nouns get them from a hash of
+/// the name) that show from the approach on, for every verb:
+///   width   how wide the hand opens (fingers spread, thumb and index apart)
+///   grasp   power, precision, pinch or handle: which fingers pre-shape and close
+///           (a handle also turns the wrist)
+///   height  where the arm aims: shoulder and wrist pitch; the head looks less far down
+///   mass    a heavy object slides and is lifted more slowly, and sags the held arm
+/// Each demonstration varies the placement, the duration (±20%) and every property (±10%).
+/// Head and arms at 100 Hz, torso at 50 Hz, with stamp jitter, dropped packets and sensor
+/// noise; everything from --seed. Each session has a command.txt ("please grasp the ball",
+/// aliases sometimes used), and DIR/demos.csv lists what each session shows, with the
+/// properties it used.
 ///
 /// Example: mtdata synth icub -o demos --verbs lift,push --objects ball,car --locations 2
 ///          mtdata ingest demos/*/ -o demos.parquet

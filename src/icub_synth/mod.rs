@@ -6,16 +6,24 @@
 //! table locations x repeats). The motion depends on the command as the paper
 //! describes: the head turns to the object's location, the torso leans with
 //! the reach, the acting arm (the one on the object's side) runs the verb's
-//! primitive towards the object, the hand opens to the object's size, and the
-//! other arm stays at rest (see [`motion`]). Ports run at different rates
+//! primitive towards the object, and the other arm stays at rest (see
+//! [`motion`]). Each object has physical properties ([`objects`]): a width
+//! the hand opens to, a grasp type (power, precision, pinch, handle) that
+//! sets the finger pattern ([`hand`]), a height the arm and head aim at, and
+//! a mass that slows whatever moves it and makes the lifting arm sag. They show from the
+//! approach on, for every verb, as a demonstrator pre-shapes the hand and
+//! aims while reaching. Repeats vary the placement, the duration and each
+//! property (±10%). Ports run at different rates
 //! (head and arms 100 Hz, torso 50 Hz) with stamp jitter, an occasional
 //! dropped packet (the seq jumps) and sensor noise. Everything derives from
 //! the seed, with the same integer hash as the shipped samples, so a set is
 //! byte-identical across runs and platforms.
 
 mod bag;
+pub mod hand;
 mod mcap;
 pub mod motion;
+pub mod objects;
 mod write;
 
 use mtdata_vocab::{Kind, Vocab};
@@ -23,6 +31,7 @@ use mtdata_vocab::{Kind, Vocab};
 use crate::error::{Error, Result};
 use crate::samples::{mix, noise};
 
+pub use objects::{Grasp, Object};
 pub use write::{Format, is_synth_entry, write_sessions};
 
 /// What to generate.
@@ -57,8 +66,9 @@ pub struct Demo {
     pub azimuth_deg: f64,
     /// How far the object is, 0 (near) to 1 (far).
     pub distance: f64,
-    /// Object size, 0 (small) to 1 (large): how wide the hand opens.
-    pub size: f64,
+    /// The object as this demonstration handles it: its properties, each
+    /// varied by up to ±10% from the object's own.
+    pub object: Object,
     /// Whether the right arm acts (objects on the right half).
     pub right_arm: bool,
     /// Length of the demonstration, microseconds.
@@ -67,26 +77,6 @@ pub struct Demo {
     pub command: String,
     /// Seed of this demonstration's jitter, drops and noise.
     pub seed: u64,
-}
-
-/// Sizes of Table III's objects (0 small .. 1 large); other nouns get one
-/// from their name's hash.
-fn object_size(noun: &str) -> f64 {
-    match noun {
-        "tractor" => 0.8,
-        "hammer" => 0.35,
-        "ball" => 0.6,
-        "bus" => 0.9,
-        "modi" => 0.5,
-        "car" => 0.7,
-        "cup" => 0.55,
-        "cubes" => 0.45,
-        "spiky" => 0.65,
-        other => {
-            let h = other.bytes().fold(7u64, |h, b| mix(h ^ u64::from(b)));
-            0.3 + 0.6 * (h % 1000) as f64 / 1000.0
-        }
-    }
 }
 
 /// Resolves a list of phrases to canonical entries of `kind`.
@@ -176,7 +166,7 @@ fn demo(
         repeat,
         azimuth_deg,
         distance,
-        size: object_size(noun),
+        object: Object::of(noun).varied(seed),
         right_arm: azimuth_deg >= 0.0,
         duration_us,
         command: spoken(vocab, verb, noun, seed),

@@ -118,8 +118,9 @@ pub fn write_sessions(dir: &Path, demos: &[Demo], format: Format, force: bool) -
         .path()
         .to_path_buf();
     let tmp = mtdata_output::AtomicDir::create(&dir)?;
-    let mut index =
-        String::from("session,verb,noun,location,repeat,azimuth_deg,arm,duration_s,command\n");
+    let mut index = String::from(
+        "session,verb,noun,location,repeat,azimuth_deg,arm,duration_s,grasp,width_cm,height_cm,mass_kg,command\n",
+    );
     match format {
         Format::Ros2Mcap => super::mcap::write_mcap(tmp.path(), demos)?,
         Format::Ros1 => super::bag::write_bags(tmp.path(), demos, &super::mcap::joint_names()?)?,
@@ -132,7 +133,7 @@ pub fn write_sessions(dir: &Path, demos: &[Demo], format: Format, force: bool) -
         }
         let _ = writeln!(
             index,
-            "{},{},{},{},{},{:.3},{},{:.3},\"{}\"",
+            "{},{},{},{},{},{:.3},{},{:.3},{},{:.3},{:.3},{:.3},\"{}\"",
             demo.name,
             demo.verb,
             demo.noun,
@@ -141,6 +142,10 @@ pub fn write_sessions(dir: &Path, demos: &[Demo], format: Format, force: bool) -
             demo.azimuth_deg,
             if demo.right_arm { "right" } else { "left" },
             demo.duration_us as f64 * 1e-6,
+            demo.object.grasp.name(),
+            demo.object.width_cm,
+            demo.object.height_cm,
+            demo.object.mass_kg,
             demo.command
         );
     }
