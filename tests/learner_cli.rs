@@ -444,3 +444,130 @@ fn resume_without_a_checkpoint_says_why() {
     ));
     assert!(err.contains("--checkpoint-every 0"), "{err}");
 }
+
+/// `--until-plateau N` ends the batch schedule when the best loss stalls,
+/// before `--steps`, and says so in metrics.json, config.toml (so that
+/// `--resume` keeps it), curve.csv's last row and stderr's last line.
+#[test]
+fn until_plateau_stops_before_steps_and_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    case1(d);
+    let batch = [
+        "--schedule",
+        "batch",
+        "--optimizer",
+        "adam",
+        "--lr",
+        "0.01",
+        "--steps",
+        "3000",
+    ];
+    let args = [
+        &["train", "c1.parquet"][..],
+        &SMALL,
+        &batch,
+        &["--until-plateau", "20", "-o", "run"],
+    ]
+    .concat();
+    let out = mtdata(&args, d);
+    let stderr = common::stderr(&out);
+    assert!(out.status.success(), "{}", common::show(&out));
+    let metrics: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(d.join("run/metrics.json")).unwrap()).unwrap();
+    let stopped = &metrics["stopped"];
+    assert_eq!(stopped["reason"], "plateau", "{metrics}");
+    let step = stopped["step"].as_u64().unwrap();
+    assert!(step > 20 && step < 3000, "{step}");
+    assert_eq!(metrics["gd_steps"], step);
+    assert_eq!(metrics["finished"], true);
+    assert_eq!(
+        stderr.lines().last().unwrap(),
+        format!("stopped at step {step}: best loss fell < 1% in the last 20 steps"),
+        "{stderr}"
+    );
+    let config = fs::read_to_string(d.join("run/config.toml")).unwrap();
+    assert!(config.contains("until_plateau = 20"), "{config}");
+    assert_eq!(
+        curve(&d.join("run")).last().unwrap().iterations as u64,
+        step
+    );
+    // Resumed, a run that stopped at its plateau stops again at once.
+    let out = ok(mtdata(&["train", "c1.parquet", "--resume", "run"], d));
+    assert!(out.contains(&format!("{step} GD steps")), "{out}");
+
+    // Without the flag the cap stops it, and metrics.json says that too.
+    let args = [
+        &["train", "c1.parquet"][..],
+        &SMALL,
+        &batch[..6],
+        &["--steps", "30", "-o", "capped"],
+    ]
+    .concat();
+    let out = mtdata(&args, d);
+    assert!(out.status.success(), "{}", common::show(&out));
+    assert!(
+        common::stderr(&out).ends_with("stopped at step 30: reached --steps 30\n"),
+        "{}",
+        common::show(&out)
+    );
+    let metrics: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(d.join("capped/metrics.json")).unwrap()).unwrap();
+    assert_eq!(
+        metrics["stopped"],
+        serde_json::json!({"reason": "steps", "step": 30})
+    );
+    let config = fs::read_to_string(d.join("capped/config.toml")).unwrap();
+    assert!(!config.contains("until_plateau"), "{config}");
+}
+
+#[test]
+fn a_bad_until_plateau_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let batch = ["--schedule", "batch", "-o", "r"];
+    let err = fails(mtdata(
+        &[
+            &["train", "missing.parquet", "--until-plateau", "0"][..],
+            &batch,
+        ]
+        .concat(),
+        d,
+    ));
+    assert!(
+        err.contains("`until_plateau` = 0: must be an integer >= 1"),
+        "{err}"
+    );
+    // The preset's schedule is algorithm1, which has its own stopping rule.
+    let err = fails(mtdata(
+        &[
+            "train",
+            "missing.parquet",
+            "--until-plateau",
+            "50",
+            "-o",
+            "r",
+        ],
+        d,
+    ));
+    assert!(
+        err.contains("`until_plateau` = 50") && err.contains("schedule = \"batch\" only"),
+        "{err}"
+    );
+    let out = mtdata(
+        &[
+            &["train", "missing.parquet", "--until-plateau", "many"][..],
+            &batch,
+        ]
+        .concat(),
+        d,
+    );
+    assert_eq!(out.status.code(), Some(2), "clap's usage error");
+    assert!(common::stderr(&out).contains("--until-plateau"));
+    assert!(!d.join("r").exists());
+    let help = ok(mtdata(&["train", "--help"], d));
+    assert!(
+        help.contains("--until-plateau <N>") && help.contains("\"stopped\""),
+        "{help}"
+    );
+}

@@ -157,8 +157,9 @@ fn assert_same_run(full: &Path, part: &Path) {
 }
 
 /// Trains `setting` whole into `full`, then into `part` with a kill -9 a
-/// little after its first checkpoint, resumes `part`, and compares.
-fn kill_then_resume(setting: &[&str]) {
+/// little after its first checkpoint, resumes `part`, and compares. Returns
+/// the folder holding both.
+fn kill_then_resume(setting: &[&str]) -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     case1(d);
@@ -182,6 +183,7 @@ fn kill_then_resume(setting: &[&str]) {
     let out = mtdata(&["train", "c1.parquet", "--resume", "part"], d);
     assert!(out.status.success(), "{}", show(&out));
     assert_same_run(&full, &part);
+    dir
 }
 
 #[test]
@@ -256,6 +258,42 @@ fn kill_9_batch_mtgru_sgd() {
         "--steps",
         "100",
     ]);
+}
+
+/// `--until-plateau` stops the killed and resumed run at the step the
+/// uninterrupted one stopped at, well before `--steps`: the resume takes
+/// the setting from config.toml and the rule's memory from the checkpoint.
+/// A patience of 1000 keeps the run going (it stops at step 1759) for
+/// about 1.3 s even with the learner optimised in the test build, so the
+/// kill lands mid-run.
+#[test]
+fn kill_9_batch_until_plateau_stops_at_the_same_step() {
+    let dir = kill_then_resume(&[
+        "--model",
+        "mtrnn",
+        "--schedule",
+        "batch",
+        "--optimizer",
+        "adam",
+        "--lr",
+        "0.01",
+        "--steps",
+        "3000",
+        "--until-plateau",
+        "1000",
+    ]);
+    let (full, part) = (dir.path().join("full"), dir.path().join("part"));
+    let stopped = &metrics(&part)["stopped"];
+    assert_eq!(stopped["reason"], "plateau", "{stopped}");
+    assert!(stopped["step"].as_u64().unwrap() < 3000, "{stopped}");
+    let plateau = |run: &Path| {
+        Checkpoint::load(&run.join("last.safetensors"))
+            .unwrap()
+            .state
+            .plateau
+    };
+    assert!(plateau(&full).is_some());
+    assert_eq!(plateau(&full), plateau(&part));
 }
 
 /// A small deterministic generator for the kill delays (the real timing

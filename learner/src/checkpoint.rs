@@ -14,7 +14,9 @@
 //! [`crate::train::Best`]). `last.safetensors` is a model file of the last
 //! weights (any model reader takes it) plus the best weights as tensors
 //! named `best.<name>`, Adam's `adam.m` and `adam.v` (flat, layout order),
-//! and metadata `optimizer`, `step`, `position`, `wall_ms` and `curve_rows`.
+//! and metadata `optimizer`, `step`, `position`, `wall_ms` and `curve_rows`,
+//! and, when the run has `until_plateau`, `plateau` (JSON `{loss, step}`,
+//! see [`crate::train::PlateauMark`]).
 //!
 //! Run folders written before `last.safetensors` existed hold the last
 //! weights in `model.safetensors` and the rest in `optimizer.safetensors`
@@ -32,7 +34,7 @@ use crate::network::{NetSpec, Network};
 use crate::normalize::Normalization;
 use crate::optim::OptimizerState;
 use crate::params::{ModelKind, OptimizerKind};
-use crate::train::{Best, BestMark, Position, TrainState};
+use crate::train::{Best, BestMark, PlateauMark, Position, TrainState};
 
 /// Value of the `format` metadata key.
 pub const FORMAT: &str = "mtdata-learner/1";
@@ -408,12 +410,15 @@ impl TrainState {
             wall_ms: meta_parse(&meta, "wall_ms", path)?,
             best: None,
             curve_rows: 0,
+            plateau: None,
         })
     }
 }
 
 /// Metadata key naming which weights a file holds: `best` or `last`.
 const WEIGHTS: &str = "weights";
+/// Metadata key of the `until_plateau` rule's memory (absent without it).
+const PLATEAU: &str = "plateau";
 /// Prefix of the best weights' tensor names in a checkpoint.
 const BEST_PREFIX: &str = "best.";
 
@@ -495,6 +500,9 @@ impl Checkpoint {
         if let Some(best) = &state.best {
             meta.insert("best".into(), json(&best.mark()));
         }
+        if let Some(plateau) = &state.plateau {
+            meta.insert(PLATEAU.into(), json(plateau));
+        }
         to_safetensors(&tensors, meta, path)
     }
 
@@ -573,6 +581,10 @@ impl Checkpoint {
             }
             None => None,
         };
+        let plateau: Option<PlateauMark> = match meta.get(PLATEAU) {
+            Some(_) => Some(meta_json(&meta, PLATEAU, path)?),
+            None => None,
+        };
         let state = TrainState {
             optimizer: OptimizerState {
                 kind,
@@ -584,6 +596,7 @@ impl Checkpoint {
             wall_ms: meta_parse(&meta, "wall_ms", path)?,
             best,
             curve_rows: meta_parse(&meta, "curve_rows", path)?,
+            plateau,
         };
         Ok(Self { model, state })
     }

@@ -8,7 +8,8 @@
 //! - [`TrainData`] (sequences in data units, `T x D`), checked by
 //!   [`TrainData::validate`]; [`case1`] makes the paper's Case 1;
 //! - [`Trainer`]: Algorithm 1 or batch schedule, SGD or Adam, a progress
-//!   callback that can stop it, keeping the best weights seen ([`Best`]),
+//!   callback that can stop it, an optional early stop when the best loss
+//!   stalls ([`PlateauMark`]), keeping the best weights seen ([`Best`]),
 //!   resumable exactly from a [`Checkpoint`] ([`Model`] + [`TrainState`]);
 //! - [`Model`]: network, channels, sequence ids and [`Normalization`], saved
 //!   as `model.safetensors`; [`evaluate`] gives per-sequence RMSE and
@@ -68,7 +69,8 @@ pub use masks::{Feed, Masks, SlowStart};
 pub use network::{NetSpec, Network, Workspace};
 pub use normalize::{ChannelNorm, Normalization};
 pub use params::{
-    ModelKind, NormalizeMode, OptimizerKind, Schedule, TrainOverlay, TrainParams, ValidTrainParams,
+    ModelKind, NormalizeMode, OptimizerKind, PLATEAU_FALL, Schedule, TrainOverlay, TrainParams,
+    ValidTrainParams,
 };
 pub use preset::Preset;
 pub mod checkpoint;
@@ -89,4 +91,7 @@ pub use recognize::{
     Candidate, CandidateScores, NearestState, RawNearest, Recognition, RecognizeParams, recognize,
     recognize_candidates, recognize_nearest,
 };
-pub use train::{Best, BestMark, CurveRow, Position, Progress, TrainReport, TrainState, Trainer};
+pub use train::{
+    Best, BestMark, CurveRow, PlateauMark, Position, Progress, StopReason, TrainReport, TrainState,
+    Trainer,
+};

@@ -116,7 +116,22 @@ pub struct TrainParams {
     pub normalize_target: f64,
     /// Batch schedule: one curve row every this many steps.
     pub log_every: usize,
+    /// Batch schedule: stop once the best training loss has not fallen by
+    /// more than [`PLATEAU_FALL`] (relative) for this many consecutive
+    /// steps; `steps` stays the cap. `None` runs all `steps`. Algorithm 1
+    /// rejects it: it already ends each sequence at `threshold` or
+    /// `max_iter`, and it scores all sequences only once an epoch. See
+    /// [`crate::train::PlateauMark`] for the rule.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until_plateau: Option<usize>,
 }
+
+/// The relative fall of the best loss that counts as progress for
+/// `until_plateau`: a step's loss must be below `(1 - PLATEAU_FALL)` times
+/// the loss of the last step that counted. 1%: on the Case 2 runs
+/// the loss still falls by more than that every few hundred steps while the
+/// fit improves, and by far less once it has stalled.
+pub const PLATEAU_FALL: f64 = 0.01;
 
 /// The same settings, each optional: a TOML config file or CLI flags, applied
 /// over a preset with [`TrainParams::apply`].
@@ -147,6 +162,7 @@ pub struct TrainOverlay {
     pub normalize: Option<NormalizeMode>,
     pub normalize_target: Option<f64>,
     pub log_every: Option<usize>,
+    pub until_plateau: Option<usize>,
 }
 
 impl TrainOverlay {
@@ -200,6 +216,9 @@ impl TrainParams {
         );
         if o.clip.is_some() {
             self.clip = o.clip;
+        }
+        if o.until_plateau.is_some() {
+            self.until_plateau = o.until_plateau;
         }
     }
 
@@ -263,6 +282,22 @@ impl TrainParams {
                 c,
                 "a finite number > 0 (omit it to disable clipping)",
             ));
+        }
+        if let Some(n) = self.until_plateau {
+            if n < 1 {
+                return Err(bad(
+                    "until_plateau",
+                    n,
+                    "an integer >= 1 (batch steps without a 1% fall of the best loss; omit it to run all steps)",
+                ));
+            }
+            if self.schedule != Schedule::Batch {
+                return Err(bad(
+                    "until_plateau",
+                    n,
+                    "used with schedule = \"batch\" only: algorithm1 already ends each sequence at threshold or max_iter",
+                ));
+            }
         }
         if !(self.normalize_target > 0.0 && self.normalize_target <= 1.0) {
             return Err(bad("normalize_target", self.normalize_target, "in (0, 1]"));

@@ -63,6 +63,7 @@ impl Preset {
             normalize: NormalizeMode::Auto,
             normalize_target: 0.9,
             log_every: 10,
+            until_plateau: None,
         }
     }
 }

@@ -13,6 +13,10 @@
 //!   each sequence's learned slow state) over all sequences.
 //!
 //! Ties keep the earlier weights; a non-finite loss is never best.
+//!
+//! With `until_plateau = N` the batch schedule also stops early, when the
+//! best loss has stalled: see [`PlateauMark`]. What the rule remembers is
+//! part of [`TrainState`], so a resumed run stops at the same step.
 
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -28,7 +32,7 @@ use crate::layout::Sizes;
 use crate::network::{NetSpec, Network, Workspace};
 use crate::normalize::Normalization;
 use crate::optim::OptimizerState;
-use crate::params::{Schedule, ValidTrainParams};
+use crate::params::{PLATEAU_FALL, Schedule, ValidTrainParams};
 
 /// Reported to the callback after every parameter update, and (Algorithm
 /// 1) at every epoch end, after the epoch's best-weights check.
@@ -122,6 +126,67 @@ impl Best {
     }
 }
 
+/// What `until_plateau` remembers: the last step whose loss counted as
+/// progress.
+///
+/// The rule (PyTorch's `ReduceLROnPlateau` with `threshold_mode = "rel"`,
+/// counted in batch steps): a step's loss counts when it is finite and
+/// below `(1 - PLATEAU_FALL)` times the loss of the last step that counted
+/// (any finite loss counts when none has). Training stops once `N` steps in
+/// a row did not count. The loss that counted is always the lowest so far,
+/// so at the stop the best loss is within [`PLATEAU_FALL`] of what it was
+/// `N` steps before.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PlateauMark {
+    /// The loss of the last step that counted; `None` before a finite one.
+    pub loss: Option<f64>,
+    /// Batch steps done when it counted (or when the rule started: at the
+    /// start of training, or where a run resumed that gained the setting).
+    pub step: usize,
+}
+
+impl PlateauMark {
+    /// Notes the loss of the step that brought the count to `step`.
+    fn note(&mut self, loss: f64, step: usize) {
+        let counts = loss.is_finite() && self.loss.is_none_or(|l| loss < l * (1.0 - PLATEAU_FALL));
+        if counts {
+            self.loss = Some(loss);
+            self.step = step;
+        }
+    }
+
+    /// True once `patience` steps after the mark have been done.
+    fn reached(&self, step: usize, patience: usize) -> bool {
+        step.saturating_sub(self.step) >= patience
+    }
+}
+
+/// Why [`Trainer::run`] returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StopReason {
+    /// The batch schedule did its `steps`.
+    Steps,
+    /// Algorithm 1 did its `epochs`.
+    Epochs,
+    /// The batch schedule's best loss stalled (`until_plateau`).
+    Plateau,
+    /// The callback stopped it; the run can be resumed.
+    Interrupted,
+}
+
+impl StopReason {
+    /// Name used in `metrics.json`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Steps => "steps",
+            Self::Epochs => "epochs",
+            Self::Plateau => "plateau",
+            Self::Interrupted => "interrupted",
+        }
+    }
+}
+
 /// Optimiser state, position and best weights: with the model, all
 /// `--resume` needs. No random numbers are drawn after initialisation, so
 /// there is no RNG state.
@@ -138,6 +203,9 @@ pub struct TrainState {
     /// Curve rows produced so far, over resumes: a resumed run drops rows
     /// of `curve.csv` past this many, written after its checkpoint.
     pub curve_rows: u64,
+    /// The `until_plateau` rule's memory; `None` when the setting is off
+    /// (or before the batch schedule first ran with it).
+    pub plateau: Option<PlateauMark>,
 }
 
 /// What [`Trainer::run`] did.
@@ -147,6 +215,8 @@ pub struct TrainReport {
     pub curve: Vec<CurveRow>,
     /// True when the schedule ran to its end; false when the callback stopped it.
     pub finished: bool,
+    /// Why it returned: `Interrupted` exactly when `finished` is false.
+    pub stopped: StopReason,
 }
 
 /// One batch worker's buffers.
@@ -199,6 +269,7 @@ impl Trainer {
             wall_ms: 0.0,
             best: None,
             curve_rows: 0,
+            plateau: None,
         };
         let model = Model {
             network: net,
@@ -432,14 +503,22 @@ impl Trainer {
         let start = Instant::now();
         let base_ms = self.state.wall_ms;
         let mut curve = Vec::new();
-        let finished = match self.params.schedule {
+        let stopped = match self.params.schedule {
             Schedule::Algorithm1 => {
-                self.run_algorithm1(&mut on_step, &mut curve, start, base_ms)?
+                if self.run_algorithm1(&mut on_step, &mut curve, start, base_ms)? {
+                    StopReason::Epochs
+                } else {
+                    StopReason::Interrupted
+                }
             }
             Schedule::Batch => self.run_batch(&mut on_step, &mut curve, start, base_ms)?,
         };
         self.state.wall_ms = base_ms + start.elapsed().as_secs_f64() * 1e3;
-        Ok(TrainReport { curve, finished })
+        Ok(TrainReport {
+            curve,
+            finished: stopped != StopReason::Interrupted,
+            stopped,
+        })
     }
 
     fn run_algorithm1(
@@ -608,22 +687,39 @@ impl Trainer {
         curve: &mut Vec<CurveRow>,
         start: Instant,
         base_ms: f64,
-    ) -> Result<bool> {
+    ) -> Result<StopReason> {
         let p = self.params.clone();
-        while self.state.position.batch_step < p.steps {
+        if p.until_plateau.is_some() && self.state.plateau.is_none() {
+            self.state.plateau = Some(PlateauMark {
+                loss: None,
+                step: self.state.position.batch_step,
+            });
+        }
+        // Tested before each step, not after the callback, so that a run
+        // checkpointed at the step that reached the plateau and resumed
+        // stops there too, without another step.
+        let plateaued = |s: &TrainState| match (p.until_plateau, &s.plateau) {
+            (Some(n), Some(mark)) => mark.reached(s.position.batch_step, n),
+            _ => false,
+        };
+        while self.state.position.batch_step < p.steps && !plateaued(&self.state) {
             let loss = self.batch_pass(true)?;
             // The loss is the weights' before this update: keep them now.
             self.offer_best(loss, None);
             self.state
                 .optimizer
                 .update(&p, self.net.params_mut(), &mut self.grad);
-            let pos = &mut self.state.position;
-            pos.batch_step += 1;
-            if pos.batch_step.is_multiple_of(p.log_every) || pos.batch_step == p.steps {
+            self.state.position.batch_step += 1;
+            let step = self.state.position.batch_step;
+            if let Some(mark) = &mut self.state.plateau {
+                mark.note(loss, step);
+            }
+            // The last step gets a row, whichever rule ends the schedule.
+            if step.is_multiple_of(p.log_every) || step == p.steps || plateaued(&self.state) {
                 curve.push(CurveRow {
-                    epoch: pos.batch_step,
+                    epoch: step,
                     sequence: "*".into(),
-                    iterations: pos.batch_step,
+                    iterations: step,
                     loss,
                     rmse: loss.sqrt(),
                     wall_ms: base_ms + start.elapsed().as_secs_f64() * 1e3,
@@ -631,21 +727,72 @@ impl Trainer {
                 self.state.curve_rows += 1;
             }
             let progress = Progress {
-                epoch: pos.batch_step - 1,
+                epoch: step - 1,
                 epoch_end: false,
                 sequence: None,
                 sequence_id: None,
-                iteration: pos.batch_step,
+                iteration: step,
                 loss,
                 updates: self.state.optimizer.step,
             };
             if on_step(&progress).is_break() {
-                return Ok(false);
+                return Ok(StopReason::Interrupted);
             }
         }
         // No step scores the final weights: one more pass does.
         let loss = self.batch_pass(false)?;
         self.offer_best(loss, None);
-        Ok(true)
+        Ok(if plateaued(&self.state) {
+            StopReason::Plateau
+        } else {
+            StopReason::Steps
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::PlateauMark;
+
+    /// Losses by hand, patience 3, fall 1%: a step counts when its loss is
+    /// below 0.99 x the last one that counted.
+    /// - step 1: NaN, nothing counted yet, but NaN never counts;
+    /// - step 2: 1.0 counts (the first finite loss);
+    /// - step 3: 0.995 > 0.99: no; step 4: 0.9899 < 0.99: counts;
+    /// - steps 5, 6: 0.985, 0.981 > 0.99 x 0.9899 = 0.980001: no;
+    /// - step 7: 0.98 < 0.980001 counts, though only just;
+    /// - steps 8-10: 0.979, inf, 0.975 do not count: 3 in a row, reached at 10.
+    #[test]
+    fn counts_only_falls_of_more_than_one_percent() {
+        let mut mark = PlateauMark {
+            loss: None,
+            step: 0,
+        };
+        let losses = [
+            f64::NAN,
+            1.0,
+            0.995,
+            0.9899,
+            0.985,
+            0.981,
+            0.98,
+            0.979,
+            f64::INFINITY,
+            0.975,
+        ];
+        let mut marks = Vec::new();
+        let mut reached = Vec::new();
+        for (k, &loss) in losses.iter().enumerate() {
+            let step = k + 1;
+            mark.note(loss, step);
+            marks.push(mark.step);
+            reached.push(mark.reached(step, 3));
+        }
+        assert_eq!(marks, [0, 2, 2, 4, 4, 4, 7, 7, 7, 7]);
+        assert_eq!(mark.loss, Some(0.98));
+        // No earlier step is 3 past its mark: step 2 counted before the
+        // start's mark (0) was 3 old.
+        let first = reached.iter().position(|&r| r).map(|k| k + 1);
+        assert_eq!(first, Some(10));
     }
 }

@@ -115,7 +115,7 @@ fn train_one(
         &trainer,
         &params,
         &report.curve,
-        report.finished,
+        Some(report.stopped),
         &data,
     )?;
     let (trained, open) = (evals.best.trained, evals.best.open);

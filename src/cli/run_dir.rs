@@ -7,8 +7,8 @@ use anyhow::{Context, bail};
 use mtdata::analysis::source::{BEST_FILE, LAST_FILE, OLD_STATE_FILE, Weights, model_file};
 use mtdata_learner::checkpoint::write_atomic;
 use mtdata_learner::{
-    Checkpoint, CurveRow, Model, SequenceEval, TrainData, TrainParams, TrainState, Trainer,
-    evaluate,
+    Checkpoint, CurveRow, Model, SequenceEval, StopReason, TrainData, TrainParams, TrainState,
+    Trainer, evaluate,
 };
 
 /// Paths inside a run folder.
@@ -225,7 +225,8 @@ pub struct RunEvals {
     pub last: Evals,
 }
 
-/// Saves a checkpoint of a run, in progress or done, and returns it.
+/// Saves a checkpoint of a run, in progress (`stopped` is `None`) or
+/// stopped, and returns it.
 ///
 /// The order makes a kill at any instant harmless; each file is replaced
 /// atomically, so none is ever half-written:
@@ -246,14 +247,14 @@ pub fn save_checkpoint(
     trainer: &Trainer,
     params: &TrainParams,
     curve: &[CurveRow],
-    finished: bool,
+    stopped: Option<StopReason>,
     data: &TrainData,
 ) -> anyhow::Result<RunEvals> {
     let ck = trainer.checkpoint();
     write_curve(&files.curve, curve)?;
     ck.save_best(&files.model)?;
     ck.save(&files.last)?;
-    let evals = write_metrics(files, params, &ck, trainer, finished, data)?;
+    let evals = write_metrics(files, params, &ck, trainer, stopped, data)?;
     if files.optimizer.exists() {
         std::fs::remove_file(&files.optimizer)
             .with_context(|| format!("cannot remove {}", files.optimizer.display()))?;
@@ -263,17 +264,19 @@ pub fn save_checkpoint(
 
 /// metrics.json: for the best and the last weights, the training loss,
 /// the GD step they were reached at and the per-sequence RMSE (model and
-/// data units) at the trained alpha and in open loop; and the cost of a GD
-/// step.
+/// data units) at the trained alpha and in open loop; the cost of a GD
+/// step; and why training stopped (`stopped`: reason and GD steps, null
+/// while it runs).
 pub fn write_metrics(
     files: &RunFiles,
     params: &TrainParams,
     ck: &Checkpoint,
     trainer: &Trainer,
-    finished: bool,
+    stopped: Option<StopReason>,
     data: &TrainData,
 ) -> anyhow::Result<RunEvals> {
     let state = &ck.state;
+    let finished = stopped.is_some_and(|s| s != StopReason::Interrupted);
     let steps = state.optimizer.step;
     let evals = RunEvals {
         best: Evals::of(&trainer.best_model(), data)?,
@@ -284,6 +287,7 @@ pub fn write_metrics(
         "model": params.model.as_str(),
         "alpha": params.alpha,
         "finished": finished,
+        "stopped": stopped.map(|s| serde_json::json!({"reason": s.as_str(), "step": steps})),
         "gd_steps": steps,
         "wall_ms": state.wall_ms,
         "ms_per_gd_step": if steps > 0 { state.wall_ms / steps as f64 } else { 0.0 },

@@ -12,7 +12,8 @@ use mtdata::dataset::Dataset;
 use mtdata::learn::{select_channels, train_data, train_data_for};
 use mtdata_learner::checkpoint::write_atomic;
 use mtdata_learner::{
-    ModelKind, NormalizeMode, OptimizerKind, Schedule, TrainOverlay, TrainParams, Trainer,
+    ModelKind, NormalizeMode, OptimizerKind, PLATEAU_FALL, Schedule, StopReason, TrainOverlay,
+    TrainParams, TrainState, Trainer,
 };
 
 use super::model_args::{ModelArg, PresetArg};
@@ -34,6 +35,15 @@ use crate::Interrupted;
 /// metrics.json (best and last: loss, GD step, RMSE per sequence). eval, generate,
 /// recognize, activity and plot use the best weights unless given --last.
 ///
+/// --until-plateau N ends the batch schedule early, once the best training loss has not
+/// fallen by more than 1% for N steps in a row (--steps stays the cap): a step counts as
+/// progress when its loss is below 0.99 times that of the last step that did. The rule's
+/// memory is in the checkpoint, so a resumed run stops at the same step. metrics.json's
+/// "stopped" says why training ended ({"reason": "plateau" | "steps" | "epochs" |
+/// "interrupted", "step": GD steps}; null while it runs), and so does the last line on
+/// stderr. algorithm1 rejects it: it already ends each sequence at --threshold or
+/// --max-iter.
+///
 /// "Best": in the batch schedule a step's loss is that of the weights before its update,
 /// and the final weights are scored once more at the end; in algorithm1 the initial
 /// weights and each epoch end are scored by the mean loss over all sequences.
@@ -47,6 +57,7 @@ use crate::Interrupted;
 ///   mtdata synth case1 -o c1.parquet
 ///   mtdata train c1.parquet --model mtgru -o run
 ///   mtdata train c1.parquet --model mtrnn --optimizer adam --lr 1e-3 --schedule batch --steps 5000 -o run2
+///   mtdata train c1.parquet --schedule batch --optimizer adam --lr 1e-2 --steps 20000 --until-plateau 200 -o run3
 ///   mtdata train c1.parquet --resume run
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
@@ -103,6 +114,10 @@ struct Flags {
     /// GD steps (batch).
     #[arg(long, value_name = "N")]
     steps: Option<usize>,
+    /// Batch: stop when the best loss has not fallen by more than 1% in N steps in a row
+    /// (--steps stays the cap). Not for algorithm1.
+    #[arg(long, value_name = "N")]
+    until_plateau: Option<usize>,
     /// Most GD steps per sequence per epoch (algorithm1).
     #[arg(long, value_name = "N")]
     max_iter: Option<usize>,
@@ -182,6 +197,7 @@ impl Flags {
             lr: self.lr,
             epochs: self.epochs,
             steps: self.steps,
+            until_plateau: self.until_plateau,
             max_iter: self.max_iter,
             threshold: self.threshold,
             alpha: self.alpha,
@@ -294,7 +310,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let bar = progress_bar(&params, dataset.sequences.len());
     let n_seq = dataset.sequences.len();
     let mut saved = Instant::now();
-    let (evals, finished) = loop {
+    let (evals, stopped) = loop {
         let report = trainer.run(|p| {
             if p.epoch_end {
                 bar.set_position(((p.epoch + 1) * n_seq) as u64);
@@ -318,12 +334,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         })?;
         curve.extend(report.curve);
-        let evals = save_checkpoint(&files, &trainer, &params, &curve, report.finished, &data)?;
+        let ctrl_c = stop.load(Ordering::SeqCst);
+        // A pause for a checkpoint is no stop: metrics.json says null then.
+        let stopped = (report.finished || ctrl_c).then_some(report.stopped);
+        let evals = save_checkpoint(&files, &trainer, &params, &curve, stopped, &data)?;
         saved = Instant::now();
-        if report.finished || stop.load(Ordering::SeqCst) {
-            break (evals, report.finished);
+        if report.finished || ctrl_c {
+            break (evals, report.stopped);
         }
     };
+    let finished = stopped != StopReason::Interrupted;
     bar.finish_and_clear();
 
     let state = trainer.state();
@@ -362,7 +382,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
         }
     }
-    if !finished {
+    if finished {
+        eprintln!("{}", stop_line(&params, state, stopped));
+    } else {
         return Err(Interrupted(format!(
             "interrupted after {} GD steps; continue with: mtdata train {} --resume {}",
             state.optimizer.step,
@@ -372,6 +394,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .into());
     }
     Ok(())
+}
+
+/// The end-of-run line: where training stopped and which rule stopped it.
+fn stop_line(params: &TrainParams, state: &TrainState, stopped: StopReason) -> String {
+    let step = state.optimizer.step;
+    let fall = PLATEAU_FALL * 100.0;
+    let n = params.until_plateau.unwrap_or(0);
+    let why = match stopped {
+        StopReason::Plateau => format!("best loss fell < {fall}% in the last {n} steps"),
+        StopReason::Steps => match state.plateau {
+            Some(mark) => format!(
+                "reached --steps {}; the best loss last fell by > {fall}% at step {}, so --until-plateau {n} was not reached",
+                params.steps, mark.step
+            ),
+            None => format!("reached --steps {}", params.steps),
+        },
+        StopReason::Epochs => format!("reached --epochs {}", params.epochs),
+        StopReason::Interrupted => "interrupted".into(),
+    };
+    format!("stopped at step {step}: {why}")
 }
 
 fn progress_bar(params: &TrainParams, sequences: usize) -> indicatif::ProgressBar {
