@@ -226,6 +226,110 @@ fn activity_generate_and_plot_on_a_trained_run() {
     check_plots(&d.join("bare"), false);
 }
 
+/// A report in the shape `recognize --json` gives (`method`; per sequence
+/// `recorded_verb`, `recorded_noun`, `decoded_verb`, `decoded_noun`, each a
+/// string or null), written here until a real one is available: 3 verbs x
+/// 3 nouns, one miss of each and one undecoded noun; one sequence has no
+/// recorded command and does not count.
+fn recognition_report() -> serde_json::Value {
+    let verbs = ["lift", "push", "point"];
+    let nouns = ["ball", "cup", "car"];
+    let mut sequences = Vec::new();
+    for (i, v) in verbs.iter().enumerate() {
+        for (j, n) in nouns.iter().enumerate() {
+            let decoded_verb = if (i, j) == (0, 1) { "push" } else { v };
+            let decoded_noun = match (i, j) {
+                (1, 2) => serde_json::json!("ball"),
+                (2, 0) => serde_json::Value::Null,
+                _ => serde_json::json!(n),
+            };
+            sequences.push(serde_json::json!({
+                "sequence": format!("{v}-{n}"),
+                "recorded_verb": v,
+                "recorded_noun": n,
+                "decoded_verb": decoded_verb,
+                "decoded_noun": decoded_noun,
+            }));
+        }
+    }
+    sequences.push(serde_json::json!({
+        "sequence": "unlabelled",
+        "recorded_verb": null,
+        "recorded_noun": null,
+        "decoded_verb": "lift",
+        "decoded_noun": "ball",
+    }));
+    serde_json::json!({"method": "candidates", "sequences": sequences})
+}
+
+#[test]
+fn plot_draws_the_confusion_matrices_of_a_recognition() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(mtdata(&["synth", "case1", "-o", "c1.parquet"], d));
+    let mut args = vec!["train", "c1.parquet", "-o", "run", "--steps", "20"];
+    args.extend_from_slice(&SMALL);
+    ok(mtdata(&args, d));
+    fs::write(d.join("rec.json"), recognition_report().to_string()).unwrap();
+    let out = ok(mtdata(
+        &["plot", "run", "--recognition", "rec.json", "-o", "plots"],
+        d,
+    ));
+    assert!(out.contains("confusion.png"), "{out}");
+    check_plots(&d.join("plots"), true);
+    let png = d.join("plots/confusion.png");
+    let (w, h, var) = png_stats(&png);
+    assert_eq!((w, h), (1600, 800));
+    assert!(var > 50.0, "{} looks blank: variance {var}", png.display());
+    let svg = fs::read_to_string(d.join("plots/confusion.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    // 8 of 9 verbs and 7 of 9 nouns; the unlabelled sequence is not counted.
+    for text in [
+        "MTRNN, candidates: verb 89% (8/9), noun 78% (7/9)",
+        "verbs: 89% (8/9)",
+        "decoded noun",
+        "recorded verb",
+        "(none)",
+        "point",
+    ] {
+        assert!(svg.contains(text), "confusion.svg lacks {text:?}");
+    }
+    // Without --recognition there is no confusion figure.
+    ok(mtdata(&["plot", "run", "-o", "plain"], d));
+    assert!(!d.join("plain/confusion.png").exists());
+
+    // A missing or malformed report is one error line naming the file,
+    // before anything is drawn.
+    let mut bad = recognition_report();
+    bad["sequences"][4]["decoded_noun"] = serde_json::json!(7);
+    fs::write(d.join("bad.json"), bad.to_string()).unwrap();
+    fs::write(d.join("cut.json"), "{\"method\": \"nearest\", \"seq").unwrap();
+    for (file, want) in [
+        ("missing.json", "cannot read it"),
+        (
+            "bad.json",
+            "sequences[4].decoded_noun is 7, expected a string or null",
+        ),
+        ("cut.json", "not JSON"),
+    ] {
+        let err = common::fails(mtdata(
+            &["plot", "run", "--recognition", file, "-o", "never"],
+            d,
+        ));
+        assert!(
+            err.contains("recognition report") && err.contains(want),
+            "{err}"
+        );
+        assert!(err.trim_end().ends_with(file), "{err}");
+        assert!(!d.join("never").exists());
+    }
+    let help = ok(mtdata(&["plot", "--help"], d));
+    assert!(
+        help.contains("confusion") && help.contains("--recognition <FILE>"),
+        "{help}"
+    );
+}
+
 /// A command-labelled dataset: 2 verbs x 2 nouns x 3 repeats, 40 steps,
 /// channels command.verb, command.noun (Table III values) and 3 motion
 /// channels whose shape depends on the command (the verb sets the

@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use mtdata::dataset::Dataset;
+use mtdata::plot::confusion::{self, Confusion};
 use mtdata::plot::run::{PlotInput, plot_run};
 
 use super::generate::source_dataset;
@@ -17,11 +18,17 @@ use super::run_dir::WeightsArg;
 ///   slow_trajectories  every sequence's Cs trajectory in the plane of its first two PCs
 ///   slow_states        the learned slow initial states in PC space, coloured by verb and
 ///                      marked by noun when the dataset has commands
+///   confusion          with --recognition FILE: verbs and nouns, recorded (rows) against
+///                      decoded (columns), counts per cell; the title gives the method and
+///                      the accuracy over the sequences with a recorded word
 ///
 /// The dataset is --dataset, else the one in RUN/source.json; without either only curve
 /// and slow_states are drawn.
 ///
-/// Example: mtdata plot run --dataset c1.parquet -o plots
+/// Examples:
+///   mtdata plot run --dataset c1.parquet -o plots
+///   mtdata recognize run heldout.parquet --json > rec.json
+///   mtdata plot run --recognition rec.json -o plots
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct Args {
@@ -34,6 +41,9 @@ pub struct Args {
     /// The sequence for predictions and activity (default: the dataset's first).
     #[arg(long, value_name = "ID")]
     sequence: Option<String>,
+    /// A `mtdata recognize RUN DATASET --json` report: also draw its confusion matrices.
+    #[arg(long, value_name = "FILE")]
+    recognition: Option<PathBuf>,
     /// Title prefix (default: the model kind).
     #[arg(long)]
     title: Option<String>,
@@ -52,9 +62,16 @@ fn is_plot(entry: &Path) -> bool {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    // Read first: a bad report fails before anything is drawn.
+    let recognition = args
+        .recognition
+        .as_deref()
+        .map(Confusion::read)
+        .transpose()?;
     let path = source_dataset(&args.run, args.dataset.as_deref())?;
     let mut inputs = vec![args.run.as_path()];
     inputs.extend(path.as_deref());
+    inputs.extend(args.recognition.as_deref());
     let output = outputs::dir(&args.output, is_plot, &inputs, args.force)?;
     let dataset = path.as_deref().map(Dataset::read).transpose()?;
     let model = mtdata_learner::Model::load(&args.weights.model_file(&args.run))?;
@@ -69,7 +86,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         weights: args.weights.weights(),
     };
     let tmp = mtdata_output::AtomicDir::create(&output)?;
-    let files = plot_run(&input, tmp.path())?;
+    let mut files = plot_run(&input, tmp.path())?;
+    if let Some(c) = &recognition {
+        files.extend(confusion::plot(c, &title, tmp.path())?);
+    }
     tmp.commit()?;
     let files: Vec<PathBuf> = files
         .iter()

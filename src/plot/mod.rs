@@ -1,7 +1,8 @@
 //! The paper's figures for any run, as PNG and SVG (plotters): training
 //! curve, predicted against real trajectories, Cf/Cs activity, Cs
 //! trajectories in PC space, and the slow initial states in PC space
-//! coloured by verb and marked by noun.
+//! coloured by verb and marked by noun; and, from a recognition report,
+//! the verb and noun confusion matrices ([`confusion`]).
 //!
 //! Text renders with DejaVu Sans, embedded in the binary
 //! (`data/fonts/DejaVuSans.ttf`, licence beside it), so no system font is
@@ -9,6 +10,7 @@
 //! run folder and a dataset.
 
 pub mod charts;
+pub mod confusion;
 pub mod run;
 
 use std::path::{Path, PathBuf};
@@ -41,6 +43,15 @@ pub enum PlotError {
     /// The learner refused (channels, sizes).
     #[error(transparent)]
     Learner(#[from] mtdata_learner::Error),
+    /// A recognition report (`recognize --json`) that cannot be read or
+    /// does not have the expected shape.
+    #[error("recognition report: {message}: {}", path.display())]
+    Recognition {
+        /// What is wrong and where in the report.
+        message: String,
+        /// The file.
+        path: PathBuf,
+    },
     /// A run file is unreadable.
     #[error("cannot read {}: {message}", path.display())]
     RunFile {
