@@ -1,9 +1,11 @@
 #![allow(clippy::unwrap_used)]
 //! `mtdata demo --case2 --budget quick` end to end through the real binary:
 //! synthetic iCub sessions, ingest, both models trained, held-out evaluation
-//! and recognition, the Table V-style table and the plots. Training is cut
-//! to 20 steps (`--steps`), since a debug build trains about 50x slower;
-//! the README's figures come from the full quick budget in release.
+//! and recognition by every method beside the raw-motion baseline, the
+//! held-out-location study, results.json, the Table V-style table and the
+//! plots. Training is cut to 20 steps (`--steps`): this test checks the
+//! pipeline; tests/recognition.rs checks the accuracy, and the README's
+//! figures come from the full quick budget in release.
 
 use std::process::Command;
 
@@ -24,15 +26,39 @@ fn the_quick_case2_demo_leaves_the_table_and_plots() {
     );
     let case2 = dir.path().join("out/case2");
     let table = std::fs::read_to_string(case2.join("table.md")).unwrap();
-    for model in ["MTRNN", "MTGRU"] {
-        let row = table
-            .lines()
-            .find(|l| l.starts_with(&format!("| {model} |")))
-            .unwrap();
-        // Recognition of the 18 held-out demonstrations is reported, as percentages.
-        assert!(row.contains("% of 18"), "{row}");
-    }
     assert!(table.contains("SYNTHETIC"), "{table}");
+    for model in ["MTRNN", "MTGRU"] {
+        assert!(table.contains(&format!("| {model} |")), "{table}");
+    }
+    // results.json has the shape the issue asks for, with fractions in [0, 1].
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(case2.join("results.json")).unwrap())
+            .unwrap();
+    let fraction = |v: &serde_json::Value| {
+        for k in ["command", "verb", "noun"] {
+            let x = v[k].as_f64().unwrap_or(-1.0);
+            assert!((0.0..=1.0).contains(&x), "{k} = {v}");
+        }
+    };
+    for study in [&r, &r["heldout_location"]] {
+        fraction(&study["baseline"]["raw_nearest"]);
+        for model in ["mtrnn", "mtgru"] {
+            let m = &study["models"][model];
+            for k in ["train_rmse", "heldout_rmse", "ms_per_step"] {
+                assert!(m[k].as_f64().unwrap() > 0.0, "{model} {k}: {m}");
+            }
+            for method in ["candidates", "nearest", "output"] {
+                fraction(&m["recognition"][method]);
+            }
+        }
+    }
+    // 3 x 3 commands x 2 locations: 3 repeats train, the 4th is held out;
+    // the location study holds out location 1 (its 3 training repeats).
+    assert_eq!(r["sequences"]["train"], 54);
+    assert_eq!(r["sequences"]["heldout"], 18);
+    assert_eq!(r["heldout_location"]["sequences"]["train"], 27);
+    assert_eq!(r["heldout_location"]["sequences"]["heldout"], 27);
+    fraction(&r["models"]["mtrnn"]["recognition_train_observed_fully"]["candidates"]);
     for model in ["mtrnn", "mtgru"] {
         for plot in [
             "curve",
@@ -52,5 +78,19 @@ fn the_quick_case2_demo_leaves_the_table_and_plots() {
     // Held-out sessions are the second repeat of each command and location.
     let heldout = mtdata::dataset::Dataset::read(&case2.join("heldout.parquet")).unwrap();
     assert_eq!(heldout.sequences.len(), 18);
-    assert!(heldout.sequences.iter().all(|s| s.id.ends_with("-r1")));
+    assert!(heldout.sequences.iter().all(|s| s.id.ends_with("-r3")));
+    // Run again: the finished runs are kept, not retrained.
+    let again = Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .args([
+            "demo", "--case2", "--budget", "quick", "--steps", "20", "-o", "out",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success(), "{err}");
+    assert!(
+        err.contains("is finished with these settings: kept"),
+        "{err}"
+    );
 }

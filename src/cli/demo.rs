@@ -40,9 +40,27 @@ pub struct Args {
     /// half of their motion, a Table V-style table, and plots.
     #[arg(long)]
     case2: bool,
-    /// With --case2: batch training steps instead of the budget's (quick 600, paper 300).
+    /// With --case2: the most batch training steps (quick 4000, paper 5000); training
+    /// stops earlier when the loss stops falling.
     #[arg(long, value_name = "N", requires = "case2")]
     steps: Option<usize>,
+    /// With --case2: verbs of the set, as synth icub takes them (quick lift,push,point;
+    /// paper all).
+    #[arg(long, value_name = "LIST", requires = "case2")]
+    verbs: Option<String>,
+    /// With --case2: objects (quick ball,cup,car; paper all).
+    #[arg(long, value_name = "LIST", requires = "case2")]
+    objects: Option<String>,
+    /// With --case2: table locations (quick 2, paper 6).
+    #[arg(long, value_name = "N", requires = "case2")]
+    locations: Option<usize>,
+    /// With --case2: demonstrations per command and location; the last is held out
+    /// (quick 4, paper 2).
+    #[arg(long, value_name = "N", requires = "case2")]
+    repeats: Option<usize>,
+    /// With --case2: seed of the generated set.
+    #[arg(long, requires = "case2")]
+    seed: Option<u64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -167,7 +185,15 @@ fn table(rows: &[Row], budget: Budget) -> String {
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.case2 {
         let quick = args.budget == Budget::Quick;
-        return super::demo_case2::run(quick, args.steps, &args.output.join("case2"));
+        let overrides = super::demo_case2::Overrides {
+            verbs: args.verbs,
+            objects: args.objects,
+            locations: args.locations,
+            repeats: args.repeats,
+            seed: args.seed,
+            steps: args.steps,
+        };
+        return super::demo_case2::run(quick, &overrides, &args.output.join("case2"));
     }
     let out = &args.output;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
@@ -202,7 +228,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("  {} plots in {}", files.len(), dir.display());
         rows.push(row);
     }
-    let text = table(&rows, args.budget);
+    let mut text = table(&rows, args.budget);
+    let (claims, md) = super::demo_claims::case1(out, &case1())?;
+    text += &md;
+    mtdata_output::write_atomic(
+        &out.join("claims.json"),
+        serde_json::to_string_pretty(&claims)?.as_bytes(),
+    )?;
     std::fs::write(out.join("table.md"), &text)
         .with_context(|| format!("cannot write {}", out.join("table.md").display()))?;
     println!("\n{text}");

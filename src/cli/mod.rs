@@ -4,6 +4,7 @@ mod activity;
 mod bench;
 mod demo;
 mod demo_case2;
+mod demo_claims;
 mod doctor;
 mod eval;
 mod export;

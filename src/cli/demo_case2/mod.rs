@@ -1,0 +1,235 @@
+//! `mtdata demo --case2`: the paper's Case 2 study on synthetic iCub
+//! demonstrations, run as the same subcommands a user would type (synth icub,
+//! ingest, train, eval, recognize, plot), so the demo exercises exactly the
+//! tested paths and every intermediate file is there to inspect.
+//!
+//! Two studies share the generated demonstrations:
+//! - `heldout`: train on every repeat but the last, recognise the last one;
+//! - `heldout_location`: train on the same repeats at every other location,
+//!   recognise the demonstrations at one held-out location (what, not where).
+//!
+//! A run that was stopped (Ctrl-C, kill, the end of a session) resumes when
+//! the demo is run again with the same arguments: finished runs are kept,
+//! unfinished ones continue from their last checkpoint.
+
+mod plan;
+mod study;
+mod table;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{Context, bail};
+
+pub use plan::Overrides;
+use plan::{Plan, plan};
+
+/// Runs `mtdata ARGS` (this executable), echoing the command; returns its stdout.
+pub(super) fn mtdata(args: &[&str], quiet: bool) -> anyhow::Result<String> {
+    let exe = std::env::current_exe().context("cannot find the mtdata executable")?;
+    eprintln!("$ mtdata {}", args.join(" "));
+    let out = Command::new(exe)
+        .args(args)
+        .stderr(if quiet {
+            std::process::Stdio::piped()
+        } else {
+            std::process::Stdio::inherit()
+        })
+        .output()
+        .with_context(|| format!("cannot run mtdata {}", args.join(" ")))?;
+    if !out.status.success() {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        bail!(
+            "mtdata {} failed (status {}): {}",
+            args.join(" "),
+            out.status,
+            stderr.trim()
+        );
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    if !quiet {
+        print!("{stdout}");
+    }
+    Ok(stdout)
+}
+
+/// A generated session: its folder, location and repeat (from its name,
+/// `VERB-NOUN-locL-rR`).
+struct Session {
+    path: PathBuf,
+    /// `VERB-NOUN`.
+    command: String,
+    location: usize,
+    repeat: usize,
+}
+
+fn sessions(dir: &Path) -> anyhow::Result<Vec<Session>> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))? {
+        let path = entry?.path();
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let mut parts = name.rsplitn(3, '-');
+        let (Some(r), Some(loc), Some(command)) = (parts.next(), parts.next(), parts.next()) else {
+            continue;
+        };
+        let (Some(repeat), Some(location)) = (
+            r.strip_prefix('r').and_then(|v| v.parse().ok()),
+            loc.strip_prefix("loc").and_then(|v| v.parse().ok()),
+        ) else {
+            continue;
+        };
+        if path.is_dir() {
+            found.push(Session {
+                command: command.to_owned(),
+                path,
+                location,
+                repeat,
+            });
+        }
+    }
+    found.sort_by(|a, b| a.path.cmp(&b.path));
+    Ok(found)
+}
+
+/// Ingests the sessions that `keep` selects into `out`; returns how many.
+fn ingest(all: &[Session], keep: impl Fn(&Session) -> bool, out: &Path) -> anyhow::Result<usize> {
+    let mut args = vec!["ingest".to_owned()];
+    let chosen: Vec<String> = all
+        .iter()
+        .filter(|s| keep(s))
+        .map(|s| s.path.display().to_string())
+        .collect();
+    if chosen.is_empty() {
+        bail!("no session selected for {}", out.display());
+    }
+    let n = chosen.len();
+    args.extend(chosen);
+    args.extend([
+        "-o".to_owned(),
+        out.display().to_string(),
+        "--force".to_owned(),
+    ]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    mtdata(&args, true)?;
+    Ok(n)
+}
+
+/// Runs the study into `out`.
+pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let p: Plan = plan(quick, overrides)?;
+    let started = std::time::Instant::now();
+    let s = |x: &Path| x.display().to_string();
+    let demos = out.join("demos");
+    let (locations, repeats, seed) = (
+        p.locations.to_string(),
+        p.repeats.to_string(),
+        p.seed.to_string(),
+    );
+    mtdata(
+        &[
+            "synth",
+            "icub",
+            "-o",
+            &s(&demos),
+            "--verbs",
+            &p.verbs,
+            "--objects",
+            &p.objects,
+            "--locations",
+            &locations,
+            "--repeats",
+            &repeats,
+            "--seed",
+            &seed,
+            "--force",
+        ],
+        false,
+    )?;
+    let all = sessions(&demos)?;
+    let last = p.repeats - 1;
+    let held_loc = p.locations / 2;
+    let paths = |name: &str| out.join(format!("{name}.parquet"));
+    // One demonstration per command, at rotating locations, when the budget
+    // cannot recognise them all.
+    let mut commands: Vec<&str> = all.iter().map(|x| x.command.as_str()).collect();
+    commands.sort_unstable();
+    commands.dedup();
+    let sampled = |x: &Session| {
+        !p.one_per_command
+            || commands
+                .iter()
+                .position(|c| *c == x.command)
+                .is_some_and(|k| k % p.locations == x.location)
+    };
+    let n_train = ingest(&all, |x| x.repeat < last, &paths("train"))?;
+    let n_held = ingest(&all, |x| x.repeat == last && sampled(x), &paths("heldout"))?;
+    let train_recognition = if p.one_per_command {
+        ingest(
+            &all,
+            |x| x.repeat == 0 && sampled(x),
+            &paths("train_sample"),
+        )?;
+        paths("train_sample")
+    } else {
+        paths("train")
+    };
+    let mut results = serde_json::json!({
+        "synthetic": true,
+        "budget": if quick { "quick" } else { "paper" },
+        "set": {
+            "verbs": p.verbs, "objects": p.objects, "locations": p.locations,
+            "repeats": p.repeats, "seed": p.seed,
+        },
+        "observed": study::OBSERVED,
+        "train_flags": p.train.join(" "),
+    });
+    let main = study::Study {
+        name: "heldout",
+        dir: out.to_path_buf(),
+        train: paths("train"),
+        heldout: paths("heldout"),
+        sizes: (n_train, n_held),
+        plots: true,
+        train_recognition: Some(train_recognition),
+    };
+    let main_json = study::run(&main, &p)?;
+    if let (Some(o), Some(m)) = (results.as_object_mut(), main_json.as_object()) {
+        o.extend(m.clone());
+    }
+    if p.locations > 1 {
+        let loc_dir = out.join("heldout_location");
+        std::fs::create_dir_all(&loc_dir)?;
+        let tr = loc_dir.join("train.parquet");
+        let he = loc_dir.join("heldout.parquet");
+        let n_tr = ingest(&all, |x| x.repeat < last && x.location != held_loc, &tr)?;
+        let n_he = ingest(&all, |x| x.repeat < last && x.location == held_loc, &he)?;
+        let loc = study::Study {
+            name: "heldout_location",
+            dir: loc_dir,
+            train: tr,
+            heldout: he,
+            sizes: (n_tr, n_he),
+            plots: false,
+            train_recognition: None,
+        };
+        let mut loc_json = study::run(&loc, &p)?;
+        loc_json["location"] = serde_json::json!(held_loc);
+        results["heldout_location"] = loc_json;
+    }
+    results["wall_s"] = serde_json::json!(started.elapsed().as_secs_f64());
+    let text = serde_json::to_string_pretty(&results)?;
+    mtdata_output::write_atomic(&out.join("results.json"), text.as_bytes())?;
+    let md = table::render(&results);
+    mtdata_output::write_atomic(&out.join("table.md"), md.as_bytes())?;
+    println!("\n{md}");
+    println!(
+        "wrote {} and {}",
+        out.join("results.json").display(),
+        out.join("table.md").display()
+    );
+    Ok(())
+}
