@@ -134,10 +134,10 @@ pub(crate) fn observe(
             ),
         });
     }
-    if !(params.observed > 0.0 && params.observed <= 1.0)
-        || !(params.lr > 0.0 && params.lr.is_finite())
-        || !(params.prior >= 0.0 && params.prior.is_finite())
-    {
+    let valid = (params.observed > 0.0 && params.observed <= 1.0)
+        && (params.lr > 0.0 && params.lr.is_finite())
+        && (params.prior >= 0.0 && params.prior.is_finite());
+    if !valid {
         return Err(Error::InvalidParam {
             field: "observed / lr / prior",
             value: format!("{} / {} / {}", params.observed, params.lr, params.prior),

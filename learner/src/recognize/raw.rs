@@ -157,6 +157,7 @@ fn features(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use nalgebra::DMatrix;
