@@ -5,8 +5,13 @@
 //! metrics as an uninterrupted run, bit for bit. Training is deterministic,
 //! so nothing less is right. Only wall times may differ.
 //!
-//! The networks are small (F 10, S 2 on Case 1) so that the debug build
-//! runs a whole schedule in a second or two.
+//! The networks are small (F 10, S 2 on Case 1) and the learner is built
+//! optimised even in the test profile (Cargo.toml), so a GD step takes well
+//! under a millisecond. Each schedule is therefore given thousands of steps,
+//! a second or two of training, so that a kill sent a fraction of a second
+//! after the first checkpoint lands mid-run even on a loaded machine (which
+//! slows the trainer at least as much as the test). A run too short for
+//! that fails and says so.
 
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
@@ -156,6 +161,19 @@ fn assert_same_run(full: &Path, part: &Path) {
     assert_eq!(metrics(part)["finished"], true);
 }
 
+/// Waits for the first checkpoint of `run` and returns its GD step, failing
+/// if that is already the end (`total` steps): the run was too short to be
+/// stopped mid-training.
+fn wait_for_first_checkpoint(run: &Path, child: &mut Child, total: u64) -> u64 {
+    wait_for(&run.join("last.safetensors"), child);
+    let first = checkpoint_step(run);
+    assert!(
+        first < total,
+        "the first checkpoint is the last (GD step {first} of {total}): lengthen the run"
+    );
+    first
+}
+
 /// Trains `setting` whole into `full`, then into `part` with a kill -9 a
 /// little after its first checkpoint, resumes `part`, and compares. Returns
 /// the folder holding both.
@@ -172,12 +190,19 @@ fn kill_then_resume(setting: &[&str]) -> tempfile::TempDir {
         d,
         &train_args(setting, &["--checkpoint-every", "0.2", "-o", "part"]),
     );
-    wait_for(&part.join("last.safetensors"), &mut child);
+    let first = wait_for_first_checkpoint(&part, &mut child, total);
+    // Past the checkpoint, so that the kill loses work the resume redoes.
     std::thread::sleep(Duration::from_millis(150));
     let status = kill9(&mut child);
-    assert_eq!(status.signal(), Some(9), "train must still run when killed");
+    assert_eq!(
+        status.signal(),
+        Some(9),
+        "train must still run when killed ({status}; first checkpoint at GD step {first} of {total})"
+    );
     let at = checkpoint_step(&part);
-    println!("{setting:?}: killed with a checkpoint at GD step {at} of {total}");
+    println!(
+        "{setting:?}: first checkpoint at GD step {first}, killed with one at {at} of {total}"
+    );
     assert!(at > 0 && at < total, "{at} of {total}");
 
     let out = mtdata(&["train", "c1.parquet", "--resume", "part"], d);
@@ -198,14 +223,15 @@ fn kill_9_batch_mtrnn_adam() {
         "--lr",
         "0.01",
         "--steps",
-        "200",
+        "4000",
     ]);
 }
 
 #[test]
 fn kill_9_algorithm1_mtgru_adam() {
-    // 4 epochs x 2 sequences x 20 steps: the first checkpoint may be an
-    // epoch end or the clock's, and the kill lands mid-epoch or at one.
+    // 4 epochs x 2 sequences x 100 steps, about 0.3 s an epoch: the first
+    // checkpoint may be the clock's or an epoch end, and the kill lands
+    // mid-epoch or at one.
     kill_then_resume(&[
         "--model",
         "mtgru",
@@ -218,7 +244,7 @@ fn kill_9_algorithm1_mtgru_adam() {
         "--epochs",
         "4",
         "--max-iter",
-        "20",
+        "100",
         "--threshold",
         "0",
     ]);
@@ -238,7 +264,7 @@ fn kill_9_algorithm1_mtrnn_sgd() {
         "--epochs",
         "3",
         "--max-iter",
-        "40",
+        "400",
         "--threshold",
         "0",
     ]);
@@ -256,16 +282,16 @@ fn kill_9_batch_mtgru_sgd() {
         "--lr",
         "0.05",
         "--steps",
-        "100",
+        "1200",
     ]);
 }
 
 /// `--until-plateau` stops the killed and resumed run at the step the
 /// uninterrupted one stopped at, well before `--steps`: the resume takes
 /// the setting from config.toml and the rule's memory from the checkpoint.
-/// A patience of 1000 keeps the run going (it stops at step 1759) for
-/// about 1.3 s even with the learner optimised in the test build, so the
-/// kill lands mid-run.
+/// A patience of 1200 keeps the run going until step 5477, about 2 s with
+/// the learner optimised in the test build, so the kill lands mid-run (a
+/// patience of 1000 stops at step 1759, too soon for that).
 #[test]
 fn kill_9_batch_until_plateau_stops_at_the_same_step() {
     let dir = kill_then_resume(&[
@@ -278,14 +304,14 @@ fn kill_9_batch_until_plateau_stops_at_the_same_step() {
         "--lr",
         "0.01",
         "--steps",
-        "3000",
+        "8000",
         "--until-plateau",
-        "1000",
+        "1200",
     ]);
     let (full, part) = (dir.path().join("full"), dir.path().join("part"));
     let stopped = &metrics(&part)["stopped"];
     assert_eq!(stopped["reason"], "plateau", "{stopped}");
-    assert!(stopped["step"].as_u64().unwrap() < 3000, "{stopped}");
+    assert!(stopped["step"].as_u64().unwrap() < 8000, "{stopped}");
     let plateau = |run: &Path| {
         Checkpoint::load(&run.join("last.safetensors"))
             .unwrap()
@@ -312,6 +338,13 @@ impl XorShift {
 /// A checkpoint after every GD step, so the process spends most of its time
 /// writing one, and kill -9 at random instants: many land inside the
 /// writes. Every resume continues, and the end is the uninterrupted run's.
+///
+/// The kills come within about 2 s (the delays add up to 1.7 s), and the
+/// 3000 steps take longer than that even where a checkpoint costs next to
+/// nothing (3.7 s on tmpfs; about 9 s with a disk's fsync), so all of them
+/// land mid-run. The last resume then finishes at the default checkpoint
+/// interval, which changes no bits: the uninterrupted run takes only its
+/// final checkpoint.
 #[test]
 fn kill_9_at_random_instants_including_checkpoint_writes() {
     let setting = [
@@ -322,9 +355,9 @@ fn kill_9_at_random_instants_including_checkpoint_writes() {
         "--optimizer",
         "adam",
         "--lr",
-        "0.03",
+        "0.01",
         "--steps",
-        "40",
+        "3000",
         "--seed",
         "3",
     ];
@@ -347,7 +380,8 @@ fn kill_9_at_random_instants_including_checkpoint_writes() {
     let mut rng = XorShift(0x9E37_79B9_7F4A_7C15);
     let mut kills = Vec::new();
     let mut finished = false;
-    for _ in 0..12 {
+    const KILLS: usize = 12;
+    for n in 1..=KILLS {
         let delay = 20 + rng.below(300);
         std::thread::sleep(Duration::from_millis(delay));
         let status = kill9(&mut child);
@@ -371,13 +405,14 @@ fn kill_9_at_random_instants_including_checkpoint_writes() {
         let ck = Checkpoint::load(&part.join("last.safetensors")).unwrap();
         let ahead = curve(&part).len() as u64 - ck.state.curve_rows;
         kills.push((delay, ck.state.optimizer.step, temporaries, ahead));
-        let mut resume = vec!["train", "c1.parquet", "--resume", "part"];
-        resume.extend_from_slice(&every);
-        child = spawn(d, &resume);
+        if n < KILLS {
+            let mut resume = vec!["train", "c1.parquet", "--resume", "part"];
+            resume.extend_from_slice(&every);
+            child = spawn(d, &resume);
+        }
     }
     if !finished {
-        let out = child.wait_with_output().unwrap();
-        assert!(out.status.success(), "{}", show(&out));
+        ok(mtdata(&["train", "c1.parquet", "--resume", "part"], d));
     }
     println!(
         "kills (delay ms, checkpoint step, temporary files so far, curve rows ahead): {kills:?}"
@@ -391,6 +426,8 @@ fn kill_9_at_random_instants_including_checkpoint_writes() {
 /// (no `error:` line: nothing failed); the saved run resumes exactly.
 #[test]
 fn ctrl_c_saves_and_exits_130() {
+    const STEPS: u64 = 4000;
+    let steps = STEPS.to_string();
     let setting = [
         "--model",
         "mtrnn",
@@ -401,7 +438,7 @@ fn ctrl_c_saves_and_exits_130() {
         "--lr",
         "0.01",
         "--steps",
-        "300",
+        &steps,
     ];
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
@@ -412,7 +449,7 @@ fn ctrl_c_saves_and_exits_130() {
     );
     let part = d.join("part");
     // The handler is installed before training, so before any checkpoint.
-    wait_for(&part.join("last.safetensors"), &mut child);
+    wait_for_first_checkpoint(&part, &mut child, STEPS);
     let sent = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -429,7 +466,7 @@ fn ctrl_c_saves_and_exits_130() {
     assert!(!stderr.contains("error:"), "{stderr}");
     assert_eq!(metrics(&part)["finished"], false);
     let at = checkpoint_step(&part);
-    assert!(at > 0 && at < 300, "{at}");
+    assert!(at > 0 && at < STEPS, "{at}");
 
     ok(mtdata(&train_args(&setting, &["-o", "full"]), d));
     ok(mtdata(&["train", "c1.parquet", "--resume", "part"], d));
