@@ -27,7 +27,7 @@ use plan::{Plan, plan};
 /// Runs `mtdata ARGS` (this executable), echoing the command; returns its stdout.
 pub(super) fn mtdata(args: &[&str], quiet: bool) -> anyhow::Result<String> {
     let exe = std::env::current_exe().context("cannot find the mtdata executable")?;
-    eprintln!("$ mtdata {}", args.join(" "));
+    eprintln!("$ mtdata {}", shown(args));
     let out = Command::new(exe)
         .args(args)
         .stderr(if quiet {
@@ -41,7 +41,7 @@ pub(super) fn mtdata(args: &[&str], quiet: bool) -> anyhow::Result<String> {
         let stderr = String::from_utf8_lossy(&out.stderr);
         bail!(
             "mtdata {} failed (status {}): {}",
-            args.join(" "),
+            shown(args),
             out.status,
             stderr.trim()
         );
@@ -51,6 +51,20 @@ pub(super) fn mtdata(args: &[&str], quiet: bool) -> anyhow::Result<String> {
         print!("{stdout}");
     }
     Ok(stdout)
+}
+
+/// The command line, with a long list of inputs cut to its ends.
+fn shown(args: &[&str]) -> String {
+    if args.len() <= 12 {
+        return args.join(" ");
+    }
+    let (head, tail) = (&args[..3], &args[args.len() - 3..]);
+    format!(
+        "{} ... ({} more) ... {}",
+        head.join(" "),
+        args.len() - 6,
+        tail.join(" ")
+    )
 }
 
 /// A generated session: its folder, location and repeat (from its name,
