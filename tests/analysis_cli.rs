@@ -475,3 +475,49 @@ fn recognize_reports_command_accuracy_on_a_held_out_split() {
         "{text}"
     );
 }
+
+/// Each way recognition cannot be done as asked is one clear error.
+#[test]
+fn recognize_refuses_what_it_cannot_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(mtdata(&["synth", "case1", "-o", "c1.parquet"], d));
+    small_run(d, "c1.parquet");
+    // Case 1 has no command channels: only the slow state can be fitted.
+    let out = ok(mtdata(
+        &["recognize", "run", "c1.parquet", "--iterations", "3"],
+        d,
+    ));
+    assert!(out.contains("only the slow state is fitted"), "{out}");
+    for method in ["candidates", "nearest", "raw-nearest"] {
+        let err = common::fails(mtdata(
+            &["recognize", "run", "c1.parquet", "--method", method],
+            d,
+        ));
+        assert!(
+            err.contains("no command channels") && err.contains("--method output"),
+            "{err}"
+        );
+    }
+    for flag in ["--prior=-1", "--observed=0", "--lr=0"] {
+        let err = common::fails(mtdata(
+            &["recognize", "run", "c1.parquet", flag, "--iterations", "3"],
+            d,
+        ));
+        assert!(err.contains("observed in (0, 1]"), "{flag}: {err}");
+    }
+    // A run whose training dataset is gone cannot name its training commands.
+    commands_dataset(d);
+    let mut args = vec!["train", "train.parquet", "-o", "cmd"];
+    args.extend_from_slice(&SMALL);
+    ok(mtdata(&args, d));
+    std::fs::rename(d.join("train.parquet"), d.join("moved.parquet")).unwrap();
+    let err = common::fails(mtdata(
+        &["recognize", "cmd", "test.parquet", "--method", "nearest"],
+        d,
+    ));
+    assert!(
+        err.contains("cannot read the run's training dataset"),
+        "{err}"
+    );
+}
