@@ -35,9 +35,13 @@ pub struct Args {
     #[arg(short, long, default_value = "demo-out", value_name = "DIR")]
     output: PathBuf,
     /// Run the paper's Case 2 study instead, on synthetic iCub demonstrations (into
-    /// DIR/case2): synth icub, ingest, train MTRNN and MTGRU (Table IV sizes, Adam, batch
-    /// schedule), evaluate and recognise held-out demonstrations' commands from the first
-    /// half of their motion, a Table V-style table, and plots.
+    /// DIR/case2): synth icub, ingest, train MTRNN and MTGRU (Adam, batch schedule, until
+    /// the loss stops falling), evaluate, and recognise the held-out repeat's commands from
+    /// the first half of their motion by every method beside the raw-motion baseline; the
+    /// same with one location held out; results.json, a Table V-style table, and plots.
+    /// quick: 3 verbs x 3 objects x 2 locations x 4 repeats, F 40, S 6 (a few minutes);
+    /// paper: 9 x 9 x 6 locations x 2 repeats, Table IV sizes (hours; run it again with the
+    /// same arguments to resume).
     #[arg(long)]
     case2: bool,
     /// With --case2: the most batch training steps (quick 4000, paper 5000); training
