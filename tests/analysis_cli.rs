@@ -439,7 +439,24 @@ fn recognize_reports_command_accuracy_on_a_held_out_split() {
         );
     }
     println!("held-out command accuracy {acc}: {out}");
-    // Every method answers every judged sequence, from the same run.
+    // Every method answers every judged sequence, from the same run; with
+    // --candidates vocab, candidates chooses among all 81 commands of Table III.
+    let vocab = ok(mtdata(
+        &[
+            "recognize",
+            "run",
+            "test.parquet",
+            "--json",
+            "--iterations",
+            "20",
+            "--candidates",
+            "vocab",
+        ],
+        d,
+    ));
+    let vocab: serde_json::Value = serde_json::from_str(&vocab).unwrap();
+    assert_eq!(vocab["commands_judged"], 4);
+    assert!(vocab["accuracy"].as_f64().unwrap() >= 0.5, "{vocab}");
     for method in ["candidates", "nearest", "raw-nearest"] {
         let out = ok(mtdata(
             &[

@@ -65,6 +65,12 @@ pub struct Args {
     /// With --case2: seed of the generated set.
     #[arg(long, requires = "case2")]
     seed: Option<u64>,
+    /// With --case2: fast context units (quick 40, paper 450).
+    #[arg(long, value_name = "N", requires = "case2")]
+    fast: Option<usize>,
+    /// With --case2: slow context units (quick 6, paper 8).
+    #[arg(long, value_name = "N", requires = "case2")]
+    slow: Option<usize>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -196,6 +202,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             repeats: args.repeats,
             seed: args.seed,
             steps: args.steps,
+            fast: args.fast,
+            slow: args.slow,
         };
         return super::demo_case2::run(quick, &overrides, &args.output.join("case2"));
     }

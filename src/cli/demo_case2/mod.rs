@@ -55,7 +55,7 @@ pub(super) fn mtdata(args: &[&str], quiet: bool) -> anyhow::Result<String> {
 
 /// The command line, with a long list of inputs cut to its ends.
 fn shown(args: &[&str]) -> String {
-    if args.len() <= 12 {
+    if args.len() <= 24 {
         return args.join(" ");
     }
     let (head, tail) = (&args[..3], &args[args.len() - 3..]);
@@ -214,6 +214,11 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
     if let (Some(o), Some(m)) = (results.as_object_mut(), main_json.as_object()) {
         o.extend(m.clone());
     }
+    // Written now and again at the end, so a long run's first study is not
+    // lost if the second one is stopped.
+    results["heldout_location"] = serde_json::Value::Null;
+    results["wall_s"] = serde_json::json!(started.elapsed().as_secs_f64());
+    write_results(out, &results)?;
     if p.locations > 1 {
         let loc_dir = out.join("heldout_location");
         std::fs::create_dir_all(&loc_dir)?;
@@ -235,10 +240,7 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
         results["heldout_location"] = loc_json;
     }
     results["wall_s"] = serde_json::json!(started.elapsed().as_secs_f64());
-    let text = serde_json::to_string_pretty(&results)?;
-    mtdata_output::write_atomic(&out.join("results.json"), text.as_bytes())?;
-    let md = table::render(&results);
-    mtdata_output::write_atomic(&out.join("table.md"), md.as_bytes())?;
+    let md = write_results(out, &results)?;
     println!("\n{md}");
     println!(
         "wrote {} and {}",
@@ -246,4 +248,13 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
         out.join("table.md").display()
     );
     Ok(())
+}
+
+/// Writes results.json and table.md; returns the table.
+fn write_results(out: &Path, results: &serde_json::Value) -> anyhow::Result<String> {
+    let text = serde_json::to_string_pretty(results)?;
+    mtdata_output::write_atomic(&out.join("results.json"), text.as_bytes())?;
+    let md = table::render(results);
+    mtdata_output::write_atomic(&out.join("table.md"), md.as_bytes())?;
+    Ok(md)
 }

@@ -17,6 +17,10 @@ pub struct Overrides {
     pub seed: Option<u64>,
     /// Most batch steps (training still stops earlier at a plateau).
     pub steps: Option<usize>,
+    /// Fast context units, instead of the budget's.
+    pub fast: Option<usize>,
+    /// Slow context units, instead of the budget's.
+    pub slow: Option<usize>,
 }
 
 /// One budget, after the overrides.
@@ -70,6 +74,14 @@ pub fn plan(quick: bool, o: &Overrides) -> anyhow::Result<Plan> {
         "1",
     ]);
     let mut train: Vec<String> = train.into_iter().map(str::to_owned).collect();
+    // Sizes given on the command line replace the budget's (the preset's for paper).
+    for (flag, value) in [("--fast", o.fast), ("--slow", o.slow)] {
+        let Some(v) = value else { continue };
+        match train.iter().position(|f| f == flag) {
+            Some(i) => train[i + 1] = v.to_string(),
+            None => train.extend([flag.to_owned(), v.to_string()]),
+        }
+    }
     train.extend([
         "--steps".to_owned(),
         o.steps.unwrap_or(steps).to_string(),
