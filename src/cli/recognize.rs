@@ -20,7 +20,9 @@ use super::run_dir::WeightsArg;
 /// Methods (--method):
 ///   candidates   analysis by synthesis (default): for each candidate command, pin the
 ///                command channels to it, fit the slow initial state p to the observed
-///                motion (Adam on p), and score by the remaining error; the best-scoring
+///                motion (Adam on p, from the best of 0 and the learned states of that
+///                command's training sequences, held near its start by --prior), and
+///                score by the remaining motion error; the best-scoring
 ///                candidate is the answer, and its margin to the runner-up
 ///                (1 - RMSE best / RMSE runner-up) a confidence. Candidates are the
 ///                training set's commands, or with --candidates vocab every verb x noun.
