@@ -52,11 +52,12 @@ fn the_quick_case2_demo_leaves_the_table_and_plots() {
             }
         }
     }
-    // 3 x 3 commands x 2 locations: 3 repeats train, the 4th is held out;
-    // the location study holds out location 1 (its 3 training repeats).
-    assert_eq!(r["sequences"]["train"], 54);
-    assert_eq!(r["sequences"]["heldout"], 18);
-    assert_eq!(r["heldout_location"]["sequences"]["train"], 27);
+    // 3 x 3 commands x 3 locations: 3 repeats train, the 4th is held out;
+    // the location study holds out the middle location (its 3 training repeats).
+    assert_eq!(r["sequences"]["train"], 81);
+    assert_eq!(r["sequences"]["heldout"], 27);
+    assert_eq!(r["heldout_location"]["location"], 1);
+    assert_eq!(r["heldout_location"]["sequences"]["train"], 54);
     assert_eq!(r["heldout_location"]["sequences"]["heldout"], 27);
     fraction(&r["models"]["mtrnn"]["recognition_train_observed_fully"]["candidates"]);
     for model in ["mtrnn", "mtgru"] {
@@ -77,7 +78,7 @@ fn the_quick_case2_demo_leaves_the_table_and_plots() {
     }
     // Held-out sessions are the second repeat of each command and location.
     let heldout = mtdata::dataset::Dataset::read(&case2.join("heldout.parquet")).unwrap();
-    assert_eq!(heldout.sequences.len(), 18);
+    assert_eq!(heldout.sequences.len(), 27);
     assert!(heldout.sequences.iter().all(|s| s.id.ends_with("-r3")));
     // Run again: the finished runs are kept, not retrained.
     let again = Command::new(env!("CARGO_BIN_EXE_mtdata"))

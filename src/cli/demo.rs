@@ -39,7 +39,7 @@ pub struct Args {
     /// the loss stops falling), evaluate, and recognise the held-out repeat's commands from
     /// the first half of their motion by every method beside the raw-motion baseline; the
     /// same with one location held out; results.json, a Table V-style table, and plots.
-    /// quick: 3 verbs x 3 objects x 2 locations x 4 repeats, F 40, S 6 (a few minutes);
+    /// quick: 3 verbs x 3 objects x 3 locations x 4 repeats, F 40, S 6 (a few minutes);
     /// paper: 9 x 9 x 6 locations x 2 repeats, Table IV sizes (hours; run it again with the
     /// same arguments to resume).
     #[arg(long)]
@@ -55,7 +55,7 @@ pub struct Args {
     /// With --case2: objects (quick ball,cup,car; paper all).
     #[arg(long, value_name = "LIST", requires = "case2")]
     objects: Option<String>,
-    /// With --case2: table locations (quick 2, paper 6).
+    /// With --case2: table locations (quick 3, paper 6).
     #[arg(long, value_name = "N", requires = "case2")]
     locations: Option<usize>,
     /// With --case2: demonstrations per command and location; the last is held out

@@ -42,11 +42,13 @@ pub struct Plan {
 pub fn plan(quick: bool, o: &Overrides) -> anyhow::Result<Plan> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let (verbs, objects, locations, repeats, steps, mut train) = if quick {
-        // 3 x 3 commands at 2 locations, 4 demonstrations each: 3 to train, 1 held out.
+        // 3 x 3 commands at 3 locations, 4 demonstrations each: 3 to train, 1 held out.
+        // Three locations, so that the held-out location (the middle one) lies between
+        // trained ones: with two, holding one out means the other arm.
         (
             "lift,push,point",
             "ball,cup,car",
-            2,
+            3,
             4,
             4000,
             vec!["--fast", "40", "--slow", "6", "--until-plateau", "300"],
