@@ -297,13 +297,19 @@ impl<T: Float> Network<T> {
         Ok(())
     }
 
+    /// Component `k` of the learned slow initial state of training sequence
+    /// `row` (`slow_init` is column-major `sequences x S`).
+    pub fn slow_init_at(&self, row: usize, k: usize) -> T {
+        let si = &self.layout.tensors[self.layout.tensors.len() - 1];
+        self.params[si.offset + k * si.rows + row]
+    }
+
     /// Copies the slow start (a `slow_init` row, column-major `sequences x S`,
     /// a given state, or 0) into `ws.p`.
     fn gather_slow_init(&self, ws: &mut Workspace<T>, start: SlowStart<'_, T>) {
-        let si = &self.layout.tensors[self.layout.tensors.len() - 1];
         for (k, p) in ws.p.iter_mut().enumerate() {
             *p = match start {
-                SlowStart::Row(r) => self.params[si.offset + k * si.rows + r],
+                SlowStart::Row(r) => self.slow_init_at(r, k),
                 SlowStart::State(v) => v.get(k).copied().unwrap_or_else(T::zero),
                 SlowStart::Zero => T::zero(),
             };

@@ -154,11 +154,23 @@ pub struct Request {
     pub params: RecognizeParams,
 }
 
-/// The run's training set: its sequences in the model's channels and each
-/// one's command.
+/// The run's training set: its sequences in the model's channels, each
+/// one's command, and the command of each of the model's `slow_init` rows.
 struct TrainingSet {
     data: Vec<SequenceData>,
     commands: Vec<Option<Words>>,
+    row_commands: Vec<Option<Words>>,
+}
+
+/// The canonical command recorded for sequence `id` of `dataset`, when it
+/// has one the vocab parses.
+fn recorded(dataset: &Dataset, commands: &Commands, id: &str) -> Option<Words> {
+    dataset
+        .sequences
+        .iter()
+        .find(|s| s.id == id)
+        .and_then(|s| s.command.as_deref())
+        .and_then(|t| commands.canonical(t))
 }
 
 fn training_set(model: &Model, run: &Path, commands: &Commands) -> Result<TrainingSet> {
@@ -176,18 +188,19 @@ fn training_set(model: &Model, run: &Path, commands: &Commands) -> Result<Traini
         ),
     })?;
     let data = train_data_for(&dataset, &source.dataset, &model.channels)?;
-    let command_of = |id: &str| {
-        dataset
-            .sequences
+    let of = |id: &str| {
+        data.sequences
             .iter()
-            .find(|s| s.id == id)
-            .and_then(|s| s.command.as_deref())
-            .and_then(|t| commands.canonical(t))
+            .any(|s| s.id == id)
+            .then(|| recorded(&dataset, commands, id))
+            .flatten()
     };
-    let commands = data.sequences.iter().map(|s| command_of(&s.id)).collect();
+    let row_commands = model.sequences.iter().map(|id| of(id)).collect();
+    let commands = data.sequences.iter().map(|s| of(&s.id)).collect();
     Ok(TrainingSet {
         data: data.sequences,
         commands,
+        row_commands,
     })
 }
 
@@ -225,18 +238,10 @@ pub fn recognise_all(
         hidden: hidden.clone(),
         ..request.params.clone()
     };
-    let recorded_of = |id: &str| {
-        dataset
-            .sequences
-            .iter()
-            .find(|s| s.id == id)
-            .and_then(|s| s.command.as_deref())
-            .and_then(|t| commands?.canonical(t))
-    };
     let blank = |seq: &SequenceData, n_obs: usize| Answer {
         sequence: seq.id.clone(),
         trained: model.sequences.contains(&seq.id),
-        recorded: recorded_of(&seq.id),
+        recorded: commands.and_then(|c| recorded(dataset, c, &seq.id)),
         decoded: None,
         margin: None,
         rmse_observed: None,
@@ -312,15 +317,8 @@ pub fn recognise_all(
         Method::Nearest => {
             let train = train.as_ref().ok_or_else(no_training)?;
             // The command of each slow_init row, as a label for the margin.
-            let labels: Vec<Option<Words>> = model
-                .sequences
-                .iter()
-                .map(|id| {
-                    let i = train.data.iter().position(|s| s.id == *id)?;
-                    train.commands[i].clone()
-                })
-                .collect();
-            let keys = label_keys(&labels);
+            let labels = &train.row_commands;
+            let keys = label_keys(labels);
             let fits: Vec<_> = data
                 .par_iter()
                 .map(|seq| {
@@ -348,17 +346,8 @@ pub fn recognise_all(
             let candidates: Vec<Candidate> = words
                 .iter()
                 .map(|w| {
-                    let starts = model
-                        .sequences
-                        .iter()
-                        .enumerate()
-                        .filter(|(_, id)| {
-                            train
-                                .data
-                                .iter()
-                                .position(|s| s.id == **id)
-                                .is_some_and(|i| train.commands[i].as_ref() == Some(w))
-                        })
+                    let starts = (train.row_commands.iter().enumerate())
+                        .filter(|(_, c)| c.as_ref() == Some(w))
                         .map(|(row, _)| mtdata_learner::recognize::learned_state(model, row))
                         .collect();
                     Ok(Candidate {

@@ -6,7 +6,6 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Context;
 use mtdata_learner::{CurveRow, Model, TrainData, activity};
 use nalgebra::DMatrix;
 use serde_json::{Value, json};
@@ -14,13 +13,13 @@ use serde_json::{Value, json};
 /// A change smaller than this (in activation units) is not a reversal.
 const STILL: f64 = 1e-3;
 
-fn curve(run: &Path) -> anyhow::Result<Vec<CurveRow>> {
+/// A trained run's curve.csv rows (`run_dir::read_curve`), which must exist.
+pub(super) fn curve(run: &Path) -> anyhow::Result<Vec<CurveRow>> {
     let path = run.join("curve.csv");
-    let mut r =
-        csv::Reader::from_path(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    r.deserialize()
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("malformed {}", path.display()))
+    if !path.exists() {
+        anyhow::bail!("cannot read {}: no such file", path.display());
+    }
+    super::run_dir::read_curve(&path)
 }
 
 /// (GD steps so far, mean loss over sequences) at the end of each epoch.

@@ -156,7 +156,7 @@ impl WeightsArg {
 }
 
 /// Reads curve.csv; no file is no rows.
-fn read_curve(path: &Path) -> anyhow::Result<Vec<CurveRow>> {
+pub fn read_curve(path: &Path) -> anyhow::Result<Vec<CurveRow>> {
     if !path.exists() {
         return Ok(Vec::new());
     }

@@ -166,9 +166,8 @@ pub fn observed_frames(observed: f64, t_len: usize) -> usize {
 /// The learned slow initial state p of training sequence `row`.
 pub fn learned_state(model: &Model, row: usize) -> Vec<f64> {
     let net = &model.network;
-    let si = &net.layout().tensors[net.layout().tensors.len() - 1];
     (0..net.spec().sizes.slow)
-        .map(|k| f64::from(net.params()[si.offset + k * si.rows + row]))
+        .map(|k| f64::from(net.slow_init_at(row, k)))
         .collect()
 }
 

@@ -124,15 +124,9 @@ fn pooled(seqs: &Value, key: &str) -> f64 {
 /// and the spread (standard deviation) of log10 loss over the last half of
 /// training.
 fn convergence(run: &Path) -> anyhow::Result<Value> {
-    let mut reader = csv::Reader::from_path(run.join("curve.csv"))
-        .with_context(|| format!("cannot read {}/curve.csv", run.display()))?;
-    let mut loss = Vec::new();
-    let mut at = Vec::new();
-    for row in reader.deserialize::<mtdata_learner::CurveRow>() {
-        let row = row?;
-        loss.push(row.loss);
-        at.push(row.iterations);
-    }
+    let rows = super::super::demo_claims::curve(run)?;
+    let loss: Vec<f64> = rows.iter().map(|r| r.loss).collect();
+    let at: Vec<usize> = rows.iter().map(|r| r.iterations).collect();
     let rises = loss.windows(2).filter(|w| w[1] > w[0]).count();
     let half = &loss[loss.len() / 2..];
     let logs: Vec<f64> = half.iter().map(|l| l.log10()).collect();
