@@ -3,10 +3,10 @@
 
 use nalgebra::DMatrix;
 
-use crate::checkpoint::Model;
 use crate::data::TrainData;
 use crate::error::Result;
 use crate::eval::{check_data, model_input};
+use crate::model::Model;
 
 /// One sequence's context activity, `T` rows: row `k` is the state from
 /// which frame `k` is predicted, so row 0 is the initial state (Cf 0, Cs

@@ -13,9 +13,10 @@ use nalgebra::DMatrix;
 use crate::data::{SequenceData, TrainData};
 use crate::error::Result;
 use crate::layout::Sizes;
-use crate::network::{NetSpec, Network, Workspace};
+use crate::network::{NetSpec, Network};
 use crate::optim::OptimizerState;
 use crate::params::{ModelKind, Schedule, ValidTrainParams};
+use crate::pass::Workspace;
 use crate::preset::Preset;
 use crate::train::Trainer;
 
@@ -32,14 +33,14 @@ pub struct BenchSpec {
     pub warmup: usize,
     /// Sequences per GD step (the batch).
     pub sequences: usize,
-    /// Worker threads of the batch schedule.
+    /// Threads of the trainer (see [`crate::train::Split`] for their use).
     pub threads: usize,
     /// Steps per sequence.
     pub seq_len: usize,
 }
 
 impl BenchSpec {
-    /// The paper's setting: one sequence of 100 steps, one thread.
+    /// The paper's setting: one sequence of 100 steps, on all cores.
     pub fn paper(preset: Preset, model: ModelKind, steps: usize) -> Self {
         Self {
             preset,
@@ -47,7 +48,7 @@ impl BenchSpec {
             steps,
             warmup: (steps / 10).clamp(3, 20),
             sequences: 1,
-            threads: 1,
+            threads: crate::team::Team::all_cores(),
             seq_len: 100,
         }
     }
@@ -73,6 +74,8 @@ pub struct BenchResult {
     pub params: usize,
     /// Wall time of each timed step, ms, in order.
     pub ms: Vec<f64>,
+    /// How the trainer spread the work over the threads.
+    pub split: crate::train::Split,
 }
 
 impl BenchResult {
@@ -145,6 +148,7 @@ pub fn run(spec: &BenchSpec, mut on_step: impl FnMut(usize)) -> Result<BenchResu
         sizes: (s.input, s.fast, s.slow),
         params,
         ms,
+        split: trainer.split(),
     })
 }
 

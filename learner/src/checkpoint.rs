@@ -11,12 +11,12 @@
 //!
 //! Both files also carry `weights` (`best` or `last`) and, once a finite
 //! loss was seen, `best` (JSON `{loss, step, epoch}`, see
-//! [`crate::train::Best`]). `last.safetensors` is a model file of the last
+//! [`crate::state::Best`]). `last.safetensors` is a model file of the last
 //! weights (any model reader takes it) plus the best weights as tensors
 //! named `best.<name>`, Adam's `adam.m` and `adam.v` (flat, layout order),
 //! and metadata `optimizer`, `step`, `position`, `wall_ms` and `curve_rows`,
 //! and, when the run has `until_plateau`, `plateau` (JSON `{loss, step}`,
-//! see [`crate::train::PlateauMark`]).
+//! see [`crate::state::PlateauMark`]).
 //!
 //! Run folders written before `last.safetensors` existed hold the last
 //! weights in `model.safetensors` and the rest in `optimizer.safetensors`
@@ -30,29 +30,15 @@ use safetensors::{Dtype, SafeTensors, tensor::TensorView};
 
 use crate::error::{Error, Result};
 use crate::layout::{Layout, Sizes};
+pub use crate::model::Model;
 use crate::network::{NetSpec, Network};
 use crate::normalize::Normalization;
 use crate::optim::OptimizerState;
 use crate::params::{ModelKind, OptimizerKind};
-use crate::train::{Best, BestMark, PlateauMark, Position, TrainState};
+use crate::state::{Best, BestMark, PlateauMark, Position, TrainState};
 
 /// Value of the `format` metadata key.
 pub const FORMAT: &str = "mtdata-learner/1";
-
-/// A trained network with what it needs to be used on data.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Model {
-    /// Weights and settings.
-    pub network: Network<f32>,
-    /// Mixing ratio it was trained at.
-    pub alpha: f64,
-    /// Channel names, in input order.
-    pub channels: Vec<String>,
-    /// Training sequence ids, in `slow_init` row order.
-    pub sequences: Vec<String>,
-    /// Data units to model units.
-    pub normalization: Normalization,
-}
 
 fn f32_bytes(v: impl Iterator<Item = f32>) -> Vec<u8> {
     v.flat_map(f32::to_le_bytes).collect()

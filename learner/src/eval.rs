@@ -4,9 +4,9 @@
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use crate::checkpoint::Model;
 use crate::data::TrainData;
 use crate::error::{Error, Result};
+use crate::model::Model;
 
 /// One sequence's result.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -3,10 +3,10 @@
 
 use nalgebra::DMatrix;
 
-use crate::checkpoint::Model;
 use crate::error::{Error, Result};
 use crate::eval::model_input;
 use crate::masks::{Feed, Masks, SlowStart};
+use crate::model::Model;
 
 /// What to generate.
 #[derive(Debug, Clone, PartialEq)]

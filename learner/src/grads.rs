@@ -9,6 +9,9 @@
 use crate::float::Float;
 use crate::kernels::{add_col_sums, grad_gemm};
 use crate::network::Network;
+use crate::team::Team;
+
+use std::sync::{Mutex, PoisonError};
 
 /// `dW (rows x cols) += A B^T` over `n` steps (`A`: rows x n, `B`: cols x
 /// n), or `db += row sums of A` when `b` is `None`.
@@ -42,15 +45,16 @@ impl<'a, T> Job<'a, T> {
     }
 }
 
-/// Runs `jobs` on up to `scratch.len()` threads (one scratch buffer of
-/// `max(D, S) x max(F, D, S)` each), the largest first, each to the thread
-/// with the least work so far.
+/// Runs `jobs` on the team's workers (one scratch buffer of `max(D, S) x
+/// max(F, D, S)` each in `scratch`, as many as workers), the largest first,
+/// each to the worker with the least work so far.
 pub(crate) fn run<T: Float>(
     net: &Network<T>,
     grad: &mut [T],
     mut jobs: Vec<Job<'_, T>>,
     n: usize,
     scratch: &mut [Vec<T>],
+    team: &Team,
 ) {
     // Every tensor's slice of the gradient, by tensor index.
     let tensors = &net.layout().tensors;
@@ -68,14 +72,14 @@ pub(crate) fn run<T: Float>(
         at = t.offset + t.len();
     }
     jobs.sort_by_key(|j| std::cmp::Reverse(j.cost()));
-    let threads = scratch.len().max(1);
-    let mut lanes: Vec<Vec<(Job<'_, T>, &mut [T])>> = (0..threads).map(|_| Vec::new()).collect();
-    let mut load = vec![0usize; threads];
+    let workers = scratch.len().clamp(1, team.threads());
+    let mut lanes: Vec<Vec<(Job<'_, T>, &mut [T])>> = (0..workers).map(|_| Vec::new()).collect();
+    let mut load = vec![0usize; workers];
     for job in jobs {
         let Some(dw) = slices[job.tensor].take() else {
             continue;
         };
-        let k = (0..threads).min_by_key(|&k| load[k]).unwrap_or(0);
+        let k = (0..workers).min_by_key(|&k| load[k]).unwrap_or(0);
         load[k] += job.cost();
         lanes[k].push((job, dw));
     }
@@ -87,18 +91,21 @@ pub(crate) fn run<T: Float>(
             }
         }
     };
-    let mut lanes = lanes.into_iter();
-    let (first, others) = scratch.split_at_mut(1);
-    let mine = lanes.next().unwrap_or_default();
-    if others.is_empty() {
-        work(mine, &mut first[0]);
+    if workers == 1 {
+        let lane = lanes.pop().unwrap_or_default();
+        work(lane, &mut scratch[0]);
         return;
     }
-    std::thread::scope(|scope| {
-        for (lane, s) in lanes.zip(others.iter_mut()) {
-            let work = &work;
-            scope.spawn(move || work(lane, s));
+    let lanes: Vec<Mutex<(Vec<_>, &mut Vec<T>)>> = lanes
+        .into_iter()
+        .zip(scratch.iter_mut())
+        .map(Mutex::new)
+        .collect();
+    team.broadcast(|k| {
+        if let Some(cell) = lanes.get(k) {
+            let mut cell = cell.lock().unwrap_or_else(PoisonError::into_inner);
+            let (lane, scratch) = &mut *cell;
+            work(std::mem::take(lane), scratch);
         }
-        work(mine, &mut first[0]);
     });
 }

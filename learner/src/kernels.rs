@@ -156,10 +156,3 @@ pub(crate) fn col<T>(buf: &[T], rows: usize, k: usize) -> &[T] {
 pub(crate) fn col_mut<T>(buf: &mut [T], rows: usize, k: usize) -> &mut [T] {
     &mut buf[k * rows..(k + 1) * rows]
 }
-
-/// Column `k` (read) and column `k + 1` (write) of one buffer.
-#[inline]
-pub(crate) fn col_pair<T>(buf: &mut [T], rows: usize, k: usize) -> (&[T], &mut [T]) {
-    let (a, b) = buf.split_at_mut((k + 1) * rows);
-    (&a[k * rows..], &mut b[..rows])
-}

@@ -49,16 +49,13 @@ mod grads;
 mod kernels;
 pub mod layout;
 pub mod masks;
-mod mtgru;
-mod mtgru_par;
-mod mtrnn;
-mod mtrnn_par;
 pub mod network;
 pub mod normalize;
-mod par;
 pub mod params;
+pub mod pass;
 pub mod preset;
 mod simd;
+pub mod team;
 
 pub use case1::case1;
 pub use data::{SequenceData, TrainData};
@@ -66,25 +63,30 @@ pub use error::{Error, Result};
 pub use float::Float;
 pub use layout::{Layout, Sizes, TensorSpec};
 pub use masks::{Feed, Masks, SlowStart};
-pub use network::{NetSpec, Network, Workspace};
+pub use network::{NetSpec, Network};
 pub use normalize::{ChannelNorm, Normalization};
 pub use params::{
     ModelKind, NormalizeMode, OptimizerKind, PLATEAU_FALL, Schedule, TrainOverlay, TrainParams,
     ValidTrainParams,
 };
+pub use pass::Workspace;
 pub use preset::Preset;
+pub use team::Team;
 pub mod checkpoint;
 pub mod eval;
 pub mod generate;
+pub mod model;
 pub mod optim;
 pub mod pca;
 pub mod recognize;
+pub mod state;
 pub mod train;
 
 pub use activity::{SequenceActivity, activity};
-pub use checkpoint::{Checkpoint, Model};
+pub use checkpoint::Checkpoint;
 pub use eval::{SequenceEval, evaluate};
 pub use generate::{GenerateRequest, generate};
+pub use model::Model;
 pub use optim::OptimizerState;
 pub use pca::Pca;
 pub use recognize::{
@@ -92,6 +94,6 @@ pub use recognize::{
     recognize_candidates, recognize_nearest,
 };
 pub use train::{
-    Best, BestMark, CurveRow, PlateauMark, Position, Progress, StopReason, TrainReport, TrainState,
-    Trainer,
+    Best, BestMark, CurveRow, PlateauMark, Position, Progress, ROWS_FROM_FAST, Split, StopReason,
+    TrainReport, TrainState, Trainer,
 };

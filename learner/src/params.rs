@@ -121,7 +121,7 @@ pub struct TrainParams {
     /// steps; `steps` stays the cap. `None` runs all `steps`. Algorithm 1
     /// rejects it: it already ends each sequence at `threshold` or
     /// `max_iter`, and it scores all sequences only once an epoch. See
-    /// [`crate::train::PlateauMark`] for the rule.
+    /// `PlateauMark` (in `state.rs`) for the rule.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub until_plateau: Option<usize>,
 }

@@ -25,14 +25,18 @@ use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::checkpoint::{Checkpoint, Model};
+use crate::checkpoint::Checkpoint;
 use crate::data::TrainData;
 use crate::error::{Error, Result};
 use crate::layout::Sizes;
-use crate::network::{NetSpec, Network, Workspace};
+use crate::model::Model;
+use crate::network::{NetSpec, Network};
 use crate::normalize::Normalization;
 use crate::optim::OptimizerState;
-use crate::params::{PLATEAU_FALL, Schedule, ValidTrainParams};
+use crate::params::{Schedule, ValidTrainParams};
+use crate::pass::Workspace;
+pub use crate::state::{Best, BestMark, PlateauMark, Position, TrainState};
+use crate::team::Team;
 
 /// Reported to the callback after every parameter update, and (Algorithm
 /// 1) at every epoch end, after the epoch's best-weights check.
@@ -76,91 +80,6 @@ pub struct CurveRow {
     pub wall_ms: f64,
 }
 
-/// Where training is, so that a resumed run continues exactly.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Position {
-    /// Current epoch (Algorithm 1).
-    pub epoch: usize,
-    /// Current sequence index (Algorithm 1).
-    pub sequence: usize,
-    /// GD steps already taken on the current sequence this epoch.
-    pub iteration: usize,
-    /// Batch steps done (batch schedule).
-    pub batch_step: usize,
-}
-
-/// The best weights so far (see the module docs for "best").
-#[derive(Debug, Clone, PartialEq)]
-pub struct Best {
-    /// Their training loss (mean squared error, model units).
-    pub loss: f64,
-    /// Updates that had been applied to reach them.
-    pub step: u64,
-    /// Algorithm 1: epochs completed when they were scored (0: the initial
-    /// weights). `None` for the batch schedule, or for weights scored
-    /// mid-epoch (when a run from before best-keeping was resumed).
-    pub epoch: Option<usize>,
-    /// The weights, flat in layout order (as [`Network::params`]).
-    pub params: Vec<f32>,
-}
-
-/// [`Best`] without its weights: what a checkpoint's metadata records.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct BestMark {
-    /// See [`Best::loss`].
-    pub loss: f64,
-    /// See [`Best::step`].
-    pub step: u64,
-    /// See [`Best::epoch`].
-    pub epoch: Option<usize>,
-}
-
-impl Best {
-    /// Its loss and where it was reached.
-    pub fn mark(&self) -> BestMark {
-        BestMark {
-            loss: self.loss,
-            step: self.step,
-            epoch: self.epoch,
-        }
-    }
-}
-
-/// What `until_plateau` remembers: the last step whose loss counted as
-/// progress.
-///
-/// The rule (PyTorch's `ReduceLROnPlateau` with `threshold_mode = "rel"`,
-/// counted in batch steps): a step's loss counts when it is finite and
-/// below `(1 - PLATEAU_FALL)` times the loss of the last step that counted
-/// (any finite loss counts when none has). Training stops once `N` steps in
-/// a row did not count. The loss that counted is always the lowest so far,
-/// so at the stop the best loss is within [`PLATEAU_FALL`] of what it was
-/// `N` steps before.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PlateauMark {
-    /// The loss of the last step that counted; `None` before a finite one.
-    pub loss: Option<f64>,
-    /// Batch steps done when it counted (or when the rule started: at the
-    /// start of training, or where a run resumed that gained the setting).
-    pub step: usize,
-}
-
-impl PlateauMark {
-    /// Notes the loss of the step that brought the count to `step`.
-    fn note(&mut self, loss: f64, step: usize) {
-        let counts = loss.is_finite() && self.loss.is_none_or(|l| loss < l * (1.0 - PLATEAU_FALL));
-        if counts {
-            self.loss = Some(loss);
-            self.step = step;
-        }
-    }
-
-    /// True once `patience` steps after the mark have been done.
-    fn reached(&self, step: usize, patience: usize) -> bool {
-        step.saturating_sub(self.step) >= patience
-    }
-}
-
 /// Why [`Trainer::run`] returned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -187,27 +106,6 @@ impl StopReason {
     }
 }
 
-/// Optimiser state, position and best weights: with the model, all
-/// `--resume` needs. No random numbers are drawn after initialisation, so
-/// there is no RNG state.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TrainState {
-    /// Optimiser moments and counter.
-    pub optimizer: OptimizerState,
-    /// Schedule position.
-    pub position: Position,
-    /// Wall-clock ms spent so far.
-    pub wall_ms: f64,
-    /// The best weights so far; `None` before any finite loss was seen.
-    pub best: Option<Best>,
-    /// Curve rows produced so far, over resumes: a resumed run drops rows
-    /// of `curve.csv` past this many, written after its checkpoint.
-    pub curve_rows: u64,
-    /// The `until_plateau` rule's memory; `None` when the setting is off
-    /// (or before the batch schedule first ran with it).
-    pub plateau: Option<PlateauMark>,
-}
-
 /// What [`Trainer::run`] did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrainReport {
@@ -217,6 +115,36 @@ pub struct TrainReport {
     pub finished: bool,
     /// Why it returned: `Interrupted` exactly when `finished` is false.
     pub stopped: StopReason,
+}
+
+/// Fast layers at least this wide split one sequence's rows over the
+/// threads when there are not several sequences to spread instead: at
+/// F = 450 the split halves each core's share of the weights; at F = 100
+/// the two meetings per step cost more than they save.
+pub const ROWS_FROM_FAST: usize = 256;
+
+/// How a trainer uses its threads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Split {
+    /// One thread does everything.
+    One,
+    /// The batch schedule's sequences, this many at a time, one per thread
+    /// (each sequence's passes on one thread). Results do not depend on
+    /// the thread count.
+    Sequences(usize),
+    /// The fast-layer rows of one sequence over this many threads, which
+    /// meet twice per step; results differ from one thread's by rounding.
+    Rows(usize),
+}
+
+impl std::fmt::Display for Split {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Split::One => write!(f, "one thread"),
+            Split::Sequences(n) => write!(f, "sequences over {n} threads"),
+            Split::Rows(n) => write!(f, "rows of one sequence over {n} threads"),
+        }
+    }
 }
 
 /// One batch worker's buffers.
@@ -237,7 +165,8 @@ pub struct Trainer {
     seqs: Vec<DMatrix<f32>>,
     workers: Vec<Worker>,
     grad: Vec<f32>,
-    pool: Option<rayon::ThreadPool>,
+    team: Team,
+    split: Split,
 }
 
 impl Trainer {
@@ -369,36 +298,26 @@ impl Trainer {
             Schedule::Algorithm1 => 1,
             Schedule::Batch => params.threads.min(seqs.len()).max(1),
         };
-        // Threads left over by the schedule go inside each sequence's passes
-        // (see `Workspace::with_threads`), where the fast layer
-        // is wide enough to pay for two meetings per step: at F = 100 they
-        // cost more than they save, at F = 450 they halve each core's
-        // share of the weights.
-        let intra = if model.network.spec().sizes.fast >= 256 {
-            (params.threads / n_workers).max(1)
+        // One team for the whole run, made here once.
+        let team = Team::new(params.threads.max(1))?;
+        let spec = *model.network.spec();
+        let split = if n_workers > 1 {
+            Split::Sequences(n_workers)
+        } else if spec.sizes.fast >= ROWS_FROM_FAST && team.threads() > 1 {
+            Split::Rows(team.threads())
         } else {
-            1
+            Split::One
         };
         let workers = (0..n_workers)
             .map(|_| Worker {
-                ws: model.network.workspace_threads(max_len, intra),
+                ws: match split {
+                    Split::Rows(_) => model.network.workspace_team(max_len, &team),
+                    _ => model.network.workspace(max_len),
+                },
                 grad: vec![0.0; len],
                 loss: 0.0,
             })
             .collect();
-        let pool = if n_workers > 1 {
-            Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n_workers)
-                    .build()
-                    .map_err(|e| Error::ThreadPool {
-                        threads: n_workers,
-                        message: e.to_string(),
-                    })?,
-            )
-        } else {
-            None
-        };
         Ok(Self {
             params,
             net: model.network,
@@ -409,8 +328,14 @@ impl Trainer {
             seqs,
             workers,
             grad: vec![0.0; len],
-            pool,
+            team,
+            split,
         })
+    }
+
+    /// How the run spreads over its threads.
+    pub fn split(&self) -> Split {
+        self.split
     }
 
     /// The network being trained.
@@ -642,19 +567,20 @@ impl Trainer {
                 Ok(())
             };
             let workers = &mut self.workers[..chunk.len()];
-            match &self.pool {
-                Some(pool) => pool.install(|| {
+            if workers.len() > 1 {
+                self.team.install(|| {
                     workers
                         .par_iter_mut()
                         .zip(chunk.par_iter())
                         .enumerate()
                         .try_for_each(job)
-                })?,
-                None => workers
+                })?;
+            } else {
+                workers
                     .iter_mut()
                     .zip(chunk.iter())
                     .enumerate()
-                    .try_for_each(job)?,
+                    .try_for_each(job)?;
             }
             for w in &mut self.workers[..chunk.len()] {
                 total += f64::from(w.loss);

@@ -264,8 +264,8 @@ fn threaded_gradient_matches_finite_differences() {
     }
 }
 
-/// The passes split over 2 and 3 threads (`Workspace::with_threads`) give
-/// one thread's loss, predictions, states and gradient up to rounding,
+/// The passes split over 2 and 3 threads (`Network::workspace_threads`)
+/// give one thread's loss, predictions, states and gradient to 1e-13,
 /// under masks and from a given slow state too.
 #[test]
 fn threaded_passes_match_one_thread() {
@@ -314,15 +314,15 @@ fn threaded_matches_one_thread(kind: ModelKind) {
                 assert!((a - b).abs() < 1e-13);
             }
         }
+        // The bound: every gradient entry within 1e-13 of one
+        // thread's (the entries here are below 10 in size).
         let worst = g
             .iter()
             .zip(&g1)
-            .map(|(a, b)| (a - b).abs() / (a.abs() + b.abs()).max(1e-8))
+            .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
-        assert!(
-            worst < 1e-10,
-            "{threads} threads: gradient rel diff {worst:e}"
-        );
+        assert!(worst < 1e-13, "{threads} threads: gradient diff {worst:e}");
+        assert!(g.iter().any(|&v| v.abs() > 1e-3), "a gradient to compare");
         // Masks (a hidden channel, closed loop from step 6) and a given state.
         let masks = Masks::uniform(5, 0.5)
             .with(&[2], Feed::Hidden)
@@ -338,7 +338,7 @@ fn threaded_matches_one_thread(kind: ModelKind) {
         net.backward_masked(&mut one, &x, None).unwrap();
         assert!((la - lb).abs() < 1e-13);
         for (a, b) in ws.slow_start_grad().iter().zip(one.slow_start_grad()) {
-            assert!((a - b).abs() < 1e-12 * (a.abs() + 1.0), "dp {a} vs {b}");
+            assert!((a - b).abs() < 1e-13, "dp {a} vs {b}");
         }
     }
 }

@@ -12,8 +12,8 @@ use mtdata::dataset::Dataset;
 use mtdata::learn::{select_channels, train_data, train_data_for};
 use mtdata_learner::checkpoint::write_atomic;
 use mtdata_learner::{
-    ModelKind, NormalizeMode, OptimizerKind, PLATEAU_FALL, Schedule, StopReason, TrainOverlay,
-    TrainParams, TrainState, Trainer,
+    ModelKind, NormalizeMode, OptimizerKind, PLATEAU_FALL, Schedule, StopReason, Team,
+    TrainOverlay, TrainParams, TrainState, Trainer,
 };
 
 use super::model_args::{ModelArg, PresetArg};
@@ -145,9 +145,11 @@ struct Flags {
     /// Seed of the weight initialisation.
     #[arg(long)]
     seed: Option<u64>,
-    /// Threads: one sequence each in the batch schedule (results do not
-    /// depend on it); the rest split an MTGRU's fast layer when F >= 256
-    /// (Case 2), which changes results by float rounding only.
+    /// Threads [default: all cores]. With several sequences the batch
+    /// schedule gives each thread a sequence (results do not depend on the
+    /// count); with one sequence, or Algorithm 1, a fast layer of F >= 256
+    /// (Case 2) is split by rows over them, which changes results by float
+    /// rounding only. The split is printed at the start.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Which channels are rescaled into [-0.9, 0.9]: auto (those outside [-1, 1]), always, never.
@@ -232,6 +234,8 @@ fn resolve(args: &Args) -> anyhow::Result<TrainParams> {
         .or(config.as_ref().and_then(|c| c.model))
         .unwrap_or(ModelKind::Mtrnn);
     let mut params = preset.params(model);
+    // All cores unless the config or --threads says otherwise.
+    params.threads = Team::all_cores();
     if let Some(config) = &config {
         params.apply(config);
     }
@@ -307,6 +311,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         });
     }
+    eprintln!("threads: {}", trainer.split());
     let bar = progress_bar(&params, dataset.sequences.len());
     let n_seq = dataset.sequences.len();
     let mut saved = Instant::now();

@@ -19,10 +19,10 @@ use serde::Serialize;
 
 use super::fit::best_start;
 use super::{Observed, RecognizeParams, observe};
-use crate::checkpoint::Model;
 use crate::data::SequenceData;
 use crate::error::{Error, Result};
 use crate::masks::{Feed, Masks};
+use crate::model::Model;
 
 /// Candidates that get the whole iteration budget.
 pub const FINALISTS: usize = 3;

@@ -6,7 +6,8 @@ use nalgebra::DMatrix;
 
 use crate::error::Result;
 use crate::masks::{Masks, SlowStart};
-use crate::network::{Network, Workspace};
+use crate::network::Network;
+use crate::pass::Workspace;
 
 /// Adam's moment decays and epsilon (the usual defaults), in f64: p is tiny.
 const B1: f64 = 0.9;

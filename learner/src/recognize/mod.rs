@@ -25,12 +25,12 @@
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use crate::checkpoint::Model;
 use crate::data::SequenceData;
 use crate::error::{Error, Result};
 use crate::eval::model_input;
 use crate::masks::{Feed, Masks, SlowStart};
-use crate::network::Workspace;
+use crate::model::Model;
+use crate::pass::Workspace;
 
 mod candidates;
 mod fit;

@@ -5,6 +5,7 @@ use std::io::Write;
 use std::process::Command;
 
 use anyhow::{Context, bail};
+use mtdata_learner::Team;
 use mtdata_learner::bench::{BenchResult, BenchSpec};
 
 use crate::cli::model_args::{ModelArg, PresetArg};
@@ -24,11 +25,12 @@ pub struct TrainArgs {
     /// Timed GD steps (after a warm-up of a tenth of them, 3 to 20).
     #[arg(long, value_name = "N")]
     steps: Option<usize>,
-    /// Threads. With one sequence, Case 2 (F = 450) splits its fast layer
-    /// over them (Case 1 stays on one thread); with several sequences, the
-    /// batch schedule gives each thread a sequence.
-    #[arg(long, default_value_t = 1, value_name = "N")]
-    threads: usize,
+    /// Threads [default: all cores]. With one sequence, Case 2 (F = 450)
+    /// splits its fast layer's rows over them (Case 1 stays on one thread);
+    /// with several sequences, the batch schedule gives each thread a
+    /// sequence. The split is printed.
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
     /// Sequences per GD step: 1 is the paper's "Time per GD"; more times one
     /// data-parallel batch step over that many sequences.
     #[arg(long, default_value_t = 1, value_name = "N")]
@@ -126,6 +128,7 @@ pub fn to_json(
         "case": case.as_str(),
         "model": r.spec.model.as_str(),
         "threads": r.spec.threads,
+        "split": r.split.to_string(),
         "sequences": r.spec.sequences,
         "steps": r.spec.steps,
         "warmup": r.spec.warmup,
@@ -143,7 +146,8 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let steps = args
         .steps
         .unwrap_or_else(|| default_steps(args.case, args.model));
-    let r = time_case(args.case, args.model, steps, args.threads, args.sequences)?;
+    let threads = args.threads.unwrap_or_else(Team::all_cores);
+    let r = time_case(args.case, args.model, steps, threads, args.sequences)?;
     let jax = if args.compare {
         Some(time_jax(
             &args.python,
@@ -162,13 +166,14 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let (d, f, s) = r.sizes;
     writeln!(
         out,
-        "{} {}: D {d}, F {f}, S {s}, T {}, {} parameters; {} sequence(s) per GD step on {} thread(s), SGD",
+        "{} {}: D {d}, F {f}, S {s}, T {}, {} parameters; {} sequence(s) per GD step on {} thread(s) ({}), SGD",
         args.case.as_str(),
         r.spec.model.as_str(),
         r.spec.seq_len,
         r.params,
         r.spec.sequences,
-        r.spec.threads
+        r.spec.threads,
+        r.split
     )?;
     writeln!(
         out,

@@ -1,0 +1,311 @@
+//! MTGRU forward and backward passes (MODEL.md, Eqs. 5-8) of one worker.
+//!
+//! Each context layer is a GRU cell G(input, h) with the paper's update-gate
+//! convention `G = (1 - z) h + z c`, mixed with the previous state by the
+//! time constant: `h_t = (1/tau) G + (1 - 1/tau) h_{t-1}`. The fast cell's
+//! input is `[x~_t ; h^s_{t-1}]`, the slow cell's is `h^f_{t-1}`; both read
+//! only the previous step (synchronous update). Gate tensors are separate
+//! per source (`from_input`, `from_slow`, `from_fast`), so the candidate's
+//! recurrent weight multiplies `r * h`, which the forward pass stores for the
+//! weight-gradient GEMM.
+//!
+//! Backward, per step and cell with `gG = (1/tau) dL/dh_t`:
+//! `dh_{t-1} += (1 - 1/tau) dL/dh_t + gG (1 - z)`,
+//! `a_z = gG (c - h) z (1 - z)`, `a_c = gG z (1 - c^2)`,
+//! `g_rh = U_c^T a_c`, `dh_{t-1} += g_rh r`, `a_r = g_rh h r (1 - r)`,
+//! then every `a` flows back through its gate's weights to its sources.
+//!
+//! A worker computes its own fast rows; the slow cell and the output, every
+//! worker alike. Two meetings per step each way: `r * h^f` and the new h^f
+//! (forward), `U_c^T a_c` and the sums `W^T a` (backward). Fewer cannot
+//! be: the candidate needs every row of `r * h^f`, and the next step every
+//! row of h^f.
+
+use super::common::output;
+use super::exchange::{Exchange, Solo};
+use super::{Bwd, Fwd, Lane, Sweep, Worker, pre_rows};
+use crate::float::Float;
+use crate::grads::Job;
+use crate::kernels::{col, col_mut, gemv, gemv_t, gemv_t_rows};
+use crate::layout::Sizes;
+use crate::layout::mtgru_ix::*;
+use crate::network::Network;
+
+/// Gate indices: reset, update, candidate (and r * h in the slow gates).
+const R: usize = 0;
+const Z: usize = 1;
+const C: usize = 2;
+const RH: usize = 3;
+
+pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
+    let (inp, lane, ex, mut out) = w.parts();
+    let net = inp.net;
+    let (f, s) = (inp.dims.f, inp.dims.s);
+    let (kf, lf, ks, ls) = inp.dims.leaks();
+    let rows = ex.rows();
+    let (r0, m) = (rows.start, rows.len());
+    lane.start(inp.p, &mut out);
+    let Lane {
+        gate_f,
+        h_f,
+        h_f_new,
+        rh_f,
+        h_s,
+        h_s_new,
+        gate_s,
+        x_mix,
+        y,
+        ..
+    } = lane;
+    let b_y = net.tensor(OUTPUT_BIAS);
+    let mut se = T::zero();
+    for t in 0..inp.n {
+        inp.mix.input(x_mix, y, inp.x, t);
+        // Own rows of the fast reset and update gates, then of r * h.
+        for g in [R, Z] {
+            let a = col_mut(&mut gate_f[g], m, t);
+            pre_rows(
+                a,
+                net.tensor(fast_bias(g)),
+                fast_terms(net, g, x_mix, h_s, h_f),
+                f,
+                r0,
+            );
+            T::sigmoid_all(a);
+        }
+        let r = col(&gate_f[R], m, t);
+        for ((o, &r), &h) in rh_f[rows.clone()].iter_mut().zip(r).zip(&h_f[rows.clone()]) {
+            *o = r * h;
+        }
+        ex.share(rh_f);
+        // Own rows of the candidate and of the new fast state.
+        let [_, z_f, c_f] = &mut *gate_f;
+        let c = col_mut(c_f, m, t);
+        pre_rows(
+            c,
+            net.tensor(fast_bias(C)),
+            fast_terms(net, C, x_mix, h_s, rh_f),
+            f,
+            r0,
+        );
+        T::tanh_all(c);
+        let (z, c) = (col(z_f, m, t), col(c_f, m, t));
+        mix_state(&mut h_f_new[rows.clone()], &h_f[rows.clone()], z, c, kf, lf);
+        // The slow cell.
+        for g in [R, Z] {
+            let a = &mut gate_s[g];
+            a.copy_from_slice(net.tensor(slow_bias(g)));
+            gemv_t(a, &inp.wt_sf[g], h_f);
+            gemv(a, net.tensor(slow_from_slow(g)), h_s);
+            T::sigmoid_all(a);
+        }
+        let [r_s, z_s, c_s, rh_s] = &mut *gate_s;
+        for ((o, &r), &h) in rh_s.iter_mut().zip(r_s.iter()).zip(h_s.iter()) {
+            *o = r * h;
+        }
+        c_s.copy_from_slice(net.tensor(slow_bias(C)));
+        gemv_t(c_s, &inp.wt_sf[C], h_f);
+        gemv(c_s, net.tensor(slow_from_slow(C)), rh_s);
+        T::tanh_all(c_s);
+        mix_state(h_s_new, h_s, z_s, c_s, ks, ls);
+        ex.share(h_f_new);
+        std::mem::swap(h_f, h_f_new);
+        std::mem::swap(h_s, h_s_new);
+        output(y, inp.wt_out, b_y, h_f);
+        if let Some(o) = &mut out {
+            col_mut(o.rh, f, t).copy_from_slice(rh_f);
+            for (g, v) in gate_s.iter().enumerate() {
+                col_mut(&mut o.gs[g], s, t).copy_from_slice(v);
+            }
+            se += o.step(inp, t, [x_mix, h_f, h_s, y]);
+        }
+    }
+    se
+}
+
+/// The fast gate g's sources in order: x~, h^s, and h^f (r * h^f for the
+/// candidate).
+#[inline]
+fn fast_terms<'a, T: Float>(
+    net: &'a Network<T>,
+    g: usize,
+    x: &'a [T],
+    h_s: &'a [T],
+    h_f: &'a [T],
+) -> [(&'a [T], &'a [T]); 3] {
+    [
+        (net.tensor(fast_from_input(g)), x),
+        (net.tensor(fast_from_slow(g)), h_s),
+        (net.tensor(fast_from_fast(g)), h_f),
+    ]
+}
+
+/// `h_t = k ((1 - z) h_{t-1} + z c) + l h_{t-1}`.
+#[inline]
+fn mix_state<T: Float>(h1: &mut [T], h0: &[T], z: &[T], c: &[T], k: T, l: T) {
+    let one = T::one();
+    for i in 0..h1.len() {
+        h1[i] = k * ((one - z[i]) * h0[i] + z[i] * c[i]) + l * h0[i];
+    }
+}
+
+/// One cell's gate gradients at one step, for the rows `ex` owns (`gh`,
+/// `h0`, the gates and `a` hold those rows): writes `a_r, a_z, a_c` and adds
+/// the direct and reset-path gradient on `h_{t-1}` to `rec_h`. `U_c^T a_c`
+/// is summed over the rows of every worker into `grh` (all `ld` rows).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn cell_backward<T: Float, E: Exchange<T>>(
+    ex: &mut E,
+    gh: &[T],
+    h0: &[T],
+    [r, z, c]: [&[T]; 3],
+    [ar, az, ac]: [&mut [T]; 3],
+    (u_c, ld): (&[T], usize),
+    grh: &mut [T],
+    rec_h: &mut [T],
+    (k, l): (T, T),
+) {
+    let one = T::one();
+    let rows = ex.rows();
+    for i in 0..gh.len() {
+        let g = k * gh[i];
+        rec_h[i] += l * gh[i] + g * (one - z[i]);
+        az[i] = g * (c[i] - h0[i]) * z[i] * (one - z[i]);
+        ac[i] = g * z[i] * (one - c[i] * c[i]);
+    }
+    grh.fill(T::zero());
+    let ac: &[T] = ac;
+    ex.sum(grh, std::slice::from_ref(&rows), |buf| {
+        gemv_t_rows(buf, u_c, ld, rows.start, ac);
+    });
+    let grh = &grh[rows];
+    for i in 0..gh.len() {
+        rec_h[i] += grh[i] * r[i];
+        ar[i] = grh[i] * h0[i] * r[i] * (one - r[i]);
+    }
+}
+
+pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
+    let (inp, lane, ex, mut out) = w.parts();
+    let net = inp.net;
+    let (d, f, s) = inp.dims.sizes();
+    let (kf, lf, ks, ls) = inp.dims.leaks();
+    let rows = ex.rows();
+    let (r0, m) = (rows.start, rows.len());
+    let lead = ex.lead();
+    let Lane {
+        gate_f,
+        a_f,
+        grh_f,
+        rec_f,
+        cur_f,
+        rec_s,
+        grh_s,
+        a_s,
+        g_out,
+        acc,
+        ..
+    } = lane;
+    // The sums of the sweep live in `acc`: the gradient on x~_{t+1}, then
+    // the gradients on h^s_{t-1} and h^f_{t-1} being formed.
+    let own = d + s + rows.start..d + s + rows.end;
+    let keep = [0..d, d..d + s, own.clone()];
+    for v in [&mut *acc, &mut *rec_f, &mut *rec_s] {
+        v.fill(T::zero());
+    }
+    for t in (0..inp.n).rev() {
+        inp.output_back(t, &acc[..d], g_out, rec_f, cur_f, r0);
+        acc.fill(T::zero());
+        {
+            let (head, new_f) = acc.split_at_mut(d + s);
+            let new_s = &mut head[d..];
+            let new_f = &mut new_f[rows.clone()];
+            let [ar, az, ac] = a_f;
+            let gates = [R, Z, C].map(|g| col(&gate_f[g], m, t));
+            cell_backward(
+                ex,
+                cur_f,
+                &col(inp.hf, f, t)[rows.clone()],
+                gates,
+                [col_mut(ar, m, t), col_mut(az, m, t), col_mut(ac, m, t)],
+                (net.tensor(fast_from_fast(C)), f),
+                grh_f,
+                new_f,
+                (kf, lf),
+            );
+            let gates = [R, Z, C].map(|g| col(&inp.gs[g], s, t));
+            let [ar, az, ac] = &mut *a_s;
+            cell_backward(
+                &mut Solo { rows: s },
+                rec_s,
+                col(inp.hs, s, t),
+                gates,
+                [&mut ar[..], &mut az[..], &mut ac[..]],
+                (net.tensor(slow_from_slow(C)), s),
+                grh_s,
+                new_s,
+                (ks, ls),
+            );
+        }
+        if let Some(o) = &mut out {
+            o.step(t, g_out, a_s);
+        }
+        // W^T a over the fast rows (every worker's share), plus the slow
+        // cell's terms (once), gate by gate.
+        let a_fast = [R, Z, C].map(|g| col(&a_f[g], m, t));
+        let a_slow: &[Vec<T>; 3] = a_s;
+        ex.sum(acc, &keep, |buf| {
+            let (gx, rest) = buf.split_at_mut(d);
+            let (new_s, new_f) = rest.split_at_mut(s);
+            for g in [R, Z, C] {
+                let a = a_fast[g];
+                gemv_t_rows(gx, net.tensor(fast_from_input(g)), f, r0, a);
+                gemv_t_rows(new_s, net.tensor(fast_from_slow(g)), f, r0, a);
+                if g != C {
+                    gemv_t_rows(new_f, net.tensor(fast_from_fast(g)), f, r0, a);
+                }
+                if lead {
+                    let a = &a_slow[g];
+                    gemv(new_f, &inp.wt_sf[g], a);
+                    if g != C {
+                        gemv_t(new_s, net.tensor(slow_from_slow(g)), a);
+                    }
+                }
+            }
+        });
+        rec_f.copy_from_slice(&acc[own.clone()]);
+        rec_s.copy_from_slice(&acc[d..d + s]);
+    }
+    if let Some(o) = out {
+        // h^s_{-1} = tanh p.
+        for ((g, &r), &h) in o.dp.iter_mut().zip(rec_s.iter()).zip(&inp.hs[..s]) {
+            *g = r * (T::one() - h * h);
+        }
+    }
+}
+
+/// Every weight gradient as one GEMM over the steps, from the per-step
+/// pre-activation gradients and the forward pass's states.
+pub(super) fn weight_jobs<'a, T: Float>(sz: Sizes, w: &Sweep<'a, T>) -> Vec<Job<'a, T>> {
+    let (d, f, s) = (sz.input, sz.fast, sz.slow);
+    let job = Job::new;
+    let mut jobs = Vec::with_capacity(23);
+    for g in [R, Z, C] {
+        let (a, a_s) = (&w.a_f[g][..], &w.a_s[g][..]);
+        let from_fast = if g == C { w.rh_f } else { w.hf };
+        let from_slow = if g == C { &w.gs[RH][..] } else { w.hs };
+        jobs.extend([
+            job(fast_from_input(g), f, d, a, Some(w.xt)),
+            job(fast_from_slow(g), f, s, a, Some(w.hs)),
+            job(fast_from_fast(g), f, f, a, Some(from_fast)),
+            job(fast_bias(g), f, 0, a, None),
+            job(slow_from_fast(g), s, f, a_s, Some(w.hf)),
+            job(slow_from_slow(g), s, s, a_s, Some(from_slow)),
+            job(slow_bias(g), s, 0, a_s, None),
+        ]);
+    }
+    jobs.push(job(OUTPUT_FROM_FAST, d, f, w.gout, Some(&w.hf[f..])));
+    jobs.push(job(OUTPUT_BIAS, d, 0, w.gout, None));
+    jobs
+}

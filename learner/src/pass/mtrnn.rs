@@ -1,0 +1,198 @@
+//! MTRNN forward and backward passes (MODEL.md, Eq. 4) of one worker:
+//! leaky-integrator units, synchronous update, input mixing with alpha.
+//!
+//! Forward, step t = 0..n-1 (buffer column k = t + 1; column 0 holds the
+//! initial state u^f = 0, h^f = 0, u^s = p, h^s = tanh p):
+//!
+//! ```text
+//! x~_t  = x_0 (t = 0),  alpha y_t + (1 - alpha) x_t (t >= 1)
+//! u^f_t = (1 - 1/tau_f) u^f_{t-1} + (1/tau_f)(W_fx x~_t + W_ff h^f_{t-1} + W_fs h^s_{t-1} + b_f)
+//! u^s_t = (1 - 1/tau_s) u^s_{t-1} + (1/tau_s)(W_sf h^f_{t-1} + W_ss h^s_{t-1} + b_s)
+//! y_{t+1} = tanh(W_yf h^f_t + b_y)
+//! ```
+//!
+//! Backward keeps, going down in t: the gradient reaching h_t through the
+//! recurrence from step t + 1 (`rec`), the leak's carry into u_{t-1}
+//! (`carry`), and the gradient on x~_{t+1}, which reaches y_{t+1} through the
+//! feedback path with factor alpha. The per-step pre-activation gradients
+//! `a_t = (1/tau) dL/du_t` are stored so that every weight gradient is one
+//! GEMM over time afterwards: `dW = A H_prev^T`.
+//!
+//! A worker computes its own fast rows; the slow layer (S rows) and the
+//! output, every worker alike. One meeting per step each way: the new h^f
+//! (forward), the sums `W^T a` over the fast rows (backward).
+
+use super::common::output;
+use super::exchange::Exchange;
+use super::{Bwd, Fwd, Lane, Sweep, Worker, pre_rows};
+use crate::float::Float;
+use crate::grads::Job;
+use crate::kernels::{col, col_mut, gemv, gemv_t, gemv_t_rows};
+use crate::layout::Sizes;
+use crate::layout::mtrnn_ix::*;
+
+pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
+    let (inp, lane, ex, mut out) = w.parts();
+    let net = inp.net;
+    let f = inp.dims.f;
+    let (kf, lf, ks, ls) = inp.dims.leaks();
+    let (w_fx, w_ff, w_fs, b_f) = (
+        net.tensor(FAST_FROM_INPUT),
+        net.tensor(FAST_FROM_FAST),
+        net.tensor(FAST_FROM_SLOW),
+        net.tensor(FAST_BIAS),
+    );
+    let (w_ss, b_s) = (net.tensor(SLOW_FROM_SLOW), net.tensor(SLOW_BIAS));
+    let b_y = net.tensor(OUTPUT_BIAS);
+    let rows = ex.rows();
+    let r0 = rows.start;
+    lane.start(inp.p, &mut out);
+    lane.u_f.fill(T::zero());
+    lane.u_s.copy_from_slice(inp.p);
+    let mut se = T::zero();
+    for t in 0..inp.n {
+        inp.mix.input(&mut lane.x_mix, &lane.y, inp.x, t);
+        // Own fast rows.
+        let terms = [
+            (w_fx, &lane.x_mix[..]),
+            (w_ff, &lane.h_f),
+            (w_fs, &lane.h_s),
+        ];
+        pre_rows(&mut lane.pre_f, b_f, terms, f, r0);
+        let h_own = &mut lane.h_f_new[rows.clone()];
+        for ((u, &a), h) in lane.u_f.iter_mut().zip(&lane.pre_f).zip(h_own.iter_mut()) {
+            *u = lf * *u + kf * a;
+            *h = *u;
+        }
+        T::tanh_all(h_own);
+        // The slow layer, from the previous h^f.
+        let pre_s = &mut lane.pre_s;
+        pre_s.copy_from_slice(b_s);
+        gemv_t(pre_s, &inp.wt_sf[0], &lane.h_f);
+        gemv(pre_s, w_ss, &lane.h_s);
+        for ((u, &a), h) in lane
+            .u_s
+            .iter_mut()
+            .zip(pre_s.iter())
+            .zip(lane.h_s.iter_mut())
+        {
+            *u = ls * *u + ks * a;
+            *h = *u;
+        }
+        T::tanh_all(&mut lane.h_s);
+        ex.share(&mut lane.h_f_new);
+        std::mem::swap(&mut lane.h_f, &mut lane.h_f_new);
+        output(&mut lane.y, inp.wt_out, b_y, &lane.h_f);
+        if let Some(o) = &mut out {
+            se += o.step(inp, t, [&lane.x_mix, &lane.h_f, &lane.h_s, &lane.y]);
+        }
+    }
+    se
+}
+
+pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
+    let (inp, lane, ex, mut out) = w.parts();
+    let net = inp.net;
+    let (d, f, s) = inp.dims.sizes();
+    let (kf, lf, ks, ls) = inp.dims.leaks();
+    let (w_fx, w_ff, w_fs, w_ss) = (
+        net.tensor(FAST_FROM_INPUT),
+        net.tensor(FAST_FROM_FAST),
+        net.tensor(FAST_FROM_SLOW),
+        net.tensor(SLOW_FROM_SLOW),
+    );
+    let one = T::one();
+    let rows = ex.rows();
+    let (r0, m) = (rows.start, rows.len());
+    let lead = ex.lead();
+    let Lane {
+        a_f: [a_f, ..],
+        a_s: a_s_all,
+        cur_f,
+        carry_f,
+        carry_s,
+        g_out,
+        acc,
+        ..
+    } = lane;
+    // The sums of the sweep live in `acc`: the gradient on x~_{t+1}, then
+    // the recurrent gradients on h^s_t and h^f_t.
+    let keep = [0..d, d..d + s, d + s + rows.start..d + s + rows.end];
+    acc.fill(T::zero());
+    carry_f.fill(T::zero());
+    carry_s.fill(T::zero());
+    for t in (0..inp.n).rev() {
+        inp.output_back(t, &acc[..d], g_out, &acc[keep[2].clone()], cur_f, r0);
+        let af_t = col_mut(a_f, m, t);
+        let h1 = &col(inp.hf, f, t + 1)[rows.clone()];
+        for (((a, &g), &h), c) in af_t
+            .iter_mut()
+            .zip(cur_f.iter())
+            .zip(h1)
+            .zip(carry_f.iter_mut())
+        {
+            let gu = g * (one - h * h) + *c;
+            *a = kf * gu;
+            *c = lf * gu;
+        }
+        let rec_s = &acc[d..d + s];
+        for (((a, &g), &h), c) in a_s_all[0]
+            .iter_mut()
+            .zip(rec_s)
+            .zip(col(inp.hs, s, t + 1))
+            .zip(carry_s.iter_mut())
+        {
+            let gu = g * (one - h * h) + *c;
+            *a = ks * gu;
+            *c = ls * gu;
+        }
+        if let Some(o) = &mut out {
+            o.step(t, g_out, a_s_all);
+        }
+        // W^T a over the fast rows (every worker's share), plus the slow
+        // layer's terms (once).
+        let af_t = col(a_f, m, t);
+        let a_s: &[T] = &a_s_all[0];
+        acc.fill(T::zero());
+        ex.sum(acc, &keep, |buf| {
+            let (gx, rest) = buf.split_at_mut(d);
+            let (rec_s, rec_f) = rest.split_at_mut(s);
+            gemv_t_rows(gx, w_fx, f, r0, af_t);
+            gemv_t_rows(rec_s, w_fs, f, r0, af_t);
+            gemv_t_rows(rec_f, w_ff, f, r0, af_t);
+            if lead {
+                gemv(rec_f, &inp.wt_sf[0], a_s);
+                gemv_t(rec_s, w_ss, a_s);
+            }
+        });
+    }
+    if let Some(o) = out {
+        // u^s_{-1} = p and h^s_{-1} = tanh p both depend on p.
+        for (((g, &r), &c), &h) in
+            o.dp.iter_mut()
+                .zip(&acc[d..d + s])
+                .zip(carry_s.iter())
+                .zip(&inp.hs[..s])
+        {
+            *g = r * (one - h * h) + c;
+        }
+    }
+}
+
+/// Every weight gradient as one GEMM over the steps: `dW = A H_prev^T`.
+pub(super) fn weight_jobs<'a, T: Float>(sz: Sizes, w: &Sweep<'a, T>) -> Vec<Job<'a, T>> {
+    let (d, f, s) = (sz.input, sz.fast, sz.slow);
+    let (a_f, a_s) = (&w.a_f[0][..], &w.a_s[0][..]);
+    let job = Job::new;
+    vec![
+        job(FAST_FROM_INPUT, f, d, a_f, Some(w.xt)),
+        job(FAST_FROM_FAST, f, f, a_f, Some(w.hf)),
+        job(FAST_FROM_SLOW, f, s, a_f, Some(w.hs)),
+        job(FAST_BIAS, f, 0, a_f, None),
+        job(SLOW_FROM_FAST, s, f, a_s, Some(w.hf)),
+        job(SLOW_FROM_SLOW, s, s, a_s, Some(w.hs)),
+        job(SLOW_BIAS, s, 0, a_s, None),
+        job(OUTPUT_FROM_FAST, d, f, w.gout, Some(&w.hf[f..])),
+        job(OUTPUT_BIAS, d, 0, w.gout, None),
+    ]
+}

@@ -1,0 +1,182 @@
+//! The buffers a forward/backward pass reuses from step to step
+//! ([`Workspace`]): every step's states and gradients, each worker's
+//! [`Lane`], and the team the workers meet on.
+
+use super::Lane;
+use super::exchange::{Meeting, row_range};
+use crate::float::Float;
+use crate::layout::Sizes;
+use crate::masks::Masks;
+use crate::params::ModelKind;
+use crate::team::Team;
+
+/// Preallocated buffers of one forward/backward pass: activations of all
+/// steps (column `k` holds step `k - 1`; column 0 the initial state) and
+/// the backward sweep's per-step gradients, so the time loops allocate
+/// nothing, and the workers' own buffers ([`Lane`]). (Once per backward
+/// pass, the weight-gradient job list is a few small vectors.)
+#[derive(Debug, Clone)]
+pub struct Workspace<T> {
+    pub(crate) max_steps: usize,
+    pub(crate) steps: usize,
+    pub(crate) p: Vec<T>,
+    pub(crate) dp: Vec<T>,
+    /// Per step: mixed input (D), prediction (D), states (F, S).
+    pub(crate) xt: Vec<T>,
+    pub(crate) y: Vec<T>,
+    pub(crate) hf: Vec<T>,
+    pub(crate) hs: Vec<T>,
+    /// MTGRU, per step: r * h^f (F) and the slow gates r, z, c, r * h^s.
+    pub(crate) rh: Vec<T>,
+    pub(crate) gs: [Vec<T>; 4],
+    /// Per step: every fast row of the pre-activation gradients, gathered
+    /// from the lanes when there are several (MTRNN: index 0), the slow
+    /// ones, and the output gradient.
+    pub(crate) af: [Vec<T>; 3],
+    pub(crate) as_: [Vec<T>; 3],
+    pub(crate) gout: Vec<T>,
+    /// One weight-gradient scratch per worker: the transposed gradient of a
+    /// short-and-wide tensor (max(D, S) x F).
+    pub(crate) scratch: Vec<Vec<T>>,
+    /// W_yf^T (F x D) and the slow gates' from_fast^T (F x S; MTRNN: [0]),
+    /// refreshed by each forward pass: their rows are too few for fast dot
+    /// products, so both passes multiply by the transposes.
+    pub(crate) wt_out: Vec<T>,
+    pub(crate) wt_sf: [Vec<T>; 3],
+    /// One lane per worker; several meet through `meeting` on `team`.
+    pub(crate) lanes: Vec<Lane<T>>,
+    pub(crate) meeting: Option<Meeting<T>>,
+    pub(crate) team: Team,
+    // Per-channel masks of the last forward pass (see `masks.rs`): input
+    // weight at step 0, ratio before / from `late_from`, loss weight.
+    pub(crate) first_w: Vec<T>,
+    pub(crate) alpha_early: Vec<T>,
+    pub(crate) alpha_late: Vec<T>,
+    pub(crate) late_from: usize,
+    pub(crate) loss_w: Vec<T>,
+    pub(crate) loss_channels: usize,
+}
+
+impl<T: Float> Workspace<T> {
+    /// Buffers for a `kind` network with `sizes` and sequences of up to
+    /// `max_len` steps (predictions `max_len - 1`), on one thread.
+    pub fn new(kind: ModelKind, sizes: Sizes, max_len: usize) -> Self {
+        let n = max_len.saturating_sub(1);
+        let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
+        let z = |len: usize| vec![T::zero(); len];
+        let gru = kind == ModelKind::Mtgru;
+        let if_gru = |len: usize| if gru { z(len) } else { Vec::new() };
+        Self {
+            max_steps: n,
+            steps: 0,
+            p: z(s),
+            dp: z(s),
+            xt: z(d * n),
+            y: z(d * (n + 1)),
+            hf: z(f * (n + 1)),
+            hs: z(s * (n + 1)),
+            rh: if_gru(f * n),
+            gs: std::array::from_fn(|_| if_gru(s * n)),
+            af: std::array::from_fn(|_| Vec::new()),
+            as_: std::array::from_fn(|i| if i == 0 { z(s * n) } else { if_gru(s * n) }),
+            gout: z(d * n),
+            scratch: vec![z(d.max(s) * f.max(d).max(s))],
+            wt_out: z(f * d),
+            wt_sf: std::array::from_fn(|i| if i == 0 { z(f * s) } else { if_gru(f * s) }),
+            lanes: vec![Lane::new(kind, sizes, 0..f, n)],
+            meeting: None,
+            team: Team::solo(),
+            first_w: vec![T::one(); d],
+            alpha_early: z(d),
+            alpha_late: z(d),
+            late_from: usize::MAX,
+            loss_w: vec![T::one(); d],
+            loss_channels: d,
+        }
+    }
+
+    /// The same buffers, with the passes split over the workers of `team`
+    /// by rows of the fast layer (at most one worker per 16 fast units; one
+    /// worker: as [`Self::new`]). Results differ from one thread's by float
+    /// rounding only.
+    pub fn with_team(mut self, kind: ModelKind, sizes: Sizes, team: &Team) -> Self {
+        let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
+        let threads = team.threads().min(f.div_ceil(16)).max(1);
+        if threads == 1 {
+            return self;
+        }
+        let n = self.max_steps;
+        let gru = kind == ModelKind::Mtgru;
+        self.lanes = (0..threads)
+            .map(|k| Lane::new(kind, sizes, row_range(f, threads, k), n))
+            .collect();
+        self.af = std::array::from_fn(|i| {
+            if i == 0 || gru {
+                vec![T::zero(); f * n]
+            } else {
+                Vec::new()
+            }
+        });
+        self.scratch = vec![vec![T::zero(); d.max(s) * f.max(d).max(s)]; threads];
+        self.meeting = Some(Meeting::new(threads, d + s + f));
+        self.team = team.clone();
+        self
+    }
+
+    /// Threads the passes run on.
+    pub fn threads(&self) -> usize {
+        self.lanes.len()
+    }
+
+    pub(crate) fn set_uniform(&mut self, alpha: T) {
+        self.first_w.fill(T::one());
+        self.alpha_early.fill(alpha);
+        self.alpha_late.fill(alpha);
+        self.late_from = usize::MAX;
+        self.loss_w.fill(T::one());
+        self.loss_channels = self.loss_w.len();
+    }
+
+    pub(crate) fn set_masks(&mut self, masks: &Masks) {
+        for c in 0..self.loss_w.len() {
+            let (first, early, late, loss) = masks.factors(c);
+            self.first_w[c] = T::of_f64(first);
+            self.alpha_early[c] = T::of_f64(early);
+            self.alpha_late[c] = T::of_f64(late);
+            self.loss_w[c] = T::of_f64(loss);
+        }
+        self.late_from = masks.closed_from.unwrap_or(usize::MAX);
+        self.loss_channels = masks.feed.iter().filter(|f| f.in_loss()).count();
+    }
+
+    /// Prediction of step `t` (1..T-1) for channel `d` from the last forward pass.
+    pub fn prediction(&self, t: usize, d: usize) -> T {
+        let dim = self.first_w.len();
+        self.y[t * dim + d]
+    }
+
+    /// Steps predicted by the last forward pass (T - 1).
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Cf activations of the last forward pass: `k = 0` is the initial state
+    /// (0), `k = t + 1` the state after step t, which predicts frame t + 1;
+    /// `k` up to [`Self::steps`].
+    pub fn fast_state(&self, k: usize) -> &[T] {
+        let f = self.lanes[0].h_f.len();
+        self.hf.get(k * f..(k + 1) * f).unwrap_or(&[])
+    }
+
+    /// Cs activations, indexed as [`Self::fast_state`] (`k = 0`: tanh p).
+    pub fn slow_state(&self, k: usize) -> &[T] {
+        let s = self.p.len();
+        self.hs.get(k * s..(k + 1) * s).unwrap_or(&[])
+    }
+
+    /// dL/dp of the last backward pass: the gradient with respect to the
+    /// slow start (`u^s_{-1} = p` for the MTRNN, `h^s_{-1} = tanh p` for both).
+    pub fn slow_start_grad(&self) -> &[T] {
+        &self.dp
+    }
+}
