@@ -32,13 +32,6 @@ pub(crate) fn gemv_t<T: Float>(y: &mut [T], w: &[T], g: &[T]) {
     T::gemv_t(y, w, g.len(), 0, g);
 }
 
-/// `y += W[r0..r0 + g.len(), :]^T g` for column-major `W` with `ld` rows: one
-/// thread's share of `W^T g`, summed with the others' afterwards.
-#[inline]
-pub(crate) fn gemv_t_rows<T: Float>(y: &mut [T], w: &[T], ld: usize, r0: usize, g: &[T]) {
-    T::gemv_t(y, w, ld, r0, g);
-}
-
 /// `out = W^T` for column-major `W` with `rows` rows (`out` column-major
 /// with `W`'s column count as its row count).
 pub(crate) fn transpose_into<T: Float>(out: &mut [T], w: &[T], rows: usize) {
@@ -155,4 +148,14 @@ pub(crate) fn col<T>(buf: &[T], rows: usize, k: usize) -> &[T] {
 #[inline]
 pub(crate) fn col_mut<T>(buf: &mut [T], rows: usize, k: usize) -> &mut [T] {
     &mut buf[k * rows..(k + 1) * rows]
+}
+
+/// `y += W[:, c0..c0 + y.len()]^T g` for column-major `W` with `g.len()`
+/// rows: full-length dot products for one worker's columns, each the same
+/// bits as in [`gemv_t`] over every column (columns go in blocks of four
+/// from `c0`, which the row ranges keep at a multiple of 16).
+#[inline]
+pub(crate) fn gemv_t_cols<T: Float>(y: &mut [T], w: &[T], c0: usize, g: &[T]) {
+    let ld = g.len();
+    T::gemv_t(y, &w[c0 * ld..(c0 + y.len()) * ld], ld, 0, g);
 }

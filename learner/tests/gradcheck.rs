@@ -265,8 +265,10 @@ fn threaded_gradient_matches_finite_differences() {
 }
 
 /// The passes split over 2 and 3 threads (`Network::workspace_threads`)
-/// give one thread's loss, predictions, states and gradient to 1e-13,
-/// under masks and from a given slow state too.
+/// give one thread's loss, predictions, states and gradient bit for bit
+/// (rows travel between the workers, never partial sums), under masks and
+/// from a given slow state too, and so does the team's one-thread
+/// stand-in.
 #[test]
 fn threaded_passes_match_one_thread() {
     for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
@@ -292,37 +294,43 @@ fn threaded_matches_one_thread(kind: ModelKind) {
             .unwrap();
         let mut ws = net.workspace_threads(12, threads);
         assert_eq!(ws.threads(), threads);
+        ws.set_fallback(Some(false));
         let mut g = vec![0.0; net.params().len()];
         let l = net.forward(&mut ws, &x, Some(1), 0.7).unwrap();
         net.backward(&mut ws, &x, Some(1), 0.7, true, &mut g)
             .unwrap();
-        assert!(
-            (l - l1).abs() < 1e-13,
-            "{kind:?} {threads} threads: loss {l} vs {l1}"
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(
+            l.to_bits(),
+            l1.to_bits(),
+            "{kind:?} {threads} threads: loss"
         );
         for t in 1..12 {
             for c in 0..5 {
                 let (a, b) = (ws.prediction(t, c), one.prediction(t, c));
-                assert!(
-                    (a - b).abs() < 1e-13,
-                    "{threads} threads: y[{t}][{c}] {a} vs {b}"
-                );
+                assert_eq!(a.to_bits(), b.to_bits(), "{threads} threads: y[{t}][{c}]");
             }
         }
         for k in 0..12 {
-            for (a, b) in ws.fast_state(k).iter().zip(one.fast_state(k)) {
-                assert!((a - b).abs() < 1e-13);
-            }
+            assert_eq!(bits(ws.fast_state(k)), bits(one.fast_state(k)));
+            assert_eq!(bits(ws.slow_state(k)), bits(one.slow_state(k)));
         }
-        // The bound: every gradient entry within 1e-13 of one
-        // thread's (the entries here are below 10 in size).
-        let worst = g
-            .iter()
-            .zip(&g1)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        assert!(worst < 1e-13, "{threads} threads: gradient diff {worst:e}");
+        assert_eq!(bits(&g), bits(&g1), "{kind:?} {threads} threads: gradient");
         assert!(g.iter().any(|&v| v.abs() > 1e-3), "a gradient to compare");
+        // The team's one-thread stand-in (the fallback when another process
+        // holds a core).
+        let mut stand = net.workspace_threads(12, threads);
+        stand.set_fallback(Some(true));
+        let mut gs = vec![0.0; net.params().len()];
+        let ls = net.forward(&mut stand, &x, Some(1), 0.7).unwrap();
+        net.backward(&mut stand, &x, Some(1), 0.7, true, &mut gs)
+            .unwrap();
+        assert_eq!(
+            ls.to_bits(),
+            l.to_bits(),
+            "{kind:?} {threads}: stand-in loss"
+        );
+        assert_eq!(bits(&gs), bits(&g), "{kind:?} {threads}: stand-in gradient");
         // Masks (a hidden channel, closed loop from step 6) and a given state.
         let masks = Masks::uniform(5, 0.5)
             .with(&[2], Feed::Hidden)
@@ -336,9 +344,7 @@ fn threaded_matches_one_thread(kind: ModelKind) {
             .forward_masked(&mut one, &x, SlowStart::State(&p), &masks)
             .unwrap();
         net.backward_masked(&mut one, &x, None).unwrap();
-        assert!((la - lb).abs() < 1e-13);
-        for (a, b) in ws.slow_start_grad().iter().zip(one.slow_start_grad()) {
-            assert!((a - b).abs() < 1e-13, "dp {a} vs {b}");
-        }
+        assert_eq!(la.to_bits(), lb.to_bits());
+        assert_eq!(bits(ws.slow_start_grad()), bits(one.slow_start_grad()));
     }
 }

@@ -1,16 +1,18 @@
 //! How the workers of one pass meet: each worker owns a contiguous range of
-//! fast-layer rows, and twice a step (MTGRU) or once (MTRNN) the rows have
-//! to meet. [`Exchange`] is that meeting; the passes are written once over
-//! it.
+//! fast-layer rows, computes its rows of every vector, and where a step
+//! needs every row of one, the rows meet. [`Exchange`] is that meeting; the
+//! passes are written once over it.
 //!
-//! - [`Solo`]: one worker owns every row. Sharing is a no-op and a sum is
-//!   computed straight into its target, so a one-thread pass makes no copy,
-//!   takes no lock and waits on no one.
+//! - [`Solo`]: one worker owns every row, and a meeting is a no-op: a
+//!   one-thread pass makes no copy, takes no lock and waits on no one.
 //! - [`Crew`]: one of several workers in a [`crate::team::Team`]. A meeting
-//!   publishes the worker's part in its slot, waits at a [`SpinBarrier`] and
-//!   reads the others' parts. Sums over workers are taken in worker order,
-//!   so a result depends on the thread count (summation order) but never on
-//!   timing.
+//!   publishes the worker's rows in its slot, waits at a [`SpinBarrier`] and
+//!   copies the others' rows.
+//!
+//! Only rows travel, never partial sums: every sum over rows is a full dot
+//! product that one worker takes (for the columns it owns), in the order
+//! one thread takes it. So a pass on any number of threads gives the same
+//! bits as on one.
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -23,19 +25,9 @@ pub(crate) trait Exchange<T: Float> {
     /// The fast rows this worker owns.
     fn rows(&self) -> Range<usize>;
 
-    /// Whether this worker writes what every worker computes alike (the
-    /// slow layer, the output) and adds the terms every worker knows to a
-    /// sum ([`Self::sum`]) once.
-    fn lead(&self) -> bool;
-
-    /// `full` (one entry per fast row) holds this worker's rows; afterwards
-    /// it holds every worker's.
+    /// `full` (one or more blocks of one entry per fast row) holds this
+    /// worker's rows of each block; afterwards it holds every worker's.
     fn share(&mut self, full: &mut [T]);
-
-    /// `acc[keep] += ` every worker's `part`, where `part` adds its terms to
-    /// the buffer it is given (`acc` itself for [`Solo`], so the sum is
-    /// computed in place, in `part`'s order).
-    fn sum(&mut self, acc: &mut [T], keep: &[Range<usize>], part: impl FnOnce(&mut [T]));
 }
 
 /// The only worker: owns rows `0..rows`.
@@ -48,20 +40,14 @@ impl<T: Float> Exchange<T> for Solo {
     fn rows(&self) -> Range<usize> {
         0..self.rows
     }
-    fn lead(&self) -> bool {
-        true
-    }
     #[inline]
     fn share(&mut self, _full: &mut [T]) {}
-    #[inline]
-    fn sum(&mut self, acc: &mut [T], _keep: &[Range<usize>], part: impl FnOnce(&mut [T])) {
-        part(acc);
-    }
 }
 
 /// Worker `k` of a team, meeting the others through shared slots.
 pub(crate) struct Crew<'a, T> {
     pub k: usize,
+    pub fast: usize,
     pub rows: Range<usize>,
     pub meet: &'a Meeting<T>,
     /// Meetings so far in this pass: consecutive meetings use alternate
@@ -74,39 +60,26 @@ impl<T: Float> Exchange<T> for Crew<'_, T> {
     fn rows(&self) -> Range<usize> {
         self.rows.clone()
     }
-    fn lead(&self) -> bool {
-        self.k == 0
-    }
 
     fn share(&mut self, full: &mut [T]) {
         let slots = &self.meet.slots[self.count % 2];
         self.count += 1;
+        let (f, n) = (self.fast, self.meet.threads);
+        let in_block = |b: usize, r: &Range<usize>| b * f + r.start..b * f + r.end;
+        let blocks = full.len() / f;
         slots.with(self.k, |s| {
-            s[self.rows.clone()].copy_from_slice(&full[self.rows.clone()]);
-        });
-        self.meet.barrier.wait();
-        let (f, n) = (full.len(), self.meet.threads);
-        slots.each(|j, s| {
-            if j != self.k {
-                let r = row_range(f, n, j);
-                full[r.clone()].copy_from_slice(&s[r]);
+            for b in 0..blocks {
+                let r = in_block(b, &self.rows);
+                s[r.clone()].copy_from_slice(&full[r]);
             }
         });
-    }
-
-    fn sum(&mut self, acc: &mut [T], keep: &[Range<usize>], part: impl FnOnce(&mut [T])) {
-        let slots = &self.meet.slots[self.count % 2];
-        self.count += 1;
-        slots.with(self.k, |s| {
-            let s = &mut s[..acc.len()];
-            s.fill(T::zero());
-            part(s);
-        });
         self.meet.barrier.wait();
-        slots.each(|_, s| {
-            for r in keep {
-                for (o, &p) in acc[r.clone()].iter_mut().zip(&s[r.clone()]) {
-                    *o += p;
+        slots.each(|j, s| {
+            if j != self.k {
+                let rows = row_range(f, n, j);
+                for b in 0..blocks {
+                    let r = in_block(b, &rows);
+                    full[r.clone()].copy_from_slice(&s[r]);
                 }
             }
         });
@@ -136,6 +109,7 @@ impl<T: Float> Meeting<T> {
     pub(crate) fn crew(&self, k: usize, fast: usize) -> Crew<'_, T> {
         Crew {
             k,
+            fast,
             rows: row_range(fast, self.threads, k),
             meet: self,
             count: 0,
@@ -161,16 +135,26 @@ impl<T: Clone> Clone for Meeting<T> {
     }
 }
 
-/// Row range of worker `k` of `threads` over `rows` rows, cut at multiples
-/// of 16 (a full AVX-512 vector of f32) where possible.
+/// Row range of worker `k` of `threads` over `rows` rows: equal shares cut
+/// at the multiple of 16 (a full AVX-512 vector of f32) nearest to each
+/// boundary, the last worker taking the rest. (Rounding every share up
+/// instead gave F = 450 a 240 / 210 split, and the second worker waited.)
 pub(crate) fn row_range(rows: usize, threads: usize, k: usize) -> Range<usize> {
-    let per = rows.div_ceil(threads).next_multiple_of(16);
-    (k * per).min(rows)..((k + 1) * per).min(rows)
+    let cut = |j: usize| {
+        if j >= threads {
+            return rows;
+        }
+        let exact = rows * j / threads;
+        ((exact + 8) / 16 * 16).min(rows)
+    };
+    cut(k)..cut(k + 1).max(cut(k))
 }
 
 /// A barrier that spins, then yields, for meetings microseconds apart,
 /// where `std::sync::Barrier`'s sleep and wake-up would cost more than the
-/// work between them.
+/// work between them. (Sleeping after the spins instead was measured
+/// slower still with another process holding a core: 37 against 24 ms per
+/// Case 2 MTGRU step. That case is the stand-in's, `fallback.rs`.)
 #[derive(Debug)]
 struct SpinBarrier {
     n: usize,
@@ -197,9 +181,6 @@ impl SpinBarrier {
         }
         let mut spins = 0u32;
         while self.generation.load(Ordering::Acquire) == generation {
-            // A meeting is normally a few microseconds away; when it is
-            // not, the other worker was descheduled (another process has
-            // its core), and spinning would only keep it off.
             if spins < SPINS {
                 std::hint::spin_loop();
                 spins += 1;
@@ -210,7 +191,8 @@ impl SpinBarrier {
     }
 }
 
-/// Spins before a waiting worker yields its core (~10-50 us).
+/// Spins before a waiting worker yields (~10-50 us): a meeting is normally
+/// a few microseconds away.
 const SPINS: u32 = 2000;
 
 /// One buffer per worker that the others read after a barrier.
@@ -240,5 +222,32 @@ impl<T: Float> Slots<T> {
             let s = slot.lock().unwrap_or_else(PoisonError::into_inner);
             f(j, &s);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::row_range;
+
+    /// The workers' rows cover every row once, in order, at multiples of 16
+    /// inside, and split F = 450 in two nearly equal halves.
+    #[test]
+    fn row_ranges_tile_the_rows() {
+        for rows in [1, 16, 17, 33, 45, 100, 450, 1000] {
+            for threads in 1..=4 {
+                let mut next = 0;
+                for k in 0..threads {
+                    let r = row_range(rows, threads, k);
+                    assert_eq!(r.start, next, "{rows} rows, {threads} threads, worker {k}");
+                    assert!(k + 1 == threads || r.end.is_multiple_of(16) || r.end == rows);
+                    next = r.end;
+                }
+                assert_eq!(next, rows);
+            }
+        }
+        assert_eq!(
+            (row_range(450, 2, 0), row_range(450, 2, 1)),
+            (0..224, 224..450)
+        );
     }
 }

@@ -19,6 +19,7 @@
 mod api;
 pub(crate) mod common;
 pub(crate) mod exchange;
+mod fallback;
 mod mtgru;
 mod mtrnn;
 pub mod workspace;
@@ -36,6 +37,7 @@ use crate::params::ModelKind;
 use crate::team::Team;
 use common::{Mix, leak, mix_of};
 use exchange::{Exchange, Meeting, Solo};
+pub(crate) use fallback::{Fallback, Mode};
 
 /// One worker's buffers: its rows of the fast layer's per-step gates and
 /// gradients, and the vectors it works on.
@@ -49,17 +51,22 @@ pub(crate) struct Lane<T> {
     /// h^f of the previous step and the new one (all F rows).
     pub h_f: Vec<T>,
     pub h_f_new: Vec<T>,
-    /// MTGRU: r * h^f (all rows), and the backward sum `U_c^T a_c`.
+    /// MTGRU: r * h^f (all rows).
     pub rh_f: Vec<T>,
-    pub grh_f: Vec<T>,
-    /// Own rows: MTRNN's u^f, the fast pre-activation, and the backward
-    /// gradient through the recurrence, at the current step, and the leak's
-    /// carry into u_{t-1}.
+    /// Every row of the fast gradients `a` of the current step, shared by
+    /// the workers: `[r | z | c]`, F each (MTRNN: one block).
+    pub a_full: Vec<T>,
+    /// Own rows: MTRNN's u^f, the fast pre-activation; backward: the
+    /// gradient on h^f_t through the recurrence, with the output's added,
+    /// the leak's carry into u_{t-1} (MTRNN), the MTGRU's `U_c^T a_c` and
+    /// the gradient on h^f_{t-1} being formed.
     pub u_f: Vec<T>,
     pub pre_f: Vec<T>,
     pub rec_f: Vec<T>,
     pub cur_f: Vec<T>,
     pub carry_f: Vec<T>,
+    pub grh_f: Vec<T>,
+    pub new_f: Vec<T>,
     /// The slow layer (S), which every worker computes alike: state, new
     /// state, MTRNN's u^s and pre-activation, the backward recurrence and
     /// carry, `U_c^T a_c`, the forward gates (r, z, c, r * h) and the
@@ -71,15 +78,15 @@ pub(crate) struct Lane<T> {
     pub rec_s: Vec<T>,
     pub carry_s: Vec<T>,
     pub grh_s: Vec<T>,
+    pub new_s: Vec<T>,
     pub gate_s: [Vec<T>; 4],
     pub a_s: [Vec<T>; 3],
-    /// The mixed input x~_t, the prediction, the output gradient (D).
+    /// The mixed input x~_t, the prediction; backward: the gradient on
+    /// x~_{t+1} and the output gradient (D).
     pub x_mix: Vec<T>,
     pub y: Vec<T>,
+    pub g_x: Vec<T>,
     pub g_out: Vec<T>,
-    /// The backward sweep's sums over rows, `[on x~ (D) | on h^s (S) | on
-    /// h^f (F)]`, summed over the workers at each step.
-    pub acc: Vec<T>,
 }
 
 impl<T: Float> Lane<T> {
@@ -97,12 +104,14 @@ impl<T: Float> Lane<T> {
             h_f: z(f),
             h_f_new: z(f),
             rh_f: if_gru(f),
-            grh_f: if_gru(f),
+            a_full: z(if gru { 3 * f } else { f }),
             u_f: if_rnn(m),
             pre_f: if_rnn(m),
             rec_f: z(m),
             cur_f: z(m),
             carry_f: if_rnn(m),
+            grh_f: if_gru(m),
+            new_f: if_gru(m),
             h_s: z(s),
             h_s_new: z(s),
             u_s: if_rnn(s),
@@ -110,12 +119,13 @@ impl<T: Float> Lane<T> {
             rec_s: z(s),
             carry_s: if_rnn(s),
             grh_s: if_gru(s),
+            new_s: if_gru(s),
             gate_s: std::array::from_fn(|_| if_gru(s)),
             a_s: std::array::from_fn(|i| if i == 0 { z(s) } else { if_gru(s) }),
             x_mix: z(d),
             y: z(d),
+            g_x: z(d),
             g_out: z(d),
-            acc: z(d + s + f),
         }
     }
 }
@@ -133,11 +143,6 @@ pub(crate) struct Dims<T> {
 }
 
 impl<T: Float> Dims<T> {
-    /// (D, F, S).
-    pub fn sizes(&self) -> (usize, usize, usize) {
-        (self.d, self.f, self.s)
-    }
-
     /// (1/tau_f, 1 - 1/tau_f, 1/tau_s, 1 - 1/tau_s).
     pub fn leaks(&self) -> (T, T, T, T) {
         (self.kf, self.lf, self.ks, self.ls)
@@ -361,19 +366,30 @@ impl<T: Float> BwdOut<'_, T> {
     }
 }
 
-/// Runs `work` on the one lane (no meeting: [`Solo`], in place) or on
-/// every worker of `team`, worker 0 leading; returns the lead's result.
-fn on_team<T: Float, O: Send, W: Work<T, O>>(
-    lanes: &mut [Lane<T>],
-    meeting: Option<&Meeting<T>>,
-    team: &Team,
+/// Runs `work` in `mode`: on the one lane ([`Solo`], in place), on every
+/// worker of `team` (worker 0 leading), or on the team's one-thread
+/// stand-in; returns the lead's result.
+fn run_pass<T: Float, O: Send, W: Work<T, O>>(
+    mode: Mode,
+    workers: Workers<'_, T>,
     fast: usize,
     out: O,
     work: &W,
 ) -> W::Result {
-    let Some(meet) = meeting else {
-        return work.run(&mut lanes[0], &mut Solo { rows: fast }, Some(out));
+    let Workers {
+        lanes,
+        meeting,
+        team,
+        fallback,
+    } = workers;
+    let (meet, fb) = match (mode, meeting, fallback) {
+        (Mode::Team, Some(meet), _) => (meet, None),
+        (Mode::Stand, Some(meet), Some(fb)) => (meet, Some(fb)),
+        _ => return work.run(&mut lanes[0], &mut Solo { rows: fast }, Some(out)),
     };
+    if let Some(fb) = fb {
+        return work.run(&mut fb.lane, &mut Solo { rows: fast }, Some(out));
+    }
     let lanes: Vec<Mutex<&mut Lane<T>>> = lanes.iter_mut().map(Mutex::new).collect();
     let out = Mutex::new(Some(out));
     let mut results = team.broadcast(|k| {
@@ -391,6 +407,15 @@ fn on_team<T: Float, O: Send, W: Work<T, O>>(
         // Worker 0 always has a lane (a meeting has at least one).
         None => unreachable!("worker 0 has no lane"),
     }
+}
+
+/// The workers a workspace holds: their lanes, how they meet, their team
+/// and the team's stand-in.
+struct Workers<'a, T> {
+    lanes: &'a mut [Lane<T>],
+    meeting: Option<&'a Meeting<T>>,
+    team: &'a Team,
+    fallback: Option<&'a mut Fallback<T>>,
 }
 
 /// Forward pass over `x` (`D x (n + 1)`, column-major); returns the loss.
@@ -411,8 +436,15 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         lanes,
         meeting,
         team,
+        fallback,
+        mode,
         ..
     } = ws;
+    *mode = match (meeting.as_ref(), fallback.as_mut()) {
+        (Some(_), Some(fb)) => fb.policy.choose(),
+        (Some(_), None) => Mode::Team,
+        _ => Mode::Solo,
+    };
     let work = Forward(Inputs {
         net,
         dims: Dims::of(net),
@@ -437,7 +469,17 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         gs,
     };
     let fast = net.spec().sizes.fast;
-    let se = on_team(lanes, meeting.as_ref(), team, fast, out, &work);
+    let started = std::time::Instant::now();
+    let workers = Workers {
+        lanes,
+        meeting: meeting.as_ref(),
+        team,
+        fallback: fallback.as_mut(),
+    };
+    let se = run_pass(*mode, workers, fast, out, &work);
+    if let Some(fb) = fallback {
+        fb.policy.record(*mode, started.elapsed().as_secs_f64());
+    }
     se / T::of_f64((n * loss_channels) as f64)
 }
 
@@ -469,8 +511,11 @@ pub(crate) fn backward<T: Float>(
         meeting,
         team,
         scratch,
+        fallback,
+        mode,
         ..
     } = ws;
+    let mode = *mode;
     let work = Backward(Inputs {
         net,
         dims: Dims::of(net),
@@ -492,22 +537,34 @@ pub(crate) fn backward<T: Float>(
         dp,
     };
     let fast = net.spec().sizes.fast;
-    on_team(lanes, meeting.as_ref(), team, fast, out, &work);
+    let workers = Workers {
+        lanes,
+        meeting: meeting.as_ref(),
+        team,
+        fallback: fallback.as_mut(),
+    };
+    run_pass(mode, workers, fast, out, &work);
     // Recognition freezes the weights: no weight gradients at all.
     let Some(grad) = grad else {
         return;
     };
     // The weight GEMMs read every row of the fast gradients: one lane's
     // buffers are whole already, several lanes' are gathered.
-    let a_f: &[Vec<T>; 3] = if lanes.len() == 1 {
-        &lanes[0].a_f
+    let solo = Team::solo();
+    let (a_f, team): (&[Vec<T>; 3], &Team) = if mode == Mode::Stand
+        && let Some(fb) = fallback
+    {
+        // The stand-in ran on one thread: so do its weight gradients.
+        (&fb.lane.a_f, &solo)
+    } else if lanes.len() == 1 {
+        (&lanes[0].a_f, team)
     } else {
         for (g, a) in af.iter_mut().enumerate() {
             if !a.is_empty() {
                 gather_rows(lanes, g, a, fast, n);
             }
         }
-        af
+        (af, team)
     };
     let sweep = Sweep {
         a_f,

@@ -22,11 +22,11 @@
 //! row of h^f.
 
 use super::common::output;
-use super::exchange::{Exchange, Solo};
+use super::exchange::Exchange;
 use super::{Bwd, Fwd, Lane, Sweep, Worker, pre_rows};
 use crate::float::Float;
 use crate::grads::Job;
-use crate::kernels::{col, col_mut, gemv, gemv_t, gemv_t_rows};
+use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_cols};
 use crate::layout::Sizes;
 use crate::layout::mtgru_ix::*;
 use crate::network::Network;
@@ -149,38 +149,33 @@ fn mix_state<T: Float>(h1: &mut [T], h0: &[T], z: &[T], c: &[T], k: T, l: T) {
     }
 }
 
-/// One cell's gate gradients at one step, for the rows `ex` owns (`gh`,
-/// `h0`, the gates and `a` hold those rows): writes `a_r, a_z, a_c` and adds
-/// the direct and reset-path gradient on `h_{t-1}` to `rec_h`. `U_c^T a_c`
-/// is summed over the rows of every worker into `grh` (all `ld` rows).
-#[allow(clippy::too_many_arguments)]
+/// One cell's update and candidate gradients at one step, for the rows
+/// `gh`, `h0`, the gates and `a` hold: writes `a_z, a_c` and adds the
+/// direct gradient on `h_{t-1}` to `rec_h`.
 #[inline]
-fn cell_backward<T: Float, E: Exchange<T>>(
-    ex: &mut E,
+fn cell_zc<T: Float>(
     gh: &[T],
     h0: &[T],
-    [r, z, c]: [&[T]; 3],
-    [ar, az, ac]: [&mut [T]; 3],
-    (u_c, ld): (&[T], usize),
-    grh: &mut [T],
+    [z, c]: [&[T]; 2],
+    [az, ac]: [&mut [T]; 2],
     rec_h: &mut [T],
     (k, l): (T, T),
 ) {
     let one = T::one();
-    let rows = ex.rows();
     for i in 0..gh.len() {
         let g = k * gh[i];
         rec_h[i] += l * gh[i] + g * (one - z[i]);
         az[i] = g * (c[i] - h0[i]) * z[i] * (one - z[i]);
         ac[i] = g * z[i] * (one - c[i] * c[i]);
     }
-    grh.fill(T::zero());
-    let ac: &[T] = ac;
-    ex.sum(grh, std::slice::from_ref(&rows), |buf| {
-        gemv_t_rows(buf, u_c, ld, rows.start, ac);
-    });
-    let grh = &grh[rows];
-    for i in 0..gh.len() {
+}
+
+/// The reset path, once `grh = U_c^T a_c` is known for the rows: writes
+/// `a_r` and adds the reset path's gradient on `h_{t-1}` to `rec_h`.
+#[inline]
+fn cell_r<T: Float>(grh: &[T], h0: &[T], r: &[T], ar: &mut [T], rec_h: &mut [T]) {
+    let one = T::one();
+    for i in 0..grh.len() {
         rec_h[i] += grh[i] * r[i];
         ar[i] = grh[i] * h0[i] * r[i] * (one - r[i]);
     }
@@ -189,93 +184,94 @@ fn cell_backward<T: Float, E: Exchange<T>>(
 pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
     let (inp, lane, ex, mut out) = w.parts();
     let net = inp.net;
-    let (d, f, s) = inp.dims.sizes();
+    let (f, s) = (inp.dims.f, inp.dims.s);
     let (kf, lf, ks, ls) = inp.dims.leaks();
     let rows = ex.rows();
     let (r0, m) = (rows.start, rows.len());
-    let lead = ex.lead();
     let Lane {
         gate_f,
         a_f,
-        grh_f,
+        a_full,
         rec_f,
         cur_f,
+        grh_f,
+        new_f,
         rec_s,
         grh_s,
+        new_s,
         a_s,
+        g_x,
         g_out,
-        acc,
         ..
     } = lane;
-    // The sums of the sweep live in `acc`: the gradient on x~_{t+1}, then
-    // the gradients on h^s_{t-1} and h^f_{t-1} being formed.
-    let own = d + s + rows.start..d + s + rows.end;
-    let keep = [0..d, d..d + s, own.clone()];
-    for v in [&mut *acc, &mut *rec_f, &mut *rec_s] {
+    let block = |g: usize| g * f..(g + 1) * f;
+    let own = |g: usize| g * f + rows.start..g * f + rows.end;
+    for v in [&mut *rec_f, &mut *rec_s, &mut *g_x] {
         v.fill(T::zero());
     }
     for t in (0..inp.n).rev() {
-        inp.output_back(t, &acc[..d], g_out, rec_f, cur_f, r0);
-        acc.fill(T::zero());
-        {
-            let (head, new_f) = acc.split_at_mut(d + s);
-            let new_s = &mut head[d..];
-            let new_f = &mut new_f[rows.clone()];
-            let [ar, az, ac] = a_f;
-            let gates = [R, Z, C].map(|g| col(&gate_f[g], m, t));
-            cell_backward(
-                ex,
-                cur_f,
-                &col(inp.hf, f, t)[rows.clone()],
-                gates,
-                [col_mut(ar, m, t), col_mut(az, m, t), col_mut(ac, m, t)],
-                (net.tensor(fast_from_fast(C)), f),
-                grh_f,
-                new_f,
-                (kf, lf),
-            );
-            let gates = [R, Z, C].map(|g| col(&inp.gs[g], s, t));
-            let [ar, az, ac] = &mut *a_s;
-            cell_backward(
-                &mut Solo { rows: s },
-                rec_s,
-                col(inp.hs, s, t),
-                gates,
-                [&mut ar[..], &mut az[..], &mut ac[..]],
-                (net.tensor(slow_from_slow(C)), s),
-                grh_s,
-                new_s,
-                (ks, ls),
-            );
-        }
+        inp.output_back(t, g_x, g_out, rec_f, cur_f, r0);
+        new_f.fill(T::zero());
+        new_s.fill(T::zero());
+        // The fast cell's own rows; every row of a_z and a_c meets, and
+        // each worker takes the full dot products of U_c^T a_c for its rows.
+        let [ar, az, ac] = &mut *a_f;
+        let (ar, az, ac) = (col_mut(ar, m, t), col_mut(az, m, t), col_mut(ac, m, t));
+        let h0 = &col(inp.hf, f, t)[rows.clone()];
+        let gate = |g: usize| col(&gate_f[g], m, t);
+        cell_zc(
+            cur_f,
+            h0,
+            [gate(Z), gate(C)],
+            [&mut *az, &mut *ac],
+            new_f,
+            (kf, lf),
+        );
+        a_full[own(Z)].copy_from_slice(az);
+        a_full[own(C)].copy_from_slice(ac);
+        ex.share(&mut a_full[f..]);
+        grh_f.fill(T::zero());
+        gemv_t_cols(grh_f, net.tensor(fast_from_fast(C)), r0, &a_full[block(C)]);
+        cell_r(grh_f, h0, gate(R), ar, new_f);
+        a_full[own(R)].copy_from_slice(ar);
+        // The slow cell, every worker alike.
+        let hs0 = col(inp.hs, s, t);
+        let gate = |g: usize| col(&inp.gs[g], s, t);
+        let [ar_s, az_s, ac_s] = &mut *a_s;
+        cell_zc(
+            rec_s,
+            hs0,
+            [gate(Z), gate(C)],
+            [&mut az_s[..], &mut ac_s[..]],
+            new_s,
+            (ks, ls),
+        );
+        grh_s.fill(T::zero());
+        gemv_t(grh_s, net.tensor(slow_from_slow(C)), ac_s);
+        cell_r(grh_s, hs0, gate(R), ar_s, new_s);
         if let Some(o) = &mut out {
             o.step(t, g_out, a_s);
         }
-        // W^T a over the fast rows (every worker's share), plus the slow
-        // cell's terms (once), gate by gate.
-        let a_fast = [R, Z, C].map(|g| col(&a_f[g], m, t));
-        let a_slow: &[Vec<T>; 3] = a_s;
-        ex.sum(acc, &keep, |buf| {
-            let (gx, rest) = buf.split_at_mut(d);
-            let (new_s, new_f) = rest.split_at_mut(s);
-            for g in [R, Z, C] {
-                let a = a_fast[g];
-                gemv_t_rows(gx, net.tensor(fast_from_input(g)), f, r0, a);
-                gemv_t_rows(new_s, net.tensor(fast_from_slow(g)), f, r0, a);
-                if g != C {
-                    gemv_t_rows(new_f, net.tensor(fast_from_fast(g)), f, r0, a);
-                }
-                if lead {
-                    let a = &a_slow[g];
-                    gemv(new_f, &inp.wt_sf[g], a);
-                    if g != C {
-                        gemv_t(new_s, net.tensor(slow_from_slow(g)), a);
-                    }
-                }
+        // Every row of a_r meets; then W^T a gate by gate: full dot
+        // products for every column of the thin weights and for the own
+        // columns of the fast ones, in one thread's order.
+        ex.share(&mut a_full[block(R)]);
+        g_x.fill(T::zero());
+        for g in [R, Z, C] {
+            let a = &a_full[block(g)];
+            gemv_t(g_x, net.tensor(fast_from_input(g)), a);
+            gemv_t(new_s, net.tensor(fast_from_slow(g)), a);
+            if g != C {
+                gemv_t_cols(new_f, net.tensor(fast_from_fast(g)), r0, a);
             }
-        });
-        rec_f.copy_from_slice(&acc[own.clone()]);
-        rec_s.copy_from_slice(&acc[d..d + s]);
+            let a = &a_s[g];
+            gemv_rows(new_f, &inp.wt_sf[g], f, r0, a);
+            if g != C {
+                gemv_t(new_s, net.tensor(slow_from_slow(g)), a);
+            }
+        }
+        rec_f.copy_from_slice(new_f);
+        rec_s.copy_from_slice(new_s);
     }
     if let Some(o) = out {
         // h^s_{-1} = tanh p.

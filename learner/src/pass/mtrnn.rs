@@ -27,7 +27,7 @@ use super::exchange::Exchange;
 use super::{Bwd, Fwd, Lane, Sweep, Worker, pre_rows};
 use crate::float::Float;
 use crate::grads::Job;
-use crate::kernels::{col, col_mut, gemv, gemv_t, gemv_t_rows};
+use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_cols};
 use crate::layout::Sizes;
 use crate::layout::mtrnn_ix::*;
 
@@ -93,7 +93,7 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
 pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
     let (inp, lane, ex, mut out) = w.parts();
     let net = inp.net;
-    let (d, f, s) = inp.dims.sizes();
+    let (f, s) = (inp.dims.f, inp.dims.s);
     let (kf, lf, ks, ls) = inp.dims.leaks();
     let (w_fx, w_ff, w_fs, w_ss) = (
         net.tensor(FAST_FROM_INPUT),
@@ -104,25 +104,30 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
     let one = T::one();
     let rows = ex.rows();
     let (r0, m) = (rows.start, rows.len());
-    let lead = ex.lead();
     let Lane {
         a_f: [a_f, ..],
+        a_full,
         a_s: a_s_all,
+        rec_f,
         cur_f,
         carry_f,
+        rec_s,
         carry_s,
+        g_x,
         g_out,
-        acc,
         ..
     } = lane;
-    // The sums of the sweep live in `acc`: the gradient on x~_{t+1}, then
-    // the recurrent gradients on h^s_t and h^f_t.
-    let keep = [0..d, d..d + s, d + s + rows.start..d + s + rows.end];
-    acc.fill(T::zero());
-    carry_f.fill(T::zero());
-    carry_s.fill(T::zero());
+    for v in [
+        &mut *rec_f,
+        &mut *carry_f,
+        &mut *rec_s,
+        &mut *carry_s,
+        &mut *g_x,
+    ] {
+        v.fill(T::zero());
+    }
     for t in (0..inp.n).rev() {
-        inp.output_back(t, &acc[..d], g_out, &acc[keep[2].clone()], cur_f, r0);
+        inp.output_back(t, g_x, g_out, rec_f, cur_f, r0);
         let af_t = col_mut(a_f, m, t);
         let h1 = &col(inp.hf, f, t + 1)[rows.clone()];
         for (((a, &g), &h), c) in af_t
@@ -135,10 +140,9 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
             *a = kf * gu;
             *c = lf * gu;
         }
-        let rec_s = &acc[d..d + s];
         for (((a, &g), &h), c) in a_s_all[0]
             .iter_mut()
-            .zip(rec_s)
+            .zip(rec_s.iter())
             .zip(col(inp.hs, s, t + 1))
             .zip(carry_s.iter_mut())
         {
@@ -149,28 +153,26 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
         if let Some(o) = &mut out {
             o.step(t, g_out, a_s_all);
         }
-        // W^T a over the fast rows (every worker's share), plus the slow
-        // layer's terms (once).
-        let af_t = col(a_f, m, t);
+        // Every row of a_t, then W^T a: full dot products, for the own
+        // columns of W_ff (the own rows of h^f_{t-1}) and for every column
+        // of the thin W_fx and W_fs, as one thread computes them.
+        a_full[rows.clone()].copy_from_slice(col(a_f, m, t));
+        ex.share(a_full);
         let a_s: &[T] = &a_s_all[0];
-        acc.fill(T::zero());
-        ex.sum(acc, &keep, |buf| {
-            let (gx, rest) = buf.split_at_mut(d);
-            let (rec_s, rec_f) = rest.split_at_mut(s);
-            gemv_t_rows(gx, w_fx, f, r0, af_t);
-            gemv_t_rows(rec_s, w_fs, f, r0, af_t);
-            gemv_t_rows(rec_f, w_ff, f, r0, af_t);
-            if lead {
-                gemv(rec_f, &inp.wt_sf[0], a_s);
-                gemv_t(rec_s, w_ss, a_s);
-            }
-        });
+        rec_f.fill(T::zero());
+        gemv_t_cols(rec_f, w_ff, r0, a_full);
+        gemv_rows(rec_f, &inp.wt_sf[0], f, r0, a_s);
+        rec_s.fill(T::zero());
+        gemv_t(rec_s, w_fs, a_full);
+        gemv_t(rec_s, w_ss, a_s);
+        g_x.fill(T::zero());
+        gemv_t(g_x, w_fx, a_full);
     }
     if let Some(o) = out {
         // u^s_{-1} = p and h^s_{-1} = tanh p both depend on p.
         for (((g, &r), &c), &h) in
             o.dp.iter_mut()
-                .zip(&acc[d..d + s])
+                .zip(rec_s.iter())
                 .zip(carry_s.iter())
                 .zip(&inp.hs[..s])
         {

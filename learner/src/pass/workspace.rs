@@ -2,8 +2,8 @@
 //! ([`Workspace`]): every step's states and gradients, each worker's
 //! [`Lane`], and the team the workers meet on.
 
-use super::Lane;
 use super::exchange::{Meeting, row_range};
+use super::{Fallback, Lane, Mode};
 use crate::float::Float;
 use crate::layout::Sizes;
 use crate::masks::Masks;
@@ -47,6 +47,10 @@ pub struct Workspace<T> {
     pub(crate) lanes: Vec<Lane<T>>,
     pub(crate) meeting: Option<Meeting<T>>,
     pub(crate) team: Team,
+    /// With a team: its one-thread stand-in and when to use it.
+    pub(crate) fallback: Option<Fallback<T>>,
+    /// How the last forward pass ran.
+    pub(crate) mode: Mode,
     // Per-channel masks of the last forward pass (see `masks.rs`): input
     // weight at step 0, ratio before / from `late_from`, loss weight.
     pub(crate) first_w: Vec<T>,
@@ -86,6 +90,8 @@ impl<T: Float> Workspace<T> {
             lanes: vec![Lane::new(kind, sizes, 0..f, n)],
             meeting: None,
             team: Team::solo(),
+            fallback: None,
+            mode: Mode::Solo,
             first_w: vec![T::one(); d],
             alpha_early: z(d),
             alpha_late: z(d),
@@ -118,9 +124,22 @@ impl<T: Float> Workspace<T> {
             }
         });
         self.scratch = vec![vec![T::zero(); d.max(s) * f.max(d).max(s)]; threads];
-        self.meeting = Some(Meeting::new(threads, d + s + f));
+        // The largest meeting: the MTGRU's a_r, a_z, a_c.
+        self.meeting = Some(Meeting::new(threads, 3 * f));
         self.team = team.clone();
+        self.fallback = Some(Fallback::new(kind, sizes, n));
         self
+    }
+
+    /// Whether the passes of a team workspace run on the team (`Some(false)`),
+    /// always on its one-thread stand-in (`Some(true)`), or (`None`, the
+    /// default) on the stand-in only while the team's passes are slowed by
+    /// another process (see `pass/fallback.rs`). The results are the same
+    /// bits either way. No effect on a one-thread workspace.
+    pub fn set_fallback(&mut self, fallback: Option<bool>) {
+        if let Some(fb) = &mut self.fallback {
+            fb.policy.forced = fallback.map(|on| if on { Mode::Stand } else { Mode::Team });
+        }
     }
 
     /// Threads the passes run on.

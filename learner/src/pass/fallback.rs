@@ -1,0 +1,151 @@
+//! When the team's meetings would wait: another CPU-bound process holding
+//! one of the cores deschedules a worker for a whole time slice, and the
+//! others spin at the barrier. Measured at Case 2 on 2 cores with a busy
+//! loop beside it, the 2-thread MTRNN step took 11-12 ms against 3.8 ms on
+//! one thread.
+//!
+//! So a workspace whose passes split rows keeps a one-thread stand-in for
+//! its team ([`Fallback`]): a lane with every row. A pass gives the same
+//! bits on one thread as on the team (`exchange.rs`), so which one ran
+//! never changes a result. The [`Policy`] times every forward pass and
+//! chooses.
+
+use super::Lane;
+use crate::float::Float;
+use crate::layout::Sizes;
+use crate::params::ModelKind;
+
+/// How the last forward pass ran (the backward pass after it runs the same
+/// way: it reads that pass's lanes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Mode {
+    /// One lane, one thread, every row: no team.
+    Solo,
+    /// The team's workers, each on its rows.
+    Team,
+    /// The team's one-thread stand-in ([`Fallback`]).
+    Stand,
+}
+
+/// A team pass this much slower than the best one says a worker may have
+/// waited.
+pub(crate) const SLOWER: f64 = 1.3;
+/// Team passes in a row that must be slow before the stand-in is tried: a
+/// single slow pass is the noise of a shared machine.
+pub(crate) const SLOW_IN_A_ROW: u32 = 3;
+/// Passes on one thread before the team is tried again; doubled (up to
+/// [`PROBE_MAX`]) every time the team is still slower.
+pub(crate) const PROBE_EVERY: u32 = 16;
+pub(crate) const PROBE_MAX: u32 = 512;
+
+/// Chooses between the team and its stand-in from the passes' times.
+///
+/// A team pass is slow when it is [`SLOWER`] than the team's best and no
+/// faster than the stand-in's last (or the stand-in has not been timed).
+/// After [`SLOW_IN_A_ROW`] slow passes the stand-in runs one pass; if that
+/// was no faster than the team's last, the team goes on, else the stand-in
+/// runs [`PROBE_EVERY`] passes (doubling each time the team is still
+/// slow when it is tried again).
+#[derive(Debug, Clone)]
+pub(crate) struct Policy {
+    /// `Some`: always this mode (tests, benchmarks).
+    pub forced: Option<Mode>,
+    pub mode: Mode,
+    best_team_s: f64,
+    last_team_s: f64,
+    /// NaN until the stand-in was timed.
+    stand_s: f64,
+    slow: u32,
+    stand_passes: u32,
+    /// Stand-in passes before the team is tried again.
+    stint: u32,
+    /// The team is being tried again after a stint.
+    probing: bool,
+}
+
+impl Policy {
+    fn new() -> Self {
+        Self {
+            forced: None,
+            mode: Mode::Team,
+            best_team_s: f64::INFINITY,
+            last_team_s: 0.0,
+            stand_s: f64::NAN,
+            slow: 0,
+            stand_passes: 0,
+            stint: PROBE_EVERY,
+            probing: false,
+        }
+    }
+
+    /// The mode of the next forward pass.
+    pub fn choose(&mut self) -> Mode {
+        if let Some(m) = self.forced {
+            return m;
+        }
+        match self.mode {
+            Mode::Team if self.slow >= SLOW_IN_A_ROW => {
+                if self.probing {
+                    self.stint = (self.stint * 2).min(PROBE_MAX);
+                }
+                self.mode = Mode::Stand;
+                self.stand_passes = 0;
+                self.slow = 0;
+                self.probing = false;
+            }
+            Mode::Stand => {
+                let no_faster = self.stand_passes == 1 && self.stand_s >= self.last_team_s;
+                if no_faster || self.stand_passes > self.stint {
+                    self.mode = Mode::Team;
+                    self.probing = !no_faster;
+                }
+            }
+            _ => {}
+        }
+        self.mode
+    }
+
+    /// A forward pass in `mode` took `secs`.
+    pub fn record(&mut self, mode: Mode, secs: f64) {
+        match mode {
+            Mode::Team => {
+                self.last_team_s = secs;
+                self.best_team_s = self.best_team_s.min(secs);
+                // A stand-in not timed yet (NaN) may be faster: try it.
+                let faster_than_stand = self.stand_s.is_finite() && secs < self.stand_s;
+                let slow = secs > SLOWER * self.best_team_s && !faster_than_stand;
+                if slow {
+                    self.slow += 1;
+                } else {
+                    self.slow = 0;
+                    if self.probing {
+                        // The team is back: start again from short stints.
+                        self.probing = false;
+                        self.stint = PROBE_EVERY;
+                    }
+                }
+            }
+            Mode::Stand => {
+                self.stand_s = secs;
+                self.stand_passes += 1;
+            }
+            Mode::Solo => {}
+        }
+    }
+}
+
+/// The one-thread stand-in of a team: a lane with every row.
+#[derive(Debug, Clone)]
+pub(crate) struct Fallback<T> {
+    pub lane: Lane<T>,
+    pub policy: Policy,
+}
+
+impl<T: Float> Fallback<T> {
+    pub(crate) fn new(kind: ModelKind, sizes: Sizes, n: usize) -> Self {
+        Self {
+            lane: Lane::new(kind, sizes, 0..sizes.fast, n),
+            policy: Policy::new(),
+        }
+    }
+}
