@@ -502,7 +502,6 @@ pub(crate) fn backward<T: Float>(
         hs,
         rh,
         gs,
-        af,
         as_,
         gout,
         wt_out,
@@ -549,22 +548,23 @@ pub(crate) fn backward<T: Float>(
         return;
     };
     // The weight GEMMs read every row of the fast gradients: one lane's
-    // buffers are whole already, several lanes' are gathered.
+    // buffers are whole already; a team's are gathered into its stand-in's
+    // lane, which is idle while the team runs.
     let solo = Team::solo();
-    let (a_f, team): (&[Vec<T>; 3], &Team) = if mode == Mode::Stand
-        && let Some(fb) = fallback
-    {
-        // The stand-in ran on one thread: so do its weight gradients.
-        (&fb.lane.a_f, &solo)
-    } else if lanes.len() == 1 {
-        (&lanes[0].a_f, team)
-    } else {
-        for (g, a) in af.iter_mut().enumerate() {
-            if !a.is_empty() {
-                gather_rows(lanes, g, a, fast, n);
-            }
+    let (a_f, team): (&[Vec<T>; 3], &Team) = match fallback {
+        Some(fb) if mode == Mode::Stand => {
+            // The stand-in ran on one thread: so do its weight gradients.
+            (&fb.lane.a_f, &solo)
         }
-        (af, team)
+        Some(fb) => {
+            for (g, a) in fb.lane.a_f.iter_mut().enumerate() {
+                if !a.is_empty() {
+                    gather_rows(lanes, g, a, fast, n);
+                }
+            }
+            (&fb.lane.a_f, team)
+        }
+        None => (&lanes[0].a_f, team),
     };
     let sweep = Sweep {
         a_f,

@@ -29,10 +29,8 @@ pub struct Workspace<T> {
     /// MTGRU, per step: r * h^f (F) and the slow gates r, z, c, r * h^s.
     pub(crate) rh: Vec<T>,
     pub(crate) gs: [Vec<T>; 4],
-    /// Per step: every fast row of the pre-activation gradients, gathered
-    /// from the lanes when there are several (MTRNN: index 0), the slow
-    /// ones, and the output gradient.
-    pub(crate) af: [Vec<T>; 3],
+    /// Per step: the slow pre-activation gradients (MTRNN: index 0) and
+    /// the output gradient. (The fast ones are in the lanes.)
     pub(crate) as_: [Vec<T>; 3],
     pub(crate) gout: Vec<T>,
     /// One weight-gradient scratch per worker: the transposed gradient of a
@@ -81,7 +79,6 @@ impl<T: Float> Workspace<T> {
             hs: z(s * (n + 1)),
             rh: if_gru(f * n),
             gs: std::array::from_fn(|_| if_gru(s * n)),
-            af: std::array::from_fn(|_| Vec::new()),
             as_: std::array::from_fn(|i| if i == 0 { z(s * n) } else { if_gru(s * n) }),
             gout: z(d * n),
             scratch: vec![z(d.max(s) * f.max(d).max(s))],
@@ -112,17 +109,9 @@ impl<T: Float> Workspace<T> {
             return self;
         }
         let n = self.max_steps;
-        let gru = kind == ModelKind::Mtgru;
         self.lanes = (0..threads)
             .map(|k| Lane::new(kind, sizes, row_range(f, threads, k), n))
             .collect();
-        self.af = std::array::from_fn(|i| {
-            if i == 0 || gru {
-                vec![T::zero(); f * n]
-            } else {
-                Vec::new()
-            }
-        });
         self.scratch = vec![vec![T::zero(); d.max(s) * f.max(d).max(s)]; threads];
         // The largest meeting: the MTGRU's a_r, a_z, a_c.
         self.meeting = Some(Meeting::new(threads, 3 * f));
