@@ -49,33 +49,33 @@ macro_rules! kernels {
                     let Op(y, w, ld, x) = self;
                     let (m, lanes) = (y.len(), S::$lanes);
                     let mut r = 0;
-                    while r + 8 * lanes <= m {
-                        tile::<S, 8>(simd, &mut y[r..], w, ld, r, x);
+                    // Full tiles of 8 vectors while more than 8 are left;
+                    // the rest (up to 8 vectors and a partial one) is one
+                    // tile, so its rows' FMA chains overlap instead of
+                    // running in passes of 4, 2, 1 and the tail, each
+                    // waiting on FMA latency. (Every row's chain is the
+                    // same FMAs in the same column order either way.)
+                    while m - r > 8 * lanes {
+                        tile::<S, 8>(simd, &mut y[r..r + 8 * lanes], w, ld, r, x);
                         r += 8 * lanes;
                     }
-                    if r + 4 * lanes <= m {
-                        tile::<S, 4>(simd, &mut y[r..], w, ld, r, x);
-                        r += 4 * lanes;
-                    }
-                    if r + 2 * lanes <= m {
-                        tile::<S, 2>(simd, &mut y[r..], w, ld, r, x);
-                        r += 2 * lanes;
-                    }
-                    if r + lanes <= m {
-                        tile::<S, 1>(simd, &mut y[r..], w, ld, r, x);
-                        r += lanes;
-                    }
-                    if r < m {
-                        let mut acc = simd.$pload(&y[r..]);
-                        for (col, &xj) in w.chunks(ld).zip(x) {
-                            acc = simd.$fma(simd.$pload(&col[r..m]), simd.$splat(xj), acc);
-                        }
-                        simd.$pstore(&mut y[r..], acc);
+                    let y = &mut y[r..m];
+                    match y.len() / lanes {
+                        0 => tile::<S, 0>(simd, y, w, ld, r, x),
+                        1 => tile::<S, 1>(simd, y, w, ld, r, x),
+                        2 => tile::<S, 2>(simd, y, w, ld, r, x),
+                        3 => tile::<S, 3>(simd, y, w, ld, r, x),
+                        4 => tile::<S, 4>(simd, y, w, ld, r, x),
+                        5 => tile::<S, 5>(simd, y, w, ld, r, x),
+                        6 => tile::<S, 6>(simd, y, w, ld, r, x),
+                        7 => tile::<S, 7>(simd, y, w, ld, r, x),
+                        _ => tile::<S, 8>(simd, y, w, ld, r, x),
                     }
                 }
             }
-            /// Rows `r..r + N * lanes` of `y += W x` (`w` starting at row
-            /// r0 of column 0), held in registers.
+            /// Rows `r..r + y.len()` of `y += W x` (`w` starting at row r0
+            /// of column 0), held in registers: `N` full vectors and, when
+            /// `y.len()` is not `N * lanes`, a partial one.
             #[inline(always)]
             fn tile<S: Simd, const N: usize>(
                 simd: S,
@@ -86,9 +86,12 @@ macro_rules! kernels {
                 x: &[$t],
             ) {
                 let len = N * S::$lanes;
-                let (yv, _) = S::$as_mut_simd(&mut y[..len]);
+                let tail = y.len() - len;
+                let (y_full, y_tail) = y.split_at_mut(len);
+                let (yv, _) = S::$as_mut_simd(y_full);
                 let yv = &mut yv[..N];
                 let mut acc: [S::$vt; N] = std::array::from_fn(|i| yv[i]);
+                let mut acc_tail = simd.$pload(y_tail);
                 for (col, &xj) in w.chunks(ld).zip(x) {
                     let (cv, _) = S::$as_simd(&col[r..r + len]);
                     let cv = &cv[..N];
@@ -96,8 +99,15 @@ macro_rules! kernels {
                     for i in 0..N {
                         acc[i] = simd.$fma(cv[i], xs, acc[i]);
                     }
+                    if tail > 0 {
+                        let ct = simd.$pload(&col[r + len..r + len + tail]);
+                        acc_tail = simd.$fma(ct, xs, acc_tail);
+                    }
                 }
                 yv.copy_from_slice(&acc);
+                if tail > 0 {
+                    simd.$pstore(y_tail, acc_tail);
+                }
             }
             ARCH.dispatch(Op(y, &w[r0..], ld, x));
         }
