@@ -45,7 +45,7 @@ pub(crate) const PROBE_MAX: u32 = 512;
 /// After [`SLOW_IN_A_ROW`] slow passes the stand-in runs one pass; if that
 /// was no faster than the team's last, the team goes on, else the stand-in
 /// runs [`PROBE_EVERY`] passes (doubling each time the team is still
-/// slow when it is tried again).
+/// slow when it is tried again, which takes 2 slow passes).
 #[derive(Debug, Clone)]
 pub(crate) struct Policy {
     /// `Some`: always this mode (tests, benchmarks).
@@ -84,7 +84,9 @@ impl Policy {
             return m;
         }
         match self.mode {
-            Mode::Team if self.slow >= SLOW_IN_A_ROW => {
+            // A probe is judged on its second pass (the first warms the
+            // workers' caches).
+            Mode::Team if self.slow >= if self.probing { 2 } else { SLOW_IN_A_ROW } => {
                 if self.probing {
                     self.stint = (self.stint * 2).min(PROBE_MAX);
                 }
