@@ -14,7 +14,9 @@
 //! - [`Model`]: network, channels, sequence ids and [`Normalization`], saved
 //!   as `model.safetensors`; [`evaluate`] gives per-sequence RMSE and
 //!   predictions in model and data units;
-//! - [`Network`]: the generic (f32/f64) forward and backward passes, with
+//! - [`Network`]: the generic (f32/f64) forward and backward passes
+//!   ([`pass`]: each model's equations once, over a range of fast rows, so
+//!   one thread and a [`Team`] of threads give the same bits), with
 //!   per-channel feedback and loss [`Masks`] and a [`SlowStart`];
 //! - analysis: [`activity`] (Cf/Cs states per step), [`Pca`], [`generate`]
 //!   (closed-loop rollout, optionally with the command pinned) and

@@ -32,7 +32,7 @@ pub struct Best {
     /// weights). `None` for the batch schedule, or for weights scored
     /// mid-epoch (when a run from before best-keeping was resumed).
     pub epoch: Option<usize>,
-    /// The weights, flat in layout order (as [`Network::params`]).
+    /// The weights, flat in layout order (as [`crate::Network::params`]).
     pub params: Vec<f32>,
 }
 

@@ -1,15 +1,16 @@
 //! The forward and backward passes of both models, each written once over
-//! a range of fast-layer rows ([`exchange::Exchange`]): one thread is the
-//! range `0..F` ([`exchange::Solo`]), several threads split the rows of one
-//! sequence and meet through a [`exchange::Meeting`] on the workspace's
-//! [`Team`].
+//! a range of fast-layer rows (`exchange::Exchange`): one thread is the
+//! range `0..F` (`Solo`), several threads split the rows of one sequence
+//! and meet through a `Meeting` on the workspace's [`Team`].
 //!
 //! - `common.rs`: input mixing, leak, output layer, its gradient, the error;
 //! - `mtrnn.rs`, `mtgru.rs`: the equations of MODEL.md, per worker;
 //! - `exchange.rs`: how the workers' rows meet;
 //! - `api.rs`: the passes as `Network` methods, with their checks;
 //! - `workspace.rs`: the buffers a pass reuses ([`Workspace`]);
-//! - here: each worker's buffers ([`Lane`]), what the lead worker writes
+//! - `fallback.rs`: one thread in for the team while another process holds
+//!   a core;
+//! - here: each worker's buffers (`Lane`), what the lead worker writes
 //!   into the workspace, and the dispatch onto the team.
 //!
 //! Why rows: the Case 2 MTGRU's fast weights are 2.7 MB and a core here has

@@ -1,6 +1,6 @@
 //! The buffers a forward/backward pass reuses from step to step
 //! ([`Workspace`]): every step's states and gradients, each worker's
-//! [`Lane`], and the team the workers meet on.
+//! `Lane`, and the team the workers meet on.
 
 use super::exchange::{Meeting, row_range};
 use super::{Fallback, Lane, Mode};
@@ -13,7 +13,7 @@ use crate::team::Team;
 /// Preallocated buffers of one forward/backward pass: activations of all
 /// steps (column `k` holds step `k - 1`; column 0 the initial state) and
 /// the backward sweep's per-step gradients, so the time loops allocate
-/// nothing, and the workers' own buffers ([`Lane`]). (Once per backward
+/// nothing, and the workers' own buffers (`Lane`). (Once per backward
 /// pass, the weight-gradient job list is a few small vectors.)
 #[derive(Debug, Clone)]
 pub struct Workspace<T> {
