@@ -7,7 +7,7 @@
 //! sweep.
 
 use crate::float::Float;
-use crate::kernels::{add_col_sums, grad_gemm};
+use crate::kernels::{add_col_sums, grad_gemm, grad_gemm_cols};
 use crate::network::Network;
 use crate::team::Team;
 
@@ -45,6 +45,33 @@ impl<'a, T> Job<'a, T> {
     }
 }
 
+/// Products at least this large on both sides are cut by columns among
+/// several workers.
+const SPLIT_FROM: usize = 64;
+
+/// A job, or columns `col0..col0 + job.cols` of one whose `B` has `ld`
+/// rows.
+struct Piece<'a, T> {
+    job: Job<'a, T>,
+    col0: usize,
+    ld: usize,
+}
+
+impl<'a, T> Piece<'a, T> {
+    fn whole(job: Job<'a, T>) -> Self {
+        let ld = job.cols;
+        Self { job, col0: 0, ld }
+    }
+
+    fn cols(job: &Job<'a, T>, j0: usize, j1: usize) -> Self {
+        Self {
+            job: Job::new(job.tensor, job.rows, j1 - j0, job.a, job.b),
+            col0: j0,
+            ld: job.cols,
+        }
+    }
+}
+
 /// Runs `jobs` on the team's workers (one scratch buffer of `max(D, S) x
 /// max(F, D, S)` each in `scratch`, as many as workers), the largest first,
 /// each to the worker with the least work so far.
@@ -73,19 +100,42 @@ pub(crate) fn run<T: Float>(
     }
     jobs.sort_by_key(|j| std::cmp::Reverse(j.cost()));
     let workers = scratch.len().clamp(1, team.threads());
-    let mut lanes: Vec<Vec<(Job<'_, T>, &mut [T])>> = (0..workers).map(|_| Vec::new()).collect();
-    let mut load = vec![0usize; workers];
+    // With several workers the large products are cut by columns of dW,
+    // one piece per worker, so that one F x F gradient does not hold up
+    // the rest (each entry is still computed once, the same way).
+    let mut pieces = Vec::with_capacity(jobs.len() + workers * 4);
     for job in jobs {
         let Some(dw) = slices[job.tensor].take() else {
             continue;
         };
-        let k = (0..workers).min_by_key(|&k| load[k]).unwrap_or(0);
-        load[k] += job.cost();
-        lanes[k].push((job, dw));
+        let cut =
+            workers > 1 && job.b.is_some() && job.rows >= SPLIT_FROM && job.cols >= SPLIT_FROM;
+        if !cut {
+            pieces.push((Piece::whole(job), dw));
+            continue;
+        }
+        let mut rest = dw;
+        for k in 0..workers {
+            let (j0, j1) = (job.cols * k / workers, job.cols * (k + 1) / workers);
+            let (mine, tail) = std::mem::take(&mut rest).split_at_mut((j1 - j0) * job.rows);
+            rest = tail;
+            pieces.push((Piece::cols(&job, j0, j1), mine));
+        }
     }
-    let work = |lane: Vec<(Job<'_, T>, &mut [T])>, scratch: &mut [T]| {
-        for (job, dw) in lane {
+    pieces.sort_by_key(|(p, _)| std::cmp::Reverse(p.job.cost()));
+    let mut lanes: Vec<Vec<(Piece<'_, T>, &mut [T])>> = (0..workers).map(|_| Vec::new()).collect();
+    let mut load = vec![0usize; workers];
+    for (piece, dw) in pieces {
+        let k = (0..workers).min_by_key(|&k| load[k]).unwrap_or(0);
+        load[k] += piece.job.cost();
+        lanes[k].push((piece, dw));
+    }
+    let work = |lane: Vec<(Piece<'_, T>, &mut [T])>, scratch: &mut [T]| {
+        for (Piece { job, col0, ld }, dw) in lane {
             match job.b {
+                Some(b) if ld != job.cols => {
+                    grad_gemm_cols(dw, job.rows, (col0, job.cols, ld), job.a, b, n);
+                }
                 Some(b) => grad_gemm(dw, job.rows, job.cols, job.a, b, n, scratch),
                 None => add_col_sums(dw, job.a, n),
             }

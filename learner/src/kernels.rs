@@ -82,6 +82,27 @@ pub(crate) fn grad_gemm<T: Float>(
     }
 }
 
+/// Columns `j0..j0 + cw` of `dW += A B^T` (`dw` holds just those columns,
+/// `rows x cw`; `B` is `ld x n` and its rows `j0..` are taken) when both
+/// sides are large: the same matrixmultiply product as [`grad_gemm`]
+/// restricted to those columns, so every entry is the same bits.
+pub(crate) fn grad_gemm_cols<T: Float>(
+    dw: &mut [T],
+    rows: usize,
+    (j0, cw, ld): (usize, usize, usize),
+    a: &[T],
+    b: &[T],
+    n: usize,
+) {
+    if n == 0 || cw == 0 {
+        return;
+    }
+    let mut dw = DMatrixViewMut::from_slice(dw, rows, cw);
+    let a = DMatrixView::from_slice(&a[..rows * n], rows, n);
+    let bt = DMatrixView::from_slice_with_strides(&b[j0..j0 + (n - 1) * ld + cw], n, cw, ld, 1);
+    dw.gemm(T::one(), &a, &bt, T::one());
+}
+
 /// `C += A B^T` for `C` (`rows x cols`) with few columns: each column of `C`
 /// (contiguous, `rows` long) gets `sum_t A[:, t] B[j, t]`, two steps at a time.
 /// The loop autovectorises; run under [`crate::simd::vectorized`] it uses the

@@ -271,16 +271,19 @@ fn threaded_gradient_matches_finite_differences() {
 /// stand-in.
 #[test]
 fn threaded_passes_match_one_thread() {
-    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
-        threaded_matches_one_thread(kind);
+    // F = 70 also cuts the F x F weight gradients among the threads.
+    for fast in [45, 70] {
+        for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+            threaded_matches_one_thread(kind, fast);
+        }
     }
 }
 
-fn threaded_matches_one_thread(kind: ModelKind) {
+fn threaded_matches_one_thread(kind: ModelKind, fast: usize) {
     use mtdata_learner::{Feed, Masks, SlowStart};
     let sizes = Sizes {
         input: 5,
-        fast: 45,
+        fast,
         slow: 4,
         sequences: 2,
     };
