@@ -2,7 +2,7 @@
 //! the output layer and its gradient, and the squared error.
 
 use crate::float::Float;
-use crate::kernels::{col, gemv_t};
+use crate::kernels::{col, gemv_rows, gemv_t};
 
 /// The per-channel masks of a pass, borrowed from the workspace (see
 /// `masks.rs`): input weight at step 0, ratio before / from `late_from`,
@@ -98,4 +98,21 @@ pub(crate) fn output<T: Float>(y: &mut [T], wt: &[T], b: &[T], h: &[T]) {
 pub(crate) fn leak<T: Float>(tau: f64) -> (T, T) {
     let k = T::of_f64(1.0 / tau);
     (k, T::one() - k)
+}
+
+/// `out = bias + sum of W v` over `terms` in order, for the rows `r0..r0 +
+/// out.len()` of column-major weights with `ld` rows: one worker's rows of
+/// a fast-layer pre-activation.
+#[inline]
+pub(crate) fn pre_rows<T: Float>(
+    out: &mut [T],
+    bias: &[T],
+    terms: [(&[T], &[T]); 3],
+    ld: usize,
+    r0: usize,
+) {
+    out.copy_from_slice(&bias[r0..r0 + out.len()]);
+    for (w, v) in terms {
+        gemv_rows(out, w, ld, r0, v);
+    }
 }

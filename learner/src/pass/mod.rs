@@ -10,8 +10,10 @@
 //! - `workspace.rs`: the buffers a pass reuses ([`Workspace`]);
 //! - `fallback.rs`: one thread in for the team while another process holds
 //!   a core;
-//! - here: each worker's buffers (`Lane`), what the lead worker writes
-//!   into the workspace, and the dispatch onto the team.
+//! - `lane.rs`: each worker's buffers; `io.rs`: what the workers read and
+//!   what the lead writes into the workspace;
+//! - here: the dispatch onto the team, and the weight-gradient jobs after
+//!   a backward sweep.
 //!
 //! Why rows: the Case 2 MTGRU's fast weights are 2.7 MB and a core here has
 //! 2 MB of L2; split, each core streams only its rows and keeps them in its
@@ -21,265 +23,26 @@ mod api;
 pub(crate) mod common;
 pub(crate) mod exchange;
 mod fallback;
+mod io;
+mod lane;
 mod mtgru;
 mod mtrnn;
 pub mod workspace;
 
 pub use workspace::Workspace;
 
-use std::ops::Range;
 use std::sync::{Mutex, PoisonError};
 
 use crate::float::Float;
-use crate::kernels::col_mut;
-use crate::layout::Sizes;
 use crate::network::Network;
 use crate::params::ModelKind;
 use crate::team::Team;
-use common::{Mix, leak, mix_of};
+use common::mix_of;
+pub(crate) use common::pre_rows;
 use exchange::{Exchange, Meeting, Solo};
 pub(crate) use fallback::{Fallback, Mode};
-
-/// One worker's buffers: its rows of the fast layer's per-step gates and
-/// gradients, and the vectors it works on.
-#[derive(Debug, Clone)]
-pub(crate) struct Lane<T> {
-    /// MTGRU: own rows of the fast r, z, c, `rows x steps` (MTRNN: empty).
-    pub gate_f: [Vec<T>; 3],
-    /// Own rows of the fast pre-activation gradients `a = dL/d(pre)`,
-    /// `rows x steps` (MTGRU: r, z, c; MTRNN: index 0 only).
-    pub a_f: [Vec<T>; 3],
-    /// h^f of the previous step and the new one (all F rows).
-    pub h_f: Vec<T>,
-    pub h_f_new: Vec<T>,
-    /// MTGRU: r * h^f (all rows).
-    pub rh_f: Vec<T>,
-    /// Every row of the fast gradients `a` of the current step, shared by
-    /// the workers: `[r | z | c]`, F each (MTRNN: one block).
-    pub a_full: Vec<T>,
-    /// Own rows: MTRNN's u^f, the fast pre-activation; backward: the
-    /// gradient on h^f_t through the recurrence, with the output's added,
-    /// the leak's carry into u_{t-1} (MTRNN), the MTGRU's `U_c^T a_c` and
-    /// the gradient on h^f_{t-1} being formed.
-    pub u_f: Vec<T>,
-    pub pre_f: Vec<T>,
-    pub rec_f: Vec<T>,
-    pub cur_f: Vec<T>,
-    pub carry_f: Vec<T>,
-    pub grh_f: Vec<T>,
-    pub new_f: Vec<T>,
-    /// The slow layer (S), which every worker computes alike: state, new
-    /// state, MTRNN's u^s and pre-activation, the backward recurrence and
-    /// carry, `U_c^T a_c`, the forward gates (r, z, c, r * h) and the
-    /// gradients (r, z, c; MTRNN: index 0).
-    pub h_s: Vec<T>,
-    pub h_s_new: Vec<T>,
-    pub u_s: Vec<T>,
-    pub pre_s: Vec<T>,
-    pub rec_s: Vec<T>,
-    pub carry_s: Vec<T>,
-    pub grh_s: Vec<T>,
-    pub new_s: Vec<T>,
-    pub gate_s: [Vec<T>; 4],
-    pub a_s: [Vec<T>; 3],
-    /// The mixed input x~_t, the prediction; backward: the gradient on
-    /// x~_{t+1} and the output gradient (D).
-    pub x_mix: Vec<T>,
-    pub y: Vec<T>,
-    pub g_x: Vec<T>,
-    pub g_out: Vec<T>,
-}
-
-impl<T: Float> Lane<T> {
-    /// Buffers of the worker owning `rows` for `n` predicted steps.
-    pub(crate) fn new(kind: ModelKind, sizes: Sizes, rows: Range<usize>, n: usize) -> Self {
-        let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
-        let m = rows.len();
-        let z = |len: usize| vec![T::zero(); len];
-        let gru = kind == ModelKind::Mtgru;
-        let if_gru = |len: usize| if gru { z(len) } else { Vec::new() };
-        let if_rnn = |len: usize| if gru { Vec::new() } else { z(len) };
-        Self {
-            gate_f: std::array::from_fn(|_| if_gru(m * n)),
-            a_f: std::array::from_fn(|i| if i == 0 { z(m * n) } else { if_gru(m * n) }),
-            h_f: z(f),
-            h_f_new: z(f),
-            rh_f: if_gru(f),
-            a_full: z(if gru { 3 * f } else { f }),
-            u_f: if_rnn(m),
-            pre_f: if_rnn(m),
-            rec_f: z(m),
-            cur_f: z(m),
-            carry_f: if_rnn(m),
-            grh_f: if_gru(m),
-            new_f: if_gru(m),
-            h_s: z(s),
-            h_s_new: z(s),
-            u_s: if_rnn(s),
-            pre_s: if_rnn(s),
-            rec_s: z(s),
-            carry_s: if_rnn(s),
-            grh_s: if_gru(s),
-            new_s: if_gru(s),
-            gate_s: std::array::from_fn(|_| if_gru(s)),
-            a_s: std::array::from_fn(|i| if i == 0 { z(s) } else { if_gru(s) }),
-            x_mix: z(d),
-            y: z(d),
-            g_x: z(d),
-            g_out: z(d),
-        }
-    }
-}
-
-/// Layer sizes and time-constant factors (1/tau, 1 - 1/tau) of a pass.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Dims<T> {
-    pub d: usize,
-    pub f: usize,
-    pub s: usize,
-    pub kf: T,
-    pub lf: T,
-    pub ks: T,
-    pub ls: T,
-}
-
-impl<T: Float> Dims<T> {
-    /// (1/tau_f, 1 - 1/tau_f, 1/tau_s, 1 - 1/tau_s).
-    pub fn leaks(&self) -> (T, T, T, T) {
-        (self.kf, self.lf, self.ks, self.ls)
-    }
-
-    fn of(net: &Network<T>) -> Self {
-        let (sz, spec) = (net.spec().sizes, net.spec());
-        let (kf, lf) = leak::<T>(spec.tau_fast);
-        let (ks, ls) = leak::<T>(spec.tau_slow);
-        Self {
-            d: sz.input,
-            f: sz.fast,
-            s: sz.slow,
-            kf,
-            lf,
-            ks,
-            ls,
-        }
-    }
-}
-
-impl<T: Float> Lane<T> {
-    /// The initial states h^f = 0 and h^s = tanh p, which the lead also
-    /// writes into column 0.
-    fn start(&mut self, p: &[T], out: &mut Option<FwdOut<'_, T>>) {
-        self.h_f.fill(T::zero());
-        for (h, &u) in self.h_s.iter_mut().zip(p) {
-            *h = u.tanh();
-        }
-        if let Some(o) = out {
-            o.start(&self.h_f, &self.h_s);
-        }
-    }
-}
-
-/// `out = bias + sum of W v` over `terms` in order, for the rows `r0..r0 +
-/// out.len()` of column-major weights with `ld` rows: one worker's rows of
-/// a fast-layer pre-activation.
-#[inline]
-pub(crate) fn pre_rows<T: Float>(
-    out: &mut [T],
-    bias: &[T],
-    terms: [(&[T], &[T]); 3],
-    ld: usize,
-    r0: usize,
-) {
-    out.copy_from_slice(&bias[r0..r0 + out.len()]);
-    for (w, v) in terms {
-        crate::kernels::gemv_rows(out, w, ld, r0, v);
-    }
-}
-
-/// What every worker of a pass reads.
-pub(crate) struct Inputs<'a, T> {
-    pub net: &'a Network<T>,
-    pub dims: Dims<T>,
-    /// The sequence, `D x (n + 1)` column-major.
-    pub x: &'a [T],
-    pub mix: &'a Mix<'a, T>,
-    /// Predicted steps.
-    pub n: usize,
-    /// The slow start (forward).
-    pub p: &'a [T],
-    /// W_yf^T (F x D) and the slow gates' from_fast^T (F x S; MTRNN: [0]).
-    pub wt_out: &'a [T],
-    pub wt_sf: &'a [Vec<T>; 3],
-    /// The forward pass's predictions and states (backward).
-    pub y: &'a [T],
-    pub hf: &'a [T],
-    pub hs: &'a [T],
-    /// The forward pass's slow gates r, z, c, r * h (MTGRU backward).
-    pub gs: &'a [Vec<T>],
-    /// d(loss)/d(squared error): 2 / (steps x channels in the loss).
-    pub scale: T,
-}
-
-impl<T: Float> Inputs<'_, T> {
-    /// The top of a backward step t: the output gradient into `g_out` (from
-    /// the loss and `gx`, the gradient on x~_{t+1}), and into `cur_f` the
-    /// whole gradient on the own rows of h^f_t: `rec_f` (through the
-    /// recurrence) plus the output layer's `W_yf^T g_out`.
-    #[inline]
-    pub fn output_back(
-        &self,
-        t: usize,
-        gx: &[T],
-        g_out: &mut [T],
-        rec_f: &[T],
-        cur_f: &mut [T],
-        r0: usize,
-    ) {
-        self.mix
-            .output_grad(g_out, self.y, self.x, gx, self.scale, t);
-        cur_f.copy_from_slice(rec_f);
-        crate::kernels::gemv_rows(cur_f, self.wt_out, self.dims.f, r0, g_out);
-    }
-}
-
-/// What the lead worker writes into the workspace during a forward pass:
-/// every step's mixed input, prediction and states, and the MTGRU's r * h^f
-/// and slow gates, for the backward pass and the weight gradients.
-pub(crate) struct FwdOut<'a, T> {
-    pub xt: &'a mut [T],
-    pub y: &'a mut [T],
-    pub hf: &'a mut [T],
-    pub hs: &'a mut [T],
-    pub rh: &'a mut [T],
-    pub gs: &'a mut [Vec<T>; 4],
-}
-
-impl<T: Float> FwdOut<'_, T> {
-    /// The initial states into column 0.
-    pub fn start(&mut self, h_f: &[T], h_s: &[T]) {
-        col_mut(self.hf, h_f.len(), 0).copy_from_slice(h_f);
-        col_mut(self.hs, h_s.len(), 0).copy_from_slice(h_s);
-    }
-
-    /// Step t's input, the states after it and its prediction y_{t+1};
-    /// returns the prediction's squared error.
-    pub fn step(&mut self, inp: &Inputs<'_, T>, t: usize, [x_mix, h_f, h_s, y]: [&[T]; 4]) -> T {
-        let Dims { d, f, s, .. } = inp.dims;
-        col_mut(self.xt, d, t).copy_from_slice(x_mix);
-        col_mut(self.hf, f, t + 1).copy_from_slice(h_f);
-        col_mut(self.hs, s, t + 1).copy_from_slice(h_s);
-        col_mut(self.y, d, t + 1).copy_from_slice(y);
-        inp.mix.squared_error(y, inp.x, t + 1)
-    }
-}
-
-/// What the lead worker writes during a backward pass: every step's output
-/// gradient and slow-layer gradients, and dL/dp.
-pub(crate) struct BwdOut<'a, T> {
-    pub gout: &'a mut [T],
-    pub a_s: &'a mut [Vec<T>; 3],
-    pub dp: &'a mut [T],
-}
+pub(crate) use io::{BwdOut, Dims, FwdOut, Inputs};
+pub(crate) use lane::Lane;
 
 /// A pass as one worker runs it, whichever [`Exchange`] it meets through.
 trait Work<T: Float, O>: Sync {
@@ -351,18 +114,6 @@ impl<'o, T: Float> Work<T, BwdOut<'o, T>> for Backward<'_, T> {
         match self.0.net.spec().kind {
             ModelKind::Mtrnn => mtrnn::backward(w),
             ModelKind::Mtgru => mtgru::backward(w),
-        }
-    }
-}
-
-impl<T: Float> BwdOut<'_, T> {
-    /// Step t's output gradient and slow-layer gradients.
-    pub fn step(&mut self, t: usize, g_out: &[T], a_s: &[Vec<T>; 3]) {
-        col_mut(self.gout, g_out.len(), t).copy_from_slice(g_out);
-        for (o, a) in self.a_s.iter_mut().zip(a_s) {
-            if !a.is_empty() {
-                col_mut(o, a.len(), t).copy_from_slice(a);
-            }
         }
     }
 }
