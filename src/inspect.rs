@@ -172,8 +172,8 @@ pub fn describe_dataset(path: &Path) -> Result<DatasetInfo> {
             })
             .collect(),
         channels,
-        layout: dataset.meta("mtdata.layout_name").map(str::to_string),
-        rate_hz: dataset.meta("mtdata.rate_hz").map(str::to_string),
+        layout: dataset.meta(crate::meta::LAYOUT_NAME).map(str::to_string),
+        rate_hz: dataset.meta(crate::meta::RATE_HZ).map(str::to_string),
     })
 }
 

@@ -132,10 +132,10 @@ pub fn dataset_from(data: &TrainData, metadata: Vec<(String, String)>) -> Datase
 /// records (version, `mtdata.synth`, the nominal rate).
 pub fn case1_dataset() -> Dataset {
     let metadata = vec![
-        ("mtdata.version".to_owned(), crate::VERSION.to_owned()),
-        ("mtdata.synth".to_owned(), "case1".to_owned()),
+        (crate::meta::VERSION.to_owned(), crate::VERSION.to_owned()),
+        (crate::meta::SYNTH.to_owned(), "case1".to_owned()),
         (
-            "mtdata.rate_hz".to_owned(),
+            crate::meta::RATE_HZ.to_owned(),
             (1e9 / SYNTH_STEP_NS as f64).to_string(),
         ),
     ];

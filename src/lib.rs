@@ -39,6 +39,7 @@ pub mod inspect;
 pub mod layout;
 pub mod learn;
 pub mod lerobot;
+pub mod meta;
 pub mod plot;
 pub mod samples;
 

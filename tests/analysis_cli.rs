@@ -164,7 +164,7 @@ fn activity_generate_and_plot_on_a_trained_run() {
     // Row 0 is the initial state: Cf is 0 there.
     assert!(act.sequences[0].values[..8].iter().all(|v| *v == 0.0));
     let meta: serde_json::Value =
-        serde_json::from_str(act.meta("mtdata.activity").unwrap()).unwrap();
+        serde_json::from_str(act.meta(mtdata::meta::ACTIVITY).unwrap()).unwrap();
     let ratios = meta["slow_pca"]["explained_variance_ratio"]
         .as_array()
         .unwrap();
@@ -381,10 +381,10 @@ fn commands_dataset(dir: &Path) {
         }
     }
     let metadata = vec![
-        ("mtdata.vocab".to_owned(), toml),
-        ("mtdata.encoder_record".to_owned(), record.to_owned()),
+        (mtdata::meta::VOCAB.to_owned(), toml),
+        (mtdata::meta::ENCODER_RECORD.to_owned(), record.to_owned()),
         (
-            "mtdata.command_columns".to_owned(),
+            mtdata::meta::COMMAND_COLUMNS.to_owned(),
             r#"["command.verb","command.noun"]"#.to_owned(),
         ),
     ];

@@ -24,9 +24,9 @@ fn dataset(dir: &Path, channels: &[&str], value: impl Fn(usize, usize) -> f64) -
         channels: channels.iter().map(|c| (*c).to_owned()).collect(),
         sequences: vec![seq("a"), seq("b")],
         metadata: vec![
-            ("mtdata.rate_hz".into(), "10".into()),
+            (mtdata::meta::RATE_HZ.into(), "10".into()),
             (
-                "mtdata.command_columns".into(),
+                mtdata::meta::COMMAND_COLUMNS.into(),
                 r#"["command.verb","command.noun"]"#.into(),
             ),
         ],

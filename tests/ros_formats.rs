@@ -89,7 +89,7 @@ fn comparable(
     let meta = d
         .metadata
         .iter()
-        .filter(|(k, _)| k != "mtdata.sources")
+        .filter(|(k, _)| k != mtdata::meta::SOURCES)
         .cloned()
         .collect();
     (d.channels.clone(), d.sequences.clone(), meta)
@@ -434,7 +434,7 @@ fn equal_header_stamps_keep_the_last_and_are_counted() {
         let sources = d
             .metadata
             .iter()
-            .find(|(k, _)| k == "mtdata.sources")
+            .find(|(k, _)| k == mtdata::meta::SOURCES)
             .map(|(_, v)| v.clone())
             .unwrap();
         let sources: serde_json::Value = serde_json::from_str(&sources).unwrap();

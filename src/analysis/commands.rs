@@ -38,25 +38,25 @@ impl Commands {
             problem: format!("malformed {what}: {e}"),
         };
         let columns: Vec<String> = serde_json::from_str(columns)
-            .map_err(|e| bad("mtdata.command_columns", e.to_string()))?;
+            .map_err(|e| bad(crate::meta::COMMAND_COLUMNS, e.to_string()))?;
         if columns.is_empty() {
             return Ok(None);
         }
         let vocab = Vocab::from_toml_str(vocab, &format!("{} metadata", origin.display()))
-            .map_err(|e| bad("mtdata.vocab", e.to_string()))?;
+            .map_err(|e| bad(crate::meta::VOCAB, e.to_string()))?;
         let record: EncoderRecord = serde_json::from_str(record)
-            .map_err(|e| bad("mtdata.encoder_record", e.to_string()))?;
-        let encoder =
-            from_record(vocab, &record).map_err(|e| bad("mtdata.encoder_record", e.to_string()))?;
+            .map_err(|e| bad(crate::meta::ENCODER_RECORD, e.to_string()))?;
+        let encoder = from_record(vocab, &record)
+            .map_err(|e| bad(crate::meta::ENCODER_RECORD, e.to_string()))?;
         Ok(Some(Commands { columns, encoder }))
     }
 
     /// From a dataset's metadata.
     pub fn of_dataset(dataset: &Dataset, path: &Path) -> Result<Option<Commands>> {
         Commands::from_meta(
-            dataset.meta("mtdata.command_columns"),
-            dataset.meta("mtdata.vocab"),
-            dataset.meta("mtdata.encoder_record"),
+            dataset.meta(crate::meta::COMMAND_COLUMNS),
+            dataset.meta(crate::meta::VOCAB),
+            dataset.meta(crate::meta::ENCODER_RECORD),
             path,
         )
     }

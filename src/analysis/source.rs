@@ -68,9 +68,9 @@ impl RunSource {
         let meta = |k: &str| dataset.meta(k).map(str::to_owned);
         RunSource {
             dataset: std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()),
-            command_columns: meta("mtdata.command_columns"),
-            vocab: meta("mtdata.vocab"),
-            encoder_record: meta("mtdata.encoder_record"),
+            command_columns: meta(crate::meta::COMMAND_COLUMNS),
+            vocab: meta(crate::meta::VOCAB),
+            encoder_record: meta(crate::meta::ENCODER_RECORD),
         }
     }
 

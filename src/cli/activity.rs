@@ -138,8 +138,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "slow_pca": slow_pca,
     });
     let metadata = vec![
-        ("mtdata.version".to_owned(), mtdata::VERSION.to_owned()),
-        ("mtdata.activity".to_owned(), meta.to_string()),
+        (mtdata::meta::VERSION.to_owned(), mtdata::VERSION.to_owned()),
+        (mtdata::meta::ACTIVITY.to_owned(), meta.to_string()),
     ];
     Dataset {
         channels,

@@ -53,9 +53,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let kind = model.network.spec().kind.as_str();
     if let Some(out) = &predictions {
         let mut metadata = vec![
-            ("mtdata.version".to_owned(), mtdata::VERSION.to_owned()),
+            (mtdata::meta::VERSION.to_owned(), mtdata::VERSION.to_owned()),
             (
-                "mtdata.predictions".to_owned(),
+                mtdata::meta::PREDICTIONS.to_owned(),
                 serde_json::json!({
                     "run": args.run,
                     "dataset": args.dataset,
@@ -67,10 +67,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ];
         // The source's description of its rows still holds for the predictions.
         for key in [
-            "mtdata.rate_hz",
-            "mtdata.layout",
-            "mtdata.layout_name",
-            "mtdata.synth",
+            mtdata::meta::RATE_HZ,
+            mtdata::meta::LAYOUT,
+            mtdata::meta::LAYOUT_NAME,
+            mtdata::meta::SYNTH,
         ] {
             if let Some(value) = dataset.meta(key) {
                 metadata.push((key.to_owned(), value.to_owned()));

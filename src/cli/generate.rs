@@ -135,9 +135,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .collect(),
     };
     let mut metadata = vec![
-        ("mtdata.version".to_owned(), mtdata::VERSION.to_owned()),
+        (mtdata::meta::VERSION.to_owned(), mtdata::VERSION.to_owned()),
         (
-            "mtdata.generated".to_owned(),
+            mtdata::meta::GENERATED.to_owned(),
             serde_json::json!({
                 "run": args.run,
                 "dataset": path,
@@ -150,14 +150,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ),
     ];
     for key in [
-        "mtdata.rate_hz",
-        "mtdata.layout",
-        "mtdata.layout_name",
-        "mtdata.synth",
-        "mtdata.encoder",
-        "mtdata.encoder_record",
-        "mtdata.command_columns",
-        "mtdata.vocab",
+        mtdata::meta::RATE_HZ,
+        mtdata::meta::LAYOUT,
+        mtdata::meta::LAYOUT_NAME,
+        mtdata::meta::SYNTH,
+        mtdata::meta::ENCODER,
+        mtdata::meta::ENCODER_RECORD,
+        mtdata::meta::COMMAND_COLUMNS,
+        mtdata::meta::VOCAB,
     ] {
         if let Some(v) = dataset.meta(key) {
             metadata.push((key.to_owned(), v.to_owned()));

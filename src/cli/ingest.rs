@@ -254,23 +254,26 @@ fn metadata(
     let vocab = encoder.vocab();
     let record = encoder.record();
     Ok(vec![
-        ("mtdata.version".into(), mtdata::VERSION.into()),
-        ("mtdata.layout".into(), layout.source_text.clone()),
-        ("mtdata.layout_name".into(), layout.name.clone()),
-        ("mtdata.rate_hz".into(), rate_hz.to_string()),
-        ("mtdata.encoder".into(), record.kind.clone()),
+        (mtdata::meta::VERSION.into(), mtdata::VERSION.into()),
+        (mtdata::meta::LAYOUT.into(), layout.source_text.clone()),
+        (mtdata::meta::LAYOUT_NAME.into(), layout.name.clone()),
+        (mtdata::meta::RATE_HZ.into(), rate_hz.to_string()),
+        (mtdata::meta::ENCODER.into(), record.kind.clone()),
         (
-            "mtdata.encoder_record".into(),
+            mtdata::meta::ENCODER_RECORD.into(),
             serde_json::to_string(&record).context("encoding the encoder record")?,
         ),
         (
-            "mtdata.command_columns".into(),
+            mtdata::meta::COMMAND_COLUMNS.into(),
             serde_json::to_string(&layout.command_columns()).context("encoding the columns")?,
         ),
-        ("mtdata.vocab".into(), vocab.to_toml_string()),
-        ("mtdata.vocab_source".into(), vocab.source().to_string()),
+        (mtdata::meta::VOCAB.into(), vocab.to_toml_string()),
         (
-            "mtdata.sources".into(),
+            mtdata::meta::VOCAB_SOURCE.into(),
+            vocab.source().to_string(),
+        ),
+        (
+            mtdata::meta::SOURCES.into(),
             serde_json::to_string(summaries).context("encoding the sources")?,
         ),
     ])

@@ -45,14 +45,14 @@ impl Frames {
 
 /// The command columns: recorded in the metadata, else the layout's.
 pub(crate) fn command_columns(dataset: &Dataset) -> Vec<String> {
-    if let Some(list) = dataset.meta("mtdata.command_columns")
+    if let Some(list) = dataset.meta(crate::meta::COMMAND_COLUMNS)
         && let Ok(columns) = serde_json::from_str::<Vec<String>>(list)
     {
         return columns;
     }
     dataset
-        .meta("mtdata.layout")
-        .and_then(|text| Layout::from_toml(text, "mtdata.layout").ok())
+        .meta(crate::meta::LAYOUT)
+        .and_then(|text| Layout::from_toml(text, crate::meta::LAYOUT).ok())
         .map(|layout| layout.command_columns())
         .unwrap_or_default()
 }
@@ -196,13 +196,16 @@ fn fps(dataset: &Dataset, options: &ExportOptions) -> Result<f64> {
     let fps = match options.fps {
         Some(fps) => fps,
         None => {
-            let Some(text) = dataset.meta("mtdata.rate_hz") else {
+            let Some(text) = dataset.meta(crate::meta::RATE_HZ) else {
                 return Err(Error::Fps {
                     problem: "the dataset records no rate (mtdata.rate_hz); pass --fps".into(),
                 });
             };
             text.trim().parse::<f64>().map_err(|_| Error::Fps {
-                problem: format!("mtdata.rate_hz is `{text}`, not a number; pass --fps"),
+                problem: format!(
+                    "{} is `{text}`, not a number; pass --fps",
+                    crate::meta::RATE_HZ
+                ),
             })?
         }
     };
@@ -275,9 +278,12 @@ impl<'a> TaskTable<'a> {
                 format!("the dataset has no `{key}` metadata to decode its command columns")
             })
         };
-        let vocab = Vocab::from_toml_str(meta("mtdata.vocab")?, "mtdata.vocab metadata")
-            .map_err(|e| e.to_string())?;
-        let record: EncoderRecord = serde_json::from_str(meta("mtdata.encoder_record")?)
+        let vocab = Vocab::from_toml_str(
+            meta(crate::meta::VOCAB)?,
+            &format!("{} metadata", crate::meta::VOCAB),
+        )
+        .map_err(|e| e.to_string())?;
+        let record: EncoderRecord = serde_json::from_str(meta(crate::meta::ENCODER_RECORD)?)
             .map_err(|e| format!("malformed mtdata.encoder_record: {e}"))?;
         from_record(vocab, &record).map_err(|e| e.to_string())
     }

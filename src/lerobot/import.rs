@@ -301,28 +301,31 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
     }
     let record = encoder.record();
     let mut metadata = vec![
-        ("mtdata.version".to_owned(), crate::VERSION.to_owned()),
-        ("mtdata.rate_hz".to_owned(), fps.to_string()),
+        (crate::meta::VERSION.to_owned(), crate::VERSION.to_owned()),
+        (crate::meta::RATE_HZ.to_owned(), fps.to_string()),
         (
-            "mtdata.lerobot".to_owned(),
+            crate::meta::LEROBOT.to_owned(),
             serde_json::json!({"source": dir, "robot_type": info["robot_type"], "action": action})
                 .to_string(),
         ),
     ];
     if !commands.is_empty() {
         metadata.extend([
-            ("mtdata.encoder".to_owned(), record.kind.clone()),
+            (crate::meta::ENCODER.to_owned(), record.kind.clone()),
             (
-                "mtdata.encoder_record".to_owned(),
+                crate::meta::ENCODER_RECORD.to_owned(),
                 serde_json::to_string(&record).unwrap_or_default(),
             ),
             (
-                "mtdata.command_columns".to_owned(),
+                crate::meta::COMMAND_COLUMNS.to_owned(),
                 serde_json::to_string(&commands).unwrap_or_default(),
             ),
-            ("mtdata.vocab".to_owned(), encoder.vocab().to_toml_string()),
             (
-                "mtdata.vocab_source".to_owned(),
+                crate::meta::VOCAB.to_owned(),
+                encoder.vocab().to_toml_string(),
+            ),
+            (
+                crate::meta::VOCAB_SOURCE.to_owned(),
                 encoder.vocab().source().to_owned(),
             ),
         ]);
@@ -380,7 +383,7 @@ mod tests {
                 sequence("a", "touch the ball"),
                 sequence("b", "push the box"),
             ],
-            metadata: vec![("mtdata.rate_hz".to_string(), "10".to_string())],
+            metadata: vec![(crate::meta::RATE_HZ.to_string(), "10".to_string())],
         };
         let root = tempfile::tempdir().unwrap();
         let dir = root.path().join("lr");
