@@ -104,8 +104,8 @@ pub struct TrainParams {
     pub seed: u64,
     /// Threads: over sequences in the batch schedule (results do not depend
     /// on how many); those left over (Algorithm 1, or fewer sequences than
-    /// threads) split an MTGRU's passes by fast rows when F >= 256, which
-    /// changes results by float rounding only.
+    /// threads) split one sequence's passes by fast rows when F >= 256.
+    /// Either way the result is one thread's bits.
     pub threads: usize,
     /// Learn one slow initial state per sequence (MODEL.md); `false` keeps
     /// them all at 0.

@@ -133,7 +133,7 @@ pub enum Split {
     /// the thread count.
     Sequences(usize),
     /// The fast-layer rows of one sequence over this many threads, which
-    /// meet twice per step; results differ from one thread's by rounding.
+    /// meet once or twice per step; results are one thread's bits.
     Rows(usize),
 }
 

@@ -148,8 +148,8 @@ struct Flags {
     /// Threads [default: all cores]. With several sequences the batch
     /// schedule gives each thread a sequence (results do not depend on the
     /// count); with one sequence, or Algorithm 1, a fast layer of F >= 256
-    /// (Case 2) is split by rows over them, which changes results by float
-    /// rounding only. The split is printed at the start.
+    /// (Case 2) is split by rows over them, again with one thread's result
+    /// bit for bit. The split is printed at the start.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Which channels are rescaled into [-0.9, 0.9]: auto (those outside [-1, 1]), always, never.

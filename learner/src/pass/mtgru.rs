@@ -17,9 +17,10 @@
 //!
 //! A worker computes its own fast rows; the slow cell and the output, every
 //! worker alike. Two meetings per step each way: `r * h^f` and the new h^f
-//! (forward), `U_c^T a_c` and the sums `W^T a` (backward). Fewer cannot
-//! be: the candidate needs every row of `r * h^f`, and the next step every
-//! row of h^f.
+//! (forward); every row of a_z and a_c, then of a_r (backward), after each
+//! of which a worker takes full dot products for its own columns. Fewer
+//! cannot be: the candidate needs every row of `r * h^f`, the next step
+//! every row of h^f, `U_c^T a_c` every row of a_c, and a_r needs that.
 
 use super::common::output;
 use super::exchange::Exchange;

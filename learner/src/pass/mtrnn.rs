@@ -20,7 +20,8 @@
 //!
 //! A worker computes its own fast rows; the slow layer (S rows) and the
 //! output, every worker alike. One meeting per step each way: the new h^f
-//! (forward), the sums `W^T a` over the fast rows (backward).
+//! (forward) and every row of a_t (backward), after which each worker takes
+//! the full dot products `W^T a` for its own columns.
 
 use super::common::output;
 use super::exchange::Exchange;

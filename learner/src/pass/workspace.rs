@@ -100,8 +100,8 @@ impl<T: Float> Workspace<T> {
 
     /// The same buffers, with the passes split over the workers of `team`
     /// by rows of the fast layer (at most one worker per 16 fast units; one
-    /// worker: as [`Self::new`]). Results differ from one thread's by float
-    /// rounding only.
+    /// worker: as [`Self::new`]). Results are one thread's bits: only rows
+    /// pass between the workers, never partial sums.
     pub fn with_team(mut self, kind: ModelKind, sizes: Sizes, team: &Team) -> Self {
         let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
         let threads = team.threads().min(f.div_ceil(16)).max(1);
