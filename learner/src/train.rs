@@ -298,15 +298,20 @@ impl Trainer {
             Schedule::Algorithm1 => 1,
             Schedule::Batch => params.threads.min(seqs.len()).max(1),
         };
-        // One team for the whole run, made here once.
-        let team = Team::new(params.threads.max(1))?;
         let spec = *model.network.spec();
+        let threads = params.threads.max(1);
         let split = if n_workers > 1 {
             Split::Sequences(n_workers)
-        } else if spec.sizes.fast >= ROWS_FROM_FAST && team.threads() > 1 {
-            Split::Rows(team.threads())
+        } else if spec.sizes.fast >= ROWS_FROM_FAST && threads > 1 {
+            Split::Rows(threads)
         } else {
             Split::One
+        };
+        // One team for the whole run, made here once, of the threads the
+        // split uses (none of its own for one thread).
+        let team = match split {
+            Split::One => Team::solo(),
+            Split::Sequences(n) | Split::Rows(n) => Team::new(n)?,
         };
         let workers = (0..n_workers)
             .map(|_| Worker {

@@ -134,14 +134,13 @@ fn run_pass<T: Float, O: Send, W: Work<T, O>>(
         team,
         fallback,
     } = workers;
-    let (meet, fb) = match (mode, meeting, fallback) {
-        (Mode::Team, Some(meet), _) => (meet, None),
-        (Mode::Stand, Some(meet), Some(fb)) => (meet, Some(fb)),
+    let meet = match (mode, meeting, fallback) {
+        (Mode::Team, Some(meet), _) => meet,
+        (Mode::Stand, _, Some(fb)) => {
+            return work.run(&mut fb.lane, &mut Solo { rows: fast }, Some(out));
+        }
         _ => return work.run(&mut lanes[0], &mut Solo { rows: fast }, Some(out)),
     };
-    if let Some(fb) = fb {
-        return work.run(&mut fb.lane, &mut Solo { rows: fast }, Some(out));
-    }
     let lanes: Vec<Mutex<&mut Lane<T>>> = lanes.iter_mut().map(Mutex::new).collect();
     let out = Mutex::new(Some(out));
     let mut results = team.broadcast(|k| {
@@ -192,11 +191,10 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         mode,
         ..
     } = ws;
-    *mode = match (meeting.as_ref(), fallback.as_mut()) {
-        (Some(_), Some(fb)) => fb.policy.choose(),
-        (Some(_), None) => Mode::Team,
-        _ => Mode::Solo,
-    };
+    // A team workspace always has its fallback (`Workspace::with_team`).
+    *mode = fallback
+        .as_mut()
+        .map_or(Mode::Solo, |fb| fb.policy.choose());
     let work = Forward(Inputs {
         net,
         dims: Dims::of(net),
