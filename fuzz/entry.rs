@@ -293,7 +293,10 @@ pub fn small_export() -> Option<(tempfile::TempDir, PathBuf)> {
             sequence("a", "touch the ball", 0.0),
             sequence("b", "push the box", 1.0),
         ],
-        metadata: vec![(mtdata::meta::RATE_HZ.to_string(), "10".to_string())],
+        meta: mtdata::meta::Meta {
+            rate_hz: Some(10.0),
+            ..Default::default()
+        },
     };
     let root = tempfile::Builder::new()
         .prefix("mtdata-fuzz-lerobot-")

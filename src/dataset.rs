@@ -4,7 +4,7 @@
 //! `time_s` (Float64, from the sequence start), `command` (Utf8, nullable),
 //! then one Float64 column per layout channel, `group.channel`. File-level
 //! key-value metadata carries the layout, vocab, sources and version under
-//! `mtdata.*` keys. Polars lives in this module only.
+//! `mtdata.*` keys, read and written as one [`Meta`](crate::meta::Meta). Polars lives in this module only.
 
 use std::io::Write;
 use std::path::Path;
@@ -65,8 +65,8 @@ pub struct Dataset {
     pub channels: Vec<String>,
     /// The sequences in file order.
     pub sequences: Vec<Sequence>,
-    /// Key-value metadata (`mtdata.layout`, ...).
-    pub metadata: Vec<(String, String)>,
+    /// What the file says about itself (the footer's `mtdata.*` keys).
+    pub meta: crate::meta::Meta,
 }
 
 impl Dataset {
@@ -120,7 +120,7 @@ impl Dataset {
             message,
         };
         let mut frame = self.to_frame().map_err(|e| fail(e.to_string()))?;
-        let metadata = KeyValueMetadata::from_static(self.metadata.clone());
+        let metadata = KeyValueMetadata::from_static(self.meta.to_pairs());
         ParquetWriter::new(out)
             .with_key_value_metadata(Some(metadata))
             .finish(&mut frame)
@@ -140,7 +140,7 @@ impl Dataset {
             error,
         })?;
         let mut reader = ParquetReader::new(file);
-        let metadata = reader
+        let pairs: Vec<(String, String)> = reader
             .get_metadata()
             .map_err(|e| fail(e.to_string()))?
             .key_value_metadata()
@@ -151,6 +151,11 @@ impl Dataset {
                     .collect()
             })
             .unwrap_or_default();
+        let meta = crate::meta::Meta::from_pairs(pairs).map_err(|e| {
+            fail(format!(
+                "{e}; the file's footer was changed after it was written, so write it again with the command that made it"
+            ))
+        })?;
         let frame = reader.finish().map_err(|e| fail(e.to_string()))?;
         let names: Vec<String> = frame
             .get_column_names()
@@ -227,16 +232,8 @@ impl Dataset {
         Ok(Dataset {
             channels,
             sequences,
-            metadata,
+            meta,
         })
-    }
-
-    /// The metadata value under `key`.
-    pub fn meta(&self, key: &str) -> Option<&str> {
-        self.metadata
-            .iter()
-            .find(|(k, _)| k == key)
-            .map(|(_, v)| v.as_str())
     }
 
     /// Writes the rows as CSV (the dataset's columns, `time_s` and values

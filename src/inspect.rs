@@ -129,7 +129,7 @@ pub struct DatasetInfo {
     /// Layout name and rate from the metadata.
     pub layout: Option<String>,
     /// Output rate from the metadata.
-    pub rate_hz: Option<String>,
+    pub rate_hz: Option<f64>,
 }
 
 /// Summarises a dataset written by `mtdata ingest`.
@@ -172,8 +172,8 @@ pub fn describe_dataset(path: &Path) -> Result<DatasetInfo> {
             })
             .collect(),
         channels,
-        layout: dataset.meta(crate::meta::LAYOUT_NAME).map(str::to_string),
-        rate_hz: dataset.meta(crate::meta::RATE_HZ).map(str::to_string),
+        layout: dataset.meta.layout_name.clone(),
+        rate_hz: dataset.meta.rate_hz,
     })
 }
 

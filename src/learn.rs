@@ -103,8 +103,8 @@ pub fn train_data_for(dataset: &Dataset, path: &Path, channels: &[String]) -> Re
 pub const SYNTH_STEP_NS: i64 = 100_000_000;
 
 /// Learner data as a dataset (stamps every [`SYNTH_STEP_NS`] from 0), with
-/// `metadata` attached.
-pub fn dataset_from(data: &TrainData, metadata: Vec<(String, String)>) -> Dataset {
+/// `meta` attached.
+pub fn dataset_from(data: &TrainData, meta: crate::meta::Meta) -> Dataset {
     let sequences = data
         .sequences
         .iter()
@@ -124,22 +124,19 @@ pub fn dataset_from(data: &TrainData, metadata: Vec<(String, String)>) -> Datase
     Dataset {
         channels: data.channels.clone(),
         sequences,
-        metadata,
+        meta,
     }
 }
 
 /// The paper's Case 1 as a dataset, with the metadata `mtdata synth case1`
-/// records (version, `mtdata.synth`, the nominal rate).
+/// records (version, the synthetic set's name, the nominal rate).
 pub fn case1_dataset() -> Dataset {
-    let metadata = vec![
-        (crate::meta::VERSION.to_owned(), crate::VERSION.to_owned()),
-        (crate::meta::SYNTH.to_owned(), "case1".to_owned()),
-        (
-            crate::meta::RATE_HZ.to_owned(),
-            (1e9 / SYNTH_STEP_NS as f64).to_string(),
-        ),
-    ];
-    dataset_from(&mtdata_learner::case1(), metadata)
+    let meta = crate::meta::Meta {
+        synth: Some("case1".to_owned()),
+        rate_hz: Some(1e9 / SYNTH_STEP_NS as f64),
+        ..crate::meta::Meta::new()
+    };
+    dataset_from(&mtdata_learner::case1(), meta)
 }
 
 /// Predictions in the dataset schema, data units: step 0 is the recorded
@@ -149,7 +146,7 @@ pub fn predictions_dataset(
     source: &Dataset,
     data: &TrainData,
     evals: &[SequenceEval],
-    metadata: Vec<(String, String)>,
+    meta: crate::meta::Meta,
 ) -> Dataset {
     let sequences = data
         .sequences
@@ -182,6 +179,6 @@ pub fn predictions_dataset(
     Dataset {
         channels: data.channels.clone(),
         sequences,
-        metadata,
+        meta,
     }
 }

@@ -163,8 +163,7 @@ fn activity_generate_and_plot_on_a_trained_run() {
     assert_eq!(act.sequences[1].len(), 100);
     // Row 0 is the initial state: Cf is 0 there.
     assert!(act.sequences[0].values[..8].iter().all(|v| *v == 0.0));
-    let meta: serde_json::Value =
-        serde_json::from_str(act.meta(mtdata::meta::ACTIVITY).unwrap()).unwrap();
+    let meta = act.meta.activity.clone().unwrap();
     let ratios = meta["slow_pca"]["explained_variance_ratio"]
         .as_array()
         .unwrap();
@@ -380,19 +379,17 @@ fn commands_dataset(dir: &Path) {
             }
         }
     }
-    let metadata = vec![
-        (mtdata::meta::VOCAB.to_owned(), toml),
-        (mtdata::meta::ENCODER_RECORD.to_owned(), record.to_owned()),
-        (
-            mtdata::meta::COMMAND_COLUMNS.to_owned(),
-            r#"["command.verb","command.noun"]"#.to_owned(),
-        ),
-    ];
+    let meta = mtdata::meta::Meta {
+        vocab: Some(toml),
+        encoder_record: Some(serde_json::from_str(record).unwrap()),
+        command_columns: Some(vec!["command.verb".into(), "command.noun".into()]),
+        ..Default::default()
+    };
     for (name, sequences) in [("train.parquet", train), ("test.parquet", test)] {
         Dataset {
             channels: channels.clone(),
             sequences,
-            metadata: metadata.clone(),
+            meta: meta.clone(),
         }
         .write(&dir.join(name))
         .unwrap();

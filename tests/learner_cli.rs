@@ -197,7 +197,7 @@ fn write_dataset(dir: &Path, name: &str, sequences: Vec<Sequence>) {
     let dataset = Dataset {
         channels: vec!["a.x".to_owned(), "a.y".to_owned()],
         sequences,
-        metadata: Vec::new(),
+        meta: Default::default(),
     };
     dataset.write(&dir.join(name)).unwrap();
 }
@@ -241,6 +241,22 @@ fn malformed_datasets_are_clear_errors_before_training() {
     fs::write(d.join("junk.parquet"), b"not parquet").unwrap();
     let err = fails(mtdata(&["train", "junk.parquet", "-o", "r"], d));
     assert!(err.contains("junk.parquet"), "{err}");
+    // A footer value that does not parse as its field names the key and file.
+    let bad_footer = Dataset {
+        channels: vec!["a.x".to_owned(), "a.y".to_owned()],
+        sequences: vec![seq("s", vec![0.1, 0.2, 0.3, 0.4])],
+        meta: mtdata::meta::Meta {
+            other: [("mtdata.rate_hz".to_owned(), "fast".to_owned())].into(),
+            ..Default::default()
+        },
+    };
+    bad_footer.write(&d.join("footer.parquet")).unwrap();
+    let err = fails(mtdata(&["train", "footer.parquet", "-o", "r"], d));
+    assert!(
+        err.contains("mtdata.rate_hz") && err.contains("\"fast\" is not a number"),
+        "{err}"
+    );
+    assert!(err.contains("footer.parquet"), "{err}");
     assert!(!d.join("r").join("model.safetensors").exists());
     // A model's channels must be in the dataset it is evaluated on.
     case1(d);

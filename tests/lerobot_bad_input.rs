@@ -23,13 +23,11 @@ fn dataset(dir: &Path, channels: &[&str], value: impl Fn(usize, usize) -> f64) -
     let data = Dataset {
         channels: channels.iter().map(|c| (*c).to_owned()).collect(),
         sequences: vec![seq("a"), seq("b")],
-        metadata: vec![
-            (mtdata::meta::RATE_HZ.into(), "10".into()),
-            (
-                mtdata::meta::COMMAND_COLUMNS.into(),
-                r#"["command.verb","command.noun"]"#.into(),
-            ),
-        ],
+        meta: mtdata::meta::Meta {
+            rate_hz: Some(10.0),
+            command_columns: Some(vec!["command.verb".into(), "command.noun".into()]),
+            ..Default::default()
+        },
     };
     let path = dir.join("d.parquet");
     data.write(&path).unwrap();

@@ -67,7 +67,7 @@ fn fixture_round_trip_gives_back_values_and_commands() {
     assert!(stdout.contains("the next state, dropped"), "{stdout}");
     // Same channels in the same order: command columns, then the joints.
     assert_eq!(back.channels, original.channels);
-    assert_eq!(back.meta(mtdata::meta::RATE_HZ), Some("10"));
+    assert_eq!(back.meta.rate_hz, Some(10.0));
     assert_eq!(back.sequences.len(), original.sequences.len());
     for (b, o) in back.sequences.iter().zip(&original.sequences) {
         assert_eq!(b.command, o.command);
@@ -106,7 +106,10 @@ fn synthetic(dir: &Path) -> std::path::PathBuf {
             seq("s1", "push the car", 0.0),
             seq("s2", "open the door", 3.0),
         ],
-        metadata: vec![(mtdata::meta::RATE_HZ.into(), "10".into())],
+        meta: mtdata::meta::Meta {
+            rate_hz: Some(10.0),
+            ..Default::default()
+        },
     };
     let path = dir.join("syn.parquet");
     dataset.write(&path).unwrap();

@@ -84,14 +84,12 @@ fn comparable(
 ) -> (
     Vec<String>,
     Vec<mtdata::dataset::Sequence>,
-    Vec<(String, String)>,
+    mtdata::meta::Meta,
 ) {
-    let meta = d
-        .metadata
-        .iter()
-        .filter(|(k, _)| k != mtdata::meta::SOURCES)
-        .cloned()
-        .collect();
+    let meta = mtdata::meta::Meta {
+        sources: None,
+        ..d.meta.clone()
+    };
     (d.channels.clone(), d.sequences.clone(), meta)
 }
 
@@ -431,13 +429,7 @@ fn equal_header_stamps_keep_the_last_and_are_counted() {
             "{text}"
         );
         let d = Dataset::read(&out).unwrap();
-        let sources = d
-            .metadata
-            .iter()
-            .find(|(k, _)| k == mtdata::meta::SOURCES)
-            .map(|(_, v)| v.clone())
-            .unwrap();
-        let sources: serde_json::Value = serde_json::from_str(&sources).unwrap();
+        let sources = d.meta.sources.clone().unwrap();
         let arm = &sources[0]["streams"][0];
         assert_eq!(arm["port"], "/arm/joint_states");
         assert_eq!(arm["duplicates_dropped"], 4, "{arm}");

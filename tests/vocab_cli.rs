@@ -123,7 +123,7 @@ fn an_added_noun_is_used_by_ingest_and_unknown_words_are_reported() {
     assert!(!verb.is_empty());
     assert!(verb.iter().all(|&v| v == 0.7), "{verb:?}");
     assert!(noun.iter().all(|&v| v == 0.9), "{noun:?}");
-    assert_eq!(dataset.meta(mtdata::meta::ENCODER), Some("table"));
+    assert_eq!(dataset.meta.encoder.as_deref(), Some("table"));
     // The dataset decodes back to what was recorded.
     let decoded = ok(mtdata(&["vocab", "decode", "--dataset", "out.parquet"], d));
     assert!(decoded.contains("session: grasp box"), "{decoded}");

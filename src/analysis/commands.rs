@@ -22,52 +22,69 @@ pub struct Commands {
 }
 
 impl Commands {
-    /// From the three metadata texts; `Ok(None)` when any is absent or the
+    /// From the three metadata fields; `Ok(None)` when any is absent or the
     /// column list is empty (a dataset without commands, e.g. Case 1).
     pub fn from_meta(
-        columns: Option<&str>,
+        columns: Option<&[String]>,
         vocab: Option<&str>,
-        record: Option<&str>,
+        record: Option<&EncoderRecord>,
         origin: &Path,
     ) -> Result<Option<Commands>> {
         let (Some(columns), Some(vocab), Some(record)) = (columns, vocab, record) else {
             return Ok(None);
         };
+        if columns.is_empty() {
+            return Ok(None);
+        }
         let bad = |what: &str, e: String| Error::Channels {
             path: origin.to_path_buf(),
             problem: format!("malformed {what}: {e}"),
         };
-        let columns: Vec<String> = serde_json::from_str(columns)
-            .map_err(|e| bad(crate::meta::COMMAND_COLUMNS, e.to_string()))?;
-        if columns.is_empty() {
-            return Ok(None);
-        }
         let vocab = Vocab::from_toml_str(vocab, &format!("{} metadata", origin.display()))
-            .map_err(|e| bad(crate::meta::VOCAB, e.to_string()))?;
-        let record: EncoderRecord = serde_json::from_str(record)
-            .map_err(|e| bad(crate::meta::ENCODER_RECORD, e.to_string()))?;
-        let encoder = from_record(vocab, &record)
-            .map_err(|e| bad(crate::meta::ENCODER_RECORD, e.to_string()))?;
-        Ok(Some(Commands { columns, encoder }))
+            .map_err(|e| bad("vocab", e.to_string()))?;
+        let encoder =
+            from_record(vocab, record).map_err(|e| bad("encoder record", e.to_string()))?;
+        Ok(Some(Commands {
+            columns: columns.to_vec(),
+            encoder,
+        }))
     }
 
     /// From a dataset's metadata.
     pub fn of_dataset(dataset: &Dataset, path: &Path) -> Result<Option<Commands>> {
+        let meta = &dataset.meta;
         Commands::from_meta(
-            dataset.meta(crate::meta::COMMAND_COLUMNS),
-            dataset.meta(crate::meta::VOCAB),
-            dataset.meta(crate::meta::ENCODER_RECORD),
+            meta.command_columns.as_deref(),
+            meta.vocab.as_deref(),
+            meta.encoder_record.as_ref(),
             path,
         )
     }
 
     /// From a run's `source.json`.
     pub fn of_source(source: &RunSource, run: &Path) -> Result<Option<Commands>> {
+        let origin = run.join(super::source::FILE);
+        let bad = |what: &str, e: serde_json::Error| Error::Channels {
+            path: origin.clone(),
+            problem: format!("malformed {what}: {e}"),
+        };
+        let columns: Option<Vec<String>> = source
+            .command_columns
+            .as_deref()
+            .map(serde_json::from_str)
+            .transpose()
+            .map_err(|e| bad("command_columns", e))?;
+        let record: Option<EncoderRecord> = source
+            .encoder_record
+            .as_deref()
+            .map(serde_json::from_str)
+            .transpose()
+            .map_err(|e| bad("encoder_record", e))?;
         Commands::from_meta(
-            source.command_columns.as_deref(),
+            columns.as_deref(),
             source.vocab.as_deref(),
-            source.encoder_record.as_deref(),
-            &run.join(super::source::FILE),
+            record.as_ref(),
+            &origin,
         )
     }
 

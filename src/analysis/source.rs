@@ -54,23 +54,32 @@ pub fn model_file(run: &Path, weights: Weights) -> PathBuf {
 pub struct RunSource {
     /// Absolute path of the dataset at training time.
     pub dataset: PathBuf,
-    /// `mtdata.command_columns` (JSON list), when the dataset has commands.
+    /// The dataset's command columns (JSON list), when it has commands.
     pub command_columns: Option<String>,
-    /// `mtdata.vocab` (TOML).
+    /// The dataset's vocab (TOML).
     pub vocab: Option<String>,
-    /// `mtdata.encoder_record` (JSON).
+    /// The dataset's encoder record (JSON).
     pub encoder_record: Option<String>,
 }
 
 impl RunSource {
     /// Describes `dataset`, read from `path`.
     pub fn of(dataset: &Dataset, path: &Path) -> RunSource {
-        let meta = |k: &str| dataset.meta(k).map(str::to_owned);
+        let meta = &dataset.meta;
+        let json = |v: Option<String>| v.filter(|s| !s.is_empty());
         RunSource {
             dataset: std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()),
-            command_columns: meta(crate::meta::COMMAND_COLUMNS),
-            vocab: meta(crate::meta::VOCAB),
-            encoder_record: meta(crate::meta::ENCODER_RECORD),
+            command_columns: json(
+                meta.command_columns
+                    .as_ref()
+                    .and_then(|c| serde_json::to_string(c).ok()),
+            ),
+            vocab: meta.vocab.clone(),
+            encoder_record: json(
+                meta.encoder_record
+                    .as_ref()
+                    .and_then(|r| serde_json::to_string(r).ok()),
+            ),
         }
     }
 

@@ -137,14 +137,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "fast_pca": fast_pca,
         "slow_pca": slow_pca,
     });
-    let metadata = vec![
-        (mtdata::meta::VERSION.to_owned(), mtdata::VERSION.to_owned()),
-        (mtdata::meta::ACTIVITY.to_owned(), meta.to_string()),
-    ];
+    let meta = mtdata::meta::Meta {
+        activity: Some(meta),
+        ..mtdata::meta::Meta::new()
+    };
     Dataset {
         channels,
         sequences,
-        metadata,
+        meta,
     }
     .write(&output)?;
     let pct = |p: &Pca| {

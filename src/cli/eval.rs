@@ -52,31 +52,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let open = evaluate(&model, &data, 0.0)?;
     let kind = model.network.spec().kind.as_str();
     if let Some(out) = &predictions {
-        let mut metadata = vec![
-            (mtdata::meta::VERSION.to_owned(), mtdata::VERSION.to_owned()),
-            (
-                mtdata::meta::PREDICTIONS.to_owned(),
-                serde_json::json!({
-                    "run": args.run,
-                    "dataset": args.dataset,
-                    "alpha": model.alpha,
-                    "model": kind,
-                })
-                .to_string(),
-            ),
-        ];
         // The source's description of its rows still holds for the predictions.
-        for key in [
-            mtdata::meta::RATE_HZ,
-            mtdata::meta::LAYOUT,
-            mtdata::meta::LAYOUT_NAME,
-            mtdata::meta::SYNTH,
-        ] {
-            if let Some(value) = dataset.meta(key) {
-                metadata.push((key.to_owned(), value.to_owned()));
-            }
-        }
-        predictions_dataset(&dataset, &data, &trained, metadata).write(out)?;
+        let meta = mtdata::meta::Meta {
+            predictions: Some(serde_json::json!({
+                "run": args.run,
+                "dataset": args.dataset,
+                "alpha": model.alpha,
+                "model": kind,
+            })),
+            ..dataset.meta.carried_over(false)
+        };
+        predictions_dataset(&dataset, &data, &trained, meta).write(out)?;
     }
     let mut out = std::io::stdout().lock();
     if args.json {

@@ -134,39 +134,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .map(|(t, c)| frames[(t, c)])
             .collect(),
     };
-    let mut metadata = vec![
-        (mtdata::meta::VERSION.to_owned(), mtdata::VERSION.to_owned()),
-        (
-            mtdata::meta::GENERATED.to_owned(),
-            serde_json::json!({
-                "run": args.run,
-                "dataset": path,
-                "sequence": args.sequence,
-                "alpha": args.alpha,
-                "steps": steps,
-                "command": args.command,
-            })
-            .to_string(),
-        ),
-    ];
-    for key in [
-        mtdata::meta::RATE_HZ,
-        mtdata::meta::LAYOUT,
-        mtdata::meta::LAYOUT_NAME,
-        mtdata::meta::SYNTH,
-        mtdata::meta::ENCODER,
-        mtdata::meta::ENCODER_RECORD,
-        mtdata::meta::COMMAND_COLUMNS,
-        mtdata::meta::VOCAB,
-    ] {
-        if let Some(v) = dataset.meta(key) {
-            metadata.push((key.to_owned(), v.to_owned()));
-        }
-    }
+    let meta = mtdata::meta::Meta {
+        generated: Some(serde_json::json!({
+            "run": args.run,
+            "dataset": path,
+            "sequence": args.sequence,
+            "alpha": args.alpha,
+            "steps": steps,
+            "command": args.command,
+        })),
+        ..dataset.meta.carried_over(true)
+    };
     Dataset {
         channels: model.channels.clone(),
         sequences: vec![sequence],
-        metadata,
+        meta,
     }
     .write(&output)?;
     println!(

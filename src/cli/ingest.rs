@@ -10,6 +10,7 @@ use mtdata::convert::{IngestOptions, InputSummary, ingest_yarp};
 use mtdata::convert_ros::{RosOptions, ingest_ros};
 use mtdata::dataset::Dataset;
 use mtdata::layout::Layout;
+use mtdata::meta::Meta;
 use mtdata_ingest::yarp::ParseOptions;
 use mtdata_vocab::Vocab;
 use mtdata_vocab::encoder::{Encoder, EncoderChoice};
@@ -192,7 +193,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let dataset = Dataset {
         channels: layout.column_names(),
         sequences,
-        metadata: metadata(&layout, rate_hz, encoder.as_ref(), &summaries)?,
+        meta: metadata(&layout, rate_hz, encoder.as_ref(), &summaries)?,
     };
     // Both outputs are built under temporary names and published at the end
     // (the dataset first), so a failure or a kill leaves neither half-written.
@@ -250,33 +251,16 @@ fn metadata(
     rate_hz: f64,
     encoder: &dyn Encoder,
     summaries: &[InputSummary],
-) -> anyhow::Result<Vec<(String, String)>> {
-    let vocab = encoder.vocab();
-    let record = encoder.record();
-    Ok(vec![
-        (mtdata::meta::VERSION.into(), mtdata::VERSION.into()),
-        (mtdata::meta::LAYOUT.into(), layout.source_text.clone()),
-        (mtdata::meta::LAYOUT_NAME.into(), layout.name.clone()),
-        (mtdata::meta::RATE_HZ.into(), rate_hz.to_string()),
-        (mtdata::meta::ENCODER.into(), record.kind.clone()),
-        (
-            mtdata::meta::ENCODER_RECORD.into(),
-            serde_json::to_string(&record).context("encoding the encoder record")?,
-        ),
-        (
-            mtdata::meta::COMMAND_COLUMNS.into(),
-            serde_json::to_string(&layout.command_columns()).context("encoding the columns")?,
-        ),
-        (mtdata::meta::VOCAB.into(), vocab.to_toml_string()),
-        (
-            mtdata::meta::VOCAB_SOURCE.into(),
-            vocab.source().to_string(),
-        ),
-        (
-            mtdata::meta::SOURCES.into(),
-            serde_json::to_string(summaries).context("encoding the sources")?,
-        ),
-    ])
+) -> anyhow::Result<Meta> {
+    let mut meta = Meta {
+        layout: Some(layout.source_text.clone()),
+        layout_name: Some(layout.name.clone()),
+        rate_hz: Some(rate_hz),
+        sources: Some(serde_json::to_value(summaries).context("encoding the sources")?),
+        ..Meta::new()
+    };
+    meta.set_commands(encoder, layout.command_columns());
+    Ok(meta)
 }
 
 fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> {

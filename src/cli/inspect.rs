@@ -129,7 +129,7 @@ fn dataset(args: &Args) -> anyhow::Result<()> {
         "{}: layout {}, {} Hz, {} sequences, {} channels",
         args.input.display(),
         info.layout.as_deref().unwrap_or("?"),
-        info.rate_hz.as_deref().unwrap_or("?"),
+        info.rate_hz.map_or("?".into(), |h| h.to_string()),
         info.sequences.len(),
         info.channels.len()
     )?;

@@ -3,7 +3,7 @@
 //! before anything is written.
 
 use mtdata_vocab::Vocab;
-use mtdata_vocab::encoder::{Encoder, EncoderRecord, from_record};
+use mtdata_vocab::encoder::{Encoder, from_record};
 
 use super::{ActionSpec, Error, ExportOptions, Result};
 use crate::dataset::{Dataset, Sequence};
@@ -45,14 +45,14 @@ impl Frames {
 
 /// The command columns: recorded in the metadata, else the layout's.
 pub(crate) fn command_columns(dataset: &Dataset) -> Vec<String> {
-    if let Some(list) = dataset.meta(crate::meta::COMMAND_COLUMNS)
-        && let Ok(columns) = serde_json::from_str::<Vec<String>>(list)
-    {
-        return columns;
+    if let Some(columns) = &dataset.meta.command_columns {
+        return columns.clone();
     }
     dataset
-        .meta(crate::meta::LAYOUT)
-        .and_then(|text| Layout::from_toml(text, crate::meta::LAYOUT).ok())
+        .meta
+        .layout
+        .as_deref()
+        .and_then(|text| Layout::from_toml(text, "the dataset's layout").ok())
         .map(|layout| layout.command_columns())
         .unwrap_or_default()
 }
@@ -196,17 +196,12 @@ fn fps(dataset: &Dataset, options: &ExportOptions) -> Result<f64> {
     let fps = match options.fps {
         Some(fps) => fps,
         None => {
-            let Some(text) = dataset.meta(crate::meta::RATE_HZ) else {
+            let Some(rate_hz) = dataset.meta.rate_hz else {
                 return Err(Error::Fps {
-                    problem: "the dataset records no rate (mtdata.rate_hz); pass --fps".into(),
+                    problem: "the dataset records no rate; pass --fps".into(),
                 });
             };
-            text.trim().parse::<f64>().map_err(|_| Error::Fps {
-                problem: format!(
-                    "{} is `{text}`, not a number; pass --fps",
-                    crate::meta::RATE_HZ
-                ),
-            })?
+            rate_hz
         }
     };
     if !(fps.is_finite() && fps > 0.0) {
@@ -273,19 +268,17 @@ impl<'a> TaskTable<'a> {
 
     /// The encoder the dataset's metadata describes.
     fn build_encoder(&self) -> std::result::Result<Box<dyn Encoder>, String> {
-        let meta = |key: &str| {
-            self.dataset.meta(key).ok_or_else(|| {
-                format!("the dataset has no `{key}` metadata to decode its command columns")
-            })
-        };
-        let vocab = Vocab::from_toml_str(
-            meta(crate::meta::VOCAB)?,
-            &format!("{} metadata", crate::meta::VOCAB),
-        )
-        .map_err(|e| e.to_string())?;
-        let record: EncoderRecord = serde_json::from_str(meta(crate::meta::ENCODER_RECORD)?)
-            .map_err(|e| format!("malformed mtdata.encoder_record: {e}"))?;
-        from_record(vocab, &record).map_err(|e| e.to_string())
+        let missing =
+            |what: &str| format!("the dataset records no {what} to decode its command columns");
+        let meta = &self.dataset.meta;
+        let vocab_text = meta.vocab.as_deref().ok_or_else(|| missing("vocab"))?;
+        let record = meta
+            .encoder_record
+            .as_ref()
+            .ok_or_else(|| missing("encoder record"))?;
+        let vocab =
+            Vocab::from_toml_str(vocab_text, "the dataset's vocab").map_err(|e| e.to_string())?;
+        from_record(vocab, record).map_err(|e| e.to_string())
     }
 
     fn decode(&self, seq: &Sequence) -> std::result::Result<String, String> {

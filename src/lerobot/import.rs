@@ -299,42 +299,21 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
             values,
         });
     }
-    let record = encoder.record();
-    let mut metadata = vec![
-        (crate::meta::VERSION.to_owned(), crate::VERSION.to_owned()),
-        (crate::meta::RATE_HZ.to_owned(), fps.to_string()),
-        (
-            crate::meta::LEROBOT.to_owned(),
-            serde_json::json!({"source": dir, "robot_type": info["robot_type"], "action": action})
-                .to_string(),
+    let mut meta = crate::meta::Meta {
+        rate_hz: Some(fps),
+        lerobot: Some(
+            serde_json::json!({"source": dir, "robot_type": info["robot_type"], "action": action}),
         ),
-    ];
+        ..crate::meta::Meta::new()
+    };
     if !commands.is_empty() {
-        metadata.extend([
-            (crate::meta::ENCODER.to_owned(), record.kind.clone()),
-            (
-                crate::meta::ENCODER_RECORD.to_owned(),
-                serde_json::to_string(&record).unwrap_or_default(),
-            ),
-            (
-                crate::meta::COMMAND_COLUMNS.to_owned(),
-                serde_json::to_string(&commands).unwrap_or_default(),
-            ),
-            (
-                crate::meta::VOCAB.to_owned(),
-                encoder.vocab().to_toml_string(),
-            ),
-            (
-                crate::meta::VOCAB_SOURCE.to_owned(),
-                encoder.vocab().source().to_owned(),
-            ),
-        ]);
+        meta.set_commands(&encoder, commands.clone());
     }
     Ok(ImportSummary {
         dataset: Dataset {
             channels,
             sequences,
-            metadata,
+            meta,
         },
         frames,
         tasks,
@@ -383,7 +362,10 @@ mod tests {
                 sequence("a", "touch the ball"),
                 sequence("b", "push the box"),
             ],
-            metadata: vec![(crate::meta::RATE_HZ.to_string(), "10".to_string())],
+            meta: crate::meta::Meta {
+                rate_hz: Some(10.0),
+                ..Default::default()
+            },
         };
         let root = tempfile::tempdir().unwrap();
         let dir = root.path().join("lr");
