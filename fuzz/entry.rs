@@ -214,7 +214,7 @@ pub fn mcap(data: &[u8]) {
 /// A layout TOML file.
 pub fn layout_toml(data: &[u8]) {
     if let Ok(text) = std::str::from_utf8(data) {
-        let _ = mtdata::layout::Layout::from_toml(text, "fuzz.toml");
+        let _ = mtdata_dataset::layout::Layout::from_toml(text, "fuzz.toml");
     }
 }
 
@@ -261,7 +261,7 @@ pub fn checkpoint(data: &[u8]) {
 
 /// A LeRobot v3.0 folder: the input is its `meta/info.json`; the Parquet
 /// files beside it are a small real export (made once per thread by
-/// `mtdata::lerobot::export`), so the import gets past info.json to the
+/// `mtdata_lerobot::export`), so the import gets past info.json to the
 /// data it describes.
 pub fn lerobot_import(data: &[u8]) {
     thread_local! {
@@ -272,7 +272,7 @@ pub fn lerobot_import(data: &[u8]) {
             return;
         };
         if std::fs::write(dir.join("meta/info.json"), data).is_ok() {
-            let _ = mtdata::lerobot::import(dir, None);
+            let _ = mtdata_lerobot::import(dir, None);
         }
     });
 }
@@ -280,7 +280,7 @@ pub fn lerobot_import(data: &[u8]) {
 /// Two 6-step sequences of two joints with Table III commands, exported
 /// into a temporary folder (kept with the export's path).
 pub fn small_export() -> Option<(tempfile::TempDir, PathBuf)> {
-    use mtdata::dataset::{Dataset, Sequence};
+    use mtdata_dataset::dataset::{Dataset, Sequence};
     let sequence = |id: &str, command: &str, phase: f64| Sequence {
         id: id.to_string(),
         command: Some(command.to_string()),
@@ -293,7 +293,7 @@ pub fn small_export() -> Option<(tempfile::TempDir, PathBuf)> {
             sequence("a", "touch the ball", 0.0),
             sequence("b", "push the box", 1.0),
         ],
-        meta: mtdata::meta::Meta {
+        meta: mtdata_dataset::meta::Meta {
             rate_hz: Some(10.0),
             ..Default::default()
         },
@@ -303,6 +303,6 @@ pub fn small_export() -> Option<(tempfile::TempDir, PathBuf)> {
         .tempdir()
         .ok()?;
     let dir = root.path().join("lr");
-    mtdata::lerobot::export(&dataset, &dir, &mtdata::lerobot::ExportOptions::default()).ok()?;
+    mtdata_lerobot::export(&dataset, &dir, &mtdata_lerobot::ExportOptions::default()).ok()?;
     Some((root, dir))
 }

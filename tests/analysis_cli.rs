@@ -8,7 +8,7 @@ use std::fs;
 use std::path::Path;
 use std::process::Command;
 
-use mtdata::dataset::{Dataset, Sequence};
+use mtdata_dataset::dataset::{Dataset, Sequence};
 
 mod common;
 use common::{mtdata, ok};
@@ -379,7 +379,7 @@ fn commands_dataset(dir: &Path) {
             }
         }
     }
-    let meta = mtdata::meta::Meta {
+    let meta = mtdata_dataset::meta::Meta {
         vocab: Some(toml),
         encoder_record: Some(serde_json::from_str(record).unwrap()),
         command_columns: Some(vec!["command.verb".into(), "command.noun".into()]),

@@ -77,7 +77,7 @@ fn the_quick_case2_demo_leaves_the_table_and_plots() {
         }
     }
     // Held-out sessions are the second repeat of each command and location.
-    let heldout = mtdata::dataset::Dataset::read(&case2.join("heldout.parquet")).unwrap();
+    let heldout = mtdata_dataset::dataset::Dataset::read(&case2.join("heldout.parquet")).unwrap();
     assert_eq!(heldout.sequences.len(), 27);
     assert!(heldout.sequences.iter().all(|s| s.id.ends_with("-r3")));
     // Run again: the finished runs are kept, not retrained.

@@ -63,6 +63,6 @@ fn every_fuzz_target_has_an_entry() {
 fn the_lerobot_target_imports_a_real_export() {
     // Without its export the lerobot_import target would test nothing.
     let (_root, dir) = entry::small_export().expect("export for the lerobot_import target");
-    let summary = mtdata::lerobot::import(&dir, None).expect("import of the target's export");
+    let summary = mtdata_lerobot::import(&dir, None).expect("import of the target's export");
     assert_eq!(summary.dataset.sequences.len(), 2);
 }

@@ -1,5 +1,5 @@
 //! Golden-file tests: the sample sessions in `data/samples/` are made by
-//! `mtdata::samples` (never typed by hand), converted by the real binary,
+//! `mtdata_synth::samples` (never typed by hand), converted by the real binary,
 //! and compared with the committed `data/samples/<name>.golden.csv`.
 //!
 //! Regenerate samples and goldens after an intended change with
@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use mtdata::dataset::Dataset;
+use mtdata_dataset::dataset::Dataset;
 
 const SESSIONS: [&str; 2] = ["lift-ball", "push-car-reconnect"];
 
@@ -48,12 +48,12 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
 #[test]
 fn samples_are_what_the_generator_makes() {
     let tmp = tempfile::tempdir().unwrap();
-    mtdata::samples::write_sample_sessions(tmp.path()).unwrap();
+    mtdata_synth::samples::write_sample_sessions(tmp.path()).unwrap();
     for name in SESSIONS {
         let (made, shipped) = (tmp.path().join(name), samples_dir().join(name));
         if updating() {
             let _ = std::fs::remove_dir_all(&shipped);
-            mtdata::samples::write_sample_sessions(&samples_dir()).unwrap();
+            mtdata_synth::samples::write_sample_sessions(&samples_dir()).unwrap();
         }
         assert_eq!(
             files(&made),

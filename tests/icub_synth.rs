@@ -6,7 +6,7 @@
 use std::fs;
 use std::path::Path;
 
-use mtdata::dataset::Dataset;
+use mtdata_dataset::dataset::Dataset;
 use mtdata_vocab::Vocab;
 
 mod common;

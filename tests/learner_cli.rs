@@ -10,7 +10,7 @@
 use std::fs;
 use std::path::Path;
 
-use mtdata::dataset::{Dataset, Sequence};
+use mtdata_dataset::dataset::{Dataset, Sequence};
 use mtdata_learner::{Checkpoint, CurveRow, Model};
 
 mod common;
@@ -245,7 +245,7 @@ fn malformed_datasets_are_clear_errors_before_training() {
     let bad_footer = Dataset {
         channels: vec!["a.x".to_owned(), "a.y".to_owned()],
         sequences: vec![seq("s", vec![0.1, 0.2, 0.3, 0.4])],
-        meta: mtdata::meta::Meta {
+        meta: mtdata_dataset::meta::Meta {
             other: [("mtdata.rate_hz".to_owned(), "fast".to_owned())].into(),
             ..Default::default()
         },

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use mtdata::dataset::{Dataset, Sequence};
+use mtdata_dataset::dataset::{Dataset, Sequence};
 
 mod common;
 use common::{export_lerobot, mtdata_os};
@@ -23,7 +23,7 @@ fn dataset(dir: &Path, channels: &[&str], value: impl Fn(usize, usize) -> f64) -
     let data = Dataset {
         channels: channels.iter().map(|c| (*c).to_owned()).collect(),
         sequences: vec![seq("a"), seq("b")],
-        meta: mtdata::meta::Meta {
+        meta: mtdata_dataset::meta::Meta {
             rate_hz: Some(10.0),
             command_columns: Some(vec!["command.verb".into(), "command.noun".into()]),
             ..Default::default()

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use mtdata::dataset::{Dataset, Sequence};
+use mtdata_dataset::dataset::{Dataset, Sequence};
 
 mod common;
 use common::{mtdata_os as mtdata, ok};
@@ -106,7 +106,7 @@ fn synthetic(dir: &Path) -> std::path::PathBuf {
             seq("s1", "push the car", 0.0),
             seq("s2", "open the door", 3.0),
         ],
-        meta: mtdata::meta::Meta {
+        meta: mtdata_dataset::meta::Meta {
             rate_hz: Some(10.0),
             ..Default::default()
         },

@@ -5,7 +5,7 @@
 //!     MTDATA_SPEED_MB=256 cargo test --release --test lerobot_speed -- --ignored --nocapture
 //!
 //! The session is four iCub `state:o` ports (head, torso, arms), each a
-//! `mtdata::samples::synth_arm_log` of MTDATA_SPEED_MB / 4 (16 joints at
+//! `mtdata_synth::samples::synth_arm_log` of MTDATA_SPEED_MB / 4 (16 joints at
 //! 100 Hz, formatted as yarpdatadumper writes them).
 #![allow(clippy::unwrap_used)]
 
@@ -21,7 +21,7 @@ fn ingest_and_export_speed() {
         .unwrap_or(256);
     let tmp = tempfile::tempdir().unwrap();
     let session = tmp.path().join("big");
-    let log = mtdata::samples::synth_arm_log(mb * 1_000_000 / 4);
+    let log = mtdata_synth::samples::synth_arm_log(mb * 1_000_000 / 4);
     let mut raw_bytes = 0;
     for part in ["head", "torso", "left_arm", "right_arm"] {
         let port = session.join(part).join(part);

@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use mtdata::dataset::Dataset;
+use mtdata_dataset::dataset::Dataset;
 use mtdata_ingest::ros::{self, ReaderChoice, Request};
 
 mod common;
@@ -83,10 +83,10 @@ fn comparable(
     d: &Dataset,
 ) -> (
     Vec<String>,
-    Vec<mtdata::dataset::Sequence>,
-    mtdata::meta::Meta,
+    Vec<mtdata_dataset::dataset::Sequence>,
+    mtdata_dataset::meta::Meta,
 ) {
-    let meta = mtdata::meta::Meta {
+    let meta = mtdata_dataset::meta::Meta {
         sources: None,
         ..d.meta.clone()
     };

@@ -11,7 +11,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use mtdata::dataset::Dataset;
+use mtdata_dataset::dataset::Dataset;
 
 mod common;
 use common::{fails, mtdata, ok, stderr};

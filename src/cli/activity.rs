@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use anyhow::bail;
-use mtdata::dataset::{Dataset, Sequence};
-use mtdata::learn::train_data_for;
+use mtdata_dataset::dataset::{Dataset, Sequence};
 use mtdata_learner::{Model, Pca, TrainData, activity};
+use mtdata_run::learn::train_data_for;
 use nalgebra::DMatrix;
 
 use super::outputs::{self, Force};
@@ -120,7 +120,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             stamp_ns: source.map_or_else(
                 || {
                     (0..a.fast.nrows() as i64)
-                        .map(|k| k * mtdata::learn::SYNTH_STEP_NS)
+                        .map(|k| k * mtdata_run::learn::SYNTH_STEP_NS)
                         .collect()
                 },
                 |q| q.stamp_ns.clone(),
@@ -137,9 +137,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "fast_pca": fast_pca,
         "slow_pca": slow_pca,
     });
-    let meta = mtdata::meta::Meta {
+    let meta = mtdata_dataset::meta::Meta {
         activity: Some(meta),
-        ..mtdata::meta::Meta::new()
+        ..mtdata_dataset::meta::Meta::new()
     };
     Dataset {
         channels,

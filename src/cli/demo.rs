@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
-use mtdata::analysis::source::{RunSource, Weights};
-use mtdata::plot::run::{PlotInput, plot_run};
 use mtdata_learner::{ModelKind, Preset, Trainer, case1};
+use mtdata_plot::run::{PlotInput, plot_run};
+use mtdata_run::analysis::source::{RunSource, Weights};
 
 use super::run_dir::{RunFiles, save_checkpoint};
 
@@ -92,7 +92,7 @@ fn train_one(
     kind: ModelKind,
     budget: Budget,
     out: &Path,
-    dataset: &mtdata::dataset::Dataset,
+    dataset: &mtdata_dataset::dataset::Dataset,
     data_path: &Path,
 ) -> anyhow::Result<Row> {
     let mut params = Preset::Case1.params(kind);
@@ -210,7 +210,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let out = &args.output;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let data_path = out.join("case1.parquet");
-    let dataset = mtdata::learn::case1_dataset();
+    let dataset = mtdata_run::learn::case1_dataset();
     dataset.write(&data_path)?;
     println!(
         "wrote {} (Case 1: 2 sequences of 100 steps)",

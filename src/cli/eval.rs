@@ -3,9 +3,9 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use mtdata::dataset::Dataset;
-use mtdata::learn::{predictions_dataset, train_data_for};
+use mtdata_dataset::dataset::Dataset;
 use mtdata_learner::{Model, evaluate};
+use mtdata_run::learn::{predictions_dataset, train_data_for};
 
 use super::outputs::{self, Force};
 use super::run_dir::WeightsArg;
@@ -53,7 +53,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let kind = model.network.spec().kind.as_str();
     if let Some(out) = &predictions {
         // The source's description of its rows still holds for the predictions.
-        let meta = mtdata::meta::Meta {
+        let meta = mtdata_dataset::meta::Meta {
             predictions: Some(serde_json::json!({
                 "run": args.run,
                 "dataset": args.dataset,

@@ -4,8 +4,8 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::anyhow;
-use mtdata::dataset::Dataset;
-use mtdata::lerobot::{self, ActionSpec, ExportOptions};
+use mtdata_dataset::dataset::Dataset;
+use mtdata_lerobot::{self as lerobot, ActionSpec, ExportOptions};
 
 use super::outputs::{self, Force};
 

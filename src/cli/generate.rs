@@ -3,11 +3,11 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use mtdata::analysis::commands::Commands;
-use mtdata::analysis::source::RunSource;
-use mtdata::dataset::{Dataset, Sequence};
-use mtdata::learn::train_data_for;
+use mtdata_dataset::dataset::{Dataset, Sequence};
 use mtdata_learner::{GenerateRequest, Model, generate};
+use mtdata_run::analysis::commands::Commands;
+use mtdata_run::analysis::source::RunSource;
+use mtdata_run::learn::train_data_for;
 
 use super::outputs::{self, Force};
 use super::run_dir::WeightsArg;
@@ -120,7 +120,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 s.stamp_ns.get(1)? - s.stamp_ns.first()?,
             ))
         })
-        .unwrap_or((0, mtdata::learn::SYNTH_STEP_NS));
+        .unwrap_or((0, mtdata_run::learn::SYNTH_STEP_NS));
     let d = model.channels.len();
     let sequence = Sequence {
         id: args.sequence.clone(),
@@ -134,7 +134,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .map(|(t, c)| frames[(t, c)])
             .collect(),
     };
-    let meta = mtdata::meta::Meta {
+    let meta = mtdata_dataset::meta::Meta {
         generated: Some(serde_json::json!({
             "run": args.run,
             "dataset": path,

@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use mtdata::lerobot;
+use mtdata_lerobot as lerobot;
 use mtdata_vocab::Vocab;
 
 use super::outputs::{self, Force};

@@ -1,19 +1,12 @@
 //! `mtdata ingest`: recordings to one aligned Parquet dataset.
 
-use std::collections::HashMap;
 use std::io::Write;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
-use mtdata::command::{Manifest, command_for};
-use mtdata::convert::{IngestOptions, InputSummary, ingest_yarp};
-use mtdata::convert_ros::{RosOptions, ingest_ros};
-use mtdata::dataset::Dataset;
-use mtdata::layout::Layout;
-use mtdata::meta::Meta;
-use mtdata_ingest::yarp::ParseOptions;
-use mtdata_vocab::Vocab;
-use mtdata_vocab::encoder::{Encoder, EncoderChoice};
+use mtdata_dataset::convert::InputSummary;
+use mtdata_dataset::pipeline::{IngestSettings, Ingested, ingest};
+use mtdata_ingest::ros::{ReaderChoice, StampSource};
 
 use super::outputs::{self, Force};
 
@@ -109,104 +102,82 @@ enum OnGapArg {
     Error,
 }
 
+impl Args {
+    /// The library's settings for these flags.
+    fn settings(&self) -> IngestSettings {
+        IngestSettings {
+            layout: self.layout.clone(),
+            rate_hz: self.rate_hz,
+            on_gap: match self.on_gap {
+                OnGapArg::Split => mtdata_align::OnGap::Split,
+                OnGapArg::Error => mtdata_align::OnGap::Error,
+            },
+            lenient: self.lenient,
+            command: self.command.clone(),
+            manifest: self.manifest.clone(),
+            vocab: self.vocab.clone(),
+            encoder: self.encoder.clone(),
+            strict_words: self.strict_words,
+            reader: match self.reader {
+                ReaderArg::Auto => ReaderChoice::Auto,
+                ReaderArg::Native => ReaderChoice::Native,
+                ReaderArg::Python => ReaderChoice::Python,
+            },
+            stamp: match self.stamp {
+                StampArg::Header => StampSource::Header,
+                StampArg::Log => StampSource::Log,
+            },
+        }
+    }
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let settings = args.settings();
     // The outputs are checked against every input before anything is read.
     let mut inputs: Vec<&Path> = args.inputs.iter().map(PathBuf::as_path).collect();
-    inputs.extend(args.manifest.as_deref());
-    inputs.extend(args.vocab.as_deref());
-    inputs.push(Path::new(&args.layout));
-    if let Some((_, path)) = args.encoder.split_once(':') {
-        inputs.push(Path::new(path));
-    }
+    inputs.extend(settings.files_read());
     let output = outputs::parquet(&args.output, &inputs, args.force)?;
     let lerobot_dir = args
         .lerobot
         .as_deref()
-        .map(|dir| outputs::dir(dir, mtdata::lerobot::is_export_entry, &inputs, args.force))
+        .map(|dir| outputs::dir(dir, mtdata_lerobot::is_export_entry, &inputs, args.force))
         .transpose()?;
-    let vocab = Vocab::load_or_table3(args.vocab.as_deref())?;
-    let choice: EncoderChoice = args.encoder.parse()?;
-    let encoder = choice.build(vocab)?;
-    let layout = Layout::resolve(&args.layout)?.for_encoder(encoder.as_ref());
-    let rate_hz = args.rate_hz.unwrap_or(layout.rate_hz);
-    if !(rate_hz.is_finite() && rate_hz > 0.0) {
-        bail!("--rate-hz must be a positive number of steps per second, found {rate_hz}");
-    }
-    let manifest = args.manifest.as_deref().map(Manifest::load).transpose()?;
-    let options = IngestOptions {
-        layout: &layout,
-        rate_hz,
-        on_gap: match args.on_gap {
-            OnGapArg::Split => mtdata_align::OnGap::Split,
-            OnGapArg::Error => mtdata_align::OnGap::Error,
-        },
-        parse: ParseOptions {
-            lenient: args.lenient,
-            ..ParseOptions::default()
-        },
-        encoder: encoder.as_ref(),
-        strict_words: args.strict_words,
-    };
-    let ros_options = RosOptions {
-        reader: match args.reader {
-            ReaderArg::Auto => mtdata_ingest::ros::ReaderChoice::Auto,
-            ReaderArg::Native => mtdata_ingest::ros::ReaderChoice::Native,
-            ReaderArg::Python => mtdata_ingest::ros::ReaderChoice::Python,
-        },
-        stamp: match args.stamp {
-            StampArg::Header => mtdata_ingest::ros::StampSource::Header,
-            StampArg::Log => mtdata_ingest::ros::StampSource::Log,
-        },
-    };
-    let progress = indicatif::ProgressBar::new(args.inputs.len() as u64);
-    progress.set_style(
+    let bar = indicatif::ProgressBar::new(args.inputs.len() as u64);
+    bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} inputs, {elapsed} {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let mut sequences = Vec::new();
-    let mut summaries = Vec::new();
-    let mut seen: HashMap<String, String> = HashMap::new();
-    for input in &args.inputs {
-        progress.set_message(input.display().to_string());
-        let command = command_for(input, args.command.as_deref(), manifest.as_ref())?;
-        let (seqs, summary) = if mtdata_ingest::ros::bag_kind(input).is_some() {
-            ingest_ros(input, command, &options, &ros_options)?
-        } else {
-            ingest_yarp(input, command, &options)?
-        };
-        for seq in &seqs {
-            if let Some(first) = seen.insert(seq.id.clone(), input.display().to_string()) {
-                progress.finish_and_clear();
-                return Err(mtdata::Error::DuplicateSequence {
-                    id: seq.id.clone(),
-                    first,
-                    second: input.display().to_string(),
-                }
-                .into());
-            }
+    let ingested = ingest(&args.inputs, &settings, &mut |at| {
+        bar.set_position(at.done as u64);
+        if let Some(input) = at.input {
+            bar.set_message(input.display().to_string());
         }
-        sequences.extend(seqs);
-        summaries.push(summary);
-        progress.inc(1);
-    }
-    progress.finish_and_clear();
-    let dataset = Dataset {
-        channels: layout.column_names(),
-        sequences,
-        meta: metadata(&layout, rate_hz, encoder.as_ref(), &summaries)?,
-    };
+        ControlFlow::Continue(())
+    });
+    bar.finish_and_clear();
+    let ingested = ingested.map_err(|e| match e {
+        mtdata_dataset::Error::Rate { rate_hz } => anyhow::anyhow!(
+            "--rate-hz must be a positive number of steps per second, found {rate_hz}"
+        ),
+        e => e.into(),
+    })?;
+    let Ingested {
+        dataset,
+        summaries,
+        rate_hz,
+    } = ingested;
     // Both outputs are built under temporary names and published at the end
     // (the dataset first), so a failure or a kill leaves neither half-written.
     let mut file = mtdata_output::AtomicFile::create(&output)?;
     dataset.write_to(&mut file, &output)?;
     let exported = match &lerobot_dir {
         Some(dir) => {
-            let options = mtdata::lerobot::ExportOptions {
+            let options = mtdata_lerobot::ExportOptions {
                 robot_type: Some("icub".into()),
                 force: args.force.force,
                 ..Default::default()
             };
-            Some(mtdata::lerobot::export_staged(&dataset, dir, &options)?)
+            Some(mtdata_lerobot::export_staged(&dataset, dir, &options)?)
         }
         None => None,
     };
@@ -240,27 +211,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "wrote {}: {} sequences, {rows} rows, {} columns at {rate_hz} Hz",
             args.output.display(),
             dataset.sequences.len(),
-            dataset.channels.len() + mtdata::dataset::FIXED_COLUMNS.len()
+            dataset.channels.len() + mtdata_dataset::dataset::FIXED_COLUMNS.len()
         )?;
     }
     Ok(())
-}
-
-fn metadata(
-    layout: &Layout,
-    rate_hz: f64,
-    encoder: &dyn Encoder,
-    summaries: &[InputSummary],
-) -> anyhow::Result<Meta> {
-    let mut meta = Meta {
-        layout: Some(layout.source_text.clone()),
-        layout_name: Some(layout.name.clone()),
-        rate_hz: Some(rate_hz),
-        sources: Some(serde_json::to_value(summaries).context("encoding the sources")?),
-        ..Meta::new()
-    };
-    meta.set_commands(encoder, layout.command_columns());
-    Ok(meta)
 }
 
 fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> {

@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use mtdata::inspect::{describe_dataset, inspect_yarp};
+use mtdata_dataset::inspect::{describe_dataset, inspect_yarp};
 use mtdata_ingest::yarp::ParseOptions;
 
 /// List every stream of a recording: folder, port, type, samples, rate,
@@ -169,7 +169,7 @@ fn bag(args: &Args) -> anyhow::Result<()> {
         ReaderArg::Native => mtdata_ingest::ros::ReaderChoice::Native,
         ReaderArg::Python => mtdata_ingest::ros::ReaderChoice::Python,
     };
-    let topics = mtdata::inspect::inspect_bag(&args.input, reader)?;
+    let topics = mtdata_dataset::inspect::inspect_bag(&args.input, reader)?;
     let mut out = std::io::stdout().lock();
     if args.json {
         let json = serde_json::json!({ "input": args.input, "topics": topics });

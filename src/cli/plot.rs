@@ -2,9 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use mtdata::dataset::Dataset;
-use mtdata::plot::confusion::{self, Confusion};
-use mtdata::plot::run::{PlotInput, plot_run};
+use mtdata_dataset::dataset::Dataset;
+use mtdata_plot::confusion::{self, Confusion};
+use mtdata_plot::run::{PlotInput, plot_run};
 
 use super::generate::source_dataset;
 use super::outputs::{self, Force};

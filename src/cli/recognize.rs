@@ -3,14 +3,14 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use mtdata::analysis::commands::Commands;
-use mtdata::analysis::recognition::{
+use mtdata_dataset::dataset::Dataset;
+use mtdata_learner::{Model, RecognizeParams};
+use mtdata_run::analysis::commands::Commands;
+use mtdata_run::analysis::recognition::{
     Answer, CandidateSet, Method, Request, accuracy, recognise_all,
 };
-use mtdata::analysis::source::RunSource;
-use mtdata::dataset::Dataset;
-use mtdata::learn::train_data_for;
-use mtdata_learner::{Model, RecognizeParams};
+use mtdata_run::analysis::source::RunSource;
+use mtdata_run::learn::train_data_for;
 
 use super::run_dir::WeightsArg;
 

@@ -4,12 +4,12 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use mtdata::analysis::source::{BEST_FILE, LAST_FILE, OLD_STATE_FILE, Weights, model_file};
 use mtdata_learner::checkpoint::write_atomic;
 use mtdata_learner::{
     Checkpoint, CurveRow, Model, SequenceEval, StopReason, TrainData, TrainParams, TrainState,
     Trainer, evaluate,
 };
+use mtdata_run::analysis::source::{BEST_FILE, LAST_FILE, OLD_STATE_FILE, Weights, model_file};
 
 /// Paths inside a run folder.
 pub struct RunFiles {

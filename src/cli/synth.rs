@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use mtdata::icub_synth::{Format, SynthOptions, is_synth_entry, plan, write_sessions};
+use mtdata_synth::icub::{Format, SynthOptions, is_synth_entry, plan, write_sessions};
 use mtdata_vocab::Vocab;
 
 use super::outputs::{self, Force};
@@ -114,7 +114,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 fn case1(args: Case1Args) -> anyhow::Result<()> {
     let output = outputs::parquet(&args.output, &[], args.force)?;
-    let dataset = mtdata::learn::case1_dataset();
+    let dataset = mtdata_run::learn::case1_dataset();
     dataset.write(&output)?;
     let rows: usize = dataset.sequences.iter().map(|s| s.len()).sum();
     println!(

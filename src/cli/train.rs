@@ -7,14 +7,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use mtdata::analysis::source::RunSource;
-use mtdata::dataset::Dataset;
-use mtdata::learn::{select_channels, train_data, train_data_for};
+use mtdata_dataset::dataset::Dataset;
 use mtdata_learner::checkpoint::write_atomic;
 use mtdata_learner::{
     ModelKind, NormalizeMode, OptimizerKind, PLATEAU_FALL, Schedule, StopReason, Team,
     TrainOverlay, TrainParams, TrainState, Trainer,
 };
+use mtdata_run::analysis::source::RunSource;
+use mtdata_run::learn::{select_channels, train_data, train_data_for};
 
 use super::model_args::{ModelArg, PresetArg};
 use super::outputs;

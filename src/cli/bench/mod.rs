@@ -86,7 +86,7 @@ fn parse(args: ParseArgs) -> anyhow::Result<()> {
         .keep
         .clone()
         .unwrap_or_else(|| tmp.path().join("data.log"));
-    let bytes = mtdata::samples::synth_arm_log(args.size_mb * 1_000_000);
+    let bytes = mtdata_synth::samples::synth_arm_log(args.size_mb * 1_000_000);
     std::fs::write(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;
     let bytes_len = bytes.len();
     let mb = bytes_len as f64 / 1e6;

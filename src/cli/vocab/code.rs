@@ -4,8 +4,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use mtdata::analysis::commands::Commands;
-use mtdata::dataset::Dataset;
+use mtdata_dataset::dataset::Dataset;
+use mtdata_run::analysis::commands::Commands;
 use mtdata_vocab::Decoding;
 
 use super::{EncoderArg, VocabArg};

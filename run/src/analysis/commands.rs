@@ -7,8 +7,9 @@ use std::path::Path;
 use mtdata_vocab::encoder::{Encoder, EncoderRecord, from_record};
 use mtdata_vocab::{Decoding, Vocab};
 
-use crate::dataset::Dataset;
 use crate::error::{Error, Result};
+use mtdata_dataset::Error as DataError;
+use mtdata_dataset::dataset::Dataset;
 
 use super::source::RunSource;
 
@@ -36,7 +37,7 @@ impl Commands {
         if columns.is_empty() {
             return Ok(None);
         }
-        let bad = |what: &str, e: String| Error::Channels {
+        let bad = |what: &str, e: String| DataError::Channels {
             path: origin.to_path_buf(),
             problem: format!("malformed {what}: {e}"),
         };
@@ -64,7 +65,7 @@ impl Commands {
     /// From a run's `source.json`.
     pub fn of_source(source: &RunSource, run: &Path) -> Result<Option<Commands>> {
         let origin = run.join(super::source::FILE);
-        let bad = |what: &str, e: serde_json::Error| Error::Channels {
+        let bad = |what: &str, e: serde_json::Error| DataError::Channels {
             path: origin.clone(),
             problem: format!("malformed {what}: {e}"),
         };
@@ -99,18 +100,13 @@ impl Commands {
 
     /// Values of a transcript, in column order.
     pub fn encode(&self, text: &str) -> Result<Vec<f64>> {
-        let (_, values) = self
-            .encoder
-            .encode(text, false)
-            .map_err(|e| Error::Vocab(Box::new(e)))?;
+        let (_, values) = self.encoder.encode(text, false).map_err(Error::from)?;
         Ok(values)
     }
 
     /// Nearest verb and noun of `values`.
     pub fn decode(&self, values: &[f64]) -> Result<Decoding> {
-        self.encoder
-            .decode(values)
-            .map_err(|e| Error::Vocab(Box::new(e)))
+        self.encoder.decode(values).map_err(Error::from)
     }
 
     /// A transcript's canonical `verb noun`, when it parses.

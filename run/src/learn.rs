@@ -7,8 +7,9 @@ use std::path::Path;
 use mtdata_learner::{SequenceData, SequenceEval, TrainData};
 use nalgebra::DMatrix;
 
-use crate::dataset::{Dataset, Sequence};
-use crate::error::{Error, Result};
+use crate::error::Result;
+use mtdata_dataset::Error as DataError;
+use mtdata_dataset::dataset::{Dataset, Sequence};
 
 /// Picks the dataset's channels to train on: all of them, or those named in
 /// `select` (a full name such as `head.neck_pitch`, or a group such as `head`
@@ -23,13 +24,14 @@ pub fn select_channels(dataset: &Dataset, path: &Path, select: &[String]) -> Res
     for want in select {
         let known = dataset.channels.iter().any(|c| selects(want, c));
         if !known {
-            return Err(Error::Channels {
+            return Err(DataError::Channels {
                 path: path.to_path_buf(),
                 problem: format!(
                     "no channel or group `{want}`; the dataset has {}",
                     summarize(&dataset.channels)
                 ),
-            });
+            }
+            .into());
         }
     }
     Ok(dataset
@@ -87,13 +89,14 @@ pub fn train_data_for(dataset: &Dataset, path: &Path, channels: &[String]) -> Re
         }
     }
     if !missing.is_empty() {
-        return Err(Error::Channels {
+        return Err(DataError::Channels {
             path: path.to_path_buf(),
             problem: format!(
                 "the model was trained on channels this dataset lacks: {}",
                 summarize(&missing)
             ),
-        });
+        }
+        .into());
     }
     Ok(train_data(dataset, &columns))
 }
@@ -104,7 +107,7 @@ pub const SYNTH_STEP_NS: i64 = 100_000_000;
 
 /// Learner data as a dataset (stamps every [`SYNTH_STEP_NS`] from 0), with
 /// `meta` attached.
-pub fn dataset_from(data: &TrainData, meta: crate::meta::Meta) -> Dataset {
+pub fn dataset_from(data: &TrainData, meta: mtdata_dataset::meta::Meta) -> Dataset {
     let sequences = data
         .sequences
         .iter()
@@ -131,10 +134,10 @@ pub fn dataset_from(data: &TrainData, meta: crate::meta::Meta) -> Dataset {
 /// The paper's Case 1 as a dataset, with the metadata `mtdata synth case1`
 /// records (version, the synthetic set's name, the nominal rate).
 pub fn case1_dataset() -> Dataset {
-    let meta = crate::meta::Meta {
+    let meta = mtdata_dataset::meta::Meta {
         synth: Some("case1".to_owned()),
         rate_hz: Some(1e9 / SYNTH_STEP_NS as f64),
-        ..crate::meta::Meta::new()
+        ..mtdata_dataset::meta::Meta::new()
     };
     dataset_from(&mtdata_learner::case1(), meta)
 }
@@ -146,7 +149,7 @@ pub fn predictions_dataset(
     source: &Dataset,
     data: &TrainData,
     evals: &[SequenceEval],
-    meta: crate::meta::Meta,
+    meta: mtdata_dataset::meta::Meta,
 ) -> Dataset {
     let sequences = data
         .sequences

@@ -39,7 +39,7 @@ pub enum PlotError {
     },
     /// The run or dataset cannot be plotted.
     #[error(transparent)]
-    Data(#[from] crate::Error),
+    Data(#[from] mtdata_run::Error),
     /// The learner refused (channels, sizes).
     #[error(transparent)]
     Learner(#[from] mtdata_learner::Error),
@@ -82,11 +82,11 @@ pub fn register_font() {
 #[macro_export]
 macro_rules! plot_both {
     ($dir:expr, $name:expr, $what:expr, $size:expr, $draw:expr) => {{
-        $crate::plot::register_font();
+        $crate::register_font();
         let dir: &std::path::Path = $dir;
         let png = dir.join(format!("{}.png", $name));
         let svg = dir.join(format!("{}.svg", $name));
-        let fail = |path: &std::path::Path, e: String| $crate::plot::PlotError::Draw {
+        let fail = |path: &std::path::Path, e: String| $crate::PlotError::Draw {
             what: $what,
             message: e,
             path: path.to_path_buf(),
@@ -129,9 +129,12 @@ pub fn color(i: usize) -> RGBColor {
 /// Makes `dir` (and parents).
 pub fn ensure_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|error| {
-        PlotError::Data(crate::Error::Io {
-            path: dir.to_path_buf(),
-            error,
-        })
+        PlotError::Data(
+            mtdata_dataset::Error::Io {
+                path: dir.to_path_buf(),
+                error,
+            }
+            .into(),
+        )
     })
 }

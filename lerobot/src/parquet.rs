@@ -110,7 +110,7 @@ pub(crate) fn write_tasks(path: &Path, tasks: &[String]) -> Result<()> {
             {"name": null, "field_name": "__index_level_0__", "pandas_type": "unicode",
              "numpy_type": "object", "metadata": null}
         ],
-        "creator": {"library": "mtdata", "version": crate::VERSION},
+        "creator": {"library": "mtdata", "version": mtdata_dataset::VERSION},
         "pandas_version": "2.2.3"
     });
     let schema = arrow_schema::encode(

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use super::Demo;
 use super::write::{PORTS, START_US, samples};
-use crate::error::{Error, Result};
+use mtdata_dataset::error::{Error, Result};
 
 const JOINT_STATE_DEF: &str = "Header header
 string[] name

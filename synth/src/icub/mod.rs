@@ -28,8 +28,8 @@ mod write;
 
 use mtdata_vocab::{Kind, Vocab};
 
-use crate::error::{Error, Result};
 use crate::samples::{mix, noise};
+use mtdata_dataset::error::{Error, Result};
 
 pub use objects::{Grasp, Object};
 pub use write::{Format, is_synth_entry, write_sessions};

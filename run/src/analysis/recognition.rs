@@ -18,9 +18,9 @@ use serde::Serialize;
 
 use super::commands::Commands;
 use super::source::RunSource;
-use crate::dataset::Dataset;
 use crate::error::{Error, Result};
 use crate::learn::train_data_for;
+use mtdata_dataset::dataset::Dataset;
 
 /// How a command is read from the motion (see `mtdata_learner::recognize`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -7,7 +7,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::error::{Error, Result};
+use mtdata_dataset::error::{Error, Result};
 
 /// SplitMix64: a fixed, well-known integer mix for reproducible jitter.
 pub(crate) fn mix(mut x: u64) -> u64 {

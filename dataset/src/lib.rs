@@ -1,16 +1,18 @@
-//! mtdata: robot recordings to aligned, fixed-rate training sequences for
-//! multiple-time-scale recurrent networks (MTRNN, MTGRU).
+//! The mtdata dataset pipeline: robot recordings in, aligned fixed-rate
+//! sequences out, and the Parquet file that holds them.
 //!
-//! This crate is the glue and the only place Parquet (polars) is used:
-//! [`layout`] (which streams make a dataset vector), [`command`] (where each
-//! input's spoken command comes from), [`convert`] (session in, sequences
-//! out) and [`dataset`] (the Parquet file). The parsers live in
+//! [`layout`] says which streams make a dataset vector, [`command`] where
+//! each input's spoken command comes from, [`convert`] and [`convert_ros`]
+//! turn one session or bag into sequences, [`pipeline`] is `mtdata ingest`
+//! as one call, [`dataset`] is the Parquet file and [`meta`] its typed
+//! metadata. This is the only crate that reads and
+//! writes the dataset file (with polars). The parsers live in
 //! `mtdata-ingest`, the resampling in `mtdata-align`, command encoding in
-//! `mtdata-vocab`. The `mtdata` binary is a thin CLI over these.
+//! `mtdata-vocab`.
 //!
 //! ```no_run
-//! use mtdata::layout::Layout;
-//! use mtdata::convert::{ingest_yarp, IngestOptions};
+//! use mtdata_dataset::layout::Layout;
+//! use mtdata_dataset::convert::{ingest_yarp, IngestOptions};
 //!
 //! let layout = Layout::resolve("icub43")?;
 //! let encoder = mtdata_vocab::encoder::TableEncoder::new(mtdata_vocab::Vocab::table3());
@@ -25,23 +27,18 @@
 //! let command = Some(("grasp the ball".to_string(), "example".to_string()));
 //! let (sequences, summary) = ingest_yarp("session".as_ref(), command, &options)?;
 //! println!("{} sequences, {} gaps", sequences.len(), summary.gaps.len());
-//! # Ok::<(), mtdata::Error>(())
+//! # Ok::<(), mtdata_dataset::Error>(())
 //! ```
 
-pub mod analysis;
 pub mod command;
 pub mod convert;
 pub mod convert_ros;
 pub mod dataset;
 pub mod error;
-pub mod icub_synth;
 pub mod inspect;
 pub mod layout;
-pub mod learn;
-pub mod lerobot;
 pub mod meta;
-pub mod plot;
-pub mod samples;
+pub mod pipeline;
 
 pub use error::{Error, Result};
 

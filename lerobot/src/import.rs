@@ -15,7 +15,7 @@ use polars::prelude::*;
 use serde_json::Value;
 
 use super::{CODEBASE_VERSION, Error, Result, io};
-use crate::dataset::{Dataset, Sequence};
+use mtdata_dataset::dataset::{Dataset, Sequence};
 
 /// What an import read.
 #[derive(Debug, Clone)]
@@ -299,12 +299,12 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
             values,
         });
     }
-    let mut meta = crate::meta::Meta {
+    let mut meta = mtdata_dataset::meta::Meta {
         rate_hz: Some(fps),
         lerobot: Some(
             serde_json::json!({"source": dir, "robot_type": info["robot_type"], "action": action}),
         ),
-        ..crate::meta::Meta::new()
+        ..mtdata_dataset::meta::Meta::new()
     };
     if !commands.is_empty() {
         meta.set_commands(&encoder, commands.clone());
@@ -346,7 +346,7 @@ fn is_next(state: &[f64], action: &[f64], width: usize, delta: bool) -> bool {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::lerobot::{ExportOptions, export};
+    use crate::{ExportOptions, export};
 
     /// A real export of two 6-step sequences of two joints.
     fn exported() -> (tempfile::TempDir, PathBuf) {
@@ -362,7 +362,7 @@ mod tests {
                 sequence("a", "touch the ball"),
                 sequence("b", "push the box"),
             ],
-            meta: crate::meta::Meta {
+            meta: mtdata_dataset::meta::Meta {
                 rate_hz: Some(10.0),
                 ..Default::default()
             },

@@ -9,8 +9,8 @@ use std::path::Path;
 
 use super::Demo;
 use super::motion::{self, Pose};
-use crate::error::{Error, Result};
 use crate::samples::{mix, noise};
+use mtdata_dataset::error::{Error, Result};
 
 /// One port: folder, port name, which part of the pose, period.
 pub(super) struct Port {

@@ -9,8 +9,8 @@
 //! `data/chunk-*/file-*.parquet`.
 //!
 //! ```no_run
-//! use mtdata::dataset::Dataset;
-//! use mtdata::lerobot::{export, import, ExportOptions};
+//! use mtdata_dataset::dataset::Dataset;
+//! use mtdata_lerobot::{export, import, ExportOptions};
 //!
 //! let dataset = Dataset::read("x.parquet".as_ref())?;
 //! let summary = export(&dataset, "lr".as_ref(), &ExportOptions::default())?;
@@ -175,7 +175,7 @@ pub enum Error {
     Vocab(Box<mtdata_vocab::Error>),
 }
 
-// Boxed for the same reason as in `crate::Error`: vocab errors are large.
+// Boxed for the same reason as in `mtdata_dataset::Error`: vocab errors are large.
 impl From<mtdata_vocab::Error> for Error {
     fn from(error: mtdata_vocab::Error) -> Self {
         Error::Vocab(Box::new(error))

@@ -13,8 +13,8 @@ use std::path::Path;
 
 use super::Demo;
 use super::write::{PORTS, START_US, samples};
-use crate::error::{Error, Result};
-use crate::layout::Layout;
+use mtdata_dataset::error::{Error, Result};
+use mtdata_dataset::layout::Layout;
 
 const JOINT_STATE: &str = "std_msgs/Header header
 string[] name
@@ -119,7 +119,7 @@ pub(super) fn write_mcap(tmp: &Path, demos: &[Demo]) -> Result<()> {
         // The "ros2" profile says the channels are ROS 2 messages; rosbags insists on it.
         let options = mcap::WriteOptions::new()
             .profile("ros2")
-            .library(format!("mtdata {}", crate::VERSION));
+            .library(format!("mtdata {}", mtdata_dataset::VERSION));
         let mut w = mcap::Writer::with_options(BufWriter::new(file), options).map_err(fail)?;
         let none = BTreeMap::new();
         let js = w

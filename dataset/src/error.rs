@@ -1,4 +1,4 @@
-//! The error type of the `mtdata` library: what a person needs to fix the input.
+//! The error type of the dataset pipeline: what a person needs to fix the input.
 
 use std::path::PathBuf;
 
@@ -132,6 +132,15 @@ pub enum Error {
         /// What was dropped.
         detail: String,
     },
+    /// An output rate that is not a positive number.
+    #[error("rate_hz must be a positive number of steps per second, found {rate_hz}")]
+    Rate {
+        /// The rate asked for.
+        rate_hz: f64,
+    },
+    /// The caller stopped the work (its progress callback said so).
+    #[error("stopped before the end; nothing was written")]
+    Cancelled,
     /// A Parquet dataset that cannot be written or read.
     #[error("dataset: {message}: {}", path.display())]
     Dataset {
@@ -140,15 +149,6 @@ pub enum Error {
         /// What failed.
         message: String,
     },
-    /// An analysis of a run that cannot be done as asked.
-    #[error("{problem}")]
-    Analysis {
-        /// What is wrong, and what to do instead.
-        problem: String,
-    },
-    /// The learner refused (a model, parameters or data that do not fit).
-    #[error(transparent)]
-    Learner(#[from] mtdata_learner::Error),
 }
 
 // Boxed: vocab errors carry the words found and suggested, which would
@@ -159,5 +159,5 @@ impl From<mtdata_vocab::Error> for Error {
     }
 }
 
-/// Result of the `mtdata` library.
+/// Result of the dataset pipeline.
 pub type Result<T> = std::result::Result<T, Error>;

@@ -8,10 +8,10 @@ use nalgebra::DMatrix;
 
 use super::charts::{self, Line, Marked, Panel};
 use super::{PlotError, Result, ensure_dir};
-use crate::analysis::commands::Commands;
-use crate::analysis::source::{Weights, model_file};
-use crate::dataset::Dataset;
-use crate::learn::train_data_for;
+use mtdata_dataset::dataset::Dataset;
+use mtdata_run::analysis::commands::Commands;
+use mtdata_run::analysis::source::{Weights, model_file};
+use mtdata_run::learn::train_data_for;
 
 /// Layers up to this size are drawn unit by unit; larger ones by their
 /// first principal components.
@@ -104,10 +104,16 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
                 .iter()
                 .position(|s| s.id == id)
                 .ok_or_else(|| {
-                    PlotError::Data(crate::Error::Channels {
-                        path: path.to_path_buf(),
-                        problem: format!("no sequence `{id}`; it has {}", data.ids().join(", ")),
-                    })
+                    PlotError::Data(
+                        mtdata_dataset::Error::Channels {
+                            path: path.to_path_buf(),
+                            problem: format!(
+                                "no sequence `{id}`; it has {}",
+                                data.ids().join(", ")
+                            ),
+                        }
+                        .into(),
+                    )
                 })?,
             None => 0,
         };

@@ -14,8 +14,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::dataset::Dataset;
-use crate::error::{Error, Result};
+use crate::error::Result;
+use mtdata_dataset::Error as DataError;
+use mtdata_dataset::dataset::Dataset;
 
 /// File name inside a run folder.
 pub const FILE: &str = "source.json";
@@ -96,13 +97,14 @@ impl RunSource {
         let text = match std::fs::read_to_string(&path) {
             Ok(t) => t,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(error) => return Err(Error::Io { path, error }),
+            Err(error) => return Err(DataError::Io { path, error }.into()),
         };
-        serde_json::from_str(&text)
-            .map(Some)
-            .map_err(|e| Error::Channels {
+        serde_json::from_str(&text).map(Some).map_err(|e| {
+            DataError::Channels {
                 path,
                 problem: format!("malformed {FILE}: {e}"),
-            })
+            }
+            .into()
+        })
     }
 }

@@ -6,8 +6,8 @@ use mtdata_vocab::Vocab;
 use mtdata_vocab::encoder::{Encoder, from_record};
 
 use super::{ActionSpec, Error, ExportOptions, Result};
-use crate::dataset::{Dataset, Sequence};
-use crate::layout::Layout;
+use mtdata_dataset::dataset::{Dataset, Sequence};
+use mtdata_dataset::layout::Layout;
 
 /// Steps further than this from 1/fps apart are refused, seconds: the
 /// tolerance `LeRobotDataset` applies to timestamps by default.

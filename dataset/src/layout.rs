@@ -8,7 +8,7 @@ use serde::Deserialize;
 use crate::error::{Error, Result};
 
 /// The layouts embedded in the binary, by name.
-pub const SHIPPED: &[(&str, &str)] = &[("icub43", include_str!("../data/layouts/icub43.toml"))];
+pub const SHIPPED: &[(&str, &str)] = &[("icub43", include_str!("../../data/layouts/icub43.toml"))];
 
 /// What fills a group's channels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]

@@ -8,7 +8,7 @@ use super::info::{self, file_path};
 use super::parquet::{self, EpisodeRow, FileIndex};
 use super::stats::FeatureStats;
 use super::{Error, ExportOptions, Result, io};
-use crate::dataset::Dataset;
+use mtdata_dataset::dataset::Dataset;
 
 /// What an export wrote.
 #[derive(Debug, Clone, PartialEq)]

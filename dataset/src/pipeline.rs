@@ -1,0 +1,220 @@
+//! `mtdata ingest` as one call: recordings (iCub sessions and ROS bags,
+//! mixed) to a [`Dataset`] with its metadata, exactly as the CLI writes it.
+//!
+//! [`IngestSettings`] holds what the CLI's flags say, as values, with the
+//! CLI's defaults. [`ingest`] resolves the layout, vocab and encoder, gives
+//! each input its command, converts each input (a session folder with
+//! [`ingest_yarp`], a bag with [`ingest_ros`]), refuses two inputs that give
+//! one sequence id, and records the footer. Progress and cancellation go
+//! through a callback, so the caller decides how to show them.
+//!
+//! ```no_run
+//! use mtdata_dataset::pipeline::{IngestSettings, ingest};
+//!
+//! let settings = IngestSettings {
+//!     command: Some("grasp the ball".into()),
+//!     ..IngestSettings::default()
+//! };
+//! let ingested = ingest(&["session".into()], &settings, &mut |_| std::ops::ControlFlow::Continue(()))?;
+//! ingested.dataset.write("grasp.parquet".as_ref())?;
+//! # Ok::<(), mtdata_dataset::Error>(())
+//! ```
+
+use std::collections::HashMap;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+
+use mtdata_align::OnGap;
+use mtdata_ingest::ros::{ReaderChoice, StampSource};
+use mtdata_ingest::yarp::ParseOptions;
+use mtdata_vocab::Vocab;
+use mtdata_vocab::encoder::{Encoder, EncoderChoice};
+
+use crate::command::{Manifest, command_for};
+use crate::convert::{IngestOptions, InputSummary, ingest_yarp};
+use crate::convert_ros::{RosOptions, ingest_ros};
+use crate::dataset::Dataset;
+use crate::error::{Error, Result};
+use crate::layout::Layout;
+use crate::meta::Meta;
+
+/// What an ingest reads besides its inputs. The defaults are the CLI's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IngestSettings {
+    /// A shipped layout name (`icub43`) or a layout TOML file.
+    pub layout: String,
+    /// The output rate, Hz; `None` takes the layout's.
+    pub rate_hz: Option<f64>,
+    /// What a gap does: split the recording, or fail.
+    pub on_gap: OnGap,
+    /// Skip (and report) malformed lines and reorder out-of-order stamps.
+    pub lenient: bool,
+    /// The spoken command of every input.
+    pub command: Option<String>,
+    /// A CSV `input,command` giving each input's command.
+    pub manifest: Option<PathBuf>,
+    /// A vocab TOML file; `None` is the shipped Table III.
+    pub vocab: Option<PathBuf>,
+    /// How commands become numbers: `table3`, `word2vec:PATH`, `glove:PATH`.
+    pub encoder: String,
+    /// Fail on command words the vocab does not know.
+    pub strict_words: bool,
+    /// ROS bags: which reader.
+    pub reader: ReaderChoice,
+    /// ROS bags: which time a sample has.
+    pub stamp: StampSource,
+}
+
+impl Default for IngestSettings {
+    fn default() -> Self {
+        IngestSettings {
+            layout: "icub43".into(),
+            rate_hz: None,
+            on_gap: OnGap::Split,
+            lenient: false,
+            command: None,
+            manifest: None,
+            vocab: None,
+            encoder: "table3".into(),
+            strict_words: false,
+            reader: ReaderChoice::Auto,
+            stamp: StampSource::Header,
+        }
+    }
+}
+
+impl IngestSettings {
+    /// The files the settings read (manifest, vocab, layout, embeddings):
+    /// with the inputs, what an output must not overwrite.
+    pub fn files_read(&self) -> Vec<&Path> {
+        let mut files: Vec<&Path> = Vec::new();
+        files.extend(self.manifest.as_deref());
+        files.extend(self.vocab.as_deref());
+        files.push(Path::new(&self.layout));
+        if let Some((_, path)) = self.encoder.split_once(':') {
+            files.push(Path::new(path));
+        }
+        files
+    }
+}
+
+/// An ingest's result: the dataset, and what each input gave.
+#[derive(Debug)]
+pub struct Ingested {
+    /// The dataset, metadata included: what `mtdata ingest` writes.
+    pub dataset: Dataset,
+    /// One summary per input, in input order (also in the metadata).
+    pub summaries: Vec<InputSummary>,
+    /// The rate of the sequences, Hz.
+    pub rate_hz: f64,
+}
+
+/// Where an ingest is: called before each input is read. Returning
+/// `ControlFlow::Break` stops the ingest with [`Error::Cancelled`].
+#[derive(Debug, Clone, Copy)]
+pub struct Progress<'a> {
+    /// Inputs done so far.
+    pub done: usize,
+    /// Inputs in all.
+    pub total: usize,
+    /// The input about to be read (`None` once all are done).
+    pub input: Option<&'a Path>,
+}
+
+/// Converts `inputs` (session folders and ROS recordings, in any mix) into
+/// one dataset, as `mtdata ingest` does.
+pub fn ingest(
+    inputs: &[PathBuf],
+    settings: &IngestSettings,
+    progress: &mut dyn FnMut(Progress<'_>) -> ControlFlow<()>,
+) -> Result<Ingested> {
+    let vocab = Vocab::load_or_table3(settings.vocab.as_deref())?;
+    let choice: EncoderChoice = settings.encoder.parse()?;
+    let encoder = choice.build(vocab)?;
+    let layout = Layout::resolve(&settings.layout)?.for_encoder(encoder.as_ref());
+    let rate_hz = settings.rate_hz.unwrap_or(layout.rate_hz);
+    if !(rate_hz.is_finite() && rate_hz > 0.0) {
+        return Err(Error::Rate { rate_hz });
+    }
+    let manifest = settings
+        .manifest
+        .as_deref()
+        .map(Manifest::load)
+        .transpose()?;
+    let options = IngestOptions {
+        layout: &layout,
+        rate_hz,
+        on_gap: settings.on_gap,
+        parse: ParseOptions {
+            lenient: settings.lenient,
+            ..ParseOptions::default()
+        },
+        encoder: encoder.as_ref(),
+        strict_words: settings.strict_words,
+    };
+    let ros_options = RosOptions {
+        reader: settings.reader,
+        stamp: settings.stamp,
+    };
+    let mut sequences = Vec::new();
+    let mut summaries = Vec::new();
+    let mut seen: HashMap<String, String> = HashMap::new();
+    for (done, input) in inputs.iter().enumerate() {
+        let at = Progress {
+            done,
+            total: inputs.len(),
+            input: Some(input),
+        };
+        if progress(at).is_break() {
+            return Err(Error::Cancelled);
+        }
+        let command = command_for(input, settings.command.as_deref(), manifest.as_ref())?;
+        let (seqs, summary) = if mtdata_ingest::ros::bag_kind(input).is_some() {
+            ingest_ros(input, command, &options, &ros_options)?
+        } else {
+            ingest_yarp(input, command, &options)?
+        };
+        for seq in &seqs {
+            if let Some(first) = seen.insert(seq.id.clone(), input.display().to_string()) {
+                return Err(Error::DuplicateSequence {
+                    id: seq.id.clone(),
+                    first,
+                    second: input.display().to_string(),
+                });
+            }
+        }
+        sequences.extend(seqs);
+        summaries.push(summary);
+    }
+    let done = Progress {
+        done: inputs.len(),
+        total: inputs.len(),
+        input: None,
+    };
+    if progress(done).is_break() {
+        return Err(Error::Cancelled);
+    }
+    let dataset = Dataset {
+        channels: layout.column_names(),
+        sequences,
+        meta: meta(&layout, rate_hz, encoder.as_ref(), &summaries),
+    };
+    Ok(Ingested {
+        dataset,
+        summaries,
+        rate_hz,
+    })
+}
+
+/// The footer of an ingested dataset.
+fn meta(layout: &Layout, rate_hz: f64, encoder: &dyn Encoder, summaries: &[InputSummary]) -> Meta {
+    let mut meta = Meta {
+        layout: Some(layout.source_text.clone()),
+        layout_name: Some(layout.name.clone()),
+        rate_hz: Some(rate_hz),
+        sources: serde_json::to_value(summaries).ok(),
+        ..Meta::new()
+    };
+    meta.set_commands(encoder, layout.command_columns());
+    meta
+}
