@@ -70,7 +70,8 @@ pub struct Dataset {
 }
 
 impl Dataset {
-    fn to_frame(&self) -> PolarsResult<DataFrame> {
+    /// The rows as a polars frame: the columns of the file, in its order.
+    pub fn to_frame(&self) -> PolarsResult<DataFrame> {
         let rows: usize = self.sequences.iter().map(Sequence::len).sum();
         let width = self.channels.len();
         let mut sequence = Vec::with_capacity(rows);

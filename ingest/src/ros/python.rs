@@ -98,7 +98,8 @@ fn mapped_libpython() -> Option<String> {
         .map(str::to_string)
 }
 
-fn init(py: Python<'_>) -> PyResult<Setup> {
+/// The interpreter's version, (major, minor) and prefix.
+fn interpreter(py: Python<'_>) -> PyResult<(String, (u32, u32), String)> {
     let sys = py.import("sys")?;
     let version: String = sys.getattr("version")?.extract()?;
     let vi = sys.getattr("version_info")?;
@@ -107,6 +108,32 @@ fn init(py: Python<'_>) -> PyResult<Setup> {
         vi.getattr("minor")?.extract()?,
     );
     let prefix: String = sys.getattr("prefix")?.extract()?;
+    Ok((version, version_info, prefix))
+}
+
+/// Says that this process is a Python program that loaded mtdata as an
+/// extension module: the bridge then uses the interpreter as it is, and
+/// never adds folders to the host's `sys.path`. Call it before the first
+/// bag is read (the `mtdata` Python package does, when it is imported).
+pub fn hosted(py: Python<'_>) -> PyResult<()> {
+    let (version, version_info, prefix) = interpreter(py)?;
+    let sys_path: Vec<String> = py.import("sys")?.getattr("path")?.extract()?;
+    let _ = SETUP.set(Ok(Setup {
+        version,
+        version_info,
+        prefix,
+        library: mapped_libpython(),
+        host: None,
+        host_note: Some("mtdata runs inside this Python: its own sys.path is used".into()),
+        added: Vec::new(),
+        sys_path,
+    }));
+    Ok(())
+}
+
+fn init(py: Python<'_>) -> PyResult<Setup> {
+    let sys = py.import("sys")?;
+    let (version, version_info, prefix) = interpreter(py)?;
     let before: Vec<String> = sys.getattr("path")?.extract()?;
     let mut candidates = Vec::new();
     if let Ok(venv) = std::env::var("VIRTUAL_ENV") {

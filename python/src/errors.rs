@@ -1,0 +1,75 @@
+//! The exceptions: `mtdata.Error` and one subclass per kind of problem,
+//! each carrying the one-line message the CLI prints after `error:`.
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyKeyboardInterrupt};
+use pyo3::prelude::*;
+
+create_exception!(
+    mtdata,
+    Error,
+    PyException,
+    "Base class of every mtdata error. Its message is the CLI's one line: what is wrong, where, and how to fix it."
+);
+create_exception!(
+    mtdata,
+    InputError,
+    Error,
+    "A recording that cannot be read or aligned, or a command, manifest or path that does not fit it."
+);
+create_exception!(
+    mtdata,
+    LayoutError,
+    Error,
+    "A layout that does not parse, or that does not match the recording's ports or topics."
+);
+create_exception!(
+    mtdata,
+    VocabError,
+    Error,
+    "A vocab or encoder that cannot be loaded, or a command it cannot encode."
+);
+create_exception!(
+    mtdata,
+    DatasetError,
+    Error,
+    "A dataset file that cannot be read: not Parquet, missing columns, or a bad footer."
+);
+create_exception!(
+    mtdata,
+    OutputError,
+    Error,
+    "An output that is refused (it exists, or it would overwrite an input) or cannot be written."
+);
+create_exception!(
+    mtdata,
+    SettingsError,
+    Error,
+    "An argument out of range or not one of the choices."
+);
+
+/// The Python exception for a library error.
+pub fn to_py(error: mtdata_dataset::Error) -> PyErr {
+    use mtdata_dataset::Error as E;
+    let message = error.to_string();
+    match error {
+        E::Layout { .. }
+        | E::MissingPort { .. }
+        | E::AmbiguousPort { .. }
+        | E::TooFewValues { .. } => LayoutError::new_err(message),
+        E::Vocab(_) | E::Command { .. } => VocabError::new_err(message),
+        E::Output(_) => OutputError::new_err(message),
+        E::Dataset { .. } | E::Channels { .. } => DatasetError::new_err(message),
+        E::Rate { .. } => SettingsError::new_err(message),
+        E::Cancelled => PyKeyboardInterrupt::new_err(message),
+        _ => InputError::new_err(message),
+    }
+}
+
+/// A settings error: `what` is not one of `choices`.
+pub fn not_one_of(what: &str, value: &str, choices: &[&str]) -> PyErr {
+    SettingsError::new_err(format!(
+        "{what} must be one of {}, not {value:?}",
+        choices.join(", ")
+    ))
+}

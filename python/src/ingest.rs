@@ -1,0 +1,213 @@
+//! `mtdata.ingest`, `mtdata.read_session`, `mtdata.read_dataset` and
+//! `mtdata.inspect`: the CLI's `ingest` and `inspect`, as calls.
+
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+
+use mtdata_align::OnGap;
+use mtdata_dataset::dataset::Dataset;
+use mtdata_dataset::pipeline::{IngestSettings, ingest as run_ingest};
+use mtdata_ingest::ros::{ReaderChoice, StampSource};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{not_one_of, to_py};
+use crate::table::Table;
+
+/// Builds the library's settings from the keyword arguments.
+#[allow(clippy::too_many_arguments)]
+fn settings(
+    layout: String,
+    command: Option<String>,
+    manifest: Option<PathBuf>,
+    rate_hz: Option<f64>,
+    on_gap: &str,
+    lenient: bool,
+    vocab: Option<PathBuf>,
+    encoder: Option<String>,
+    strict_words: bool,
+    reader: &str,
+    stamp: &str,
+) -> PyResult<IngestSettings> {
+    if command.is_some() && manifest.is_some() {
+        return Err(crate::errors::SettingsError::new_err(
+            "give command or manifest, not both",
+        ));
+    }
+    Ok(IngestSettings {
+        layout,
+        rate_hz,
+        on_gap: match on_gap {
+            "split" => OnGap::Split,
+            "error" => OnGap::Error,
+            other => return Err(not_one_of("on_gap", other, &["split", "error"])),
+        },
+        lenient,
+        command,
+        manifest,
+        vocab,
+        encoder: encoder.unwrap_or_else(|| "table3".into()),
+        strict_words,
+        reader: match reader {
+            "auto" => ReaderChoice::Auto,
+            "native" => ReaderChoice::Native,
+            "python" => ReaderChoice::Python,
+            other => return Err(not_one_of("reader", other, &["auto", "native", "python"])),
+        },
+        stamp: match stamp {
+            "header" => StampSource::Header,
+            "log" => StampSource::Log,
+            other => return Err(not_one_of("stamp", other, &["header", "log"])),
+        },
+    })
+}
+
+/// Runs the pipeline without the GIL, checking for Ctrl-C between inputs.
+fn run(py: Python<'_>, inputs: Vec<PathBuf>, settings: IngestSettings) -> PyResult<Table> {
+    let mut interrupt: Option<PyErr> = None;
+    let result = py.detach(|| {
+        run_ingest(
+            &inputs,
+            &settings,
+            &mut |_| match Python::attach(|py| py.check_signals()) {
+                Ok(()) => ControlFlow::Continue(()),
+                Err(e) => {
+                    interrupt = Some(e);
+                    ControlFlow::Break(())
+                }
+            },
+        )
+    });
+    match (result, interrupt) {
+        (Ok(ingested), _) => Ok(Table::new(ingested.dataset)),
+        (Err(_), Some(interrupt)) => Err(interrupt),
+        (Err(e), None) => Err(to_py(e)),
+    }
+}
+
+/// Recordings to one dataset table, as `mtdata ingest` makes it.
+///
+/// `paths` are iCub yarpdatadumper session folders and ROS recordings (a
+/// ROS1 .bag, a ROS2 bag folder, a .db3 or a .mcap), in any mix. Each gives
+/// one sequence, split at gaps unless `on_gap="error"`. The keywords are
+/// the CLI's flags; see `mtdata ingest --help`.
+#[pyfunction]
+#[pyo3(signature = (paths, *, layout = "icub43".to_string(), command = None, manifest = None,
+    rate_hz = None, on_gap = "split", lenient = false, vocab = None, encoder = None,
+    strict_words = false, reader = "auto", stamp = "header"))]
+#[allow(clippy::too_many_arguments)]
+pub fn ingest(
+    py: Python<'_>,
+    paths: Bound<'_, PyAny>,
+    layout: String,
+    command: Option<String>,
+    manifest: Option<PathBuf>,
+    rate_hz: Option<f64>,
+    on_gap: &str,
+    lenient: bool,
+    vocab: Option<PathBuf>,
+    encoder: Option<String>,
+    strict_words: bool,
+    reader: &str,
+    stamp: &str,
+) -> PyResult<Table> {
+    // One path or a list of them.
+    let inputs: Vec<PathBuf> = match paths.extract::<PathBuf>() {
+        Ok(one) => vec![one],
+        Err(_) => paths.extract()?,
+    };
+    let settings = settings(
+        layout,
+        command,
+        manifest,
+        rate_hz,
+        on_gap,
+        lenient,
+        vocab,
+        encoder,
+        strict_words,
+        reader,
+        stamp,
+    )?;
+    run(py, inputs, settings)
+}
+
+/// One recording in, its sequences out: the per-file reader that a Ray or
+/// Spark data source calls. Same keywords as `ingest`.
+#[pyfunction]
+#[pyo3(signature = (path, *, layout = "icub43".to_string(), command = None, manifest = None,
+    rate_hz = None, on_gap = "split", lenient = false, vocab = None, encoder = None,
+    strict_words = false, reader = "auto", stamp = "header"))]
+#[allow(clippy::too_many_arguments)]
+pub fn read_session(
+    py: Python<'_>,
+    path: PathBuf,
+    layout: String,
+    command: Option<String>,
+    manifest: Option<PathBuf>,
+    rate_hz: Option<f64>,
+    on_gap: &str,
+    lenient: bool,
+    vocab: Option<PathBuf>,
+    encoder: Option<String>,
+    strict_words: bool,
+    reader: &str,
+    stamp: &str,
+) -> PyResult<Table> {
+    let settings = settings(
+        layout,
+        command,
+        manifest,
+        rate_hz,
+        on_gap,
+        lenient,
+        vocab,
+        encoder,
+        strict_words,
+        reader,
+        stamp,
+    )?;
+    run(py, vec![path], settings)
+}
+
+/// A dataset file (written by `mtdata ingest`, `Table.write` or any
+/// Parquet writer with the same columns) as a table.
+#[pyfunction]
+pub fn read_dataset(py: Python<'_>, path: PathBuf) -> PyResult<Table> {
+    let dataset = py.detach(|| Dataset::read(&path)).map_err(to_py)?;
+    Ok(Table::new(dataset))
+}
+
+/// What `mtdata inspect --json` prints, as a dict: a dataset's sequences
+/// and channels, a session's ports, or a bag's topics.
+#[pyfunction]
+#[pyo3(signature = (path, *, lenient = false, max_gap_s = 0.5))]
+pub fn inspect<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    lenient: bool,
+    max_gap_s: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use mtdata_dataset::inspect::{describe_dataset, inspect_bag, inspect_yarp};
+    let json = py.detach(|| -> mtdata_dataset::Result<serde_json::Value> {
+        if path.extension().is_some_and(|e| e == "parquet") {
+            let info = describe_dataset(&path)?;
+            return Ok(serde_json::to_value(info).unwrap_or_default());
+        }
+        if mtdata_ingest::ros::bag_kind(&path).is_some() {
+            let topics = inspect_bag(&path, ReaderChoice::Auto)?;
+            return Ok(serde_json::json!({ "input": path, "topics": topics }));
+        }
+        let parse = mtdata_ingest::yarp::ParseOptions {
+            lenient,
+            ..Default::default()
+        };
+        let streams = inspect_yarp(&path, &parse, max_gap_s)?;
+        Ok(serde_json::json!({ "input": path, "streams": streams }))
+    });
+    let json = json.map_err(to_py)?;
+    py.import("json")?
+        .call_method1("loads", (json.to_string(),))?
+        .cast_into::<PyDict>()
+        .map_err(Into::into)
+}

@@ -1,0 +1,186 @@
+//! `mtdata.Table`: a dataset in memory, handed to Arrow readers through the
+//! Arrow PyCapsule stream interface (`__arrow_c_stream__`) without a copy.
+//!
+//! The table keeps the [`Dataset`] (what `.write` writes, byte for byte as
+//! `mtdata ingest`) and builds its polars frame once, on the first export.
+//! Every export then hands out the same column buffers: pyarrow, polars and
+//! DuckDB read them where they are.
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use mtdata_dataset::dataset::{Dataset, FIXED_COLUMNS};
+use polars::prelude::{CompatLevel, DataFrame, SchemaExt};
+use polars_arrow::array::StructArray;
+use polars_arrow::datatypes::{ArrowDataType, Field};
+use polars_arrow::ffi::export_iterator;
+use pyo3::prelude::*;
+use pyo3::types::{PyCapsule, PyDict};
+
+use crate::errors::{DatasetError, to_py};
+
+/// A dataset: one row per aligned step, columns `sequence`, `step`,
+/// `stamp_ns`, `time_s`, `command`, then one float column per channel.
+///
+/// Pass it to `pyarrow.table(t)`, `polars.DataFrame(t)` or DuckDB as it is:
+/// it implements `__arrow_c_stream__`, and the columns are not copied.
+#[pyclass(frozen, module = "mtdata")]
+pub struct Table {
+    dataset: Dataset,
+    frame: OnceLock<DataFrame>,
+}
+
+impl Table {
+    /// Wraps a dataset.
+    pub fn new(dataset: Dataset) -> Table {
+        Table {
+            dataset,
+            frame: OnceLock::new(),
+        }
+    }
+
+    fn frame(&self) -> PyResult<&DataFrame> {
+        if let Some(frame) = self.frame.get() {
+            return Ok(frame);
+        }
+        let frame = self
+            .dataset
+            .to_frame()
+            .map_err(|e| DatasetError::new_err(e.to_string()))?;
+        Ok(self.frame.get_or_init(|| frame))
+    }
+
+    fn rows(&self) -> usize {
+        self.dataset.sequences.iter().map(|s| s.len()).sum()
+    }
+}
+
+#[pymethods]
+impl Table {
+    /// The Arrow PyCapsule stream interface: one stream of record batches
+    /// over this table's buffers. `requested_schema` is ignored (allowed by
+    /// the protocol): the table's own schema is given.
+    #[pyo3(signature = (requested_schema = None))]
+    fn __arrow_c_stream__<'py>(
+        &self,
+        py: Python<'py>,
+        requested_schema: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyCapsule>> {
+        let _ = requested_schema;
+        let frame = self.frame()?;
+        let compat = CompatLevel::newest();
+        let dtype =
+            ArrowDataType::Struct(frame.schema().to_arrow(compat).into_iter_values().collect());
+        let field = Field::new("".into(), dtype.clone(), false);
+        // The batches share the frame's buffers (reference-counted).
+        let batches: Vec<_> = frame.iter_chunks(compat, false).collect();
+        let arrays = batches.into_iter().map(move |batch| {
+            let len = batch.height();
+            Ok(StructArray::new(dtype.clone(), len, batch.into_arrays(), None).boxed())
+        });
+        let stream = export_iterator(Box::new(arrays), field);
+        PyCapsule::new_with_value(py, stream, c"arrow_array_stream")
+    }
+
+    /// Rows (aligned steps) in all sequences.
+    fn __len__(&self) -> usize {
+        self.rows()
+    }
+
+    /// Rows (aligned steps) in all sequences.
+    #[getter]
+    fn num_rows(&self) -> usize {
+        self.rows()
+    }
+
+    /// Columns: the five fixed ones and one per channel.
+    #[getter]
+    fn num_columns(&self) -> usize {
+        FIXED_COLUMNS.len() + self.dataset.channels.len()
+    }
+
+    /// The column names, in file order.
+    #[getter]
+    fn column_names(&self) -> Vec<String> {
+        FIXED_COLUMNS
+            .iter()
+            .map(|c| (*c).to_owned())
+            .chain(self.dataset.channels.iter().cloned())
+            .collect()
+    }
+
+    /// The sequence ids, in file order.
+    #[getter]
+    fn sequences(&self) -> Vec<String> {
+        self.dataset
+            .sequences
+            .iter()
+            .map(|s| s.id.clone())
+            .collect()
+    }
+
+    /// What the file says about itself (the typed `mtdata.*` footer), as a
+    /// dict: `version`, `layout_name`, `rate_hz`, `command_columns`,
+    /// `sources`, ... Only the fields the dataset has are present.
+    #[getter]
+    fn metadata<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let text = self.dataset.meta.to_json().to_string();
+        py.import("json")?
+            .call_method1("loads", (text,))?
+            .cast_into::<PyDict>()
+            .map_err(Into::into)
+    }
+
+    /// Writes the table as a Parquet dataset: the same file `mtdata ingest`
+    /// writes, atomically (a failure leaves no partial file). An existing
+    /// file is replaced only with `force=True`.
+    #[pyo3(signature = (path, *, force = false))]
+    fn write(&self, py: Python<'_>, path: PathBuf, force: bool) -> PyResult<()> {
+        if path.exists() && !force {
+            return Err(crate::errors::OutputError::new_err(format!(
+                "{} exists; pass force=True to replace it",
+                path.display()
+            )));
+        }
+        py.detach(|| self.dataset.write(&path)).map_err(to_py)
+    }
+
+    fn __repr__(&self) -> String {
+        let meta = &self.dataset.meta;
+        let sequences = self.dataset.sequences.len();
+        let mut text = format!(
+            "mtdata.Table: {} rows x {} columns, {sequences} sequence{}",
+            self.rows(),
+            self.num_columns(),
+            if sequences == 1 { "" } else { "s" }
+        );
+        if let Some(rate_hz) = meta.rate_hz {
+            text.push_str(&format!(" at {rate_hz} Hz"));
+        }
+        if let Some(layout) = &meta.layout_name {
+            text.push_str(&format!(", layout {layout}"));
+        }
+        let names = self.column_names();
+        let shown = names.len().min(8);
+        text.push_str(&format!("\ncolumns: {}", names[..shown].join(", ")));
+        if names.len() > shown {
+            text.push_str(&format!(", ... ({} more)", names.len() - shown));
+        }
+        for seq in self.dataset.sequences.iter().take(5) {
+            text.push_str(&format!(
+                "\n  {}: {} steps, {:.2} s{}",
+                seq.id,
+                seq.len(),
+                seq.duration_s(),
+                seq.command
+                    .as_deref()
+                    .map(|c| format!(", \"{c}\""))
+                    .unwrap_or_default()
+            ));
+        }
+        if sequences > 5 {
+            text.push_str(&format!("\n  ... ({} more)", sequences - 5));
+        }
+        text
+    }
+}

@@ -1,0 +1,76 @@
+"""mtdata.ingest and friends against the CLI: the same dataset, file for file."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+import mtdata
+from conftest import REPO, run_cli
+
+ROS_LAYOUT = REPO / "data" / "layouts" / "ros-example.toml"
+
+
+def same_dataset(a: Path, b: Path):
+    """Two dataset files hold the same rows and the same footer."""
+    ta, tb = pq.read_table(a), pq.read_table(b)
+    assert ta.schema.names == tb.schema.names
+    assert ta.equals(tb)
+    meta = lambda p: {k: v for k, v in pq.ParquetFile(p).metadata.metadata.items() if k != b"ARROW:schema"}
+    assert meta(a) == meta(b)
+
+
+def test_the_fixture_gives_433_rows_and_48_columns(fixture_session):
+    t = mtdata.ingest(str(fixture_session), command="grasp the ball")
+    assert (t.num_rows, t.num_columns, len(t)) == (433, 48, 433)
+    assert "433 rows x 48 columns" in repr(t)
+    assert pa.table(t).shape == (433, 48)
+    assert t.metadata["layout_name"] == "icub43"
+    assert t.metadata["rate_hz"] == 10.0
+    assert t.metadata["command_columns"] == ["command.verb", "command.noun"]
+
+
+def test_python_and_cli_write_the_same_file_for_the_fixture(fixture_session, tmp_path):
+    cli = tmp_path / "cli.parquet"
+    py = tmp_path / "py.parquet"
+    run_cli("ingest", fixture_session, "--command", "grasp the ball", "-o", cli)
+    mtdata.ingest([fixture_session], command="grasp the ball").write(py)
+    same_dataset(cli, py)
+    assert cli.read_bytes() == py.read_bytes()
+    # And reading it back gives the same table.
+    back = mtdata.read_dataset(py)
+    assert pa.table(back).equals(pa.table(mtdata.ingest(fixture_session, command="grasp the ball")))
+
+
+def test_python_and_cli_give_the_same_dataset_for_a_ros_bag(tmp_path):
+    subprocess.run(
+        [sys.executable, str(REPO / "tests" / "py" / "make_bags.py"), str(tmp_path)], check=True
+    )
+    for bag in [tmp_path / "bag" / "rec.bag", tmp_path / "mcap" / "rec"]:
+        cli = tmp_path / f"cli-{bag.parent.name}.parquet"
+        py = tmp_path / f"py-{bag.parent.name}.parquet"
+        run_cli("ingest", bag, "--layout", ROS_LAYOUT, "-o", cli)
+        mtdata.read_session(bag, layout=str(ROS_LAYOUT)).write(py)
+        same_dataset(cli, py)
+
+
+def test_write_refuses_an_existing_file_without_force(fixture_session, tmp_path):
+    t = mtdata.ingest(fixture_session, command="grasp the ball")
+    out = tmp_path / "x.parquet"
+    t.write(out)
+    with pytest.raises(mtdata.OutputError, match="force=True"):
+        t.write(out)
+    t.write(out, force=True)
+
+
+def test_inspect_reads_datasets_sessions_and_bags(fixture_session, tmp_path):
+    ports = mtdata.inspect(fixture_session)
+    assert len(ports["streams"]) >= 4
+    t = mtdata.ingest(fixture_session, command="grasp the ball")
+    t.write(tmp_path / "x.parquet")
+    info = mtdata.inspect(tmp_path / "x.parquet")
+    assert [s["steps"] for s in info["sequences"]] == [39, 394]
+    assert info["rate_hz"] == 10.0
