@@ -184,3 +184,65 @@ pub fn inspect_bag(
 ) -> Result<Vec<mtdata_ingest::ros::TopicInfo>> {
     Ok(mtdata_ingest::ros::inspect(input, reader)?)
 }
+
+/// How [`inspect`] reads its input.
+#[derive(Debug, Clone)]
+pub struct InspectOptions {
+    /// yarp sessions: how lines are parsed (`lenient` skips malformed ones).
+    pub parse: ParseOptions,
+    /// yarp sessions: sample intervals longer than this count as gaps, s.
+    pub max_gap_s: f64,
+    /// ROS recordings: which reader.
+    pub reader: mtdata_ingest::ros::ReaderChoice,
+}
+
+impl Default for InspectOptions {
+    fn default() -> Self {
+        InspectOptions {
+            parse: ParseOptions::default(),
+            max_gap_s: 0.5,
+            reader: mtdata_ingest::ros::ReaderChoice::Auto,
+        }
+    }
+}
+
+/// What `mtdata inspect` found, by the kind of input.
+#[derive(Debug, Clone)]
+pub enum Inspection {
+    /// A `.parquet` dataset: its sequences and channels.
+    Dataset(DatasetInfo),
+    /// A ROS recording: one row per topic.
+    Bag(Vec<mtdata_ingest::ros::TopicInfo>),
+    /// A yarp session: one row per port.
+    Session(Vec<StreamInfo>),
+}
+
+impl Inspection {
+    /// The `--json` form: the dataset's description, or
+    /// `{"input", "topics"}` for a bag and `{"input", "streams"}` for a session.
+    pub fn to_json(&self, input: &Path) -> serde_json::Value {
+        match self {
+            Inspection::Dataset(info) => serde_json::to_value(info).unwrap_or_default(),
+            Inspection::Bag(topics) => serde_json::json!({ "input": input, "topics": topics }),
+            Inspection::Session(streams) => {
+                serde_json::json!({ "input": input, "streams": streams })
+            }
+        }
+    }
+}
+
+/// Inspects a dataset (`.parquet`), a ROS recording or a yarp session,
+/// whichever `input` is.
+pub fn inspect(input: &Path, options: &InspectOptions) -> Result<Inspection> {
+    if input.extension().is_some_and(|e| e == "parquet") {
+        return Ok(Inspection::Dataset(describe_dataset(input)?));
+    }
+    if mtdata_ingest::ros::bag_kind(input).is_some() {
+        return Ok(Inspection::Bag(inspect_bag(input, options.reader)?));
+    }
+    Ok(Inspection::Session(inspect_yarp(
+        input,
+        &options.parse,
+        options.max_gap_s,
+    )?))
+}

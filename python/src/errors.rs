@@ -66,6 +66,18 @@ pub fn to_py(error: mtdata_dataset::Error) -> PyErr {
     }
 }
 
+/// The exception for an output the overwrite policy refuses; an existing
+/// output names the keyword that replaces it, as the CLI names `--force`.
+pub fn refused(error: mtdata_output::Error) -> PyErr {
+    match error {
+        mtdata_output::Error::Exists { path } => OutputError::new_err(format!(
+            "the output already exists; replace it with force=True, or choose another output: {}",
+            path.display()
+        )),
+        e => OutputError::new_err(e.to_string()),
+    }
+}
+
 /// A settings error: `what` is not one of `choices`.
 pub fn not_one_of(what: &str, value: &str, choices: &[&str]) -> PyErr {
     SettingsError::new_err(format!(

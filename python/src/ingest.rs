@@ -79,7 +79,11 @@ fn run(py: Python<'_>, inputs: Vec<PathBuf>, settings: IngestSettings) -> PyResu
         )
     });
     match (result, interrupt) {
-        (Ok(ingested), _) => Ok(Table::new(ingested.dataset)),
+        (Ok(ingested), _) => {
+            let mut read: Vec<PathBuf> = inputs.clone();
+            read.extend(settings.files_read().into_iter().map(PathBuf::from));
+            Ok(Table::new(ingested.dataset, read))
+        }
         (Err(_), Some(interrupt)) => Err(interrupt),
         (Err(e), None) => Err(to_py(e)),
     }
@@ -175,7 +179,7 @@ pub fn read_session(
 #[pyfunction]
 pub fn read_dataset(py: Python<'_>, path: PathBuf) -> PyResult<Table> {
     let dataset = py.detach(|| Dataset::read(&path)).map_err(to_py)?;
-    Ok(Table::new(dataset))
+    Ok(Table::new(dataset, vec![path]))
 }
 
 /// What `mtdata inspect --json` prints, as a dict: a dataset's sequences
@@ -188,23 +192,16 @@ pub fn inspect<'py>(
     lenient: bool,
     max_gap_s: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use mtdata_dataset::inspect::{describe_dataset, inspect_bag, inspect_yarp};
-    let json = py.detach(|| -> mtdata_dataset::Result<serde_json::Value> {
-        if path.extension().is_some_and(|e| e == "parquet") {
-            let info = describe_dataset(&path)?;
-            return Ok(serde_json::to_value(info).unwrap_or_default());
-        }
-        if mtdata_ingest::ros::bag_kind(&path).is_some() {
-            let topics = inspect_bag(&path, ReaderChoice::Auto)?;
-            return Ok(serde_json::json!({ "input": path, "topics": topics }));
-        }
-        let parse = mtdata_ingest::yarp::ParseOptions {
+    use mtdata_dataset::inspect::{InspectOptions, inspect as run_inspect};
+    let options = InspectOptions {
+        parse: mtdata_ingest::yarp::ParseOptions {
             lenient,
             ..Default::default()
-        };
-        let streams = inspect_yarp(&path, &parse, max_gap_s)?;
-        Ok(serde_json::json!({ "input": path, "streams": streams }))
-    });
+        },
+        max_gap_s,
+        reader: ReaderChoice::Auto,
+    };
+    let json = py.detach(|| run_inspect(&path, &options).map(|found| found.to_json(&path)));
     let json = json.map_err(to_py)?;
     py.import("json")?
         .call_method1("loads", (json.to_string(),))?

@@ -35,7 +35,3 @@ mod mtdata_ext {
         Ok(())
     }
 }
-
-/// Keeps `Python` imported for the module macro's expansion.
-#[allow(dead_code)]
-fn _uses(_: Python<'_>) {}

@@ -6,7 +6,7 @@
 //! Every export then hands out the same column buffers: pyarrow, polars and
 //! DuckDB read them where they are.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use mtdata_dataset::dataset::{Dataset, FIXED_COLUMNS};
@@ -17,7 +17,7 @@ use polars_arrow::ffi::export_iterator;
 use pyo3::prelude::*;
 use pyo3::types::{PyCapsule, PyDict};
 
-use crate::errors::{DatasetError, to_py};
+use crate::errors::{DatasetError, refused, to_py};
 
 /// A dataset: one row per aligned step, columns `sequence`, `step`,
 /// `stamp_ns`, `time_s`, `command`, then one float column per channel.
@@ -27,14 +27,17 @@ use crate::errors::{DatasetError, to_py};
 #[pyclass(frozen, module = "mtdata")]
 pub struct Table {
     dataset: Dataset,
+    /// What it was read from: `write` may not replace any of it.
+    inputs: Vec<PathBuf>,
     frame: OnceLock<DataFrame>,
 }
 
 impl Table {
-    /// Wraps a dataset.
-    pub fn new(dataset: Dataset) -> Table {
+    /// Wraps a dataset read from `inputs`.
+    pub fn new(dataset: Dataset, inputs: Vec<PathBuf>) -> Table {
         Table {
             dataset,
+            inputs,
             frame: OnceLock::new(),
         }
     }
@@ -132,17 +135,17 @@ impl Table {
     }
 
     /// Writes the table as a Parquet dataset: the same file `mtdata ingest`
-    /// writes, atomically (a failure leaves no partial file). An existing
-    /// file is replaced only with `force=True`.
+    /// writes, atomically (a failure leaves no partial file), under the
+    /// CLI's overwrite policy: an existing Parquet file is replaced only with
+    /// `force=True`, and never a file of another kind or one it was read from.
     #[pyo3(signature = (path, *, force = false))]
     fn write(&self, py: Python<'_>, path: PathBuf, force: bool) -> PyResult<()> {
-        if path.exists() && !force {
-            return Err(crate::errors::OutputError::new_err(format!(
-                "{} exists; pass force=True to replace it",
-                path.display()
-            )));
-        }
-        py.detach(|| self.dataset.write(&path)).map_err(to_py)
+        let inputs: Vec<&Path> = self.inputs.iter().map(PathBuf::as_path).collect();
+        let target = mtdata_output::Target::file_of_kind(&path, b"PAR1")
+            .check(&inputs, force)
+            .map_err(refused)?;
+        py.detach(|| self.dataset.write(target.path()))
+            .map_err(to_py)
     }
 
     fn __repr__(&self) -> String {

@@ -73,6 +73,13 @@ def test_an_existing_output_is_an_output_error(fixture_session, tmp_path):
     (tmp_path / "x.parquet").write_bytes(b"keep me")
     raised(mtdata.OutputError, t.write, tmp_path / "x.parquet")
     assert (tmp_path / "x.parquet").read_bytes() == b"keep me"
+    # The CLI's policy: force replaces only a Parquet file, never an input.
+    message = raised(mtdata.OutputError, t.write, tmp_path / "x.parquet", force=True)
+    assert "x.parquet" in message
+    assert (tmp_path / "x.parquet").read_bytes() == b"keep me"
+    t.write(tmp_path / "d.parquet")
+    back = mtdata.read_dataset(tmp_path / "d.parquet")
+    raised(mtdata.OutputError, back.write, tmp_path / "d.parquet", force=True)
 
 
 def test_bad_settings_are_settings_errors(fixture_session):

@@ -1,9 +1,10 @@
 //! `mtdata inspect`: every stream of a recording, before alignment.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use mtdata_dataset::inspect::{describe_dataset, inspect_yarp};
+use mtdata_dataset::inspect::{DatasetInfo, InspectOptions, Inspection, StreamInfo, inspect};
+use mtdata_ingest::ros::{ReaderChoice, TopicInfo};
 use mtdata_ingest::yarp::ParseOptions;
 
 /// List every stream of a recording: folder, port, type, samples, rate,
@@ -45,28 +46,33 @@ enum ReaderArg {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.input.extension().is_some_and(|e| e == "parquet") {
-        return dataset(&args);
-    }
-    if mtdata_ingest::ros::bag_kind(&args.input).is_some() {
-        return bag(&args);
-    }
-    let parse = ParseOptions {
-        lenient: args.lenient,
-        ..ParseOptions::default()
+    let options = InspectOptions {
+        parse: ParseOptions {
+            lenient: args.lenient,
+            ..ParseOptions::default()
+        },
+        max_gap_s: args.max_gap_s,
+        reader: match args.reader {
+            ReaderArg::Auto => ReaderChoice::Auto,
+            ReaderArg::Native => ReaderChoice::Native,
+            ReaderArg::Python => ReaderChoice::Python,
+        },
     };
-    let rows = inspect_yarp(&args.input, &parse, args.max_gap_s)?;
+    let found = inspect(&args.input, &options)?;
     let mut out = std::io::stdout().lock();
     if args.json {
-        writeln!(
-            out,
-            "{}",
-            serde_json::to_string_pretty(
-                &serde_json::json!({ "input": args.input, "streams": rows })
-            )?
-        )?;
+        let json = found.to_json(&args.input);
+        writeln!(out, "{}", serde_json::to_string_pretty(&json)?)?;
         return Ok(());
     }
+    match &found {
+        Inspection::Dataset(info) => print_dataset(&mut out, &args.input, info),
+        Inspection::Bag(topics) => print_topics(&mut out, topics),
+        Inspection::Session(rows) => print_streams(&mut out, rows, args.max_gap_s),
+    }
+}
+
+fn print_streams(out: &mut impl Write, rows: &[StreamInfo], max_gap_s: f64) -> anyhow::Result<()> {
     writeln!(
         out,
         "{:<20} {:<28} {:<8} {:>7} {:>8} {:>9} {:>6} {:>6} {:>11} {:>8}  notes",
@@ -81,13 +87,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "disconnects",
         "seq_jump"
     )?;
-    for r in &rows {
+    for r in rows {
         let mut notes = Vec::new();
         if r.spacing_gaps > 0 {
-            notes.push(format!(
-                "{} intervals > {} s",
-                r.spacing_gaps, args.max_gap_s
-            ));
+            notes.push(format!("{} intervals > {} s", r.spacing_gaps, max_gap_s));
         }
         if let Some(line) = r.truncated_tail {
             notes.push(format!("cut-off last line {line}"));
@@ -117,17 +120,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn dataset(args: &Args) -> anyhow::Result<()> {
-    let info = describe_dataset(&args.input)?;
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        writeln!(out, "{}", serde_json::to_string_pretty(&info)?)?;
-        return Ok(());
-    }
+fn print_dataset(out: &mut impl Write, input: &Path, info: &DatasetInfo) -> anyhow::Result<()> {
     writeln!(
         out,
         "{}: layout {}, {} Hz, {} sequences, {} channels",
-        args.input.display(),
+        input.display(),
         info.layout.as_deref().unwrap_or("?"),
         info.rate_hz.map_or("?".into(), |h| h.to_string()),
         info.sequences.len(),
@@ -163,25 +160,13 @@ fn dataset(args: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn bag(args: &Args) -> anyhow::Result<()> {
-    let reader = match args.reader {
-        ReaderArg::Auto => mtdata_ingest::ros::ReaderChoice::Auto,
-        ReaderArg::Native => mtdata_ingest::ros::ReaderChoice::Native,
-        ReaderArg::Python => mtdata_ingest::ros::ReaderChoice::Python,
-    };
-    let topics = mtdata_dataset::inspect::inspect_bag(&args.input, reader)?;
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        let json = serde_json::json!({ "input": args.input, "topics": topics });
-        writeln!(out, "{}", serde_json::to_string_pretty(&json)?)?;
-        return Ok(());
-    }
+fn print_topics(out: &mut impl Write, topics: &[TopicInfo]) -> anyhow::Result<()> {
     writeln!(
         out,
         "{:<44} {:<36} {:>8} {:>8} {:>9}  joints",
         "topic", "type", "messages", "rate_hz", "duration"
     )?;
-    for t in &topics {
+    for t in topics {
         writeln!(
             out,
             "{:<44} {:<36} {:>8} {:>8} {:>8.2}s  {}",
