@@ -64,7 +64,42 @@ fn to_safetensors(
         })
         .collect::<std::result::Result<Vec<_>, safetensors::SafeTensorError>>()
         .map_err(|e| bad(path, e.to_string()))?;
-    safetensors::serialize(views, Some(meta)).map_err(|e| bad(path, e.to_string()))
+    let bytes = safetensors::serialize(views, Some(meta)).map_err(|e| bad(path, e.to_string()))?;
+    sorted_header(bytes).map_err(|e| bad(path, e))
+}
+
+/// The same file with its JSON header's keys in sorted order. safetensors
+/// writes the metadata in `HashMap` order, which differs from one process
+/// to the next; sorted, the same weights give the same bytes in any process
+/// (a resumed run's files equal an uninterrupted one's). The header keeps
+/// its length (the same keys and values, compact, padded with spaces as
+/// safetensors pads it), so the data offsets still hold.
+fn sorted_header(mut bytes: Vec<u8>) -> std::result::Result<Vec<u8>, String> {
+    use std::collections::BTreeMap;
+    let len: [u8; 8] = bytes
+        .get(..8)
+        .and_then(|b| b.try_into().ok())
+        .ok_or("no header")?;
+    let n = usize::try_from(u64::from_le_bytes(len)).map_err(|e| e.to_string())?;
+    let header = bytes.get(8..8 + n).ok_or("short header")?;
+    let mut top: BTreeMap<String, serde_json::Value> =
+        serde_json::from_slice(header).map_err(|e| e.to_string())?;
+    if let Some(meta) = top.remove("__metadata__") {
+        let meta: BTreeMap<String, String> =
+            serde_json::from_value(meta).map_err(|e| e.to_string())?;
+        top.insert(
+            "__metadata__".into(),
+            serde_json::to_value(meta).map_err(|e| e.to_string())?,
+        );
+    }
+    let text = serde_json::to_string(&top).map_err(|e| e.to_string())?;
+    if text.len() > n {
+        return Err(format!("sorted header is {} bytes, not {n}", text.len()));
+    }
+    let slot = &mut bytes[8..8 + n];
+    slot.fill(b' ');
+    slot[..text.len()].copy_from_slice(text.as_bytes());
+    Ok(bytes)
 }
 
 /// The `optimizer` metadata of both checkpoint formats.
@@ -214,16 +249,30 @@ fn tensor_f32(st: &SafeTensors, name: &str, shape: &[usize], path: &Path) -> Res
 impl Model {
     /// The weights as named row-major tensors, each name after `prefix`.
     fn tensors(&self, params: &[f32], prefix: &str) -> Vec<(String, Vec<usize>, Vec<u8>)> {
-        self.network
-            .layout()
-            .tensors
-            .iter()
-            .map(|t| {
-                // Column-major storage to row-major file order.
-                let v = (0..t.rows)
-                    .flat_map(|r| (0..t.cols).map(move |c| params[t.offset + c * t.rows + r]));
-                (format!("{prefix}{}", t.name), t.shape(), f32_bytes(v))
-            })
+        self.row_major(params)
+            .map(|(name, shape, v)| (format!("{prefix}{name}"), shape, f32_bytes(v)))
+            .collect()
+    }
+
+    /// Each tensor of `params` (laid out as this model's), with its shape
+    /// and its values in row-major order.
+    fn row_major<'a>(
+        &'a self,
+        params: &'a [f32],
+    ) -> impl Iterator<Item = (&'a str, Vec<usize>, impl Iterator<Item = f32> + 'a)> + 'a {
+        self.network.layout().tensors.iter().map(move |t| {
+            // Column-major storage to row-major file order.
+            let v = (0..t.rows)
+                .flat_map(move |r| (0..t.cols).map(move |c| params[t.offset + c * t.rows + r]));
+            (t.name.as_str(), t.shape(), v)
+        })
+    }
+
+    /// The weights as `model.safetensors` holds them: each tensor's name,
+    /// shape and row-major values.
+    pub fn weights(&self) -> Vec<(String, Vec<usize>, Vec<f32>)> {
+        self.row_major(self.network.params())
+            .map(|(name, shape, v)| (name.to_owned(), shape, v.collect()))
             .collect()
     }
 

@@ -49,6 +49,24 @@ pub enum ActionSpec {
     Groups(Vec<String>),
 }
 
+impl ActionSpec {
+    /// As written on the command line: `next`, `delta`, or groups
+    /// separated by commas.
+    pub fn parse(text: &str) -> ActionSpec {
+        match text {
+            "next" => ActionSpec::Next,
+            "delta" => ActionSpec::Delta,
+            groups => ActionSpec::Groups(
+                groups
+                    .split(',')
+                    .map(|g| g.trim().to_owned())
+                    .filter(|g| !g.is_empty())
+                    .collect(),
+            ),
+        }
+    }
+}
+
 /// How to export.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportOptions {

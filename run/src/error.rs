@@ -1,5 +1,7 @@
-//! The error type of runs: the dataset's, the learner's, and analyses that
-//! cannot be done as asked.
+//! The error type of runs: the dataset's, the learner's, a run folder's,
+//! and analyses that cannot be done as asked.
+
+use std::path::PathBuf;
 
 /// Errors of learner runs and their analyses.
 #[derive(Debug, thiserror::Error)]
@@ -10,12 +12,53 @@ pub enum Error {
     /// The learner refused (a model, parameters or data that do not fit).
     #[error(transparent)]
     Learner(#[from] mtdata_learner::Error),
+    /// A run folder that cannot be used as asked (it holds another run, has
+    /// no checkpoint, is no run folder); the message says what to do.
+    #[error("{problem}")]
+    Folder {
+        /// What is wrong, and what to do instead.
+        problem: String,
+    },
+    /// A file of a run folder could not be read or written.
+    #[error("cannot {action} {}: {error}", path.display())]
+    Io {
+        /// What was being done: "read", "create", "remove".
+        action: &'static str,
+        /// The file or folder.
+        path: PathBuf,
+        /// The OS error.
+        error: std::io::Error,
+    },
+    /// A malformed `curve.csv`.
+    #[error("malformed curve: {problem}: {}", path.display())]
+    Curve {
+        /// The file.
+        path: PathBuf,
+        /// The row and what is wrong with it.
+        problem: String,
+    },
     /// An analysis of a run that cannot be done as asked.
     #[error("{problem}")]
     Analysis {
         /// What is wrong, and what to do instead.
         problem: String,
     },
+}
+
+impl Error {
+    /// An [`Error::Analysis`] with this message.
+    pub fn analysis(problem: impl Into<String>) -> Error {
+        Error::Analysis {
+            problem: problem.into(),
+        }
+    }
+
+    /// An [`Error::Folder`] with this message.
+    pub fn folder(problem: impl Into<String>) -> Error {
+        Error::Folder {
+            problem: problem.into(),
+        }
+    }
 }
 
 impl From<mtdata_vocab::Error> for Error {

@@ -3,10 +3,9 @@
 use std::path::PathBuf;
 
 use anyhow::bail;
-use mtdata_dataset::dataset::{Dataset, Sequence};
-use mtdata_learner::{Model, Pca, TrainData, activity};
-use mtdata_run::learn::train_data_for;
-use nalgebra::DMatrix;
+use mtdata_dataset::dataset::Dataset;
+use mtdata_run::ops::Run;
+use mtdata_run::ops::activity::ActivityRequest;
 
 use super::outputs::{self, Force};
 use super::run_dir::WeightsArg;
@@ -48,118 +47,35 @@ pub struct Args {
     weights: WeightsArg,
 }
 
-fn stack(blocks: &[&DMatrix<f64>]) -> DMatrix<f64> {
-    let rows = blocks.iter().map(|b| b.nrows()).sum();
-    let cols = blocks.first().map_or(0, |b| b.ncols());
-    let mut m = DMatrix::zeros(rows, cols);
-    let mut r = 0;
-    for b in blocks {
-        m.view_mut((r, 0), b.shape()).copy_from(b);
-        r += b.nrows();
-    }
-    m
-}
-
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.components == 0 {
         bail!("--components must be at least 1");
     }
     let output = outputs::parquet(&args.output, &[&args.run, &args.dataset], args.force)?;
-    let model = Model::load(&args.weights.model_file(&args.run))?;
+    let run = Run::open(&args.run, args.weights.weights())?;
     let dataset = Dataset::read(&args.dataset)?;
-    let mut data = train_data_for(&dataset, &args.dataset, &model.channels)?;
-    if !args.sequence.is_empty() {
-        for id in &args.sequence {
-            if !data.sequences.iter().any(|s| s.id == *id) {
-                bail!(
-                    "no sequence `{id}` in {}; it has {}",
-                    args.dataset.display(),
-                    data.ids().join(", ")
-                );
-            }
-        }
-        data = TrainData {
-            channels: data.channels,
-            sequences: data
-                .sequences
-                .into_iter()
-                .filter(|s| args.sequence.contains(&s.id))
-                .collect(),
-        };
-    }
-    let alpha = args.alpha.unwrap_or(model.alpha);
-    let acts = activity(&model, &data, alpha)?;
-    let fast_pca = Pca::fit(
-        &stack(&acts.iter().map(|a| &a.fast).collect::<Vec<_>>()),
-        args.components,
-    )?;
-    let slow_pca = Pca::fit(
-        &stack(&acts.iter().map(|a| &a.slow).collect::<Vec<_>>()),
-        args.components,
-    )?;
-    let (f, s) = (acts[0].fast.ncols(), acts[0].slow.ncols());
-    let mut channels: Vec<String> = (0..f).map(|i| format!("fast.{i}")).collect();
-    channels.extend((0..s).map(|i| format!("slow.{i}")));
-    channels.extend((0..fast_pca.len()).map(|i| format!("fast_pc.{i}")));
-    channels.extend((0..slow_pca.len()).map(|i| format!("slow_pc.{i}")));
-    let mut sequences = Vec::new();
-    for a in &acts {
-        let fp = fast_pca.transform(&a.fast)?;
-        let sp = slow_pca.transform(&a.slow)?;
-        let source = dataset.sequences.iter().find(|q| q.id == a.sequence);
-        let mut values = Vec::with_capacity(a.fast.nrows() * channels.len());
-        for k in 0..a.fast.nrows() {
-            values.extend(a.fast.row(k).iter());
-            values.extend(a.slow.row(k).iter());
-            values.extend(fp.row(k).iter());
-            values.extend(sp.row(k).iter());
-        }
-        sequences.push(Sequence {
-            id: a.sequence.clone(),
-            command: source.and_then(|q| q.command.clone()),
-            stamp_ns: source.map_or_else(
-                || {
-                    (0..a.fast.nrows() as i64)
-                        .map(|k| k * mtdata_run::learn::SYNTH_STEP_NS)
-                        .collect()
-                },
-                |q| q.stamp_ns.clone(),
-            ),
-            values,
-        });
-    }
-    let meta = serde_json::json!({
-        "run": args.run,
-        "dataset": args.dataset,
-        "model": model.network.spec().kind.as_str(),
-        "alpha": alpha,
-        "rows": "row k: the state that predicts frame k; row 0 the initial state",
-        "fast_pca": fast_pca,
-        "slow_pca": slow_pca,
-    });
-    let meta = mtdata_dataset::meta::Meta {
-        activity: Some(meta),
-        ..mtdata_dataset::meta::Meta::new()
+    let request = ActivityRequest {
+        sequences: args.sequence.clone(),
+        components: args.components,
+        alpha: args.alpha,
     };
-    Dataset {
-        channels,
-        sequences,
-        meta,
-    }
-    .write(&output)?;
-    let pct = |p: &Pca| {
-        p.explained_variance_ratio
+    let activity = run.activity(&dataset, &args.dataset, &request)?;
+    activity.dataset.write(&output)?;
+    let pct = |ratios: &[f64]| {
+        ratios
             .iter()
             .map(|r| format!("{:.1}%", r * 100.0))
             .collect::<Vec<_>>()
             .join(" ")
     };
     println!(
-        "wrote {}: {} sequences, Cf {f} units (PCs {}), Cs {s} units (PCs {})",
+        "wrote {}: {} sequences, Cf {} units (PCs {}), Cs {} units (PCs {})",
         args.output.display(),
-        acts.len(),
-        pct(&fast_pca),
-        pct(&slow_pca)
+        activity.dataset.sequences.len(),
+        activity.fast_units,
+        pct(&activity.fast_explained),
+        activity.slow_units,
+        pct(&activity.slow_explained)
     );
     Ok(())
 }

@@ -10,7 +10,7 @@ use mtdata_learner::{ModelKind, Preset, Trainer, case1};
 use mtdata_plot::run::{PlotInput, plot_run};
 use mtdata_run::analysis::source::{RunSource, Weights};
 
-use super::run_dir::{RunFiles, save_checkpoint};
+use mtdata_run::folder::{RunFiles, save_checkpoint};
 
 /// Reproduce the paper's Case 1: synthesise the data, train an MTRNN and an MTGRU with
 /// Table I's settings (Algorithm 1, SGD at 1e-4, F 100, S 5, tau 1 / 20, alpha 0.9,

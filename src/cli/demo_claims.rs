@@ -19,7 +19,7 @@ pub(super) fn curve(run: &Path) -> anyhow::Result<Vec<CurveRow>> {
     if !path.exists() {
         anyhow::bail!("cannot read {}: no such file", path.display());
     }
-    super::run_dir::read_curve(&path)
+    Ok(mtdata_run::folder::read_curve(&path)?)
 }
 
 /// (GD steps so far, mean loss over sequences) at the end of each epoch.

@@ -4,8 +4,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use mtdata_dataset::dataset::Dataset;
-use mtdata_learner::{Model, evaluate};
-use mtdata_run::learn::{predictions_dataset, train_data_for};
+use mtdata_run::ops::Run;
 
 use super::outputs::{self, Force};
 use super::run_dir::WeightsArg;
@@ -45,56 +44,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .as_deref()
         .map(|out| outputs::parquet(out, &[&args.run, &args.dataset], args.force))
         .transpose()?;
-    let model = Model::load(&args.weights.model_file(&args.run))?;
+    let run = Run::open(&args.run, args.weights.weights())?;
     let dataset = Dataset::read(&args.dataset)?;
-    let data = train_data_for(&dataset, &args.dataset, &model.channels)?;
-    let trained = evaluate(&model, &data, model.alpha)?;
-    let open = evaluate(&model, &data, 0.0)?;
-    let kind = model.network.spec().kind.as_str();
+    let eval = run.evaluate(&dataset, &args.dataset)?;
     if let Some(out) = &predictions {
-        // The source's description of its rows still holds for the predictions.
-        let meta = mtdata_dataset::meta::Meta {
-            predictions: Some(serde_json::json!({
-                "run": args.run,
-                "dataset": args.dataset,
-                "alpha": model.alpha,
-                "model": kind,
-            })),
-            ..dataset.meta.carried_over(false)
-        };
-        predictions_dataset(&dataset, &data, &trained, meta).write(out)?;
+        eval.predictions(&run, &dataset, &args.dataset).write(out)?;
     }
     let mut out = std::io::stdout().lock();
     if args.json {
-        let sequences: Vec<serde_json::Value> = trained
-            .iter()
-            .zip(&open)
-            .map(|(t, o)| {
-                serde_json::json!({
-                    "sequence": t.sequence,
-                    "trained_sequence": t.slow_init_row.is_some(),
-                    "rmse": t.rmse,
-                    "rmse_open_loop": o.rmse,
-                    "rmse_data": t.rmse_data,
-                    "rmse_data_open_loop": o.rmse_data,
-                })
-            })
-            .collect();
-        let mean = |f: fn(&mtdata_learner::SequenceEval) -> f64,
-                    e: &[mtdata_learner::SequenceEval]| {
-            e.iter().map(f).sum::<f64>() / e.len().max(1) as f64
-        };
-        let json = serde_json::json!({
-            "model": kind,
-            "alpha": model.alpha,
-            "channels": model.channels,
-            "sequences": sequences,
-            "mean_rmse": mean(|e| e.rmse, &trained),
-            "mean_rmse_open_loop": mean(|e| e.rmse, &open),
-        });
-        writeln!(out, "{}", serde_json::to_string_pretty(&json)?)?;
+        writeln!(out, "{:#}", eval.to_json(&run))?;
         return Ok(());
     }
+    let (model, kind, trained, open) = (&run.model, run.kind(), &eval.trained, &eval.open);
     writeln!(
         out,
         "{} on {} ({} channels); RMSE per element, model units [data units]",
@@ -115,7 +76,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         format!("alpha {}", model.alpha),
         "open loop (alpha 0)"
     )?;
-    for (t, o) in trained.iter().zip(&open) {
+    for (t, o) in trained.iter().zip(open) {
         let note = if t.slow_init_row.is_none() {
             "  (not a training sequence: slow state 0)"
         } else {

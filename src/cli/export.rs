@@ -75,20 +75,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
 }
 
-fn action(text: &str) -> ActionSpec {
-    match text {
-        "next" => ActionSpec::Next,
-        "delta" => ActionSpec::Delta,
-        groups => ActionSpec::Groups(
-            groups
-                .split(',')
-                .map(|g| g.trim().to_owned())
-                .filter(|g| !g.is_empty())
-                .collect(),
-        ),
-    }
-}
-
 fn run_lerobot(args: LerobotArgs) -> anyhow::Result<()> {
     let output = outputs::dir(
         &args.output,
@@ -99,7 +85,7 @@ fn run_lerobot(args: LerobotArgs) -> anyhow::Result<()> {
     let dataset = Dataset::read(&args.dataset)?;
     let options = ExportOptions {
         state_groups: args.state,
-        action: action(&args.action),
+        action: ActionSpec::parse(&args.action),
         robot_type: args.robot_type,
         fps: args.fps,
         force: args.force.force,

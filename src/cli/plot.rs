@@ -6,9 +6,9 @@ use mtdata_dataset::dataset::Dataset;
 use mtdata_plot::confusion::{self, Confusion};
 use mtdata_plot::run::{PlotInput, plot_run};
 
-use super::generate::source_dataset;
 use super::outputs::{self, Force};
 use super::run_dir::WeightsArg;
+use mtdata_run::analysis::source::RunSource;
 
 /// Draw a run's figures into a folder, each as NAME.png and NAME.svg.
 ///
@@ -68,7 +68,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .as_deref()
         .map(Confusion::read)
         .transpose()?;
-    let path = source_dataset(&args.run, args.dataset.as_deref())?;
+    // The run's training dataset draws the recordings beside the model.
+    let path = match &args.dataset {
+        Some(p) => Some(p.clone()),
+        None => RunSource::load(&args.run)?.map(|s| s.dataset),
+    };
     let mut inputs = vec![args.run.as_path()];
     inputs.extend(path.as_deref());
     inputs.extend(args.recognition.as_deref());

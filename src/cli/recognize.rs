@@ -4,13 +4,10 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use mtdata_dataset::dataset::Dataset;
-use mtdata_learner::{Model, RecognizeParams};
-use mtdata_run::analysis::commands::Commands;
-use mtdata_run::analysis::recognition::{
-    Answer, CandidateSet, Method, Request, accuracy, recognise_all,
-};
-use mtdata_run::analysis::source::RunSource;
-use mtdata_run::learn::train_data_for;
+use mtdata_learner::RecognizeParams;
+use mtdata_run::analysis::recognition::{Answer, CandidateSet, Method};
+use mtdata_run::ops::Run;
+use mtdata_run::ops::recognize::Recognize;
 
 use super::run_dir::WeightsArg;
 
@@ -97,26 +94,15 @@ enum CandidatesArg {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let model = Model::load(&args.weights.model_file(&args.run))?;
+    let run = Run::open(&args.run, args.weights.weights())?;
     let dataset = Dataset::read(&args.dataset)?;
-    let data = train_data_for(&dataset, &args.dataset, &model.channels)?;
-    let commands = match Commands::of_dataset(&dataset, &args.dataset)? {
-        Some(c) => Some(c),
-        None => RunSource::load(&args.run)?
-            .map(|s| Commands::of_source(&s, &args.run))
-            .transpose()?
-            .flatten(),
-    };
-    let method = match (args.method, &commands) {
-        (Some(MethodArg::Candidates), _) => Method::Candidates,
-        (Some(MethodArg::Nearest), _) => Method::Nearest,
-        (Some(MethodArg::Output), _) => Method::Output,
-        (Some(MethodArg::RawNearest), _) => Method::RawNearest,
-        (None, Some(_)) => Method::Candidates,
-        (None, None) => Method::Output,
-    };
-    let request = Request {
-        method,
+    let request = Recognize {
+        method: args.method.map(|m| match m {
+            MethodArg::Candidates => Method::Candidates,
+            MethodArg::Nearest => Method::Nearest,
+            MethodArg::Output => Method::Output,
+            MethodArg::RawNearest => Method::RawNearest,
+        }),
         candidates: match args.candidates {
             CandidatesArg::Train => CandidateSet::Train,
             CandidatesArg::Vocab => CandidateSet::Vocab,
@@ -129,71 +115,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             prior: args.prior,
         },
     };
-    let bar = indicatif::ProgressBar::new(data.sequences.len() as u64);
+    let bar = indicatif::ProgressBar::new(dataset.sequences.len() as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "recognize ({}) {{bar:30}} {{pos}}/{{len}} sequences, {{elapsed}} (eta {{eta}})",
-            method.as_str()
-        ))
+        indicatif::ProgressStyle::with_template(
+            "recognize {bar:30} {pos}/{len} sequences, {elapsed} (eta {eta})",
+        )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let answers = recognise_all(
-        &model,
-        &args.run,
-        &dataset,
-        &data.sequences,
-        commands.as_ref(),
-        &request,
-        &|| bar.inc(1),
-    )?;
+    let found = run.recognize(&dataset, &args.dataset, &request, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    let acc = accuracy(&answers);
     let mut out = std::io::stdout().lock();
     if args.json {
-        let words = |w: &Option<(String, String)>, i: usize| {
-            w.as_ref()
-                .map(|w| if i == 0 { w.0.clone() } else { w.1.clone() })
-        };
-        let items: Vec<serde_json::Value> = answers
-            .iter()
-            .map(|a| {
-                serde_json::json!({
-                    "sequence": a.sequence,
-                    "trained_sequence": a.trained,
-                    "observed_frames": a.observed_frames,
-                    "recorded_verb": words(&a.recorded, 0),
-                    "recorded_noun": words(&a.recorded, 1),
-                    "decoded_verb": words(&a.decoded, 0),
-                    "decoded_noun": words(&a.decoded, 1),
-                    "recorded": a.recorded.as_ref().map(|(v, n)| format!("{v} {n}")),
-                    "decoded": a.decoded.as_ref().map(|(v, n)| format!("{v} {n}")),
-                    "matches": a.right(),
-                    "margin": a.margin,
-                    "rmse_observed": a.rmse_observed,
-                    "rmse_rest": a.rmse_rest,
-                    "zero_state_rmse_observed": a.zero_rmse.map(|z| z.0),
-                    "zero_state_rmse_rest": a.zero_rmse.and_then(|z| z.1),
-                    "state": a.state,
-                    "neighbour": a.neighbour,
-                    "command_values": a.values,
-                })
-            })
-            .collect();
-        let json = serde_json::json!({
-            "model": model.network.spec().kind.as_str(),
-            "method": method.as_str(),
-            "observed": args.observed,
-            "iterations": args.iterations,
-            "hidden_channels": commands.as_ref().map(|c| c.columns.clone()).unwrap_or_default(),
-            "sequences": items,
-            "commands_judged": acc.map_or(0, |a| a.judged),
-            "accuracy": acc.map(|a| a.command),
-            "verb_accuracy": acc.map(|a| a.verb),
-            "noun_accuracy": acc.map(|a| a.noun),
-        });
-        writeln!(out, "{}", serde_json::to_string_pretty(&json)?)?;
+        writeln!(out, "{:#}", found.to_json(&run))?;
         return Ok(());
     }
+    let (model, method, commands, answers) =
+        (&run.model, found.method, &found.commands, &found.answers);
     writeln!(
         out,
         "{} on {}, method {}: the first {:.0}% of each sequence observed",
@@ -202,17 +139,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         method.as_str(),
         args.observed * 100.0,
     )?;
-    match &commands {
+    match commands {
         Some(c) => writeln!(out, "  command channels hidden: {}", c.columns.join(", "))?,
         None => writeln!(
             out,
             "  no command channels: only the slow state is fitted (RMSE in model units)"
         )?,
     }
-    for a in &answers {
+    for a in answers {
         writeln!(out, "  {}", line(a))?;
     }
-    if let Some(acc) = acc {
+    if let Some(acc) = found.accuracy {
         writeln!(
             out,
             "command accuracy {:.0}/{} = {:.1}% (verb {:.1}%, noun {:.1}%)",

@@ -1,24 +1,21 @@
 //! `mtdata train`: MTRNN / MTGRU training into a run folder.
 
-use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::{Context, bail};
 use mtdata_dataset::dataset::Dataset;
-use mtdata_learner::checkpoint::write_atomic;
 use mtdata_learner::{
-    ModelKind, NormalizeMode, OptimizerKind, PLATEAU_FALL, Schedule, StopReason, Team,
-    TrainOverlay, TrainParams, TrainState, Trainer,
+    NormalizeMode, OptimizerKind, PLATEAU_FALL, Progress, Schedule, StopReason, TrainOverlay,
+    TrainParams, TrainState, Trainer,
 };
-use mtdata_run::analysis::source::RunSource;
-use mtdata_run::learn::{select_channels, train_data, train_data_for};
+use mtdata_run::folder::RunFiles;
+use mtdata_run::train::{Job, Start, Trained, Watch, resolve, resumed_params, train};
 
 use super::model_args::{ModelArg, PresetArg};
 use super::outputs;
-use super::run_dir::{RunFiles, save_checkpoint};
 use crate::Interrupted;
 
 /// Train an MTRNN or MTGRU (MODEL.md) on a dataset and write a run folder.
@@ -217,8 +214,7 @@ impl Flags {
 }
 
 /// Preset, then config file, then flags.
-fn resolve(args: &Args) -> anyhow::Result<TrainParams> {
-    let preset = args.preset.preset();
+fn resolve_args(args: &Args) -> anyhow::Result<TrainParams> {
     let config = match &args.config {
         Some(path) => {
             let text = std::fs::read_to_string(path)
@@ -227,20 +223,11 @@ fn resolve(args: &Args) -> anyhow::Result<TrainParams> {
         }
         None => None,
     };
-    // The model kind picks the preset's defaults, so find it first.
-    let flags = args.flags.overlay();
-    let model = flags
-        .model
-        .or(config.as_ref().and_then(|c| c.model))
-        .unwrap_or(ModelKind::Mtrnn);
-    let mut params = preset.params(model);
-    // All cores unless the config or --threads says otherwise.
-    params.threads = Team::all_cores();
-    if let Some(config) = &config {
-        params.apply(config);
-    }
-    params.apply(&flags);
-    Ok(params)
+    Ok(resolve(
+        args.preset.preset(),
+        config.as_ref(),
+        &args.flags.overlay(),
+    ))
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -248,110 +235,73 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !(every.is_finite() && every > 0.0) {
         bail!("--checkpoint-every {every}: give a number of seconds > 0, e.g. 60 or 0.5");
     }
-    let every = Duration::from_secs_f64(every);
-    let (files, params, resumed) = match &args.resume {
+    let (params, start) = match &args.resume {
         Some(run) => {
             let files = RunFiles::new(run);
-            let text = std::fs::read_to_string(&files.config).with_context(|| {
-                format!(
-                    "cannot read {}; is {} a run folder?",
-                    files.config.display(),
+            if files.optimizer.exists() && !files.last.exists() {
+                eprintln!(
+                    "note: {} is a run folder from before last.safetensors; its model.safetensors holds the last weights, so the best weights are tracked from here on",
                     run.display()
-                )
-            })?;
-            let mut params = TrainParams::from_toml(&text)
-                .with_context(|| files.config.display().to_string())?;
-            params.apply(&args.flags.overlay());
-            (files, params, true)
+                );
+            }
+            (
+                resumed_params(run, &args.flags.overlay())?,
+                Start::Resume { run },
+            )
         }
         None => {
-            let params = resolve(&args)?;
+            let params = resolve_args(&args)?;
             let Some(out) = &args.output else {
                 bail!("give the run folder to write with -o RUN");
             };
             let mut inputs = vec![args.dataset.as_path()];
             inputs.extend(args.config.as_deref());
             outputs::own_files_dir(out, &inputs)?;
-            (RunFiles::new(out), params, false)
+            let start = Start::Fresh {
+                out,
+                force: args.force,
+                channels: &args.channels,
+            };
+            (params, start)
         }
     };
-    // Checked before any data is read: a typo in a flag fails at once.
-    let valid = params.check()?;
-    if !resumed {
-        files.refuse_a_run(args.force)?;
-    }
-    let dataset = Dataset::read(&args.dataset)?;
-    let (mut trainer, mut curve) = if resumed {
-        let (model, state, curve) = files.load_resume()?;
-        let data = train_data_for(&dataset, &args.dataset, &model.channels)?;
-        (Trainer::resume(valid, &data, model, state)?, curve)
-    } else {
-        let columns = select_channels(&dataset, &args.dataset, &args.channels)?;
-        let data = train_data(&dataset, &columns);
-        let trainer = Trainer::new(valid, &data, None)?;
-        // Only now that the data is known good may --force clear the folder.
-        files.prepare(args.force)?;
-        (trainer, Vec::new())
+    let job = Job {
+        dataset: &args.dataset,
+        start,
+        params,
+        checkpoint_every: Duration::from_secs_f64(every),
     };
-    write_atomic(&files.config, params.to_toml().as_bytes())?;
-    RunSource::of(&dataset, &args.dataset).save(&files.dir)?;
-    let data = train_data_for(&dataset, &args.dataset, &trainer.model().channels)?;
 
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = Arc::clone(&stop);
         // A second Ctrl-C ends the process at once: every file of the run
         // folder is replaced atomically and in an order that resumes (see
-        // `save_checkpoint`), so the last checkpoint is intact. A second
-        // handler cannot be installed (tests call run once per process);
-        // without one Ctrl-C still ends the process, just as safely.
+        // `mtdata_run::folder::save_checkpoint`), so the last checkpoint is
+        // intact. A second handler cannot be installed (tests call run once
+        // per process); without one Ctrl-C still ends the process, just as
+        // safely.
         let _ = ctrlc::set_handler(move || {
             if stop.swap(true, Ordering::SeqCst) {
                 std::process::exit(i32::from(crate::EXIT_INTERRUPTED));
             }
         });
     }
-    eprintln!("threads: {}", trainer.split());
-    let bar = progress_bar(&params, dataset.sequences.len());
-    let n_seq = dataset.sequences.len();
-    let mut saved = Instant::now();
-    let (evals, stopped) = loop {
-        let report = trainer.run(|p| {
-            if p.epoch_end {
-                bar.set_position(((p.epoch + 1) * n_seq) as u64);
-            } else {
-                let seq = p.sequence_id.unwrap_or("all");
-                bar.set_message(format!(
-                    "seq {seq}  iter {}  loss {:.3e}",
-                    p.iteration, p.loss
-                ));
-                match p.sequence {
-                    None => bar.set_position(p.iteration as u64),
-                    Some(i) => bar.set_position((p.epoch * n_seq + i) as u64),
-                }
-            }
-            let checkpoint =
-                (p.epoch_end && p.epoch + 1 < params.epochs) || saved.elapsed() >= every;
-            if stop.load(Ordering::SeqCst) || checkpoint {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
-        })?;
-        curve.extend(report.curve);
-        let ctrl_c = stop.load(Ordering::SeqCst);
-        // A pause for a checkpoint is no stop: metrics.json says null then.
-        let stopped = (report.finished || ctrl_c).then_some(report.stopped);
-        let evals = save_checkpoint(&files, &trainer, &params, &curve, stopped, &data)?;
-        saved = Instant::now();
-        if report.finished || ctrl_c {
-            break (evals, report.stopped);
-        }
+    let mut bar = Bar {
+        params: &job.params,
+        bar: indicatif::ProgressBar::hidden(),
+        sequences: 0,
     };
+    let trained = train(&job, &mut bar, &stop)?;
+    bar.bar.finish_and_clear();
+    let Trained {
+        files,
+        params,
+        evals,
+        stopped,
+        state,
+    } = trained;
     let finished = stopped != StopReason::Interrupted;
-    bar.finish_and_clear();
-
-    let state = trainer.state();
     let what = if finished {
         "trained"
     } else {
@@ -388,7 +338,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     if finished {
-        eprintln!("{}", stop_line(&params, state, stopped));
+        eprintln!("{}", stop_line(&params, &state, stopped));
     } else {
         return Err(Interrupted(format!(
             "interrupted after {} GD steps; continue with: mtdata train {} --resume {}",
@@ -399,6 +349,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .into());
     }
     Ok(())
+}
+
+/// The progress bar of a training.
+struct Bar<'a> {
+    params: &'a TrainParams,
+    bar: indicatif::ProgressBar,
+    sequences: usize,
+}
+
+impl Watch for Bar<'_> {
+    fn started(&mut self, trainer: &Trainer, dataset: &Dataset) {
+        eprintln!("threads: {}", trainer.split());
+        self.sequences = dataset.sequences.len();
+        self.bar = progress_bar(self.params, self.sequences);
+    }
+
+    fn step(&mut self, p: &Progress) {
+        let (bar, n_seq) = (&self.bar, self.sequences);
+        if p.epoch_end {
+            bar.set_position(((p.epoch + 1) * n_seq) as u64);
+            return;
+        }
+        let seq = p.sequence_id.unwrap_or("all");
+        bar.set_message(format!(
+            "seq {seq}  iter {}  loss {:.3e}",
+            p.iteration, p.loss
+        ));
+        match p.sequence {
+            None => bar.set_position(p.iteration as u64),
+            Some(i) => bar.set_position((p.epoch * n_seq + i) as u64),
+        }
+    }
 }
 
 /// The end-of-run line: where training stopped and which rule stopped it.

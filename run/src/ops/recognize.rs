@@ -1,0 +1,139 @@
+//! Reading the commands of a dataset back from its motion with a run: the
+//! default method chosen from what the data has, the answers scored, and
+//! the JSON `mtdata recognize --json` prints.
+
+use std::path::Path;
+
+use mtdata_dataset::dataset::Dataset;
+use mtdata_learner::RecognizeParams;
+
+use super::Run;
+use crate::analysis::commands::Commands;
+use crate::analysis::recognition::{
+    Accuracy, Answer, CandidateSet, Method, Request, accuracy, recognise_all,
+};
+use crate::analysis::source::RunSource;
+use crate::error::Result;
+use crate::learn::train_data_for;
+
+/// What to recognise, and how.
+#[derive(Debug, Clone)]
+pub struct Recognize {
+    /// The method; `None` for the default: `candidates`, or `output` when
+    /// the data has no command channels.
+    pub method: Option<Method>,
+    /// The commands `candidates` tries.
+    pub candidates: CandidateSet,
+    /// Observed fraction and the descent on the slow state.
+    pub params: RecognizeParams,
+}
+
+/// The answers, with what produced them.
+pub struct Recognition {
+    /// The method that ran.
+    pub method: Method,
+    /// The command channels hidden, when the data has them.
+    pub commands: Option<Commands>,
+    /// One answer per sequence, in dataset order.
+    pub answers: Vec<Answer>,
+    /// Over the sequences with a recorded command.
+    pub accuracy: Option<Accuracy>,
+    /// The settings.
+    pub params: RecognizeParams,
+}
+
+impl Run {
+    /// Recognises every sequence of `dataset` (read from `path`). `done` is
+    /// called once per sequence recognised, from any thread.
+    pub fn recognize(
+        &self,
+        dataset: &Dataset,
+        path: &Path,
+        request: &Recognize,
+        done: &(dyn Fn() + Sync),
+    ) -> Result<Recognition> {
+        let data = train_data_for(dataset, path, &self.model.channels)?;
+        let commands = match Commands::of_dataset(dataset, path)? {
+            Some(c) => Some(c),
+            None => RunSource::load(&self.dir)?
+                .map(|s| Commands::of_source(&s, &self.dir))
+                .transpose()?
+                .flatten(),
+        };
+        let method = request.method.unwrap_or(if commands.is_some() {
+            Method::Candidates
+        } else {
+            Method::Output
+        });
+        let full = Request {
+            method,
+            candidates: request.candidates,
+            params: request.params.clone(),
+        };
+        let answers = recognise_all(
+            &self.model,
+            &self.dir,
+            dataset,
+            &data.sequences,
+            commands.as_ref(),
+            &full,
+            done,
+        )?;
+        Ok(Recognition {
+            method,
+            accuracy: accuracy(&answers),
+            commands,
+            answers,
+            params: request.params.clone(),
+        })
+    }
+}
+
+impl Recognition {
+    /// What `mtdata recognize --json` prints.
+    pub fn to_json(&self, run: &Run) -> serde_json::Value {
+        let words = |w: &Option<(String, String)>, i: usize| {
+            w.as_ref()
+                .map(|w| if i == 0 { w.0.clone() } else { w.1.clone() })
+        };
+        let items: Vec<serde_json::Value> = self
+            .answers
+            .iter()
+            .map(|a| {
+                serde_json::json!({
+                    "sequence": a.sequence,
+                    "trained_sequence": a.trained,
+                    "observed_frames": a.observed_frames,
+                    "recorded_verb": words(&a.recorded, 0),
+                    "recorded_noun": words(&a.recorded, 1),
+                    "decoded_verb": words(&a.decoded, 0),
+                    "decoded_noun": words(&a.decoded, 1),
+                    "recorded": a.recorded.as_ref().map(|(v, n)| format!("{v} {n}")),
+                    "decoded": a.decoded.as_ref().map(|(v, n)| format!("{v} {n}")),
+                    "matches": a.right(),
+                    "margin": a.margin,
+                    "rmse_observed": a.rmse_observed,
+                    "rmse_rest": a.rmse_rest,
+                    "zero_state_rmse_observed": a.zero_rmse.map(|z| z.0),
+                    "zero_state_rmse_rest": a.zero_rmse.and_then(|z| z.1),
+                    "state": a.state,
+                    "neighbour": a.neighbour,
+                    "command_values": a.values,
+                })
+            })
+            .collect();
+        let acc = self.accuracy;
+        serde_json::json!({
+            "model": run.kind(),
+            "method": self.method.as_str(),
+            "observed": self.params.observed,
+            "iterations": self.params.iterations,
+            "hidden_channels": self.commands.as_ref().map(|c| c.columns.clone()).unwrap_or_default(),
+            "sequences": items,
+            "commands_judged": acc.map_or(0, |a| a.judged),
+            "accuracy": acc.map(|a| a.command),
+            "verb_accuracy": acc.map(|a| a.verb),
+            "noun_accuracy": acc.map(|a| a.noun),
+        })
+    }
+}
