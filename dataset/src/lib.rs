@@ -35,6 +35,7 @@ pub mod convert;
 pub mod convert_ros;
 pub mod dataset;
 pub mod error;
+pub mod folder;
 pub mod inspect;
 pub mod layout;
 pub mod meta;

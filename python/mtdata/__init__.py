@@ -11,7 +11,11 @@ the Arrow PyCapsule stream interface, so ``pyarrow.table(t)``,
     df = polars.DataFrame(t)
     t.write("grasp.parquet")   # the file `mtdata ingest` writes
 
-``mtdata.ray.read_sessions(paths)`` reads many recordings with Ray Data.
+``mtdata.train(path, "run", model="mtgru", ...)`` trains into a run folder
+and ``mtdata.Run.load("run")`` gives its weights as NumPy arrays and the
+CLI's eval, generate, recognize and activity as methods. ``mtdata.Vocab``
+is the command vocabulary. ``mtdata.ray.read_sessions(paths)`` reads many
+recordings with Ray Data.
 Every error is an ``mtdata.Error`` with the CLI's one-line message.
 """
 
@@ -21,14 +25,22 @@ from ._mtdata import (
     InputError,
     LayoutError,
     OutputError,
+    Run,
+    RunError,
     SettingsError,
     Table,
+    Vocab,
     VocabError,
     __version__,
+    export_lerobot,
+    import_lerobot,
     ingest,
     inspect,
     read_dataset,
     read_session,
+    synth_case1,
+    synth_icub,
+    train,
 )
 
 __all__ = [
@@ -37,12 +49,20 @@ __all__ = [
     "InputError",
     "LayoutError",
     "OutputError",
+    "Run",
+    "RunError",
     "SettingsError",
     "Table",
+    "Vocab",
     "VocabError",
     "__version__",
+    "export_lerobot",
+    "import_lerobot",
     "ingest",
     "inspect",
     "read_dataset",
     "read_session",
+    "synth_case1",
+    "synth_icub",
+    "train",
 ]

@@ -3,6 +3,9 @@
 from os import PathLike
 from typing import Any, Literal, Sequence
 
+import numpy as np
+import numpy.typing as npt
+
 __version__: str
 
 StrPath = str | PathLike[str]
@@ -28,6 +31,9 @@ class OutputError(Error):
 class SettingsError(Error):
     """An argument out of range or not one of the choices."""
 
+class RunError(Error):
+    """A run folder that cannot be used as asked (holds another run, has no checkpoint, is no run folder)."""
+
 class Table:
     """A dataset: one row per aligned step. Implements ``__arrow_c_stream__``."""
 
@@ -46,6 +52,146 @@ class Table:
         """The typed ``mtdata.*`` footer: version, layout_name, rate_hz, sources, ..."""
     def write(self, path: StrPath, *, force: bool = False) -> None:
         """Writes the file ``mtdata ingest`` writes, atomically."""
+    def values(self, sequence: str) -> npt.NDArray[np.float64]:
+        """One sequence's channel values, shape (steps, channels): what ``Run.predict`` takes."""
+
+Data = Table | StrPath
+
+class Run:
+    """A trained run folder (``mtdata train -o``) with its best (or last) weights loaded."""
+
+    @staticmethod
+    def load(dir: StrPath, *, last: bool = False) -> Run: ...
+    @property
+    def dir(self) -> str: ...
+    @property
+    def kind(self) -> Literal["mtrnn", "mtgru"]: ...
+    @property
+    def alpha(self) -> float: ...
+    @property
+    def channels(self) -> list[str]: ...
+    @property
+    def sequences(self) -> list[str]: ...
+    @property
+    def model(self) -> dict[str, npt.NDArray[np.float32]]:
+        """The weights by name, as model.safetensors holds them."""
+    @property
+    def metrics(self) -> dict[str, Any]:
+        """metrics.json."""
+    def evaluate(self, data: Data) -> dict[str, Any]:
+        """What ``mtdata eval --json`` prints."""
+    def predictions(self, data: Data) -> Table:
+        """What ``mtdata eval --predictions`` writes."""
+    def predict(
+        self,
+        array: npt.NDArray[np.float64],
+        *,
+        sequence: str | None = None,
+        alpha: float | None = None,
+    ) -> npt.NDArray[np.float64]:
+        """Row 0 the first frame, row t the prediction of frame t (data units)."""
+    def generate(
+        self,
+        sequence: str,
+        *,
+        steps: int | None = None,
+        alpha: float = 1.0,
+        command: str | None = None,
+        dataset: Data | None = None,
+    ) -> Table:
+        """What ``mtdata generate`` writes."""
+    def recognize(
+        self,
+        data: Data,
+        *,
+        observed: float = 0.5,
+        method: Literal["candidates", "nearest", "output", "raw-nearest"] | None = None,
+        candidates: Literal["train", "vocab"] = "train",
+        iterations: int = 300,
+        lr: float = 0.05,
+        prior: float = 1.0,
+    ) -> dict[str, Any]:
+        """What ``mtdata recognize --json`` prints."""
+    def activity(
+        self,
+        data: Data,
+        *,
+        sequences: Sequence[str] | None = None,
+        components: int = 3,
+        alpha: float | None = None,
+    ) -> Table:
+        """What ``mtdata activity`` writes."""
+
+def train(
+    data: Data,
+    out: StrPath,
+    *,
+    resume: bool = False,
+    force: bool = False,
+    preset: Literal["case1", "case2"] = "case1",
+    config: StrPath | None = None,
+    checkpoint_every: float = 60.0,
+    channels: Sequence[str] | None = None,
+    **settings: Any,
+) -> Run:
+    """``mtdata train``; settings are config.toml's keys. Releases the GIL; Ctrl-C saves and raises."""
+
+class Vocab:
+    """A command vocabulary (Table III by default)."""
+
+    @staticmethod
+    def table3() -> Vocab: ...
+    @staticmethod
+    def load(path: StrPath) -> Vocab: ...
+    @staticmethod
+    def init(path: StrPath, *, force: bool = False) -> Vocab: ...
+    @property
+    def path(self) -> str | None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def verbs(self) -> list[tuple[str, float]]: ...
+    @property
+    def nouns(self) -> list[tuple[str, float]]: ...
+    def encode(self, text: str, *, strict: bool = False) -> tuple[float, float]: ...
+    def decode(self, verb_value: float, noun_value: float) -> str: ...
+    def add(self, kind_name: Literal["verb", "noun"], phrase: str, value: float) -> str: ...
+    def set(self, phrase: str, value: float) -> str: ...
+    def remove(self, phrase: str) -> str: ...
+    def rename(self, old: str, new: str) -> str: ...
+    def alias(self, alias: str, target: str) -> str: ...
+
+def synth_case1() -> Table:
+    """The paper's Case 1 data, as ``mtdata synth case1``."""
+
+def synth_icub(
+    out: StrPath,
+    *,
+    verbs: Sequence[str] | None = None,
+    objects: Sequence[str] | None = None,
+    locations: int = 6,
+    repeats: int = 1,
+    seed: int = 0,
+    vocab: StrPath | None = None,
+    format: Literal["yarp", "ros2-mcap", "ros1"] = "yarp",
+    force: bool = False,
+) -> list[str]:
+    """Synthetic iCub demonstrations, as ``mtdata synth icub``; returns the recordings."""
+
+def export_lerobot(
+    data: Data,
+    out: StrPath,
+    *,
+    state: Sequence[str] | None = None,
+    action: str = "next",
+    robot_type: str | None = None,
+    fps: float | None = None,
+    force: bool = False,
+) -> dict[str, Any]:
+    """A LeRobot v3.0 dataset, as ``mtdata export lerobot``."""
+
+def import_lerobot(path: StrPath, *, vocab: StrPath | None = None) -> Table:
+    """A LeRobot v3.0 dataset as a table, as ``mtdata import lerobot``."""
 
 def ingest(
     paths: StrPath | Sequence[StrPath],
@@ -82,7 +228,7 @@ def read_session(
     """One recording in, its sequences out: the per-file reader for Ray or Spark."""
 
 def read_dataset(path: StrPath) -> Table:
-    """A dataset Parquet file as a table."""
+    """A dataset Parquet file, or a folder of them (Ray's write_parquet output), as a table."""
 
 def inspect(path: StrPath, *, lenient: bool = False, max_gap_s: float = 0.5) -> dict[str, Any]:
     """What ``mtdata inspect --json`` prints, as a dict."""

@@ -48,6 +48,33 @@ create_exception!(
     "An argument out of range or not one of the choices."
 );
 
+create_exception!(
+    mtdata,
+    RunError,
+    Error,
+    "A run folder that cannot be used as asked (it holds another run, has no checkpoint, is no run folder), or a model and data that do not fit."
+);
+
+/// The Python exception for an error of runs, training and the analyses.
+pub fn run_to_py(error: mtdata_run::Error) -> PyErr {
+    use mtdata_learner::Error as L;
+    use mtdata_run::Error as E;
+    let message = error.to_string();
+    match error {
+        E::Data(e) => to_py(e),
+        E::Learner(L::InvalidParam { .. } | L::Config { .. }) => SettingsError::new_err(message),
+        E::Learner(L::Checkpoint { .. }) => RunError::new_err(message),
+        E::Learner(L::Io { action, .. }) if action.starts_with("read") => {
+            RunError::new_err(message)
+        }
+        E::Io { action: "read", .. } => RunError::new_err(message),
+        E::Learner(L::Io { .. }) | E::Io { .. } => OutputError::new_err(message),
+        E::Folder { .. } | E::Curve { .. } => RunError::new_err(message),
+        E::Learner(_) => DatasetError::new_err(message),
+        E::Analysis { .. } => SettingsError::new_err(message),
+    }
+}
+
 /// The Python exception for a library error.
 pub fn to_py(error: mtdata_dataset::Error) -> PyErr {
     use mtdata_dataset::Error as E;

@@ -175,11 +175,16 @@ pub fn read_session(
 }
 
 /// A dataset file (written by `mtdata ingest`, `Table.write` or any
-/// Parquet writer with the same columns) as a table.
+/// Parquet writer with the same columns) as a table; or a folder of them,
+/// such as Ray's `write_parquet` leaves, read as one dataset.
 #[pyfunction]
 pub fn read_dataset(py: Python<'_>, path: PathBuf) -> PyResult<Table> {
+    if path.is_dir() {
+        let dataset = py.detach(|| Dataset::read_dir(&path)).map_err(to_py)?;
+        return Ok(Table::new(dataset, vec![path]));
+    }
     let dataset = py.detach(|| Dataset::read(&path)).map_err(to_py)?;
-    Ok(Table::new(dataset, vec![path]))
+    Ok(Table::of_file(dataset, path))
 }
 
 /// What `mtdata inspect --json` prints, as a dict: a dataset's sequences

@@ -9,7 +9,10 @@
 
 pub mod errors;
 pub mod ingest;
+pub mod run;
 pub mod table;
+pub mod tools;
+pub mod vocab;
 
 use pyo3::prelude::*;
 
@@ -19,12 +22,19 @@ mod mtdata_ext {
 
     #[pymodule_export]
     use crate::errors::{
-        DatasetError, Error, InputError, LayoutError, OutputError, SettingsError, VocabError,
+        DatasetError, Error, InputError, LayoutError, OutputError, RunError, SettingsError,
+        VocabError,
     };
     #[pymodule_export]
     use crate::ingest::{ingest, inspect, read_dataset, read_session};
     #[pymodule_export]
+    use crate::run::{Run, train};
+    #[pymodule_export]
     use crate::table::Table;
+    #[pymodule_export]
+    use crate::tools::{export_lerobot, import_lerobot, synth_case1, synth_icub};
+    #[pymodule_export]
+    use crate::vocab::Vocab;
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

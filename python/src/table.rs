@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use mtdata_dataset::dataset::{Dataset, FIXED_COLUMNS};
+use numpy::{IntoPyArray, PyArray2};
 use polars::prelude::{CompatLevel, DataFrame, SchemaExt};
 use polars_arrow::array::StructArray;
 use polars_arrow::datatypes::{ArrowDataType, Field};
@@ -30,6 +31,9 @@ pub struct Table {
     /// What it was read from: `write` may not replace any of it.
     inputs: Vec<PathBuf>,
     frame: OnceLock<DataFrame>,
+    /// The dataset file that holds exactly this table: the one it was read
+    /// from, or the first it was written to.
+    file: OnceLock<PathBuf>,
 }
 
 impl Table {
@@ -39,7 +43,32 @@ impl Table {
             dataset,
             inputs,
             frame: OnceLock::new(),
+            file: OnceLock::new(),
         }
+    }
+
+    /// Wraps a dataset read from the dataset file `path`.
+    pub fn of_file(dataset: Dataset, path: PathBuf) -> Table {
+        let table = Table::new(dataset, vec![path.clone()]);
+        let _ = table.file.set(path);
+        table
+    }
+
+    /// The dataset.
+    pub fn dataset(&self) -> &Dataset {
+        &self.dataset
+    }
+
+    /// The dataset file that holds exactly this table, if there is one.
+    pub fn file(&self) -> Option<&Path> {
+        self.file.get().map(PathBuf::as_path)
+    }
+
+    /// What names this table in messages: its file, else its first input.
+    pub fn label(&self) -> PathBuf {
+        self.file()
+            .or(self.inputs.first().map(PathBuf::as_path))
+            .map_or_else(|| PathBuf::from("<table>"), Path::to_path_buf)
     }
 
     fn frame(&self) -> PyResult<&DataFrame> {
@@ -74,7 +103,16 @@ impl Table {
         let compat = CompatLevel::newest();
         let dtype =
             ArrowDataType::Struct(frame.schema().to_arrow(compat).into_iter_values().collect());
-        let field = Field::new("".into(), dtype.clone(), false);
+        // The `mtdata.*` footer travels as the schema's metadata, so a
+        // writer such as Ray's write_parquet keeps it in its files.
+        let metadata = self
+            .dataset
+            .meta
+            .to_pairs()
+            .into_iter()
+            .map(|(k, v)| (k.into(), v.into()))
+            .collect();
+        let field = Field::new("".into(), dtype.clone(), false).with_metadata(metadata);
         // The batches share the frame's buffers (reference-counted).
         let batches: Vec<_> = frame.iter_chunks(compat, false).collect();
         let arrays = batches.into_iter().map(move |batch| {
@@ -145,7 +183,25 @@ impl Table {
             .check(&inputs, force)
             .map_err(refused)?;
         py.detach(|| self.dataset.write(target.path()))
-            .map_err(to_py)
+            .map_err(to_py)?;
+        let _ = self.file.set(target.path().to_path_buf());
+        Ok(())
+    }
+
+    /// One sequence's channel values as a float64 array of shape (steps,
+    /// channels), in `column_names` order after the five fixed columns:
+    /// what `Run.predict` takes.
+    fn values<'py>(&self, py: Python<'py>, sequence: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let Some(seq) = self.dataset.sequences.iter().find(|s| s.id == sequence) else {
+            return Err(crate::errors::SettingsError::new_err(format!(
+                "no sequence `{sequence}` in this table; it has {}",
+                self.sequences().join(", ")
+            )));
+        };
+        let shape = (seq.len(), self.dataset.channels.len());
+        let array = numpy::ndarray::Array2::from_shape_vec(shape, seq.values.clone())
+            .map_err(|e| DatasetError::new_err(e.to_string()))?;
+        Ok(array.into_pyarray(py))
     }
 
     fn __repr__(&self) -> String {

@@ -41,3 +41,15 @@ def test_ray_reads_every_session_like_the_cli(local_ray, synth_sessions, tmp_pat
     assert got.num_rows == want.num_rows
     assert got.sort_by(key).equals(want.sort_by(key))
     assert len(set(want.column("sequence").to_pylist())) >= 24
+    # mtdata reads Ray's folder as one dataset, with the footer kept.
+    whole = mtdata.read_dataset(out)
+    assert sorted(whole.sequences) == sorted(set(want.column("sequence").to_pylist()))
+    assert whole.metadata["rate_hz"] == 10.0
+    assert whole.metadata["command_columns"] == ["command.verb", "command.noun"]
+    # Ray keeps one block's footer per file: the recordings are listed only
+    # when every sequence's is.
+    sources = whole.metadata.get("sources")
+    assert sources is None or len(sources) == len(synth_sessions)
+    again = tmp_path / "again.parquet"
+    whole.write(again)
+    assert plain(pq.read_table(again)).sort_by(key).equals(want.sort_by(key))

@@ -1,0 +1,130 @@
+//! `mtdata.synth_case1`, `mtdata.synth_icub`, `mtdata.export_lerobot` and
+//! `mtdata.import_lerobot`: the CLI's `synth`, `export` and `import`.
+
+use std::path::PathBuf;
+
+use mtdata_lerobot::{ActionSpec, ExportOptions};
+use mtdata_synth::icub::{Format, SynthOptions, plan, write_sessions};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{DatasetError, InputError, OutputError, not_one_of, to_py};
+use crate::table::Table;
+
+/// The paper's Case 1 data (two sequences of 6 channels), as a table:
+/// what `mtdata synth case1` writes.
+#[pyfunction]
+pub fn synth_case1() -> Table {
+    Table::new(mtdata_run::learn::case1_dataset(), Vec::new())
+}
+
+/// Writes synthetic iCub demonstrations under `out`, as `mtdata synth
+/// icub` does: one yarpdatadumper session folder per demonstration
+/// (`format="yarp"`), or one ROS 2 `.mcap` (`"ros2-mcap"`) or ROS1 `.bag`
+/// (`"ros1"`) each, with a `demos.csv` index. `verbs` and `objects` are
+/// vocabulary words (default: all). Returns the recordings' paths.
+#[pyfunction]
+#[pyo3(signature = (out, *, verbs = None, objects = None, locations = 6, repeats = 1, seed = 0, vocab = None, format = "yarp", force = false))]
+#[allow(clippy::too_many_arguments)]
+pub fn synth_icub(
+    py: Python<'_>,
+    out: PathBuf,
+    verbs: Option<Vec<String>>,
+    objects: Option<Vec<String>>,
+    locations: usize,
+    repeats: usize,
+    seed: u64,
+    vocab: Option<PathBuf>,
+    format: &str,
+    force: bool,
+) -> PyResult<Vec<PathBuf>> {
+    let (format, ext) = match format {
+        "yarp" => (Format::Yarp, ""),
+        "ros2-mcap" => (Format::Ros2Mcap, ".mcap"),
+        "ros1" => (Format::Ros1, ".bag"),
+        other => return Err(not_one_of("format", other, &["yarp", "ros2-mcap", "ros1"])),
+    };
+    let vocab =
+        mtdata_vocab::Vocab::load_or_table3(vocab.as_deref()).map_err(|e| to_py(e.into()))?;
+    let options = SynthOptions {
+        verbs,
+        objects,
+        locations,
+        repeats,
+        seed,
+    };
+    let demos = plan(&vocab, &options).map_err(to_py)?;
+    py.detach(|| write_sessions(&out, &demos, format, force))
+        .map_err(to_py)?;
+    Ok(demos
+        .iter()
+        .map(|d| out.join(format!("{}{ext}", d.name)))
+        .collect())
+}
+
+/// Exports a dataset (a table or a dataset path) as a LeRobot v3.0 dataset
+/// in the folder `out`, as `mtdata export lerobot` does; returns what
+/// `--json` prints. `action` is "next", "delta" or groups separated by
+/// commas; `state` the groups of `observation.state` (default: every
+/// non-command group).
+#[pyfunction]
+#[pyo3(signature = (data, out, *, state = None, action = "next", robot_type = None, fps = None, force = false))]
+#[allow(clippy::too_many_arguments)]
+pub fn export_lerobot<'py>(
+    py: Python<'py>,
+    data: &Bound<'py, PyAny>,
+    out: PathBuf,
+    state: Option<Vec<String>>,
+    action: &str,
+    robot_type: Option<String>,
+    fps: Option<f64>,
+    force: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (dataset, path) = crate::run::data(py, data)?;
+    let options = ExportOptions {
+        state_groups: state,
+        action: ActionSpec::parse(action),
+        robot_type,
+        fps,
+        force,
+        ..ExportOptions::default()
+    };
+    let summary = py
+        .detach(|| mtdata_lerobot::export(&dataset, &out, &options))
+        .map_err(|e| {
+            use mtdata_lerobot::Error as E;
+            match e {
+                E::Io { .. } | E::Output(_) | E::Parquet { .. } => {
+                    OutputError::new_err(e.to_string())
+                }
+                e => DatasetError::new_err(format!("{e}: {}", path.display())),
+            }
+        })?;
+    let json = serde_json::json!({
+        "output": summary.dir,
+        "episodes": summary.episodes,
+        "frames": summary.frames,
+        "tasks": summary.tasks,
+        "data_files": summary.data_files,
+        "fps": summary.fps,
+        "observation.state": summary.state_names,
+        "action": summary.action_names,
+    });
+    crate::run::dict(py, &json)
+}
+
+/// A LeRobot v3.0 dataset folder as a table, as `mtdata import lerobot`
+/// reads it; tasks are encoded with `vocab` (default: Table III).
+#[pyfunction]
+#[pyo3(signature = (path, *, vocab = None))]
+pub fn import_lerobot(py: Python<'_>, path: PathBuf, vocab: Option<PathBuf>) -> PyResult<Table> {
+    let vocab = vocab
+        .as_deref()
+        .map(mtdata_vocab::Vocab::load)
+        .transpose()
+        .map_err(|e| to_py(e.into()))?;
+    let summary = py
+        .detach(|| mtdata_lerobot::import(&path, vocab))
+        .map_err(|e| InputError::new_err(e.to_string()))?;
+    Ok(Table::new(summary.dataset, vec![path]))
+}
