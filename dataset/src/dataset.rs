@@ -4,7 +4,9 @@
 //! `time_s` (Float64, from the sequence start), `command` (Utf8, nullable),
 //! then one Float64 column per layout channel, `group.channel`. File-level
 //! key-value metadata carries the layout, vocab, sources and version under
-//! `mtdata.*` keys, read and written as one [`Meta`](crate::meta::Meta). Polars lives in this module only.
+//! `mtdata.*` keys, read and written as one [`Meta`](crate::meta::Meta). In
+//! this crate polars lives in this module only (the LeRobot crate and the
+//! Python package use it for their own Parquet and Arrow work).
 
 use std::io::Write;
 use std::path::Path;

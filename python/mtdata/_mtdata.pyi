@@ -1,6 +1,7 @@
 """Type stubs of the compiled part of mtdata (``mtdata._mtdata``)."""
 
 from os import PathLike
+from pathlib import Path
 from typing import Any, Literal, Sequence
 
 import numpy as np
@@ -63,7 +64,7 @@ class Run:
     @staticmethod
     def load(dir: StrPath, *, last: bool = False) -> Run: ...
     @property
-    def dir(self) -> str: ...
+    def dir(self) -> Path: ...
     @property
     def kind(self) -> Literal["mtrnn", "mtgru"]: ...
     @property
@@ -146,7 +147,7 @@ class Vocab:
     @staticmethod
     def init(path: StrPath, *, force: bool = False) -> Vocab: ...
     @property
-    def path(self) -> str | None: ...
+    def path(self) -> Path | None: ...
     @property
     def name(self) -> str: ...
     @property
@@ -175,7 +176,7 @@ def synth_icub(
     vocab: StrPath | None = None,
     format: Literal["yarp", "ros2-mcap", "ros1"] = "yarp",
     force: bool = False,
-) -> list[str]:
+) -> list[Path]:
     """Synthetic iCub demonstrations, as ``mtdata synth icub``; returns the recordings."""
 
 def export_lerobot(
