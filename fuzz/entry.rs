@@ -214,7 +214,7 @@ pub fn mcap(data: &[u8]) {
 /// A layout TOML file.
 pub fn layout_toml(data: &[u8]) {
     if let Ok(text) = std::str::from_utf8(data) {
-        let _ = mtdata_dataset::layout::Layout::from_toml(text, "fuzz.toml");
+        let _ = mtdata_dataset::layout::ChannelLayout::from_toml(text, "fuzz.toml");
     }
 }
 

@@ -11,13 +11,13 @@ use serde::Serialize;
 
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
-use crate::layout::{GroupKind, Layout, port_glob};
+use crate::layout::{ChannelLayout, GroupKind, port_glob};
 
 /// Settings of one ingest run, shared by all inputs.
 #[derive(Debug, Clone)]
 pub struct IngestOptions<'a> {
     /// The layout.
-    pub layout: &'a Layout,
+    pub layout: &'a ChannelLayout,
     /// Output rate (the layout's unless overridden).
     pub rate_hz: f64,
     /// What a gap does.
@@ -387,7 +387,7 @@ pub fn align_streams(
 /// when gaps split the recording, with part k's command `command_of(k)`.
 pub(crate) fn part_sequences<'c>(
     name: &str,
-    layout: &Layout,
+    layout: &ChannelLayout,
     parts: &[mtdata_align::Part],
     command_of: impl Fn(usize) -> Option<&'c CommandSummary>,
 ) -> Vec<Sequence> {
@@ -411,7 +411,11 @@ pub(crate) fn part_sequences<'c>(
         .collect()
 }
 
-pub(crate) fn interleave(layout: &Layout, part: &mtdata_align::Part, command: &[f64]) -> Vec<f64> {
+pub(crate) fn interleave(
+    layout: &ChannelLayout,
+    part: &mtdata_align::Part,
+    command: &[f64],
+) -> Vec<f64> {
     let width: usize = layout.groups.iter().map(|g| g.channels.len()).sum();
     let mut values = Vec::with_capacity(part.len() * width);
     for step in 0..part.len() {

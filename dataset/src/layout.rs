@@ -72,7 +72,7 @@ fn default_kind() -> GroupKind {
 /// A dataset layout, checked: names unique, rates positive, one command group at most.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Layout {
+pub struct ChannelLayout {
     /// Layout name, recorded in the dataset.
     pub name: String,
     /// Output steps per second.
@@ -90,11 +90,11 @@ pub struct Layout {
     pub source: String,
 }
 
-impl Layout {
+impl ChannelLayout {
     /// A shipped layout by name, or a layout file by path.
-    pub fn resolve(name_or_path: &str) -> Result<Layout> {
+    pub fn resolve(name_or_path: &str) -> Result<ChannelLayout> {
         if let Some((name, text)) = SHIPPED.iter().find(|(n, _)| *n == name_or_path) {
-            return Layout::from_toml(text, &format!("<shipped {name}>"));
+            return ChannelLayout::from_toml(text, &format!("<shipped {name}>"));
         }
         let path = Path::new(name_or_path);
         if !path.exists() {
@@ -111,12 +111,12 @@ impl Layout {
             path: path.to_path_buf(),
             error,
         })?;
-        Layout::from_toml(&text, &path.display().to_string())
+        ChannelLayout::from_toml(&text, &path.display().to_string())
     }
 
     /// Parses and checks layout TOML; `source` names it in errors.
-    pub fn from_toml(text: &str, source: &str) -> Result<Layout> {
-        let mut layout: Layout = toml::from_str(text).map_err(|e| {
+    pub fn from_toml(text: &str, source: &str) -> Result<ChannelLayout> {
+        let mut layout: ChannelLayout = toml::from_str(text).map_err(|e| {
             let (line, column) = e.span().map_or((0, 0), |s| line_column(text, s.start));
             Error::Layout {
                 source_name: source.to_string(),
@@ -234,7 +234,7 @@ impl Layout {
     /// Widens the command group for an encoder with more than one value per
     /// word: its channels become the encoder's (`verb.0` .. `noun.{k-1}`).
     /// With the lookup table the layout's own two channel names stay.
-    pub fn for_encoder(mut self, encoder: &dyn mtdata_vocab::encoder::Encoder) -> Layout {
+    pub fn for_encoder(mut self, encoder: &dyn mtdata_vocab::encoder::Encoder) -> ChannelLayout {
         if encoder.dims_per_word() > 1 {
             for group in &mut self.groups {
                 if group.kind == GroupKind::Command {
@@ -297,7 +297,7 @@ mod tests {
 
     #[test]
     fn icub43_has_43_channels() {
-        let layout = Layout::resolve("icub43").unwrap();
+        let layout = ChannelLayout::resolve("icub43").unwrap();
         assert_eq!(layout.column_names().len(), 43);
         assert_eq!(layout.column_names()[0], "command.verb");
         assert_eq!(layout.column_names()[2], "head.neck_pitch");
@@ -344,10 +344,12 @@ mod tests {
             ),
         ];
         for (text, want) in cases {
-            let err = Layout::from_toml(text, "my.toml").unwrap_err().to_string();
+            let err = ChannelLayout::from_toml(text, "my.toml")
+                .unwrap_err()
+                .to_string();
             assert!(err.contains(want) && err.contains("my.toml"), "{err}");
         }
-        let err = Layout::resolve("icub44").unwrap_err().to_string();
+        let err = ChannelLayout::resolve("icub44").unwrap_err().to_string();
         assert!(err.contains("not a shipped layout (icub43)"), "{err}");
     }
 }

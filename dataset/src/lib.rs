@@ -11,10 +11,10 @@
 //! `mtdata-vocab`.
 //!
 //! ```no_run
-//! use mtdata_dataset::layout::Layout;
+//! use mtdata_dataset::layout::ChannelLayout;
 //! use mtdata_dataset::convert::{ingest_yarp, IngestOptions};
 //!
-//! let layout = Layout::resolve("icub43")?;
+//! let layout = ChannelLayout::resolve("icub43")?;
 //! let encoder = mtdata_vocab::encoder::TableEncoder::new(mtdata_vocab::Vocab::table3());
 //! let options = IngestOptions {
 //!     layout: &layout,

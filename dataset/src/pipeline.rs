@@ -35,7 +35,7 @@ use crate::convert::{IngestOptions, InputSummary, ingest_yarp};
 use crate::convert_ros::{RosOptions, ingest_ros};
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
-use crate::layout::Layout;
+use crate::layout::ChannelLayout;
 use crate::meta::Meta;
 
 /// What an ingest reads besides its inputs. The defaults are the CLI's.
@@ -131,7 +131,7 @@ pub fn ingest(
     let vocab = Vocab::load_or_table3(settings.vocab.as_deref())?;
     let choice: EncoderChoice = settings.encoder.parse()?;
     let encoder = choice.build(vocab)?;
-    let layout = Layout::resolve(&settings.layout)?.for_encoder(encoder.as_ref());
+    let layout = ChannelLayout::resolve(&settings.layout)?.for_encoder(encoder.as_ref());
     let rate_hz = settings.rate_hz.unwrap_or(layout.rate_hz);
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         return Err(Error::Rate { rate_hz });
@@ -207,7 +207,12 @@ pub fn ingest(
 }
 
 /// The footer of an ingested dataset.
-fn meta(layout: &Layout, rate_hz: f64, encoder: &dyn Encoder, summaries: &[InputSummary]) -> Meta {
+fn meta(
+    layout: &ChannelLayout,
+    rate_hz: f64,
+    encoder: &dyn Encoder,
+    summaries: &[InputSummary],
+) -> Meta {
     let mut meta = Meta {
         layout: Some(layout.source_text.clone()),
         layout_name: Some(layout.name.clone()),

@@ -29,7 +29,7 @@ use std::path::Path;
 use safetensors::{Dtype, SafeTensors, tensor::TensorView};
 
 use crate::error::{Error, Result};
-use crate::layout::{Layout, Sizes};
+use crate::layout::{Sizes, TensorLayout};
 pub use crate::model::Model;
 use crate::network::{NetSpec, Network};
 use crate::normalize::Normalization;
@@ -360,7 +360,7 @@ impl Model {
         // Every tensor is read (and its shape checked against the layout)
         // before the network is allocated: the file's tensors are in
         // `bytes`, so what is allocated is bounded by the file.
-        let layout = Layout::new(kind, sizes);
+        let layout = TensorLayout::new(kind, sizes);
         let values = layout
             .tensors
             .iter()

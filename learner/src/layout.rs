@@ -113,14 +113,14 @@ pub mod mtgru_ix {
 
 /// The tensors of one network, in order, and the total parameter count.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Layout {
+pub struct TensorLayout {
     /// Tensors in storage order.
     pub tensors: Vec<TensorSpec>,
     /// Total number of parameters.
     pub len: usize,
 }
 
-impl Layout {
+impl TensorLayout {
     /// The layout of a `kind` network with `sizes`.
     pub fn new(kind: ModelKind, s: Sizes) -> Self {
         let (d, f, sl) = (s.input, s.fast, s.slow);

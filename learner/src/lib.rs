@@ -63,7 +63,7 @@ pub use case1::case1;
 pub use data::{SequenceData, TrainData};
 pub use error::{Error, Result};
 pub use float::Float;
-pub use layout::{Layout, Sizes, TensorSpec};
+pub use layout::{Sizes, TensorLayout, TensorSpec};
 pub use masks::{Feed, Masks, SlowStart};
 pub use network::{NetSpec, Network};
 pub use normalize::{ChannelNorm, Normalization};

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::float::Float;
-use crate::layout::{Layout, Sizes};
+use crate::layout::{Sizes, TensorLayout};
 use crate::params::ModelKind;
 
 /// What defines a network apart from its weights.
@@ -28,14 +28,14 @@ pub struct NetSpec {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Network<T> {
     spec: NetSpec,
-    layout: Layout,
+    layout: TensorLayout,
     params: Vec<T>,
 }
 
 impl<T: Float> Network<T> {
     /// All parameters 0.
     pub fn zeros(spec: NetSpec) -> Self {
-        let layout = Layout::new(spec.kind, spec.sizes);
+        let layout = TensorLayout::new(spec.kind, spec.sizes);
         let params = vec![T::zero(); layout.len];
         Self {
             spec,
@@ -67,7 +67,7 @@ impl<T: Float> Network<T> {
 
     /// A network from given parameters in layout order.
     pub fn from_params(spec: NetSpec, params: Vec<T>) -> Result<Self> {
-        let layout = Layout::new(spec.kind, spec.sizes);
+        let layout = TensorLayout::new(spec.kind, spec.sizes);
         if params.len() != layout.len {
             return Err(Error::Mismatch {
                 what: "parameter count",
@@ -87,7 +87,7 @@ impl<T: Float> Network<T> {
         &self.spec
     }
     /// Tensor layout.
-    pub fn layout(&self) -> &Layout {
+    pub fn layout(&self) -> &TensorLayout {
         &self.layout
     }
     /// All parameters, in layout order.

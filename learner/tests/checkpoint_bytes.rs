@@ -59,7 +59,7 @@ fn the_model_round_trips() {
 #[test]
 fn huge_layer_sizes_are_an_error_before_the_network_is_allocated() {
     // `fast = 10^11` made from_bytes allocate the declared network (an
-    // overflow panic in Layout::new in debug builds, an allocation failure
+    // overflow panic in TensorLayout::new in debug builds, an allocation failure
     // in release) before any tensor shape was compared with it.
     let bytes = model(ModelKind::Mtrnn).to_bytes(Path::new(PATH)).unwrap();
     for (key, value) in [

@@ -8,7 +8,7 @@
 
 use std::process::Command;
 
-use mtdata_learner::{Layout, ModelKind, NetSpec, Network, Sizes};
+use mtdata_learner::{ModelKind, NetSpec, Network, Sizes, TensorLayout};
 use nalgebra::DMatrix;
 
 const SIZES: Sizes = Sizes {
@@ -21,7 +21,7 @@ const STEPS: usize = 12;
 const ALPHA: f64 = 0.9;
 
 fn formula_net(kind: ModelKind) -> Network<f64> {
-    let layout = Layout::new(kind, SIZES);
+    let layout = TensorLayout::new(kind, SIZES);
     let mut params = vec![0.0; layout.len];
     for t in &layout.tensors {
         let s: u32 = t.name.bytes().map(u32::from).sum();

@@ -7,7 +7,7 @@ use mtdata_vocab::encoder::{Encoder, from_record};
 
 use super::{ActionSpec, Error, ExportOptions, Result};
 use mtdata_dataset::dataset::{Dataset, Sequence};
-use mtdata_dataset::layout::Layout;
+use mtdata_dataset::layout::ChannelLayout;
 
 /// Steps further than this from 1/fps apart are refused, seconds: the
 /// tolerance `LeRobotDataset` applies to timestamps by default.
@@ -52,7 +52,7 @@ pub(crate) fn command_columns(dataset: &Dataset) -> Vec<String> {
         .meta
         .layout
         .as_deref()
-        .and_then(|text| Layout::from_toml(text, "the dataset's layout").ok())
+        .and_then(|text| ChannelLayout::from_toml(text, "the dataset's layout").ok())
         .map(|layout| layout.command_columns())
         .unwrap_or_default()
 }

@@ -1,7 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code, clippy::unwrap_used)]
 
-use mtdata_learner::{Layout, ModelKind, NetSpec, Network, Sizes};
+use mtdata_learner::{ModelKind, NetSpec, Network, Sizes, TensorLayout};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -22,7 +22,7 @@ pub fn random_net(
         tau_fast,
         tau_slow,
     };
-    let len = Layout::new(kind, sizes).len;
+    let len = TensorLayout::new(kind, sizes).len;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let params = (0..len).map(|_| rng.random_range(-scale..scale)).collect();
     Network::from_params(spec, params).unwrap()

@@ -14,7 +14,7 @@ use std::path::Path;
 use super::Demo;
 use super::write::{PORTS, START_US, samples};
 use mtdata_dataset::error::{Error, Result};
-use mtdata_dataset::layout::Layout;
+use mtdata_dataset::layout::ChannelLayout;
 
 const JOINT_STATE: &str = "std_msgs/Header header
 string[] name
@@ -87,7 +87,7 @@ fn joint_state(stamp_ns: u64, names: &[String], positions: &[f64]) -> Vec<u8> {
 
 /// Joint names of each port, from the shipped icub43 layout's groups.
 pub(super) fn joint_names() -> Result<Vec<Vec<String>>> {
-    let layout = Layout::resolve("icub43")?;
+    let layout = ChannelLayout::resolve("icub43")?;
     PORTS
         .iter()
         .map(|port| {
