@@ -97,7 +97,7 @@ impl Run {
     }
 
     /// The weights as float32 arrays by name, as `model.safetensors` holds
-    /// them (`W_ff`, `b_f`, ..., `slow_init`).
+    /// them (`fast.from_fast`, `fast.bias`, ..., `slow_init`).
     #[getter]
     fn model<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let out = PyDict::new(py);
