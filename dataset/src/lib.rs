@@ -30,7 +30,7 @@
 //! # Ok::<(), mtdata_dataset::Error>(())
 //! ```
 
-pub mod command;
+pub mod command_source;
 pub mod convert;
 pub mod convert_ros;
 pub mod dataset;

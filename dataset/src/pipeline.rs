@@ -30,7 +30,7 @@ use mtdata_ingest::yarp::ParseOptions;
 use mtdata_vocab::Vocab;
 use mtdata_vocab::encoder::{Encoder, EncoderChoice};
 
-use crate::command::{Manifest, command_for};
+use crate::command_source::{Manifest, command_for};
 use crate::convert::{IngestOptions, InputSummary, ingest_yarp};
 use crate::convert_ros::{RosOptions, ingest_ros};
 use crate::dataset::Dataset;

@@ -9,7 +9,7 @@ use nalgebra::DMatrix;
 use super::charts::{self, Line, Marked, Panel};
 use super::{PlotError, Result, ensure_dir};
 use mtdata_dataset::dataset::Dataset;
-use mtdata_run::analysis::commands::Commands;
+use mtdata_run::analysis::codec::CommandCodec;
 use mtdata_run::analysis::source::{Weights, model_file};
 use mtdata_run::learn::train_data_for;
 
@@ -93,7 +93,7 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
     }
 
     let commands = match input.dataset {
-        Some((d, p)) => Commands::of_dataset(d, p)?,
+        Some((d, p)) => CommandCodec::of_dataset(d, p)?,
         None => None,
     };
     if let Some((dataset, path)) = input.dataset {

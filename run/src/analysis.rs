@@ -3,6 +3,6 @@
 //! from ([`source`]), the command codec ([`commands`]), and reading the
 //! command back from the motion ([`recognition`]).
 
-pub mod commands;
+pub mod codec;
 pub mod recognition;
 pub mod source;

@@ -34,11 +34,11 @@ use clap::{Parser, Subcommand};
 )]
 pub struct Cli {
     #[command(subcommand)]
-    command: Command,
+    which: Which,
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {
+enum Which {
     Ingest(ingest::Args),
     Inspect(inspect::Args),
     Vocab(vocab::Args),
@@ -58,21 +58,21 @@ enum Command {
 
 /// Runs the chosen subcommand.
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {
-        Command::Ingest(args) => ingest::run(args),
-        Command::Inspect(args) => inspect::run(args),
-        Command::Vocab(args) => vocab::run(args),
-        Command::Synth(args) => synth::run(args),
-        Command::Train(args) => train::run(args),
-        Command::Eval(args) => eval::run(args),
-        Command::Generate(args) => generate::run(args),
-        Command::Recognize(args) => recognize::run(args),
-        Command::Activity(args) => activity::run(args),
-        Command::Plot(args) => plot::run(args),
-        Command::Demo(args) => demo::run(args),
-        Command::Export(args) => export::run(args),
-        Command::Import(args) => import::run(args),
-        Command::Doctor(args) => doctor::run(args),
-        Command::Bench(args) => bench::run(args),
+    match cli.which {
+        Which::Ingest(args) => ingest::run(args),
+        Which::Inspect(args) => inspect::run(args),
+        Which::Vocab(args) => vocab::run(args),
+        Which::Synth(args) => synth::run(args),
+        Which::Train(args) => train::run(args),
+        Which::Eval(args) => eval::run(args),
+        Which::Generate(args) => generate::run(args),
+        Which::Recognize(args) => recognize::run(args),
+        Which::Activity(args) => activity::run(args),
+        Which::Plot(args) => plot::run(args),
+        Which::Demo(args) => demo::run(args),
+        Which::Export(args) => export::run(args),
+        Which::Import(args) => import::run(args),
+        Which::Doctor(args) => doctor::run(args),
+        Which::Bench(args) => bench::run(args),
     }
 }

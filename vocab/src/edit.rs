@@ -14,7 +14,7 @@ use std::path::Path;
 use toml_edit::{DocumentMut, Item, Key, Table, Value};
 
 use crate::error::{Error, Result, list_or_none};
-use crate::text::{closest, normalize};
+use crate::words::{closest, normalize};
 use crate::{Kind, Vocab};
 
 /// One change to a vocabulary file. Phrases are normalised before use, so

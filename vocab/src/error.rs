@@ -289,7 +289,7 @@ pub enum Error {
 
     /// A transcript does not name exactly one verb and one noun (or, in strict
     /// mode, contains unknown words).
-    #[error("{}", crate::encode::command_message(.text, .problems, .found_verbs, .found_nouns, .unknown))]
+    #[error("{}", command_message(.text, .problems, .found_verbs, .found_nouns, .unknown))]
     Command {
         /// The transcript as given.
         text: String,
@@ -389,4 +389,54 @@ pub(crate) fn list_or_none<T: fmt::Display>(items: &[T]) -> String {
         return "none".to_owned();
     }
     list(items)
+}
+
+/// The message of [`Error::Command`], e.g.
+/// `no verb in "grap the ball": found noun "ball"; unknown word "grap" (closest: grasp)`.
+fn command_message(
+    text: &str,
+    problems: &[Problem],
+    found_verbs: &[String],
+    found_nouns: &[String],
+    unknown: &[UnknownWord],
+) -> String {
+    let plural = |n: usize, one: &'static str, many: &'static str| if n == 1 { one } else { many };
+    let what: Vec<&str> = problems
+        .iter()
+        .map(|p| match p {
+            Problem::NoVerb => "no verb",
+            Problem::NoNoun => "no noun",
+            Problem::SeveralVerbs => "more than one verb",
+            Problem::SeveralNouns => "more than one noun",
+            Problem::UnknownWords => plural(unknown.len(), "unknown word", "unknown words"),
+        })
+        .collect();
+    let quoted = |items: &[String]| -> String {
+        let parts: Vec<String> = items.iter().map(|s| format!("{s:?}")).collect();
+        parts.join(", ")
+    };
+    let mut found = Vec::new();
+    if !found_verbs.is_empty() {
+        let label = plural(found_verbs.len(), "verb", "verbs");
+        found.push(format!("{label} {}", quoted(found_verbs)));
+    }
+    if !found_nouns.is_empty() {
+        let label = plural(found_nouns.len(), "noun", "nouns");
+        found.push(format!("{label} {}", quoted(found_nouns)));
+    }
+    let found = if found.is_empty() {
+        "no verb or noun".to_owned()
+    } else {
+        found.join(", ")
+    };
+    let mut message = format!("{} in {text:?}: found {found}", what.join(" and "));
+    if !unknown.is_empty() {
+        let label = plural(unknown.len(), "unknown word", "unknown words");
+        let parts: Vec<String> = unknown
+            .iter()
+            .map(|u| format!("{:?} (closest: {})", u.word, list_or_none(&u.closest)))
+            .collect();
+        message.push_str(&format!("; {label} {}", parts.join(", ")));
+    }
+    message
 }

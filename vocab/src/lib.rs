@@ -52,23 +52,23 @@
 mod decode;
 pub mod edit;
 pub mod embed;
-mod encode;
 pub mod encoder;
 mod error;
-mod text;
+mod parse;
 mod toml_file;
 mod validate;
 mod vocab;
+mod words;
 
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
 pub use decode::{Decoding, Metric, Scored};
-pub use encode::Encoding;
 pub use error::{Candidate, Error, Location, Problem, Result, UnknownWord};
-pub use text::normalize;
+pub use parse::Encoding;
 pub use vocab::{TABLE3_SOURCE, TABLE3_TOML, Vocab};
+pub use words::normalize;
 
 /// Which table an entry belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -11,8 +11,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::error::{Error, Location, Result};
-use crate::text::{normalize, words};
 use crate::vocab::Target;
+use crate::words::{normalize, words};
 use crate::{Kind, Vocab};
 
 /// The file as written. Spans are kept on every key and value so validation

@@ -8,9 +8,9 @@ use std::collections::{BTreeMap, HashMap};
 use toml::Spanned;
 
 use crate::error::{Error, Result};
-use crate::text::{closest, normalize};
 use crate::toml_file::{File, Seen, in_file_order};
 use crate::vocab::Target;
+use crate::words::{closest, normalize};
 use crate::{Entry, Kind};
 
 impl File<'_> {

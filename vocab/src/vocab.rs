@@ -5,7 +5,7 @@ use std::ops::RangeInclusive;
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::text::normalize;
+use crate::words::normalize;
 use crate::{Entry, Kind};
 
 /// Source name of the vocabulary returned by [`Vocab::table3`].

@@ -16,7 +16,7 @@ use mtdata_vocab::Kind;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::commands::Commands;
+use super::codec::CommandCodec;
 use super::source::RunSource;
 use crate::error::{Error, Result};
 use crate::learn::train_data_for;
@@ -164,7 +164,7 @@ struct TrainingSet {
 
 /// The canonical command recorded for sequence `id` of `dataset`, when it
 /// has one the vocab parses.
-fn recorded(dataset: &Dataset, commands: &Commands, id: &str) -> Option<Words> {
+fn recorded(dataset: &Dataset, commands: &CommandCodec, id: &str) -> Option<Words> {
     dataset
         .sequences
         .iter()
@@ -173,7 +173,7 @@ fn recorded(dataset: &Dataset, commands: &Commands, id: &str) -> Option<Words> {
         .and_then(|t| commands.canonical(t))
 }
 
-fn training_set(model: &Model, run: &Path, commands: &Commands) -> Result<TrainingSet> {
+fn training_set(model: &Model, run: &Path, commands: &CommandCodec) -> Result<TrainingSet> {
     let source = RunSource::load(run)?.ok_or_else(|| Error::Analysis {
         problem: format!(
             "{} has no source.json, so its training sequences' commands are unknown; this method needs them (try --method output)",
@@ -213,7 +213,7 @@ pub fn recognise_all(
     run: &Path,
     dataset: &Dataset,
     data: &[SequenceData],
-    commands: Option<&Commands>,
+    commands: Option<&CommandCodec>,
     request: &Request,
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<Answer>> {
@@ -406,7 +406,7 @@ fn label_keys(labels: &[Option<Words>]) -> Vec<usize> {
 
 /// The candidates' words: the training set's distinct commands in the
 /// order first seen, or every verb x noun of the vocab.
-fn candidate_words(commands: &Commands, train: &TrainingSet, set: CandidateSet) -> Vec<Words> {
+fn candidate_words(commands: &CommandCodec, train: &TrainingSet, set: CandidateSet) -> Vec<Words> {
     match set {
         CandidateSet::Train => {
             let mut out: Vec<Words> = Vec::new();

@@ -8,7 +8,7 @@ use mtdata_dataset::meta::Meta;
 use mtdata_learner::{GenerateRequest, generate};
 
 use super::Run;
-use crate::analysis::commands::Commands;
+use crate::analysis::codec::CommandCodec;
 use crate::error::{Error, Result};
 use crate::learn::{SYNTH_STEP_NS, train_data_for};
 
@@ -48,7 +48,7 @@ impl Run {
         };
         let mut pinned = Vec::new();
         if let Some(text) = &rollout.command {
-            let Some(commands) = Commands::of_dataset(dataset, path)? else {
+            let Some(commands) = CommandCodec::of_dataset(dataset, path)? else {
                 return Err(Error::analysis(format!(
                     "{} has no command channels to drive with a command",
                     path.display()

@@ -8,7 +8,7 @@ use mtdata_dataset::dataset::Dataset;
 use mtdata_learner::RecognizeParams;
 
 use super::Run;
-use crate::analysis::commands::Commands;
+use crate::analysis::codec::CommandCodec;
 use crate::analysis::recognition::{
     Accuracy, Answer, CandidateSet, Method, Request, accuracy, recognise_all,
 };
@@ -33,7 +33,7 @@ pub struct Recognition {
     /// The method that ran.
     pub method: Method,
     /// The command channels hidden, when the data has them.
-    pub commands: Option<Commands>,
+    pub commands: Option<CommandCodec>,
     /// One answer per sequence, in dataset order.
     pub answers: Vec<Answer>,
     /// Over the sequences with a recorded command.
@@ -53,10 +53,10 @@ impl Run {
         done: &(dyn Fn() + Sync),
     ) -> Result<Recognition> {
         let data = train_data_for(dataset, path, &self.model.channels)?;
-        let commands = match Commands::of_dataset(dataset, path)? {
+        let commands = match CommandCodec::of_dataset(dataset, path)? {
             Some(c) => Some(c),
             None => RunSource::load(&self.dir)?
-                .map(|s| Commands::of_source(&s, &self.dir))
+                .map(|s| CommandCodec::of_source(&s, &self.dir))
                 .transpose()?
                 .flatten(),
         };

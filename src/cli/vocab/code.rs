@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use mtdata_dataset::dataset::Dataset;
-use mtdata_run::analysis::commands::Commands;
+use mtdata_run::analysis::codec::CommandCodec;
 use mtdata_vocab::Decoding;
 
 use super::{EncoderArg, VocabArg};
@@ -132,7 +132,7 @@ fn write_details(out: &mut impl Write, decoded: &Decoding) -> std::io::Result<()
 fn decode_dataset(path: &Path, json: bool) -> anyhow::Result<()> {
     let dataset = Dataset::read(path)?;
     // The same reading of the command metadata as recognize and generate use.
-    let Some(commands) = Commands::of_dataset(&dataset, path)? else {
+    let Some(commands) = CommandCodec::of_dataset(&dataset, path)? else {
         bail!(
             "{} has no command columns with mtdata.command_columns, mtdata.vocab and mtdata.encoder_record metadata; decode works on datasets written by `mtdata ingest` 0.1 or later",
             path.display()

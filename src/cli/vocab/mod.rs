@@ -30,11 +30,11 @@ use mtdata_vocab::encoder::{Encoder, EncoderChoice};
 #[command(verbatim_doc_comment)]
 pub struct Args {
     #[command(subcommand)]
-    command: Command,
+    which: Which,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum Command {
+enum Which {
     Init(edit::InitArgs),
     List(show::ListArgs),
     Check(show::CheckArgs),
@@ -48,17 +48,17 @@ enum Command {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    match args.command {
-        Command::Init(a) => edit::init(a),
-        Command::List(a) => show::list(a),
-        Command::Check(a) => show::check(a),
-        Command::Add(a) => edit::add(a),
-        Command::Set(a) => edit::set(a),
-        Command::Remove(a) => edit::remove(a),
-        Command::Rename(a) => edit::rename(a),
-        Command::Alias(a) => edit::alias(a),
-        Command::Encode(a) => code::encode(a),
-        Command::Decode(a) => code::decode(a),
+    match args.which {
+        Which::Init(a) => edit::init(a),
+        Which::List(a) => show::list(a),
+        Which::Check(a) => show::check(a),
+        Which::Add(a) => edit::add(a),
+        Which::Set(a) => edit::set(a),
+        Which::Remove(a) => edit::remove(a),
+        Which::Rename(a) => edit::rename(a),
+        Which::Alias(a) => edit::alias(a),
+        Which::Encode(a) => code::encode(a),
+        Which::Decode(a) => code::decode(a),
     }
 }
 

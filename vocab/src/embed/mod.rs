@@ -26,7 +26,7 @@ mod error;
 mod header;
 mod input;
 mod table;
-mod text;
+mod text_format;
 
 use std::fmt;
 use std::io::{BufRead, BufReader};
@@ -138,8 +138,8 @@ impl Embeddings {
         let mut input = Input::new(reader);
         let table = Table::new(source, format, keep);
         let table = match format {
-            EmbeddingFormat::Word2VecText => text::read_word2vec(&mut input, table),
-            EmbeddingFormat::GloveText => text::read_glove(&mut input, table),
+            EmbeddingFormat::Word2VecText => text_format::read_word2vec(&mut input, table),
+            EmbeddingFormat::GloveText => text_format::read_glove(&mut input, table),
             EmbeddingFormat::Word2VecBinary => binary::read(&mut input, table),
         }?;
         let (dim, vectors, words_in_file) = table.finish();

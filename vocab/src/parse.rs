@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Problem, Result, UnknownWord, list_or_none};
-use crate::text::{closest, words};
+use crate::error::{Error, Problem, Result, UnknownWord};
+use crate::words::{closest, words};
 use crate::{Kind, Vocab};
 
 /// The encoding of one command: its verb and noun and their values.
@@ -133,54 +133,4 @@ impl Vocab {
             .map(|(alias, target)| (alias.as_str(), self.entry(*target).phrase.as_str()));
         closest(word, entries.chain(aliases))
     }
-}
-
-/// The message of [`Error::Command`], e.g.
-/// `no verb in "grap the ball": found noun "ball"; unknown word "grap" (closest: grasp)`.
-pub(crate) fn command_message(
-    text: &str,
-    problems: &[Problem],
-    found_verbs: &[String],
-    found_nouns: &[String],
-    unknown: &[UnknownWord],
-) -> String {
-    let plural = |n: usize, one: &'static str, many: &'static str| if n == 1 { one } else { many };
-    let what: Vec<&str> = problems
-        .iter()
-        .map(|p| match p {
-            Problem::NoVerb => "no verb",
-            Problem::NoNoun => "no noun",
-            Problem::SeveralVerbs => "more than one verb",
-            Problem::SeveralNouns => "more than one noun",
-            Problem::UnknownWords => plural(unknown.len(), "unknown word", "unknown words"),
-        })
-        .collect();
-    let quoted = |items: &[String]| -> String {
-        let parts: Vec<String> = items.iter().map(|s| format!("{s:?}")).collect();
-        parts.join(", ")
-    };
-    let mut found = Vec::new();
-    if !found_verbs.is_empty() {
-        let label = plural(found_verbs.len(), "verb", "verbs");
-        found.push(format!("{label} {}", quoted(found_verbs)));
-    }
-    if !found_nouns.is_empty() {
-        let label = plural(found_nouns.len(), "noun", "nouns");
-        found.push(format!("{label} {}", quoted(found_nouns)));
-    }
-    let found = if found.is_empty() {
-        "no verb or noun".to_owned()
-    } else {
-        found.join(", ")
-    };
-    let mut message = format!("{} in {text:?}: found {found}", what.join(" and "));
-    if !unknown.is_empty() {
-        let label = plural(unknown.len(), "unknown word", "unknown words");
-        let parts: Vec<String> = unknown
-            .iter()
-            .map(|u| format!("{:?} (closest: {})", u.word, list_or_none(&u.closest)))
-            .collect();
-        message.push_str(&format!("; {label} {}", parts.join(", ")));
-    }
-    message
 }

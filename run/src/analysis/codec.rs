@@ -15,14 +15,14 @@ use super::source::RunSource;
 
 /// Command columns and their encoder.
 #[derive(Debug)]
-pub struct Commands {
+pub struct CommandCodec {
     /// Channel names of the command values (verb part, then noun part).
     pub columns: Vec<String>,
     /// Encodes transcripts and decodes values.
     pub encoder: Box<dyn Encoder>,
 }
 
-impl Commands {
+impl CommandCodec {
     /// From the three metadata fields; `Ok(None)` when any is absent or the
     /// column list is empty (a dataset without commands, e.g. Case 1).
     pub fn from_meta(
@@ -30,7 +30,7 @@ impl Commands {
         vocab: Option<&str>,
         record: Option<&EncoderRecord>,
         origin: &Path,
-    ) -> Result<Option<Commands>> {
+    ) -> Result<Option<CommandCodec>> {
         let (Some(columns), Some(vocab), Some(record)) = (columns, vocab, record) else {
             return Ok(None);
         };
@@ -45,16 +45,16 @@ impl Commands {
             .map_err(|e| bad("vocab", e.to_string()))?;
         let encoder =
             from_record(vocab, record).map_err(|e| bad("encoder record", e.to_string()))?;
-        Ok(Some(Commands {
+        Ok(Some(CommandCodec {
             columns: columns.to_vec(),
             encoder,
         }))
     }
 
     /// From a dataset's metadata.
-    pub fn of_dataset(dataset: &Dataset, path: &Path) -> Result<Option<Commands>> {
+    pub fn of_dataset(dataset: &Dataset, path: &Path) -> Result<Option<CommandCodec>> {
         let meta = &dataset.meta;
-        Commands::from_meta(
+        CommandCodec::from_meta(
             meta.command_columns.as_deref(),
             meta.vocab.as_deref(),
             meta.encoder_record.as_ref(),
@@ -63,7 +63,7 @@ impl Commands {
     }
 
     /// From a run's `source.json`.
-    pub fn of_source(source: &RunSource, run: &Path) -> Result<Option<Commands>> {
+    pub fn of_source(source: &RunSource, run: &Path) -> Result<Option<CommandCodec>> {
         let origin = run.join(super::source::FILE);
         let bad = |what: &str, e: serde_json::Error| DataError::Channels {
             path: origin.clone(),
@@ -81,7 +81,7 @@ impl Commands {
             .map(serde_json::from_str)
             .transpose()
             .map_err(|e| bad("encoder_record", e))?;
-        Commands::from_meta(
+        CommandCodec::from_meta(
             columns.as_deref(),
             source.vocab.as_deref(),
             record.as_ref(),
