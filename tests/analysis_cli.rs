@@ -10,13 +10,12 @@ use std::process::Command;
 
 use mtdata_dataset::dataset::{Dataset, Sequence};
 
-mod common;
-use common::{mtdata, ok};
+use crate::common::{mtdata, ok};
 
 /// Width, height and pixel variance of a PNG, by the Python reader.
 fn png_stats(path: &Path) -> (u32, u32, f64) {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/png_stats.py");
-    let out = Command::new("python3")
+    let out = Command::new(crate::common::python())
         .arg(script)
         .arg(path)
         .output()
@@ -311,7 +310,7 @@ fn plot_draws_the_confusion_matrices_of_a_recognition() {
         ),
         ("cut.json", "not JSON"),
     ] {
-        let err = common::fails(mtdata(
+        let err = crate::common::fails(mtdata(
             &["plot", "run", "--recognition", file, "-o", "never"],
             d,
         ));
@@ -504,7 +503,7 @@ fn recognize_refuses_what_it_cannot_do() {
     ));
     assert!(out.contains("only the slow state is fitted"), "{out}");
     for method in ["candidates", "nearest", "raw-nearest"] {
-        let err = common::fails(mtdata(
+        let err = crate::common::fails(mtdata(
             &["recognize", "run", "c1.parquet", "--method", method],
             d,
         ));
@@ -514,7 +513,7 @@ fn recognize_refuses_what_it_cannot_do() {
         );
     }
     for flag in ["--prior=-1", "--observed=0", "--lr=0"] {
-        let err = common::fails(mtdata(
+        let err = crate::common::fails(mtdata(
             &["recognize", "run", "c1.parquet", flag, "--iterations", "3"],
             d,
         ));
@@ -526,7 +525,7 @@ fn recognize_refuses_what_it_cannot_do() {
     args.extend_from_slice(&SMALL);
     ok(mtdata(&args, d));
     std::fs::rename(d.join("train.parquet"), d.join("moved.parquet")).unwrap();
-    let err = common::fails(mtdata(
+    let err = crate::common::fails(mtdata(
         &["recognize", "cmd", "test.parquet", "--method", "nearest"],
         d,
     ));

@@ -4,9 +4,7 @@
 
 #![allow(clippy::unwrap_used)]
 
-mod common;
-
-use common::{fails, mtdata, ok};
+use crate::common::{fails, mtdata, ok};
 
 #[test]
 fn bench_train_reports_the_settings_and_timings_as_json() {
@@ -61,6 +59,6 @@ fn bench_train_refuses_zero_steps_or_threads() {
     // clap's own usage error (exit code 2) lists the cases.
     let out = mtdata(&["bench", "train", "--case", "case3"], dir.path());
     assert_eq!(out.status.code(), Some(2));
-    let err = common::stderr(&out);
+    let err = crate::common::stderr(&out);
     assert!(err.contains("case1") && err.contains("case2"), "{err}");
 }

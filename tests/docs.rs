@@ -56,7 +56,7 @@ fn the_readme_tour_runs_as_written() {
     assert!(work.join("lerobot-demos/meta/info.json").is_file());
     assert!(work.join("plots").read_dir().unwrap().count() > 3);
     let python = readme_block("Every step is also a Python call", "python");
-    let printed = run("python3", "-c", &python);
+    let printed = run(&crate::common::python(), "-c", &python);
     assert!(printed.contains("(40, 40)"), "{printed}");
 }
 

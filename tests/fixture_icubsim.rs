@@ -6,8 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-mod common;
-use common::{mtdata_os as mtdata, show};
+use crate::common::{mtdata_os as mtdata, show};
 
 const FIXTURE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -22,10 +21,6 @@ fn fixture() -> PathBuf {
         path.display()
     );
     path
-}
-
-fn python() -> String {
-    std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_string())
 }
 
 /// Ingests the fixture into `dir/x.parquet`, asserting success and 2 sequences.
@@ -56,12 +51,12 @@ fn ingest(dir: &Path) -> PathBuf {
 }
 
 fn run_python(script: &str, args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(python())
+    Command::new(crate::common::python())
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .arg(script)
         .args(args)
         .output()
-        .unwrap_or_else(|e| panic!("cannot run {} {script}: {e}", python()))
+        .unwrap_or_else(|e| panic!("cannot run {} {script}: {e}", crate::common::python()))
 }
 
 #[test]
@@ -116,7 +111,7 @@ v[t.num_rows // 3] += 1e-6
 t = t.set_column(i, t.schema.field(i), pa.array(v, pa.float64()))
 pq.write_table(t, dst)
 "#;
-    let output = Command::new(python())
+    let output = Command::new(crate::common::python())
         .arg("-c")
         .arg(alter)
         .arg(&out)

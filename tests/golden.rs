@@ -3,7 +3,7 @@
 //! and compared with the committed `data/samples/<name>.golden.csv`.
 //!
 //! Regenerate samples and goldens after an intended change with
-//! `UPDATE_GOLDEN=1 cargo test --test golden`, then review `git diff data/samples`.
+//! `UPDATE_GOLDEN=1 cargo test --test tests golden::`, then review `git diff data/samples`.
 
 #![allow(clippy::unwrap_used)]
 
@@ -58,13 +58,13 @@ fn samples_are_what_the_generator_makes() {
         assert_eq!(
             files(&made),
             files(&shipped),
-            "{name}: file list differs; run UPDATE_GOLDEN=1 cargo test --test golden"
+            "{name}: file list differs; run UPDATE_GOLDEN=1 cargo test --test tests golden::"
         );
         for rel in files(&made) {
             assert!(
                 std::fs::read(made.join(&rel)).unwrap()
                     == std::fs::read(shipped.join(&rel)).unwrap(),
-                "{name}/{} differs from the generator's output; run UPDATE_GOLDEN=1 cargo test --test golden",
+                "{name}/{} differs from the generator's output; run UPDATE_GOLDEN=1 cargo test --test tests golden::",
                 rel.display()
             );
         }
@@ -103,7 +103,7 @@ fn sample_sessions_convert_to_their_goldens() {
         let want = std::fs::read_to_string(&golden).unwrap();
         assert!(
             csv == want,
-            "{name}: converted dataset differs from {}; if intended, run UPDATE_GOLDEN=1 cargo test --test golden and review the diff",
+            "{name}: converted dataset differs from {}; if intended, run UPDATE_GOLDEN=1 cargo test --test tests golden:: and review the diff",
             golden.display()
         );
     }

@@ -9,8 +9,7 @@ use std::path::Path;
 use mtdata_dataset::dataset::Dataset;
 use mtdata_vocab::Vocab;
 
-mod common;
-use common::{mtdata, ok};
+use crate::common::{mtdata, ok};
 
 /// 3 verbs x 2 objects x 3 locations, ingested into `d.parquet`.
 fn generated(dir: &Path) -> Dataset {

@@ -13,8 +13,7 @@ use std::path::Path;
 use mtdata_dataset::dataset::{Dataset, Sequence};
 use mtdata_learner::{Checkpoint, CurveRow, Model};
 
-mod common;
-use common::{fails, mtdata, ok};
+use crate::common::{fails, mtdata, ok};
 
 const SMALL: [&str; 6] = ["--fast", "6", "--slow", "2", "--max-iter", "5"];
 
@@ -414,9 +413,9 @@ fn an_old_run_folder_still_resumes() {
         d,
     );
     assert!(
-        common::stderr(&out).contains("from before last.safetensors"),
+        crate::common::stderr(&out).contains("from before last.safetensors"),
         "{}",
-        common::show(&out)
+        crate::common::show(&out)
     );
     ok(out);
     assert!(!old.join("optimizer.safetensors").exists());
@@ -487,8 +486,8 @@ fn until_plateau_stops_before_steps_and_says_why() {
     ]
     .concat();
     let out = mtdata(&args, d);
-    let stderr = common::stderr(&out);
-    assert!(out.status.success(), "{}", common::show(&out));
+    let stderr = crate::common::stderr(&out);
+    assert!(out.status.success(), "{}", crate::common::show(&out));
     let metrics: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(d.join("run/metrics.json")).unwrap()).unwrap();
     let stopped = &metrics["stopped"];
@@ -521,11 +520,11 @@ fn until_plateau_stops_before_steps_and_says_why() {
     ]
     .concat();
     let out = mtdata(&args, d);
-    assert!(out.status.success(), "{}", common::show(&out));
+    assert!(out.status.success(), "{}", crate::common::show(&out));
     assert!(
-        common::stderr(&out).ends_with("stopped at step 30: reached --steps 30\n"),
+        crate::common::stderr(&out).ends_with("stopped at step 30: reached --steps 30\n"),
         "{}",
-        common::show(&out)
+        crate::common::show(&out)
     );
     let metrics: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(d.join("capped/metrics.json")).unwrap()).unwrap();
@@ -579,7 +578,7 @@ fn a_bad_until_plateau_is_a_clear_error() {
         d,
     );
     assert_eq!(out.status.code(), Some(2), "clap's usage error");
-    assert!(common::stderr(&out).contains("--until-plateau"));
+    assert!(crate::common::stderr(&out).contains("--until-plateau"));
     assert!(!d.join("r").exists());
     let help = ok(mtdata(&["train", "--help"], d));
     assert!(

@@ -7,8 +7,7 @@ use std::path::{Path, PathBuf};
 
 use mtdata_dataset::dataset::{Dataset, Sequence};
 
-mod common;
-use common::{export_lerobot, mtdata_os};
+use crate::common::{export_lerobot, mtdata_os};
 
 fn dataset(dir: &Path, channels: &[&str], value: impl Fn(usize, usize) -> f64) -> PathBuf {
     let seq = |id: &str| Sequence {
@@ -37,8 +36,8 @@ fn dataset(dir: &Path, channels: &[&str], value: impl Fn(usize, usize) -> f64) -
 /// Asserts failure (exit 1) with one `error:` line and nothing on stdout;
 /// returns the line.
 fn fails(out: std::process::Output) -> String {
-    assert!(out.stdout.is_empty(), "{}", common::show(&out));
-    common::fails(out)
+    assert!(out.stdout.is_empty(), "{}", crate::common::show(&out));
+    crate::common::fails(out)
 }
 
 fn export_fails(dataset: &Path, out: &Path, extra: &[&str]) -> String {

@@ -9,8 +9,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-mod common;
-use common::{export_lerobot, mtdata_os as mtdata, ok, show};
+use crate::common::{export_lerobot, mtdata_os as mtdata, ok, show};
 
 const FIXTURE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -18,7 +17,7 @@ const FIXTURE: &str = concat!(
 );
 
 fn python(var: &str, script: &str, args: &[&Path]) -> Output {
-    let python = std::env::var(var).unwrap_or_else(|_| "python3".to_owned());
+    let python = crate::common::python_from(var);
     Command::new(&python)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .env("HF_HUB_OFFLINE", "1")
@@ -135,7 +134,7 @@ fn force_replaces_an_earlier_export() {
 /// Ignored by default, so `cargo test` reports it as ignored rather than
 /// passed: installing lerobot (torch, CUDA) took 17 minutes and 8 GB here,
 /// which does not fit CI. Run it with
-/// `LEROBOT_PYTHON=/path/to/python cargo test --test lerobot_export -- --ignored`.
+/// `LEROBOT_PYTHON=/path/to/python cargo test --test tests lerobot_export:: -- --ignored`.
 #[test]
 #[ignore = "needs the lerobot package: set LEROBOT_PYTHON and pass --ignored"]
 fn the_lerobot_package_loads_the_export() {

@@ -6,8 +6,7 @@ use std::path::Path;
 
 use mtdata_dataset::dataset::{Dataset, Sequence};
 
-mod common;
-use common::{mtdata_os as mtdata, ok};
+use crate::common::{mtdata_os as mtdata, ok};
 
 fn roundtrip(dataset: &Path, dir: &Path, extra: &[&str]) -> (String, Dataset) {
     let lr = dir.join("lr");

@@ -2,7 +2,7 @@
 //! the < 5 min/GB target of issue 9. Ignored by default (it writes a large
 //! generated session); run it with
 //!
-//!     MTDATA_SPEED_MB=256 cargo test --release --test lerobot_speed -- --ignored --nocapture
+//!     MTDATA_SPEED_MB=256 cargo test --release --test tests lerobot_speed:: -- --ignored --nocapture
 //!
 //! The session is four iCub `state:o` ports (head, torso, arms), each a
 //! `mtdata_synth::samples::synth_arm_log` of MTDATA_SPEED_MB / 4 (16 joints at

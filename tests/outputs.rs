@@ -9,13 +9,11 @@
 //! The inputs are made at test time by the project's own generators
 //! (`synth icub` sessions, `synth case1`, a tiny `train` run).
 
-mod common;
-
 use std::fs;
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
 
-use common::{fails, mtdata, ok, show};
+use crate::common::{fails, mtdata, ok, show};
 
 /// A folder with one synthetic yarp session, the Case 1 dataset and a run
 /// trained on it for a few steps.

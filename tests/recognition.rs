@@ -10,8 +10,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-mod common;
-use common::{mtdata, ok};
+use crate::common::{mtdata, ok};
 
 /// Thresholds measured over seeds (see the README's recognition section):
 /// chance is 1/3 for verbs and nouns, 1/9 for commands.

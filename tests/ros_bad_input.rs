@@ -14,7 +14,7 @@ const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/fixtures/
 fn bags() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/make_bags.py");
-    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_string());
+    let python = crate::common::python();
     let out = Command::new(python)
         .arg(script)
         .arg(dir.path())
@@ -280,7 +280,7 @@ fn empty_and_message_less_bags() {
 
 fn rewrite_mcap(from: &Path, to: &Path, args: &[&str]) {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/rewrite_mcap.py");
-    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_string());
+    let python = crate::common::python();
     let out = Command::new(python)
         .arg(script)
         .arg(from)

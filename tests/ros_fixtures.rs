@@ -10,8 +10,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
-use common::{fails, mtdata_os as mtdata, show};
+use crate::common::{fails, mtdata_os as mtdata, show};
 
 const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/fixtures/ros");
 const LAYOUT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/layouts/ros-example.toml");
@@ -25,7 +24,7 @@ fn fixture(rel: &str) -> PathBuf {
 /// Messages per topic in the storage, counted by tests/py/count_ros.py.
 fn storage_counts(path: &Path) -> BTreeMap<String, u64> {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/count_ros.py");
-    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_string());
+    let python = crate::common::python();
     let out = Command::new(python).arg(script).arg(path).output().unwrap();
     assert!(
         out.status.success(),

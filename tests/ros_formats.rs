@@ -12,22 +12,17 @@ use std::process::Command;
 use mtdata_dataset::dataset::Dataset;
 use mtdata_ingest::ros::{self, ReaderChoice, Request};
 
-mod common;
-use common::{mtdata_os as mtdata, show};
+use crate::common::{mtdata_os as mtdata, show};
 
 const LAYOUT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/layouts/ros-example.toml");
 const FIXTURE_LAYOUT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/layouts/ros-fixture.toml");
 const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/fixtures/ros");
 
-fn python() -> String {
-    std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_string())
-}
-
 /// Writes the test recording in every format into a temporary folder.
 fn bags() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/make_bags.py");
-    let out = Command::new(python())
+    let out = Command::new(crate::common::python())
         .arg(script)
         .arg(dir.path())
         .output()
@@ -281,7 +276,7 @@ fn doctor_reports_rosbags_usable() {
 /// Runs tests/py/rewrite_mcap.py FROM TO ARGS (the `mcap` package's writer).
 fn rewrite_mcap(from: &Path, to: &Path, args: &[&str]) {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/rewrite_mcap.py");
-    let out = Command::new(python())
+    let out = Command::new(crate::common::python())
         .arg(script)
         .arg(from)
         .arg(to)

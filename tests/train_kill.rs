@@ -20,8 +20,7 @@ use std::time::{Duration, Instant};
 
 use mtdata_learner::{Checkpoint, CurveRow, Model};
 
-mod common;
-use common::{mtdata, ok, show};
+use crate::common::{mtdata, ok, show};
 
 const SIZES: [&str; 4] = ["--fast", "10", "--slow", "2"];
 
@@ -456,7 +455,7 @@ fn ctrl_c_saves_and_exits_130() {
         .unwrap();
     assert!(sent.success());
     let out = child.wait_with_output().unwrap();
-    let (stdout, stderr) = (common::stdout(&out), common::stderr(&out));
+    let (stdout, stderr) = (crate::common::stdout(&out), crate::common::stderr(&out));
     assert_eq!(out.status.code(), Some(130), "{}", show(&out));
     assert!(stdout.contains("stopped by Ctrl-C"), "{stdout}");
     assert!(

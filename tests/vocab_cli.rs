@@ -13,8 +13,7 @@ use std::process::Command;
 
 use mtdata_dataset::dataset::Dataset;
 
-mod common;
-use common::{fails, mtdata, ok, stderr};
+use crate::common::{fails, mtdata, ok, stderr};
 
 fn copy_dir(from: &Path, to: &Path) {
     fs::create_dir_all(to).unwrap();
@@ -210,7 +209,7 @@ fn check_reports_line_and_column() {
 /// Runs the gensim script into `dir` and returns the vectors it wrote.
 fn make_embeddings(dir: &Path) -> serde_json::Value {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/make_embeddings.py");
-    let out = Command::new("python3")
+    let out = Command::new(crate::common::python())
         .arg(script)
         .arg(dir)
         .output()

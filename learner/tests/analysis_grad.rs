@@ -10,8 +10,6 @@
 //! difference with h = 1e-3.
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
-mod common;
-
 use mtdata_learner::{Feed, Masks, ModelKind, Network, Sizes, SlowStart};
 use nalgebra::DMatrix;
 
@@ -62,8 +60,8 @@ fn cases() -> Vec<(&'static str, Masks)> {
 /// Max relative error over every weight (slow_init excluded: a masked pass
 /// from a given state does not read it) and over p.
 fn max_error(kind: ModelKind, masks: &Masks) -> (f64, String) {
-    let mut net: Network<f64> = common::random_net(kind, SIZES, 1.0, 5.0, 7, 0.8);
-    let x: DMatrix<f64> = common::random_seq(3, STEPS, 11);
+    let mut net: Network<f64> = crate::common::random_net(kind, SIZES, 1.0, 5.0, 7, 0.8);
+    let x: DMatrix<f64> = crate::common::random_seq(3, STEPS, 11);
     let p = vec![0.3, -0.6];
     let mut ws = net.workspace(STEPS);
     let mut grad = vec![0.0; net.params().len()];
@@ -118,8 +116,8 @@ fn masked_gradients_match_finite_differences() {
 #[test]
 fn slow_start_gradient_without_weight_gradients_is_the_same() {
     for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
-        let net: Network<f64> = common::random_net(kind, SIZES, 1.0, 5.0, 3, 0.8);
-        let x = common::random_seq(3, STEPS, 5);
+        let net: Network<f64> = crate::common::random_net(kind, SIZES, 1.0, 5.0, 3, 0.8);
+        let x = crate::common::random_seq(3, STEPS, 5);
         let masks = Masks::uniform(3, 0.9).with(&[1], Feed::Hidden);
         let p = [0.2, 0.1];
         let mut ws = net.workspace(STEPS);
@@ -141,8 +139,8 @@ fn slow_start_gradient_without_weight_gradients_is_the_same() {
 #[test]
 fn hidden_channel_data_is_never_read() {
     for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
-        let net: Network<f64> = common::random_net(kind, SIZES, 1.0, 5.0, 3, 0.8);
-        let x = common::random_seq(3, STEPS, 5);
+        let net: Network<f64> = crate::common::random_net(kind, SIZES, 1.0, 5.0, 3, 0.8);
+        let x = crate::common::random_seq(3, STEPS, 5);
         let mut other = x.clone();
         for t in 0..STEPS {
             other[(0, t)] = -x[(0, t)] + 0.5;
@@ -178,8 +176,8 @@ fn hidden_channel_data_is_never_read() {
 #[test]
 fn uniform_masks_are_the_training_pass() {
     for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
-        let net: Network<f64> = common::random_net(kind, SIZES, 1.0, 5.0, 9, 0.8);
-        let x = common::random_seq(3, STEPS, 2);
+        let net: Network<f64> = crate::common::random_net(kind, SIZES, 1.0, 5.0, 9, 0.8);
+        let x = crate::common::random_seq(3, STEPS, 2);
         let mut ws = net.workspace(STEPS);
         let a = net.forward(&mut ws, &x, Some(0), 0.9).unwrap();
         let b = net

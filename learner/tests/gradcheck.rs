@@ -17,8 +17,6 @@
 //! change of summation order in the forward pass cannot fail the check.
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
-mod common;
-
 use mtdata_learner::{ModelKind, NetSpec, Network, Sizes};
 
 const SIZES: Sizes = Sizes {
@@ -53,8 +51,8 @@ fn max_error_threads(
     tau_slow: f64,
     threads: usize,
 ) -> (f64, String) {
-    let mut net = common::random_net(kind, sizes, tau_fast, tau_slow, 7, 0.8);
-    let x = common::random_seq(sizes.input, steps, 11);
+    let mut net = crate::common::random_net(kind, sizes, tau_fast, tau_slow, 7, 0.8);
+    let x = crate::common::random_seq(sizes.input, steps, 11);
     let row = Some(1);
     let mut ws = net.workspace_threads(steps, threads);
     assert_eq!(ws.threads(), threads);
@@ -134,8 +132,8 @@ fn mtgru_gradient_matches_finite_differences() {
 #[test]
 fn slow_init_gradient_only_on_the_sequence_row() {
     for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
-        let net = common::random_net(kind, SIZES, 1.0, 5.0, 3, 0.8);
-        let x = common::random_seq(3, 6, 5);
+        let net = crate::common::random_net(kind, SIZES, 1.0, 5.0, 3, 0.8);
+        let x = crate::common::random_seq(3, 6, 5);
         let si = net.layout().find("slow_init").unwrap().clone();
         let mut ws = net.workspace(6);
         for learn in [true, false] {
@@ -214,7 +212,7 @@ fn f32_pass_matches_f64() {
             tau_slow: 20.0,
         };
         let net = Network::<f64>::init(spec, 5);
-        let x = common::random_seq(43, 30, 9);
+        let x = crate::common::random_seq(43, 30, 9);
         let mut ws = net.workspace(30);
         let mut g64 = vec![0.0; net.params().len()];
         let l64 = net.forward(&mut ws, &x, Some(0), 0.9).unwrap();
@@ -287,8 +285,8 @@ fn threaded_matches_one_thread(kind: ModelKind, fast: usize) {
         slow: 4,
         sequences: 2,
     };
-    let net = common::random_net(kind, sizes, 1.0, 5.0, 3, 0.3);
-    let x = common::random_seq(5, 12, 4);
+    let net = crate::common::random_net(kind, sizes, 1.0, 5.0, 3, 0.3);
+    let x = crate::common::random_seq(5, 12, 4);
     for threads in [2, 3] {
         let mut one = net.workspace(12);
         let mut g1 = vec![0.0; net.params().len()];

@@ -3,12 +3,10 @@
 use std::path::PathBuf;
 
 use anyhow::bail;
-use mtdata_dataset::dataset::Dataset;
-use mtdata_run::ops::Run;
 use mtdata_run::ops::activity::ActivityRequest;
 
 use super::outputs::{self, Force};
-use super::run_dir::WeightsArg;
+use super::run_dir::RunOnData;
 
 /// Export a run's context activity on a dataset, step by step, with principal components.
 ///
@@ -23,12 +21,8 @@ use super::run_dir::WeightsArg;
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct Args {
-    /// A run folder written by `mtdata train` or `mtdata demo`.
-    #[arg(value_name = "RUN")]
-    run: PathBuf,
-    /// A dataset with the model's channels.
-    #[arg(value_name = "DATASET")]
-    dataset: PathBuf,
+    #[command(flatten)]
+    on: RunOnData,
     /// Only these sequences (repeat or comma-separate); default all.
     #[arg(long, value_delimiter = ',', value_name = "ID")]
     sequence: Vec<String>,
@@ -43,23 +37,20 @@ pub struct Args {
     output: PathBuf,
     #[command(flatten)]
     force: Force,
-    #[command(flatten)]
-    weights: WeightsArg,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.components == 0 {
         bail!("--components must be at least 1");
     }
-    let output = outputs::parquet(&args.output, &[&args.run, &args.dataset], args.force)?;
-    let run = Run::open(&args.run, args.weights.weights())?;
-    let dataset = Dataset::read(&args.dataset)?;
+    let output = outputs::parquet(&args.output, &[&args.on.run, &args.on.dataset], args.force)?;
+    let (run, dataset) = args.on.open()?;
     let request = ActivityRequest {
         sequences: args.sequence.clone(),
         components: args.components,
         alpha: args.alpha,
     };
-    let activity = run.activity(&dataset, &args.dataset, &request)?;
+    let activity = run.activity(&dataset, &args.on.dataset, &request)?;
     activity.dataset.write(&output)?;
     let pct = |ratios: &[f64]| {
         ratios

@@ -3,11 +3,8 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use mtdata_dataset::dataset::Dataset;
-use mtdata_run::ops::Run;
-
 use super::outputs::{self, Force};
-use super::run_dir::WeightsArg;
+use super::run_dir::RunOnData;
 
 /// Report per-sequence RMSE of a trained run on a dataset, in open loop (alpha = 0: the
 /// input is always the recording) and at the alpha it was trained with (its own
@@ -20,12 +17,8 @@ use super::run_dir::WeightsArg;
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct Args {
-    /// A run folder written by `mtdata train`.
-    #[arg(value_name = "RUN")]
-    run: PathBuf,
-    /// The dataset to evaluate on (it must have the model's channels).
-    #[arg(value_name = "DATASET")]
-    dataset: PathBuf,
+    #[command(flatten)]
+    on: RunOnData,
     /// Print JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -34,21 +27,19 @@ pub struct Args {
     predictions: Option<PathBuf>,
     #[command(flatten)]
     force: Force,
-    #[command(flatten)]
-    weights: WeightsArg,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let predictions = args
         .predictions
         .as_deref()
-        .map(|out| outputs::parquet(out, &[&args.run, &args.dataset], args.force))
+        .map(|out| outputs::parquet(out, &[&args.on.run, &args.on.dataset], args.force))
         .transpose()?;
-    let run = Run::open(&args.run, args.weights.weights())?;
-    let dataset = Dataset::read(&args.dataset)?;
-    let eval = run.evaluate(&dataset, &args.dataset)?;
+    let (run, dataset) = args.on.open()?;
+    let eval = run.evaluate(&dataset, &args.on.dataset)?;
     if let Some(out) = &predictions {
-        eval.predictions(&run, &dataset, &args.dataset).write(out)?;
+        eval.predictions(&run, &dataset, &args.on.dataset)
+            .write(out)?;
     }
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -60,7 +51,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         out,
         "{} on {} ({} channels); RMSE per element, model units [data units]",
         kind,
-        args.dataset.display(),
+        args.on.dataset.display(),
         model.channels.len()
     )?;
     let width = trained

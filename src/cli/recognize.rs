@@ -1,15 +1,12 @@
 //! `mtdata recognize`: read the command of new demonstrations from their motion.
 
 use std::io::Write;
-use std::path::PathBuf;
 
-use mtdata_dataset::dataset::Dataset;
 use mtdata_learner::RecognizeParams;
 use mtdata_run::analysis::recognition::{Answer, CandidateSet, Method};
-use mtdata_run::ops::Run;
-use mtdata_run::ops::recognize::Recognize;
+use mtdata_run::ops::recognize::{self, Recognize};
 
-use super::run_dir::WeightsArg;
+use super::run_dir::RunOnData;
 
 /// Recognise the command of each demonstration of DATASET from the first part of its motion,
 /// with a trained run's weights frozen, and score it against the recorded command.
@@ -44,12 +41,8 @@ use super::run_dir::WeightsArg;
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct Args {
-    /// A run folder.
-    #[arg(value_name = "RUN")]
-    run: PathBuf,
-    /// Sequences to recognise (any, usually held out from training).
-    #[arg(value_name = "DATASET")]
-    dataset: PathBuf,
+    #[command(flatten)]
+    on: RunOnData,
     /// How the command is read [default: candidates; output, which only fits the slow
     /// state, when the data has no command channels].
     #[arg(long, value_enum)]
@@ -61,20 +54,18 @@ pub struct Args {
     #[arg(long, default_value_t = 0.5, value_name = "FRACTION")]
     observed: f64,
     /// Gradient steps on p (per candidate finalist or start).
-    #[arg(long, default_value_t = 300, value_name = "N")]
+    #[arg(long, default_value_t = recognize::ITERATIONS, value_name = "N")]
     iterations: usize,
     /// Adam learning rate on p.
-    #[arg(long, default_value_t = 0.05, value_name = "ETA")]
+    #[arg(long, default_value_t = recognize::LR, value_name = "ETA")]
     lr: f64,
     /// candidates: weight W of the prior W |p - p0|^2 that keeps each candidate's fit near
     /// the learned state p0 it starts from (0: a free fit, which explains any motion).
-    #[arg(long, default_value_t = 1.0, value_name = "W")]
+    #[arg(long, default_value_t = recognize::PRIOR, value_name = "W")]
     prior: f64,
     /// Print JSON on stdout.
     #[arg(long)]
     json: bool,
-    #[command(flatten)]
-    weights: WeightsArg,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -94,8 +85,7 @@ enum CandidatesArg {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let run = Run::open(&args.run, args.weights.weights())?;
-    let dataset = Dataset::read(&args.dataset)?;
+    let (run, dataset) = args.on.open()?;
     let request = Recognize {
         method: args.method.map(|m| match m {
             MethodArg::Candidates => Method::Candidates,
@@ -122,7 +112,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let found = run.recognize(&dataset, &args.dataset, &request, &|| bar.inc(1))?;
+    let found = run.recognize(&dataset, &args.on.dataset, &request, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -135,7 +125,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         out,
         "{} on {}, method {}: the first {:.0}% of each sequence observed",
         model.network.spec().kind.as_str(),
-        args.dataset.display(),
+        args.on.dataset.display(),
         method.as_str(),
         args.observed * 100.0,
     )?;

@@ -29,3 +29,27 @@ impl WeightsArg {
         model_file(run, self.weights())
     }
 }
+
+/// RUN and DATASET, and which weights: the arguments `eval`, `recognize`
+/// and `activity` share (flattened first, so RUN and DATASET are their
+/// first two positionals).
+#[derive(Debug, clap::Args)]
+pub struct RunOnData {
+    /// A run folder written by `mtdata train` or `mtdata demo`.
+    #[arg(value_name = "RUN")]
+    pub run: PathBuf,
+    /// A dataset with the run's channels (any: its training data, held-out demonstrations, ...).
+    #[arg(value_name = "DATASET")]
+    pub dataset: PathBuf,
+    #[command(flatten)]
+    pub weights: WeightsArg,
+}
+
+impl RunOnData {
+    /// Loads the run's weights and reads the dataset.
+    pub fn open(&self) -> anyhow::Result<(mtdata_run::ops::Run, mtdata_dataset::dataset::Dataset)> {
+        let run = mtdata_run::ops::Run::open(&self.run, self.weights.weights())?;
+        let dataset = mtdata_dataset::dataset::Dataset::read(&self.dataset)?;
+        Ok((run, dataset))
+    }
+}

@@ -272,26 +272,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         checkpoint_every: Duration::from_secs_f64(every),
     };
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        // A second Ctrl-C ends the process at once: every file of the run
-        // folder is replaced atomically and in an order that resumes (see
-        // `mtdata_run::folder::save_checkpoint`), so the last checkpoint is
-        // intact. A second handler cannot be installed (tests call run once
-        // per process); without one Ctrl-C still ends the process, just as
-        // safely.
-        let _ = ctrlc::set_handler(move || {
-            if stop.swap(true, Ordering::SeqCst) {
-                std::process::exit(i32::from(crate::EXIT_INTERRUPTED));
-            }
-        });
-    }
-    let mut bar = Bar {
-        params: &job.params,
-        bar: indicatif::ProgressBar::hidden(),
-        sequences: 0,
-    };
+    let stop = stop_on_ctrl_c();
+    let mut bar = Bar::new(&job.params);
     let trained = train(&job, &mut bar, &stop)?;
     bar.bar.finish_and_clear();
     let Trained {
@@ -351,11 +333,40 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A stop token that the first Ctrl-C sets: training stops after the GD
+/// step in progress and saves. A second Ctrl-C ends the process at once:
+/// every file of the run folder is replaced atomically and in an order that
+/// resumes (see `mtdata_run::folder::save_checkpoint`), so the last
+/// checkpoint is intact. A second handler cannot be installed (tests call a
+/// command once per process); without one Ctrl-C still ends the process,
+/// just as safely.
+pub(super) fn stop_on_ctrl_c() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(i32::from(crate::EXIT_INTERRUPTED));
+        }
+    });
+    stop
+}
+
 /// The progress bar of a training.
-struct Bar<'a> {
+pub(super) struct Bar<'a> {
     params: &'a TrainParams,
-    bar: indicatif::ProgressBar,
+    pub(super) bar: indicatif::ProgressBar,
     sequences: usize,
+}
+
+impl<'a> Bar<'a> {
+    /// A bar for a training with `params`, drawn once it starts.
+    pub(super) fn new(params: &'a TrainParams) -> Bar<'a> {
+        Bar {
+            params,
+            bar: indicatif::ProgressBar::hidden(),
+            sequences: 0,
+        }
+    }
 }
 
 impl Watch for Bar<'_> {

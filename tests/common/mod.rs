@@ -68,3 +68,15 @@ pub fn show(output: &Output) -> String {
         String::from_utf8_lossy(&output.stderr)
     )
 }
+
+/// The Python interpreter named by the variable `var`, else `python3`.
+pub fn python_from(var: &str) -> String {
+    std::env::var(var).unwrap_or_else(|_| "python3".to_owned())
+}
+
+/// The Python the tests run their independent checkers and writers with:
+/// `$PYTHON`, else `python3` (the one the README's test command installs
+/// `tests/requirements.txt` into).
+pub fn python() -> String {
+    python_from("PYTHON")
+}

@@ -1,9 +1,7 @@
 //! Loading vocabulary files from disk and writing canonical TOML.
 #![allow(clippy::unwrap_used)]
 
-mod common;
-
-use common::{HEAD, vocab};
+use crate::common::{HEAD, vocab};
 use mtdata_vocab::{Error, Vocab};
 
 #[test]

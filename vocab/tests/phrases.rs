@@ -2,9 +2,7 @@
 //! and the `[aliases]` table.
 #![allow(clippy::unwrap_used)]
 
-mod common;
-
-use common::{HEAD, err, vocab};
+use crate::common::{HEAD, err, vocab};
 use mtdata_vocab::{Error, Kind};
 
 #[test]

@@ -2,9 +2,7 @@
 //! Phrase and alias rules are in `phrases.rs`.
 #![allow(clippy::unwrap_used)]
 
-mod common;
-
-use common::{HEAD, at, err, vocab};
+use crate::common::{HEAD, at, err, vocab};
 use mtdata_vocab::{Error, Kind, Vocab};
 
 #[test]

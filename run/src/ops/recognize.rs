@@ -16,6 +16,13 @@ use crate::analysis::source::RunSource;
 use crate::error::Result;
 use crate::learn::train_data_for;
 
+/// Gradient steps on the slow state per candidate finalist or start, by default.
+pub const ITERATIONS: usize = 300;
+/// Adam's learning rate on the slow state, by default.
+pub const LR: f64 = 0.05;
+/// The weight of the prior that keeps a candidate's fit near its start, by default.
+pub const PRIOR: f64 = 1.0;
+
 /// What to recognise, and how.
 #[derive(Debug, Clone)]
 pub struct Recognize {
@@ -40,6 +47,24 @@ pub struct Recognition {
     pub accuracy: Option<Accuracy>,
     /// The settings.
     pub params: RecognizeParams,
+}
+
+impl Recognize {
+    /// `method` (`None`: the default) from the first `observed` fraction of
+    /// each sequence, with the default candidates and descent.
+    pub fn new(method: Option<Method>, observed: f64) -> Recognize {
+        Recognize {
+            method,
+            candidates: CandidateSet::Train,
+            params: RecognizeParams {
+                observed,
+                iterations: ITERATIONS,
+                lr: LR,
+                hidden: Vec::new(),
+                prior: PRIOR,
+            },
+        }
+    }
 }
 
 impl Run {

@@ -1,7 +1,8 @@
 //! `mtdata demo --case2`: the paper's Case 2 study on synthetic iCub
-//! demonstrations, run as the same subcommands a user would type (synth icub,
-//! ingest, train, eval, recognize, plot), so the demo exercises exactly the
-//! tested paths and every intermediate file is there to inspect.
+//! demonstrations, made of the library calls the subcommands a user would
+//! type make (synth icub, ingest, train, eval, recognize, plot), so the demo
+//! exercises exactly the tested paths and every intermediate file is there
+//! to inspect.
 //!
 //! Two studies share the generated demonstrations:
 //! - `heldout`: train on every repeat but the last, recognise the last one;
@@ -16,56 +17,15 @@ mod plan;
 mod study;
 mod table;
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use anyhow::{Context, bail};
+use mtdata_dataset::pipeline::{self, IngestSettings};
+use mtdata_synth::icub::{Format, SynthOptions, write_sessions};
 
 pub use plan::Overrides;
 use plan::{Plan, plan};
-
-/// Runs `mtdata ARGS` (this executable), echoing the command; returns its stdout.
-pub(super) fn mtdata(args: &[&str], quiet: bool) -> anyhow::Result<String> {
-    let exe = std::env::current_exe().context("cannot find the mtdata executable")?;
-    eprintln!("$ mtdata {}", shown(args));
-    let out = Command::new(exe)
-        .args(args)
-        .stderr(if quiet {
-            std::process::Stdio::piped()
-        } else {
-            std::process::Stdio::inherit()
-        })
-        .output()
-        .with_context(|| format!("cannot run mtdata {}", args.join(" ")))?;
-    if !out.status.success() {
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        bail!(
-            "mtdata {} failed (status {}): {}",
-            shown(args),
-            out.status,
-            stderr.trim()
-        );
-    }
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    if !quiet {
-        print!("{stdout}");
-    }
-    Ok(stdout)
-}
-
-/// The command line, with a long list of inputs cut to its ends.
-fn shown(args: &[&str]) -> String {
-    if args.len() <= 24 {
-        return args.join(" ");
-    }
-    let (head, tail) = (&args[..3], &args[args.len() - 3..]);
-    format!(
-        "{} ... ({} more) ... {}",
-        head.join(" "),
-        args.len() - 6,
-        tail.join(" ")
-    )
-}
 
 /// A generated session: its folder, location and repeat (from its name,
 /// `VERB-NOUN-locL-rR`).
@@ -108,27 +68,44 @@ fn sessions(dir: &Path) -> anyhow::Result<Vec<Session>> {
     Ok(found)
 }
 
-/// Ingests the sessions that `keep` selects into `out`; returns how many.
+/// Ingests the sessions that `keep` selects into `out`, as `mtdata ingest`
+/// does with its defaults; returns how many.
 fn ingest(all: &[Session], keep: impl Fn(&Session) -> bool, out: &Path) -> anyhow::Result<usize> {
-    let mut args = vec!["ingest".to_owned()];
-    let chosen: Vec<String> = all
+    let chosen: Vec<PathBuf> = all
         .iter()
         .filter(|s| keep(s))
-        .map(|s| s.path.display().to_string())
+        .map(|s| s.path.clone())
         .collect();
     if chosen.is_empty() {
         bail!("no session selected for {}", out.display());
     }
-    let n = chosen.len();
-    args.extend(chosen);
-    args.extend([
-        "-o".to_owned(),
-        out.display().to_string(),
-        "--force".to_owned(),
-    ]);
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    mtdata(&args, true)?;
-    Ok(n)
+    eprintln!("ingest {} sessions -> {}", chosen.len(), out.display());
+    let settings = IngestSettings::default();
+    let ingested = pipeline::ingest(&chosen, &settings, &mut |_| ControlFlow::Continue(()))?;
+    ingested.dataset.write(out)?;
+    Ok(chosen.len())
+}
+
+/// Writes the synthetic demonstrations under `dir`, as `mtdata synth icub`.
+fn synth(p: &Plan, dir: &Path) -> anyhow::Result<()> {
+    let list = |text: &str| {
+        (text.trim() != "all").then(|| text.split(',').map(|w| w.trim().to_owned()).collect())
+    };
+    let options = SynthOptions {
+        verbs: list(&p.verbs),
+        objects: list(&p.objects),
+        locations: p.locations,
+        repeats: p.repeats,
+        seed: p.seed,
+    };
+    let demos = mtdata_synth::icub::plan(&mtdata_vocab::Vocab::table3(), &options)?;
+    eprintln!(
+        "synth icub: {} demonstrations -> {}",
+        demos.len(),
+        dir.display()
+    );
+    write_sessions(dir, &demos, Format::Yarp, true)?;
+    Ok(())
 }
 
 /// Runs the study into `out`.
@@ -136,33 +113,8 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let p: Plan = plan(quick, overrides)?;
     let started = std::time::Instant::now();
-    let s = |x: &Path| x.display().to_string();
     let demos = out.join("demos");
-    let (locations, repeats, seed) = (
-        p.locations.to_string(),
-        p.repeats.to_string(),
-        p.seed.to_string(),
-    );
-    mtdata(
-        &[
-            "synth",
-            "icub",
-            "-o",
-            &s(&demos),
-            "--verbs",
-            &p.verbs,
-            "--objects",
-            &p.objects,
-            "--locations",
-            &locations,
-            "--repeats",
-            &repeats,
-            "--seed",
-            &seed,
-            "--force",
-        ],
-        false,
-    )?;
+    synth(&p, &demos)?;
     let all = sessions(&demos)?;
     let last = p.repeats - 1;
     let held_loc = p.locations / 2;
@@ -199,7 +151,7 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
             "repeats": p.repeats, "seed": p.seed,
         },
         "observed": study::OBSERVED,
-        "train_flags": p.train.join(" "),
+        "train_settings": p.settings_json(),
     });
     let main = study::Study {
         name: "heldout",
@@ -210,7 +162,8 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
         plots: true,
         train_recognition: Some(train_recognition),
     };
-    let main_json = study::run(&main, &p)?;
+    let stop = super::train::stop_on_ctrl_c();
+    let main_json = study::run(&main, &p, &stop)?;
     if let (Some(o), Some(m)) = (results.as_object_mut(), main_json.as_object()) {
         o.extend(m.clone());
     }
@@ -235,7 +188,7 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
             plots: false,
             train_recognition: None,
         };
-        let mut loc_json = study::run(&loc, &p)?;
+        let mut loc_json = study::run(&loc, &p, &stop)?;
         loc_json["location"] = serde_json::json!(held_loc);
         results["heldout_location"] = loc_json;
     }

@@ -1,6 +1,7 @@
 //! What each budget of `demo --case2` runs, and the user's overrides.
 
 use anyhow::bail;
+use mtdata_learner::{ModelKind, OptimizerKind, Preset, Schedule, TrainOverlay, TrainParams};
 
 /// `demo --case2` flags that change the generated set or the training.
 #[derive(Debug, Clone, Default)]
@@ -31,8 +32,10 @@ pub struct Plan {
     pub locations: usize,
     pub repeats: usize,
     pub seed: u64,
-    /// `mtdata train` flags (besides dataset, model and output).
-    pub train: Vec<String>,
+    /// The training preset (the model kind is set per run).
+    pub preset: Preset,
+    /// The settings over the preset, as `mtdata train` flags would give them.
+    pub train: TrainOverlay,
     /// Recognise one demonstration per command (at rotating locations)
     /// rather than all: the paper budget's 486 held-out demonstrations at
     /// 81 candidates each would take many hours.
@@ -41,61 +44,56 @@ pub struct Plan {
 
 pub fn plan(quick: bool, o: &Overrides) -> anyhow::Result<Plan> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let (verbs, objects, locations, repeats, steps, mut train) = if quick {
+    let adam = TrainOverlay {
+        optimizer: Some(OptimizerKind::Adam),
+        lr: Some(1e-3),
+        schedule: Some(Schedule::Batch),
+        clip: Some(1.0),
+        threads: Some(threads),
+        ..TrainOverlay::default()
+    };
+    let (verbs, objects, locations, repeats, steps, preset, train) = if quick {
         // 3 x 3 commands at 3 locations, 4 demonstrations each: 3 to train, 1 held out.
         // Three locations, so that the held-out location (the middle one) lies between
         // trained ones: with two, holding one out means the other arm.
+        let train = TrainOverlay {
+            fast: Some(40),
+            slow: Some(6),
+            until_plateau: Some(300),
+            ..adam
+        };
         (
             "lift,push,point",
             "ball,cup,car",
             3,
             4,
             4000,
-            vec!["--fast", "40", "--slow", "6", "--until-plateau", "300"],
+            Preset::Case1,
+            train,
         )
     } else {
         // The paper's 9 x 9 commands at 6 locations, one demonstration each to train as in
         // the paper (486) and one held out; Table IV's sizes (F 450, S 8).
-        (
-            "all",
-            "all",
-            6,
-            2,
-            5000,
-            vec!["--preset", "case2", "--until-plateau", "200"],
-        )
+        let train = TrainOverlay {
+            until_plateau: Some(200),
+            ..adam
+        };
+        ("all", "all", 6, 2, 5000, Preset::Case2, train)
     };
-    train.extend([
-        "--optimizer",
-        "adam",
-        "--lr",
-        "1e-3",
-        "--schedule",
-        "batch",
-        "--clip",
-        "1",
-    ]);
-    let mut train: Vec<String> = train.into_iter().map(str::to_owned).collect();
     // Sizes given on the command line replace the budget's (the preset's for paper).
-    for (flag, value) in [("--fast", o.fast), ("--slow", o.slow)] {
-        let Some(v) = value else { continue };
-        match train.iter().position(|f| f == flag) {
-            Some(i) => train[i + 1] = v.to_string(),
-            None => train.extend([flag.to_owned(), v.to_string()]),
-        }
-    }
-    train.extend([
-        "--steps".to_owned(),
-        o.steps.unwrap_or(steps).to_string(),
-        "--threads".to_owned(),
-        threads.to_string(),
-    ]);
+    let train = TrainOverlay {
+        fast: o.fast.or(train.fast),
+        slow: o.slow.or(train.slow),
+        steps: Some(o.steps.unwrap_or(steps)),
+        ..train
+    };
     let plan = Plan {
         verbs: o.verbs.clone().unwrap_or_else(|| verbs.to_owned()),
         objects: o.objects.clone().unwrap_or_else(|| objects.to_owned()),
         locations: o.locations.unwrap_or(locations),
         repeats: o.repeats.unwrap_or(repeats),
         seed: o.seed.unwrap_or(0),
+        preset,
         train,
         one_per_command: !quick,
     };
@@ -109,4 +107,25 @@ pub fn plan(quick: bool, o: &Overrides) -> anyhow::Result<Plan> {
         bail!("--locations must be at least 1");
     }
     Ok(plan)
+}
+
+impl Plan {
+    /// The settings of one model's run.
+    pub fn params(&self, kind: ModelKind) -> TrainParams {
+        let flags = TrainOverlay {
+            model: Some(kind),
+            ..self.train.clone()
+        };
+        mtdata_run::train::resolve(self.preset, None, &flags)
+    }
+
+    /// The settings over the preset, for results.json: only those set.
+    pub fn settings_json(&self) -> serde_json::Value {
+        let mut json = serde_json::to_value(&self.train).unwrap_or_default();
+        if let Some(map) = json.as_object_mut() {
+            map.retain(|_, v| !v.is_null());
+            map.insert("preset".into(), serde_json::json!(self.preset));
+        }
+        json
+    }
 }

@@ -3,19 +3,28 @@
 //! every method beside the raw-motion baseline, and summarise convergence.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
 
 use anyhow::Context;
-use mtdata_learner::ModelKind;
+use mtdata_dataset::dataset::Dataset;
+use mtdata_learner::{ModelKind, StopReason, TrainOverlay};
+use mtdata_run::analysis::recognition::Method;
+use mtdata_run::analysis::source::Weights;
+use mtdata_run::ops::Run;
+use mtdata_run::ops::recognize::Recognize;
+use mtdata_run::train::{Job, Start, resumed_params, train as run_train};
 use serde_json::{Value, json};
 
-use super::mtdata;
 use super::plan::Plan;
+use crate::Interrupted;
+use crate::cli::train::Bar;
 
 /// Fraction of each held-out demonstration observed by recognition.
 pub const OBSERVED: f64 = 0.5;
 
 /// Methods that use the model, the default first.
-const METHODS: [&str; 3] = ["candidates", "nearest", "output"];
+const METHODS: [Method; 3] = [Method::Candidates, Method::Nearest, Method::Output];
 
 pub struct Study {
     /// Key in results.json.
@@ -30,6 +39,21 @@ pub struct Study {
     pub plots: bool,
     /// Also recognise training sequences, fully observed, from this set.
     pub train_recognition: Option<PathBuf>,
+}
+
+/// A dataset and the path it was read from.
+struct Data {
+    dataset: Dataset,
+    path: PathBuf,
+}
+
+impl Data {
+    fn read(path: &Path) -> anyhow::Result<Data> {
+        Ok(Data {
+            dataset: Dataset::read(path)?,
+            path: path.to_path_buf(),
+        })
+    }
 }
 
 fn s(p: &Path) -> String {
@@ -52,61 +76,86 @@ fn accuracy(rec: &Value) -> Value {
     })
 }
 
-/// `recognize RUN DATA --method M --json`, kept as a file for plots.
+/// What `recognize RUN DATA --method M --json` prints, kept as a file for plots.
 fn recognise(
-    run: &Path,
-    data: &Path,
-    method: &str,
+    run: &Run,
+    data: &Data,
+    method: Method,
     observed: f64,
     keep: &Path,
 ) -> anyhow::Result<Value> {
-    let out = mtdata(
-        &[
-            "recognize",
-            &s(run),
-            &s(data),
-            "--method",
-            method,
-            "--observed",
-            &observed.to_string(),
-            "--json",
-        ],
-        true,
-    )?;
-    mtdata_output::write_atomic(keep, out.as_bytes())?;
-    Ok(serde_json::from_str(&out)?)
+    eprintln!(
+        "recognize {} ({}, observed {observed}) on {}",
+        run.dir.display(),
+        method.as_str(),
+        data.path.display()
+    );
+    let request = Recognize::new(Some(method), observed);
+    let found = run.recognize(&data.dataset, &data.path, &request, &|| {})?;
+    let json = found.to_json(run);
+    mtdata_output::write_atomic(keep, format!("{json:#}").as_bytes())?;
+    Ok(json)
 }
 
 /// Trains `kind` into `run`, resuming an unfinished run trained with the
-/// same flags and keeping a finished one.
-fn train(kind: ModelKind, data: &Path, run: &Path, flags: &[String]) -> anyhow::Result<()> {
-    let stamp = run.with_extension("flags");
-    let wanted = format!("{} {}", s(data), flags.join(" "));
+/// same settings and keeping a finished one.
+fn train(
+    kind: ModelKind,
+    data: &Path,
+    run: &Path,
+    plan: &Plan,
+    stop: &AtomicBool,
+) -> anyhow::Result<()> {
+    let params = plan.params(kind);
+    let stamp = run.with_extension("settings");
+    let wanted = format!("{}\n{}", s(data), params.to_toml());
     let same = std::fs::read_to_string(&stamp).is_ok_and(|t| t == wanted);
     let metrics = run.join("metrics.json");
     if same && read_json(&metrics).is_ok_and(|m| m["finished"] == true) {
         eprintln!("{} is finished with these settings: kept", run.display());
         return Ok(());
     }
-    if same && run.join("last.safetensors").exists() {
-        return mtdata(&["train", &s(data), "--resume", &s(run)], false).map(drop);
+    let (start, params) = if same && run.join("last.safetensors").exists() {
+        eprintln!("train {}: resumed", run.display());
+        let params = resumed_params(run, &TrainOverlay::default())?;
+        (Start::Resume { run }, params)
+    } else {
+        if let Some(parent) = run.parent() {
+            std::fs::create_dir_all(parent)?;
+        }
+        mtdata_output::write_atomic(&stamp, wanted.as_bytes())?;
+        eprintln!("train {} ({}) on {}", run.display(), kind.as_str(), s(data));
+        let start = Start::Fresh {
+            out: run,
+            force: true,
+            channels: &[],
+        };
+        (start, params)
+    };
+    let job = Job {
+        dataset: data,
+        start,
+        params,
+        checkpoint_every: Duration::from_secs(60),
+    };
+    let mut bar = Bar::new(&job.params);
+    let trained = run_train(&job, &mut bar, stop)?;
+    bar.bar.finish_and_clear();
+    let steps = trained.state.optimizer.step;
+    if trained.stopped == StopReason::Interrupted {
+        return Err(Interrupted(format!(
+            "interrupted after {steps} GD steps of {}; run the demo again with the same arguments to resume",
+            run.display()
+        ))
+        .into());
     }
-    if let Some(parent) = run.parent() {
-        std::fs::create_dir_all(parent)?;
-    }
-    mtdata_output::write_atomic(&stamp, wanted.as_bytes())?;
-    let (data_s, run_s) = (s(data), s(run));
-    let mut args = vec![
-        "train",
-        &data_s,
-        "--model",
-        kind.as_str(),
-        "-o",
-        &run_s,
-        "--force",
-    ];
-    args.extend(flags.iter().map(String::as_str));
-    mtdata(&args, false).map(drop)
+    eprintln!(
+        "trained {} in {:.1} s: {steps} GD steps, stopped by {}",
+        run.display(),
+        trained.state.wall_ms / 1e3,
+        trained.stopped.as_str()
+    );
+    Ok(())
 }
 
 /// Root mean of the per-sequence RMSEs squared: the RMSE over all elements
@@ -147,7 +196,7 @@ fn convergence(run: &Path) -> anyhow::Result<Value> {
 }
 
 /// Runs one study; its JSON has the keys of results.json.
-pub fn run(st: &Study, plan: &Plan) -> anyhow::Result<Value> {
+pub fn run(st: &Study, plan: &Plan, stop: &AtomicBool) -> anyhow::Result<Value> {
     eprintln!(
         "== study {}: {} training, {} held-out demonstrations",
         st.name, st.sizes.0, st.sizes.1
@@ -158,25 +207,24 @@ pub fn run(st: &Study, plan: &Plan) -> anyhow::Result<Value> {
     std::fs::create_dir_all(&rec_dir)?;
     for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
         let name = kind.as_str();
-        let run = st.dir.join("runs").join(name);
-        train(kind, &st.train, &run, &plan.train)?;
-        let metrics = read_json(&run.join("metrics.json"))?;
-        let eval: Value = serde_json::from_str(&mtdata(
-            &["eval", &s(&run), &s(&st.heldout), "--json"],
-            true,
-        )?)?;
+        let run_dir = st.dir.join("runs").join(name);
+        train(kind, &st.train, &run_dir, plan, stop)?;
+        let metrics = read_json(&run_dir.join("metrics.json"))?;
+        let run = Run::open(&run_dir, Weights::Best)?;
+        let heldout = Data::read(&st.heldout)?;
+        let eval = run.evaluate(&heldout.dataset, &heldout.path)?.to_json(&run);
         let mut recognition = serde_json::Map::new();
         for method in METHODS {
-            let keep = rec_dir.join(format!("{name}-{method}.json"));
-            let rec = recognise(&run, &st.heldout, method, OBSERVED, &keep)?;
-            recognition.insert(method.to_owned(), accuracy(&rec));
+            let keep = rec_dir.join(format!("{name}-{}.json", method.as_str()));
+            let rec = recognise(&run, &heldout, method, OBSERVED, &keep)?;
+            recognition.insert(method.as_str().to_owned(), accuracy(&rec));
         }
         if baseline.is_null() {
             let keep = rec_dir.join("raw-nearest.json");
             baseline = accuracy(&recognise(
                 &run,
-                &st.heldout,
-                "raw-nearest",
+                &heldout,
+                Method::RawNearest,
                 OBSERVED,
                 &keep,
             )?);
@@ -189,17 +237,17 @@ pub fn run(st: &Study, plan: &Plan) -> anyhow::Result<Value> {
             "gd_steps": metrics["gd_steps"],
             "wall_s": metrics["wall_ms"].as_f64().map(|ms| ms / 1e3),
             "stopped": metrics["stopped"],
-            "convergence": convergence(&run)?,
+            "convergence": convergence(&run_dir)?,
             "recognition": recognition,
         });
         if let Some(train_set) = &st.train_recognition {
             let keep = rec_dir.join(format!("{name}-train-candidates.json"));
-            let rec = recognise(&run, train_set, METHODS[0], 1.0, &keep)?;
-            m["recognition_train_observed_fully"] = json!({ METHODS[0]: accuracy(&rec) });
+            let rec = recognise(&run, &Data::read(train_set)?, METHODS[0], 1.0, &keep)?;
+            m["recognition_train_observed_fully"] = json!({ METHODS[0].as_str(): accuracy(&rec) });
         }
         if st.plots {
             plots(
-                &run,
+                &run_dir,
                 &st.dir.join("plots").join(name),
                 &metrics,
                 &rec_dir.join(format!("{name}-candidates.json")),
@@ -215,8 +263,11 @@ pub fn run(st: &Study, plan: &Plan) -> anyhow::Result<Value> {
 }
 
 /// The run's figures, for the paper's 50th sequence (with fewer, the last
-/// one), and the confusion matrices of its default recognition.
+/// one), and the confusion matrices of its default recognition, as `mtdata
+/// plot RUN --sequence ID --recognition FILE` draws them.
 fn plots(run: &Path, dir: &Path, metrics: &Value, recognition: &Path) -> anyhow::Result<()> {
+    use mtdata_plot::confusion::{self, Confusion};
+    use mtdata_plot::run::{PlotInput, plot_run};
     let ids: Vec<String> = metrics["best"]["sequences"]
         .as_array()
         .map(|a| {
@@ -226,19 +277,22 @@ fn plots(run: &Path, dir: &Path, metrics: &Value, recognition: &Path) -> anyhow:
         })
         .unwrap_or_default();
     let pick = ids.get(49).or(ids.last()).cloned().unwrap_or_default();
-    mtdata(
-        &[
-            "plot",
-            &s(run),
-            "--sequence",
-            &pick,
-            "--recognition",
-            &s(recognition),
-            "-o",
-            &s(dir),
-            "--force",
-        ],
-        true,
-    )
-    .map(drop)
+    let confusions = Confusion::read(recognition)?;
+    let source = mtdata_run::analysis::source::RunSource::load(run)?;
+    let data = source.map(|s| Data::read(&s.dataset)).transpose()?;
+    let model = mtdata_learner::Model::load(&run.join("model.safetensors"))?;
+    let title = model.network.spec().kind.as_str().to_uppercase();
+    let input = PlotInput {
+        run,
+        dataset: data.as_ref().map(|d| (&d.dataset, d.path.as_path())),
+        sequence: Some(&pick),
+        title: &title,
+        weights: Weights::Best,
+    };
+    let tmp = mtdata_output::AtomicDir::create(dir)?;
+    plot_run(&input, tmp.path())?;
+    confusion::plot(&confusions, &title, tmp.path())?;
+    tmp.commit()?;
+    eprintln!("plots of {} -> {}", run.display(), dir.display());
+    Ok(())
 }

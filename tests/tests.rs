@@ -1,0 +1,27 @@
+//! The integration tests of mtdata (the CLI, end to end), as one binary with a module per
+//! area (ripgrep's layout): each test file links the workspace once, not
+//! once per file.
+
+mod analysis_cli;
+mod bad_input;
+mod bench_cli;
+mod common;
+mod demo_case2;
+mod docs;
+mod fixture_icubsim;
+mod fuzz_corpus;
+mod golden;
+mod hostile_sizes;
+mod icub_synth;
+mod learner_cli;
+mod lerobot_bad_input;
+mod lerobot_export;
+mod lerobot_roundtrip;
+mod lerobot_speed;
+mod outputs;
+mod recognition;
+mod ros_bad_input;
+mod ros_fixtures;
+mod ros_formats;
+mod train_kill;
+mod vocab_cli;
