@@ -40,7 +40,7 @@ fn main() -> ExitCode {
         }
         return ExitCode::from(EXIT_INTERRUPTED);
     }
-    eprintln!("error: {err:#}");
+    eprintln!("error: {}", cli::flags(&format!("{err:#}")));
     ExitCode::FAILURE
 }
 

@@ -109,7 +109,7 @@ pub fn ingest_ros(
                 return Err(Error::Ingest(mtdata_ingest::Error::RosTopic {
                     path: input.to_path_buf(),
                     topic: topic.clone(),
-                    problem: "the command topic has no messages; pass --command TEXT".into(),
+                    problem: "the command topic has no messages; give the command with setting `command=TEXT`".into(),
                 }));
             }
             let pick = command_group.map_or(RosPick::First, |g| g.ros_pick);

@@ -89,7 +89,7 @@ pub enum Error {
         needed: usize,
     },
     /// The layout has a command group and no command was given for an input.
-    #[error("no command for this input: pass --command TEXT, a --manifest CSV with a row for it, or put a command.txt (or words.txt) in the session folder: {}", input.display())]
+    #[error("no command for this input: give setting `command=TEXT`, setting `manifest=CSV` with a row for it, or put a command.txt (or words.txt) in the session folder: {}", input.display())]
     NoCommand {
         /// The input session.
         input: PathBuf,
@@ -125,7 +125,7 @@ pub enum Error {
         second: String,
     },
     /// The aligned recording has no part of at least 2 steps.
-    #[error("no sequence of at least 2 steps remains after alignment ({detail}); lower --rate-hz or check the recording: {}", input.display())]
+    #[error("no sequence of at least 2 steps remains after alignment ({detail}); lower setting `rate_hz` or check the recording: {}", input.display())]
     NothingLeft {
         /// The input.
         input: PathBuf,

@@ -38,7 +38,9 @@ pub enum Problem {
     #[error("unbalanced or nested parentheses in the payload")]
     Parens,
     /// A stamp before the one before it (equal stamps are allowed).
-    #[error("stamp {stamp_s} is before the previous stamp {prev_s} (use --lenient to reorder)")]
+    #[error(
+        "stamp {stamp_s} is before the previous stamp {prev_s} (use setting `lenient` to reorder)"
+    )]
     OutOfOrder {
         /// This line's stamp, seconds.
         stamp_s: String,

@@ -95,7 +95,7 @@ pub(crate) fn build(dataset: &Dataset, options: &ExportOptions) -> Result<Frames
     let all = groups(dataset);
     let commands = command_columns(dataset);
     let state_idx: Vec<usize> = match &options.state_groups {
-        Some(wanted) => pick(&all, wanted, "--state")?,
+        Some(wanted) => pick(&all, wanted, "setting `state`")?,
         None => (0..dataset.channels.len())
             .filter(|&i| !commands.contains(&dataset.channels[i]))
             .collect(),
@@ -113,7 +113,7 @@ pub(crate) fn build(dataset: &Dataset, options: &ExportOptions) -> Result<Frames
         });
     }
     let action_idx = match &options.action {
-        ActionSpec::Groups(wanted) => Some(pick(&all, wanted, "--action")?),
+        ActionSpec::Groups(wanted) => Some(pick(&all, wanted, "setting `action`")?),
         _ => None,
     };
     let fps = fps(dataset, options)?;
@@ -198,7 +198,7 @@ fn fps(dataset: &Dataset, options: &ExportOptions) -> Result<f64> {
         None => {
             let Some(rate_hz) = dataset.meta.rate_hz else {
                 return Err(Error::Fps {
-                    problem: "the dataset records no rate; pass --fps".into(),
+                    problem: "the dataset records no rate; give setting `fps`".into(),
                 });
             };
             rate_hz
@@ -219,7 +219,7 @@ fn check_steps(seq: &Sequence, fps: f64) -> Result<()> {
         if (step_s - period_s).abs() > TOLERANCE_S {
             return Err(Error::Fps {
                 problem: format!(
-                    "sequence `{}` step {} is {step_s} s after the previous, but 1/fps is {period_s} s; give the dataset's own rate as --fps, or re-ingest with --rate-hz",
+                    "sequence `{}` step {} is {step_s} s after the previous, but 1/fps is {period_s} s; give the dataset's own rate as setting `fps`, or re-ingest with setting `rate_hz`",
                     seq.id,
                     k + 1
                 ),

@@ -152,7 +152,7 @@ pub enum Error {
     },
     /// A sequence without a task.
     #[error(
-        "sequence `{sequence}` has no command text and {why}; ingest with --command so each episode gets its task"
+        "sequence `{sequence}` has no command text and {why}; ingest with setting `command` so each episode gets its task"
     )]
     NoTask {
         /// Sequence id.

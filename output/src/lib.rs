@@ -16,6 +16,9 @@
 //! - **Outputs never clobber inputs**: [`Target::check`] resolves the output
 //!   (symlinks included) and refuses it when it is one of the inputs, lies
 //!   inside an input recording, or is a folder that holds an input.
+//! - **Messages name settings, not flags** ([`setting`]): a library error
+//!   says which setting fixes it, and each front end words it as its flag
+//!   or keyword.
 //!
 //! ```
 //! use mtdata_output::{Target, write_atomic};
@@ -31,6 +34,7 @@
 
 mod atomic;
 mod error;
+pub mod setting;
 pub mod target;
 
 pub use atomic::{AtomicDir, AtomicFile, TEMP_SUFFIX, temp_path, write_atomic};

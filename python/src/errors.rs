@@ -55,11 +55,27 @@ create_exception!(
     "A run folder that cannot be used as asked (it holds another run, has no checkpoint, is no run folder), or a model and data that do not fit."
 );
 
+/// A library message in Python's words: each setting it names (see
+/// `mtdata_output::setting`) as the keyword that sets it.
+pub fn keywords(message: &str) -> String {
+    mtdata_output::setting::render(message, &|name, value| {
+        let key = if name == "output" { "out" } else { name };
+        match value {
+            None if matches!(name, "lenient" | "force" | "strict_words") => format!("{key}=True"),
+            None => key.to_owned(),
+            Some(_) if name == "resume" => "resume=True".to_owned(),
+            Some("false") => format!("{key}=False"),
+            Some(v) if v.parse::<f64>().is_ok() => format!("{key}={v}"),
+            Some(v) => format!("{key}={v:?}"),
+        }
+    })
+}
+
 /// The Python exception for an error of runs, training and the analyses.
 pub fn run_to_py(error: mtdata_run::Error) -> PyErr {
     use mtdata_learner::Error as L;
     use mtdata_run::Error as E;
-    let message = error.to_string();
+    let message = keywords(&error.to_string());
     match error {
         E::Data(e) => to_py(e),
         E::Learner(L::InvalidParam { .. } | L::Config { .. }) => SettingsError::new_err(message),
@@ -78,7 +94,7 @@ pub fn run_to_py(error: mtdata_run::Error) -> PyErr {
 /// The Python exception for a library error.
 pub fn to_py(error: mtdata_dataset::Error) -> PyErr {
     use mtdata_dataset::Error as E;
-    let message = error.to_string();
+    let message = keywords(&error.to_string());
     match error {
         E::Layout { .. }
         | E::MissingPort { .. }
@@ -101,7 +117,7 @@ pub fn refused(error: mtdata_output::Error) -> PyErr {
             "the output already exists; replace it with force=True, or choose another output: {}",
             path.display()
         )),
-        e => OutputError::new_err(e.to_string()),
+        e => OutputError::new_err(keywords(&e.to_string())),
     }
 }
 

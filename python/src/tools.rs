@@ -8,7 +8,7 @@ use mtdata_synth::icub::{Format, SynthOptions, plan, write_sessions};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::errors::{DatasetError, InputError, OutputError, not_one_of, to_py};
+use crate::errors::{DatasetError, InputError, OutputError, keywords, not_one_of, to_py};
 use crate::table::Table;
 
 /// The paper's Case 1 data (two sequences of 6 channels), as a table:
@@ -95,9 +95,9 @@ pub fn export_lerobot<'py>(
             use mtdata_lerobot::Error as E;
             match e {
                 E::Io { .. } | E::Output(_) | E::Parquet { .. } => {
-                    OutputError::new_err(e.to_string())
+                    OutputError::new_err(keywords(&e.to_string()))
                 }
-                e => DatasetError::new_err(format!("{e}: {}", path.display())),
+                e => DatasetError::new_err(keywords(&format!("{e}: {}", path.display()))),
             }
         })?;
     let json = serde_json::json!({
@@ -125,6 +125,6 @@ pub fn import_lerobot(py: Python<'_>, path: PathBuf, vocab: Option<PathBuf>) -> 
         .map_err(|e| to_py(e.into()))?;
     let summary = py
         .detach(|| mtdata_lerobot::import(&path, vocab))
-        .map_err(|e| InputError::new_err(e.to_string()))?;
+        .map_err(|e| InputError::new_err(keywords(&e.to_string())))?;
     Ok(Table::new(summary.dataset, vec![path]))
 }

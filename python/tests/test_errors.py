@@ -87,3 +87,11 @@ def test_bad_settings_are_settings_errors(fixture_session):
     assert "on_gap must be one of split, error" in message
     message = raised(mtdata.SettingsError, mtdata.ingest, fixture_session, command="grasp the ball", rate_hz=-1.0)
     assert "rate_hz must be a positive number" in message
+
+
+def test_a_missing_command_names_the_keyword_where_the_cli_names_the_flag(fixture_session, tmp_path):
+    message = raised(mtdata.InputError, mtdata.ingest, fixture_session)
+    cli = cli_error("ingest", fixture_session, "-o", tmp_path / "o.parquet")
+    assert "--command TEXT" in cli and "--manifest CSV" in cli
+    # The library names the settings; each front end words them its own way.
+    assert message == cli.replace("--command TEXT", 'command="TEXT"').replace("--manifest CSV", 'manifest="CSV"')

@@ -68,7 +68,7 @@ impl RunFiles {
             .any(|p| p.exists());
         if held && !force {
             return Err(Error::folder(format!(
-                "{} already holds a run; continue it with --resume {}, replace it with --force, or pick another -o",
+                "{} already holds a run; continue it with setting `resume={}`, replace it with setting `force`, or pick another setting `output`",
                 self.dir.display(),
                 self.dir.display()
             )));
@@ -107,7 +107,7 @@ impl RunFiles {
             let covered = usize::try_from(state.curve_rows).unwrap_or(usize::MAX);
             if rows.len() < covered {
                 return Err(Error::folder(format!(
-                    "{} has {} rows but the checkpoint {} was saved after {covered}; restore curve.csv, or start a new run with --force",
+                    "{} has {} rows but the checkpoint {} was saved after {covered}; restore curve.csv, or start a new run with setting `force`",
                     self.curve.display(),
                     rows.len(),
                     self.last.display()
@@ -126,7 +126,7 @@ impl RunFiles {
         }
         if self.config.exists() {
             return Err(Error::folder(format!(
-                "{} has no checkpoint ({LAST_FILE}) to resume: it stopped before its first one; start it again with -o {} --force",
+                "{} has no checkpoint ({LAST_FILE}) to resume: it stopped before its first one; start it again with setting `output={}` and setting `force`",
                 self.dir.display(),
                 self.dir.display()
             )));

@@ -76,3 +76,20 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Which::Bench(args) => bench::run(args),
     }
 }
+
+/// A library message in the CLI's words: each setting it names (see
+/// `mtdata_output::setting`) as the flag that sets it. The one place the
+/// library's setting names meet the flags.
+pub fn flags(message: &str) -> String {
+    mtdata_output::setting::render(message, &|name, value| {
+        let flag = match (name, value) {
+            ("output", _) => "-o".to_owned(),
+            ("learn_slow_init", Some("false")) => return "--no-slow-init".to_owned(),
+            _ => format!("--{}", name.replace('_', "-")),
+        };
+        match value {
+            Some(v) => format!("{flag} {v}"),
+            None => flag,
+        }
+    })
+}

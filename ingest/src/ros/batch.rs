@@ -127,9 +127,9 @@ impl JointStates {
                 let (what, hint) = match stamp {
                     StampSource::Header => (
                         "header stamps",
-                        "use --stamp log to use the bag's receive times, or --lenient to sort by stamp",
+                        "use setting `stamp=log` to use the bag's receive times, or setting `lenient` to sort by stamp",
                     ),
-                    StampSource::Log => ("log times", "use --lenient to sort by log time"),
+                    StampSource::Log => ("log times", "use setting `lenient` to sort by log time"),
                 };
                 return Err(fail(format!(
                     "{what} go backwards at message {} ({} ns after {} ns); {hint}",
@@ -408,7 +408,8 @@ mod tests {
         let b = batch(&[1, 3, 2, 4]);
         let err = pick(&b, false).unwrap_err().to_string();
         assert!(
-            err.contains("header stamps go backwards at message 2") && err.contains("--lenient"),
+            err.contains("header stamps go backwards at message 2")
+                && err.contains("setting `lenient`"),
             "{err}"
         );
         // Sorted stably: 1 2 3 4 from messages 0 2 1 3 (two moved).

@@ -188,7 +188,7 @@ fn plan(path: &Path, choice: ReaderChoice) -> Result<Plan> {
     let native_only = |what: String| Error::Bag {
         path: path.to_path_buf(),
         problem: format!(
-            "the native reader reads uncompressed MCAP only, not {what}; use --reader python"
+            "the native reader reads uncompressed MCAP only, not {what}; use setting `reader=python`"
         ),
     };
     match kind {

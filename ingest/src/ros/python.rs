@@ -324,9 +324,9 @@ fn translate(py: Python<'_>, err: PyErr, path: &Path, bridge: &Bound<'_, PyModul
         text.push_str("...");
     }
     let hint = match path.extension() {
-        Some(e) if e == "mcap" => "; the native reader (--reader native) may read it",
+        Some(e) if e == "mcap" => "; the native reader (setting `reader=native`) may read it",
         _ if path.is_dir() => {
-            "; if its storage is MCAP, the native reader (--reader native) may read it"
+            "; if its storage is MCAP, the native reader (setting `reader=native`) may read it"
         }
         _ => "",
     };

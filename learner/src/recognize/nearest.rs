@@ -49,7 +49,7 @@ pub fn recognize_nearest(
     let rows = model.sequences.len();
     if rows == 0 {
         return Err(Error::Analysis {
-            problem: "the model has no learned slow states (trained with --no-slow-init?)"
+            problem: "the model has no learned slow states (trained with setting `learn_slow_init=false`?)"
                 .to_owned(),
         });
     }

@@ -176,7 +176,7 @@ fn recorded(dataset: &Dataset, commands: &CommandCodec, id: &str) -> Option<Word
 fn training_set(model: &Model, run: &Path, commands: &CommandCodec) -> Result<TrainingSet> {
     let source = RunSource::load(run)?.ok_or_else(|| Error::Analysis {
         problem: format!(
-            "{} has no source.json, so its training sequences' commands are unknown; this method needs them (try --method output)",
+            "{} has no source.json, so its training sequences' commands are unknown; this method needs them (try setting `method=output`)",
             run.display()
         ),
     })?;
@@ -220,7 +220,7 @@ pub fn recognise_all(
     let hidden = match commands {
         Some(c) => c.indices(&model.channels).ok_or_else(|| Error::Analysis {
             problem: format!(
-                "the model was not trained on the command channels {:?}, so it cannot recognise commands; train it on them, or use --method output to fit the slow state only",
+                "the model was not trained on the command channels {:?}, so it cannot recognise commands; train it on them, or use setting `method=output` to fit the slow state only",
                 c.columns
             ),
         })?,
@@ -228,7 +228,7 @@ pub fn recognise_all(
         None => {
             return Err(Error::Analysis {
                 problem: format!(
-                    "the dataset has no command channels (mtdata.command_columns), so method {} has no command to recognise; --method output fits the slow state only",
+                    "the dataset has no command channels (mtdata.command_columns), so method {} has no command to recognise; setting `method=output` fits the slow state only",
                     request.method.as_str()
                 ),
             });

@@ -117,7 +117,7 @@ fn entries(vocab: &Vocab, kind: Kind, wanted: &Option<Vec<String>>) -> Result<Ve
 pub fn plan(vocab: &Vocab, options: &SynthOptions) -> Result<Vec<Demo>> {
     if options.locations == 0 || options.repeats == 0 {
         return Err(Error::Synth {
-            problem: "--locations and --repeats must be at least 1".to_owned(),
+            problem: "setting `locations` and setting `repeats` must be at least 1".to_owned(),
         });
     }
     let verbs = entries(vocab, Kind::Verb, &options.verbs)?;
