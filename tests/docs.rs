@@ -13,7 +13,12 @@ fn repo() -> &'static Path {
 
 /// The fenced block of `lang` that follows the README heading `heading`.
 fn readme_block(heading: &str, lang: &str) -> String {
-    let readme = fs::read_to_string(repo().join("README.md")).unwrap();
+    block("README.md", heading, lang)
+}
+
+/// The fenced block of `lang` in the page `page` that follows `heading`.
+fn block(page: &str, heading: &str, lang: &str) -> String {
+    let readme = fs::read_to_string(repo().join(page)).unwrap();
     let after = &readme[readme.find(heading).unwrap()..];
     let start = after.find(&format!("```{lang}\n")).unwrap() + lang.len() + 4;
     let end = start + after[start..].find("```").unwrap();
@@ -58,6 +63,30 @@ fn the_readme_tour_runs_as_written() {
     let python = readme_block("Every step is also a Python call", "python");
     let printed = run(&crate::common::python(), "-c", &python);
     assert!(printed.contains("(40, 40)"), "{printed}");
+}
+
+/// The first example of the Python guide runs as written, beside `../shared`.
+#[test]
+fn the_python_guide_example_runs_as_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    let work = tmp.path().join("work");
+    fs::create_dir(&work).unwrap();
+    let shared = repo().join("../shared").canonicalize().unwrap();
+    std::os::unix::fs::symlink(shared, tmp.path().join("shared")).unwrap();
+    let code = block("docs/guide/python.md", "# Python and Ray", "python");
+    let out = Command::new(crate::common::python())
+        .args(["-c", &code])
+        .current_dir(&work)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{code}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let printed = String::from_utf8(out.stdout).unwrap();
+    assert!(printed.contains("433 rows x 48 columns"), "{printed}");
+    assert!(work.join("grasp.parquet").is_file());
 }
 
 /// The markdown files of the docs: the README, `docs/` and each crate's.
