@@ -1,18 +1,18 @@
 //! The mtdata dataset pipeline: robot recordings in, aligned fixed-rate
 //! sequences out, and the Parquet file that holds them.
 //!
-//! [`layout`] says which streams make a dataset vector, [`command`] where
-//! each input's spoken command comes from, [`convert`] and [`convert_ros`]
-//! turn one session or bag into sequences, [`pipeline`] is `mtdata ingest`
-//! as one call, [`dataset`] is the Parquet file and [`meta`] its typed
-//! metadata. This is the only crate that reads and
+//! [`layout`] says which streams make a dataset vector, [`command_source`]
+//! where each input's spoken command comes from, [`yarp_session`] and
+//! [`ros_bag`] turn one session or bag into sequences, [`pipeline`] is
+//! `mtdata ingest` as one call, [`dataset`] is the Parquet file (and
+//! [`folder`] a folder of them) and [`meta`] its typed metadata. This is the only crate that reads and
 //! writes the dataset file (with polars). The parsers live in
 //! `mtdata-ingest`, the resampling in `mtdata-align`, command encoding in
 //! `mtdata-vocab`.
 //!
 //! ```no_run
 //! use mtdata_dataset::layout::ChannelLayout;
-//! use mtdata_dataset::convert::{ingest_yarp, IngestOptions};
+//! use mtdata_dataset::yarp_session::{ingest_yarp, IngestOptions};
 //!
 //! let layout = ChannelLayout::resolve("icub43")?;
 //! let encoder = mtdata_vocab::encoder::TableEncoder::new(mtdata_vocab::Vocab::table3());
@@ -31,8 +31,6 @@
 //! ```
 
 pub mod command_source;
-pub mod convert;
-pub mod convert_ros;
 pub mod dataset;
 pub mod error;
 pub mod folder;
@@ -40,6 +38,8 @@ pub mod inspect;
 pub mod layout;
 pub mod meta;
 pub mod pipeline;
+pub mod ros_bag;
+pub mod yarp_session;
 
 pub use error::{Error, Result};
 

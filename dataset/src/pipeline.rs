@@ -31,12 +31,12 @@ use mtdata_vocab::Vocab;
 use mtdata_vocab::encoder::{Encoder, EncoderChoice};
 
 use crate::command_source::{Manifest, command_for};
-use crate::convert::{IngestOptions, InputSummary, ingest_yarp};
-use crate::convert_ros::{RosOptions, ingest_ros};
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
 use crate::layout::ChannelLayout;
 use crate::meta::Meta;
+use crate::ros_bag::{RosOptions, ingest_ros};
+use crate::yarp_session::{IngestOptions, InputSummary, ingest_yarp};
 
 /// What an ingest reads besides its inputs. The defaults are the CLI's.
 #[derive(Debug, Clone, PartialEq)]

@@ -114,7 +114,7 @@ pub enum Error {
     /// A checkpoint file is malformed or does not match the settings.
     #[error("bad checkpoint: {message}: {}", path.display())]
     Checkpoint {
-        /// What is wrong, e.g. "tensor `fast.bias` has shape [3] but expected [4]".
+        /// What is wrong, e.g. "tensor `fast.bias` has shape \\[3\\] but expected \\[4\\]".
         message: String,
         /// The file.
         path: PathBuf,

@@ -6,7 +6,7 @@
 //!   [`TrainOverlay`] applies a TOML config and then CLI flags) and
 //!   [`ValidTrainParams`] from [`TrainParams::check`], which training takes;
 //! - [`TrainData`] (sequences in data units, `T x D`), checked by
-//!   [`TrainData::validate`]; [`case1`] makes the paper's Case 1;
+//!   [`TrainData::validate`]; [`case1()`] makes the paper's Case 1;
 //! - [`Trainer`]: Algorithm 1 or batch schedule, SGD or Adam, a progress
 //!   callback that can stop it, an optional early stop when the best loss
 //!   stalls ([`PlateauMark`]), keeping the best weights seen ([`Best`]),
@@ -18,9 +18,9 @@
 //!   ([`pass`]: each model's equations once, over a range of fast rows, so
 //!   one thread and a [`Team`] of threads give the same bits), with
 //!   per-channel feedback and loss [`Masks`] and a [`SlowStart`];
-//! - analysis: [`activity`] (Cf/Cs states per step), [`Pca`], [`generate`]
+//! - analysis: [`activity()`] (Cf/Cs states per step), [`Pca`], [`generate()`]
 //!   (closed-loop rollout, optionally with the command pinned) and
-//!   [`recognize`] (error regression: fit only the slow start, weights frozen).
+//!   [`recognize()`] (error regression: fit only the slow start, weights frozen).
 //!
 //! ```
 //! use std::ops::ControlFlow;

@@ -65,7 +65,7 @@ impl Masks {
     }
 
     /// Sets `channels` to `feed`; indices past the end are ignored (and
-    /// rejected later by [`Self::check`] through the count).
+    /// rejected later by its check through the count).
     pub fn with(mut self, channels: &[usize], feed: Feed) -> Self {
         for &c in channels {
             if let Some(f) = self.feed.get_mut(c) {

@@ -1,6 +1,6 @@
 //! Training settings: the full [`TrainParams`], the all-optional
 //! [`TrainOverlay`] that a TOML config and then CLI flags apply on top of a
-//! [`Preset`], and the checked [`ValidTrainParams`] that training accepts.
+//! [`Preset`](crate::Preset), and the checked [`ValidTrainParams`] that training accepts.
 
 use serde::{Deserialize, Serialize};
 

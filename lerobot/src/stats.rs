@@ -33,7 +33,7 @@ pub struct FeatureStats {
     pub std: Vec<f64>,
     /// Number of frames.
     pub count: u64,
-    /// Per-dimension quantiles, in [`QUANTILES`] order.
+    /// Per-dimension quantiles, in the order of the `QUANTILES` levels.
     pub quantiles: [Vec<f64>; 5],
     /// An integer feature: min and max are written as integers.
     pub integer: bool,

@@ -1,6 +1,6 @@
 //! What the analysis commands (`activity`, `generate`, `recognize`, `plot`,
 //! `demo`) share: where a run's training data and command vocabulary come
-//! from ([`source`]), the command codec ([`commands`]), and reading the
+//! from ([`source`]), the command codec ([`codec`]), and reading the
 //! command back from the motion ([`recognition`]).
 
 pub mod codec;

@@ -10,7 +10,7 @@
 //! properties are in [`objects`](super::objects)). Already in the approach,
 //! whatever the verb, the arm aims at the object's height (shoulder pitch,
 //! elbow, wrist pitch; the head looks less far down at a tall one) and the
-//! hand pre-shapes for its grasp ([`hand`](super::hand): the grasp's finger
+//! hand pre-shapes for its grasp ([`hand`]: the grasp's finger
 //! pattern opened to its width, the wrist turned for a handle), fully for
 //! the verbs that take it and partly for those that only contact it. The
 //! verb sets up its contact on the way in too (beside the object for a

@@ -1,20 +1,21 @@
 //! One ROS recording in, aligned sequences out: the layout's `ros_topic`s
 //! are read (natively for MCAP, else through rosbags), joints picked by
 //! name, streams aligned exactly as for yarp sessions, and the command taken
-//! from `--command`/manifest or the command group's `std_msgs/String` topic.
+//! from the given command or manifest, or the command group's
+//! `std_msgs/String` topic.
 
 use std::path::Path;
 
 use mtdata_ingest::NumericStream;
 use mtdata_ingest::ros::{self, ReaderChoice, Request, StampSource};
 
-use crate::convert::{
-    CommandSummary, IngestOptions, InputSummary, StreamSummary, align_streams, encode_command,
-    input_name, part_sequences, sequence_summaries,
-};
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
 use crate::layout::RosPick;
+use crate::yarp_session::{
+    CommandSummary, IngestOptions, InputSummary, StreamSummary, align_streams, encode_command,
+    input_name, part_sequences, sequence_summaries,
+};
 
 /// ROS-specific settings of an ingest run.
 #[derive(Debug, Clone, Copy, Default)]
