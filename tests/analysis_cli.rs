@@ -524,7 +524,7 @@ fn recognize_refuses_what_it_cannot_do() {
     let mut args = vec!["train", "train.parquet", "-o", "cmd"];
     args.extend_from_slice(&SMALL);
     ok(mtdata(&args, d));
-    std::fs::rename(d.join("train.parquet"), d.join("moved.parquet")).unwrap();
+    crate::common::move_file(&d.join("train.parquet"), &d.join("moved.parquet"));
     let err = crate::common::fails(mtdata(
         &["recognize", "cmd", "test.parquet", "--method", "nearest"],
         d,

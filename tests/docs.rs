@@ -135,6 +135,50 @@ fn every_relative_link_resolves() {
     assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
 }
 
+/// `a/{b,c}.rs` as `a/b.rs` and `a/c.rs`.
+fn expand(path: &str) -> Vec<String> {
+    let (Some(open), Some(close)) = (path.find('{'), path.find('}')) else {
+        return vec![path.to_owned()];
+    };
+    let (head, tail) = (&path[..open], &path[close + 1..]);
+    path[open + 1..close]
+        .split(',')
+        .flat_map(|alt| expand(&format!("{head}{alt}{tail}")))
+        .collect()
+}
+
+#[test]
+fn every_path_the_architecture_page_names_exists() {
+    let text = fs::read_to_string(repo().join("docs/ARCHITECTURE.md")).unwrap();
+    let mut named = 0;
+    let mut missing = Vec::new();
+    for (i, token) in text.split('`').enumerate() {
+        // Odd pieces are inside backticks. Paths have a `/`; placeholders
+        // (`<subcommand>`), globs and code are not paths.
+        let is_path = i % 2 == 1
+            && token.contains('/')
+            && !token.contains(['<', '*', ' ', ':', '('])
+            && !token.starts_with("..");
+        if !is_path {
+            continue;
+        }
+        for path in expand(token) {
+            named += 1;
+            if !repo().join(&path).exists() {
+                missing.push(path);
+            }
+        }
+    }
+    assert!(
+        named > 60,
+        "only {named} paths found: is the page still a code map?"
+    );
+    assert!(
+        missing.is_empty(),
+        "docs/ARCHITECTURE.md names paths that do not exist: {missing:?}"
+    );
+}
+
 /// The first paragraph of a crate's `//!` docs, intra-doc links as plain
 /// code, in one line.
 fn crate_summary(lib: &Path) -> String {

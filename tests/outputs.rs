@@ -295,7 +295,7 @@ fn export_and_import_refuse_to_clobber_their_inputs() {
     let session = w.session();
     w.ok(&["ingest", session.to_str().unwrap(), "-o", "lift.parquet"]);
     fs::create_dir(w.path("data")).unwrap();
-    fs::rename(w.path("lift.parquet"), w.path("data/lift.parquet")).unwrap();
+    crate::common::move_file(&w.path("lift.parquet"), &w.path("data/lift.parquet"));
     w.refused(
         &[
             "export",

@@ -139,28 +139,6 @@ fn bad(path: &Path, message: String) -> Error {
     }
 }
 
-/// Writes `bytes` to `path` atomically through `mtdata_output` (temporary
-/// file beside it, fsync, rename), so a reader, a Ctrl-C or a kill never
-/// leaves a half-written file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    mtdata_output::write_atomic(path, bytes).map_err(|e| match e {
-        mtdata_output::Error::Io {
-            action,
-            error,
-            path,
-        } => Error::Io {
-            action,
-            error,
-            path,
-        },
-        other => Error::Io {
-            action: "write",
-            error: std::io::Error::other(other.to_string()),
-            path: path.to_path_buf(),
-        },
-    })
-}
-
 fn read(path: &Path) -> Result<Vec<u8>> {
     std::fs::read(path).map_err(|error| Error::Io {
         action: "read checkpoint",
@@ -305,7 +283,7 @@ impl Model {
 
     /// Saves as `path` (normally `RUN/model.safetensors`), atomically.
     pub fn save(&self, path: &Path) -> Result<()> {
-        write_atomic(path, &self.to_bytes(path)?)
+        Ok(mtdata_output::write_atomic(path, &self.to_bytes(path)?)?)
     }
 
     /// Loads a model saved by [`Self::save`].
@@ -404,7 +382,10 @@ impl TrainState {
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
         .collect();
-        write_atomic(path, &to_safetensors(&tensors, meta, path)?)
+        Ok(mtdata_output::write_atomic(
+            path,
+            &to_safetensors(&tensors, meta, path)?,
+        )?)
     }
 
     /// Loads a state saved by [`Self::save`].
@@ -543,7 +524,7 @@ impl Checkpoint {
 
     /// Saves as `path` (normally `RUN/last.safetensors`), atomically.
     pub fn save(&self, path: &Path) -> Result<()> {
-        write_atomic(path, &self.to_bytes(path)?)
+        Ok(mtdata_output::write_atomic(path, &self.to_bytes(path)?)?)
     }
 
     /// The bytes of `model.safetensors`: a model file of the best weights
@@ -568,7 +549,7 @@ impl Checkpoint {
     /// Saves [`Self::best_bytes`] as `path` (normally
     /// `RUN/model.safetensors`), atomically.
     pub fn save_best(&self, path: &Path) -> Result<()> {
-        write_atomic(path, &self.best_bytes(path)?)
+        Ok(mtdata_output::write_atomic(path, &self.best_bytes(path)?)?)
     }
 
     /// Loads a checkpoint saved by [`Self::save`].

@@ -147,3 +147,26 @@ pub enum Error {
         message: String,
     },
 }
+
+/// An output that could not be written (see `mtdata_output`) as the
+/// learner's [`Error::Io`].
+impl From<mtdata_output::Error> for Error {
+    fn from(error: mtdata_output::Error) -> Self {
+        match error {
+            mtdata_output::Error::Io {
+                action,
+                error,
+                path,
+            } => Error::Io {
+                action,
+                error,
+                path,
+            },
+            other => Error::Io {
+                action: "write",
+                error: std::io::Error::other(other.to_string()),
+                path: std::path::PathBuf::new(),
+            },
+        }
+    }
+}

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use mtdata_vocab::edit::{Edit, edit_file, write_atomically};
+use mtdata_vocab::edit::{Edit, edit_file};
 use mtdata_vocab::{Kind, TABLE3_TOML, Vocab as LibVocab};
 use pyo3::prelude::*;
 
@@ -78,7 +78,7 @@ impl Vocab {
                 path.display()
             )));
         }
-        write_atomically(&path, TABLE3_TOML.as_bytes())
+        mtdata_output::write_atomic(&path, TABLE3_TOML.as_bytes())
             .map_err(|e| OutputError::new_err(format!("cannot write {}: {e}", path.display())))?;
         Vocab::load_path(path)
     }
@@ -160,7 +160,8 @@ impl Vocab {
     }
 
     /// Renames a verb, noun or alias (aliases follow a renamed entry).
-    fn rename(&mut self, old: String, new: String) -> PyResult<String> {
+    #[pyo3(name = "rename")]
+    fn rename_phrase(&mut self, old: String, new: String) -> PyResult<String> {
         self.edit(Edit::Rename { from: old, to: new })
     }
 

@@ -5,11 +5,11 @@
 
 use std::path::{Path, PathBuf};
 
-use mtdata_learner::checkpoint::write_atomic;
 use mtdata_learner::{
     Checkpoint, CurveRow, Model, SequenceEval, StopReason, TrainData, TrainParams, TrainState,
     Trainer, evaluate,
 };
+use mtdata_output::write_atomic;
 
 use crate::analysis::source::{BEST_FILE, LAST_FILE, OLD_STATE_FILE};
 use crate::error::{Error, Result};

@@ -12,10 +12,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use mtdata_dataset::dataset::Dataset;
-use mtdata_learner::checkpoint::write_atomic;
 use mtdata_learner::{
     ModelKind, Preset, Progress, StopReason, Team, TrainOverlay, TrainParams, TrainState, Trainer,
 };
+use mtdata_output::write_atomic;
 
 use crate::analysis::source::RunSource;
 use crate::error::{Error, Result};

@@ -80,3 +80,9 @@ pub fn python_from(var: &str) -> String {
 pub fn python() -> String {
     python_from("PYTHON")
 }
+
+/// Moves a file, as a user would with `mv` (copy, then remove the original).
+pub fn move_file(from: &Path, to: &Path) {
+    std::fs::copy(from, to).unwrap();
+    std::fs::remove_file(from).unwrap();
+}

@@ -126,7 +126,7 @@ pub fn apply(text: &str, source: &str, edit: &Edit) -> Result<Edited> {
             format!("set {kind} \"{phrase}\" from {old} to {value}")
         }
         Edit::Remove { phrase } => remove(&mut doc, &checks, phrase)?,
-        Edit::Rename { from, to } => rename(&mut doc, &checks, from, to)?,
+        Edit::Rename { from, to } => rename_phrase(&mut doc, &checks, from, to)?,
         Edit::Alias { alias, target } => {
             let alias = checks.new_phrase(alias)?;
             let (kind, target, _) = checks.entry(target)?;
@@ -155,18 +155,13 @@ pub fn edit_file(path: &Path, edit: &Edit) -> Result<Edited> {
     };
     let text = std::fs::read_to_string(path).map_err(io)?;
     let edited = apply(&text, &path.display().to_string(), edit)?;
-    write_atomically(path, edited.text.as_bytes()).map_err(io)?;
+    // Atomically (temporary file beside it, fsync, permissions kept,
+    // rename): a reader never sees half a file.
+    mtdata_output::write_atomic(path, edited.text.as_bytes()).map_err(|e| match e {
+        mtdata_output::Error::Io { error, .. } => io(error),
+        other => io(std::io::Error::other(other.to_string())),
+    })?;
     Ok(edited)
-}
-
-/// Writes `bytes` to `path` atomically through `mtdata_output` (temporary
-/// file beside it, fsync, the file's permissions kept, rename), so a reader
-/// never sees half a file.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    mtdata_output::write_atomic(path, bytes).map_err(|e| match e {
-        mtdata_output::Error::Io { error, .. } => error,
-        other => std::io::Error::other(other.to_string()),
-    })
 }
 
 /// Semantic checks against the vocabulary as loaded.
@@ -303,7 +298,12 @@ fn remove(doc: &mut DocumentMut, checks: &Checks<'_>, raw: &str) -> Result<Strin
     Ok(summary)
 }
 
-fn rename(doc: &mut DocumentMut, checks: &Checks<'_>, from: &str, to: &str) -> Result<String> {
+fn rename_phrase(
+    doc: &mut DocumentMut,
+    checks: &Checks<'_>,
+    from: &str,
+    to: &str,
+) -> Result<String> {
     let refuse = checks.refuse;
     let from = normalize(from);
     let Some((kind, entry)) = checks.vocab.lookup(&from) else {

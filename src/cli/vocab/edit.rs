@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::bail;
-use mtdata_vocab::edit::{Edit, edit_file, write_atomically};
+use mtdata_vocab::edit::{Edit, edit_file};
 use mtdata_vocab::{Kind, TABLE3_TOML};
 
 use super::EditVocabArg;
@@ -93,7 +93,7 @@ pub fn init(args: InitArgs) -> anyhow::Result<()> {
             args.file.display()
         );
     }
-    write_atomically(&args.file, TABLE3_TOML.as_bytes())
+    mtdata_output::write_atomic(&args.file, TABLE3_TOML.as_bytes())
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", args.file.display()))?;
     println!(
         "wrote {} (Table III); edit it with `mtdata vocab add|set|remove|rename|alias ... --vocab {}`",
@@ -140,7 +140,7 @@ pub fn remove(args: RemoveArgs) -> anyhow::Result<()> {
     )
 }
 
-pub fn rename(args: RenameArgs) -> anyhow::Result<()> {
+pub fn rename_phrase(args: RenameArgs) -> anyhow::Result<()> {
     let edit = Edit::Rename {
         from: args.from,
         to: args.to,

@@ -55,7 +55,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Which::Add(a) => edit::add(a),
         Which::Set(a) => edit::set(a),
         Which::Remove(a) => edit::remove(a),
-        Which::Rename(a) => edit::rename(a),
+        Which::Rename(a) => edit::rename_phrase(a),
         Which::Alias(a) => edit::alias(a),
         Which::Encode(a) => code::encode(a),
         Which::Decode(a) => code::decode(a),
