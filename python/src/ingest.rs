@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::{not_one_of, to_py};
-use crate::table::Table;
+use crate::table::PyTable;
 
 /// Builds the library's settings from the keyword arguments.
 #[allow(clippy::too_many_arguments)]
@@ -63,7 +63,7 @@ fn settings(
 }
 
 /// Runs the pipeline without the GIL, checking for Ctrl-C between inputs.
-fn run(py: Python<'_>, inputs: Vec<PathBuf>, settings: IngestSettings) -> PyResult<Table> {
+fn run(py: Python<'_>, inputs: Vec<PathBuf>, settings: IngestSettings) -> PyResult<PyTable> {
     let mut interrupt: Option<PyErr> = None;
     let result = py.detach(|| {
         run_ingest(
@@ -82,7 +82,7 @@ fn run(py: Python<'_>, inputs: Vec<PathBuf>, settings: IngestSettings) -> PyResu
         (Ok(ingested), _) => {
             let mut read: Vec<PathBuf> = inputs.clone();
             read.extend(settings.files_read().into_iter().map(PathBuf::from));
-            Ok(Table::new(ingested.dataset, read))
+            Ok(PyTable::new(ingested.dataset, read))
         }
         (Err(_), Some(interrupt)) => Err(interrupt),
         (Err(e), None) => Err(to_py(e)),
@@ -114,7 +114,7 @@ pub fn ingest(
     strict_words: bool,
     reader: &str,
     stamp: &str,
-) -> PyResult<Table> {
+) -> PyResult<PyTable> {
     // One path or a list of them.
     let inputs: Vec<PathBuf> = match paths.extract::<PathBuf>() {
         Ok(one) => vec![one],
@@ -157,7 +157,7 @@ pub fn read_session(
     strict_words: bool,
     reader: &str,
     stamp: &str,
-) -> PyResult<Table> {
+) -> PyResult<PyTable> {
     let settings = settings(
         layout,
         command,
@@ -178,13 +178,13 @@ pub fn read_session(
 /// Parquet writer with the same columns) as a table; or a folder of them,
 /// such as Ray's `write_parquet` leaves, read as one dataset.
 #[pyfunction]
-pub fn read_dataset(py: Python<'_>, path: PathBuf) -> PyResult<Table> {
+pub fn read_dataset(py: Python<'_>, path: PathBuf) -> PyResult<PyTable> {
     if path.is_dir() {
         let dataset = py.detach(|| Dataset::read_dir(&path)).map_err(to_py)?;
-        return Ok(Table::new(dataset, vec![path]));
+        return Ok(PyTable::new(dataset, vec![path]));
     }
     let dataset = py.detach(|| Dataset::read(&path)).map_err(to_py)?;
-    Ok(Table::of_file(dataset, path))
+    Ok(PyTable::of_file(dataset, path))
 }
 
 /// What `mtdata inspect --json` prints, as a dict: a dataset's sequences

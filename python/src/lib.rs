@@ -28,13 +28,13 @@ mod mtdata_ext {
     #[pymodule_export]
     use crate::ingest::{ingest, inspect, read_dataset, read_session};
     #[pymodule_export]
-    use crate::run::{Run, train};
+    use crate::run::{PyRun, train};
     #[pymodule_export]
-    use crate::table::Table;
+    use crate::table::PyTable;
     #[pymodule_export]
     use crate::tools::{export_lerobot, import_lerobot, synth_case1, synth_icub};
     #[pymodule_export]
-    use crate::vocab::Vocab;
+    use crate::vocab::PyVocab;
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

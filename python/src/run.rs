@@ -22,11 +22,11 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::errors::{SettingsError, not_one_of, run_to_py, to_py};
-use crate::table::Table;
+use crate::table::PyTable;
 
 /// A table, or the path of a dataset file or folder.
 pub fn data(py: Python<'_>, data: &Bound<'_, PyAny>) -> PyResult<(Dataset, PathBuf)> {
-    if let Ok(table) = data.cast::<Table>() {
+    if let Ok(table) = data.cast::<PyTable>() {
         let table = table.get();
         return Ok((table.dataset().clone(), table.label()));
     }
@@ -47,23 +47,23 @@ pub fn dict<'py>(py: Python<'py>, json: &serde_json::Value) -> PyResult<Bound<'p
 
 /// A trained run: a folder written by `mtdata train` (or `mtdata.train`),
 /// with the weights chosen from it loaded.
-#[pyclass(frozen, module = "mtdata")]
-pub struct Run {
+#[pyclass(frozen, module = "mtdata", name = "Run")]
+pub struct PyRun {
     run: LibRun,
 }
 
 #[pymethods]
-impl Run {
+impl PyRun {
     /// Loads the run in `dir`: its best weights by training loss
     /// (`model.safetensors`), or with `last=True` those training ended with.
     #[staticmethod]
     #[pyo3(signature = (dir, *, last = false))]
-    fn load(py: Python<'_>, dir: PathBuf, last: bool) -> PyResult<Run> {
+    fn load(py: Python<'_>, dir: PathBuf, last: bool) -> PyResult<PyRun> {
         let weights = if last { Weights::Last } else { Weights::Best };
         let run = py
             .detach(|| LibRun::open(&dir, weights))
             .map_err(run_to_py)?;
-        Ok(Run { run })
+        Ok(PyRun { run })
     }
 
     /// The run folder.
@@ -130,7 +130,7 @@ impl Run {
 
     /// The predictions at the trained alpha as a table: what `mtdata eval
     /// --predictions` writes.
-    fn predictions(&self, py: Python<'_>, table: &Bound<'_, PyAny>) -> PyResult<Table> {
+    fn predictions(&self, py: Python<'_>, table: &Bound<'_, PyAny>) -> PyResult<PyTable> {
         let (dataset, path) = data(py, table)?;
         let out = py
             .detach(|| {
@@ -138,7 +138,7 @@ impl Run {
                 Ok::<_, mtdata_run::Error>(eval.predictions(&self.run, &dataset, &path))
             })
             .map_err(run_to_py)?;
-        Ok(Table::new(out, vec![path]))
+        Ok(PyTable::new(out, vec![path]))
     }
 
     /// Predictions for one sequence of frames, `array` of shape (steps,
@@ -190,7 +190,7 @@ impl Run {
         alpha: f64,
         command: Option<String>,
         dataset: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Table> {
+    ) -> PyResult<PyTable> {
         let (dataset, path) = match dataset {
             Some(d) => data(py, d)?,
             None => {
@@ -208,7 +208,7 @@ impl Run {
         let out = py
             .detach(|| self.run.generate(&dataset, &path, &rollout))
             .map_err(run_to_py)?;
-        Ok(Table::new(out, vec![path]))
+        Ok(PyTable::new(out, vec![path]))
     }
 
     /// Reads the command of each sequence of `table` back from the first
@@ -276,7 +276,7 @@ impl Run {
         sequences: Option<Vec<String>>,
         components: usize,
         alpha: Option<f64>,
-    ) -> PyResult<Table> {
+    ) -> PyResult<PyTable> {
         let (dataset, path) = data(py, table)?;
         let request = ActivityRequest {
             sequences: sequences.unwrap_or_default(),
@@ -286,7 +286,7 @@ impl Run {
         let out = py
             .detach(|| self.run.activity(&dataset, &path, &request))
             .map_err(run_to_py)?;
-        Ok(Table::new(out.dataset, vec![path]))
+        Ok(PyTable::new(out.dataset, vec![path]))
     }
 
     /// `metrics.json` of the run, as a dict.
@@ -382,8 +382,8 @@ pub fn train(
     checkpoint_every: f64,
     channels: Option<Vec<String>>,
     settings: Option<&Bound<'_, PyDict>>,
-) -> PyResult<Run> {
-    let path: PathBuf = if let Ok(table) = data.cast::<Table>() {
+) -> PyResult<PyRun> {
+    let path: PathBuf = if let Ok(table) = data.cast::<PyTable>() {
         table.get().file().map(Path::to_path_buf).ok_or_else(|| {
             SettingsError::new_err(
                 "this table is in no file yet; write it with table.write(PATH) and train on that (the run records its dataset's path)",
@@ -463,5 +463,5 @@ pub fn train(
     let run = py
         .detach(|| LibRun::open(&out, Weights::Best))
         .map_err(run_to_py)?;
-    Ok(Run { run })
+    Ok(PyRun { run })
 }

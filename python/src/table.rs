@@ -25,8 +25,8 @@ use crate::errors::{DatasetError, refused, to_py};
 ///
 /// Pass it to `pyarrow.table(t)`, `polars.DataFrame(t)` or DuckDB as it is:
 /// it implements `__arrow_c_stream__`, and the columns are not copied.
-#[pyclass(frozen, module = "mtdata")]
-pub struct Table {
+#[pyclass(frozen, module = "mtdata", name = "Table")]
+pub struct PyTable {
     dataset: Dataset,
     /// What it was read from: `write` may not replace any of it.
     inputs: Vec<PathBuf>,
@@ -36,10 +36,10 @@ pub struct Table {
     file: OnceLock<PathBuf>,
 }
 
-impl Table {
+impl PyTable {
     /// Wraps a dataset read from `inputs`.
-    pub fn new(dataset: Dataset, inputs: Vec<PathBuf>) -> Table {
-        Table {
+    pub fn new(dataset: Dataset, inputs: Vec<PathBuf>) -> PyTable {
+        PyTable {
             dataset,
             inputs,
             frame: OnceLock::new(),
@@ -48,8 +48,8 @@ impl Table {
     }
 
     /// Wraps a dataset read from the dataset file `path`.
-    pub fn of_file(dataset: Dataset, path: PathBuf) -> Table {
-        let table = Table::new(dataset, vec![path.clone()]);
+    pub fn of_file(dataset: Dataset, path: PathBuf) -> PyTable {
+        let table = PyTable::new(dataset, vec![path.clone()]);
         let _ = table.file.set(path);
         table
     }
@@ -88,7 +88,7 @@ impl Table {
 }
 
 #[pymethods]
-impl Table {
+impl PyTable {
     /// The Arrow PyCapsule stream interface: one stream of record batches
     /// over this table's buffers. `requested_schema` is ignored (allowed by
     /// the protocol): the table's own schema is given.

@@ -9,13 +9,13 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::{DatasetError, InputError, OutputError, keywords, not_one_of, to_py};
-use crate::table::Table;
+use crate::table::PyTable;
 
 /// The paper's Case 1 data (two sequences of 6 channels), as a table:
 /// what `mtdata synth case1` writes.
 #[pyfunction]
-pub fn synth_case1() -> Table {
-    Table::new(mtdata_run::learn::case1_dataset(), Vec::new())
+pub fn synth_case1() -> PyTable {
+    PyTable::new(mtdata_run::learn::case1_dataset(), Vec::new())
 }
 
 /// Writes synthetic iCub demonstrations under `out`, as `mtdata synth
@@ -117,7 +117,7 @@ pub fn export_lerobot<'py>(
 /// reads it; tasks are encoded with `vocab` (default: Table III).
 #[pyfunction]
 #[pyo3(signature = (path, *, vocab = None))]
-pub fn import_lerobot(py: Python<'_>, path: PathBuf, vocab: Option<PathBuf>) -> PyResult<Table> {
+pub fn import_lerobot(py: Python<'_>, path: PathBuf, vocab: Option<PathBuf>) -> PyResult<PyTable> {
     let vocab = vocab
         .as_deref()
         .map(mtdata_vocab::Vocab::load)
@@ -126,5 +126,5 @@ pub fn import_lerobot(py: Python<'_>, path: PathBuf, vocab: Option<PathBuf>) -> 
     let summary = py
         .detach(|| mtdata_lerobot::import(&path, vocab))
         .map_err(|e| InputError::new_err(keywords(&e.to_string())))?;
-    Ok(Table::new(summary.dataset, vec![path]))
+    Ok(PyTable::new(summary.dataset, vec![path]))
 }

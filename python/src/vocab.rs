@@ -19,13 +19,13 @@ fn vocab_err(e: mtdata_vocab::Error) -> PyErr {
 /// editable copy and `Vocab.load(path)` reads one. Edits (`add`, `set`,
 /// `remove`, `rename`, `alias`) change the file, keeping its comments and
 /// order, and are refused (file unchanged) when they would break the table.
-#[pyclass(module = "mtdata")]
-pub struct Vocab {
+#[pyclass(module = "mtdata", name = "Vocab")]
+pub struct PyVocab {
     vocab: LibVocab,
     path: Option<PathBuf>,
 }
 
-impl Vocab {
+impl PyVocab {
     fn edit(&mut self, edit: Edit) -> PyResult<String> {
         let Some(path) = &self.path else {
             return Err(SettingsError::new_err(
@@ -47,11 +47,11 @@ fn kind(text: &str) -> PyResult<Kind> {
 }
 
 #[pymethods]
-impl Vocab {
+impl PyVocab {
     /// The paper's Table III, built in.
     #[staticmethod]
-    fn table3() -> Vocab {
-        Vocab {
+    fn table3() -> PyVocab {
+        PyVocab {
             vocab: LibVocab::table3(),
             path: None,
         }
@@ -59,9 +59,9 @@ impl Vocab {
 
     /// A vocab TOML file (as `Vocab.init` writes and `mtdata vocab` edits).
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Vocab> {
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyVocab> {
         let vocab = py.detach(|| LibVocab::load(&path)).map_err(vocab_err)?;
-        Ok(Vocab {
+        Ok(PyVocab {
             vocab,
             path: Some(path),
         })
@@ -71,7 +71,7 @@ impl Vocab {
     /// existing file is replaced only with `force=True`.
     #[staticmethod]
     #[pyo3(signature = (path, *, force = false))]
-    fn init(path: PathBuf, force: bool) -> PyResult<Vocab> {
+    fn init(path: PathBuf, force: bool) -> PyResult<PyVocab> {
         if path.exists() && !force {
             return Err(OutputError::new_err(format!(
                 "{} already exists; pass force=True to replace it, or pick another name",
@@ -80,7 +80,7 @@ impl Vocab {
         }
         mtdata_output::write_atomic(&path, TABLE3_TOML.as_bytes())
             .map_err(|e| OutputError::new_err(format!("cannot write {}: {e}", path.display())))?;
-        Vocab::load_path(path)
+        PyVocab::load_path(path)
     }
 
     /// The file it was loaded from (None for the built-in Table III).
@@ -184,10 +184,10 @@ impl Vocab {
     }
 }
 
-impl Vocab {
-    fn load_path(path: PathBuf) -> PyResult<Vocab> {
+impl PyVocab {
+    fn load_path(path: PathBuf) -> PyResult<PyVocab> {
         let vocab = LibVocab::load(&path).map_err(vocab_err)?;
-        Ok(Vocab {
+        Ok(PyVocab {
             vocab,
             path: Some(path),
         })

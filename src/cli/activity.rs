@@ -20,7 +20,7 @@ use super::run_dir::RunOnData;
 /// Example: mtdata activity run c1.parquet -o act.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {
+pub struct ActivityArgs {
     #[command(flatten)]
     on: RunOnData,
     /// Only these sequences (repeat or comma-separate); default all.
@@ -39,7 +39,7 @@ pub struct Args {
     force: Force,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: ActivityArgs) -> anyhow::Result<()> {
     if args.components == 0 {
         bail!("--components must be at least 1");
     }

@@ -27,7 +27,7 @@ use mtdata_run::folder::{RunFiles, save_checkpoint};
 /// Example: mtdata demo
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {
+pub struct DemoArgs {
     /// How much training.
     #[arg(long, value_enum, default_value_t = Budget::Paper)]
     budget: Budget,
@@ -192,7 +192,7 @@ fn table(rows: &[Row], budget: Budget) -> String {
     t
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     if args.case2 {
         let quick = args.budget == Budget::Quick;
         let overrides = super::demo_case2::Overrides {

@@ -11,10 +11,10 @@ use std::io::Write;
 /// no Python.
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {}
+pub struct DoctorArgs {}
 
 #[cfg(feature = "python")]
-pub fn run(_args: Args) -> anyhow::Result<()> {
+pub fn run(_args: DoctorArgs) -> anyhow::Result<()> {
     use mtdata_ingest::ros::python;
     let setup =
         python::setup().map_err(|e| anyhow::anyhow!("the embedded Python does not start: {e}"))?;
@@ -77,7 +77,7 @@ pub fn run(_args: Args) -> anyhow::Result<()> {
 }
 
 #[cfg(not(feature = "python"))]
-pub fn run(_args: Args) -> anyhow::Result<()> {
+pub fn run(_args: DoctorArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     writeln!(
         out,

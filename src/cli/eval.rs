@@ -16,7 +16,7 @@ use super::run_dir::RunOnData;
 /// Example: mtdata eval run c1.parquet --predictions pred.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {
+pub struct EvalArgs {
     #[command(flatten)]
     on: RunOnData,
     /// Print JSON on stdout.
@@ -29,7 +29,7 @@ pub struct Args {
     force: Force,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let predictions = args
         .predictions
         .as_deref()

@@ -11,14 +11,14 @@ use super::outputs::{self, Force};
 
 /// Export a dataset to another format
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct ExportArgs {
     #[command(subcommand)]
-    format: Format,
+    format: ExportFormat,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum Format {
-    Lerobot(LerobotArgs),
+enum ExportFormat {
+    Lerobot(ExportLerobotArgs),
 }
 
 /// Write a LeRobot v3.0 dataset folder: one episode per sequence, the command as its task
@@ -36,7 +36,7 @@ enum Format {
 /// Example: mtdata export lerobot x.parquet -o lr/ --robot-type icub
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-struct LerobotArgs {
+struct ExportLerobotArgs {
     /// The dataset written by `mtdata ingest`.
     #[arg(value_name = "DATASET.parquet")]
     dataset: PathBuf,
@@ -69,13 +69,13 @@ struct LerobotArgs {
     json: bool,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     match args.format {
-        Format::Lerobot(args) => run_lerobot(args),
+        ExportFormat::Lerobot(args) => run_lerobot(args),
     }
 }
 
-fn run_lerobot(args: LerobotArgs) -> anyhow::Result<()> {
+fn run_lerobot(args: ExportLerobotArgs) -> anyhow::Result<()> {
     let output = outputs::dir(
         &args.output,
         lerobot::is_export_entry,

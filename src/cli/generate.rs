@@ -26,7 +26,7 @@ use super::run_dir::WeightsArg;
 /// Example: mtdata generate run --sequence seq1 --steps 200 -o gen.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {
+pub struct GenerateArgs {
     /// A run folder.
     #[arg(value_name = "RUN")]
     run: PathBuf,
@@ -54,7 +54,7 @@ pub struct Args {
     weights: WeightsArg,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: GenerateArgs) -> anyhow::Result<()> {
     let run = Run::open(&args.run, args.weights.weights())?;
     let path = match &args.dataset {
         Some(p) => p.clone(),

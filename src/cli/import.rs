@@ -10,14 +10,14 @@ use super::outputs::{self, Force};
 
 /// Import a dataset from another format
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct ImportArgs {
     #[command(subcommand)]
-    format: Format,
+    format: ImportFormat,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum Format {
-    Lerobot(LerobotArgs),
+enum ImportFormat {
+    Lerobot(ImportLerobotArgs),
 }
 
 /// Read a LeRobot v3.0 dataset folder into an mtdata dataset
@@ -32,7 +32,7 @@ enum Format {
 /// Example: mtdata import lerobot lr/ -o back.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-struct LerobotArgs {
+struct ImportLerobotArgs {
     /// The LeRobot dataset folder (it has meta/info.json).
     #[arg(value_name = "DIR")]
     input: PathBuf,
@@ -46,8 +46,8 @@ struct LerobotArgs {
     force: Force,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let Format::Lerobot(args) = args.format;
+pub fn run(args: ImportArgs) -> anyhow::Result<()> {
+    let ImportFormat::Lerobot(args) = args.format;
     let mut inputs = vec![args.input.as_path()];
     inputs.extend(args.vocab.as_deref());
     let output = outputs::parquet(&args.output, &inputs, args.force)?;

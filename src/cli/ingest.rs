@@ -26,7 +26,7 @@ use super::outputs::{self, Force};
 ///           mtdata ingest demo.bag --layout my-robot.toml -o demo.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {
+pub struct IngestArgs {
     /// Session folders to convert (one sequence each, before gap splits).
     #[arg(required = true, value_name = "INPUT")]
     inputs: Vec<PathBuf>,
@@ -83,8 +83,9 @@ pub struct Args {
     lerobot: Option<PathBuf>,
 }
 
+/// Which ROS reader (`--reader`), shared with `inspect`.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum ReaderArg {
+pub(super) enum ReaderArg {
     Auto,
     Native,
     Python,
@@ -102,7 +103,7 @@ enum OnGapArg {
     Error,
 }
 
-impl Args {
+impl IngestArgs {
     /// The library's settings for these flags.
     fn settings(&self) -> IngestSettings {
         IngestSettings {
@@ -131,7 +132,7 @@ impl Args {
     }
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: IngestArgs) -> anyhow::Result<()> {
     let settings = args.settings();
     // The outputs are checked against every input before anything is read.
     let mut inputs: Vec<&Path> = args.inputs.iter().map(PathBuf::as_path).collect();

@@ -3,6 +3,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use super::ingest::ReaderArg;
 use mtdata_dataset::inspect::{DatasetInfo, InspectOptions, Inspection, StreamInfo, inspect};
 use mtdata_ingest::ros::{ReaderChoice, TopicInfo};
 use mtdata_ingest::yarp::ParseOptions;
@@ -19,7 +20,7 @@ use mtdata_ingest::yarp::ParseOptions;
 ///           mtdata inspect dataset.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {
+pub struct InspectArgs {
     /// A session folder (yarpdatadumper port folders at any depth), a ROS recording
     /// (.bag, .db3, .mcap, a bag folder or its metadata.yaml), or a .parquet dataset.
     #[arg(value_name = "INPUT")]
@@ -38,14 +39,7 @@ pub struct Args {
     json: bool,
 }
 
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum ReaderArg {
-    Auto,
-    Native,
-    Python,
-}
-
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: InspectArgs) -> anyhow::Result<()> {
     let options = InspectOptions {
         parse: ParseOptions {
             lenient: args.lenient,

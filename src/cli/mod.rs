@@ -39,21 +39,21 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Which {
-    Ingest(ingest::Args),
-    Inspect(inspect::Args),
-    Vocab(vocab::Args),
-    Synth(synth::Args),
-    Train(train::Args),
-    Eval(eval::Args),
-    Generate(generate::Args),
-    Recognize(recognize::Args),
-    Activity(activity::Args),
-    Plot(plot::Args),
-    Demo(demo::Args),
-    Export(export::Args),
-    Import(import::Args),
-    Doctor(doctor::Args),
-    Bench(bench::Args),
+    Ingest(ingest::IngestArgs),
+    Inspect(inspect::InspectArgs),
+    Vocab(vocab::VocabArgs),
+    Synth(synth::SynthArgs),
+    Train(train::TrainArgs),
+    Eval(eval::EvalArgs),
+    Generate(generate::GenerateArgs),
+    Recognize(recognize::RecognizeArgs),
+    Activity(activity::ActivityArgs),
+    Plot(plot::PlotArgs),
+    Demo(demo::DemoArgs),
+    Export(export::ExportArgs),
+    Import(import::ImportArgs),
+    Doctor(doctor::DoctorArgs),
+    Bench(bench::BenchArgs),
 }
 
 /// Runs the chosen subcommand.

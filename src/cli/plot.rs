@@ -31,7 +31,7 @@ use mtdata_run::analysis::source::RunSource;
 ///   mtdata plot run --recognition rec.json -o plots
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {
+pub struct PlotArgs {
     /// A run folder.
     #[arg(value_name = "RUN")]
     run: PathBuf,
@@ -61,7 +61,7 @@ fn is_plot(entry: &Path) -> bool {
     entry.is_file() && entry.extension().is_some_and(|e| e == "png" || e == "svg")
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: PlotArgs) -> anyhow::Result<()> {
     // Read first: a bad report fails before anything is drawn.
     let recognition = args
         .recognition

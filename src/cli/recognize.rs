@@ -40,7 +40,7 @@ use super::run_dir::RunOnData;
 ///   mtdata recognize run heldout.parquet --method raw-nearest --observed 0.5 --json
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {
+pub struct RecognizeArgs {
     #[command(flatten)]
     on: RunOnData,
     /// How the command is read [default: candidates; output, which only fits the slow
@@ -84,7 +84,7 @@ enum CandidatesArg {
     Vocab,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: RecognizeArgs) -> anyhow::Result<()> {
     let (run, dataset) = args.on.open()?;
     let request = Recognize {
         method: args.method.map(|m| match m {

@@ -10,13 +10,13 @@ use super::outputs::{self, Force};
 /// Write synthetic data: the paper's Case 1 as a dataset, or iCub demonstrations as
 /// yarpdatadumper sessions.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct SynthArgs {
     #[command(subcommand)]
-    which: Which,
+    which: SynthWhich,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum Which {
+enum SynthWhich {
     Case1(Case1Args),
     Icub(IcubArgs),
 }
@@ -105,10 +105,10 @@ enum FormatArg {
     Ros1,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: SynthArgs) -> anyhow::Result<()> {
     match args.which {
-        Which::Case1(a) => case1(a),
-        Which::Icub(a) => icub(a),
+        SynthWhich::Case1(a) => case1(a),
+        SynthWhich::Icub(a) => icub(a),
     }
 }
 

@@ -58,7 +58,7 @@ use crate::Interrupted;
 ///   mtdata train c1.parquet --resume run
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {
+pub struct TrainArgs {
     /// A dataset written by `mtdata ingest` or `mtdata synth`.
     #[arg(value_name = "DATASET")]
     dataset: PathBuf,
@@ -214,7 +214,7 @@ impl Flags {
 }
 
 /// Preset, then config file, then flags.
-fn resolve_args(args: &Args) -> anyhow::Result<TrainParams> {
+fn resolve_args(args: &TrainArgs) -> anyhow::Result<TrainParams> {
     let config = match &args.config {
         Some(path) => {
             let text = std::fs::read_to_string(path)
@@ -230,7 +230,7 @@ fn resolve_args(args: &Args) -> anyhow::Result<TrainParams> {
     ))
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let every = args.checkpoint_every;
     if !(every.is_finite() && every > 0.0) {
         bail!("--checkpoint-every {every}: give a number of seconds > 0, e.g. 60 or 0.5");

@@ -16,13 +16,13 @@ mod train;
 /// Benchmarks. Figures are medians over repeated runs; these machines are
 /// noisy, so compare ratios measured in one run.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct BenchArgs {
     #[command(subcommand)]
-    which: Which,
+    which: BenchWhich,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum Which {
+enum BenchWhich {
     /// Parse a generated yarpdatadumper data.log (16-joint arm port) and
     /// print MB/s, single-threaded; with --compare also time pandas.read_csv
     /// and polars.read_csv (Python) on the same file.
@@ -33,7 +33,7 @@ enum Which {
     /// Time GD steps (forward, full BPTT backward, update) of MTRNN or MTGRU
     /// at Case 1 or Case 2 sizes; print median/min/max ms per step, the
     /// settings and the peak RSS; with --compare also the same model in JAX.
-    Train(train::TrainArgs),
+    Train(train::BenchTrainArgs),
     /// Run the four learner cases, the parser and the ROS readers, and print
     /// one table (with --compare, beside JAX, pandas/polars and rosbags).
     All(all::AllArgs),
@@ -63,12 +63,12 @@ struct ParseArgs {
 
 const READ_CSV_PY: &str = include_str!("../../../bench/read_csv.py");
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     match args.which {
-        Which::Parse(a) => parse(a),
-        Which::Ros(a) => ros::run(a),
-        Which::Train(a) => train::run(a),
-        Which::All(a) => all::run(a),
+        BenchWhich::Parse(a) => parse(a),
+        BenchWhich::Ros(a) => ros::run(a),
+        BenchWhich::Train(a) => train::run(a),
+        BenchWhich::All(a) => all::run(a),
     }
 }
 

@@ -13,7 +13,7 @@ use crate::cli::model_args::{ModelArg, PresetArg};
 const LEARNER_JAX_PY: &str = include_str!("../../../bench/learner_jax.py");
 
 #[derive(Debug, clap::Args)]
-pub struct TrainArgs {
+pub struct BenchTrainArgs {
     /// Network sizes and data width: case1 (D 2, F 100, S 5) or case2
     /// (D 43, F 450, S 8); T = 100 steps per sequence, synthetic data in
     /// [-0.9, 0.9].
@@ -142,7 +142,7 @@ pub fn to_json(
     })
 }
 
-pub fn run(args: TrainArgs) -> anyhow::Result<()> {
+pub fn run(args: BenchTrainArgs) -> anyhow::Result<()> {
     let steps = args
         .steps
         .unwrap_or_else(|| default_steps(args.case, args.model));

@@ -28,13 +28,13 @@ use mtdata_vocab::encoder::{Encoder, EncoderChoice};
 /// value, or a value outside the file's range.
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct Args {
+pub struct VocabArgs {
     #[command(subcommand)]
-    which: Which,
+    which: VocabWhich,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum Which {
+enum VocabWhich {
     Init(edit::InitArgs),
     List(show::ListArgs),
     Check(show::CheckArgs),
@@ -47,18 +47,18 @@ enum Which {
     Decode(code::DecodeArgs),
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: VocabArgs) -> anyhow::Result<()> {
     match args.which {
-        Which::Init(a) => edit::init(a),
-        Which::List(a) => show::list(a),
-        Which::Check(a) => show::check(a),
-        Which::Add(a) => edit::add(a),
-        Which::Set(a) => edit::set(a),
-        Which::Remove(a) => edit::remove(a),
-        Which::Rename(a) => edit::rename_phrase(a),
-        Which::Alias(a) => edit::alias(a),
-        Which::Encode(a) => code::encode(a),
-        Which::Decode(a) => code::decode(a),
+        VocabWhich::Init(a) => edit::init(a),
+        VocabWhich::List(a) => show::list(a),
+        VocabWhich::Check(a) => show::check(a),
+        VocabWhich::Add(a) => edit::add(a),
+        VocabWhich::Set(a) => edit::set(a),
+        VocabWhich::Remove(a) => edit::remove(a),
+        VocabWhich::Rename(a) => edit::rename_phrase(a),
+        VocabWhich::Alias(a) => edit::alias(a),
+        VocabWhich::Encode(a) => code::encode(a),
+        VocabWhich::Decode(a) => code::decode(a),
     }
 }
 
