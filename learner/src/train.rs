@@ -148,7 +148,7 @@ impl std::fmt::Display for Split {
 }
 
 /// One batch worker's buffers.
-struct Worker {
+struct BatchWorker {
     ws: Workspace<f32>,
     grad: Vec<f32>,
     loss: f32,
@@ -163,7 +163,7 @@ pub struct Trainer {
     ids: Vec<String>,
     normalization: Normalization,
     seqs: Vec<DMatrix<f32>>,
-    workers: Vec<Worker>,
+    workers: Vec<BatchWorker>,
     grad: Vec<f32>,
     team: Team,
     split: Split,
@@ -314,7 +314,7 @@ impl Trainer {
             Split::Sequences(n) | Split::Rows(n) => Team::new(n)?,
         };
         let workers = (0..n_workers)
-            .map(|_| Worker {
+            .map(|_| BatchWorker {
                 ws: match split {
                     Split::Rows(_) => model.network.workspace_team(max_len, &team),
                     _ => model.network.workspace(max_len),
@@ -563,7 +563,7 @@ impl Trainer {
         for (c, chunk) in self.seqs.chunks(self.workers.len()).enumerate() {
             let base = c * self.workers.len();
             let net = &self.net;
-            let job = |(k, (w, x)): (usize, (&mut Worker, &DMatrix<f32>))| -> Result<()> {
+            let job = |(k, (w, x)): (usize, (&mut BatchWorker, &DMatrix<f32>))| -> Result<()> {
                 w.loss = net.forward(&mut w.ws, x, Some(base + k), alpha)?;
                 if learn {
                     w.grad.fill(0.0);

@@ -10,7 +10,7 @@ use crate::error::{Error, Result, io};
 pub type Owns = fn(&Path) -> bool;
 
 #[derive(Debug, Clone, Copy)]
-enum Kind {
+enum TargetKind {
     File { magic: Option<&'static [u8]> },
     Dir { owns: Owns },
 }
@@ -19,7 +19,7 @@ enum Kind {
 #[derive(Debug, Clone)]
 pub struct Target {
     path: PathBuf,
-    kind: Kind,
+    kind: TargetKind,
 }
 
 /// An output that may be written: its resolved path (symlinks followed).
@@ -50,7 +50,7 @@ impl Target {
     pub fn file(path: &Path) -> Target {
         Target {
             path: path.to_path_buf(),
-            kind: Kind::File { magic: None },
+            kind: TargetKind::File { magic: None },
         }
     }
 
@@ -60,7 +60,7 @@ impl Target {
     pub fn file_of_kind(path: &Path, magic: &'static [u8]) -> Target {
         Target {
             path: path.to_path_buf(),
-            kind: Kind::File { magic: Some(magic) },
+            kind: TargetKind::File { magic: Some(magic) },
         }
     }
 
@@ -69,7 +69,7 @@ impl Target {
     pub fn dir(path: &Path, owns: Owns) -> Target {
         Target {
             path: path.to_path_buf(),
-            kind: Kind::Dir { owns },
+            kind: TargetKind::Dir { owns },
         }
     }
 
@@ -95,7 +95,7 @@ impl Target {
     fn check_existing(&self, path: &Path, is_dir: bool, replace: bool) -> Result<bool> {
         let found = if is_dir { "a folder" } else { "a file" };
         match self.kind {
-            Kind::File { magic } => {
+            TargetKind::File { magic } => {
                 if is_dir {
                     return Err(Error::WrongKind {
                         expected: "a file",
@@ -118,7 +118,7 @@ impl Target {
                 }
                 Ok(true)
             }
-            Kind::Dir { owns } => {
+            TargetKind::Dir { owns } => {
                 if !is_dir {
                     return Err(Error::WrongKind {
                         expected: "a folder",

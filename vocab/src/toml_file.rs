@@ -11,7 +11,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::error::{Error, Location, Result};
-use crate::vocab::Target;
+use crate::vocab::AliasTarget;
 use crate::words::{normalize, words};
 use crate::{Kind, Vocab};
 
@@ -77,7 +77,7 @@ impl Vocab {
 
 /// Where a validated phrase was defined, for duplicate checks and alias targets.
 pub(crate) struct Seen {
-    pub(crate) target: Target,
+    pub(crate) target: AliasTarget,
     pub(crate) line: usize,
 }
 

@@ -9,7 +9,7 @@ use toml::Spanned;
 
 use crate::error::{Error, Result};
 use crate::toml_file::{File, Seen, in_file_order};
-use crate::vocab::Target;
+use crate::vocab::AliasTarget;
 use crate::words::{closest, normalize};
 use crate::{Entry, Kind};
 
@@ -70,7 +70,7 @@ impl File<'_> {
                     other,
                 });
             }
-            let target = Target {
+            let target = AliasTarget {
                 kind,
                 index: entries.len(),
             };
@@ -103,13 +103,13 @@ impl File<'_> {
         seen: &HashMap<String, Seen>,
         verbs: &[Entry],
         nouns: &[Entry],
-    ) -> Result<Vec<(String, Target)>> {
+    ) -> Result<Vec<(String, AliasTarget)>> {
         // Every alias's target, normalised, so a chain can name the real entry.
         let chains: HashMap<String, String> = raw
             .iter()
             .map(|(k, v)| (normalize(k.get_ref()), normalize(v.get_ref())))
             .collect();
-        let mut out: Vec<(String, Target)> = Vec::new();
+        let mut out: Vec<(String, AliasTarget)> = Vec::new();
         let mut lines: HashMap<String, usize> = HashMap::new();
         for (key, value) in in_file_order(raw) {
             let alias = self.phrase(&key, "alias", stopwords)?;

@@ -30,16 +30,16 @@ pub struct Vocab {
     pub(crate) nouns: Vec<Entry>,
     /// Aliases in file order, kept separately from the entries so the file can
     /// be written back in the order the person chose.
-    pub(crate) aliases: Vec<(String, Target)>,
+    pub(crate) aliases: Vec<(String, AliasTarget)>,
     /// Every matchable phrase (entries and aliases) to what it stands for.
-    index: HashMap<String, Target>,
+    index: HashMap<String, AliasTarget>,
     /// Longest phrase in words; bounds the longest-match search.
     max_words: usize,
 }
 
 /// Where an entry lives: which table, and its position there.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct Target {
+pub(crate) struct AliasTarget {
     pub(crate) kind: Kind,
     pub(crate) index: usize,
 }
@@ -53,12 +53,12 @@ impl Vocab {
         stopwords: Vec<String>,
         mut verbs: Vec<Entry>,
         mut nouns: Vec<Entry>,
-        aliases: Vec<(String, Target)>,
+        aliases: Vec<(String, AliasTarget)>,
     ) -> Vocab {
         let mut index = HashMap::new();
         for (kind, entries) in [(Kind::Verb, &verbs), (Kind::Noun, &nouns)] {
             for (i, entry) in entries.iter().enumerate() {
-                index.insert(entry.phrase.clone(), Target { kind, index: i });
+                index.insert(entry.phrase.clone(), AliasTarget { kind, index: i });
             }
         }
         for (alias, target) in &aliases {
@@ -169,7 +169,7 @@ impl Vocab {
         Some((target.kind, self.entry(target)))
     }
 
-    pub(crate) fn entry(&self, target: Target) -> &Entry {
+    pub(crate) fn entry(&self, target: AliasTarget) -> &Entry {
         &self.entries(target.kind)[target.index]
     }
 
@@ -178,7 +178,7 @@ impl Vocab {
     }
 
     /// The longest phrase starting at `words[0]`, as (words used, target).
-    pub(crate) fn longest_match(&self, words: &[String]) -> Option<(usize, Target)> {
+    pub(crate) fn longest_match(&self, words: &[String]) -> Option<(usize, AliasTarget)> {
         (1..=self.max_words.min(words.len()))
             .rev()
             .find_map(|len| self.index.get(&words[..len].join(" ")).map(|t| (len, *t)))

@@ -292,7 +292,7 @@ fn message_parts(body: &[u8]) -> Option<(u16, i64, &[u8])> {
     Some((channel, u64::from_le_bytes(log) as i64, body.get(22..)?))
 }
 
-enum Target {
+enum McapTarget {
     Joints(usize, Box<JointPlan>),
     Text(usize, TextPlan),
     Skip,
@@ -353,7 +353,7 @@ pub(crate) fn read_files(files: &[PathBuf], shown: &Path, request: &Request) -> 
 /// topics and their types.
 fn read_into(path: &Path, request: &Request, data: &mut BagData) -> Result<Vec<(String, String)>> {
     let mut catalog = Catalog::default();
-    let mut targets: HashMap<u16, Target> = HashMap::new();
+    let mut targets: HashMap<u16, McapTarget> = HashMap::new();
     let topic_error = |topic: &str, problem: String| Error::RosTopic {
         path: path.to_path_buf(),
         topic: topic.to_string(),
@@ -378,7 +378,7 @@ fn read_into(path: &Path, request: &Request, data: &mut BagData) -> Result<Vec<(
                 .iter()
                 .position(|t| *t == channel.topic);
             let target = if joint.is_none() && text.is_none() {
-                Target::Skip
+                McapTarget::Skip
             } else {
                 let (name, defs, wire) = catalog
                     .defs(channel)
@@ -394,31 +394,31 @@ fn read_into(path: &Path, request: &Request, data: &mut BagData) -> Result<Vec<(
                     ));
                 }
                 match (joint, text) {
-                    (Some(j), _) => Target::Joints(
+                    (Some(j), _) => McapTarget::Joints(
                         j,
                         Box::new(
                             JointPlan::new(defs, wire)
                                 .map_err(|p| topic_error(&channel.topic, p))?,
                         ),
                     ),
-                    (None, Some(t)) => Target::Text(
+                    (None, Some(t)) => McapTarget::Text(
                         t,
                         TextPlan::new(defs, wire).map_err(|p| topic_error(&channel.topic, p))?,
                     ),
-                    (None, None) => Target::Skip,
+                    (None, None) => McapTarget::Skip,
                 }
             };
             slot.insert(target);
         }
         let problem = match targets.get_mut(&channel_id) {
-            Some(Target::Joints(j, plan)) => match data.joints.get_mut(*j) {
+            Some(McapTarget::Joints(j, plan)) => match data.joints.get_mut(*j) {
                 Some(out) => plan
                     .decode(payload, log_ns, out)
                     .err()
                     .map(|p| (out.topic.clone(), format!("message {}: {p}", out.len()))),
                 None => None,
             },
-            Some(Target::Text(t, plan)) => match data.strings.get_mut(*t) {
+            Some(McapTarget::Text(t, plan)) => match data.strings.get_mut(*t) {
                 Some(out) => plan.decode(payload, log_ns, out).err().map(|p| {
                     (
                         out.topic.clone(),

@@ -154,7 +154,7 @@ impl Node {
 /// One piece of a line: a `- ` item marker, a `key:` (with its value, when
 /// on the same line), or a lone scalar, each at the column it starts.
 #[derive(Debug, Clone)]
-enum Kind {
+enum MetadataKind {
     Dash,
     Key(String, Option<Node>),
     Value(Node),
@@ -164,7 +164,7 @@ enum Kind {
 struct Token {
     line: usize,
     column: usize,
-    kind: Kind,
+    kind: MetadataKind,
 }
 
 struct Parser {
@@ -197,7 +197,7 @@ impl Parser {
                 tokens.push(Token {
                     line,
                     column,
-                    kind: Kind::Dash,
+                    kind: MetadataKind::Dash,
                 });
                 let after = &rest[1..];
                 let trimmed = after.trim_start_matches(' ');
@@ -259,8 +259,8 @@ impl Parser {
                 line,
                 column,
                 kind: match (key, node) {
-                    (Some(key), node) => Kind::Key(key, node),
-                    (None, Some(node)) => Kind::Value(node),
+                    (Some(key), node) => MetadataKind::Key(key, node),
+                    (None, Some(node)) => MetadataKind::Value(node),
                     (None, None) => continue,
                 },
             });
@@ -282,10 +282,10 @@ impl Parser {
             return Ok(Node::Null);
         };
         match first.kind {
-            Kind::Dash => {
+            MetadataKind::Dash => {
                 let mut items = Vec::new();
                 while let Some(t) = self.tokens.get(self.at)
-                    && matches!(t.kind, Kind::Dash)
+                    && matches!(t.kind, MetadataKind::Dash)
                     && t.column == first.column
                 {
                     self.at += 1;
@@ -296,12 +296,12 @@ impl Parser {
                 }
                 Ok(Node::Seq(items))
             }
-            Kind::Key(..) => {
+            MetadataKind::Key(..) => {
                 let mut entries = Vec::new();
                 while let Some(t) = self.tokens.get(self.at).cloned()
                     && t.column == first.column
                 {
-                    let Kind::Key(key, value) = t.kind else {
+                    let MetadataKind::Key(key, value) = t.kind else {
                         return Err(format!("line {}: a list item among keys", t.line));
                     };
                     self.at += 1;
@@ -311,7 +311,7 @@ impl Parser {
                             Some(next)
                                 if next.column > t.column
                                     || (next.column == t.column
-                                        && matches!(next.kind, Kind::Dash)) =>
+                                        && matches!(next.kind, MetadataKind::Dash)) =>
                             {
                                 self.block()?
                             }
@@ -327,14 +327,14 @@ impl Parser {
                 }
                 Ok(Node::Map(entries))
             }
-            Kind::Value(node) => {
+            MetadataKind::Value(node) => {
                 self.at += 1;
                 // A plain text may continue over more-indented lines (ruamel wraps long ones).
                 let Node::Scalar(mut text) = node else {
                     return Ok(node);
                 };
                 while let Some(Token {
-                    kind: Kind::Value(Node::Scalar(more)),
+                    kind: MetadataKind::Value(Node::Scalar(more)),
                     column,
                     ..
                 }) = self.tokens.get(self.at)

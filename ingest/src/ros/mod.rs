@@ -176,14 +176,14 @@ pub enum ReaderChoice {
 }
 
 /// How a recording is read.
-enum Plan {
+enum ReadPlan {
     /// Natively, these `.mcap` files, checked against metadata.yaml when there is one.
     Native(Vec<std::path::PathBuf>, Option<metadata::Metadata>),
     /// With rosbags, checked against metadata.yaml when there is one.
     Python(BagKind, Option<metadata::Metadata>),
 }
 
-fn plan(path: &Path, choice: ReaderChoice) -> Result<Plan> {
+fn plan(path: &Path, choice: ReaderChoice) -> Result<ReadPlan> {
     let kind = kind_of(path)?;
     let native_only = |what: String| Error::Bag {
         path: path.to_path_buf(),
@@ -193,19 +193,19 @@ fn plan(path: &Path, choice: ReaderChoice) -> Result<Plan> {
     };
     match kind {
         BagKind::Mcap => match choice {
-            ReaderChoice::Python => Ok(Plan::Python(kind, None)),
-            _ => Ok(Plan::Native(vec![path.to_path_buf()], None)),
+            ReaderChoice::Python => Ok(ReadPlan::Python(kind, None)),
+            _ => Ok(ReadPlan::Native(vec![path.to_path_buf()], None)),
         },
         BagKind::Ros1 | BagKind::Db3 => match choice {
             ReaderChoice::Native => Err(native_only(kind.describe().to_string())),
-            _ => Ok(Plan::Python(kind, None)),
+            _ => Ok(ReadPlan::Python(kind, None)),
         },
         BagKind::Ros2Folder => {
             let meta = folder_metadata(path)?;
             let mcap = meta.storage == "mcap" && !meta.compressed();
             match choice {
-                ReaderChoice::Python => Ok(Plan::Python(kind, Some(meta))),
-                ReaderChoice::Auto if !mcap => Ok(Plan::Python(kind, Some(meta))),
+                ReaderChoice::Python => Ok(ReadPlan::Python(kind, Some(meta))),
+                ReaderChoice::Auto if !mcap => Ok(ReadPlan::Python(kind, Some(meta))),
                 _ if !mcap => Err(native_only(format!(
                     "a bag folder with {} storage{}",
                     meta.storage,
@@ -215,7 +215,7 @@ fn plan(path: &Path, choice: ReaderChoice) -> Result<Plan> {
                         String::new()
                     }
                 ))),
-                _ => Ok(Plan::Native(meta.storage_files(path), Some(meta))),
+                _ => Ok(ReadPlan::Native(meta.storage_files(path), Some(meta))),
             }
         }
     }
@@ -225,8 +225,8 @@ fn plan(path: &Path, choice: ReaderChoice) -> Result<Plan> {
 pub fn read(path: &Path, request: &Request, choice: ReaderChoice) -> Result<BagData> {
     let path = bag_root(path);
     let (data, meta) = match plan(path, choice)? {
-        Plan::Native(files, meta) => (mcap::read_files(&files, path, request)?, meta),
-        Plan::Python(kind, meta) => {
+        ReadPlan::Native(files, meta) => (mcap::read_files(&files, path, request)?, meta),
+        ReadPlan::Python(kind, meta) => {
             if kind == BagKind::Ros1 {
                 bag1::check_record_lengths(path)?;
             }
@@ -255,8 +255,8 @@ pub fn read(path: &Path, request: &Request, choice: ReaderChoice) -> Result<BagD
 pub fn inspect(path: &Path, choice: ReaderChoice) -> Result<Vec<TopicInfo>> {
     let path = bag_root(path);
     let (rows, meta) = match plan(path, choice)? {
-        Plan::Native(files, meta) => (mcap::inspect_files(&files)?, meta),
-        Plan::Python(kind, meta) => {
+        ReadPlan::Native(files, meta) => (mcap::inspect_files(&files)?, meta),
+        ReadPlan::Python(kind, meta) => {
             if kind == BagKind::Ros1 {
                 bag1::check_record_lengths(path)?;
             }

@@ -370,7 +370,7 @@ impl Builder {
     }
 
     fn push_line(&mut self, line: &[u8], check_order: bool) -> LineResult {
-        let mut cursor = Cursor { line, pos: 0 };
+        let mut cursor = LineCursor { line, pos: 0 };
         let seq_tok = cursor.token().ok_or((
             1,
             Problem::Missing {
@@ -424,7 +424,7 @@ impl Builder {
         Ok(())
     }
 
-    fn push_frame(&mut self, cursor: &mut Cursor<'_>) -> LineResult {
+    fn push_frame(&mut self, cursor: &mut LineCursor<'_>) -> LineResult {
         let file = cursor.token().ok_or((
             cursor.column(),
             Problem::Missing {
@@ -450,7 +450,7 @@ impl Builder {
         Ok(())
     }
 
-    fn push_numbers(&mut self, cursor: &mut Cursor<'_>) -> LineResult {
+    fn push_numbers(&mut self, cursor: &mut LineCursor<'_>) -> LineResult {
         let mark = self.values.len();
         let result = self.push_numbers_inner(cursor);
         let found = self.values.len() - mark;
@@ -477,7 +477,7 @@ impl Builder {
     /// Bare numbers to the end of the line, or, when the payload starts with
     /// `(`, the numbers of that first group (the rest is statuses and other
     /// groups of a `stateExt:o` port).
-    fn push_numbers_inner(&mut self, cursor: &mut Cursor<'_>) -> LineResult {
+    fn push_numbers_inner(&mut self, cursor: &mut LineCursor<'_>) -> LineResult {
         cursor.skip_blanks();
         let grouped = cursor.peek() == Some(b'(');
         if grouped {
@@ -601,12 +601,12 @@ fn expected((column, tok): (usize, &[u8]), what: &'static str) -> (usize, Proble
     )
 }
 
-struct Cursor<'a> {
+struct LineCursor<'a> {
     line: &'a [u8],
     pos: usize,
 }
 
-impl<'a> Cursor<'a> {
+impl<'a> LineCursor<'a> {
     fn peek(&self) -> Option<u8> {
         self.line.get(self.pos).copied()
     }

@@ -245,7 +245,7 @@ pub(crate) fn describe(
     })
 }
 
-struct Pass {
+struct FitPass {
     rmse: (f64, Option<f64>),
     rmse_data: (f64, Option<f64>),
     predictions_data: DMatrix<f64>,
@@ -260,7 +260,7 @@ fn full_pass(
     state: &[f64],
     masks: &Masks,
     n_obs: usize,
-) -> Result<Pass> {
+) -> Result<FitPass> {
     let p32: Vec<f32> = state.iter().map(|&q| q as f32).collect();
     model
         .network
@@ -290,7 +290,7 @@ fn full_pass(
     };
     let obs = 1..n_obs;
     let rest = n_obs..t_len;
-    Ok(Pass {
+    Ok(FitPass {
         rmse: (
             rmse(obs.clone(), false).unwrap_or(0.0),
             rmse(rest.clone(), false),

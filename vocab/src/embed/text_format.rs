@@ -22,7 +22,7 @@ pub(crate) fn read_word2vec<'a, R: BufRead>(
 ) -> Result<Table<'a>, EmbeddingError> {
     let (count, dim) = read_header(input, table.source, table.format)?;
     table.set_shape(dim, Some(count));
-    let mut lines = Lines::new(table.source, 1);
+    let mut lines = EmbeddingLines::new(table.source, 1);
     let mut values = Vec::with_capacity(dim);
     while table.vectors() < count {
         let Some(newline) = lines.next(input)? else {
@@ -56,7 +56,7 @@ pub(crate) fn read_glove<'a, R: BufRead>(
     input: &mut Input<R>,
     mut table: Table<'a>,
 ) -> Result<Table<'a>, EmbeddingError> {
-    let mut lines = Lines::new(table.source, 0);
+    let mut lines = EmbeddingLines::new(table.source, 0);
     let mut values = Vec::new();
     let mut dim = None;
     while let Some(newline) = lines.next(input)? {
@@ -93,7 +93,7 @@ enum Width {
 }
 
 /// Non-blank lines of a text file, with their fields.
-struct Lines<'s> {
+struct EmbeddingLines<'s> {
     source: &'s str,
     /// The current line, without its newline.
     buf: Vec<u8>,
@@ -105,10 +105,10 @@ struct Lines<'s> {
     eof_line: usize,
 }
 
-impl<'s> Lines<'s> {
+impl<'s> EmbeddingLines<'s> {
     /// Lines after line `after` (0 for a file without header).
     fn new(source: &'s str, after: usize) -> Self {
-        Lines {
+        EmbeddingLines {
             source,
             buf: Vec::new(),
             spans: Vec::new(),
