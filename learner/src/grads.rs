@@ -15,7 +15,7 @@ use std::sync::{Mutex, PoisonError};
 
 /// `dW (rows x cols) += A B^T` over `n` steps (`A`: rows x n, `B`: cols x
 /// n), or `db += row sums of A` when `b` is `None`.
-pub(crate) struct Job<'a, T> {
+pub(crate) struct GradJob<'a, T> {
     pub tensor: usize,
     pub rows: usize,
     pub cols: usize,
@@ -23,7 +23,7 @@ pub(crate) struct Job<'a, T> {
     pub b: Option<&'a [T]>,
 }
 
-impl<'a, T> Job<'a, T> {
+impl<'a, T> GradJob<'a, T> {
     pub(crate) fn new(
         tensor: usize,
         rows: usize,
@@ -52,20 +52,20 @@ const SPLIT_FROM: usize = 64;
 /// A job, or columns `col0..col0 + job.cols` of one whose `B` has `ld`
 /// rows.
 struct Piece<'a, T> {
-    job: Job<'a, T>,
+    job: GradJob<'a, T>,
     col0: usize,
     ld: usize,
 }
 
 impl<'a, T> Piece<'a, T> {
-    fn whole(job: Job<'a, T>) -> Self {
+    fn whole(job: GradJob<'a, T>) -> Self {
         let ld = job.cols;
         Self { job, col0: 0, ld }
     }
 
-    fn cols(job: &Job<'a, T>, j0: usize, j1: usize) -> Self {
+    fn cols(job: &GradJob<'a, T>, j0: usize, j1: usize) -> Self {
         Self {
-            job: Job::new(job.tensor, job.rows, j1 - j0, job.a, job.b),
+            job: GradJob::new(job.tensor, job.rows, j1 - j0, job.a, job.b),
             col0: j0,
             ld: job.cols,
         }
@@ -78,7 +78,7 @@ impl<'a, T> Piece<'a, T> {
 pub(crate) fn run<T: Float>(
     net: &Network<T>,
     grad: &mut [T],
-    mut jobs: Vec<Job<'_, T>>,
+    mut jobs: Vec<GradJob<'_, T>>,
     n: usize,
     scratch: &mut [Vec<T>],
     team: &Team,

@@ -26,7 +26,7 @@ use super::common::output;
 use super::exchange::Exchange;
 use super::{Bwd, Fwd, Lane, Sweep, Worker, pre_rows};
 use crate::float::Float;
-use crate::grads::Job;
+use crate::grads::GradJob;
 use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_cols};
 use crate::layout::Sizes;
 use crate::layout::mtgru_ix::*;
@@ -284,9 +284,9 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
 
 /// Every weight gradient as one GEMM over the steps, from the per-step
 /// pre-activation gradients and the forward pass's states.
-pub(super) fn weight_jobs<'a, T: Float>(sz: Sizes, w: &Sweep<'a, T>) -> Vec<Job<'a, T>> {
+pub(super) fn weight_jobs<'a, T: Float>(sz: Sizes, w: &Sweep<'a, T>) -> Vec<GradJob<'a, T>> {
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
-    let job = Job::new;
+    let job = GradJob::new;
     let mut jobs = Vec::with_capacity(23);
     for g in [R, Z, C] {
         let (a, a_s) = (&w.a_f[g][..], &w.a_s[g][..]);

@@ -27,7 +27,7 @@ use super::common::output;
 use super::exchange::Exchange;
 use super::{Bwd, Fwd, Lane, Sweep, Worker, pre_rows};
 use crate::float::Float;
-use crate::grads::Job;
+use crate::grads::GradJob;
 use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_cols};
 use crate::layout::Sizes;
 use crate::layout::mtrnn_ix::*;
@@ -183,10 +183,10 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
 }
 
 /// Every weight gradient as one GEMM over the steps: `dW = A H_prev^T`.
-pub(super) fn weight_jobs<'a, T: Float>(sz: Sizes, w: &Sweep<'a, T>) -> Vec<Job<'a, T>> {
+pub(super) fn weight_jobs<'a, T: Float>(sz: Sizes, w: &Sweep<'a, T>) -> Vec<GradJob<'a, T>> {
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
     let (a_f, a_s) = (&w.a_f[0][..], &w.a_s[0][..]);
-    let job = Job::new;
+    let job = GradJob::new;
     vec![
         job(FAST_FROM_INPUT, f, d, a_f, Some(w.xt)),
         job(FAST_FROM_FAST, f, f, a_f, Some(w.hf)),

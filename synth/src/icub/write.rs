@@ -13,7 +13,7 @@ use crate::samples::{mix, noise};
 use mtdata_dataset::error::{Error, Result};
 
 /// One port: folder, port name, which part of the pose, period.
-pub(super) struct Port {
+pub(super) struct SynthPort {
     pub(super) folder: &'static str,
     pub(super) name: &'static str,
     part: fn(&Pose) -> &[f64],
@@ -62,26 +62,26 @@ pub(super) fn samples(demo: &Demo, p: usize, start_us: u64) -> Vec<Sample> {
     out
 }
 
-pub(super) const PORTS: [Port; 4] = [
-    Port {
+pub(super) const PORTS: [SynthPort; 4] = [
+    SynthPort {
         folder: "head/head",
         name: "/icub/head/state:o",
         part: |p| &p.head,
         period_us: 10_000,
     },
-    Port {
+    SynthPort {
         folder: "torso/torso",
         name: "/icub/torso/state:o",
         part: |p| &p.torso,
         period_us: 20_000,
     },
-    Port {
+    SynthPort {
         folder: "left_arm/left_arm",
         name: "/icub/left_arm/state:o",
         part: |p| &p.left_arm,
         period_us: 10_000,
     },
-    Port {
+    SynthPort {
         folder: "right_arm/right_arm",
         name: "/icub/right_arm/state:o",
         part: |p| &p.right_arm,
