@@ -17,7 +17,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use mtdata_ingest::ros::batch::{JointStates, Request, Strings};
+use mtdata_ingest::ros::batch::{BagRequest, JointStates, Strings};
 use mtdata_ingest::ros::cdr::{Cursor, Wire};
 use mtdata_ingest::ros::plan::{JointPlan, TextPlan};
 use mtdata_ingest::ros::schema::{self, Arity, Ty};
@@ -200,7 +200,7 @@ pub fn mcap(data: &[u8]) {
     let Ok(topics) = native::inspect(&path) else {
         return;
     };
-    let mut request = Request::default();
+    let mut request = BagRequest::default();
     for t in topics {
         match schema::normalise(&t.msgtype).as_str() {
             "sensor_msgs/JointState" => request.joint_topics.push(t.topic),

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use mtdata_dataset::dataset::Dataset;
-use mtdata_ingest::ros::{self, ReaderChoice, Request};
+use mtdata_ingest::ros::{self, BagRequest, ReaderChoice};
 
 use crate::common::{mtdata_os as mtdata, show};
 
@@ -139,7 +139,7 @@ fn every_format_gives_the_same_dataset() {
 #[test]
 fn native_mcap_equals_rosbags_value_for_value() {
     let dir = bags();
-    let request = Request {
+    let request = BagRequest {
         joint_topics: vec!["/arm/joint_states".into(), "/head/joint_states".into()],
         string_topics: vec!["/command".into()],
     };
@@ -430,7 +430,7 @@ fn equal_header_stamps_keep_the_last_and_are_counted() {
         assert_eq!(arm["duplicates_dropped"], 4, "{arm}");
     }
     // The kept one is the last: message 10's stamp carries the copy's positions.
-    let request = Request {
+    let request = BagRequest {
         joint_topics: vec!["/arm/joint_states".into()],
         string_topics: vec![],
     };

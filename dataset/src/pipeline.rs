@@ -112,7 +112,7 @@ pub struct Ingested {
 /// Where an ingest is: called before each input is read. Returning
 /// `ControlFlow::Break` stops the ingest with [`Error::Cancelled`].
 #[derive(Debug, Clone, Copy)]
-pub struct Progress<'a> {
+pub struct IngestProgress<'a> {
     /// Inputs done so far.
     pub done: usize,
     /// Inputs in all.
@@ -126,7 +126,7 @@ pub struct Progress<'a> {
 pub fn ingest(
     inputs: &[PathBuf],
     settings: &IngestSettings,
-    progress: &mut dyn FnMut(Progress<'_>) -> ControlFlow<()>,
+    progress: &mut dyn FnMut(IngestProgress<'_>) -> ControlFlow<()>,
 ) -> Result<Ingested> {
     let vocab = Vocab::load_or_table3(settings.vocab.as_deref())?;
     let choice: EncoderChoice = settings.encoder.parse()?;
@@ -160,7 +160,7 @@ pub fn ingest(
     let mut summaries = Vec::new();
     let mut seen: HashMap<String, String> = HashMap::new();
     for (done, input) in inputs.iter().enumerate() {
-        let at = Progress {
+        let at = IngestProgress {
             done,
             total: inputs.len(),
             input: Some(input),
@@ -186,7 +186,7 @@ pub fn ingest(
         sequences.extend(seqs);
         summaries.push(summary);
     }
-    let done = Progress {
+    let done = IngestProgress {
         done: inputs.len(),
         total: inputs.len(),
         input: None,

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use mtdata_ingest::NumericStream;
-use mtdata_ingest::ros::{self, ReaderChoice, Request, StampSource};
+use mtdata_ingest::ros::{self, BagRequest, ReaderChoice, StampSource};
 
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
@@ -47,7 +47,7 @@ pub fn ingest_ros(
     ros_options: &RosOptions,
 ) -> Result<(Vec<Sequence>, InputSummary)> {
     let layout = options.layout;
-    let mut request = Request::default();
+    let mut request = BagRequest::default();
     for group in layout.joint_groups() {
         let Some(topic) = &group.ros_topic else {
             return Err(Error::Layout {

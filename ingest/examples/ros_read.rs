@@ -6,13 +6,13 @@
 
 use std::time::Instant;
 
-use mtdata_ingest::ros::{self, ReaderChoice, Request, StampSource};
+use mtdata_ingest::ros::{self, BagRequest, ReaderChoice, StampSource};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (path, topic) = (std::path::Path::new(&args[1]), args[2].clone());
     let repeats: usize = args[3].parse().unwrap();
-    let request = Request {
+    let request = BagRequest {
         joint_topics: vec![topic],
         string_topics: Vec::new(),
     };

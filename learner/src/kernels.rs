@@ -108,16 +108,16 @@ pub(crate) fn grad_gemm_cols<T: Float>(
 /// The loop autovectorises; run under [`crate::simd::vectorized`] it uses the
 /// CPU's widest vectors instead of SSE2.
 fn thin_gemm<T: Float>(c: &mut [T], rows: usize, cols: usize, a: &[T], b: &[T], n: usize) {
-    struct Op<'a, T>(&'a mut [T], usize, usize, &'a [T], &'a [T], usize);
-    impl<T: Float> pulp::WithSimd for Op<'_, T> {
+    struct ThinGemm<'a, T>(&'a mut [T], usize, usize, &'a [T], &'a [T], usize);
+    impl<T: Float> pulp::WithSimd for ThinGemm<'_, T> {
         type Output = ();
         #[inline(always)]
         fn with_simd<S: pulp::Simd>(self, _: S) {
-            let Op(c, rows, cols, a, b, n) = self;
+            let ThinGemm(c, rows, cols, a, b, n) = self;
             thin_gemm_body(c, rows, cols, a, b, n);
         }
     }
-    crate::simd::vectorized(Op(c, rows, cols, a, b, n));
+    crate::simd::vectorized(ThinGemm(c, rows, cols, a, b, n));
 }
 
 #[inline(always)]

@@ -41,12 +41,12 @@ macro_rules! kernels {
             if y.is_empty() || x.is_empty() {
                 return;
             }
-            struct Op<'a>(&'a mut [$t], &'a [$t], usize, &'a [$t]);
-            impl WithSimd for Op<'_> {
+            struct Gemv<'a>(&'a mut [$t], &'a [$t], usize, &'a [$t]);
+            impl WithSimd for Gemv<'_> {
                 type Output = ();
                 #[inline(always)]
                 fn with_simd<S: Simd>(self, simd: S) {
-                    let Op(y, w, ld, x) = self;
+                    let Gemv(y, w, ld, x) = self;
                     let (m, lanes) = (y.len(), S::$lanes);
                     let mut r = 0;
                     // Full tiles of 8 vectors while more than 8 are left;
@@ -109,7 +109,7 @@ macro_rules! kernels {
                     simd.$pstore(y_tail, acc_tail);
                 }
             }
-            ARCH.dispatch(Op(y, &w[r0..], ld, x));
+            ARCH.dispatch(Gemv(y, &w[r0..], ld, x));
         }
 
         /// `y += W[r0..r0 + g.len(), :]^T g`, `W` column-major with `ld`
@@ -117,12 +117,12 @@ macro_rules! kernels {
         /// four columns per pass over `g`.
         pub(crate) fn gemv_t(y: &mut [$t], w: &[$t], ld: usize, r0: usize, g: &[$t]) {
             debug_assert!(w.len() == ld * y.len() && r0 + g.len() <= ld);
-            struct Op<'a>(&'a mut [$t], &'a [$t], usize, &'a [$t]);
-            impl WithSimd for Op<'_> {
+            struct GemvT<'a>(&'a mut [$t], &'a [$t], usize, &'a [$t]);
+            impl WithSimd for GemvT<'_> {
                 type Output = ();
                 #[inline(always)]
                 fn with_simd<S: Simd>(self, simd: S) {
-                    let Op(y, w, ld, g) = self;
+                    let GemvT(y, w, ld, g) = self;
                     let m = g.len();
                     if m == 0 {
                         return;
@@ -179,7 +179,7 @@ macro_rules! kernels {
             if y.is_empty() {
                 return;
             }
-            ARCH.dispatch(Op(y, &w[r0..], ld, g));
+            ARCH.dispatch(GemvT(y, &w[r0..], ld, g));
         }
     };
 }
@@ -204,21 +204,21 @@ pub(crate) mod f32k {
     /// `tanh` of every element, by [`tanh`] under the widest instruction set
     /// (the loop autovectorises: the approximation has no branch).
     pub(crate) fn tanh_all(v: &mut [f32]) {
-        struct Op<'a>(&'a mut [f32]);
-        impl WithSimd for Op<'_> {
+        struct TanhAll<'a>(&'a mut [f32]);
+        impl WithSimd for TanhAll<'_> {
             type Output = ();
             #[inline(always)]
             fn with_simd<S: Simd>(self, _: S) {
                 self.0.iter_mut().for_each(|x| *x = tanh(*x));
             }
         }
-        ARCH.dispatch(Op(v));
+        ARCH.dispatch(TanhAll(v));
     }
 
     /// Logistic sigmoid of every element: `(1 + tanh(x / 2)) / 2`.
     pub(crate) fn sigmoid_all(v: &mut [f32]) {
-        struct Op<'a>(&'a mut [f32]);
-        impl WithSimd for Op<'_> {
+        struct SigmoidAll<'a>(&'a mut [f32]);
+        impl WithSimd for SigmoidAll<'_> {
             type Output = ();
             #[inline(always)]
             fn with_simd<S: Simd>(self, _: S) {
@@ -227,7 +227,7 @@ pub(crate) mod f32k {
                     .for_each(|x| *x = 0.5 + 0.5 * tanh(0.5 * *x));
             }
         }
-        ARCH.dispatch(Op(v));
+        ARCH.dispatch(SigmoidAll(v));
     }
 
     /// `tanh` for f32 as a [13/6] rational function on [-7.99, 7.99]

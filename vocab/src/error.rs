@@ -294,7 +294,7 @@ pub enum Error {
         /// The transcript as given.
         text: String,
         /// What is wrong, in a fixed order: verb problems, noun problems, unknown words.
-        problems: Vec<Problem>,
+        problems: Vec<CommandProblem>,
         /// Distinct verbs found (canonical phrases), in order of mention.
         found_verbs: Vec<String>,
         /// Distinct nouns found (canonical phrases), in order of mention.
@@ -324,7 +324,7 @@ impl fmt::Display for Location {
 /// One reason a transcript could not be encoded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
-pub enum Problem {
+pub enum CommandProblem {
     /// No verb was found.
     NoVerb,
     /// No noun was found.
@@ -343,19 +343,19 @@ pub struct UnknownWord {
     /// The word, lowercased.
     pub word: String,
     /// Up to three known phrases within edit distance 2, closest first.
-    pub closest: Vec<Candidate>,
+    pub closest: Vec<Suggestion>,
 }
 
 /// A known phrase suggested in place of an unknown word.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Candidate {
+pub struct Suggestion {
     /// The phrase as it would be written in a transcript (an entry or alias).
     pub phrase: String,
     /// The entry it stands for; equal to `phrase` unless `phrase` is an alias.
     pub entry: String,
 }
 
-impl fmt::Display for Candidate {
+impl fmt::Display for Suggestion {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.phrase == self.entry {
             f.write_str(&self.phrase)
@@ -395,7 +395,7 @@ pub(crate) fn list_or_none<T: fmt::Display>(items: &[T]) -> String {
 /// `no verb in "grap the ball": found noun "ball"; unknown word "grap" (closest: grasp)`.
 fn command_message(
     text: &str,
-    problems: &[Problem],
+    problems: &[CommandProblem],
     found_verbs: &[String],
     found_nouns: &[String],
     unknown: &[UnknownWord],
@@ -404,11 +404,11 @@ fn command_message(
     let what: Vec<&str> = problems
         .iter()
         .map(|p| match p {
-            Problem::NoVerb => "no verb",
-            Problem::NoNoun => "no noun",
-            Problem::SeveralVerbs => "more than one verb",
-            Problem::SeveralNouns => "more than one noun",
-            Problem::UnknownWords => plural(unknown.len(), "unknown word", "unknown words"),
+            CommandProblem::NoVerb => "no verb",
+            CommandProblem::NoNoun => "no noun",
+            CommandProblem::SeveralVerbs => "more than one verb",
+            CommandProblem::SeveralNouns => "more than one noun",
+            CommandProblem::UnknownWords => plural(unknown.len(), "unknown word", "unknown words"),
         })
         .collect();
     let quoted = |items: &[String]| -> String {

@@ -65,7 +65,7 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 pub use decode::{Decoding, Metric, Scored};
-pub use error::{Candidate, Error, Location, Problem, Result, UnknownWord};
+pub use error::{CommandProblem, Error, Location, Result, Suggestion, UnknownWord};
 pub use parse::Encoding;
 pub use vocab::{TABLE3_SOURCE, TABLE3_TOML, Vocab};
 pub use words::normalize;

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Problem, Result, UnknownWord};
+use crate::error::{CommandProblem, Error, Result, UnknownWord};
 use crate::words::{closest, words};
 use crate::{Kind, Vocab};
 
@@ -90,17 +90,17 @@ impl Vocab {
 
         let mut problems = Vec::new();
         match verbs.len() {
-            0 => problems.push(Problem::NoVerb),
+            0 => problems.push(CommandProblem::NoVerb),
             1 => {}
-            _ => problems.push(Problem::SeveralVerbs),
+            _ => problems.push(CommandProblem::SeveralVerbs),
         }
         match nouns.len() {
-            0 => problems.push(Problem::NoNoun),
+            0 => problems.push(CommandProblem::NoNoun),
             1 => {}
-            _ => problems.push(Problem::SeveralNouns),
+            _ => problems.push(CommandProblem::SeveralNouns),
         }
         if unknown_is_error {
-            problems.push(Problem::UnknownWords);
+            problems.push(CommandProblem::UnknownWords);
         }
         let mut unknown: Vec<UnknownWord> = Vec::new();
         for word in ignored {
@@ -121,7 +121,7 @@ impl Vocab {
         })
     }
 
-    fn suggest(&self, word: &str) -> Vec<crate::Candidate> {
+    fn suggest(&self, word: &str) -> Vec<crate::Suggestion> {
         let entries = self
             .verbs
             .iter()

@@ -3,7 +3,7 @@
 //! Vocabulary phrases and transcripts go through the same [`words`] function,
 //! so anything a person can write in the file can also be matched in speech.
 
-use crate::error::Candidate;
+use crate::error::Suggestion;
 
 /// Splits text into lowercase words.
 ///
@@ -63,7 +63,7 @@ const MAX_SUGGESTIONS: usize = 3;
 pub(crate) fn closest<'a>(
     word: &str,
     known: impl IntoIterator<Item = (&'a str, &'a str)>,
-) -> Vec<Candidate> {
+) -> Vec<Suggestion> {
     let limit = MAX_SUGGESTION_DISTANCE.min(word.chars().count().saturating_sub(1));
     let known: Vec<(&str, &str)> = known.into_iter().collect();
     let is_phrase = |w: &str| known.iter().any(|(phrase, _)| *phrase == w);
@@ -91,7 +91,7 @@ pub(crate) fn closest<'a>(
     scored
         .into_iter()
         .take(MAX_SUGGESTIONS)
-        .map(|(_, phrase, entry)| Candidate {
+        .map(|(_, phrase, entry)| Suggestion {
             phrase: phrase.to_owned(),
             entry: entry.to_owned(),
         })

@@ -1,7 +1,7 @@
 //! Encoding transcripts with the shipped Table III and small custom vocabularies.
 #![allow(clippy::unwrap_used)]
 
-use mtdata_vocab::{Error, Problem, Vocab};
+use mtdata_vocab::{CommandProblem, Error, Vocab};
 
 /// The shipped Table III with a "box" noun added, as a person would extend the file.
 fn table3_with_box() -> Vocab {
@@ -14,7 +14,7 @@ fn table3_with_box() -> Vocab {
 /// What a failed encoding reported: problems, found verbs, found nouns,
 /// unknown words with their suggestions, and the message.
 type Failure = (
-    Vec<Problem>,
+    Vec<CommandProblem>,
     Vec<String>,
     Vec<String>,
     Vec<(String, Vec<String>)>,
@@ -193,7 +193,7 @@ fn repeated_mention_counts_once() {
 fn zero_verbs() {
     let vocab = Vocab::table3();
     let (problems, verbs, nouns, unknown, message) = command_error(&vocab, "grap the ball");
-    assert_eq!(problems, [Problem::NoVerb]);
+    assert_eq!(problems, [CommandProblem::NoVerb]);
     assert!(verbs.is_empty());
     assert_eq!(nouns, ["ball"]);
     assert_eq!(unknown, [("grap".to_owned(), vec!["grasp".to_owned()])]);
@@ -208,7 +208,7 @@ fn two_verbs() {
     let vocab = Vocab::table3();
     let (problems, verbs, nouns, unknown, message) =
         command_error(&vocab, "push and pul the ball, lift it");
-    assert_eq!(problems, [Problem::SeveralVerbs]);
+    assert_eq!(problems, [CommandProblem::SeveralVerbs]);
     assert_eq!(verbs, ["push", "lift"]);
     assert_eq!(nouns, ["ball"]);
     assert_eq!(
@@ -230,7 +230,7 @@ fn two_nouns() {
     let vocab = Vocab::table3();
     let (problems, verbs, nouns, unknown, message) =
         command_error(&vocab, "grasp the car and the rase cup");
-    assert_eq!(problems, [Problem::SeveralNouns]);
+    assert_eq!(problems, [CommandProblem::SeveralNouns]);
     assert_eq!(verbs, ["grasp"]);
     assert_eq!(nouns, ["car", "cup"]);
     assert_eq!(
@@ -250,7 +250,7 @@ fn two_nouns() {
 fn nothing_known() {
     let vocab = Vocab::table3();
     let (problems, _, _, unknown, message) = command_error(&vocab, "Slide the thing");
-    assert_eq!(problems, [Problem::NoVerb, Problem::NoNoun]);
+    assert_eq!(problems, [CommandProblem::NoVerb, CommandProblem::NoNoun]);
     assert_eq!(unknown[0].1, ["slide left", "slide right"]);
     assert!(message.starts_with(r#"no verb and no noun in "Slide the thing": found no verb or noun; unknown words "slide" (closest: slide left, slide right), "thing""#), "{message}");
     let (_, _, _, unknown, message) = command_error(&vocab, "");
@@ -283,7 +283,7 @@ fn strict_rejects_unknown_words() {
     else {
         panic!("{err:?}")
     };
-    assert_eq!(problems, &[Problem::UnknownWords]);
+    assert_eq!(problems, &[CommandProblem::UnknownWords]);
     assert_eq!(
         (found_verbs.as_slice(), found_nouns.as_slice()),
         (&["lift".to_owned()][..], &["ball".to_owned()][..])

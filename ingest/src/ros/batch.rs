@@ -279,7 +279,7 @@ impl BagData {
 
 /// The topics to read.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct Request {
+pub struct BagRequest {
     /// Topics of `sensor_msgs/JointState`.
     pub joint_topics: Vec<String>,
     /// Topics of `std_msgs/String`.

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
-use super::batch::{BagData, ChannelSeen, JointStates, Request, Strings, TopicInfo, topic_rows};
+use super::batch::{BagData, BagRequest, ChannelSeen, JointStates, Strings, TopicInfo, topic_rows};
 use super::cdr::Wire;
 use super::mcap_records;
 use super::plan::{JointPlan, TextPlan};
@@ -299,7 +299,7 @@ enum McapTarget {
 }
 
 /// Reads the requested topics of a plain MCAP file.
-pub fn read(path: &Path, request: &Request) -> Result<BagData> {
+pub fn read(path: &Path, request: &BagRequest) -> Result<BagData> {
     read_files(&[path.to_path_buf()], path, request)
 }
 
@@ -307,7 +307,7 @@ pub fn read(path: &Path, request: &Request) -> Result<BagData> {
 /// in topic errors), each topic's messages in log-time order, which the
 /// files need not keep (the spec allows any order; sorting what was read
 /// costs no more memory than holding it).
-pub(crate) fn read_files(files: &[PathBuf], shown: &Path, request: &Request) -> Result<BagData> {
+pub(crate) fn read_files(files: &[PathBuf], shown: &Path, request: &BagRequest) -> Result<BagData> {
     let mut data = BagData {
         reader: format!("native mcap {}", env!("CARGO_PKG_VERSION")),
         joints: request
@@ -351,7 +351,11 @@ pub(crate) fn read_files(files: &[PathBuf], shown: &Path, request: &Request) -> 
 
 /// Adds the requested topics of one MCAP file to `data`; returns its
 /// topics and their types.
-fn read_into(path: &Path, request: &Request, data: &mut BagData) -> Result<Vec<(String, String)>> {
+fn read_into(
+    path: &Path,
+    request: &BagRequest,
+    data: &mut BagData,
+) -> Result<Vec<(String, String)>> {
     let mut catalog = Catalog::default();
     let mut targets: HashMap<u16, McapTarget> = HashMap::new();
     let topic_error = |topic: &str, problem: String| Error::RosTopic {

@@ -27,7 +27,7 @@ pub mod schema;
 
 use std::path::Path;
 
-pub use batch::{BagData, JointStates, Request, Selected, StampSource, Strings, TopicInfo};
+pub use batch::{BagData, BagRequest, JointStates, Selected, StampSource, Strings, TopicInfo};
 
 use crate::error::{Error, Result};
 
@@ -222,7 +222,7 @@ fn plan(path: &Path, choice: ReaderChoice) -> Result<ReadPlan> {
 }
 
 /// Reads the requested topics of the recording at `path`.
-pub fn read(path: &Path, request: &Request, choice: ReaderChoice) -> Result<BagData> {
+pub fn read(path: &Path, request: &BagRequest, choice: ReaderChoice) -> Result<BagData> {
     let path = bag_root(path);
     let (data, meta) = match plan(path, choice)? {
         ReadPlan::Native(files, meta) => (mcap::read_files(&files, path, request)?, meta),
@@ -333,12 +333,12 @@ fn kind_of(path: &Path) -> Result<BagKind> {
 }
 
 #[cfg(feature = "python")]
-fn read_python(path: &Path, _kind: BagKind, request: &Request) -> Result<BagData> {
+fn read_python(path: &Path, _kind: BagKind, request: &BagRequest) -> Result<BagData> {
     python::read(path, request)
 }
 
 #[cfg(not(feature = "python"))]
-fn read_python(path: &Path, kind: BagKind, _request: &Request) -> Result<BagData> {
+fn read_python(path: &Path, kind: BagKind, _request: &BagRequest) -> Result<BagData> {
     Err(Error::NoPython {
         path: path.to_path_buf(),
         kind: kind.describe(),

@@ -18,7 +18,7 @@ use std::sync::OnceLock;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyList};
 
-use super::batch::{BagData, ChannelSeen, JointStates, Request, Strings, TopicInfo, topic_rows};
+use super::batch::{BagData, BagRequest, ChannelSeen, JointStates, Strings, TopicInfo, topic_rows};
 use crate::error::{Error, Result};
 
 const BRIDGE: &str = include_str!("bridge.py");
@@ -388,7 +388,7 @@ fn convert(py: Python<'_>, out: &Bound<'_, PyAny>) -> PyResult<BagData> {
 }
 
 /// Reads the requested topics with rosbags' AnyReader.
-pub fn read(path: &Path, request: &Request) -> Result<BagData> {
+pub fn read(path: &Path, request: &BagRequest) -> Result<BagData> {
     ready()?;
     Python::attach(|py| {
         let bridge = bridge(py).map_err(|e| internal(py, e))?;

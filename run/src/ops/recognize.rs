@@ -36,7 +36,7 @@ pub struct Recognize {
 }
 
 /// The answers, with what produced them.
-pub struct Recognition {
+pub struct RecognitionReport {
     /// The method that ran.
     pub method: Method,
     /// The command channels hidden, when the data has them.
@@ -76,7 +76,7 @@ impl Run {
         path: &Path,
         request: &Recognize,
         done: &(dyn Fn() + Sync),
-    ) -> Result<Recognition> {
+    ) -> Result<RecognitionReport> {
         let data = train_data_for(dataset, path, &self.model.channels)?;
         let commands = match CommandCodec::of_dataset(dataset, path)? {
             Some(c) => Some(c),
@@ -104,7 +104,7 @@ impl Run {
             &full,
             done,
         )?;
-        Ok(Recognition {
+        Ok(RecognitionReport {
             method,
             accuracy: accuracy(&answers),
             commands,
@@ -114,7 +114,7 @@ impl Run {
     }
 }
 
-impl Recognition {
+impl RecognitionReport {
     /// What `mtdata recognize --json` prints.
     pub fn to_json(&self, run: &Run) -> serde_json::Value {
         let words = |w: &Option<(String, String)>, i: usize| {

@@ -8,7 +8,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use mtdata_ingest::ros::{self, ReaderChoice, Request, StampSource};
+use mtdata_ingest::ros::{self, BagRequest, ReaderChoice, StampSource};
 
 const MAKE_BAGS_PY: &str = include_str!("../../../tests/py/make_bags.py");
 const ROSBAGS_PY: &str = include_str!("../../../bench/ros_rosbags.py");
@@ -68,7 +68,7 @@ fn time_reader(
     names: &[String],
     repeats: usize,
 ) -> anyhow::Result<(Vec<f64>, usize)> {
-    let request = Request {
+    let request = BagRequest {
         joint_topics: vec![TOPIC.to_string()],
         string_topics: Vec::new(),
     };

@@ -9,7 +9,7 @@
 use std::io::BufRead;
 
 use super::EmbeddingFormat;
-use super::error::{Cut, EmbeddingError, Position};
+use super::error::{Cut, EmbeddingError, EmbeddingPosition};
 use super::header::read_header;
 use super::input::{Input, Until};
 use super::table::{Table, check_word};
@@ -29,7 +29,7 @@ pub(crate) fn read<'a, R: BufRead>(
     let source = table.source;
     let (count, dim) = read_header(input, source, table.format)?;
     table.set_shape(dim, Some(count));
-    let at = |offset, vector| Position::Byte {
+    let at = |offset, vector| EmbeddingPosition::Byte {
         file: source.to_owned(),
         offset,
         vector,

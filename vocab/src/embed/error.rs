@@ -11,7 +11,7 @@ use super::EmbeddingFormat;
 /// Where in an embedding file a problem is.
 #[derive(Debug, Clone, PartialEq, Eq)]
 #[non_exhaustive]
-pub enum Position {
+pub enum EmbeddingPosition {
     /// A place in a text line (text formats, and the header of binary files).
     Line {
         /// File path, or the source name given to `from_reader`.
@@ -32,11 +32,11 @@ pub enum Position {
     },
 }
 
-impl fmt::Display for Position {
+impl fmt::Display for EmbeddingPosition {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Position::Line { file, line, column } => write!(f, "{file}:{line}:{column}"),
-            Position::Byte {
+            EmbeddingPosition::Line { file, line, column } => write!(f, "{file}:{line}:{column}"),
+            EmbeddingPosition::Byte {
                 file,
                 offset,
                 vector,
@@ -126,7 +126,7 @@ pub enum EmbeddingError {
     )]
     BadHeader {
         /// The header line.
-        at: Position,
+        at: EmbeddingPosition,
         /// The header as written (shortened if long).
         found: String,
         /// A guess at the cause, starting with "; ", or empty.
@@ -139,7 +139,7 @@ pub enum EmbeddingError {
     )]
     HeaderInGlove {
         /// Line 1.
-        at: Position,
+        at: EmbeddingPosition,
         /// The line as written.
         found: String,
     },
@@ -148,7 +148,7 @@ pub enum EmbeddingError {
     #[error("{at}: vectors have dimension 0; every word needs at least one value")]
     ZeroDim {
         /// The header, or line 1 of a GloVe file.
-        at: Position,
+        at: EmbeddingPosition,
     },
 
     /// The dimension is beyond [`MAX_DIM`](super::MAX_DIM).
@@ -157,7 +157,7 @@ pub enum EmbeddingError {
     )]
     DimTooLarge {
         /// The header, or line 1 of a GloVe file.
-        at: Position,
+        at: EmbeddingPosition,
         /// The dimension found.
         dim: usize,
         /// The limit.
@@ -171,7 +171,7 @@ pub enum EmbeddingError {
     )]
     Truncated {
         /// Where the file ends.
-        at: Position,
+        at: EmbeddingPosition,
         /// Complete vectors read.
         vectors: usize,
         /// Vectors the header announces (none for GloVe).
@@ -186,7 +186,7 @@ pub enum EmbeddingError {
     )]
     TooManyVectors {
         /// Where the extra data starts.
-        at: Position,
+        at: EmbeddingPosition,
         /// Vectors the header announces.
         expected: usize,
         /// Bytes after the last announced vector.
@@ -199,7 +199,7 @@ pub enum EmbeddingError {
     )]
     WrongWidth {
         /// The line.
-        at: Position,
+        at: EmbeddingPosition,
         /// The line's word.
         word: String,
         /// The header's dim.
@@ -214,7 +214,7 @@ pub enum EmbeddingError {
     )]
     Ragged {
         /// The line.
-        at: Position,
+        at: EmbeddingPosition,
         /// The line's word.
         word: String,
         /// Values on line 1.
@@ -227,7 +227,7 @@ pub enum EmbeddingError {
     #[error("{at}: value {index} of \"{word}\" is `{found}`, which is not a number")]
     BadValue {
         /// The value.
-        at: Position,
+        at: EmbeddingPosition,
         /// The vector's word.
         word: String,
         /// 1-based index of the value in the vector.
@@ -242,7 +242,7 @@ pub enum EmbeddingError {
     )]
     NonFinite {
         /// The value.
-        at: Position,
+        at: EmbeddingPosition,
         /// The vector's word.
         word: String,
         /// 1-based index of the value in the vector.
@@ -257,7 +257,7 @@ pub enum EmbeddingError {
     )]
     BinaryInText {
         /// The line.
-        at: Position,
+        at: EmbeddingPosition,
         /// The line's word.
         word: String,
     },
@@ -266,7 +266,7 @@ pub enum EmbeddingError {
     #[error("{at}: word {found} is not valid UTF-8{hint}")]
     InvalidUtf8Word {
         /// The word.
-        at: Position,
+        at: EmbeddingPosition,
         /// The word's bytes, escaped.
         found: String,
         /// A guess at the cause, starting with "; ", or empty.
@@ -277,7 +277,7 @@ pub enum EmbeddingError {
     #[error("{at}: word starting {start} is longer than {max} bytes{hint}")]
     WordTooLong {
         /// Where the word starts.
-        at: Position,
+        at: EmbeddingPosition,
         /// Its first bytes, escaped.
         start: String,
         /// The limit.
@@ -290,7 +290,7 @@ pub enum EmbeddingError {
     #[error("{at}: word {found} {problem}{hint}")]
     BadWord {
         /// The word.
-        at: Position,
+        at: EmbeddingPosition,
         /// The word's bytes, escaped.
         found: String,
         /// What is wrong with it.
@@ -303,18 +303,18 @@ pub enum EmbeddingError {
     #[error("{at}: word \"{word}\" already has a vector at {first}; remove one of them")]
     DuplicateWord {
         /// The second occurrence.
-        at: Position,
+        at: EmbeddingPosition,
         /// The word, exactly as written.
         word: String,
         /// The first occurrence (boxed to keep the error small).
-        first: Box<Position>,
+        first: Box<EmbeddingPosition>,
     },
 
     /// A text line is longer than [`MAX_LINE_BYTES`](super::MAX_LINE_BYTES).
     #[error("{at}: line is longer than {max} bytes; this is not a word-vector line")]
     LineTooLong {
         /// The line.
-        at: Position,
+        at: EmbeddingPosition,
         /// The limit.
         max: usize,
     },
@@ -323,7 +323,7 @@ pub enum EmbeddingError {
     #[error("{at}: empty line; every line must be `word v1 v2 ...`: remove it")]
     BlankLine {
         /// The line.
-        at: Position,
+        at: EmbeddingPosition,
     },
 }
 

@@ -2,7 +2,7 @@
 
 use std::io::BufRead;
 
-use super::error::{Cut, EmbeddingError, Position, escaped};
+use super::error::{Cut, EmbeddingError, EmbeddingPosition, escaped};
 use super::input::{Input, Until};
 use super::{EmbeddingFormat, MAX_DIM, MAX_HEADER_BYTES, io_error};
 
@@ -17,7 +17,7 @@ pub(crate) fn read_header<R: BufRead>(
         .read_until(b'\n', &mut buf, MAX_HEADER_BYTES)
         .map_err(io_error(source))?;
     let blank = buf.iter().all(u8::is_ascii_whitespace);
-    let at = |column| Position::Line {
+    let at = |column| EmbeddingPosition::Line {
         file: source.to_owned(),
         line: 1,
         column,
@@ -62,7 +62,7 @@ pub(crate) fn read_header<R: BufRead>(
 /// Parses a header line (without its newline).
 fn parse(
     line: &[u8],
-    at: &dyn Fn(usize) -> Position,
+    at: &dyn Fn(usize) -> EmbeddingPosition,
     bad: &dyn Fn(String, &'static str) -> EmbeddingError,
 ) -> Result<(usize, usize), EmbeddingError> {
     let Ok(text) = std::str::from_utf8(line) else {

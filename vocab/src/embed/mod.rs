@@ -32,7 +32,7 @@ use std::fmt;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 
-pub use error::{Cut, EmbeddingError, Position};
+pub use error::{Cut, EmbeddingError, EmbeddingPosition};
 
 use input::Input;
 use table::Table;

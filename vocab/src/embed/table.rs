@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 
-use super::error::{EmbeddingError, Position, escaped};
+use super::error::{EmbeddingError, EmbeddingPosition, escaped};
 use super::{EmbeddingFormat, MAX_WORD_BYTES};
 
 /// One kept lowercased word.
@@ -14,7 +14,7 @@ struct Slot {
     /// Whether `vector` belongs to the lowercase casing.
     lowercase: bool,
     /// Every casing seen, with where it was, to report exact duplicates.
-    casings: Vec<(String, Position)>,
+    casings: Vec<(String, EmbeddingPosition)>,
 }
 
 /// Vectors being collected from one file.
@@ -66,7 +66,7 @@ impl<'a> Table<'a> {
         &mut self,
         word: &str,
         vector: &[f32],
-        at: impl FnOnce() -> Position,
+        at: impl FnOnce() -> EmbeddingPosition,
     ) -> Result<(), EmbeddingError> {
         self.words_in_file += 1;
         let lower = word.to_lowercase();
@@ -116,7 +116,7 @@ impl<'a> Table<'a> {
 /// control characters. `hint` is appended to the message (e.g. the likely cause).
 pub(crate) fn check_word<'w>(
     bytes: &'w [u8],
-    at: impl FnOnce() -> Position,
+    at: impl FnOnce() -> EmbeddingPosition,
     hint: &'static str,
 ) -> Result<&'w str, EmbeddingError> {
     if bytes.len() > MAX_WORD_BYTES {
@@ -127,7 +127,7 @@ pub(crate) fn check_word<'w>(
             hint,
         });
     }
-    let bad_word = |problem, at: Position, hint: &'static str| EmbeddingError::BadWord {
+    let bad_word = |problem, at: EmbeddingPosition, hint: &'static str| EmbeddingError::BadWord {
         at,
         found: escaped(bytes),
         problem,

@@ -6,7 +6,7 @@
 
 use std::io::BufRead;
 
-use super::error::{Cut, EmbeddingError, Position};
+use super::error::{Cut, EmbeddingError, EmbeddingPosition};
 use super::header::{looks_like_header, read_header, shorten};
 use super::input::{Input, Until};
 use super::table::{Table, check_word};
@@ -151,9 +151,9 @@ impl<'s> EmbeddingLines<'s> {
     }
 
     /// Position of byte `start` of `line_bytes` (column in characters).
-    fn at(&self, line: usize, line_bytes: &[u8], start: usize) -> Position {
+    fn at(&self, line: usize, line_bytes: &[u8], start: usize) -> EmbeddingPosition {
         let before = line_bytes.get(..start).unwrap_or(line_bytes);
-        Position::Line {
+        EmbeddingPosition::Line {
             file: self.source.to_owned(),
             line,
             column: String::from_utf8_lossy(before).chars().count() + 1,
@@ -161,7 +161,7 @@ impl<'s> EmbeddingLines<'s> {
     }
 
     /// Position of the current line's word.
-    fn word_at(&self) -> Position {
+    fn word_at(&self) -> EmbeddingPosition {
         let start = self.spans.first().map_or(0, |s| s.0);
         self.at(self.line, &self.buf, start)
     }
