@@ -31,6 +31,23 @@ pub struct ExportSummary {
     pub fps: f64,
 }
 
+impl ExportSummary {
+    /// What `mtdata export lerobot --json` prints (and Python's
+    /// `export_lerobot` returns).
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "output": self.dir,
+            "episodes": self.episodes,
+            "frames": self.frames,
+            "tasks": self.tasks,
+            "data_files": self.data_files,
+            "fps": self.fps,
+            "observation.state": self.state_names,
+            "action": self.action_names,
+        })
+    }
+}
+
 /// Exports `dataset` as a LeRobot v3.0 dataset in the folder `dir`.
 ///
 /// Nothing is written at `dir` unless the whole export succeeds (the folder

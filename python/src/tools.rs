@@ -100,17 +100,7 @@ pub fn export_lerobot<'py>(
                 e => DatasetError::new_err(keywords(&format!("{e}: {}", path.display()))),
             }
         })?;
-    let json = serde_json::json!({
-        "output": summary.dir,
-        "episodes": summary.episodes,
-        "frames": summary.frames,
-        "tasks": summary.tasks,
-        "data_files": summary.data_files,
-        "fps": summary.fps,
-        "observation.state": summary.state_names,
-        "action": summary.action_names,
-    });
-    crate::run::dict(py, &json)
+    crate::run::dict(py, &summary.to_json())
 }
 
 /// A LeRobot v3.0 dataset folder as a table, as `mtdata import lerobot`

@@ -105,17 +105,7 @@ fn run_lerobot(args: ExportLerobotArgs) -> anyhow::Result<()> {
     })?;
     let mut out = std::io::stdout().lock();
     if args.json {
-        let json = serde_json::json!({
-            "output": summary.dir,
-            "episodes": summary.episodes,
-            "frames": summary.frames,
-            "tasks": summary.tasks,
-            "data_files": summary.data_files,
-            "fps": summary.fps,
-            "observation.state": summary.state_names,
-            "action": summary.action_names,
-        });
-        writeln!(out, "{}", serde_json::to_string_pretty(&json)?)?;
+        writeln!(out, "{:#}", summary.to_json())?;
         return Ok(());
     }
     let tasks: Vec<String> = summary.tasks.iter().map(|t| format!("\"{t}\"")).collect();

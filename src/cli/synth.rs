@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use mtdata_synth::icub::{Format, SynthOptions, is_synth_entry, plan, write_sessions};
+use mtdata_synth::icub::{Format, SynthOptions, is_synth_entry, plan, word_list, write_sessions};
 use mtdata_vocab::Vocab;
 
 use super::outputs::{self, Force};
@@ -126,17 +126,13 @@ fn case1(args: Case1Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn list(text: &str) -> Option<Vec<String>> {
-    (text.trim() != "all").then(|| text.split(',').map(|s| s.trim().to_owned()).collect())
-}
-
 fn icub(args: IcubArgs) -> anyhow::Result<()> {
     let inputs: Vec<&std::path::Path> = args.vocab.as_deref().into_iter().collect();
     let output = outputs::dir(&args.output, is_synth_entry, &inputs, args.force)?;
     let vocab = Vocab::load_or_table3(args.vocab.as_deref())?;
     let options = SynthOptions {
-        verbs: list(&args.verbs),
-        objects: list(&args.objects),
+        verbs: word_list(&args.verbs),
+        objects: word_list(&args.objects),
         locations: args.locations,
         repeats: args.repeats,
         seed: args.seed,

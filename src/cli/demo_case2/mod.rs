@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use mtdata_dataset::pipeline::{self, IngestSettings};
-use mtdata_synth::icub::{Format, SynthOptions, write_sessions};
+use mtdata_synth::icub::{Format, SynthOptions, word_list, write_sessions};
 
 pub use plan::Overrides;
 use plan::{Plan, plan};
@@ -88,12 +88,9 @@ fn ingest(all: &[Session], keep: impl Fn(&Session) -> bool, out: &Path) -> anyho
 
 /// Writes the synthetic demonstrations under `dir`, as `mtdata synth icub`.
 fn synth(p: &Plan, dir: &Path) -> anyhow::Result<()> {
-    let list = |text: &str| {
-        (text.trim() != "all").then(|| text.split(',').map(|w| w.trim().to_owned()).collect())
-    };
     let options = SynthOptions {
-        verbs: list(&p.verbs),
-        objects: list(&p.objects),
+        verbs: word_list(&p.verbs),
+        objects: word_list(&p.objects),
         locations: p.locations,
         repeats: p.repeats,
         seed: p.seed,

@@ -32,6 +32,12 @@ use crate::samples::{mix, noise};
 use mtdata_dataset::error::{Error, Result};
 
 pub use objects::{Grasp, Object};
+
+/// A `--verbs`/`--objects` value: `all` (`None`: every entry of the
+/// vocabulary), or words separated by commas.
+pub fn word_list(text: &str) -> Option<Vec<String>> {
+    (text.trim() != "all").then(|| text.split(',').map(|s| s.trim().to_owned()).collect())
+}
 pub use write::{Format, is_synth_entry, write_sessions};
 
 /// What to generate.
