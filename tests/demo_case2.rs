@@ -3,7 +3,8 @@
 //! synthetic iCub sessions, ingest, both models trained, held-out evaluation
 //! and recognition by every method beside the raw-motion baseline, the
 //! held-out-location study, results.json, the Table V-style table and the
-//! plots. Training is cut to 20 steps (`--steps`): this test checks the
+//! plots. Training is cut to 20 steps (`--steps`) and the commands to 2 x 2
+//! (a third of the recognition work of 3 x 3): this test checks the
 //! pipeline; tests/recognition.rs checks the accuracy, and the README's
 //! figures come from the full quick budget in release.
 
@@ -14,7 +15,18 @@ fn the_quick_case2_demo_leaves_the_table_and_plots() {
     let dir = tempfile::tempdir().unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_mtdata"))
         .args([
-            "demo", "--case2", "--budget", "quick", "--steps", "20", "-o", "out",
+            "demo",
+            "--case2",
+            "--budget",
+            "quick",
+            "--steps",
+            "20",
+            "--verbs",
+            "lift,push",
+            "--objects",
+            "ball,cup",
+            "-o",
+            "out",
         ])
         .current_dir(dir.path())
         .output()
@@ -52,13 +64,13 @@ fn the_quick_case2_demo_leaves_the_table_and_plots() {
             }
         }
     }
-    // 3 x 3 commands x 3 locations: 3 repeats train, the 4th is held out;
+    // 2 x 2 commands x 3 locations: 3 repeats train, the 4th is held out;
     // the location study holds out the middle location (its 3 training repeats).
-    assert_eq!(r["sequences"]["train"], 81);
-    assert_eq!(r["sequences"]["heldout"], 27);
+    assert_eq!(r["sequences"]["train"], 36);
+    assert_eq!(r["sequences"]["heldout"], 12);
     assert_eq!(r["heldout_location"]["location"], 1);
-    assert_eq!(r["heldout_location"]["sequences"]["train"], 54);
-    assert_eq!(r["heldout_location"]["sequences"]["heldout"], 27);
+    assert_eq!(r["heldout_location"]["sequences"]["train"], 24);
+    assert_eq!(r["heldout_location"]["sequences"]["heldout"], 12);
     fraction(&r["models"]["mtrnn"]["recognition_train_observed_fully"]["candidates"]);
     for model in ["mtrnn", "mtgru"] {
         for plot in [
@@ -78,12 +90,23 @@ fn the_quick_case2_demo_leaves_the_table_and_plots() {
     }
     // Held-out sessions are the second repeat of each command and location.
     let heldout = mtdata_dataset::dataset::Dataset::read(&case2.join("heldout.parquet")).unwrap();
-    assert_eq!(heldout.sequences.len(), 27);
+    assert_eq!(heldout.sequences.len(), 12);
     assert!(heldout.sequences.iter().all(|s| s.id.ends_with("-r3")));
     // Run again: the finished runs are kept, not retrained.
     let again = Command::new(env!("CARGO_BIN_EXE_mtdata"))
         .args([
-            "demo", "--case2", "--budget", "quick", "--steps", "20", "-o", "out",
+            "demo",
+            "--case2",
+            "--budget",
+            "quick",
+            "--steps",
+            "20",
+            "--verbs",
+            "lift,push",
+            "--objects",
+            "ball,cup",
+            "-o",
+            "out",
         ])
         .current_dir(dir.path())
         .output()

@@ -5,6 +5,7 @@
 mod analysis_cli;
 mod bad_input;
 mod bench_cli;
+mod build;
 mod common;
 mod demo_case2;
 mod docs;
