@@ -5,8 +5,6 @@ mod cli;
 use std::io::ErrorKind;
 use std::process::ExitCode;
 
-use clap::Parser;
-
 /// Exit code of a command stopped by Ctrl-C: 128 + SIGINT, as shells report it.
 const EXIT_INTERRUPTED: u8 = 130;
 
@@ -26,7 +24,7 @@ impl std::fmt::Display for Interrupted {
 impl std::error::Error for Interrupted {}
 
 fn main() -> ExitCode {
-    let cli = cli::Cli::parse();
+    let cli = cli::Cli::from_env();
     let err = match cli::dispatch(cli) {
         Ok(()) => return ExitCode::SUCCESS,
         Err(err) => err,
@@ -40,7 +38,7 @@ fn main() -> ExitCode {
         }
         return ExitCode::from(EXIT_INTERRUPTED);
     }
-    eprintln!("error: {}", cli::flags(&format!("{err:#}")));
+    cli::report::error(cli::flags(&format!("{err:#}")));
     ExitCode::FAILURE
 }
 

@@ -204,7 +204,8 @@ fn activity_generate_and_plot_on_a_trained_run() {
         d,
     );
     assert_eq!(err.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&err.stderr).contains("--dataset"));
+    let err = String::from_utf8_lossy(&err.stderr);
+    assert!(err.contains("give DATASET after RUN"), "{err}");
 
     ok(mtdata(
         &[

@@ -258,7 +258,8 @@ fn column_of(line: &str, needle: &str) -> usize {
 #[test]
 fn valid_session_ingests() {
     let s = Session::new();
-    let stdout = s.assert_ingests(&[]);
+    // -v lists every stream; the default only those with something to report.
+    let stdout = s.assert_ingests(&["-v"]);
     for (_, port, width) in PORTS {
         assert!(
             stdout.contains(&format!("{port}: {SAMPLES} samples, {width} values")),

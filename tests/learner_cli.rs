@@ -15,13 +15,19 @@ use mtdata_learner::{Checkpoint, CurveRow, Model};
 
 use crate::common::{fails, mtdata, ok};
 
-const SMALL: [&str; 6] = ["--fast", "6", "--slow", "2", "--max-iter", "5"];
+const SMALL: [&str; 4] = ["--fast", "6", "--slow", "2"];
 
 fn train(dir: &Path, extra: &[&str]) -> String {
     let mut args = vec!["train", "c1.parquet"];
     args.extend_from_slice(&SMALL);
-    if !extra.contains(&"--epochs") {
-        args.extend_from_slice(&["--epochs", "2"]);
+    // Algorithm 1's sizes, for runs that use it (batch refuses them).
+    if !extra.contains(&"batch") {
+        if !extra.contains(&"--epochs") {
+            args.extend_from_slice(&["--epochs", "2"]);
+        }
+        if !extra.contains(&"--max-iter") {
+            args.extend_from_slice(&["--max-iter", "5"]);
+        }
     }
     args.extend_from_slice(extra);
     ok(mtdata(&args, dir))
@@ -174,7 +180,7 @@ fn bad_settings_fail_before_any_data_is_read() {
         &["train", "missing.parquet", "--alpha", "1.5", "-o", "r"],
         d,
     ));
-    assert!(err.contains("`alpha` = 1.5"), "{err}");
+    assert!(err.contains("--alpha 1.5"), "{err}");
     fs::write(d.join("bad.toml"), "fast = 8\nlearning_rate = 0.1\n").unwrap();
     let err = fails(mtdata(
         &[
@@ -550,7 +556,7 @@ fn a_bad_until_plateau_is_a_clear_error() {
         d,
     ));
     assert!(
-        err.contains("`until_plateau` = 0: must be an integer >= 1"),
+        err.contains("--until-plateau 0: must be an integer >= 1"),
         "{err}"
     );
     // The preset's schedule is algorithm1, which has its own stopping rule.
@@ -566,7 +572,7 @@ fn a_bad_until_plateau_is_a_clear_error() {
         d,
     ));
     assert!(
-        err.contains("`until_plateau` = 50") && err.contains("schedule = \"batch\" only"),
+        err.contains("--until-plateau 50") && err.contains("schedule = \"batch\" only"),
         "{err}"
     );
     let out = mtdata(

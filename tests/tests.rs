@@ -6,6 +6,7 @@ mod analysis_cli;
 mod bad_input;
 mod bench_cli;
 mod build;
+mod cli_habits;
 mod common;
 mod demo_case2;
 mod docs;

@@ -51,10 +51,11 @@ impl Sequence {
             .map(move |&t| (t - start) as f64 * 1e-9)
     }
 
-    /// Duration from first to last step, seconds.
+    /// Duration from first to last step, seconds (divided, not multiplied by 1e-9, so
+    /// that 4.1 s prints as 4.1 and not 4.1000000000000005).
     pub fn duration_s(&self) -> f64 {
         match (self.stamp_ns.first(), self.stamp_ns.last()) {
-            (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
+            (Some(a), Some(b)) => (b - a) as f64 / 1e9,
             _ => 0.0,
         }
     }

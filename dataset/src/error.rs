@@ -21,6 +21,28 @@ pub enum Error {
         /// What is wrong and where.
         problem: String,
     },
+    /// The layout was not given and the inputs do not say which shipped one fits.
+    #[error("{problem}; give setting `layout` (a layout file, or a shipped layout: {shipped})")]
+    NoLayout {
+        /// Why no layout could be picked.
+        problem: String,
+        /// The shipped layouts' names.
+        shipped: String,
+    },
+    /// An input the default layout, picked because none was given, does not fit.
+    #[error(
+        "{error} (no setting `layout` was given, so the shipped `{layout}` was used for {kind}; give setting `layout` with a layout file for this recording, or another shipped layout: {shipped})"
+    )]
+    PickedLayout {
+        /// The shipped layout that was picked.
+        layout: String,
+        /// What it was picked for: "yarp sessions" or "ROS recordings".
+        kind: &'static str,
+        /// The shipped layouts' names.
+        shipped: String,
+        /// What went wrong with it.
+        error: Box<Error>,
+    },
     /// A recording that cannot be parsed.
     #[error(transparent)]
     Ingest(#[from] mtdata_ingest::Error),

@@ -75,7 +75,7 @@ pub fn inspect_yarp(input: &Path, parse: &ParseOptions, max_gap_s: f64) -> Resul
                     .map(|&d| 1e9 / d as f64);
                 row.samples = log.len();
                 row.duration_s = match (stamps.first(), stamps.last()) {
-                    (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
+                    (Some(a), Some(b)) => (b - a) as f64 / 1e9,
                     _ => 0.0,
                 };
                 row.width = match log.samples {

@@ -7,8 +7,56 @@ use serde::Deserialize;
 
 use crate::error::{Error, Result};
 
-/// The layouts embedded in the binary, by name.
-pub const SHIPPED: &[(&str, &str)] = &[("icub43", include_str!("../../data/layouts/icub43.toml"))];
+/// The layouts embedded in the binary, by name: `mtdata layouts` lists
+/// them and `mtdata layouts show NAME` prints one to start a custom layout
+/// from. The files are `data/layouts/NAME.toml`.
+pub const SHIPPED: &[(&str, &str)] = &[
+    ("icub43", include_str!("../../data/layouts/icub43.toml")),
+    (
+        "icub43-ros",
+        include_str!("../../data/layouts/icub43-ros.toml"),
+    ),
+    (
+        "ros-example",
+        include_str!("../../data/layouts/ros-example.toml"),
+    ),
+    (
+        "ros-fixture",
+        include_str!("../../data/layouts/ros-fixture.toml"),
+    ),
+];
+
+/// The shipped layout for iCub yarpdatadumper sessions.
+pub const DEFAULT_YARP: &str = "icub43";
+/// The shipped layout for ROS recordings of the iCub, as `synth icub` writes them.
+pub const DEFAULT_ROS: &str = "icub43-ros";
+
+/// A shipped layout's TOML text by name.
+pub fn shipped(name: &str) -> Option<&'static str> {
+    SHIPPED.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
+/// What a layout file is for: the first clause of its opening comment,
+/// without the `# ` and the leading `name: `.
+pub fn summary(text: &str) -> String {
+    let lines: Vec<&str> = text
+        .lines()
+        .take_while(|l| l.starts_with('#') && l.trim() != "#")
+        .map(|l| l.trim_start_matches('#').trim())
+        .collect();
+    let joined = lines.join(" ");
+    let about = match joined.split_once(": ") {
+        Some((head, rest)) if !head.contains(' ') => rest,
+        _ => joined.as_str(),
+    };
+    // The first clause: up to a sentence end, a colon or a parenthesis.
+    let end = [". ", ": ", " ("]
+        .iter()
+        .filter_map(|stop| about.find(stop))
+        .min()
+        .unwrap_or(about.len());
+    about[..end].trim_end_matches('.').to_owned()
+}
 
 /// What fills a group's channels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -75,6 +123,9 @@ fn default_kind() -> GroupKind {
 pub struct ChannelLayout {
     /// Layout name, recorded in the dataset.
     pub name: String,
+    /// The robot the layout describes (a LeRobot export's `robot_type`), e.g. `icub`.
+    #[serde(default)]
+    pub robot: Option<String>,
     /// Output steps per second.
     pub rate_hz: f64,
     /// Samples further apart than this are a gap, seconds.
@@ -93,8 +144,8 @@ pub struct ChannelLayout {
 impl ChannelLayout {
     /// A shipped layout by name, or a layout file by path.
     pub fn resolve(name_or_path: &str) -> Result<ChannelLayout> {
-        if let Some((name, text)) = SHIPPED.iter().find(|(n, _)| *n == name_or_path) {
-            return ChannelLayout::from_toml(text, &format!("<shipped {name}>"));
+        if let Some(text) = shipped(name_or_path) {
+            return ChannelLayout::from_toml(text, &format!("<shipped {name_or_path}>"));
         }
         let path = Path::new(name_or_path);
         if !path.exists() {
@@ -350,6 +401,9 @@ mod tests {
             assert!(err.contains(want) && err.contains("my.toml"), "{err}");
         }
         let err = ChannelLayout::resolve("icub44").unwrap_err().to_string();
-        assert!(err.contains("not a shipped layout (icub43)"), "{err}");
+        assert!(
+            err.contains("not a shipped layout (icub43, icub43-ros, ros-example, ros-fixture)"),
+            "{err}"
+        );
     }
 }

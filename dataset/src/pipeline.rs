@@ -33,7 +33,7 @@ use mtdata_vocab::encoder::{Encoder, EncoderChoice};
 use crate::command_source::{Manifest, command_for};
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
-use crate::layout::ChannelLayout;
+use crate::layout::{ChannelLayout, DEFAULT_ROS, DEFAULT_YARP, SHIPPED};
 use crate::meta::Meta;
 use crate::ros_bag::{RosOptions, ingest_ros};
 use crate::yarp_session::{IngestOptions, InputSummary, ingest_yarp};
@@ -41,8 +41,9 @@ use crate::yarp_session::{IngestOptions, InputSummary, ingest_yarp};
 /// What an ingest reads besides its inputs. The defaults are the CLI's.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IngestSettings {
-    /// A shipped layout name (`icub43`) or a layout TOML file.
-    pub layout: String,
+    /// A shipped layout name (`icub43`) or a layout TOML file; `None` picks
+    /// `icub43` for yarp sessions and `icub43-ros` for ROS recordings.
+    pub layout: Option<String>,
     /// The output rate, Hz; `None` takes the layout's.
     pub rate_hz: Option<f64>,
     /// What a gap does: split the recording, or fail.
@@ -68,7 +69,7 @@ pub struct IngestSettings {
 impl Default for IngestSettings {
     fn default() -> Self {
         IngestSettings {
-            layout: "icub43".into(),
+            layout: None,
             rate_hz: None,
             on_gap: OnGap::Split,
             lenient: false,
@@ -90,7 +91,7 @@ impl IngestSettings {
         let mut files: Vec<&Path> = Vec::new();
         files.extend(self.manifest.as_deref());
         files.extend(self.vocab.as_deref());
-        files.push(Path::new(&self.layout));
+        files.extend(self.layout.as_deref().map(Path::new));
         if let Some((_, path)) = self.encoder.split_once(':') {
             files.push(Path::new(path));
         }
@@ -131,7 +132,16 @@ pub fn ingest(
     let vocab = Vocab::load_or_table3(settings.vocab.as_deref())?;
     let choice: EncoderChoice = settings.encoder.parse()?;
     let encoder = choice.build(vocab)?;
-    let layout = ChannelLayout::resolve(&settings.layout)?.for_encoder(encoder.as_ref());
+    let picked = match &settings.layout {
+        Some(_) => None,
+        None => Some(pick_layout(inputs)?),
+    };
+    let name = settings
+        .layout
+        .as_deref()
+        .or(picked.map(|(name, _)| name))
+        .unwrap_or(DEFAULT_YARP);
+    let layout = ChannelLayout::resolve(name)?.for_encoder(encoder.as_ref());
     let rate_hz = settings.rate_hz.unwrap_or(layout.rate_hz);
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         return Err(Error::Rate { rate_hz });
@@ -169,11 +179,20 @@ pub fn ingest(
             return Err(Error::Cancelled);
         }
         let command = command_for(input, settings.command.as_deref(), manifest.as_ref())?;
-        let (seqs, summary) = if mtdata_ingest::ros::bag_kind(input).is_some() {
-            ingest_ros(input, command, &options, &ros_options)?
+        let converted = if mtdata_ingest::ros::bag_kind(input).is_some() {
+            ingest_ros(input, command, &options, &ros_options)
         } else {
-            ingest_yarp(input, command, &options)?
+            ingest_yarp(input, command, &options)
         };
+        let (seqs, summary) = converted.map_err(|error| match picked {
+            Some((layout, kind)) if misfit(&error) => Error::PickedLayout {
+                layout: layout.to_owned(),
+                kind,
+                shipped: shipped_names(),
+                error: Box::new(error),
+            },
+            _ => error,
+        })?;
         for seq in &seqs {
             if let Some(first) = seen.insert(seq.id.clone(), input.display().to_string()) {
                 return Err(Error::DuplicateSequence {
@@ -204,6 +223,46 @@ pub fn ingest(
         summaries,
         rate_hz,
     })
+}
+
+/// The shipped layout for inputs given without one, and what it is for:
+/// `icub43` for yarp sessions, `icub43-ros` for ROS recordings. Mixed
+/// inputs need a layout that names both ports and topics.
+fn pick_layout(inputs: &[PathBuf]) -> Result<(&'static str, &'static str)> {
+    let ros = inputs
+        .iter()
+        .filter(|i| mtdata_ingest::ros::bag_kind(i).is_some())
+        .count();
+    match ros {
+        0 => Ok((DEFAULT_YARP, "yarp sessions")),
+        n if n == inputs.len() => Ok((DEFAULT_ROS, "ROS recordings")),
+        n => Err(Error::NoLayout {
+            problem: format!(
+                "the inputs mix {n} ROS recordings and {} yarp sessions, and no shipped layout reads both",
+                inputs.len() - n
+            ),
+            shipped: shipped_names(),
+        }),
+    }
+}
+
+/// An error that says the layout does not fit the recording (a port or
+/// topic it names is not there), rather than that the recording is bad.
+fn misfit(error: &Error) -> bool {
+    matches!(
+        error,
+        Error::Layout { .. }
+            | Error::MissingPort { .. }
+            | Error::Ingest(mtdata_ingest::Error::RosTopic { .. })
+    )
+}
+
+fn shipped_names() -> String {
+    SHIPPED
+        .iter()
+        .map(|(n, _)| *n)
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The footer of an ingested dataset.

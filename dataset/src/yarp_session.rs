@@ -344,7 +344,7 @@ pub fn align_streams(
         input: input.to_path_buf(),
         error,
     })?;
-    let seconds = |ns: i64| ns as f64 * 1e-9;
+    let seconds = |ns: i64| ns as f64 / 1e9;
     let gaps = alignment
         .gaps
         .iter()

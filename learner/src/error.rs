@@ -14,7 +14,7 @@ pub type Result<T> = std::result::Result<T, Error>;
 #[non_exhaustive]
 pub enum Error {
     /// A training setting is outside its allowed range.
-    #[error("invalid `{field}` = {value}: must be {allowed}")]
+    #[error("invalid setting `{field}={value}`: must be {allowed}")]
     InvalidParam {
         /// Setting name as written in TOML and on the command line.
         field: &'static str,

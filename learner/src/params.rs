@@ -170,6 +170,48 @@ impl TrainOverlay {
     pub fn from_toml(text: &str) -> Result<Self> {
         toml::from_str(text).map_err(|e| config_error(text, &e))
     }
+
+    /// Refuses a setting this overlay gives that `schedule` does not use, so
+    /// that `steps = 100` under algorithm1 is an error and not ignored.
+    pub fn check_applies(&self, schedule: Schedule) -> Result<()> {
+        // (until_plateau is refused by `TrainParams::check`, with its own reason.)
+        let given: [(&'static str, Option<String>, Schedule); 4] = [
+            ("steps", self.steps.map(|v| v.to_string()), Schedule::Batch),
+            (
+                "epochs",
+                self.epochs.map(|v| v.to_string()),
+                Schedule::Algorithm1,
+            ),
+            (
+                "max_iter",
+                self.max_iter.map(|v| v.to_string()),
+                Schedule::Algorithm1,
+            ),
+            (
+                "threshold",
+                self.threshold.map(|v| v.to_string()),
+                Schedule::Algorithm1,
+            ),
+        ];
+        for (field, value, applies) in given {
+            let Some(value) = value else { continue };
+            if applies != schedule {
+                return Err(Error::InvalidParam {
+                    field,
+                    value,
+                    allowed: match applies {
+                        Schedule::Batch => {
+                            "given with setting `schedule=batch` only: algorithm1, the schedule in use, runs setting `epochs` passes, each sequence until setting `threshold` or setting `max_iter` GD steps"
+                        }
+                        Schedule::Algorithm1 => {
+                            "given with setting `schedule=algorithm1` only: the batch schedule, the one in use, runs setting `steps` GD steps over all sequences"
+                        }
+                    },
+                });
+            }
+        }
+        Ok(())
+    }
 }
 
 impl TrainParams {

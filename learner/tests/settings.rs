@@ -83,7 +83,7 @@ fn check_names_the_field_value_and_range() {
             Err(e @ Error::InvalidParam { .. }) => {
                 let msg = e.to_string();
                 assert!(
-                    msg.contains(&format!("`{field}`")) && msg.contains("must be"),
+                    msg.contains(&format!("setting `{field}=")) && msg.contains("must be"),
                     "{msg}"
                 );
             }

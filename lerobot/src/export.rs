@@ -115,6 +115,8 @@ pub fn export_staged(
         .enumerate()
         .map(|(e, ep)| EpisodeRow {
             task: &frames.tasks[ep.task_index],
+            sequence: &ep.sequence,
+            transcript: ep.transcript.as_deref(),
             length: ep.to - ep.from,
             data: data_plan[e],
             from: ep.from,
@@ -133,7 +135,12 @@ pub fn export_staged(
     write_text(&root.join("meta/stats.json"), &info::stats_json(&stats))?;
     write_text(
         &root.join("meta/info.json"),
-        &info::info_json(&frames, options),
+        &info::info_json(
+            &frames,
+            options,
+            robot_type(dataset, options).as_deref(),
+            dataset.meta.layout_name.as_deref(),
+        ),
     )?;
 
     let summary = ExportSummary {
@@ -244,6 +251,29 @@ fn runs(plan: &[FileIndex]) -> Vec<(usize, usize)> {
         }
     }
     out
+}
+
+/// The robot_type to record: the option, else the `robot` of the dataset's
+/// layout (its recorded text, else the shipped layout of that name).
+fn robot_type(dataset: &Dataset, options: &ExportOptions) -> Option<String> {
+    use mtdata_dataset::layout::{ChannelLayout, shipped};
+    if let Some(robot) = &options.robot_type {
+        return Some(robot.clone());
+    }
+    let robot_of = |text: &str| {
+        ChannelLayout::from_toml(text, "the dataset's layout")
+            .ok()?
+            .robot
+    };
+    dataset
+        .meta
+        .layout
+        .as_deref()
+        .and_then(robot_of)
+        .or_else(|| {
+            let name = dataset.meta.layout_name.as_deref()?;
+            robot_of(shipped(name)?)
+        })
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 use mtdata_vocab::Vocab;
 use mtdata_vocab::encoder::{Encoder, from_record};
 
-use super::{ActionSpec, Error, ExportOptions, Result};
+use super::{ActionSpec, Error, ExportOptions, Result, TaskSource};
 use mtdata_dataset::dataset::{Dataset, Sequence};
 use mtdata_dataset::layout::ChannelLayout;
 
@@ -19,6 +19,10 @@ pub(crate) struct Episode {
     pub from: usize,
     pub to: usize,
     pub task_index: usize,
+    /// The sequence id, kept so that an import gives it back.
+    pub sequence: String,
+    /// The recorded command text, when there is one.
+    pub transcript: Option<String>,
 }
 
 /// Every frame of the export, columns row-major where a feature is a vector.
@@ -158,7 +162,7 @@ pub(crate) fn build(dataset: &Dataset, options: &ExportOptions) -> Result<Frames
                 });
             }
         }
-        let task_index = tasks.index_of(seq)?;
+        let task_index = tasks.index_of(seq, options.task)?;
         let from = frames.len();
         let n = seq.len();
         let row = |k: usize| &seq.values[k * width..(k + 1) * width];
@@ -186,6 +190,13 @@ pub(crate) fn build(dataset: &Dataset, options: &ExportOptions) -> Result<Frames
             from,
             to: frames.len(),
             task_index,
+            sequence: seq.id.clone(),
+            transcript: seq
+                .command
+                .as_deref()
+                .map(str::trim)
+                .filter(|t| !t.is_empty())
+                .map(str::to_owned),
         });
     }
     frames.tasks = tasks.tasks;
@@ -229,8 +240,9 @@ fn check_steps(seq: &Sequence, fps: f64) -> Result<()> {
     Ok(())
 }
 
-/// Distinct tasks in first-seen order; a sequence's task is its command
-/// text, else its command columns decoded by the dataset's vocab.
+/// Distinct tasks in first-seen order. A sequence's task is its command
+/// columns decoded by the dataset's vocab ("lift the ball"), else its
+/// command text; with [`TaskSource::Transcript`] the text comes first.
 struct TaskTable<'a> {
     dataset: &'a Dataset,
     commands: &'a [String],
@@ -249,13 +261,22 @@ impl<'a> TaskTable<'a> {
         }
     }
 
-    fn index_of(&mut self, seq: &Sequence) -> Result<usize> {
-        let task = match seq.command.as_deref().map(str::trim) {
-            Some(text) if !text.is_empty() => text.to_owned(),
-            _ => self.decode(seq).map_err(|why| Error::NoTask {
-                sequence: seq.id.clone(),
-                why,
-            })?,
+    fn index_of(&mut self, seq: &Sequence, source: TaskSource) -> Result<usize> {
+        let text = seq
+            .command
+            .as_deref()
+            .map(str::trim)
+            .filter(|t| !t.is_empty());
+        let no_task = |why| Error::NoTask {
+            sequence: seq.id.clone(),
+            why,
+        };
+        let task = match (source, text) {
+            (TaskSource::Transcript, Some(text)) => text.to_owned(),
+            (TaskSource::Transcript, None) => self.decode(seq).map_err(no_task)?,
+            // No command columns to decode: the recorded text is the command.
+            (TaskSource::Command, Some(text)) if self.commands.is_empty() => text.to_owned(),
+            (TaskSource::Command, _) => self.decode(seq).map_err(no_task)?,
         };
         Ok(match self.tasks.iter().position(|t| *t == task) {
             Some(i) => i,
@@ -298,6 +319,6 @@ impl<'a> TaskTable<'a> {
             values.push(seq.values.get(c).copied().unwrap_or(f64::NAN));
         }
         let decoded = encoder.decode(&values).map_err(|e| e.to_string())?;
-        Ok(decoded.words())
+        Ok(decoded.command())
     }
 }

@@ -1,8 +1,10 @@
 //! The import: a LeRobot v3.0 folder (state, action, tasks) back into a
 //! [`Dataset`], so LeRobot recordings can train MTRNN/MTGRU.
 //!
-//! Episodes become sequences `episode_000000`, ... with their task as the
-//! command. When every task parses with the vocab, the command columns
+//! Episodes become sequences with the ids an mtdata export recorded
+//! (`mtdata/sequence` in meta/episodes), else `episode_000000`, ...; the
+//! command text is the recorded transcript, else the task. The layout name
+//! an export recorded comes back too. When every task parses with the vocab, the command columns
 //! `command.verb`, `command.noun` come first, as in `icub43`. `action` is
 //! dropped when it is the next state or the delta to it (it adds nothing),
 //! else kept as `action.*` channels. Values come back as stored: float32.
@@ -136,6 +138,57 @@ fn tasks(dir: &Path) -> Result<Vec<String>> {
     Ok(out)
 }
 
+/// The `chunk-*/file-*.parquet` files under `root`, in the reference
+/// reader's order: sorted paths, chunk then file.
+fn chunk_files(root: &Path) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for chunk in std::fs::read_dir(root).map_err(io(root))? {
+        let chunk = chunk.map_err(io(root))?.path();
+        if chunk.is_dir() {
+            for file in std::fs::read_dir(&chunk).map_err(io(&chunk))? {
+                let file = file.map_err(io(&chunk))?.path();
+                if file.extension().is_some_and(|e| e == "parquet") {
+                    files.push(file);
+                }
+            }
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// An episode's recorded sequence id and transcript, by episode index.
+type Recorded = std::collections::HashMap<i64, (Option<String>, Option<String>)>;
+
+/// What an mtdata export recorded per episode in meta/episodes
+/// (`mtdata/sequence`, `mtdata/transcript`), by episode index; empty for
+/// other writers' datasets.
+fn recorded_episodes(dir: &Path) -> Result<Recorded> {
+    let mut out = Recorded::new();
+    let meta = dir.join("meta/episodes");
+    if !meta.is_dir() {
+        return Ok(out);
+    }
+    for path in chunk_files(&meta)? {
+        let frame = read_frame(&path)?;
+        let index = ints(&frame, "episode_index", &path)?;
+        let text = |name: &str| -> Result<Vec<Option<String>>> {
+            let Ok(column) = frame.column(name) else {
+                return Ok(vec![None; index.len()]);
+            };
+            let column = column
+                .str()
+                .map_err(|e| format(&path, format!("column `{name}`: {e}")))?;
+            Ok(column.iter().map(|v| v.map(str::to_owned)).collect())
+        };
+        let (sequence, transcript) = (text("mtdata/sequence")?, text("mtdata/transcript")?);
+        for (row, i) in index.into_iter().enumerate() {
+            out.insert(i, (sequence[row].clone(), transcript[row].clone()));
+        }
+    }
+    Ok(out)
+}
+
 /// Reads the LeRobot v3.0 dataset in `dir`; tasks are encoded by `vocab`
 /// (default: the shipped Table III) where every one parses.
 pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
@@ -165,21 +218,8 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
     let action_width = width("action");
     let tasks = tasks(dir)?;
 
-    let mut files: Vec<PathBuf> = Vec::new();
     let data = dir.join("data");
-    for chunk in std::fs::read_dir(&data).map_err(io(&data))? {
-        let chunk = chunk.map_err(io(&data))?.path();
-        if chunk.is_dir() {
-            for file in std::fs::read_dir(&chunk).map_err(io(&chunk))? {
-                let file = file.map_err(io(&chunk))?.path();
-                if file.extension().is_some_and(|e| e == "parquet") {
-                    files.push(file);
-                }
-            }
-        }
-    }
-    // The reference reader's order: sorted paths, chunk then file.
-    files.sort();
+    let files = chunk_files(&data)?;
     if files.is_empty() {
         return Err(format(&data, "no chunk-*/file-*.parquet data file"));
     }
@@ -267,6 +307,7 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
     let mut channels = commands.clone();
     channels.extend(state_names);
     channels.extend(action_names);
+    let recorded = recorded_episodes(dir)?;
     let mut sequences = Vec::with_capacity(episodes.len());
     let mut frames = 0;
     for (index, task, time, state, act) in episodes {
@@ -292,9 +333,10 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
             }
         }
         frames += n;
+        let (id, transcript) = recorded.get(&index).cloned().unwrap_or_default();
         sequences.push(Sequence {
-            id: format!("episode_{index:06}"),
-            command: Some(tasks[task_i].clone()),
+            id: id.unwrap_or_else(|| format!("episode_{index:06}")),
+            command: Some(transcript.unwrap_or_else(|| tasks[task_i].clone())),
             stamp_ns: time.iter().map(|t| (t * 1e9).round() as i64).collect(),
             values,
         });
@@ -304,6 +346,7 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
         lerobot: Some(
             serde_json::json!({"source": dir, "robot_type": info["robot_type"], "action": action}),
         ),
+        layout_name: info["mtdata"]["layout"].as_str().map(str::to_owned),
         ..mtdata_dataset::meta::Meta::new()
     };
     if !commands.is_empty() {

@@ -83,7 +83,15 @@ fn number(x: f64) -> Value {
 }
 
 /// The text of `meta/info.json`.
-pub(crate) fn info_json(frames: &Frames, options: &ExportOptions) -> String {
+/// `robot_type` is the resolved one (the option, else the layout's robot);
+/// `layout` the dataset's layout name, recorded under `mtdata` so that an
+/// import gives it back (the `lerobot` package ignores keys it does not use).
+pub(crate) fn info_json(
+    frames: &Frames,
+    options: &ExportOptions,
+    robot_type: Option<&str>,
+    layout: Option<&str>,
+) -> String {
     let features: Vec<(String, Json)> = features(frames)
         .into_iter()
         .map(|(name, dtype, shape, names)| {
@@ -98,7 +106,7 @@ pub(crate) fn info_json(frames: &Frames, options: &ExportOptions) -> String {
     let episodes = frames.episodes.len();
     let info = Ordered(vec![
         ("codebase_version".into(), json!(CODEBASE_VERSION).into()),
-        ("robot_type".into(), json!(options.robot_type).into()),
+        ("robot_type".into(), json!(robot_type).into()),
         ("total_episodes".into(), json!(episodes).into()),
         ("total_frames".into(), json!(frames.len()).into()),
         ("total_tasks".into(), json!(frames.tasks.len()).into()),
@@ -116,6 +124,7 @@ pub(crate) fn info_json(frames: &Frames, options: &ExportOptions) -> String {
         ("data_path".into(), json!(DATA_PATH).into()),
         ("video_path".into(), Value::Null.into()),
         ("features".into(), Json::Map(Ordered(features))),
+        ("mtdata".into(), json!({ "layout": layout }).into()),
     ]);
     pretty(&info)
 }

@@ -67,6 +67,18 @@ impl ActionSpec {
     }
 }
 
+/// What each episode's task is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TaskSource {
+    /// The command as the vocab reads it from the command columns ("lift
+    /// the ball"), so that every demonstration of a command shares one task;
+    /// the recorded text, when there are no command columns.
+    #[default]
+    Command,
+    /// The recorded transcript ("Lift the balls."), one task per wording.
+    Transcript,
+}
+
 /// How to export.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportOptions {
@@ -74,8 +86,12 @@ pub struct ExportOptions {
     pub state_groups: Option<Vec<String>>,
     /// What `action` holds.
     pub action: ActionSpec,
-    /// `robot_type` in info.json.
+    /// `robot_type` in info.json; `None`: the layout's `robot` (icub for
+    /// the icub43 layouts), else null.
     pub robot_type: Option<String>,
+    /// What each episode's task is; the transcript is kept per episode
+    /// (`mtdata/transcript` in meta/episodes) either way.
+    pub task: TaskSource,
     /// Frames per second; `None`: the dataset's `mtdata.rate_hz`.
     pub fps: Option<f64>,
     /// Replace an existing export at the target.
@@ -92,6 +108,7 @@ impl Default for ExportOptions {
             state_groups: None,
             action: ActionSpec::Next,
             robot_type: None,
+            task: TaskSource::Command,
             fps: None,
             force: false,
             chunks_size: 1000,

@@ -126,6 +126,10 @@ pub(crate) fn write_tasks(path: &Path, tasks: &[String]) -> Result<()> {
 /// One row of `meta/episodes/`.
 pub(crate) struct EpisodeRow<'a> {
     pub task: &'a str,
+    /// `mtdata/sequence`: the sequence id, for an import.
+    pub sequence: &'a str,
+    /// `mtdata/transcript`: the recorded command text (null when none).
+    pub transcript: Option<&'a str>,
     pub length: usize,
     pub data: FileIndex,
     pub from: usize,
@@ -215,6 +219,16 @@ pub(crate) fn write_episodes(path: &Path, first: usize, rows: &[EpisodeRow]) -> 
             types.push((name, ArrowType::List(Box::new(item))));
         }
     }
+    columns.push(Column::new(
+        "mtdata/sequence".into(),
+        rows.iter().map(|r| r.sequence).collect::<Vec<_>>(),
+    ));
+    columns.push(Column::new(
+        "mtdata/transcript".into(),
+        rows.iter().map(|r| r.transcript).collect::<Vec<_>>(),
+    ));
+    types.push(("mtdata/sequence".to_owned(), ArrowType::Utf8));
+    types.push(("mtdata/transcript".to_owned(), ArrowType::Utf8));
     columns.push(Column::new(
         "meta/episodes/chunk_index".into(),
         ints(&|r| r.meta.chunk),

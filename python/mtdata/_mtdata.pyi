@@ -186,6 +186,7 @@ def export_lerobot(
     state: Sequence[str] | None = None,
     action: str = "next",
     robot_type: str | None = None,
+    task: Literal["command", "transcript"] = "command",
     fps: float | None = None,
     force: bool = False,
 ) -> dict[str, Any]:
@@ -197,7 +198,7 @@ def import_lerobot(path: StrPath, *, vocab: StrPath | None = None) -> Table:
 def ingest(
     paths: StrPath | Sequence[StrPath],
     *,
-    layout: str = "icub43",
+    layout: str | None = None,
     command: str | None = None,
     manifest: StrPath | None = None,
     rate_hz: float | None = None,
@@ -214,7 +215,7 @@ def ingest(
 def read_session(
     path: StrPath,
     *,
-    layout: str = "icub43",
+    layout: str | None = None,
     command: str | None = None,
     manifest: StrPath | None = None,
     rate_hz: float | None = None,

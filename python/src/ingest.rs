@@ -17,7 +17,7 @@ use crate::table::PyTable;
 /// Builds the library's settings from the keyword arguments.
 #[allow(clippy::too_many_arguments)]
 fn settings(
-    layout: String,
+    layout: Option<String>,
     command: Option<String>,
     manifest: Option<PathBuf>,
     rate_hz: Option<f64>,
@@ -96,14 +96,14 @@ fn run(py: Python<'_>, inputs: Vec<PathBuf>, settings: IngestSettings) -> PyResu
 /// one sequence, split at gaps unless `on_gap="error"`. The keywords are
 /// the CLI's flags; see `mtdata ingest --help`.
 #[pyfunction]
-#[pyo3(signature = (paths, *, layout = "icub43".to_string(), command = None, manifest = None,
+#[pyo3(signature = (paths, *, layout = None, command = None, manifest = None,
     rate_hz = None, on_gap = "split", lenient = false, vocab = None, encoder = None,
     strict_words = false, reader = "auto", stamp = "header"))]
 #[allow(clippy::too_many_arguments)]
 pub fn ingest(
     py: Python<'_>,
     paths: Bound<'_, PyAny>,
-    layout: String,
+    layout: Option<String>,
     command: Option<String>,
     manifest: Option<PathBuf>,
     rate_hz: Option<f64>,
@@ -139,14 +139,14 @@ pub fn ingest(
 /// One recording in, its sequences out: the per-file reader that a Ray or
 /// Spark data source calls. Same keywords as `ingest`.
 #[pyfunction]
-#[pyo3(signature = (path, *, layout = "icub43".to_string(), command = None, manifest = None,
+#[pyo3(signature = (path, *, layout = None, command = None, manifest = None,
     rate_hz = None, on_gap = "split", lenient = false, vocab = None, encoder = None,
     strict_words = false, reader = "auto", stamp = "header"))]
 #[allow(clippy::too_many_arguments)]
 pub fn read_session(
     py: Python<'_>,
     path: PathBuf,
-    layout: String,
+    layout: Option<String>,
     command: Option<String>,
     manifest: Option<PathBuf>,
     rate_hz: Option<f64>,

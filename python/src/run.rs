@@ -14,7 +14,7 @@ use mtdata_run::ops::Run as LibRun;
 use mtdata_run::ops::activity::ActivityRequest;
 use mtdata_run::ops::generate::Rollout;
 use mtdata_run::ops::recognize::Recognize;
-use mtdata_run::train::{Job, Start, Watch, resolve, resumed_params, train as run_train};
+use mtdata_run::train::{Job, Start, Watch, resolve_checked, resumed_params, train as run_train};
 use nalgebra::DMatrix;
 use numpy::{IntoPyArray, PyArray2, PyArrayDyn, PyReadonlyArray2};
 use pyo3::exceptions::PyKeyboardInterrupt;
@@ -425,7 +425,7 @@ pub fn train(
             }
             None => None,
         };
-        resolve(preset, config.as_ref(), &flags)
+        resolve_checked(preset, config.as_ref(), &flags).map_err(run_to_py)?
     };
     let start = if resume {
         Start::Resume { run: &out }

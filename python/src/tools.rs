@@ -66,9 +66,10 @@ pub fn synth_icub(
 /// in the folder `out`, as `mtdata export lerobot` does; returns what
 /// `--json` prints. `action` is "next", "delta" or groups separated by
 /// commas; `state` the groups of `observation.state` (default: every
-/// non-command group).
+/// non-command group); `task` "command" (the decoded command, the default)
+/// or "transcript".
 #[pyfunction]
-#[pyo3(signature = (data, out, *, state = None, action = "next", robot_type = None, fps = None, force = false))]
+#[pyo3(signature = (data, out, *, state = None, action = "next", robot_type = None, task = "command", fps = None, force = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn export_lerobot<'py>(
     py: Python<'py>,
@@ -77,14 +78,27 @@ pub fn export_lerobot<'py>(
     state: Option<Vec<String>>,
     action: &str,
     robot_type: Option<String>,
+    task: &str,
     fps: Option<f64>,
     force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let task = match task {
+        "command" => mtdata_lerobot::TaskSource::Command,
+        "transcript" => mtdata_lerobot::TaskSource::Transcript,
+        other => {
+            return Err(crate::errors::not_one_of(
+                "task",
+                other,
+                &["command", "transcript"],
+            ));
+        }
+    };
     let (dataset, path) = crate::run::data(py, data)?;
     let options = ExportOptions {
         state_groups: state,
         action: ActionSpec::parse(action),
         robot_type,
+        task,
         fps,
         force,
         ..ExportOptions::default()

@@ -132,7 +132,7 @@ def test_train_refuses_what_the_cli_refuses(trained, tmp_path):
     case1, out, _ = trained
     with pytest.raises(mtdata.RunError, match="already holds a run; continue it with resume=True, replace it with force=True"):
         mtdata.train(case1, out, **SMALL)
-    with pytest.raises(mtdata.SettingsError, match="invalid `lr` = -1: must be a finite number > 0"):
+    with pytest.raises(mtdata.SettingsError, match="invalid lr=-1: must be a finite number > 0"):
         mtdata.train(case1, tmp_path / "r", lr=-1.0)
     with pytest.raises(mtdata.SettingsError, match="unknown field `learning_rate`"):
         mtdata.train(case1, tmp_path / "r", learning_rate=1e-3)

@@ -98,6 +98,22 @@ pub fn resolve(preset: Preset, config: Option<&TrainOverlay>, flags: &TrainOverl
     params
 }
 
+/// [`resolve`], then refuses a setting the config or the flags give that
+/// the resolved schedule does not use (`steps` under algorithm1, `epochs`
+/// under batch, ...).
+pub fn resolve_checked(
+    preset: Preset,
+    config: Option<&TrainOverlay>,
+    flags: &TrainOverlay,
+) -> Result<TrainParams> {
+    let params = resolve(preset, config, flags);
+    if let Some(config) = config {
+        config.check_applies(params.schedule)?;
+    }
+    flags.check_applies(params.schedule)?;
+    Ok(params)
+}
+
 /// The settings of the run in `run` (its `config.toml`), with `overlay`
 /// applied: what `--resume` trains with.
 pub fn resumed_params(run: &Path, overlay: &TrainOverlay) -> Result<TrainParams> {
@@ -112,6 +128,7 @@ pub fn resumed_params(run: &Path, overlay: &TrainOverlay) -> Result<TrainParams>
     let mut params = TrainParams::from_toml(&text)
         .map_err(|e| Error::folder(format!("{}: {e}", files.config.display())))?;
     params.apply(overlay);
+    overlay.check_applies(params.schedule)?;
     Ok(params)
 }
 

@@ -43,14 +43,15 @@ pub fn run(args: ActivityArgs) -> anyhow::Result<()> {
     if args.components == 0 {
         bail!("--components must be at least 1");
     }
-    let output = outputs::parquet(&args.output, &[&args.on.run, &args.on.dataset], args.force)?;
-    let (run, dataset) = args.on.open()?;
+    let path = args.on.dataset()?;
+    let output = outputs::parquet(&args.output, &[&args.on.run, &path], args.force)?;
+    let (run, dataset, path) = args.on.open()?;
     let request = ActivityRequest {
         sequences: args.sequence.clone(),
         components: args.components,
         alpha: args.alpha,
     };
-    let activity = run.activity(&dataset, &args.on.dataset, &request)?;
+    let activity = run.activity(&dataset, &path, &request)?;
     activity.dataset.write(&output)?;
     let pct = |ratios: &[f64]| {
         ratios
@@ -59,7 +60,7 @@ pub fn run(args: ActivityArgs) -> anyhow::Result<()> {
             .collect::<Vec<_>>()
             .join(" ")
     };
-    println!(
+    super::report::done(format!(
         "wrote {}: {} sequences, Cf {} units (PCs {}), Cs {} units (PCs {})",
         args.output.display(),
         activity.dataset.sequences.len(),
@@ -67,6 +68,6 @@ pub fn run(args: ActivityArgs) -> anyhow::Result<()> {
         pct(&activity.fast_explained),
         activity.slow_units,
         pct(&activity.slow_explained)
-    );
+    ));
     Ok(())
 }

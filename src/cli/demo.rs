@@ -52,8 +52,13 @@ pub struct DemoArgs {
     /// paper all).
     #[arg(long, value_name = "LIST", requires = "case2")]
     verbs: Option<String>,
-    /// With --case2: objects (quick ball,cup,car; paper all).
-    #[arg(long, value_name = "LIST", requires = "case2")]
+    /// With --case2: nouns (quick ball,cup,car; paper all). Also spelled --objects.
+    #[arg(
+        long = "nouns",
+        alias = "objects",
+        value_name = "LIST",
+        requires = "case2"
+    )]
     objects: Option<String>,
     /// With --case2: table locations (quick 3, paper 6).
     #[arg(long, value_name = "N", requires = "case2")]
@@ -108,13 +113,12 @@ fn train_one(
         .with_context(|| format!("cannot write {}", files.config.display()))?;
     let mut trainer = Trainer::new(valid, &data, None)?;
     let total = (params.epochs * params.max_iter * data.sequences.len()) as u64;
-    let bar = indicatif::ProgressBar::new(total);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
+    let bar = super::report::bar(
+        total,
+        &format!(
             "{} {{bar:30}} {{pos}}/{{len}} GD steps (at most) {{elapsed}} {{msg}}",
             kind.as_str()
-        ))
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        ),
     );
     let started = Instant::now();
     let report = trainer.run(|p| {
@@ -163,7 +167,11 @@ fn train_one(
 
 fn table(rows: &[Row], budget: Budget) -> String {
     let mut t = String::new();
-    let _ = writeln!(t, "Case 1 (Table II style), budget {budget:?}");
+    let budget = match budget {
+        Budget::Paper => "paper",
+        Budget::Quick => "quick",
+    };
+    let _ = writeln!(t, "Case 1 (Table II style), budget {budget}");
     let _ = writeln!(
         t,
         "| model | RMSE, alpha 0.9 | RMSE, open loop | ms per GD step | GD steps | paper's error | paper's ms per GD step |"
@@ -184,7 +192,7 @@ fn table(rows: &[Row], budget: Budget) -> String {
     }
     let _ = writeln!(
         t,
-        "\nOur RMSE is per element in model units (MODEL.md: sqrt of the mean squared error over\n\
+        "\nOur RMSE is per element in model units (docs/guide/learner.md: sqrt of the mean squared error over\n\
          steps 1..T-1 and both channels, averaged over the two sequences). The paper does not\n\
          define its error measure (its values exceed 1 for data in [-1, 1]), so the columns are\n\
          not comparable. Its times are Theano on a GRID K520 GPU; ours are one CPU thread."
@@ -212,10 +220,10 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     let data_path = out.join("case1.parquet");
     let dataset = mtdata_run::learn::case1_dataset();
     dataset.write(&data_path)?;
-    println!(
+    super::report::done(format!(
         "wrote {} (Case 1: 2 sequences of 100 steps)",
         data_path.display()
-    );
+    ));
     let mut rows = Vec::new();
     for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
         let row = train_one(kind, args.budget, out, &dataset, &data_path)?;

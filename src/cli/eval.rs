@@ -30,16 +30,16 @@ pub struct EvalArgs {
 }
 
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
+    let path = args.on.dataset()?;
     let predictions = args
         .predictions
         .as_deref()
-        .map(|out| outputs::parquet(out, &[&args.on.run, &args.on.dataset], args.force))
+        .map(|out| outputs::parquet(out, &[&args.on.run, &path], args.force))
         .transpose()?;
-    let (run, dataset) = args.on.open()?;
-    let eval = run.evaluate(&dataset, &args.on.dataset)?;
+    let (run, dataset, path) = args.on.open()?;
+    let eval = run.evaluate(&dataset, &path)?;
     if let Some(out) = &predictions {
-        eval.predictions(&run, &dataset, &args.on.dataset)
-            .write(out)?;
+        eval.predictions(&run, &dataset, &path).write(out)?;
     }
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -51,7 +51,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         out,
         "{} on {} ({} channels); RMSE per element, model units [data units]",
         kind,
-        args.on.dataset.display(),
+        path.display(),
         model.channels.len()
     )?;
     let width = trained
@@ -59,7 +59,8 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         .map(|e| e.sequence.len())
         .max()
         .unwrap_or(8)
-        .max(8);
+        .max(8)
+        .max(format!("mean of {}", trained.len()).len());
     writeln!(
         out,
         "  {:<width$}  {:>22}  {:>22}",
@@ -77,6 +78,21 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             out,
             "  {:<width$}  {:>9.5} [{:>10.5}]  {:>9.5} [{:>10.5}]{note}",
             t.sequence, t.rmse, t.rmse_data, o.rmse, o.rmse_data
+        )?;
+    }
+    if trained.len() > 1 {
+        let mean = |f: &dyn Fn(&mtdata_learner::SequenceEval) -> f64,
+                    e: &[mtdata_learner::SequenceEval]| {
+            e.iter().map(f).sum::<f64>() / e.len() as f64
+        };
+        let label = format!("mean of {}", trained.len());
+        writeln!(
+            out,
+            "  {label:<width$}  {:>9.5} [{:>10.5}]  {:>9.5} [{:>10.5}]",
+            mean(&|e| e.rmse, trained),
+            mean(&|e| e.rmse_data, trained),
+            mean(&|e| e.rmse, open),
+            mean(&|e| e.rmse_data, open),
         )?;
     }
     Ok(())

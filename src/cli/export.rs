@@ -24,8 +24,10 @@ enum ExportFormat {
 /// Write a LeRobot v3.0 dataset folder: one episode per sequence, the command as its task
 ///
 /// observation.state is the joint channels (float32, named after the channels), action the
-/// next step's state by default, and each episode's task its recorded command text (else its
-/// command columns decoded by the dataset's vocab). Writes meta/info.json, meta/stats.json,
+/// next step's state by default, and each episode's task its command as the dataset's vocab
+/// decodes it from the command columns ("lift the ball"), so a command is one task however it
+/// was worded; the recorded transcript is kept per episode (mtdata/transcript in
+/// meta/episodes) and becomes the task with --task transcript. Writes meta/info.json, meta/stats.json,
 /// meta/tasks.parquet, meta/episodes/chunk-000/file-000.parquet and data/chunk-*/file-*.parquet,
 /// as the `lerobot` package does; load it with LeRobotDataset("local/x", root=DIR).
 ///
@@ -50,9 +52,13 @@ struct ExportLerobotArgs {
     /// this), or comma-separated groups whose values at each step are the action.
     #[arg(long, value_name = "next|delta|GROUPS", default_value = "next")]
     action: String,
-    /// robot_type in info.json, e.g. icub.
+    /// robot_type in info.json [default: the layout's robot: icub for icub43 and icub43-ros].
     #[arg(long, value_name = "NAME")]
     robot_type: Option<String>,
+    /// Each episode's task: the decoded command, or the recorded transcript (one task per
+    /// wording).
+    #[arg(long, value_enum, default_value_t = TaskArg::Command)]
+    task: TaskArg,
     /// Frames per second (default: the dataset's rate); steps must be 1/fps apart.
     #[arg(long, value_name = "F")]
     fps: Option<f64>,
@@ -67,6 +73,12 @@ struct ExportLerobotArgs {
     /// Print JSON on stdout.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum TaskArg {
+    Command,
+    Transcript,
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<()> {
@@ -87,6 +99,10 @@ fn run_lerobot(args: ExportLerobotArgs) -> anyhow::Result<()> {
         state_groups: args.state,
         action: ActionSpec::parse(&args.action),
         robot_type: args.robot_type,
+        task: match args.task {
+            TaskArg::Command => lerobot::TaskSource::Command,
+            TaskArg::Transcript => lerobot::TaskSource::Transcript,
+        },
         fps: args.fps,
         force: args.force.force,
         chunks_size: args.chunks_size,
@@ -106,6 +122,9 @@ fn run_lerobot(args: ExportLerobotArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     if args.json {
         writeln!(out, "{:#}", summary.to_json())?;
+        return Ok(());
+    }
+    if super::report::quiet() {
         return Ok(());
     }
     let tasks: Vec<String> = summary.tasks.iter().map(|t| format!("\"{t}\"")).collect();

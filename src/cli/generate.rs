@@ -2,13 +2,10 @@
 
 use std::path::PathBuf;
 
-use anyhow::bail;
-use mtdata_dataset::dataset::Dataset;
-use mtdata_run::ops::Run;
 use mtdata_run::ops::generate::Rollout;
 
 use super::outputs::{self, Force};
-use super::run_dir::WeightsArg;
+use super::run_dir::RunOnData;
 
 /// Generate a trajectory in closed loop from a training sequence's learned slow state
 /// and its first frame.
@@ -20,16 +17,15 @@ use super::run_dir::WeightsArg;
 /// the predictions; pinned channels keep their value), with the sequence's id, so
 /// `mtdata eval`, `plot` and `inspect` read it like any other.
 ///
-/// The recording and the vocab come from --dataset, else from the dataset recorded in
-/// RUN/source.json (written by `mtdata demo`).
+/// The recording and the vocab come from DATASET, else from the training dataset recorded
+/// in RUN/source.json.
 ///
 /// Example: mtdata generate run --sequence seq1 --steps 200 -o gen.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct GenerateArgs {
-    /// A run folder.
-    #[arg(value_name = "RUN")]
-    run: PathBuf,
+    #[command(flatten)]
+    on: RunOnData,
     /// The training sequence whose slow state and first frame start the rollout.
     #[arg(long, value_name = "ID")]
     sequence: String,
@@ -42,32 +38,20 @@ pub struct GenerateArgs {
     /// Drive the command channels with this command's encoding.
     #[arg(long, value_name = "TEXT")]
     command: Option<String>,
-    /// The training dataset (default: the one in RUN/source.json).
-    #[arg(long, value_name = "DATASET")]
-    dataset: Option<PathBuf>,
     /// The Parquet file to write.
     #[arg(short, long, value_name = "OUT.parquet")]
     output: PathBuf,
     #[command(flatten)]
     force: Force,
-    #[command(flatten)]
-    weights: WeightsArg,
+    /// Print what was written as JSON on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 pub fn run(args: GenerateArgs) -> anyhow::Result<()> {
-    let run = Run::open(&args.run, args.weights.weights())?;
-    let path = match &args.dataset {
-        Some(p) => p.clone(),
-        None => match run.source()? {
-            Some(s) => s.dataset,
-            None => bail!(
-                "{} has no source.json naming its training dataset; give it with --dataset",
-                args.run.display()
-            ),
-        },
-    };
-    let output = outputs::parquet(&args.output, &[&args.run, &path], args.force)?;
-    let dataset = Dataset::read(&path)?;
+    let path = args.on.dataset()?;
+    let output = outputs::parquet(&args.output, &[&args.on.run, &path], args.force)?;
+    let (run, dataset, path) = args.on.open()?;
     let rollout = Rollout {
         sequence: args.sequence.clone(),
         steps: args.steps,
@@ -77,7 +61,22 @@ pub fn run(args: GenerateArgs) -> anyhow::Result<()> {
     let generated = run.generate(&dataset, &path, &rollout)?;
     generated.write(&output)?;
     let steps = generated.sequences[0].stamp_ns.len();
-    println!(
+    if args.json {
+        let json = serde_json::json!({
+            "output": args.output,
+            "sequence": args.sequence,
+            "frames": steps,
+            "alpha": args.alpha,
+            "command": args.command,
+            "channels": generated.channels,
+        });
+        println!("{json:#}");
+        return Ok(());
+    }
+    if super::report::quiet() {
+        return Ok(());
+    }
+    super::report::done(format!(
         "wrote {}: {} frames of `{}` from its learned slow state, alpha {}{}",
         args.output.display(),
         steps,
@@ -86,6 +85,6 @@ pub fn run(args: GenerateArgs) -> anyhow::Result<()> {
         args.command
             .as_ref()
             .map_or(String::new(), |c| format!(", command \"{c}\""))
-    );
+    ));
     Ok(())
 }

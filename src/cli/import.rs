@@ -58,7 +58,12 @@ pub fn run(args: ImportArgs) -> anyhow::Result<()> {
     let summary = lerobot::import(&args.input, vocab)?;
     summary.dataset.write(&output)?;
     for (task, why) in &summary.unparsed {
-        eprintln!("note: task \"{task}\" does not encode ({why}); no command columns written");
+        super::report::note(format!(
+            "task \"{task}\" does not encode ({why}); no command columns written"
+        ));
+    }
+    if super::report::quiet() {
+        return Ok(());
     }
     let mut out = std::io::stdout().lock();
     writeln!(

@@ -9,6 +9,7 @@ use mtdata_dataset::yarp_session::InputSummary;
 use mtdata_ingest::ros::{ReaderChoice, StampSource};
 
 use super::outputs::{self, Force};
+use super::report;
 
 /// Convert recordings (iCub yarpdatadumper session folders, ROS bags) into one
 /// aligned, fixed-rate Parquet dataset: one sequence per input, split at gaps.
@@ -36,10 +37,11 @@ pub struct IngestArgs {
     output: PathBuf,
     #[command(flatten)]
     force: Force,
-    /// A shipped layout name (icub43) or a layout TOML file.
-    #[arg(long, default_value = "icub43", value_name = "NAME|FILE")]
-    layout: String,
-    /// Output rate in Hz, overriding the layout's rate_hz.
+    /// A shipped layout name or a layout TOML file [default: icub43 for yarp sessions,
+    /// icub43-ros for ROS recordings]. `mtdata layouts` lists the shipped ones.
+    #[arg(long, value_name = "NAME|FILE")]
+    layout: Option<String>,
+    /// Output rate in Hz [default: the layout's rate_hz, 10 for icub43 and icub43-ros].
     #[arg(long, value_name = "HZ")]
     rate_hz: Option<f64>,
     /// At a gap: split the recording into separate sequences, or fail.
@@ -76,8 +78,8 @@ pub struct IngestArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     json: bool,
-    /// Also write a LeRobot v3.0 dataset folder (robot type icub; an existing one is
-    /// replaced only with --force).
+    /// Also write a LeRobot v3.0 dataset folder (robot type from the layout, icub for the
+    /// icub43 layouts; an existing one is replaced only with --force).
     /// See `mtdata export lerobot --help` for what it holds.
     #[arg(long, value_name = "DIR")]
     lerobot: Option<PathBuf>,
@@ -143,10 +145,9 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
         .as_deref()
         .map(|dir| outputs::dir(dir, mtdata_lerobot::is_export_entry, &inputs, args.force))
         .transpose()?;
-    let bar = indicatif::ProgressBar::new(args.inputs.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} inputs, {elapsed} {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    let bar = super::report::bar(
+        args.inputs.len() as u64,
+        "{bar:30} {pos}/{len} inputs, {elapsed} {msg}",
     );
     let ingested = ingest(&args.inputs, &settings, &mut |at| {
         bar.set_position(at.done as u64);
@@ -174,7 +175,6 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
     let exported = match &lerobot_dir {
         Some(dir) => {
             let options = mtdata_lerobot::ExportOptions {
-                robot_type: Some("icub".into()),
                 force: args.force.force,
                 ..Default::default()
             };
@@ -190,7 +190,9 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
         }
         None => None,
     };
-    if let Some(s) = &exported {
+    if let Some(s) = &exported
+        && !report::quiet()
+    {
         eprintln!(
             "wrote {}: LeRobot v3.0, {} episodes, {} frames",
             s.dir.display(),
@@ -202,6 +204,16 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
     if args.json {
         let json = serde_json::json!({ "output": args.output, "inputs": summaries });
         writeln!(out, "{}", serde_json::to_string_pretty(&json)?)?;
+    } else if report::quiet() {
+        // Only what was lost or changed, as warnings.
+        for summary in &summaries {
+            let mut text = Vec::new();
+            print_summary(&mut text, summary)?;
+            let text = String::from_utf8_lossy(&text);
+            if let Some((first, rest)) = text.trim_end().split_once('\n') {
+                report::warning(format!("{first}\n{rest}"));
+            }
+        }
     } else {
         for summary in &summaries {
             print_summary(&mut out, summary)?;
@@ -209,45 +221,74 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
         let rows: usize = dataset.sequences.iter().map(|s| s.len()).sum();
         writeln!(
             out,
-            "wrote {}: {} sequences, {rows} rows, {} columns at {rate_hz} Hz",
+            "wrote {}: {}, {rows} rows, {} columns at {rate_hz} Hz",
             args.output.display(),
-            dataset.sequences.len(),
+            report::plural(dataset.sequences.len(), "sequence", "sequences"),
             dataset.channels.len() + mtdata_dataset::dataset::FIXED_COLUMNS.len()
         )?;
     }
     Ok(())
 }
 
+/// One input's summary: under the default level one line, plus a line for
+/// anything lost, changed or split (skipped lines, reorders, dropped
+/// samples, gaps, ignored words), which is never hidden; with `-v` every
+/// stream and sequence as well.
 fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> {
-    match &s.reader {
-        Some(reader) => writeln!(out, "{} (read by {reader})", s.input.display())?,
-        None => writeln!(out, "{}", s.input.display())?,
-    }
-    if let Some(c) = &s.command {
-        let encoded = match (&c.verb, &c.noun) {
-            (Some(v), Some(n)) => format!(" -> {v} {n} {:?}", c.values),
+    let verbose = report::verbose();
+    let reader = s
+        .reader
+        .as_ref()
+        .map_or(String::new(), |r| format!(" (read by {r})"));
+    let steps: usize = s.sequences.iter().map(|q| q.steps).sum();
+    let seconds: f64 = s.sequences.iter().map(|q| q.duration_s).sum();
+    let encoded = s.command.as_ref().map(|c| match (&c.verb, &c.noun) {
+        (Some(v), Some(n)) => format!(" -> {v} {n} {:?}", c.values),
+        _ => String::new(),
+    });
+    if verbose {
+        writeln!(out, "{}{reader}", s.input.display())?;
+        if let (Some(c), Some(encoded)) = (&s.command, &encoded) {
+            writeln!(out, "  command \"{}\" (from {}){encoded}", c.text, c.origin)?;
+        }
+    } else {
+        let command = match (&s.command, &encoded) {
+            (Some(c), Some(encoded)) => format!(", \"{}\"{encoded}", c.text),
             _ => String::new(),
         };
-        writeln!(out, "  command \"{}\" (from {}){encoded}", c.text, c.origin)?;
-        if !c.ignored.is_empty() {
-            writeln!(
-                out,
-                "  ignored words not in the vocab: {}",
-                c.ignored.join(", ")
-            )?;
-        }
-    }
-    for seq in &s.sequences {
         writeln!(
             out,
-            "  sequence {}: {} steps, {:.2} s",
-            seq.id, seq.steps, seq.duration_s
+            "{}{reader}: {}, {steps} steps, {seconds:.2} s{command}",
+            s.input.display(),
+            report::plural(s.sequences.len(), "sequence", "sequences"),
         )?;
+    }
+    if let Some(c) = &s.command
+        && !c.ignored.is_empty()
+    {
+        writeln!(
+            out,
+            "  ignored words not in the vocab: {}",
+            c.ignored.join(", ")
+        )?;
+    }
+    if verbose {
+        for seq in &s.sequences {
+            writeln!(
+                out,
+                "  sequence {}: {} steps, {:.2} s",
+                seq.id, seq.steps, seq.duration_s
+            )?;
+        }
     }
     for st in &s.streams {
         let mut notes = Vec::new();
         if !st.skipped.is_empty() {
-            notes.push(plural(st.skipped.len(), "line skipped", "lines skipped"));
+            notes.push(report::plural(
+                st.skipped.len(),
+                "line skipped",
+                "lines skipped",
+            ));
         }
         if let Some(line) = st.truncated_tail {
             notes.push(format!("cut-off last line {line} skipped"));
@@ -256,11 +297,14 @@ fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> 
             notes.push(format!("{} reordered", st.reordered));
         }
         if st.duplicates_dropped > 0 {
-            notes.push(plural(
+            notes.push(report::plural(
                 st.duplicates_dropped,
                 "sample dropped for a repeated stamp (the last is kept)",
                 "samples dropped for repeated stamps (the last of each is kept)",
             ));
+        }
+        if notes.is_empty() && !verbose {
+            continue;
         }
         let notes = if notes.is_empty() {
             String::new()
@@ -283,13 +327,11 @@ fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> 
     for d in &s.dropped_parts {
         writeln!(
             out,
-            "  dropped a part of {} step(s) from {:.6} to {:.6} (shorter than 2 steps)",
-            d.steps, d.start_s, d.end_s
+            "  dropped a part of {} from {:.6} to {:.6} (shorter than 2 steps)",
+            report::plural(d.steps, "step", "steps"),
+            d.start_s,
+            d.end_s
         )?;
     }
     Ok(())
-}
-
-fn plural(n: usize, one: &str, many: &str) -> String {
-    format!("{n} {}", if n == 1 { one } else { many })
 }

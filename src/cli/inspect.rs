@@ -15,16 +15,20 @@ use mtdata_ingest::yarp::ParseOptions;
 /// per topic, however many connections carry it), types, message counts, rates and
 /// JointState joint names; a bag folder's counts are checked against its metadata.yaml.
 ///
+/// Several inputs are listed one after the other, each under a `==> INPUT <==` line (as
+/// `head` does); with --json, as an array.
+///
 /// Examples: mtdata inspect session/
 ///           mtdata inspect demo.bag
 ///           mtdata inspect dataset.parquet
+///           mtdata inspect demos/*/
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct InspectArgs {
     /// A session folder (yarpdatadumper port folders at any depth), a ROS recording
     /// (.bag, .db3, .mcap, a bag folder or its metadata.yaml), or a .parquet dataset.
-    #[arg(value_name = "INPUT")]
-    input: PathBuf,
+    #[arg(value_name = "INPUT", required = true)]
+    inputs: Vec<PathBuf>,
     /// Count sample intervals longer than this as gaps, seconds.
     #[arg(long, default_value_t = 0.5, value_name = "S")]
     max_gap_s: f64,
@@ -52,18 +56,34 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
             ReaderArg::Python => ReaderChoice::Python,
         },
     };
-    let found = inspect(&args.input, &options)?;
     let mut out = std::io::stdout().lock();
+    let many = args.inputs.len() > 1;
+    let mut all = Vec::new();
+    for (i, input) in args.inputs.iter().enumerate() {
+        let found = inspect(input, &options)?;
+        if args.json {
+            all.push(found.to_json(input));
+            continue;
+        }
+        if many {
+            let gap = if i == 0 { "" } else { "\n" };
+            writeln!(out, "{gap}==> {} <==", input.display())?;
+        }
+        match &found {
+            Inspection::Dataset(info) => print_dataset(&mut out, input, info)?,
+            Inspection::Bag(topics) => print_topics(&mut out, topics)?,
+            Inspection::Session(rows) => print_streams(&mut out, rows, args.max_gap_s)?,
+        }
+    }
     if args.json {
-        let json = found.to_json(&args.input);
+        let json = if many {
+            serde_json::Value::Array(all)
+        } else {
+            all.remove(0)
+        };
         writeln!(out, "{}", serde_json::to_string_pretty(&json)?)?;
-        return Ok(());
     }
-    match &found {
-        Inspection::Dataset(info) => print_dataset(&mut out, &args.input, info),
-        Inspection::Bag(topics) => print_topics(&mut out, topics),
-        Inspection::Session(rows) => print_streams(&mut out, rows, args.max_gap_s),
-    }
+    Ok(())
 }
 
 fn print_streams(out: &mut impl Write, rows: &[StreamInfo], max_gap_s: f64) -> anyhow::Result<()> {

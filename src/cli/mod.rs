@@ -2,6 +2,7 @@
 
 mod activity;
 mod bench;
+mod completions;
 mod demo;
 mod demo_case2;
 mod demo_claims;
@@ -12,16 +13,19 @@ mod generate;
 mod import;
 mod ingest;
 mod inspect;
+mod layouts;
+mod manpages;
 mod model_args;
 mod outputs;
 mod plot;
 mod recognize;
+pub mod report;
 mod run_dir;
 mod synth;
 mod train;
 mod vocab;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Turn robot recordings into aligned, fixed-rate training sequences for
 /// multiple-time-scale recurrent networks (MTRNN, MTGRU).
@@ -35,12 +39,19 @@ use clap::{Parser, Subcommand};
 pub struct Cli {
     #[command(subcommand)]
     which: Which,
+    /// Print only errors, warnings and the results asked for (no progress, no summaries).
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Print every detail (each input's streams and notes, the settings used).
+    #[arg(short, long, global = true)]
+    verbose: bool,
 }
 
 #[derive(Debug, Subcommand)]
 enum Which {
     Ingest(ingest::IngestArgs),
     Inspect(inspect::InspectArgs),
+    Layouts(layouts::LayoutsArgs),
     Vocab(vocab::VocabArgs),
     Synth(synth::SynthArgs),
     Train(train::TrainArgs),
@@ -54,13 +65,48 @@ enum Which {
     Import(import::ImportArgs),
     Doctor(doctor::DoctorArgs),
     Bench(bench::BenchArgs),
+    Completions(completions::CompletionsArgs),
+    Manpages(manpages::ManpagesArgs),
+}
+
+/// The command line's definition, with every option that takes a value
+/// accepting a negative number (`--lr -1` is a value the settings check
+/// refuses with a reason, not an unknown flag).
+pub fn command() -> clap::Command {
+    fn negatives(command: clap::Command) -> clap::Command {
+        command
+            .mut_args(|arg| {
+                if arg.get_action().takes_values() {
+                    arg.allow_negative_numbers(true)
+                } else {
+                    arg
+                }
+            })
+            .mut_subcommands(negatives)
+    }
+    negatives(Cli::command()).mut_subcommand("train", train::preset_defaults)
+}
+
+impl Cli {
+    /// Parses the process's arguments with [`command`]; exits with clap's
+    /// message on a usage error.
+    pub fn from_env() -> Cli {
+        let matches = command().get_matches();
+        Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+    }
 }
 
 /// Runs the chosen subcommand.
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    report::set_level(match (cli.quiet, cli.verbose) {
+        (true, _) => report::Level::Quiet,
+        (_, true) => report::Level::Verbose,
+        _ => report::Level::Normal,
+    });
     match cli.which {
         Which::Ingest(args) => ingest::run(args),
         Which::Inspect(args) => inspect::run(args),
+        Which::Layouts(args) => layouts::run(args),
         Which::Vocab(args) => vocab::run(args),
         Which::Synth(args) => synth::run(args),
         Which::Train(args) => train::run(args),
@@ -74,6 +120,8 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Which::Import(args) => import::run(args),
         Which::Doctor(args) => doctor::run(args),
         Which::Bench(args) => bench::run(args),
+        Which::Completions(args) => completions::run(args),
+        Which::Manpages(args) => manpages::run(args),
     }
 }
 

@@ -7,8 +7,7 @@ use mtdata_plot::confusion::{self, Confusion};
 use mtdata_plot::run::{PlotInput, plot_run};
 
 use super::outputs::{self, Force};
-use super::run_dir::WeightsArg;
-use mtdata_run::analysis::source::RunSource;
+use super::run_dir::RunOnData;
 
 /// Draw a run's figures into a folder, each as NAME.png and NAME.svg.
 ///
@@ -22,22 +21,18 @@ use mtdata_run::analysis::source::RunSource;
 ///                      decoded (columns), counts per cell; the title gives the method and
 ///                      the accuracy over the sequences with a recorded word
 ///
-/// The dataset is --dataset, else the one in RUN/source.json; without either only curve
-/// and slow_states are drawn.
+/// The dataset is DATASET, else the training dataset in RUN/source.json; without either
+/// only curve and slow_states are drawn.
 ///
 /// Examples:
-///   mtdata plot run --dataset c1.parquet -o plots
+///   mtdata plot run c1.parquet -o plots
 ///   mtdata recognize run heldout.parquet --json > rec.json
 ///   mtdata plot run --recognition rec.json -o plots
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct PlotArgs {
-    /// A run folder.
-    #[arg(value_name = "RUN")]
-    run: PathBuf,
-    /// A dataset with the model's channels.
-    #[arg(long, value_name = "DATASET")]
-    dataset: Option<PathBuf>,
+    #[command(flatten)]
+    on: RunOnData,
     /// The sequence for predictions and activity (default: the dataset's first).
     #[arg(long, value_name = "ID")]
     sequence: Option<String>,
@@ -52,8 +47,9 @@ pub struct PlotArgs {
     output: PathBuf,
     #[command(flatten)]
     force: Force,
-    #[command(flatten)]
-    weights: WeightsArg,
+    /// Print the files written as JSON on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 /// What `plot` writes: pictures only, so --force never replaces other files.
@@ -69,25 +65,22 @@ pub fn run(args: PlotArgs) -> anyhow::Result<()> {
         .map(Confusion::read)
         .transpose()?;
     // The run's training dataset draws the recordings beside the model.
-    let path = match &args.dataset {
-        Some(p) => Some(p.clone()),
-        None => RunSource::load(&args.run)?.map(|s| s.dataset),
-    };
-    let mut inputs = vec![args.run.as_path()];
+    let path = args.on.dataset_or_recorded()?;
+    let mut inputs = vec![args.on.run.as_path()];
     inputs.extend(path.as_deref());
     inputs.extend(args.recognition.as_deref());
     let output = outputs::dir(&args.output, is_plot, &inputs, args.force)?;
     let dataset = path.as_deref().map(Dataset::read).transpose()?;
-    let model = mtdata_learner::Model::load(&args.weights.model_file(&args.run))?;
+    let model = mtdata_learner::Model::load(&args.on.weights.model_file(&args.on.run))?;
     let title = args
         .title
         .unwrap_or_else(|| model.network.spec().kind.as_str().to_uppercase());
     let input = PlotInput {
-        run: &args.run,
+        run: &args.on.run,
         dataset: dataset.as_ref().zip(path.as_deref()),
         sequence: args.sequence.as_deref(),
         title: &title,
-        weights: args.weights.weights(),
+        weights: args.on.weights.weights(),
     };
     let tmp = mtdata_output::AtomicDir::create(&output)?;
     let mut files = plot_run(&input, tmp.path())?;
@@ -100,7 +93,19 @@ pub fn run(args: PlotArgs) -> anyhow::Result<()> {
         .filter_map(|f| f.file_name())
         .map(|name| args.output.join(name))
         .collect();
-    println!("wrote {} files to {}", files.len(), args.output.display());
+    if args.json {
+        let json = serde_json::json!({ "output": args.output, "files": files });
+        println!("{json:#}");
+        return Ok(());
+    }
+    if super::report::quiet() {
+        return Ok(());
+    }
+    super::report::done(format!(
+        "wrote {} files to {}",
+        files.len(),
+        args.output.display()
+    ));
     for f in files
         .iter()
         .filter(|f| f.extension().is_some_and(|e| e == "png"))

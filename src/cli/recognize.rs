@@ -37,7 +37,8 @@ use super::run_dir::RunOnData;
 ///
 /// Examples:
 ///   mtdata recognize run heldout.parquet
-///   mtdata recognize run heldout.parquet --method raw-nearest --observed 0.5 --json
+///   mtdata recognize run heldout.parquet --method raw-nearest --observed 0.5 \
+///       --json
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct RecognizeArgs {
@@ -85,7 +86,7 @@ enum CandidatesArg {
 }
 
 pub fn run(args: RecognizeArgs) -> anyhow::Result<()> {
-    let (run, dataset) = args.on.open()?;
+    let (run, dataset, path) = args.on.open()?;
     let request = Recognize {
         method: args.method.map(|m| match m {
             MethodArg::Candidates => Method::Candidates,
@@ -105,14 +106,11 @@ pub fn run(args: RecognizeArgs) -> anyhow::Result<()> {
             prior: args.prior,
         },
     };
-    let bar = indicatif::ProgressBar::new(dataset.sequences.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "recognize {bar:30} {pos}/{len} sequences, {elapsed} (eta {eta})",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    let bar = super::report::bar(
+        dataset.sequences.len() as u64,
+        "recognize {bar:30} {pos}/{len} sequences, {elapsed} (eta {eta})",
     );
-    let found = run.recognize(&dataset, &args.on.dataset, &request, &|| bar.inc(1))?;
+    let found = run.recognize(&dataset, &path, &request, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -125,7 +123,7 @@ pub fn run(args: RecognizeArgs) -> anyhow::Result<()> {
         out,
         "{} on {}, method {}: the first {:.0}% of each sequence observed",
         model.network.spec().kind.as_str(),
-        args.on.dataset.display(),
+        path.display(),
         method.as_str(),
         args.observed * 100.0,
     )?;

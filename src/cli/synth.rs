@@ -61,8 +61,9 @@ struct Case1Args {
 /// aliases sometimes used), and DIR/demos.csv lists what each session shows, with the
 /// properties it used.
 ///
-/// Example: mtdata synth icub -o demos --verbs lift,push --objects ball,car --locations 2
-///          mtdata ingest demos/*/ -o demos.parquet
+/// Example:
+///   mtdata synth icub -o demos --verbs lift,push --nouns ball,car --locations 2
+///   mtdata ingest demos/*/ -o demos.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 struct IcubArgs {
@@ -72,8 +73,13 @@ struct IcubArgs {
     /// Verbs, comma-separated, or all.
     #[arg(long, default_value = "all", value_name = "LIST")]
     verbs: String,
-    /// Objects (nouns), comma-separated, or all.
-    #[arg(long, default_value = "all", value_name = "LIST")]
+    /// Nouns (the objects), comma-separated, or all. Also spelled --objects.
+    #[arg(
+        long = "nouns",
+        alias = "objects",
+        default_value = "all",
+        value_name = "LIST"
+    )]
     objects: String,
     /// Table locations, spread from the robot's left to its right.
     #[arg(long, default_value_t = 6, value_name = "N")]
@@ -92,7 +98,7 @@ struct IcubArgs {
     /// yarp: yarpdatadumper session folders (ingest with the icub43 layout);
     /// ros2-mcap: one ROS 2 .mcap per demonstration with a sensor_msgs/JointState topic per
     /// part and the command on /command; ros1: the same as one ROS1 .bag per demonstration
-    /// (ingest either with --layout data/layouts/icub43-ros.toml).
+    /// (ingest picks the icub43-ros layout for them by itself).
     #[arg(long, value_enum, default_value_t = FormatArg::Yarp)]
     format: FormatArg,
 }
@@ -117,12 +123,12 @@ fn case1(args: Case1Args) -> anyhow::Result<()> {
     let dataset = mtdata_run::learn::case1_dataset();
     dataset.write(&output)?;
     let rows: usize = dataset.sequences.iter().map(|s| s.len()).sum();
-    println!(
+    super::report::done(format!(
         "wrote {}: case1, {} sequences, {rows} rows, channels {}",
         args.output.display(),
         dataset.sequences.len(),
         dataset.channels.join(", ")
-    );
+    ));
     Ok(())
 }
 
@@ -138,7 +144,7 @@ fn icub(args: IcubArgs) -> anyhow::Result<()> {
         seed: args.seed,
     };
     let demos = plan(&vocab, &options)?;
-    let bar = indicatif::ProgressBar::new_spinner();
+    let bar = super::report::spinner();
     bar.set_message(format!("writing {} sessions", demos.len()));
     let format = match args.format {
         FormatArg::Yarp => Format::Yarp,
@@ -148,12 +154,12 @@ fn icub(args: IcubArgs) -> anyhow::Result<()> {
     write_sessions(&output, &demos, format, args.force.force)?;
     bar.finish_and_clear();
     let seconds: f64 = demos.iter().map(|d| d.duration_us as f64 * 1e-6).sum();
-    println!(
+    super::report::done(format!(
         "wrote {}: {} synthetic demonstrations ({:.0} s of recording), index in {}",
         args.output.display(),
         demos.len(),
         seconds,
         args.output.join("demos.csv").display()
-    );
+    ));
     Ok(())
 }

@@ -12,13 +12,13 @@ use mtdata_learner::{
     TrainParams, TrainState, Trainer,
 };
 use mtdata_run::folder::RunFiles;
-use mtdata_run::train::{Job, Start, Trained, Watch, resolve, resumed_params, train};
+use mtdata_run::train::{Job, Start, Trained, Watch, resolve_checked, resumed_params, train};
 
 use super::model_args::{ModelArg, PresetArg};
 use super::outputs;
 use crate::Interrupted;
 
-/// Train an MTRNN or MTGRU (MODEL.md) on a dataset and write a run folder.
+/// Train an MTRNN or MTGRU (docs/guide/learner.md) on a dataset and write a run folder.
 ///
 /// Settings start from a preset (the paper's Table I for case1, Table IV for case2), then
 /// a --config TOML file, then the flags: each later one wins. The resolved settings are
@@ -53,8 +53,10 @@ use crate::Interrupted;
 /// Examples:
 ///   mtdata synth case1 -o c1.parquet
 ///   mtdata train c1.parquet --model mtgru -o run
-///   mtdata train c1.parquet --model mtrnn --optimizer adam --lr 1e-3 --schedule batch --steps 5000 -o run2
-///   mtdata train c1.parquet --schedule batch --optimizer adam --lr 1e-2 --steps 20000 --until-plateau 200 -o run3
+///   mtdata train c1.parquet --model mtrnn --optimizer adam --lr 1e-3 \
+///       --schedule batch --steps 5000 -o run2
+///   mtdata train c1.parquet --schedule batch --optimizer adam --lr 1e-2 \
+///       --steps 20000 --until-plateau 200 -o run3
 ///   mtdata train c1.parquet --resume run
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
@@ -86,6 +88,10 @@ pub struct TrainArgs {
     /// A TOML file of settings (the keys of config.toml), applied over the preset.
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
+    /// Print the result on stdout as JSON (the run folder, the speed, why it stopped, and
+    /// RUN/metrics.json) instead of the summary.
+    #[arg(long)]
+    json: bool,
     #[command(flatten)]
     flags: Flags,
 }
@@ -223,11 +229,11 @@ fn resolve_args(args: &TrainArgs) -> anyhow::Result<TrainParams> {
         }
         None => None,
     };
-    Ok(resolve(
+    Ok(resolve_checked(
         args.preset.preset(),
         config.as_ref(),
         &args.flags.overlay(),
-    ))
+    )?)
 }
 
 pub fn run(args: TrainArgs) -> anyhow::Result<()> {
@@ -239,10 +245,10 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         Some(run) => {
             let files = RunFiles::new(run);
             if files.optimizer.exists() && !files.last.exists() {
-                eprintln!(
-                    "note: {} is a run folder from before last.safetensors; its model.safetensors holds the last weights, so the best weights are tracked from here on",
+                super::report::note(format!(
+                    "{} is a run folder from before last.safetensors; its model.safetensors holds the last weights, so the best weights are tracked from here on",
                     run.display()
-                );
+                ));
             }
             (
                 resumed_params(run, &args.flags.overlay())?,
@@ -289,6 +295,25 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     } else {
         "stopped by Ctrl-C (continue with --resume), saved"
     };
+    if args.json && finished {
+        let metrics: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&files.metrics)?)?;
+        let json = serde_json::json!({
+            "run": files.dir,
+            "model": params.model.as_str(),
+            "sequences": evals.last.trained.len(),
+            "steps": state.optimizer.step,
+            "seconds": state.wall_ms / 1e3,
+            "ms_per_step": state.wall_ms / state.optimizer.step.max(1) as f64,
+            "stopped": stop_line(&params, &state, stopped),
+            "metrics": metrics,
+        });
+        println!("{json:#}");
+        return Ok(());
+    }
+    if finished && super::report::quiet() {
+        return Ok(());
+    }
     println!(
         "{what} {} in {}: {} sequences, {} GD steps, {:.1} s ({:.3} ms per GD step)",
         params.model.as_str(),
@@ -320,7 +345,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         }
     }
     if finished {
-        eprintln!("{}", stop_line(&params, &state, stopped));
+        super::report::status(stop_line(&params, &state, stopped));
     } else {
         return Err(Interrupted(format!(
             "interrupted after {} GD steps; continue with: mtdata train {} --resume {}",
@@ -371,7 +396,7 @@ impl<'a> Bar<'a> {
 
 impl Watch for Bar<'_> {
     fn started(&mut self, trainer: &Trainer, dataset: &Dataset) {
-        eprintln!("threads: {}", trainer.split());
+        super::report::status(format!("threads: {}", trainer.split()));
         self.sequences = dataset.sequences.len();
         self.bar = progress_bar(self.params, self.sequences);
     }
@@ -419,11 +444,83 @@ fn progress_bar(params: &TrainParams, sequences: usize) -> indicatif::ProgressBa
         Schedule::Algorithm1 => ((params.epochs * sequences) as u64, "sequence-epochs"),
         Schedule::Batch => (params.steps as u64, "steps"),
     };
-    let bar = indicatif::ProgressBar::new(len);
-    let template = format!("{{bar:30}} {{pos}}/{{len}} {unit} {{elapsed}} {{msg}}");
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&template)
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    bar
+    super::report::bar(
+        len,
+        &format!("{{bar:30}} {{pos}}/{{len}} {unit} {{elapsed}} {{msg}}"),
+    )
+}
+
+/// `train --help` with each setting's effective default: the presets' values
+/// (case1, the default preset, and case2 where it differs), which the doc
+/// comments cannot know.
+pub(super) fn preset_defaults(command: clap::Command) -> clap::Command {
+    use mtdata_learner::{ModelKind, Preset};
+    let one = Preset::Case1.params(ModelKind::Mtrnn);
+    let two = Preset::Case2.params(ModelKind::Mtrnn);
+    let show = |p: &TrainParams, id: &str| -> String {
+        match id {
+            "model" => p.model.as_str().to_owned(),
+            "optimizer" => match p.optimizer {
+                OptimizerKind::Sgd => "sgd".into(),
+                OptimizerKind::Adam => "adam".into(),
+            },
+            "lr" => format!("{:e}", p.lr),
+            "schedule" => match p.schedule {
+                Schedule::Algorithm1 => "algorithm1".into(),
+                Schedule::Batch => "batch".into(),
+            },
+            "epochs" => p.epochs.to_string(),
+            "steps" => p.steps.to_string(),
+            "max_iter" => p.max_iter.to_string(),
+            "threshold" => format!("{:e}", p.threshold),
+            "alpha" => p.alpha.to_string(),
+            "fast" => p.fast.to_string(),
+            "slow" => p.slow.to_string(),
+            "tau_fast" => p.tau_fast.to_string(),
+            "tau_slow" => p.tau_slow.to_string(),
+            "clip" => p.clip.map_or("none".into(), |c| c.to_string()),
+            "seed" => p.seed.to_string(),
+            "normalize" => match p.normalize {
+                NormalizeMode::Auto => "auto".into(),
+                NormalizeMode::Always => "always".into(),
+                NormalizeMode::Never => "never".into(),
+            },
+            _ => String::new(),
+        }
+    };
+    let ids = [
+        "model",
+        "optimizer",
+        "lr",
+        "schedule",
+        "epochs",
+        "steps",
+        "max_iter",
+        "threshold",
+        "alpha",
+        "fast",
+        "slow",
+        "tau_fast",
+        "tau_slow",
+        "clip",
+        "seed",
+        "normalize",
+    ];
+    ids.iter().fold(command, |command, id| {
+        let (a, b) = (show(&one, id), show(&two, id));
+        let default = if a == b {
+            format!("[default: {a}, from the preset]")
+        } else {
+            format!("[default: {a} from preset case1, {b} from case2]")
+        };
+        command.mut_arg(*id, |arg| {
+            let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
+            let long = arg.get_long_help().map(ToString::to_string);
+            let arg = arg.help(format!("{help} {default}"));
+            match long {
+                Some(long) => arg.long_help(format!("{long} {default}")),
+                None => arg,
+            }
+        })
+    })
 }

@@ -86,3 +86,42 @@ pub fn move_file(from: &Path, to: &Path) {
     std::fs::copy(from, to).unwrap();
     std::fs::remove_file(from).unwrap();
 }
+
+/// `mtdata synth icub -o demos --verbs VERBS --nouns NOUNS --locations N
+/// --repeats N` in `dir`; returns the session folders written, sorted, as
+/// paths relative to `dir` (`demos/lift-ball-loc0-r0`, ...).
+pub fn synth_demos(
+    dir: &Path,
+    verbs: &str,
+    nouns: &str,
+    locations: u32,
+    repeats: u32,
+) -> Vec<String> {
+    let (locations, repeats) = (locations.to_string(), repeats.to_string());
+    ok(mtdata(
+        &[
+            "synth",
+            "icub",
+            "-q",
+            "-o",
+            "demos",
+            "--verbs",
+            verbs,
+            "--nouns",
+            nouns,
+            "--locations",
+            &locations,
+            "--repeats",
+            &repeats,
+        ],
+        dir,
+    ));
+    let mut sessions: Vec<String> = std::fs::read_dir(dir.join("demos"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .map(|p| format!("demos/{}", p.file_name().unwrap().to_string_lossy()))
+        .collect();
+    sessions.sort();
+    sessions
+}

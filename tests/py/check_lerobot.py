@@ -15,6 +15,7 @@ Exits 1 with the first difference; prints `ok: ...` otherwise.
 import argparse
 import json
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -38,17 +39,33 @@ def expect(cond, message):
         fail(message)
 
 
-def mtdata_dataset(path):
-    """Sequences of the mtdata dataset: (command, time_s, joint values), joint names."""
-    meta = pq.ParquetFile(path).metadata.metadata or {}
+def decoder(meta):
+    """The task of a row of command values: the nearest verb and noun of the
+    dataset's Table III vocab, as "verb the noun"; None without one."""
     commands = json.loads(meta.get(b"mtdata.command_columns", b"[]"))
+    if meta.get(b"mtdata.encoder") != b"table" or len(commands) != 2:
+        return commands, None
+    vocab = tomllib.loads(meta[b"mtdata.vocab"].decode())
+    nearest = lambda table, v: min(table, key=lambda w: abs(table[w] - v))
+    return commands, lambda verb, noun: f"{nearest(vocab['verbs'], verb)} the {nearest(vocab['nouns'], noun)}"
+
+
+def mtdata_dataset(path):
+    """Sequences of the mtdata dataset: (task, time_s, joint values), joint
+    names, and each sequence's (id, transcript). The task is the decoded
+    command, as `export lerobot` makes it by default."""
+    meta = pq.ParquetFile(path).metadata.metadata or {}
+    commands, decode = decoder(meta)
     df = pd.read_parquet(path)
     fixed = ["sequence", "step", "stamp_ns", "time_s", "command"]
     joints = [c for c in df.columns if c not in fixed and c not in commands]
-    seqs = []
-    for _, g in df.groupby("sequence", sort=False):
-        seqs.append((g["command"].iloc[0], g["time_s"].to_numpy(), g[joints].to_numpy()))
-    return seqs, joints
+    seqs, extra = [], []
+    for sid, g in df.groupby("sequence", sort=False):
+        text = g["command"].iloc[0]
+        task = decode(g[commands[0]].iloc[0], g[commands[1]].iloc[0]) if decode else text
+        seqs.append((task, g["time_s"].to_numpy(), g[joints].to_numpy()))
+        extra.append((sid, text))
+    return seqs, joints, extra
 
 
 def check_schema(path, want):
@@ -82,7 +99,7 @@ def main():
     parser.add_argument("--action", default="next", choices=["next", "delta"])
     args = parser.parse_args()
     root = args.dir
-    seqs, joints = mtdata_dataset(args.dataset)
+    seqs, joints, extra = mtdata_dataset(args.dataset)
     n = len(joints)
 
     info = json.loads((root / "meta/info.json").read_text())
@@ -149,6 +166,7 @@ def main():
         for key in ["min", "max", "mean", "std", "count"] + list(QUANTILES):
             integer = key == "count" or (feat in INTS and key in ("min", "max"))
             ep_schema.append((f"stats/{feat}/{key}", ilists if integer else lists))
+    ep_schema += [("mtdata/sequence", pa.string()), ("mtdata/transcript", pa.string())]
     ep_schema += [("meta/episodes/chunk_index", pa.int64()), ("meta/episodes/file_index", pa.int64())]
     ep_files = sorted((root / "meta/episodes").glob("*/*.parquet"))
     expect(ep_files, "no meta/episodes files")
@@ -162,6 +180,8 @@ def main():
         length = len(time_s)
         expect(ep["episode_index"] == e and ep["tasks"] == [command] and ep["length"] == length,
                f"episode row {e}: {ep['episode_index']}, {ep['tasks']}, {ep['length']}")
+        expect((ep["mtdata/sequence"], ep["mtdata/transcript"]) == extra[e],
+               f"episode row {e}: sequence and transcript {ep['mtdata/sequence']!r}, {ep['mtdata/transcript']!r}, want {extra[e]!r}")
         expect((ep["dataset_from_index"], ep["dataset_to_index"]) == (start, start + length), f"episode {e} range")
         path = root / f"data/chunk-{ep['data/chunk_index']:03d}/file-{ep['data/file_index']:03d}.parquet"
         held = pq.read_table(path, columns=["episode_index"])["episode_index"].to_numpy()

@@ -50,6 +50,13 @@ impl Decoding {
         &self.nouns[0]
     }
 
+    /// The nearest verb and noun as a command, e.g. `grasp the ball`: the
+    /// canonical form of every transcript that encodes to them, so it names a
+    /// command (a LeRobot task) once however it was worded.
+    pub fn command(&self) -> String {
+        format!("{} the {}", self.verb().phrase, self.noun().phrase)
+    }
+
     /// The nearest verb and noun as a phrase, e.g. `grasp ball`.
     pub fn words(&self) -> String {
         format!("{} {}", self.verb().phrase, self.noun().phrase)

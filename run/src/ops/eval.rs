@@ -109,6 +109,8 @@ impl Evaluation {
             .collect();
         let mean =
             |e: &[SequenceEval]| e.iter().map(|s| s.rmse).sum::<f64>() / e.len().max(1) as f64;
+        let mean_data =
+            |e: &[SequenceEval]| e.iter().map(|s| s.rmse_data).sum::<f64>() / e.len().max(1) as f64;
         serde_json::json!({
             "model": run.kind(),
             "alpha": run.model.alpha,
@@ -116,6 +118,8 @@ impl Evaluation {
             "sequences": sequences,
             "mean_rmse": mean(&self.trained),
             "mean_rmse_open_loop": mean(&self.open),
+            "mean_rmse_data": mean_data(&self.trained),
+            "mean_rmse_data_open_loop": mean_data(&self.open),
         })
     }
 }

@@ -79,7 +79,11 @@ fn ingest(all: &[Session], keep: impl Fn(&Session) -> bool, out: &Path) -> anyho
     if chosen.is_empty() {
         bail!("no session selected for {}", out.display());
     }
-    eprintln!("ingest {} sessions -> {}", chosen.len(), out.display());
+    super::report::status(format!(
+        "ingest {} sessions -> {}",
+        chosen.len(),
+        out.display()
+    ));
     let settings = IngestSettings::default();
     let ingested = pipeline::ingest(&chosen, &settings, &mut |_| ControlFlow::Continue(()))?;
     ingested.dataset.write(out)?;
@@ -96,11 +100,11 @@ fn synth(p: &Plan, dir: &Path) -> anyhow::Result<()> {
         seed: p.seed,
     };
     let demos = mtdata_synth::icub::plan(&mtdata_vocab::Vocab::table3(), &options)?;
-    eprintln!(
+    super::report::status(format!(
         "synth icub: {} demonstrations -> {}",
         demos.len(),
         dir.display()
-    );
+    ));
     write_sessions(dir, &demos, Format::Yarp, true)?;
     Ok(())
 }
@@ -192,11 +196,11 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
     results["wall_s"] = serde_json::json!(started.elapsed().as_secs_f64());
     let md = write_results(out, &results)?;
     println!("\n{md}");
-    println!(
+    super::report::done(format!(
         "wrote {} and {}",
         out.join("results.json").display(),
         out.join("table.md").display()
-    );
+    ));
     Ok(())
 }
 

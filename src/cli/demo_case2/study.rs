@@ -84,12 +84,12 @@ fn recognise(
     observed: f64,
     keep: &Path,
 ) -> anyhow::Result<Value> {
-    eprintln!(
+    super::super::report::status(format!(
         "recognize {} ({}, observed {observed}) on {}",
         run.dir.display(),
         method.as_str(),
         data.path.display()
-    );
+    ));
     let request = Recognize::new(Some(method), observed);
     let found = run.recognize(&data.dataset, &data.path, &request, &|| {})?;
     let json = found.to_json(run);
@@ -112,11 +112,14 @@ fn train(
     let same = std::fs::read_to_string(&stamp).is_ok_and(|t| t == wanted);
     let metrics = run.join("metrics.json");
     if same && read_json(&metrics).is_ok_and(|m| m["finished"] == true) {
-        eprintln!("{} is finished with these settings: kept", run.display());
+        super::super::report::status(format!(
+            "{} is finished with these settings: kept",
+            run.display()
+        ));
         return Ok(());
     }
     let (start, params) = if same && run.join("last.safetensors").exists() {
-        eprintln!("train {}: resumed", run.display());
+        super::super::report::status(format!("train {}: resumed", run.display()));
         let params = resumed_params(run, &TrainOverlay::default())?;
         (Start::Resume { run }, params)
     } else {
@@ -124,7 +127,12 @@ fn train(
             std::fs::create_dir_all(parent)?;
         }
         mtdata_output::write_atomic(&stamp, wanted.as_bytes())?;
-        eprintln!("train {} ({}) on {}", run.display(), kind.as_str(), s(data));
+        super::super::report::status(format!(
+            "train {} ({}) on {}",
+            run.display(),
+            kind.as_str(),
+            s(data)
+        ));
         let start = Start::Fresh {
             out: run,
             force: true,
@@ -149,12 +157,12 @@ fn train(
         ))
         .into());
     }
-    eprintln!(
+    super::super::report::status(format!(
         "trained {} in {:.1} s: {steps} GD steps, stopped by {}",
         run.display(),
         trained.state.wall_ms / 1e3,
         trained.stopped.as_str()
-    );
+    ));
     Ok(())
 }
 
@@ -197,10 +205,10 @@ fn convergence(run: &Path) -> anyhow::Result<Value> {
 
 /// Runs one study; its JSON has the keys of results.json.
 pub fn run(st: &Study, plan: &Plan, stop: &AtomicBool) -> anyhow::Result<Value> {
-    eprintln!(
+    super::super::report::status(format!(
         "== study {}: {} training, {} held-out demonstrations",
         st.name, st.sizes.0, st.sizes.1
-    );
+    ));
     let mut models = serde_json::Map::new();
     let mut baseline = Value::Null;
     let rec_dir = st.dir.join("recognition");
@@ -293,6 +301,6 @@ fn plots(run: &Path, dir: &Path, metrics: &Value, recognition: &Path) -> anyhow:
     plot_run(&input, tmp.path())?;
     confusion::plot(&confusions, &title, tmp.path())?;
     tmp.commit()?;
-    eprintln!("plots of {} -> {}", run.display(), dir.display());
+    super::super::report::status(format!("plots of {} -> {}", run.display(), dir.display()));
     Ok(())
 }

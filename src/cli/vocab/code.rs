@@ -84,10 +84,10 @@ pub fn encode(args: EncodeArgs) -> anyhow::Result<()> {
     let numbers: Vec<String> = values.iter().map(f64::to_string).collect();
     writeln!(out, "{}", numbers.join(" "))?;
     if !encoding.ignored.is_empty() {
-        eprintln!(
-            "note: ignored words not in the vocab: {}",
+        super::super::report::note(format!(
+            "ignored words not in the vocab: {}",
             encoding.ignored.join(", ")
-        );
+        ));
     }
     Ok(())
 }

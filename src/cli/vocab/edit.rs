@@ -95,11 +95,11 @@ pub fn init(args: InitArgs) -> anyhow::Result<()> {
     }
     mtdata_output::write_atomic(&args.file, TABLE3_TOML.as_bytes())
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", args.file.display()))?;
-    println!(
+    super::super::report::done(format!(
         "wrote {} (Table III); edit it with `mtdata vocab add|set|remove|rename|alias ... --vocab {}`",
         args.file.display(),
         args.file.display()
-    );
+    ));
     Ok(())
 }
 
