@@ -4,7 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{FAMILY, color};
+use super::{FAMILY, color, palette};
 
 /// What a draw function returns.
 pub type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -16,6 +16,49 @@ pub struct Line {
     pub label: String,
     /// (x, y) points.
     pub points: Vec<(f64, f64)>,
+}
+
+/// A tick label for an axis spanning `range`: as many decimals as the tick
+/// spacing needs, and never `-0`.
+pub fn tick(v: f64, range: f64) -> String {
+    let step = (range.abs() / 8.0).max(1e-12);
+    let decimals = (-step.log10().floor()).clamp(0.0, 8.0) as usize;
+    let text = format!("{v:.decimals$}");
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        return text.trim_start_matches('-').to_owned();
+    }
+    text
+}
+
+/// A tick label on an integer axis (steps, epochs): the integer, and
+/// nothing between integers.
+pub fn integer_tick(v: f64) -> String {
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{}", v.round() as i64)
+    } else {
+        String::new()
+    }
+}
+
+/// Key points of a log axis from `lo` to `hi`: 1, 2 and 5 times each power
+/// of ten inside it, so that every decade is labelled.
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mut ticks = Vec::new();
+    let mut decade = 10f64.powf(lo.log10().floor());
+    while decade <= hi {
+        for m in [1.0, 2.0, 5.0] {
+            let v = decade * m;
+            if v >= lo && v <= hi {
+                ticks.push(v);
+            }
+        }
+        decade *= 10.0;
+    }
+    ticks
 }
 
 /// Range of the values, widened a little (and to a unit when flat).
@@ -47,7 +90,7 @@ fn legend<'a, DB: DrawingBackend + 'a>(
         .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK.mix(0.5))
-        .label_font((FAMILY, 13))
+        .label_font((FAMILY, 12))
         .draw()
 }
 
@@ -76,17 +119,21 @@ pub fn curve<DB: DrawingBackend>(
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, (lo..hi).log_scale())?;
+        .build_cartesian_2d(
+            x0..x1,
+            (lo..hi).log_scale().with_key_points(log_ticks(lo, hi)),
+        )?;
     chart
         .configure_mesh()
         .x_desc(x_desc)
         .y_desc("loss (MSE, model units, log scale)")
-        .label_style((FAMILY, 13))
-        .axis_desc_style((FAMILY, 15))
+        .label_style((FAMILY, 12))
+        .axis_desc_style((FAMILY, 14))
+        .x_label_formatter(&|v| integer_tick(*v))
         .y_label_formatter(&|v| format!("{v:.0e}"))
         .draw()?;
     for (i, l) in lines.iter().enumerate() {
-        let c = color(i);
+        let c = palette(i, lines.len());
         let pts = l.points.iter().map(|&(x, y)| (x, y.max(lo)));
         chart
             .draw_series(LineSeries::new(pts, c.stroke_width(2)))?
@@ -98,7 +145,7 @@ pub fn curve<DB: DrawingBackend>(
         .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK.mix(0.5))
-        .label_font((FAMILY, 13))
+        .label_font((FAMILY, 12))
         .draw()?;
     Ok(())
 }
@@ -150,12 +197,15 @@ pub fn panels<DB: DrawingBackend>(
             .configure_mesh()
             .x_desc(x_desc)
             .y_desc(panel.y_desc.as_str())
-            .label_style((FAMILY, 11))
+            .label_style((FAMILY, 12))
             .axis_desc_style((FAMILY, 12))
             .max_light_lines(2)
+            .x_label_formatter(&|v| integer_tick(*v))
+            .y_label_formatter(&|v| tick(*v, y1 - y0))
             .draw()?;
+        let n = panel.lines.len().max(panel.under.len());
         for (i, l) in panel.under.iter().enumerate() {
-            let c = color(i);
+            let c = palette(i, n);
             chart.draw_series(LineSeries::new(
                 l.points.iter().copied(),
                 c.mix(0.35).stroke_width(5),
@@ -164,7 +214,7 @@ pub fn panels<DB: DrawingBackend>(
         // A legend is only readable for a handful of lines.
         let labelled = panel.lines.len() <= 8;
         for (i, l) in panel.lines.iter().enumerate() {
-            let c = color(i);
+            let c = palette(i, n);
             let s =
                 chart.draw_series(LineSeries::new(l.points.iter().copied(), c.stroke_width(1)))?;
             if labelled {
@@ -193,9 +243,21 @@ pub struct Marked {
     pub marker: usize,
 }
 
-/// Points coloured by one class and shaped by another, each labelled; the
-/// legend lists both classes. Also draws `paths` (e.g. Cs trajectories)
-/// under the points, one colour each, starting at a ring.
+/// Classes of `paths`: each path's class index, and the classes' names,
+/// so paths of one class share a colour and the legend lists classes.
+#[derive(Debug, Clone, Copy)]
+pub struct PathClasses<'a> {
+    /// The class of each path.
+    pub of: &'a [usize],
+    /// The name of each class.
+    pub names: &'a [String],
+}
+
+/// Points coloured by one class and shaped by another, each labelled where
+/// its label does not overlap one already drawn; the legend lists both
+/// classes. Also draws `paths` (e.g. Cs trajectories) under the points,
+/// starting at a ring: a colour per class when `classes` is given (one
+/// legend entry per class), else a colour per path.
 #[allow(clippy::too_many_arguments)]
 pub fn scatter<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -205,6 +267,7 @@ pub fn scatter<DB: DrawingBackend>(
     colours: &[String],
     markers: &[String],
     paths: &[Line],
+    classes: Option<PathClasses<'_>>,
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
     let all_x = points
@@ -228,15 +291,29 @@ pub fn scatter<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc(axes.0)
         .y_desc(axes.1)
-        .label_style((FAMILY, 13))
-        .axis_desc_style((FAMILY, 15))
+        .label_style((FAMILY, 12))
+        .axis_desc_style((FAMILY, 14))
+        .x_label_formatter(&|v| tick(*v, x1 - x0))
+        .y_label_formatter(&|v| tick(*v, y1 - y0))
         .draw()?;
+    let mut named = vec![false; classes.map_or(0, |c| c.names.len())];
     for (i, l) in paths.iter().enumerate() {
-        let c = color(i);
-        chart
-            .draw_series(LineSeries::new(l.points.iter().copied(), c.stroke_width(2)))?
-            .label(l.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        let (c, label) = match classes {
+            Some(k) => {
+                let class = k.of.get(i).copied().unwrap_or(0);
+                let slot = class.min(named.len() - 1);
+                let first = !std::mem::replace(&mut named[slot], true);
+                let label = first.then(|| k.names[class.min(k.names.len() - 1)].clone());
+                (palette(class, k.names.len()), label)
+            }
+            None => (palette(i, paths.len()), Some(l.label.clone())),
+        };
+        let s = chart.draw_series(LineSeries::new(l.points.iter().copied(), c.stroke_width(2)))?;
+        if let Some(label) = label {
+            s.label(label).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+            });
+        }
         if let Some(&start) = l.points.first() {
             chart.draw_series(std::iter::once(Circle::new(start, 7, c.stroke_width(2))))?;
         }
@@ -258,6 +335,9 @@ pub fn scatter<DB: DrawingBackend>(
             _ => s.legend(move |(x, y)| Cross::new((x + 8, y), 5, grey.stroke_width(2))),
         };
     }
+    // Labels beside their points, skipping any that would overlap one
+    // already placed (pixel boxes, about 7 px per character at size 12).
+    let mut placed: Vec<(i32, i32, i32, i32)> = Vec::new();
     for p in points {
         let c = color(p.colour);
         let style = if (p.marker / 3) % 2 == 0 {
@@ -270,11 +350,23 @@ pub fn scatter<DB: DrawingBackend>(
             1 => chart.draw_series(std::iter::once(TriangleMarker::new(p.at, 9, style)))?,
             _ => chart.draw_series(std::iter::once(Cross::new(p.at, 7, c.stroke_width(3))))?,
         };
-        chart.draw_series(std::iter::once(Text::new(
-            p.label.clone(),
-            p.at,
-            (FAMILY, 12).into_font().color(&BLACK.mix(0.8)),
-        )))?;
+        let (px, py) = chart.backend_coord(&p.at);
+        let width = 7 * p.label.chars().count() as i32;
+        let bbox = (px + 9, py - 7, px + 9 + width, py + 7);
+        let overlaps =
+            |b: &(i32, i32, i32, i32)| bbox.0 < b.2 && b.0 < bbox.2 && bbox.1 < b.3 && b.1 < bbox.3;
+        if placed.iter().any(overlaps) {
+            continue;
+        }
+        placed.push(bbox);
+        chart.draw_series(std::iter::once(
+            EmptyElement::at(p.at)
+                + Text::new(
+                    p.label.clone(),
+                    (9, -7),
+                    (FAMILY, 12).into_font().color(&BLACK.mix(0.8)),
+                ),
+        ))?;
     }
     if !colours.is_empty() || !markers.is_empty() || !paths.is_empty() {
         chart
@@ -282,7 +374,7 @@ pub fn scatter<DB: DrawingBackend>(
             .position(SeriesLabelPosition::UpperLeft)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.5))
-            .label_font((FAMILY, 13))
+            .label_font((FAMILY, 12))
             .draw()?;
     }
     Ok(())

@@ -277,12 +277,12 @@ fn panel<DB: DrawingBackend>(
     let caption = format!("{part}s: {}", m.share());
     let (n_rows, n_cols) = (m.rows.len(), m.columns.len());
     if n_rows == 0 {
-        let area = area.titled(&caption, (FAMILY, 17))?;
+        let area = area.titled(&caption, (FAMILY, 16))?;
         let (w, h) = area.dim_in_pixel();
         area.draw(&Text::new(
             format!("no sequence has a recorded {part}"),
             (w as i32 / 2, h as i32 / 2),
-            (FAMILY, 15)
+            (FAMILY, 14)
                 .into_font()
                 .color(&BLACK)
                 .pos(Pos::new(HPos::Center, VPos::Center)),
@@ -296,9 +296,9 @@ fn panel<DB: DrawingBackend>(
         i if i >= 0.0 => words.get(i as usize).cloned().unwrap_or_default(),
         _ => String::new(),
     };
-    let label_size = if n_cols > 7 { 11 } else { 13 };
+    let label_size = if n_cols > 7 { 12 } else { 14 };
     let mut chart = ChartBuilder::on(area)
-        .caption(&caption, (FAMILY, 17))
+        .caption(&caption, (FAMILY, 16))
         .margin(12)
         .x_label_area_size(50)
         .y_label_area_size(95)

@@ -23,6 +23,9 @@ use plotters::style::FontStyle;
 static FONT: &[u8] = include_bytes!("../../data/fonts/DejaVuSans.ttf");
 /// The family name every chart asks for.
 pub const FAMILY: &str = "sans-serif";
+// Every size used with it is even: plotters 0.3.7's ab_glyph backend places
+// each glyph at `size / 2 + top` truncated, so at odd sizes a glyph that
+// starts below the half line (`.`, `_`) lands a pixel above the others' baseline.
 
 /// Errors of plotting.
 #[derive(Debug, thiserror::Error)]
@@ -109,6 +112,19 @@ macro_rules! plot_both {
     }};
 }
 
+/// Colour `i` of `n` that do not repeat within a figure: the 10-colour
+/// palette up to 10, else `n` hues evenly spaced round the colour wheel,
+/// alternately darker and lighter so that neighbours differ in two ways.
+pub fn palette(i: usize, n: usize) -> RGBColor {
+    if n <= 10 {
+        return color(i);
+    }
+    let hue = (i % n) as f64 / n as f64;
+    let lightness = if i.is_multiple_of(2) { 0.38 } else { 0.55 };
+    let (r, g, b) = plotters::style::HSLColor(hue, 0.75, lightness).rgb();
+    RGBColor(r, g, b)
+}
+
 /// Colour `i` of a palette that stays readable on white.
 pub fn color(i: usize) -> RGBColor {
     const C: [RGBColor; 10] = [
@@ -137,4 +153,50 @@ pub fn ensure_dir(dir: &Path) -> Result<()> {
             .into(),
         )
     })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use plotters::prelude::*;
+
+    /// The lowest row a text's glyphs ink, drawn with the embedded font.
+    fn bottom(text: &str, size: u32) -> usize {
+        super::register_font();
+        let (w, h) = (60usize, 60usize);
+        let mut buf = vec![255u8; w * h * 3];
+        {
+            let root =
+                BitMapBackend::with_buffer(&mut buf, (w as u32, h as u32)).into_drawing_area();
+            root.draw(&Text::new(text, (5, 5), (super::FAMILY, size).into_font()))
+                .unwrap();
+            root.present().unwrap();
+        }
+        (0..h)
+            .filter(|y| (0..w).any(|x| buf[(y * w + x) * 3] < 128))
+            .max()
+            .unwrap()
+    }
+
+    /// Every font size the charts use is even, where `.` sits on the
+    /// baseline of `0`; at odd sizes plotters' glyph placement raises it.
+    #[test]
+    fn a_period_sits_on_the_baseline_at_the_sizes_used() {
+        for size in [12, 14, 16, 22] {
+            assert_eq!(bottom(".", size), bottom("0", size), "size {size}");
+        }
+        // The check can fail: an odd size raises the period.
+        assert_ne!(bottom(".", 13), bottom("0", 13));
+        for source in [include_str!("charts.rs"), include_str!("confusion.rs")] {
+            for (at, _) in source.match_indices("(FAMILY, ") {
+                let size: String = source[at + 9..]
+                    .chars()
+                    .take_while(char::is_ascii_digit)
+                    .collect();
+                if let Ok(size) = size.parse::<u32>() {
+                    assert!(size.is_multiple_of(2), "an odd font size {size}");
+                }
+            }
+        }
+    }
 }

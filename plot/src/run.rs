@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use mtdata_learner::{CurveRow, Model, Pca, activity, evaluate};
 use nalgebra::DMatrix;
 
-use super::charts::{self, Line, Marked, Panel};
+use super::charts::{self, Line, Marked, Panel, PathClasses};
 use super::{PlotError, Result, ensure_dir};
 use mtdata_dataset::dataset::Dataset;
 use mtdata_run::analysis::codec::CommandCodec;
@@ -82,7 +82,11 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
         } else {
             "epoch"
         };
-        let title = format!("{t}: training loss per sequence");
+        let title = if lines.len() == 1 && x_desc == "GD step" {
+            format!("{t}: training loss (mean over the batch of sequences)")
+        } else {
+            format!("{t}: training loss per sequence")
+        };
         files.extend(crate::plot_both!(
             out,
             "curve",
@@ -154,6 +158,9 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
                 points: pred,
             });
         }
+        // A legend tells at most 8 lines apart: larger groups become
+        // several panels (small multiples), each with its own legend.
+        let groups = split_panels(groups, 8);
         let title = format!(
             "{t}: predicted (thin) vs recorded (thick, light), {} at alpha {}",
             seq.id, model.alpha
@@ -255,13 +262,40 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
             format!("Cs PC1 ({:.0}%)", share(0)),
             format!("Cs PC2 ({:.0}%)", share(1)),
         );
-        let title = format!("{t}: Cs trajectories (ring: initial state)");
+        // One colour per command when the dataset has them (a legend of
+        // commands), else one per sequence.
+        let mut names: Vec<String> = Vec::new();
+        let mut of: Vec<usize> = Vec::new();
+        if let (Some(codec), Some((dataset, _))) = (commands.as_ref(), input.dataset) {
+            for a in &acts {
+                let words = dataset
+                    .sequences
+                    .iter()
+                    .find(|s| s.id == a.sequence)
+                    .and_then(|s| codec.canonical(s.command.as_deref()?));
+                match words {
+                    Some((v, n)) => of.push(index_of(&mut names, &format!("{v} {n}"))),
+                    None => of.push(index_of(&mut names, "no command")),
+                }
+            }
+        }
+        let classes = (!names.is_empty() && names.len() < paths.len()).then_some(PathClasses {
+            of: &of,
+            names: &names,
+        });
+        let title = match classes {
+            Some(_) => format!(
+                "{t}: Cs trajectories of {} sequences by command (ring: initial state)",
+                paths.len()
+            ),
+            None => format!("{t}: Cs trajectories (ring: initial state)"),
+        };
         files.extend(crate::plot_both!(
             out,
             "slow_trajectories",
             "the Cs trajectories",
             (900, 700),
-            |root| { charts::scatter(root, &title, (&ax, &ay), &[], &[], &[], &paths) }
+            |root| { charts::scatter(root, &title, (&ax, &ay), &[], &[], &[], &paths, classes) }
         ));
     }
 
@@ -337,6 +371,7 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
                     &verbs,
                     &nouns,
                     &[],
+                    None,
                 )
             }
         ));
@@ -352,4 +387,29 @@ fn index_of(list: &mut Vec<String>, item: &str) -> usize {
             list.len() - 1
         }
     }
+}
+
+/// Panels of more than `most` lines as several panels of at most `most`,
+/// titled `group (1-8 of 16)`, ...
+fn split_panels(panels: Vec<Panel>, most: usize) -> Vec<Panel> {
+    let mut out = Vec::new();
+    for p in panels {
+        let n = p.lines.len();
+        if n <= most {
+            out.push(p);
+            continue;
+        }
+        let parts = n.div_ceil(most);
+        let size = n.div_ceil(parts);
+        for start in (0..n).step_by(size) {
+            let end = (start + size).min(n);
+            out.push(Panel {
+                title: format!("{}, channels {}-{end} of {n}", p.title, start + 1),
+                y_desc: p.y_desc.clone(),
+                lines: p.lines[start..end].to_vec(),
+                under: p.under[start.min(p.under.len())..end.min(p.under.len())].to_vec(),
+            });
+        }
+    }
+    out
 }
