@@ -259,7 +259,12 @@ fn run_then_an_optional_dataset_and_json_where_a_command_reports() {
     let json: serde_json::Value = serde_json::from_str(&with).unwrap();
     assert!(json["mean_rmse_data"].as_f64().unwrap() > 0.0, "{json}");
     ok(mtdata(&["recognize", "run", "--json"], d));
-    ok(mtdata(&["activity", "run", "-o", "act.parquet"], d));
+    let json: serde_json::Value = serde_json::from_str(&ok(mtdata(
+        &["activity", "run", "-o", "act.parquet", "--json"],
+        d,
+    )))
+    .unwrap();
+    assert_eq!(json["fast_units"], 8, "{json}");
 
     // generate and plot take DATASET after RUN too (and still --dataset).
     let seq = "seq1";
@@ -302,6 +307,26 @@ fn run_then_an_optional_dataset_and_json_where_a_command_reports() {
 fn inspect_takes_several_inputs() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
+    let json: serde_json::Value = serde_json::from_str(&ok(mtdata(
+        &[
+            "synth",
+            "icub",
+            "-o",
+            "other",
+            "--verbs",
+            "lift",
+            "--nouns",
+            "cup",
+            "--locations",
+            "1",
+            "--repeats",
+            "1",
+            "--json",
+        ],
+        d,
+    )))
+    .unwrap();
+    assert_eq!(json["demonstrations"], 1, "{json}");
     synth_demos(d, "lift", "ball,cup", 1, 1);
     let a = "demos/lift-ball-loc0-r0";
     let b = "demos/lift-cup-loc0-r0";
@@ -467,10 +492,13 @@ fn lerobot_tasks_are_commands_and_an_import_keeps_ids_and_layout() {
     assert_eq!(json["tasks"].as_array().unwrap().len(), transcripts.len());
 
     // The import gives back the sequence ids, the transcripts and the layout name.
-    ok(mtdata(
-        &["import", "lerobot", "lr", "-o", "back.parquet"],
+    let json: serde_json::Value = serde_json::from_str(&ok(mtdata(
+        &["import", "lerobot", "lr", "-o", "back.parquet", "--json"],
         d,
-    ));
+    )))
+    .unwrap();
+    assert_eq!(json["tasks"].as_array().unwrap().len(), 4, "{json}");
+    assert_eq!(json["sequences"], 8, "{json}");
     let back = mtdata_dataset::dataset::Dataset::read(&d.join("back.parquet")).unwrap();
     let original = mtdata_dataset::dataset::Dataset::read(&d.join("x.parquet")).unwrap();
     let ids = |ds: &mtdata_dataset::dataset::Dataset| -> Vec<(String, Option<String>)> {
@@ -482,4 +510,16 @@ fn lerobot_tasks_are_commands_and_an_import_keeps_ids_and_layout() {
     assert_eq!(ids(&back), ids(&original));
     let shown = ok(mtdata(&["inspect", "back.parquet"], d));
     assert!(shown.contains("layout icub43"), "{shown}");
+}
+
+#[test]
+fn a_write_error_names_the_output_not_its_temporary_file() {
+    // Nobody, root included, may create a file in /sys.
+    let dir = tempfile::tempdir().unwrap();
+    let err = fails(mtdata(
+        &["synth", "case1", "-o", "/sys/c1.parquet"],
+        dir.path(),
+    ));
+    assert!(err.contains("cannot create /sys/c1.parquet:"), "{err}");
+    assert!(!err.contains("tmp"), "{err}");
 }

@@ -271,6 +271,15 @@ fn doctor_reports_rosbags_usable() {
             .any(|l| l.starts_with("rosbags: ") && l.ends_with(": usable")),
         "{text}"
     );
+    let output = mtdata(&["doctor".as_ref(), "--json".as_ref()]);
+    assert!(output.status.success(), "{}", show(&output));
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(json["rosbags_usable"], true, "{json}");
+    assert!(
+        json["version"].as_str().unwrap().starts_with("3."),
+        "{json}"
+    );
+    assert!(json["fix"].is_null(), "{json}");
 }
 
 /// Runs tests/py/rewrite_mcap.py FROM TO ARGS (the `mcap` package's writer).

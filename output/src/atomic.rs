@@ -73,10 +73,10 @@ impl AtomicFile {
             .write(true)
             .create_new(true)
             .open(&tmp)
-            .map_err(io("create", &tmp))?;
+            .map_err(io("create", target))?;
         if let Ok(meta) = fs::metadata(target) {
             file.set_permissions(meta.permissions())
-                .map_err(io("set the permissions of", &tmp))?;
+                .map_err(io("set the permissions of", target))?;
         }
         Ok(AtomicFile {
             target: target.to_path_buf(),
@@ -97,8 +97,8 @@ impl AtomicFile {
         };
         let file = writer
             .into_inner()
-            .map_err(|e| io("write", &self.tmp)(e.into_error()))?;
-        file.sync_all().map_err(io("sync", &self.tmp))?;
+            .map_err(|e| io("write", &self.target)(e.into_error()))?;
+        file.sync_all().map_err(io("sync", &self.target))?;
         drop(file);
         fs::rename(&self.tmp, &self.target).map_err(io("replace", &self.target))?;
         sync_dir(parent_of(&self.target))
@@ -132,8 +132,7 @@ impl Drop for AtomicFile {
 /// Writes `bytes` to `target` atomically (see [`AtomicFile`]).
 pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<()> {
     let mut file = AtomicFile::create(target)?;
-    file.write_all(bytes)
-        .map_err(io("write", &temp_path(target)))?;
+    file.write_all(bytes).map_err(io("write", target))?;
     file.commit()
 }
 
@@ -155,7 +154,7 @@ impl AtomicDir {
         let tmp = temp_path(target);
         remove_stale(&tmp)?;
         remove_stale(&with_suffix(target, OLD_SUFFIX))?;
-        fs::create_dir(&tmp).map_err(io("create", &tmp))?;
+        fs::create_dir(&tmp).map_err(io("create", target))?;
         Ok(AtomicDir {
             target: target.to_path_buf(),
             tmp,
@@ -181,7 +180,7 @@ impl AtomicDir {
         }
         if let Ok(meta) = fs::metadata(&self.target) {
             fs::set_permissions(&self.tmp, meta.permissions())
-                .map_err(io("set the permissions of", &self.tmp))?;
+                .map_err(io("set the permissions of", &self.target))?;
         }
         let old = with_suffix(&self.target, OLD_SUFFIX);
         fs::rename(&self.target, &old).map_err(io("move aside", &self.target))?;

@@ -37,6 +37,9 @@ pub struct ActivityArgs {
     output: PathBuf,
     #[command(flatten)]
     force: Force,
+    /// Print what was written as JSON on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 pub fn run(args: ActivityArgs) -> anyhow::Result<()> {
@@ -53,6 +56,18 @@ pub fn run(args: ActivityArgs) -> anyhow::Result<()> {
     };
     let activity = run.activity(&dataset, &path, &request)?;
     activity.dataset.write(&output)?;
+    if args.json {
+        let json = serde_json::json!({
+            "output": args.output,
+            "sequences": activity.dataset.sequences.len(),
+            "fast_units": activity.fast_units,
+            "fast_explained": activity.fast_explained,
+            "slow_units": activity.slow_units,
+            "slow_explained": activity.slow_explained,
+        });
+        println!("{json:#}");
+        return Ok(());
+    }
     let pct = |ratios: &[f64]| {
         ratios
             .iter()

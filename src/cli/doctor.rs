@@ -11,14 +11,47 @@ use std::io::Write;
 /// no Python.
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct DoctorArgs {}
+pub struct DoctorArgs {
+    /// Print what was found as JSON on stdout (the exit status is the same).
+    #[arg(long)]
+    json: bool,
+}
 
 #[cfg(feature = "python")]
-pub fn run(_args: DoctorArgs) -> anyhow::Result<()> {
+pub fn run(args: DoctorArgs) -> anyhow::Result<()> {
     use mtdata_ingest::ros::python;
     let setup =
         python::setup().map_err(|e| anyhow::anyhow!("the embedded Python does not start: {e}"))?;
     let mut out = std::io::stdout().lock();
+    if args.json {
+        let imports = python::imports().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let usable = imports.rosbags.is_ok() && imports.numpy.is_ok();
+        let fix = (!usable).then(|| python::fix_command(setup));
+        let json = serde_json::json!({
+            "version": setup.version,
+            "library": setup.library,
+            "prefix": setup.prefix,
+            "host": setup.host.as_ref().map(|h| serde_json::json!({
+                "command": h.command,
+                "executable": h.executable,
+                "version": [h.version.0, h.version.1],
+            })),
+            "host_note": setup.host_note,
+            "site_folders_added": setup.added,
+            "sys_path": setup.sys_path,
+            "numpy": imports.numpy.as_ref().ok(),
+            "numpy_error": imports.numpy.as_ref().err(),
+            "rosbags": imports.rosbags.as_ref().ok().map(|(v, l)| serde_json::json!({"version": v, "location": l})),
+            "rosbags_error": imports.rosbags.as_ref().err(),
+            "rosbags_usable": usable,
+            "fix": fix,
+        });
+        writeln!(out, "{json:#}")?;
+        if let Some(fix) = fix {
+            anyhow::bail!("rosbags is not usable from the embedded Python; fix: {fix}");
+        }
+        return Ok(());
+    }
     let version = setup.version.split_whitespace().next().unwrap_or("?");
     writeln!(
         out,
@@ -78,6 +111,7 @@ pub fn run(_args: DoctorArgs) -> anyhow::Result<()> {
 
 #[cfg(not(feature = "python"))]
 pub fn run(_args: DoctorArgs) -> anyhow::Result<()> {
+    // (--json prints the same two lines: there is nothing else to report.)
     let mut out = std::io::stdout().lock();
     writeln!(
         out,

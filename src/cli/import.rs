@@ -44,6 +44,9 @@ struct ImportLerobotArgs {
     vocab: Option<PathBuf>,
     #[command(flatten)]
     force: Force,
+    /// Print what was read and written as JSON on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 pub fn run(args: ImportArgs) -> anyhow::Result<()> {
@@ -61,6 +64,19 @@ pub fn run(args: ImportArgs) -> anyhow::Result<()> {
         super::report::note(format!(
             "task \"{task}\" does not encode ({why}); no command columns written"
         ));
+    }
+    if args.json {
+        let json = serde_json::json!({
+            "output": args.output,
+            "sequences": summary.dataset.sequences.len(),
+            "rows": summary.frames,
+            "channels": summary.dataset.channels,
+            "tasks": summary.tasks,
+            "unparsed": summary.unparsed.iter().map(|(t, why)| serde_json::json!({"task": t, "why": why})).collect::<Vec<_>>(),
+            "action": summary.action,
+        });
+        println!("{json:#}");
+        return Ok(());
     }
     if super::report::quiet() {
         return Ok(());

@@ -101,6 +101,9 @@ struct IcubArgs {
     /// (ingest picks the icub43-ros layout for them by itself).
     #[arg(long, value_enum, default_value_t = FormatArg::Yarp)]
     format: FormatArg,
+    /// Print what was written as JSON on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -153,7 +156,17 @@ fn icub(args: IcubArgs) -> anyhow::Result<()> {
     };
     write_sessions(&output, &demos, format, args.force.force)?;
     bar.finish_and_clear();
-    let seconds: f64 = demos.iter().map(|d| d.duration_us as f64 * 1e-6).sum();
+    let seconds: f64 = demos.iter().map(|d| d.duration_us as f64 / 1e6).sum();
+    if args.json {
+        let json = serde_json::json!({
+            "output": args.output,
+            "demonstrations": demos.len(),
+            "seconds": seconds,
+            "index": args.output.join("demos.csv"),
+        });
+        println!("{json:#}");
+        return Ok(());
+    }
     super::report::done(format!(
         "wrote {}: {} synthetic demonstrations ({:.0} s of recording), index in {}",
         args.output.display(),
