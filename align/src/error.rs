@@ -99,7 +99,7 @@ pub enum Error {
     /// A gap was found and the policy was [`OnGap::Error`](crate::OnGap::Error).
     #[error(
         "stream {stream} has a gap of {:.3} s ({cause}) after its sample at unix time {:.6} s; \
-         pass `--on-gap split` to split the recording there instead",
+         give setting `on_gap=split` to split the recording there instead",
         gap_s(.after_ns, .before_ns),
         *.after_ns as f64 * 1e-9
     )]
@@ -112,6 +112,26 @@ pub enum Error {
         before_ns: i64,
         /// Why it is a gap.
         cause: GapCause,
+    },
+
+    /// A step of a picked stream (nearest or previous sample) has no sample
+    /// within the tolerance, and the gap policy is [`OnGap::Error`](crate::OnGap::Error).
+    #[error(
+        "stream {stream} has no sample within {:.6} s of the step at unix time {:.9} s{}; \
+         give setting `on_gap=split` to split the recording there, or widen the group's tolerance_s",
+        ns_to_s(tolerance_ns.unsigned_abs()),
+        *.step_ns as f64 / 1e9,
+        match .nearest_ns { Some(d) => format!(" (the nearest is {:.9} s away)", ns_to_s(*d)), None => String::new() }
+    )]
+    NoSampleNear {
+        /// The picked stream.
+        stream: String,
+        /// The step that found no sample, unix ns.
+        step_ns: i64,
+        /// How far the nearest sample was, ns (`None`: the stream has none).
+        nearest_ns: Option<u64>,
+        /// The tolerance, ns.
+        tolerance_ns: i64,
     },
 
     /// No instant is covered by every stream.

@@ -18,6 +18,11 @@
 //! - [`Alignment`]: the aligned [`Part`]s, the [`DroppedPart`]s that were too
 //!   short to keep, and every [`Gap`] found.
 //!
+//! Streams whose samples must not be blended (camera frames) are picked
+//! instead: [`pick`] gives each step of a part one whole sample, the nearest
+//! or the latest at or before it, within a tolerance; a step without one is
+//! a miss, which [`split_at_misses`] cuts out as a gap would be.
+//!
 //! Steps of a part sit at `t0 + round(k * 1e9 / rate_hz)` ns, computed from
 //! `k` each time so there is no drift. A step that falls exactly on an input
 //! stamp returns that input sample bit for bit.
@@ -59,6 +64,7 @@ mod align;
 mod breaks;
 mod error;
 mod interp;
+mod pick;
 
 #[cfg(test)]
 mod proptests;
@@ -67,6 +73,7 @@ mod tests;
 
 pub use align::align;
 pub use error::{Error, Result, StreamSpan};
+pub use pick::{Chosen, Pick, PickSpec, first_miss, pick, split_at_misses};
 
 use std::fmt;
 

@@ -29,7 +29,7 @@ fn on_gap_error_names_earliest_gap() {
     );
     let msg = err.to_string();
     assert!(
-        msg.contains("/b:o") && msg.contains("--on-gap split"),
+        msg.contains("/b:o") && msg.contains("setting `on_gap=split`"),
         "{msg}"
     );
     assert!(msg.contains("1.000 s"), "{msg}");
