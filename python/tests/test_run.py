@@ -134,6 +134,9 @@ def test_train_refuses_what_the_cli_refuses(trained, tmp_path):
         mtdata.train(case1, out, **SMALL)
     with pytest.raises(mtdata.SettingsError, match="invalid lr=-1: must be a finite number > 0"):
         mtdata.train(case1, tmp_path / "r", lr=-1.0)
+    # A setting the schedule does not use is refused, not ignored.
+    with pytest.raises(mtdata.SettingsError, match='invalid steps=100: must be given with schedule="batch" only'):
+        mtdata.train(case1, tmp_path / "r", steps=100)
     with pytest.raises(mtdata.SettingsError, match="unknown field `learning_rate`"):
         mtdata.train(case1, tmp_path / "r", learning_rate=1e-3)
     with pytest.raises(mtdata.SettingsError, match=r"write it with table.write\(PATH\)"):
