@@ -2,6 +2,7 @@
 //! area (ripgrep's layout): each test file links the workspace once, not
 //! once per file.
 
+mod align_pick;
 mod analysis_cli;
 mod bad_input;
 mod bench_cli;

@@ -64,10 +64,8 @@ pub fn pick(stamp_ns: &[i64], steps: &[i64], spec: &PickSpec) -> Vec<Option<Chos
         };
         out.push(candidate.and_then(|index| {
             let offset_ns = step - stamp_ns[index];
-            (offset_ns.unsigned_abs() <= spec.tolerance_ns.unsigned_abs()).then_some(Chosen {
-                index,
-                offset_ns,
-            })
+            (offset_ns.unsigned_abs() <= spec.tolerance_ns.unsigned_abs())
+                .then_some(Chosen { index, offset_ns })
         }));
     }
     out
@@ -157,14 +155,20 @@ mod tests {
             [Some(0), Some(0), Some(0), Some(1), Some(2), Some(3)]
         );
         // A tie goes to the earlier frame.
-        assert_eq!(index(pick(&[0, 10], &[5], &spec(Pick::Nearest, 5))), [Some(0)]);
+        assert_eq!(
+            index(pick(&[0, 10], &[5], &spec(Pick::Nearest, 5))),
+            [Some(0)]
+        );
         // 140 is 40 from its frame: a miss at tolerance 39.
         let chosen = pick(&frames, &steps, &spec(Pick::Nearest, 39));
         assert_eq!(chosen[5], None);
         assert_eq!(chosen[3].unwrap().offset_ns, -16);
         let err = first_miss("/cam", &frames, &steps, &chosen, 39).unwrap_err();
         let text = err.to_string();
-        assert!(text.contains("/cam") && text.contains("0.000000140"), "{text}");
+        assert!(
+            text.contains("/cam") && text.contains("0.000000140"),
+            "{text}"
+        );
         assert!(text.contains("0.000000040 s away"), "{text}");
         assert!(text.contains("setting `on_gap=split`"), "{text}");
         // Before the first frame there is nothing previous.

@@ -93,6 +93,28 @@ pub struct Group {
     /// For the command group's ros_topic: which message is the command.
     #[serde(default)]
     pub ros_pick: RosPick,
+    /// How the group's stream meets the steps: interpolated (`linear`, the
+    /// default) or picked whole (`nearest`, `previous`).
+    #[serde(default)]
+    pub align: AlignPolicy,
+    /// For `nearest` and `previous`: a sample further than this from a step
+    /// does not count, seconds (default: the layout's `max_gap_s`). A step
+    /// without one is handled as a gap is.
+    #[serde(default)]
+    pub tolerance_s: Option<f64>,
+}
+
+/// How a group's samples become values at the steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AlignPolicy {
+    /// Linear interpolation between the samples around each step.
+    #[default]
+    Linear,
+    /// The sample nearest each step (of two equally near, the earlier).
+    Nearest,
+    /// The latest sample at or before each step.
+    Previous,
 }
 
 /// Which `std_msgs/String` message of a command topic is a sequence's command.
@@ -221,6 +243,27 @@ impl ChannelLayout {
                         group.name
                     ));
                 }
+            }
+            match (group.align, group.tolerance_s) {
+                (AlignPolicy::Linear, Some(_)) => {
+                    return Err(format!(
+                        "group `{}`: tolerance_s applies to align = \"nearest\" or \"previous\" only",
+                        group.name
+                    ));
+                }
+                (_, Some(t)) if !(t.is_finite() && t >= 0.0) => {
+                    return Err(format!(
+                        "group `{}`: tolerance_s must be a number of seconds >= 0, found {t}",
+                        group.name
+                    ));
+                }
+                _ => {}
+            }
+            if group.kind == GroupKind::Command && group.align != AlignPolicy::Linear {
+                return Err(format!(
+                    "command group `{}` takes no align: its value is constant along a sequence",
+                    group.name
+                ));
             }
             match group.kind {
                 GroupKind::Command if group.channels.len() != 2 => {

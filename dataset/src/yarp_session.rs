@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use mtdata_align::{AlignSpec, GapCause, Hole, OnGap, StreamRef};
+use mtdata_align::{AlignSpec, GapCause, Hole, OnGap, Pick, PickSpec, StreamRef};
 use mtdata_ingest::NumericStream;
 use mtdata_ingest::yarp::{ParseOptions, Port, discover_ports};
 use mtdata_vocab::encoder::Encoder;
@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
-use crate::layout::{ChannelLayout, GroupKind, port_glob};
+use crate::layout::{AlignPolicy, ChannelLayout, GroupKind, port_glob};
 
 /// Settings of one ingest run, shared by all inputs.
 #[derive(Debug, Clone)]
@@ -340,10 +340,11 @@ pub fn align_streams(
         max_gap_ns: (options.layout.max_gap_s * 1e9).round() as i64,
         on_gap: options.on_gap,
     };
-    let alignment = mtdata_align::align(&refs, &spec).map_err(|error| Error::Align {
+    let mut alignment = mtdata_align::align(&refs, &spec).map_err(|error| Error::Align {
         input: input.to_path_buf(),
         error,
     })?;
+    pick_groups(input, streams, options, &mut alignment)?;
     let seconds = |ns: i64| ns as f64 / 1e9;
     let gaps = alignment
         .gaps
@@ -379,6 +380,79 @@ pub fn align_streams(
         });
     }
     Ok((alignment.parts, gaps, dropped))
+}
+
+/// Replaces the interpolated values of every `nearest` / `previous` group
+/// (streams follow `layout.joint_groups()`) by the whole sample it picks at
+/// each step. A step without a sample within the tolerance is a gap: the
+/// part is split there, or, with `--on-gap error`, the ingest fails naming
+/// the stream, the step and the nearest sample. Linear groups keep their
+/// values bit for bit.
+fn pick_groups(
+    input: &Path,
+    streams: &[NumericStream],
+    options: &IngestOptions<'_>,
+    alignment: &mut mtdata_align::Alignment,
+) -> Result<()> {
+    let groups: Vec<&crate::layout::Group> = options.layout.joint_groups().collect();
+    let mut picked = Vec::new();
+    let mut column = 0;
+    for (stream, group) in streams.iter().zip(&groups) {
+        let pick = match group.align {
+            AlignPolicy::Linear => None,
+            AlignPolicy::Nearest => Some(Pick::Nearest),
+            AlignPolicy::Previous => Some(Pick::Previous),
+        };
+        if let Some(pick) = pick {
+            let tolerance_s = group.tolerance_s.unwrap_or(options.layout.max_gap_s);
+            let spec = PickSpec {
+                pick,
+                tolerance_ns: (tolerance_s * 1e9).round() as i64,
+            };
+            picked.push((stream, column, spec));
+        }
+        column += stream.width;
+    }
+    if picked.is_empty() {
+        return Ok(());
+    }
+    let mut parts = Vec::new();
+    for mut part in std::mem::take(&mut alignment.parts) {
+        let mut missed = vec![false; part.len()];
+        for (stream, column, spec) in &picked {
+            let chosen = mtdata_align::pick(&stream.stamp_ns, &part.stamp_ns, spec);
+            if options.on_gap == OnGap::Error {
+                mtdata_align::first_miss(
+                    &stream.source,
+                    &stream.stamp_ns,
+                    &part.stamp_ns,
+                    &chosen,
+                    spec.tolerance_ns,
+                )
+                .map_err(|error| Error::Align {
+                    input: input.to_path_buf(),
+                    error,
+                })?;
+            }
+            let w = stream.width;
+            for (k, c) in chosen.iter().enumerate() {
+                match c {
+                    Some(c) => {
+                        let at = k * part.width + column;
+                        part.values[at..at + w]
+                            .copy_from_slice(&stream.values[c.index * w..(c.index + 1) * w]);
+                    }
+                    None => missed[k] = true,
+                }
+            }
+        }
+        let (kept, dropped) = mtdata_align::split_at_misses(&part, &missed);
+        parts.extend(kept);
+        alignment.dropped.extend(dropped);
+    }
+    alignment.parts = parts;
+    alignment.dropped.sort_by_key(|d| d.start_ns);
+    Ok(())
 }
 
 /// Lays one part's stream values and the constant command values out in
