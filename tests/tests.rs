@@ -15,6 +15,7 @@ mod fixture_icubsim;
 mod fuzz_corpus;
 mod golden;
 mod hostile_sizes;
+mod icub_camera;
 mod icub_synth;
 mod learner_cli;
 mod lerobot_bad_input;

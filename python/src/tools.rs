@@ -54,7 +54,7 @@ pub fn synth_icub(
         seed,
     };
     let demos = plan(&vocab, &options).map_err(to_py)?;
-    py.detach(|| write_sessions(&out, &demos, format, force))
+    py.detach(|| write_sessions(&out, &demos, format, false, force))
         .map_err(to_py)?;
     Ok(demos
         .iter()

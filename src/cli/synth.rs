@@ -104,6 +104,11 @@ struct IcubArgs {
     /// Print what was written as JSON on stdout.
     #[arg(long)]
     json: bool,
+    /// Also write a 30 Hz left-eye camera port (cam/left: 320x240 PPM frames and their
+    /// data.log, as the dumper writes an image port): the table scene seen from the head,
+    /// the object drawn by shape and colour at its location. yarp sessions only.
+    #[arg(long)]
+    camera: bool,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -154,7 +159,7 @@ fn icub(args: IcubArgs) -> anyhow::Result<()> {
         FormatArg::Ros2Mcap => Format::Ros2Mcap,
         FormatArg::Ros1 => Format::Ros1,
     };
-    write_sessions(&output, &demos, format, args.force.force)?;
+    write_sessions(&output, &demos, format, args.camera, args.force.force)?;
     bar.finish_and_clear();
     let seconds: f64 = demos.iter().map(|d| d.duration_us as f64 / 1e6).sum();
     if args.json {

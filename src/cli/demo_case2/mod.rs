@@ -105,7 +105,7 @@ fn synth(p: &Plan, dir: &Path) -> anyhow::Result<()> {
         demos.len(),
         dir.display()
     ));
-    write_sessions(dir, &demos, Format::Yarp, true)?;
+    write_sessions(dir, &demos, Format::Yarp, false, true)?;
     Ok(())
 }
 

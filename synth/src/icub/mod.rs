@@ -20,6 +20,7 @@
 //! byte-identical across runs and platforms.
 
 mod bag;
+pub mod camera;
 pub mod hand;
 mod mcap;
 pub mod motion;

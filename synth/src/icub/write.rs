@@ -108,7 +108,21 @@ pub enum Format {
 /// into place when complete. An existing, non-empty `dir` is refused unless
 /// `force`, and even then only when it holds nothing but what this writes
 /// (see [`is_synth_entry`]).
-pub fn write_sessions(dir: &Path, demos: &[Demo], format: Format, force: bool) -> Result<()> {
+///
+/// With `camera`, each yarp session also gets a 30 Hz `cam/left` image port
+/// ([`super::camera`]).
+pub fn write_sessions(
+    dir: &Path,
+    demos: &[Demo],
+    format: Format,
+    camera: bool,
+    force: bool,
+) -> Result<()> {
+    if camera && format != Format::Yarp {
+        return Err(Error::Synth {
+            problem: "camera frames are written into yarp sessions only (setting `format=yarp`); ROS image topics are not written yet".into(),
+        });
+    }
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |error| Error::Io { path, error }
@@ -130,6 +144,9 @@ pub fn write_sessions(dir: &Path, demos: &[Demo], format: Format, force: bool) -
         if format == Format::Yarp {
             let start_us = START_US + k as u64 * 10_000_000;
             write_session(&tmp.path().join(&demo.name), demo, start_us)?;
+            if camera {
+                super::camera::write_camera(&tmp.path().join(&demo.name), demo, start_us)?;
+            }
         }
         let _ = writeln!(
             index,
