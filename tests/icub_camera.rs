@@ -107,6 +107,39 @@ fn the_camera_port_is_the_dumpers_and_follows_the_gaze() {
         .find(|l| l.contains("/icub/cam/left"))
         .unwrap();
     assert!(line.contains("Image") && line.contains("30."), "{line}");
+    // The sync figures, against the data.log itself.
+    let json: serde_json::Value = serde_json::from_str(&ok(mtdata(
+        &["inspect", &session.display().to_string(), "--json"],
+        d,
+    )))
+    .unwrap();
+    let cam = json["streams"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["port"] == "/icub/cam/left")
+        .unwrap()
+        .clone();
+    let seqs: Vec<i64> = std::fs::read_to_string(port.join("data.log"))
+        .unwrap()
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap().parse().unwrap())
+        .collect();
+    let dropped: i64 = seqs.windows(2).map(|w| w[1] - w[0] - 1).sum();
+    assert_eq!(cam["dropped_packets"], dropped, "{cam}");
+    let intervals: Vec<f64> = frames.windows(2).map(|w| (w[1].0 - w[0].0) * 1e3).collect();
+    let longest = intervals.iter().copied().fold(0.0, f64::max);
+    let mean = intervals.iter().sum::<f64>() / intervals.len() as f64;
+    let sd = (intervals.iter().map(|i| (i - mean).powi(2)).sum::<f64>()
+        / (intervals.len() - 1) as f64)
+        .sqrt();
+    let close = |key: &str, want: f64| {
+        let got = cam[key].as_f64().unwrap();
+        assert!((got - want).abs() < 1e-3, "{key}: {got}, want {want}");
+    };
+    close("max_interval_ms", longest);
+    close("jitter_ms", sd);
+    close("largest_gap_s", longest / 1e3);
 
     // The joints are what they are without the camera.
     let ingest = |root: &str, out: &str| {

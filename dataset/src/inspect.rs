@@ -32,6 +32,16 @@ pub struct StreamInfo {
     pub spacing_gaps: usize,
     /// Places where seq jumps.
     pub seq_jumps: usize,
+    /// Packets the seq jumps skip over (positive jumps only): what the
+    /// sender sent and the dumper never received.
+    pub dropped_packets: u64,
+    /// Stamp jitter: the standard deviation of the sample intervals, ms,
+    /// over the intervals no longer than `max_gap_s` (a disconnect is not jitter).
+    pub jitter_ms: Option<f64>,
+    /// The longest interval no longer than `max_gap_s`, ms.
+    pub max_interval_ms: Option<f64>,
+    /// The longest interval of all (across disconnects too), s.
+    pub largest_gap_s: Option<f64>,
     /// Line number of a cut-off last line.
     pub truncated_tail: Option<usize>,
     /// Lines skipped (--lenient).
@@ -58,6 +68,10 @@ pub fn inspect_yarp(input: &Path, parse: &ParseOptions, max_gap_s: f64) -> Resul
             disconnects: port.info.holes_ns().len(),
             spacing_gaps: 0,
             seq_jumps: 0,
+            dropped_packets: 0,
+            jitter_ms: None,
+            max_interval_ms: None,
+            largest_gap_s: None,
             truncated_tail: None,
             skipped: 0,
             error: None,
@@ -68,6 +82,16 @@ pub fn inspect_yarp(input: &Path, parse: &ParseOptions, max_gap_s: f64) -> Resul
                 let stamps = &log.stamp_ns;
                 let mut intervals: Vec<i64> = stamps.windows(2).map(|w| w[1] - w[0]).collect();
                 row.spacing_gaps = intervals.iter().filter(|&&d| d > max_gap_ns).count();
+                let (jitter_ms, max_interval_ms) = jitter(&intervals, max_gap_ns);
+                row.jitter_ms = jitter_ms;
+                row.max_interval_ms = max_interval_ms;
+                row.largest_gap_s = intervals.iter().max().map(|&d| d as f64 / 1e9);
+                row.dropped_packets = log
+                    .seq
+                    .windows(2)
+                    .filter(|w| w[0] >= 0 && w[1] > w[0] + 1)
+                    .map(|w| (w[1] - w[0] - 1) as u64)
+                    .sum();
                 intervals.sort_unstable();
                 row.rate_hz = intervals
                     .get(intervals.len() / 2)
@@ -91,6 +115,22 @@ pub fn inspect_yarp(input: &Path, parse: &ParseOptions, max_gap_s: f64) -> Resul
         rows.push(row);
     }
     Ok(rows)
+}
+
+/// (standard deviation, maximum) of the intervals no longer than
+/// `max_gap_ns`, ms; `None` without two such intervals.
+fn jitter(intervals: &[i64], max_gap_ns: i64) -> (Option<f64>, Option<f64>) {
+    let kept: Vec<f64> = intervals
+        .iter()
+        .filter(|&&d| d <= max_gap_ns)
+        .map(|&d| d as f64 / 1e6)
+        .collect();
+    if kept.len() < 2 {
+        return (None, kept.first().copied());
+    }
+    let mean = kept.iter().sum::<f64>() / kept.len() as f64;
+    let var = kept.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (kept.len() - 1) as f64;
+    (Some(var.sqrt()), kept.iter().copied().reduce(f64::max))
 }
 
 /// One sequence of a dataset.

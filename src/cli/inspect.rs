@@ -89,7 +89,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
 fn print_streams(out: &mut impl Write, rows: &[StreamInfo], max_gap_s: f64) -> anyhow::Result<()> {
     writeln!(
         out,
-        "{:<20} {:<28} {:<8} {:>7} {:>8} {:>9} {:>6} {:>6} {:>11} {:>8}  notes",
+        "{:<20} {:<28} {:<8} {:>7} {:>8} {:>9} {:>6} {:>6} {:>11} {:>8} {:>7} {:>9} {:>9} {:>9}  notes",
         "folder",
         "port",
         "type",
@@ -99,7 +99,11 @@ fn print_streams(out: &mut impl Write, rows: &[StreamInfo], max_gap_s: f64) -> a
         "width",
         "stamps",
         "disconnects",
-        "seq_jump"
+        "seq_jump",
+        "dropped",
+        "jitter_ms",
+        "max_ms",
+        "gap_s"
     )?;
     for r in rows {
         let mut notes = Vec::new();
@@ -117,7 +121,7 @@ fn print_streams(out: &mut impl Write, rows: &[StreamInfo], max_gap_s: f64) -> a
         }
         writeln!(
             out,
-            "{:<20} {:<28} {:<8} {:>7} {:>8} {:>8.2}s {:>6} {:>6} {:>11} {:>8}  {}",
+            "{:<20} {:<28} {:<8} {:>7} {:>8} {:>8.2}s {:>6} {:>6} {:>11} {:>8} {:>7} {:>9} {:>9} {:>9}  {}",
             r.folder,
             r.port.as_deref().unwrap_or("?"),
             r.data_type,
@@ -128,6 +132,10 @@ fn print_streams(out: &mut impl Write, rows: &[StreamInfo], max_gap_s: f64) -> a
             r.stamp_columns,
             r.disconnects,
             r.seq_jumps,
+            r.dropped_packets,
+            r.jitter_ms.map_or("-".into(), |j| format!("{j:.2}")),
+            r.max_interval_ms.map_or("-".into(), |m| format!("{m:.1}")),
+            r.largest_gap_s.map_or("-".into(), |g| format!("{g:.3}")),
             notes.join("; ")
         )?;
     }
