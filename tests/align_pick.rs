@@ -45,7 +45,8 @@ fn ingest(d: &Path, layout: &str, out: &str, extra: &[&str]) -> std::process::Ou
     mtdata(&args, d)
 }
 
-fn check(log: &Path, dataset: &Path, group: &str, policy: &str, tolerance: &str) {
+/// Runs the checker, which must pass; returns what it printed.
+fn check(log: &Path, dataset: &Path, group: &str, policy: &str, tolerance: &str) -> String {
     let out = run_check(log, dataset, group, policy, tolerance);
     assert!(
         out.status.success(),
@@ -53,6 +54,7 @@ fn check(log: &Path, dataset: &Path, group: &str, policy: &str, tolerance: &str)
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
+    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 fn run_check(
@@ -97,14 +99,56 @@ fn picked_groups_take_whole_samples_and_linear_ones_are_unchanged() {
             &format!("align = \"{policy}\"\ntolerance_s = 2.0"),
         );
         let out = format!("{policy}.parquet");
-        ok(ingest(d, &file, &out, &[]));
-        check(
+        let json: serde_json::Value =
+            serde_json::from_str(&ok(ingest(d, &file, &out, &["--json"]))).unwrap();
+        let printed = check(
             &session().join("inertial/inertial/data.log"),
             &d.join(&out),
             "imu",
             policy,
             "2.0",
         );
+        // The sync report: the largest step-to-sample distance of the picked group, and
+        // each stream's figures as `inspect` gives them.
+        let largest: f64 = printed
+            .lines()
+            .find_map(|l| l.strip_prefix("largest_offset_ns="))
+            .unwrap()
+            .parse()
+            .unwrap();
+        let streams = json["inputs"][0]["streams"].as_array().unwrap();
+        let imu = streams.iter().find(|s| s["group"] == "imu").unwrap();
+        let reported = imu["pick_max_offset_ms"].as_f64().unwrap();
+        assert!(
+            (reported * 1e6 - largest).abs() < 1.0,
+            "{reported} ms, checker {largest} ns"
+        );
+        assert!(
+            streams
+                .iter()
+                .filter(|s| s["group"] != "imu")
+                .all(|s| s["pick_max_offset_ms"].is_null())
+        );
+        let shown: serde_json::Value = serde_json::from_str(&ok(mtdata(
+            &["inspect", &session().display().to_string(), "--json"],
+            d,
+        )))
+        .unwrap();
+        let inertial = shown["streams"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["port"] == "/icubSim/inertial")
+            .unwrap();
+        for key in [
+            "rate_hz",
+            "jitter_ms",
+            "max_interval_ms",
+            "largest_gap_s",
+            "dropped_packets",
+        ] {
+            assert_eq!(imu["sync"][key], inertial[key], "{key}");
+        }
         let picked = mtdata_dataset::dataset::Dataset::read(&d.join(&out)).unwrap();
         assert_eq!(picked.sequences.len(), plain.sequences.len());
         let width = picked.channels.len();

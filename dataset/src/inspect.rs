@@ -80,23 +80,16 @@ pub fn inspect_yarp(input: &Path, parse: &ParseOptions, max_gap_s: f64) -> Resul
             Err(e) => row.error = Some(e.to_string()),
             Ok(log) => {
                 let stamps = &log.stamp_ns;
-                let mut intervals: Vec<i64> = stamps.windows(2).map(|w| w[1] - w[0]).collect();
-                row.spacing_gaps = intervals.iter().filter(|&&d| d > max_gap_ns).count();
-                let (jitter_ms, max_interval_ms) = jitter(&intervals, max_gap_ns);
-                row.jitter_ms = jitter_ms;
-                row.max_interval_ms = max_interval_ms;
-                row.largest_gap_s = intervals.iter().max().map(|&d| d as f64 / 1e9);
-                row.dropped_packets = log
-                    .seq
+                row.spacing_gaps = stamps
                     .windows(2)
-                    .filter(|w| w[0] >= 0 && w[1] > w[0] + 1)
-                    .map(|w| (w[1] - w[0] - 1) as u64)
-                    .sum();
-                intervals.sort_unstable();
-                row.rate_hz = intervals
-                    .get(intervals.len() / 2)
-                    .filter(|&&d| d > 0)
-                    .map(|&d| 1e9 / d as f64);
+                    .filter(|w| w[1] - w[0] > max_gap_ns)
+                    .count();
+                let sync = StreamSync::of(stamps, Some(&log.seq), max_gap_ns);
+                row.jitter_ms = sync.jitter_ms;
+                row.max_interval_ms = sync.max_interval_ms;
+                row.largest_gap_s = sync.largest_gap_s;
+                row.dropped_packets = sync.dropped_packets.unwrap_or(0);
+                row.rate_hz = sync.rate_hz;
                 row.samples = log.len();
                 row.duration_s = match (stamps.first(), stamps.last()) {
                     (Some(a), Some(b)) => (b - a) as f64 / 1e9,
@@ -115,6 +108,50 @@ pub fn inspect_yarp(input: &Path, parse: &ParseOptions, max_gap_s: f64) -> Resul
         rows.push(row);
     }
     Ok(rows)
+}
+
+/// How well one stream was recorded: its rate, stamp jitter, dropped
+/// packets and gaps, from its stamps (and seq counters, where it has them).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct StreamSync {
+    /// 1 / median sample interval, Hz.
+    pub rate_hz: Option<f64>,
+    /// Standard deviation of the sample intervals up to `max_gap_s`, ms.
+    pub jitter_ms: Option<f64>,
+    /// The longest interval up to `max_gap_s`, ms.
+    pub max_interval_ms: Option<f64>,
+    /// The longest interval of all, s.
+    pub largest_gap_s: Option<f64>,
+    /// Packets the seq counter skips over (`None`: the stream has no counter).
+    pub dropped_packets: Option<u64>,
+}
+
+impl StreamSync {
+    /// The figures of a stream with sample `stamps` (unix ns, increasing)
+    /// and, where it has them, its `seq` counters (`-1`: none attached).
+    pub fn of(stamps: &[i64], seq: Option<&[i64]>, max_gap_ns: i64) -> StreamSync {
+        let mut intervals: Vec<i64> = stamps.windows(2).map(|w| w[1] - w[0]).collect();
+        let (jitter_ms, max_interval_ms) = jitter(&intervals, max_gap_ns);
+        let largest_gap_s = intervals.iter().max().map(|&d| d as f64 / 1e9);
+        intervals.sort_unstable();
+        let rate_hz = intervals
+            .get(intervals.len() / 2)
+            .filter(|&&d| d > 0)
+            .map(|&d| 1e9 / d as f64);
+        let dropped_packets = seq.map(|seq| {
+            seq.windows(2)
+                .filter(|w| w[0] >= 0 && w[1] > w[0] + 1)
+                .map(|w| (w[1] - w[0] - 1) as u64)
+                .sum()
+        });
+        StreamSync {
+            rate_hz,
+            jitter_ms,
+            max_interval_ms,
+            largest_gap_s,
+            dropped_packets,
+        }
+    }
 }
 
 /// (standard deviation, maximum) of the intervals no longer than

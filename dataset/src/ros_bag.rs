@@ -11,6 +11,7 @@ use mtdata_ingest::ros::{self, BagRequest, ReaderChoice, StampSource};
 
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
+use crate::inspect::StreamSync;
 use crate::layout::RosPick;
 use crate::yarp_session::{
     CommandSummary, IngestOptions, InputSummary, StreamSummary, align_streams, encode_command,
@@ -98,10 +99,20 @@ pub fn ingest_ros(
             reordered: selected.reordered,
             duplicates_dropped: selected.duplicates_dropped,
             seq_jumps: 0,
+            // Bags carry no sender counter to count drops by.
+            sync: StreamSync::of(
+                &stream.stamp_ns,
+                None,
+                (layout.max_gap_s * 1e9).round() as i64,
+            ),
+            pick_max_offset_ms: None,
         });
         streams.push(stream);
     }
-    let (parts, gaps, dropped) = align_streams(input, &streams, options)?;
+    let (parts, gaps, dropped, picked) = align_streams(input, &streams, options)?;
+    for (summary, offset) in summaries.iter_mut().zip(picked) {
+        summary.pick_max_offset_ms = offset.map(|ns| ns as f64 / 1e6);
+    }
     // One command per part: the same one, unless picked per part from the topic.
     let mut commands: Vec<Option<CommandSummary>> = Vec::with_capacity(parts.len());
     match (&command_topic, data.strings.first()) {

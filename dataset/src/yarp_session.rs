@@ -11,6 +11,7 @@ use serde::Serialize;
 
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
+use crate::inspect::StreamSync;
 use crate::layout::{AlignPolicy, ChannelLayout, GroupKind, port_glob};
 
 /// Settings of one ingest run, shared by all inputs.
@@ -92,6 +93,11 @@ pub struct StreamSummary {
     pub duplicates_dropped: usize,
     /// Places where seq jumps (dropped packets).
     pub seq_jumps: usize,
+    /// How well the stream was recorded: rate, jitter, dropped packets, gaps.
+    pub sync: StreamSync,
+    /// For a picked group (`align = "nearest"` or `"previous"`): the largest
+    /// distance from a step to its chosen sample, ms.
+    pub pick_max_offset_ms: Option<f64>,
 }
 
 /// A gap.
@@ -180,11 +186,20 @@ pub fn ingest_yarp(
             reordered: log.report.reordered,
             duplicates_dropped: log.report.duplicates_dropped,
             seq_jumps: log.report.seq_jumps,
+            sync: StreamSync::default(),
+            pick_max_offset_ms: None,
         });
+        let max_gap_ns = (layout.max_gap_s * 1e9).round() as i64;
+        if let Some(last) = summaries.last_mut() {
+            last.sync = StreamSync::of(&stream.stamp_ns, Some(&log.seq), max_gap_ns);
+        }
         stream.truncate_width(group.channels.len());
         streams.push(stream);
     }
-    let (parts, gaps, dropped) = align_streams(input, &streams, options)?;
+    let (parts, gaps, dropped, picked) = align_streams(input, &streams, options)?;
+    for (summary, offset) in summaries.iter_mut().zip(picked) {
+        summary.pick_max_offset_ms = offset.map(|ns| ns as f64 / 1e6);
+    }
     let sequences = part_sequences(&input_name(input), layout, &parts, |_| command.as_ref());
     let summary = InputSummary {
         input: input.to_path_buf(),
@@ -303,10 +318,13 @@ fn match_port<'p>(
     }
 }
 
+/// The parts, the gaps, the dropped pieces, and for each stream the
+/// largest step-to-sample distance when it is picked (ns; `None`: linear).
 type Aligned = (
     Vec<mtdata_align::Part>,
     Vec<GapSummary>,
     Vec<DroppedSummary>,
+    Vec<Option<u64>>,
 );
 
 /// Aligns the streams; an input whose every part is too short is an error.
@@ -344,7 +362,7 @@ pub fn align_streams(
         input: input.to_path_buf(),
         error,
     })?;
-    pick_groups(input, streams, options, &mut alignment)?;
+    let picked = pick_groups(input, streams, options, &mut alignment)?;
     let seconds = |ns: i64| ns as f64 / 1e9;
     let gaps = alignment
         .gaps
@@ -379,7 +397,7 @@ pub fn align_streams(
             detail,
         });
     }
-    Ok((alignment.parts, gaps, dropped))
+    Ok((alignment.parts, gaps, dropped, picked))
 }
 
 /// Replaces the interpolated values of every `nearest` / `previous` group
@@ -393,11 +411,11 @@ fn pick_groups(
     streams: &[NumericStream],
     options: &IngestOptions<'_>,
     alignment: &mut mtdata_align::Alignment,
-) -> Result<()> {
+) -> Result<Vec<Option<u64>>> {
     let groups: Vec<&crate::layout::Group> = options.layout.joint_groups().collect();
     let mut picked = Vec::new();
     let mut column = 0;
-    for (stream, group) in streams.iter().zip(&groups) {
+    for (i, (stream, group)) in streams.iter().zip(&groups).enumerate() {
         let pick = match group.align {
             AlignPolicy::Linear => None,
             AlignPolicy::Nearest => Some(Pick::Nearest),
@@ -409,17 +427,20 @@ fn pick_groups(
                 pick,
                 tolerance_ns: (tolerance_s * 1e9).round() as i64,
             };
-            picked.push((stream, column, spec));
+            picked.push((i, stream, column, spec));
         }
         column += stream.width;
     }
+    let mut max_offset: Vec<Option<u64>> = vec![None; streams.len()];
     if picked.is_empty() {
-        return Ok(());
+        return Ok(max_offset);
     }
     let mut parts = Vec::new();
     for mut part in std::mem::take(&mut alignment.parts) {
         let mut missed = vec![false; part.len()];
-        for (stream, column, spec) in &picked {
+        // |step - chosen sample| per picked stream, for the steps kept.
+        let mut offsets: Vec<(usize, Vec<u64>)> = Vec::new();
+        for (i, stream, column, spec) in &picked {
             let chosen = mtdata_align::pick(&stream.stamp_ns, &part.stamp_ns, spec);
             if options.on_gap == OnGap::Error {
                 mtdata_align::first_miss(
@@ -435,6 +456,13 @@ fn pick_groups(
                 })?;
             }
             let w = stream.width;
+            offsets.push((
+                *i,
+                chosen
+                    .iter()
+                    .map(|c| c.map_or(0, |c| c.offset_ns.unsigned_abs()))
+                    .collect(),
+            ));
             for (k, c) in chosen.iter().enumerate() {
                 match c {
                     Some(c) => {
@@ -446,13 +474,22 @@ fn pick_groups(
                 }
             }
         }
+        for (i, off) in offsets {
+            let kept_max = off
+                .iter()
+                .zip(&missed)
+                .filter(|(_, m)| !**m)
+                .map(|(o, _)| *o)
+                .max();
+            max_offset[i] = max_offset[i].max(kept_max);
+        }
         let (kept, dropped) = mtdata_align::split_at_misses(&part, &missed);
         parts.extend(kept);
         alignment.dropped.extend(dropped);
     }
     alignment.parts = parts;
     alignment.dropped.sort_by_key(|d| d.start_ns);
-    Ok(())
+    Ok(max_offset)
 }
 
 /// Lays one part's stream values and the constant command values out in

@@ -35,6 +35,7 @@ def main(argv):
     if not columns:
         sys.exit(f"FAIL: no {group}.* columns")
     checked = 0
+    largest = 0
     for row, step in enumerate(table["stamp_ns"]):
         if policy == "nearest":
             i = min(range(len(samples)), key=lambda i: abs(samples[i][0] - step))
@@ -50,7 +51,9 @@ def main(argv):
         if got != want:
             sys.exit(f"FAIL: step {step} ({table['sequence'][row]}): {got}, want sample {i} {want}")
         checked += 1
+        largest = max(largest, abs(samples[i][0] - step))
     print(f"ok: {checked} steps of {group} are the {policy} sample within {tolerance_s} s")
+    print(f"largest_offset_ns={largest}")
 
 
 if __name__ == "__main__":
