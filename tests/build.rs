@@ -31,11 +31,7 @@ fn features(args: &[&str]) -> BTreeMap<String, BTreeSet<String>> {
         .current_dir(repo())
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", crate::common::show(&out));
     let mut map: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for line in String::from_utf8(out.stdout).unwrap().lines() {
         let Some((package, features)) = line.split_once('|') else {

@@ -10,7 +10,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use crate::common::{fails, mtdata, ok, stderr, stdout, synth_demos};
+use crate::common::{fails, ingest_sessions, mtdata, ok, stderr, stdout, synth_demos};
 
 /// Every subcommand path, `["ingest"]`, `["vocab", "add"]`, ...
 fn subcommands() -> Vec<Vec<String>> {
@@ -449,9 +449,7 @@ fn lerobot_tasks_are_commands_and_an_import_keeps_ids_and_layout() {
     let d = dir.path();
     // 2 x 2 commands, 2 repeats: 8 demonstrations worded in several ways.
     let demos = synth_demos(d, "lift,push", "ball,cup", 1, 2);
-    let mut args = vec!["ingest", "-q", "-o", "x.parquet"];
-    args.extend(demos.iter().map(String::as_str));
-    ok(mtdata(&args, d));
+    ingest_sessions(d, &demos, "x.parquet");
     let transcripts: std::collections::BTreeSet<String> = std::fs::read_dir(d.join("demos"))
         .unwrap()
         .filter_map(|e| std::fs::read_to_string(e.unwrap().path().join("command.txt")).ok())

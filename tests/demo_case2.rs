@@ -10,24 +10,27 @@
 
 use std::process::Command;
 
+/// The demo as both runs call it.
+const DEMO: [&str; 12] = [
+    "demo",
+    "--case2",
+    "--budget",
+    "quick",
+    "--steps",
+    "20",
+    "--verbs",
+    "lift,push",
+    "--objects",
+    "ball,cup",
+    "-o",
+    "out",
+];
+
 #[test]
 fn the_quick_case2_demo_leaves_the_table_and_plots() {
     let dir = tempfile::tempdir().unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_mtdata"))
-        .args([
-            "demo",
-            "--case2",
-            "--budget",
-            "quick",
-            "--steps",
-            "20",
-            "--verbs",
-            "lift,push",
-            "--objects",
-            "ball,cup",
-            "-o",
-            "out",
-        ])
+        .args(DEMO)
         .current_dir(dir.path())
         .output()
         .unwrap();
@@ -94,20 +97,7 @@ fn the_quick_case2_demo_leaves_the_table_and_plots() {
     assert!(heldout.sequences.iter().all(|s| s.id.ends_with("-r3")));
     // Run again: the finished runs are kept, not retrained.
     let again = Command::new(env!("CARGO_BIN_EXE_mtdata"))
-        .args([
-            "demo",
-            "--case2",
-            "--budget",
-            "quick",
-            "--steps",
-            "20",
-            "--verbs",
-            "lift,push",
-            "--objects",
-            "ball,cup",
-            "-o",
-            "out",
-        ])
+        .args(DEMO)
         .current_dir(dir.path())
         .output()
         .unwrap();

@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use crate::common::{mtdata, ok};
+use crate::common::{ingest_sessions, mtdata, ok};
 
 /// A binary PPM's size and pixels.
 fn ppm(path: &Path) -> (usize, usize, Vec<u8>) {
@@ -143,11 +143,9 @@ fn the_camera_port_is_the_dumpers_and_follows_the_gaze() {
 
     // The joints are what they are without the camera.
     let ingest = |root: &str, out: &str| {
-        let mut args = vec!["ingest", "-q", "-o", out];
         let names = ["lift-ball-loc0-r0", "lift-cup-loc1-r0"];
         let paths: Vec<String> = names.iter().map(|n| format!("{root}/{n}")).collect();
-        args.extend(paths.iter().map(String::as_str));
-        ok(mtdata(&args, d));
+        ingest_sessions(d, &paths, out);
         mtdata_dataset::dataset::Dataset::read(&d.join(out)).unwrap()
     };
     let with = ingest("cam", "with.parquet");

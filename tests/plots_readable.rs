@@ -9,7 +9,7 @@
 
 use std::path::Path;
 
-use crate::common::{mtdata, ok, synth_demos};
+use crate::common::{ingest_sessions, mtdata, ok, synth_demos};
 
 /// The text of every `<text>` element of an SVG.
 fn texts(svg: &Path) -> Vec<(f64, f64, String)> {
@@ -37,9 +37,7 @@ fn every_figure_is_readable() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let demos = synth_demos(d, "lift,push", "ball,cup", 2, 2);
-    let mut args = vec!["ingest", "-q", "-o", "d.parquet"];
-    args.extend(demos.iter().map(String::as_str));
-    ok(mtdata(&args, d));
+    ingest_sessions(d, &demos, "d.parquet");
     ok(mtdata(
         &[
             "train",

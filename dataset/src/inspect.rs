@@ -18,8 +18,10 @@ pub struct StreamInfo {
     pub data_type: String,
     /// Samples read.
     pub samples: usize,
-    /// 1 / median sample interval, Hz.
-    pub rate_hz: Option<f64>,
+    /// Rate, jitter, longest interval, largest gap and dropped packets
+    /// (flattened into the row's JSON).
+    #[serde(flatten)]
+    pub sync: StreamSync,
     /// First to last sample, s.
     pub duration_s: f64,
     /// Values per sample (None for frame streams).
@@ -32,16 +34,6 @@ pub struct StreamInfo {
     pub spacing_gaps: usize,
     /// Places where seq jumps.
     pub seq_jumps: usize,
-    /// Packets the seq jumps skip over (positive jumps only): what the
-    /// sender sent and the dumper never received.
-    pub dropped_packets: u64,
-    /// Stamp jitter: the standard deviation of the sample intervals, ms,
-    /// over the intervals no longer than `max_gap_s` (a disconnect is not jitter).
-    pub jitter_ms: Option<f64>,
-    /// The longest interval no longer than `max_gap_s`, ms.
-    pub max_interval_ms: Option<f64>,
-    /// The longest interval of all (across disconnects too), s.
-    pub largest_gap_s: Option<f64>,
     /// Line number of a cut-off last line.
     pub truncated_tail: Option<usize>,
     /// Lines skipped (--lenient).
@@ -61,17 +53,13 @@ pub fn inspect_yarp(input: &Path, parse: &ParseOptions, max_gap_s: f64) -> Resul
             port: port.name().map(str::to_string),
             data_type: port.info.data_type.to_string(),
             samples: 0,
-            rate_hz: None,
+            sync: StreamSync::default(),
             duration_s: 0.0,
             width: None,
             stamp_columns: 0,
             disconnects: port.info.holes_ns().len(),
             spacing_gaps: 0,
             seq_jumps: 0,
-            dropped_packets: 0,
-            jitter_ms: None,
-            max_interval_ms: None,
-            largest_gap_s: None,
             truncated_tail: None,
             skipped: 0,
             error: None,
@@ -84,12 +72,7 @@ pub fn inspect_yarp(input: &Path, parse: &ParseOptions, max_gap_s: f64) -> Resul
                     .windows(2)
                     .filter(|w| w[1] - w[0] > max_gap_ns)
                     .count();
-                let sync = StreamSync::of(stamps, Some(&log.seq), max_gap_ns);
-                row.jitter_ms = sync.jitter_ms;
-                row.max_interval_ms = sync.max_interval_ms;
-                row.largest_gap_s = sync.largest_gap_s;
-                row.dropped_packets = sync.dropped_packets.unwrap_or(0);
-                row.rate_hz = sync.rate_hz;
+                row.sync = StreamSync::of(stamps, Some(&log.seq), max_gap_ns);
                 row.samples = log.len();
                 row.duration_s = match (stamps.first(), stamps.last()) {
                     (Some(a), Some(b)) => (b - a) as f64 / 1e9,

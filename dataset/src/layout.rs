@@ -31,6 +31,15 @@ pub const DEFAULT_YARP: &str = "icub43";
 /// The shipped layout for ROS recordings of the iCub, as `synth icub` writes them.
 pub const DEFAULT_ROS: &str = "icub43-ros";
 
+/// The shipped layouts' names, `icub43, icub43-ros, ...`, for messages.
+pub fn shipped_names() -> String {
+    SHIPPED
+        .iter()
+        .map(|(n, _)| *n)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// A shipped layout's TOML text by name.
 pub fn shipped(name: &str) -> Option<&'static str> {
     SHIPPED.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
@@ -171,12 +180,11 @@ impl ChannelLayout {
         }
         let path = Path::new(name_or_path);
         if !path.exists() {
-            let names: Vec<&str> = SHIPPED.iter().map(|(n, _)| *n).collect();
             return Err(Error::Layout {
                 source_name: name_or_path.to_string(),
                 problem: format!(
                     "no such file, and not a shipped layout ({})",
-                    names.join(", ")
+                    shipped_names()
                 ),
             });
         }

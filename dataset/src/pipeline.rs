@@ -33,7 +33,7 @@ use mtdata_vocab::encoder::{Encoder, EncoderChoice};
 use crate::command_source::{Manifest, command_for};
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
-use crate::layout::{ChannelLayout, DEFAULT_ROS, DEFAULT_YARP, SHIPPED};
+use crate::layout::{ChannelLayout, DEFAULT_ROS, DEFAULT_YARP, shipped_names};
 use crate::meta::Meta;
 use crate::ros_bag::{RosOptions, ingest_ros};
 use crate::yarp_session::{IngestOptions, InputSummary, ingest_yarp};
@@ -132,15 +132,13 @@ pub fn ingest(
     let vocab = Vocab::load_or_table3(settings.vocab.as_deref())?;
     let choice: EncoderChoice = settings.encoder.parse()?;
     let encoder = choice.build(vocab)?;
-    let picked = match &settings.layout {
-        Some(_) => None,
-        None => Some(pick_layout(inputs)?),
+    let (name, picked) = match &settings.layout {
+        Some(name) => (name.as_str(), None),
+        None => {
+            let picked = pick_layout(inputs)?;
+            (picked.0, Some(picked))
+        }
     };
-    let name = settings
-        .layout
-        .as_deref()
-        .or(picked.map(|(name, _)| name))
-        .unwrap_or(DEFAULT_YARP);
     let layout = ChannelLayout::resolve(name)?.for_encoder(encoder.as_ref());
     let rate_hz = settings.rate_hz.unwrap_or(layout.rate_hz);
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
@@ -255,14 +253,6 @@ fn misfit(error: &Error) -> bool {
             | Error::MissingPort { .. }
             | Error::Ingest(mtdata_ingest::Error::RosTopic { .. })
     )
-}
-
-fn shipped_names() -> String {
-    SHIPPED
-        .iter()
-        .map(|(n, _)| *n)
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 /// The footer of an ingested dataset.

@@ -158,6 +158,7 @@ pub fn ingest_yarp(
     let command = encode_command(input, command, options)?;
     let mut streams: Vec<NumericStream> = Vec::new();
     let mut summaries = Vec::new();
+    let max_gap_ns = (layout.max_gap_s * 1e9).round() as i64;
     for group in layout.joint_groups() {
         let port = match_port(input, &ports, group)?;
         let (mut stream, log) = port.read_stream(&options.parse)?;
@@ -186,13 +187,9 @@ pub fn ingest_yarp(
             reordered: log.report.reordered,
             duplicates_dropped: log.report.duplicates_dropped,
             seq_jumps: log.report.seq_jumps,
-            sync: StreamSync::default(),
+            sync: StreamSync::of(&stream.stamp_ns, Some(&log.seq), max_gap_ns),
             pick_max_offset_ms: None,
         });
-        let max_gap_ns = (layout.max_gap_s * 1e9).round() as i64;
-        if let Some(last) = summaries.last_mut() {
-            last.sync = StreamSync::of(&stream.stamp_ns, Some(&log.seq), max_gap_ns);
-        }
         stream.truncate_width(group.channels.len());
         streams.push(stream);
     }

@@ -162,7 +162,13 @@ pub(crate) fn build(dataset: &Dataset, options: &ExportOptions) -> Result<Frames
                 });
             }
         }
-        let task_index = tasks.index_of(seq, options.task)?;
+        // The recorded text, trimmed; the task comes from it or the command columns.
+        let transcript = seq
+            .command
+            .as_deref()
+            .map(str::trim)
+            .filter(|t| !t.is_empty());
+        let task_index = tasks.index_of(seq, transcript, options.task)?;
         let from = frames.len();
         let n = seq.len();
         let row = |k: usize| &seq.values[k * width..(k + 1) * width];
@@ -191,12 +197,7 @@ pub(crate) fn build(dataset: &Dataset, options: &ExportOptions) -> Result<Frames
             to: frames.len(),
             task_index,
             sequence: seq.id.clone(),
-            transcript: seq
-                .command
-                .as_deref()
-                .map(str::trim)
-                .filter(|t| !t.is_empty())
-                .map(str::to_owned),
+            transcript: transcript.map(str::to_owned),
         });
     }
     frames.tasks = tasks.tasks;
@@ -261,12 +262,13 @@ impl<'a> TaskTable<'a> {
         }
     }
 
-    fn index_of(&mut self, seq: &Sequence, source: TaskSource) -> Result<usize> {
-        let text = seq
-            .command
-            .as_deref()
-            .map(str::trim)
-            .filter(|t| !t.is_empty());
+    /// The task index of `seq`, whose trimmed, non-empty command text is `text`.
+    fn index_of(
+        &mut self,
+        seq: &Sequence,
+        text: Option<&str>,
+        source: TaskSource,
+    ) -> Result<usize> {
         let no_task = |why| Error::NoTask {
             sequence: seq.id.clone(),
             why,

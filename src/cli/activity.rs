@@ -48,7 +48,7 @@ pub fn run(args: ActivityArgs) -> anyhow::Result<()> {
     }
     let path = args.on.dataset()?;
     let output = outputs::parquet(&args.output, &[&args.on.run, &path], args.force)?;
-    let (run, dataset, path) = args.on.open()?;
+    let (run, dataset) = args.on.open_at(&path)?;
     let request = ActivityRequest {
         sequences: args.sequence.clone(),
         components: args.components,

@@ -36,7 +36,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         .as_deref()
         .map(|out| outputs::parquet(out, &[&args.on.run, &path], args.force))
         .transpose()?;
-    let (run, dataset, path) = args.on.open()?;
+    let (run, dataset) = args.on.open_at(&path)?;
     let eval = run.evaluate(&dataset, &path)?;
     if let Some(out) = &predictions {
         eval.predictions(&run, &dataset, &path).write(out)?;
@@ -81,18 +81,12 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         )?;
     }
     if trained.len() > 1 {
-        let mean = |f: &dyn Fn(&mtdata_learner::SequenceEval) -> f64,
-                    e: &[mtdata_learner::SequenceEval]| {
-            e.iter().map(f).sum::<f64>() / e.len() as f64
-        };
+        let m = eval.means();
         let label = format!("mean of {}", trained.len());
         writeln!(
             out,
             "  {label:<width$}  {:>9.5} [{:>10.5}]  {:>9.5} [{:>10.5}]",
-            mean(&|e| e.rmse, trained),
-            mean(&|e| e.rmse_data, trained),
-            mean(&|e| e.rmse, open),
-            mean(&|e| e.rmse_data, open),
+            m.rmse, m.rmse_data, m.rmse_open_loop, m.rmse_data_open_loop,
         )?;
     }
     Ok(())

@@ -51,7 +51,7 @@ pub struct GenerateArgs {
 pub fn run(args: GenerateArgs) -> anyhow::Result<()> {
     let path = args.on.dataset()?;
     let output = outputs::parquet(&args.output, &[&args.on.run, &path], args.force)?;
-    let (run, dataset, path) = args.on.open()?;
+    let (run, dataset) = args.on.open_at(&path)?;
     let rollout = Rollout {
         sequence: args.sequence.clone(),
         steps: args.steps,

@@ -126,16 +126,20 @@ fn print_streams(out: &mut impl Write, rows: &[StreamInfo], max_gap_s: f64) -> a
             r.port.as_deref().unwrap_or("?"),
             r.data_type,
             r.samples,
-            r.rate_hz.map_or("-".into(), |h| format!("{h:.1}")),
+            r.sync.rate_hz.map_or("-".into(), |h| format!("{h:.1}")),
             r.duration_s,
             r.width.map_or("frames".into(), |w| w.to_string()),
             r.stamp_columns,
             r.disconnects,
             r.seq_jumps,
-            r.dropped_packets,
-            r.jitter_ms.map_or("-".into(), |j| format!("{j:.2}")),
-            r.max_interval_ms.map_or("-".into(), |m| format!("{m:.1}")),
-            r.largest_gap_s.map_or("-".into(), |g| format!("{g:.3}")),
+            r.sync.dropped_packets.map_or("-".into(), |d| d.to_string()),
+            r.sync.jitter_ms.map_or("-".into(), |j| format!("{j:.2}")),
+            r.sync
+                .max_interval_ms
+                .map_or("-".into(), |m| format!("{m:.1}")),
+            r.sync
+                .largest_gap_s
+                .map_or("-".into(), |g| format!("{g:.3}")),
             notes.join("; ")
         )?;
     }

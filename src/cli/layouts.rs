@@ -3,7 +3,7 @@
 use std::io::Write;
 
 use anyhow::bail;
-use mtdata_dataset::layout::{ChannelLayout, SHIPPED, shipped, summary};
+use mtdata_dataset::layout::{ChannelLayout, SHIPPED, shipped, shipped_names, summary};
 
 /// List the layouts built into mtdata, or print one.
 ///
@@ -37,10 +37,9 @@ pub fn run(args: LayoutsArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     if let Some(LayoutsWhich::Show { name }) = &args.which {
         let Some(text) = shipped(name) else {
-            let names: Vec<&str> = SHIPPED.iter().map(|(n, _)| *n).collect();
             bail!(
                 "no shipped layout `{name}`; the shipped ones are {}",
-                names.join(", ")
+                shipped_names()
             );
         };
         out.write_all(text.as_bytes())?;

@@ -83,8 +83,19 @@ impl RunOnData {
         PathBuf,
     )> {
         let path = self.dataset()?;
-        let run = mtdata_run::ops::Run::open(&self.run, self.weights.weights())?;
-        let dataset = mtdata_dataset::dataset::Dataset::read(&path)?;
+        let (run, dataset) = self.open_at(&path)?;
         Ok((run, dataset, path))
+    }
+
+    /// Loads the run's weights and reads the dataset at `path`, the one
+    /// [`RunOnData::dataset`] gave (for commands that check their outputs
+    /// against it first).
+    pub fn open_at(
+        &self,
+        path: &Path,
+    ) -> anyhow::Result<(mtdata_run::ops::Run, mtdata_dataset::dataset::Dataset)> {
+        let run = mtdata_run::ops::Run::open(&self.run, self.weights.weights())?;
+        let dataset = mtdata_dataset::dataset::Dataset::read(path)?;
+        Ok((run, dataset))
     }
 }

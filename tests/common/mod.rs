@@ -125,3 +125,10 @@ pub fn synth_demos(
     sessions.sort();
     sessions
 }
+
+/// `mtdata ingest -q -o OUT SESSIONS...` in `dir`, which must succeed.
+pub fn ingest_sessions(dir: &Path, sessions: &[String], out: &str) {
+    let mut args = vec!["ingest", "-q", "-o", out];
+    args.extend(sessions.iter().map(String::as_str));
+    ok(mtdata(&args, dir));
+}

@@ -107,19 +107,43 @@ impl Evaluation {
                 })
             })
             .collect();
-        let mean =
-            |e: &[SequenceEval]| e.iter().map(|s| s.rmse).sum::<f64>() / e.len().max(1) as f64;
-        let mean_data =
-            |e: &[SequenceEval]| e.iter().map(|s| s.rmse_data).sum::<f64>() / e.len().max(1) as f64;
+        let m = self.means();
         serde_json::json!({
             "model": run.kind(),
             "alpha": run.model.alpha,
             "channels": run.model.channels,
             "sequences": sequences,
-            "mean_rmse": mean(&self.trained),
-            "mean_rmse_open_loop": mean(&self.open),
-            "mean_rmse_data": mean_data(&self.trained),
-            "mean_rmse_data_open_loop": mean_data(&self.open),
+            "mean_rmse": m.rmse,
+            "mean_rmse_open_loop": m.rmse_open_loop,
+            "mean_rmse_data": m.rmse_data,
+            "mean_rmse_data_open_loop": m.rmse_data_open_loop,
         })
     }
+
+    /// The RMSEs averaged over the sequences (0 without any): what the
+    /// JSON's `mean_*` keys and the table's mean row show.
+    pub fn means(&self) -> MeanRmse {
+        let mean = |e: &[SequenceEval], f: fn(&SequenceEval) -> f64| {
+            e.iter().map(f).sum::<f64>() / e.len().max(1) as f64
+        };
+        MeanRmse {
+            rmse: mean(&self.trained, |s| s.rmse),
+            rmse_data: mean(&self.trained, |s| s.rmse_data),
+            rmse_open_loop: mean(&self.open, |s| s.rmse),
+            rmse_data_open_loop: mean(&self.open, |s| s.rmse_data),
+        }
+    }
+}
+
+/// [`Evaluation::means`]: mean RMSE per sequence, model and data units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeanRmse {
+    /// At the trained alpha, model units.
+    pub rmse: f64,
+    /// At the trained alpha, data units.
+    pub rmse_data: f64,
+    /// Open loop, model units.
+    pub rmse_open_loop: f64,
+    /// Open loop, data units.
+    pub rmse_data_open_loop: f64,
 }
