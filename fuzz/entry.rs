@@ -286,6 +286,7 @@ pub fn small_export() -> Option<(tempfile::TempDir, PathBuf)> {
         command: Some(command.to_string()),
         stamp_ns: (0..6).map(|k| 1_000_000_000 + k * 100_000_000).collect(),
         values: (0..12).map(|k| (k as f64 * 0.3 + phase).sin()).collect(),
+        frames: Vec::new(),
     };
     let dataset = Dataset {
         channels: vec!["arm.j0".to_string(), "arm.j1".to_string()],

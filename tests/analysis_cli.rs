@@ -370,6 +370,7 @@ fn commands_dataset(dir: &Path) {
                     command: Some(text),
                     stamp_ns: (0..40).map(|k| k * 100_000_000).collect(),
                     values,
+                    frames: Vec::new(),
                 };
                 if rep == 2 {
                     test.push(seq)

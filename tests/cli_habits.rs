@@ -173,12 +173,20 @@ fn ingest_reads_synth_bags_without_a_layout_and_layouts_are_built_in() {
 
     // The shipped layouts are listed, and each prints as a layout file.
     let list = ok(mtdata(&["layouts"], d));
-    for name in ["icub43", "icub43-ros", "ros-example", "ros-fixture"] {
+    let names = [
+        "icub43",
+        "icub43-cam",
+        "icub43-ros",
+        "icub43-ros-cam",
+        "ros-example",
+        "ros-fixture",
+    ];
+    for name in names {
         assert!(list.contains(name), "{list}");
     }
     let json: serde_json::Value =
         serde_json::from_str(&ok(mtdata(&["layouts", "--json"], d))).unwrap();
-    assert_eq!(json.as_array().unwrap().len(), 4);
+    assert_eq!(json.as_array().unwrap().len(), names.len());
     let text = ok(mtdata(&["layouts", "show", "icub43-ros"], d));
     std::fs::write(d.join("mine.toml"), text).unwrap();
     args.truncate(args.len() - 2);

@@ -214,6 +214,7 @@ fn seq(id: &str, values: Vec<f64>) -> Sequence {
         command: None,
         stamp_ns: (0..steps as i64).map(|k| k * 100_000_000).collect(),
         values,
+        frames: Vec::new(),
     }
 }
 

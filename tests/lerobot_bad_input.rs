@@ -18,6 +18,7 @@ fn dataset(dir: &Path, channels: &[&str], value: impl Fn(usize, usize) -> f64) -
             .flat_map(|k| (0..channels.len()).map(move |c| (k, c)))
             .map(|(k, c)| value(k, c))
             .collect(),
+        frames: Vec::new(),
     };
     let data = Dataset {
         channels: channels.iter().map(|c| (*c).to_owned()).collect(),

@@ -98,6 +98,7 @@ fn synthetic(dir: &Path) -> std::path::PathBuf {
                 [offset + t, 2.0 * t, -t * 0.5]
             })
             .collect(),
+        frames: Vec::new(),
     };
     let dataset = Dataset {
         channels: vec!["arm.a".into(), "arm.b".into(), "hand.c".into()],

@@ -142,6 +142,7 @@ fn native_mcap_equals_rosbags_value_for_value() {
     let request = BagRequest {
         joint_topics: vec!["/arm/joint_states".into(), "/head/joint_states".into()],
         string_topics: vec!["/command".into()],
+        image_topics: Vec::new(),
     };
     for file in ["mcap/rec/rec.mcap", "zstd/rec/rec.mcap"] {
         let path = dir.path().join(file);
@@ -442,6 +443,7 @@ fn equal_header_stamps_keep_the_last_and_are_counted() {
     let request = BagRequest {
         joint_topics: vec!["/arm/joint_states".into()],
         string_topics: vec![],
+        image_topics: Vec::new(),
     };
     let wanted: Vec<String> = vec!["wrist".into()];
     let original = ros::read(

@@ -7,6 +7,7 @@ mod analysis_cli;
 mod bad_input;
 mod bench_cli;
 mod build;
+mod camera_ingest;
 mod cli_habits;
 mod common;
 mod demo_case2;

@@ -2,7 +2,10 @@
 //!
 //! Columns: `sequence` (Utf8), `step` (UInt32), `stamp_ns` (Int64, unix),
 //! `time_s` (Float64, from the sequence start), `command` (Utf8, nullable),
-//! then one Float64 column per layout channel, `group.channel`. File-level
+//! then one Float64 column per layout channel, `group.channel`, then per
+//! image group `group.stamp_ns` (Int64, the chosen frame's stamp),
+//! `group.frame` (Utf8, its reference) and, when images are embedded,
+//! `group.image` (Binary, PNG or JPEG bytes). File-level
 //! key-value metadata carries the layout, vocab, sources and version under
 //! `mtdata.*` keys, read and written as one [`Meta`](crate::meta::Meta). In
 //! this crate polars lives in this module only (the LeRobot crate and the
@@ -14,6 +17,7 @@ use std::path::Path;
 use polars::prelude::*;
 
 use crate::error::{Error, Result};
+pub use crate::frames::FrameTrack;
 
 /// The fixed columns before the channels.
 pub const FIXED_COLUMNS: [&str; 5] = ["sequence", "step", "stamp_ns", "time_s", "command"];
@@ -29,6 +33,9 @@ pub struct Sequence {
     pub stamp_ns: Vec<i64>,
     /// Row-major steps x channels.
     pub values: Vec<f64>,
+    /// One track of chosen camera frames per image group, in layout order
+    /// (empty for a joint-only dataset).
+    pub frames: Vec<FrameTrack>,
 }
 
 impl Sequence {
@@ -105,7 +112,81 @@ impl Dataset {
         for (name, values) in self.channels.iter().zip(channels) {
             columns.push(Column::new(name.as_str().into(), values));
         }
+        columns.extend(self.frame_columns()?);
         DataFrame::new_infer_height(columns)
+    }
+
+    /// The columns of the file: the fixed ones, the channels, and two per
+    /// image group (three with embedded images).
+    pub fn column_count(&self) -> usize {
+        FIXED_COLUMNS.len() + self.channels.len() + self.column_names_of_images().len()
+    }
+
+    /// The image groups' columns, in file order: `group.stamp_ns`,
+    /// `group.frame` and, embedded, `group.image`.
+    pub fn column_names_of_images(&self) -> Vec<String> {
+        self.image_groups()
+            .iter()
+            .flat_map(|(g, embedded)| {
+                let mut names = vec![format!("{g}.stamp_ns"), format!("{g}.frame")];
+                if *embedded {
+                    names.push(format!("{g}.image"));
+                }
+                names
+            })
+            .collect()
+    }
+
+    /// The image groups, from the first sequence (every sequence has the same).
+    pub fn image_groups(&self) -> Vec<(&str, bool)> {
+        self.sequences.first().map_or_else(Vec::new, |s| {
+            s.frames
+                .iter()
+                .map(|f| (f.group.as_str(), f.image.is_some()))
+                .collect()
+        })
+    }
+
+    /// `group.stamp_ns`, `group.frame` and, embedded, `group.image` per image group.
+    fn frame_columns(&self) -> PolarsResult<Vec<Column>> {
+        let groups = self.image_groups();
+        let mut columns = Vec::new();
+        for (g, (group, embedded)) in groups.iter().enumerate() {
+            let tracks: Vec<&FrameTrack> = self
+                .sequences
+                .iter()
+                .map(|s| {
+                    s.frames
+                        .get(g)
+                        .filter(|t| {
+                            t.group == *group
+                                && t.image.is_some() == *embedded
+                                && t.stamp_ns.len() == s.len()
+                        })
+                        .ok_or_else(|| {
+                            polars_err!(ComputeError: "sequence `{}` has no frame track `{group}` of its length, as the other sequences do", s.id)
+                        })
+                })
+                .collect::<PolarsResult<_>>()?;
+            let stamps: Vec<i64> = tracks
+                .iter()
+                .flat_map(|t| t.stamp_ns.iter().copied())
+                .collect();
+            let refs: Vec<&str> = tracks
+                .iter()
+                .flat_map(|t| t.frame.iter().map(String::as_str))
+                .collect();
+            columns.push(Column::new(format!("{group}.stamp_ns").into(), stamps));
+            columns.push(Column::new(format!("{group}.frame").into(), refs));
+            if *embedded {
+                let bytes: Vec<&[u8]> = tracks
+                    .iter()
+                    .flat_map(|t| t.image.iter().flatten().map(Vec::as_slice))
+                    .collect();
+                columns.push(Column::new(format!("{group}.image").into(), bytes));
+            }
+        }
+        Ok(columns)
     }
 
     /// Writes the dataset atomically (see `mtdata_output::AtomicFile`): a
@@ -174,9 +255,16 @@ impl Dataset {
                 )));
             }
         }
+        let images = image_columns(&frame);
+        let is_image_column = |n: &str| {
+            images.iter().any(|(g, _)| {
+                n.strip_prefix(g.as_str())
+                    .is_some_and(|rest| matches!(rest, ".stamp_ns" | ".frame" | ".image"))
+            })
+        };
         let channels: Vec<String> = names
             .iter()
-            .filter(|n| !FIXED_COLUMNS.contains(&n.as_str()))
+            .filter(|n| !FIXED_COLUMNS.contains(&n.as_str()) && !is_image_column(n))
             .cloned()
             .collect();
         let col = |name: &str| frame.column(name).map_err(|e| fail(e.to_string()));
@@ -216,6 +304,14 @@ impl Dataset {
                     command: commands.get(row).map(str::to_string),
                     stamp_ns: Vec::new(),
                     values: Vec::new(),
+                    frames: images
+                        .iter()
+                        .map(|(group, embedded)| FrameTrack {
+                            group: group.clone(),
+                            image: embedded.then(Vec::new),
+                            ..FrameTrack::default()
+                        })
+                        .collect(),
                 });
             }
             let Some(seq) = sequences.last_mut() else {
@@ -233,6 +329,7 @@ impl Dataset {
                 seq.values.push(v);
             }
         }
+        read_frames(&frame, &mut sequences).map_err(fail)?;
         Ok(Dataset {
             channels,
             sequences,
@@ -246,6 +343,13 @@ impl Dataset {
         let mut w = csv::Writer::from_writer(out);
         let mut header: Vec<&str> = FIXED_COLUMNS.to_vec();
         header.extend(self.channels.iter().map(String::as_str));
+        // Frame stamps and references; embedded bytes stay in Parquet only.
+        let images: Vec<String> = self
+            .image_groups()
+            .iter()
+            .flat_map(|(g, _)| [format!("{g}.stamp_ns"), format!("{g}.frame")])
+            .collect();
+        header.extend(images.iter().map(String::as_str));
         w.write_record(&header)?;
         let width = self.channels.len();
         for seq in &self.sequences {
@@ -262,10 +366,89 @@ impl Dataset {
                         .iter()
                         .map(f64::to_string),
                 );
+                for track in &seq.frames {
+                    record.push(track.stamp_ns[k].to_string());
+                    record.push(track.frame[k].clone());
+                }
                 w.write_record(&record)?;
             }
         }
         w.flush()?;
         Ok(())
     }
+}
+
+/// The image groups of a frame: every `group.frame` Utf8 column with its
+/// `group.stamp_ns` Int64 column, and whether a `group.image` Binary column
+/// holds the bytes, in column order.
+fn image_columns(frame: &DataFrame) -> Vec<(String, bool)> {
+    frame
+        .columns()
+        .iter()
+        .filter(|c| c.dtype() == &DataType::String)
+        .filter_map(|c| c.name().strip_suffix(".frame").map(str::to_owned))
+        .filter(|g| {
+            frame
+                .column(&format!("{g}.stamp_ns"))
+                .is_ok_and(|c| c.dtype() == &DataType::Int64)
+        })
+        .map(|g| {
+            let embedded = frame
+                .column(&format!("{g}.image"))
+                .is_ok_and(|c| c.dtype() == &DataType::Binary);
+            (g, embedded)
+        })
+        .collect()
+}
+
+/// Fills each sequence's frame tracks from the image columns, row by row
+/// in sequence order (the rows of a sequence are contiguous).
+fn read_frames(frame: &DataFrame, sequences: &mut [Sequence]) -> std::result::Result<(), String> {
+    let Some(first) = sequences.first() else {
+        return Ok(());
+    };
+    let groups: Vec<(String, bool)> = first
+        .frames
+        .iter()
+        .map(|t| (t.group.clone(), t.image.is_some()))
+        .collect();
+    for (g, (group, embedded)) in groups.into_iter().enumerate() {
+        let column = |suffix: &str| {
+            frame
+                .column(&format!("{group}.{suffix}"))
+                .map_err(|e| e.to_string())
+        };
+        let stamps = column("stamp_ns")?
+            .i64()
+            .map_err(|e| e.to_string())?
+            .clone();
+        let refs = column("frame")?.str().map_err(|e| e.to_string())?.clone();
+        let bytes = match embedded {
+            true => Some(
+                column("image")?
+                    .binary()
+                    .map_err(|e| e.to_string())?
+                    .clone(),
+            ),
+            false => None,
+        };
+        let mut row = 0;
+        for seq in sequences.iter_mut() {
+            let track = &mut seq.frames[g];
+            for _ in 0..seq.stamp_ns.len() {
+                let null = |what: &str| format!("null `{group}.{what}` at row {row}");
+                track
+                    .stamp_ns
+                    .push(stamps.get(row).ok_or_else(|| null("stamp_ns"))?);
+                track
+                    .frame
+                    .push(refs.get(row).ok_or_else(|| null("frame"))?.to_owned());
+                if let (Some(all), Some(bytes)) = (track.image.as_mut(), &bytes) {
+                    all.push(bytes.get(row).ok_or_else(|| null("image"))?.to_vec());
+                }
+                row += 1;
+            }
+        }
+    }
+    Ok(())
 }

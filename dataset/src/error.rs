@@ -160,6 +160,29 @@ pub enum Error {
         /// The rate asked for.
         rate_hz: f64,
     },
+    /// A camera frame that is missing, does not decode, or differs in size
+    /// from the stream's other frames.
+    #[error(
+        "frame {frame} ({named_at}): {problem}; restore the frame, or give setting `lenient` to skip it (skips are counted in the ingest summary)"
+    )]
+    Frame {
+        /// The frame's file, or its `topic#index` in a bag.
+        frame: String,
+        /// Where it was named: `data.log line 12`, `message 3`.
+        named_at: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// A frame name in a data.log that points outside its port folder.
+    #[error("{problem} ({} {named_at}); a recording's frames must stay in their port folder, so fix that line of the data.log", data_log.display())]
+    FramePath {
+        /// The port's data.log.
+        data_log: PathBuf,
+        /// Where: `line 12` or `sample 12`.
+        named_at: String,
+        /// What the name is and why it is refused.
+        problem: String,
+    },
     /// The caller stopped the work (its progress callback said so).
     #[error("stopped before the end; nothing was written")]
     Cancelled,

@@ -146,6 +146,7 @@ mod tests {
             command: None,
             stamp_ns: stamps.clone().collect(),
             values: stamps.map(|s| s as f64).collect(),
+            frames: Vec::new(),
         }
     }
 

@@ -95,7 +95,7 @@ pub fn inspect_yarp(input: &Path, parse: &ParseOptions, max_gap_s: f64) -> Resul
 
 /// How well one stream was recorded: its rate, stamp jitter, dropped
 /// packets and gaps, from its stamps (and seq counters, where it has them).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct StreamSync {
     /// 1 / median sample interval, Hz.
     pub rate_hz: Option<f64>,
@@ -190,6 +190,37 @@ pub struct DatasetInfo {
     pub layout: Option<String>,
     /// Output rate from the metadata.
     pub rate_hz: Option<f64>,
+    /// Each sequence's sync report, from `mtdata.sources` (empty for a
+    /// dataset written before ingest recorded one, or not by ingest).
+    pub sync: Vec<SequenceReport>,
+}
+
+/// One sequence's sync report.
+#[derive(Debug, Clone, Serialize)]
+pub struct SequenceReport {
+    /// The sequence.
+    pub sequence: String,
+    /// Its streams' figures.
+    pub streams: Vec<crate::sync_report::SequenceSync>,
+}
+
+/// The sync reports the footer's sources hold, in their order.
+fn sync_reports(sources: Option<&serde_json::Value>) -> Vec<SequenceReport> {
+    let inputs = sources
+        .and_then(|s| s.as_array())
+        .map_or(&[][..], Vec::as_slice);
+    inputs
+        .iter()
+        .filter_map(|input| input.get("sequences")?.as_array())
+        .flatten()
+        .filter_map(|seq| {
+            let streams = serde_json::from_value(seq.get("streams")?.clone()).ok()?;
+            Some(SequenceReport {
+                sequence: seq.get("id")?.as_str()?.to_owned(),
+                streams,
+            })
+        })
+        .collect()
 }
 
 /// Summarises a dataset written by `mtdata ingest`.
@@ -234,6 +265,7 @@ pub fn describe_dataset(path: &Path) -> Result<DatasetInfo> {
         channels,
         layout: dataset.meta.layout_name.clone(),
         rate_hz: dataset.meta.rate_hz,
+        sync: sync_reports(dataset.meta.sources.as_ref()),
     })
 }
 

@@ -13,8 +13,16 @@ use crate::error::{Error, Result};
 pub const SHIPPED: &[(&str, &str)] = &[
     ("icub43", include_str!("../../data/layouts/icub43.toml")),
     (
+        "icub43-cam",
+        include_str!("../../data/layouts/icub43-cam.toml"),
+    ),
+    (
         "icub43-ros",
         include_str!("../../data/layouts/icub43-ros.toml"),
+    ),
+    (
+        "icub43-ros-cam",
+        include_str!("../../data/layouts/icub43-ros-cam.toml"),
     ),
     (
         "ros-example",
@@ -75,6 +83,10 @@ pub enum GroupKind {
     Joints,
     /// The spoken command, encoded by the vocab (constant along a sequence).
     Command,
+    /// A camera: frames picked whole (never interpolated), kept as each
+    /// step's frame stamp and reference (`name.stamp_ns`, `name.frame`), or
+    /// its encoded bytes (`name.image`) with `--embed-images`. No channels.
+    Image,
 }
 
 /// One group of channels.
@@ -83,16 +95,18 @@ pub enum GroupKind {
 pub struct Group {
     /// Group name, the prefix of its columns.
     pub name: String,
-    /// Joints (default) or command.
+    /// Joints (default), command or image.
     #[serde(default = "default_kind")]
     pub kind: GroupKind,
     /// For yarp sessions: glob on the port name in info.log (`*` stays within one `/` level).
     #[serde(default)]
     pub yarp_port: Option<String>,
-    /// Channel names, in the order the stream carries them.
+    /// Channel names, in the order the stream carries them (none for an image group).
+    #[serde(default)]
     pub channels: Vec<String>,
     /// For ROS bags: the topic, `sensor_msgs/JointState` for a joint group,
-    /// `std_msgs/String` for the command group.
+    /// `std_msgs/String` for the command group, `sensor_msgs/Image` or
+    /// `sensor_msgs/CompressedImage` for an image group.
     #[serde(default)]
     pub ros_topic: Option<String>,
     /// For ROS bags: the JointState joint name of each channel, in channel
@@ -103,9 +117,10 @@ pub struct Group {
     #[serde(default)]
     pub ros_pick: RosPick,
     /// How the group's stream meets the steps: interpolated (`linear`, the
-    /// default) or picked whole (`nearest`, `previous`).
-    #[serde(default)]
-    pub align: AlignPolicy,
+    /// default for joints) or picked whole (`nearest`, the default for
+    /// images, or `previous`). Read it through [`Group::align`].
+    #[serde(default, rename = "align")]
+    pub align_setting: Option<AlignPolicy>,
     /// For `nearest` and `previous`: a sample further than this from a step
     /// does not count, seconds (default: the layout's `max_gap_s`). A step
     /// without one is handled as a gap is.
@@ -114,11 +129,10 @@ pub struct Group {
 }
 
 /// How a group's samples become values at the steps.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum AlignPolicy {
     /// Linear interpolation between the samples around each step.
-    #[default]
     Linear,
     /// The sample nearest each step (of two equally near, the earlier).
     Nearest,
@@ -138,6 +152,14 @@ pub enum RosPick {
 }
 
 impl Group {
+    /// How the group meets the steps: the layout's `align`, or the kind's default.
+    pub fn align(&self) -> AlignPolicy {
+        self.align_setting.unwrap_or(match self.kind {
+            GroupKind::Image => AlignPolicy::Nearest,
+            GroupKind::Joints | GroupKind::Command => AlignPolicy::Linear,
+        })
+    }
+
     /// The JointState names this group reads, one per channel.
     pub fn joint_names(&self) -> &[String] {
         self.ros_joints.as_deref().unwrap_or(&self.channels)
@@ -240,8 +262,17 @@ impl ChannelLayout {
             if !names.insert(&group.name) {
                 return Err(format!("group `{}` appears twice", group.name));
             }
-            if group.channels.is_empty() {
-                return Err(format!("group `{}` has no channels", group.name));
+            match (group.kind, group.channels.is_empty()) {
+                (GroupKind::Image, false) => {
+                    return Err(format!(
+                        "image group `{}` takes no channels: its columns are `{0}.stamp_ns` and `{0}.frame`",
+                        group.name
+                    ));
+                }
+                (GroupKind::Joints | GroupKind::Command, true) => {
+                    return Err(format!("group `{}` has no channels", group.name));
+                }
+                _ => {}
             }
             let mut channels = std::collections::HashSet::new();
             for channel in &group.channels {
@@ -252,7 +283,13 @@ impl ChannelLayout {
                     ));
                 }
             }
-            match (group.align, group.tolerance_s) {
+            if group.kind == GroupKind::Image && group.align() == AlignPolicy::Linear {
+                return Err(format!(
+                    "image group `{}`: a frame is picked, never interpolated; use align = \"nearest\" (the default) or \"previous\"",
+                    group.name
+                ));
+            }
+            match (group.align(), group.tolerance_s) {
                 (AlignPolicy::Linear, Some(_)) => {
                     return Err(format!(
                         "group `{}`: tolerance_s applies to align = \"nearest\" or \"previous\" only",
@@ -267,7 +304,7 @@ impl ChannelLayout {
                 }
                 _ => {}
             }
-            if group.kind == GroupKind::Command && group.align != AlignPolicy::Linear {
+            if group.kind == GroupKind::Command && group.align_setting.is_some() {
                 return Err(format!(
                     "command group `{}` takes no align: its value is constant along a sequence",
                     group.name
@@ -290,13 +327,23 @@ impl ChannelLayout {
                         group.name
                     ));
                 }
-                GroupKind::Joints if group.yarp_port.is_none() && group.ros_topic.is_none() => {
+                GroupKind::Joints | GroupKind::Image
+                    if group.yarp_port.is_none() && group.ros_topic.is_none() =>
+                {
                     return Err(format!(
-                        "joint group `{}` needs a yarp_port glob (yarp sessions) or a ros_topic (ROS bags)",
+                        "{} group `{}` needs a yarp_port glob (yarp sessions) or a ros_topic (ROS bags)",
+                        if group.kind == GroupKind::Image {
+                            "image"
+                        } else {
+                            "joint"
+                        },
                         group.name
                     ));
                 }
-                GroupKind::Joints => {
+                GroupKind::Image if group.ros_joints.is_some() => {
+                    return Err(format!("image group `{}` takes no ros_joints", group.name));
+                }
+                GroupKind::Joints | GroupKind::Image => {
                     if let Some(glob) = group.yarp_port.as_deref() {
                         port_glob(glob).map_err(|e| {
                             format!("group `{}`: bad yarp_port glob `{glob}`: {e}", group.name)
@@ -362,6 +409,11 @@ impl ChannelLayout {
     /// The joint groups in order.
     pub fn joint_groups(&self) -> impl Iterator<Item = &Group> {
         self.groups.iter().filter(|g| g.kind == GroupKind::Joints)
+    }
+
+    /// The image groups in order.
+    pub fn image_groups(&self) -> impl Iterator<Item = &Group> {
+        self.groups.iter().filter(|g| g.kind == GroupKind::Image)
     }
 
     /// Column names `group.channel`, in layout order.
@@ -453,7 +505,7 @@ mod tests {
         }
         let err = ChannelLayout::resolve("icub44").unwrap_err().to_string();
         assert!(
-            err.contains("not a shipped layout (icub43, icub43-ros, ros-example, ros-fixture)"),
+            err.contains("not a shipped layout (icub43, icub43-cam, icub43-ros, icub43-ros-cam, ros-example, ros-fixture)"),
             "{err}"
         );
     }

@@ -5,7 +5,8 @@
 //! where each input's spoken command comes from, [`yarp_session`] and
 //! [`ros_bag`] turn one session or bag into sequences, [`pipeline`] is
 //! `mtdata ingest` as one call, [`dataset`] is the Parquet file (and
-//! [`folder`] a folder of them) and [`meta`] its typed metadata. This is the only crate that reads and
+//! [`folder`] a folder of them) and [`meta`] its typed metadata; [`frames`]
+//! checks and encodes camera frames. This is the only crate that reads and
 //! writes the dataset file (with polars). The parsers live in
 //! `mtdata-ingest`, the resampling in `mtdata-align`, command encoding in
 //! `mtdata-vocab`.
@@ -23,6 +24,7 @@
 //!     parse: Default::default(),
 //!     encoder: &encoder,
 //!     strict_words: false,
+//!     embed_images: false,
 //! };
 //! let command = Some(("grasp the ball".to_string(), "example".to_string()));
 //! let (sequences, summary) = ingest_yarp("session".as_ref(), command, &options)?;
@@ -30,15 +32,18 @@
 //! # Ok::<(), mtdata_dataset::Error>(())
 //! ```
 
+pub mod camera;
 pub mod command_source;
 pub mod dataset;
 pub mod error;
 pub mod folder;
+pub mod frames;
 pub mod inspect;
 pub mod layout;
 pub mod meta;
 pub mod pipeline;
 pub mod ros_bag;
+pub mod sync_report;
 pub mod yarp_session;
 
 pub use error::{Error, Result};

@@ -64,6 +64,9 @@ pub struct IngestSettings {
     pub reader: ReaderChoice,
     /// ROS bags: which time a sample has.
     pub stamp: StampSource,
+    /// Image groups store each chosen frame's PNG or JPEG bytes
+    /// (`group.image`), so the dataset stands alone.
+    pub embed_images: bool,
 }
 
 impl Default for IngestSettings {
@@ -80,6 +83,7 @@ impl Default for IngestSettings {
             strict_words: false,
             reader: ReaderChoice::Auto,
             stamp: StampSource::Header,
+            embed_images: false,
         }
     }
 }
@@ -159,6 +163,7 @@ pub fn ingest(
         },
         encoder: encoder.as_ref(),
         strict_words: settings.strict_words,
+        embed_images: settings.embed_images,
     };
     let ros_options = RosOptions {
         reader: settings.reader,

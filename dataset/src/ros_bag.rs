@@ -9,13 +9,14 @@ use std::path::Path;
 use mtdata_ingest::NumericStream;
 use mtdata_ingest::ros::{self, BagRequest, ReaderChoice, StampSource};
 
+use crate::camera::{bag_frames, frame_tracks};
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
 use crate::inspect::StreamSync;
 use crate::layout::RosPick;
 use crate::yarp_session::{
     CommandSummary, IngestOptions, InputSummary, StreamSummary, align_streams, encode_command,
-    input_name, part_sequences, sequence_summaries,
+    input_name, part_sequences, sequence_summaries, stream_times,
 };
 
 /// ROS-specific settings of an ingest run.
@@ -63,6 +64,20 @@ pub fn ingest_ros(
             request.joint_topics.push(topic.clone());
         }
     }
+    for group in layout.image_groups() {
+        let Some(topic) = &group.ros_topic else {
+            return Err(Error::Layout {
+                source_name: layout.source.clone(),
+                problem: format!(
+                    "image group `{}` has no ros_topic, which a ROS bag needs",
+                    group.name
+                ),
+            });
+        };
+        if !request.image_topics.contains(topic) {
+            request.image_topics.push(topic.clone());
+        }
+    }
     // An explicit --command or manifest row wins over the recorded one.
     let command_group = layout.command_group();
     let command_topic = match (&command, command_group) {
@@ -106,10 +121,25 @@ pub fn ingest_ros(
                 (layout.max_gap_s * 1e9).round() as i64,
             ),
             pick_max_offset_ms: None,
+            frames: None,
         });
         streams.push(stream);
     }
-    let (parts, gaps, dropped, picked) = align_streams(input, &streams, options)?;
+    let max_gap_ns = (layout.max_gap_s * 1e9).round() as i64;
+    let mut images = Vec::new();
+    let mut image_streams = Vec::new();
+    for group in layout.image_groups() {
+        let topic = group.ros_topic.clone().unwrap_or_default();
+        let Some(batch) = data.images.iter().find(|i| i.topic == topic) else {
+            continue;
+        };
+        let (image, stream, summary) =
+            bag_frames(input, batch, group, options, ros_options, max_gap_ns)?;
+        summaries.push(summary);
+        image_streams.push(stream);
+        images.push(image);
+    }
+    let (parts, gaps, dropped, picked) = align_streams(input, &streams, &image_streams, options)?;
     for (summary, offset) in summaries.iter_mut().zip(picked) {
         summary.pick_max_offset_ms = offset.map(|ns| ns as f64 / 1e6);
     }
@@ -153,9 +183,17 @@ pub fn ingest_ros(
             commands.resize(parts.len(), one);
         }
     }
-    let sequences = part_sequences(&bag_name(input), layout, &parts, |k| {
+    let tracks = frame_tracks(input, &parts, &images)?;
+    let sequences = part_sequences(&bag_name(input), layout, &parts, tracks, |k| {
         commands.get(k).and_then(Option::as_ref)
     });
+    // Bags carry no sender counters.
+    let all: Vec<&NumericStream> = streams.iter().chain(&image_streams).collect();
+    let times = stream_times(layout, &summaries, &all, &|_| None);
+    let mut sequence_summaries = sequence_summaries(&sequences);
+    for (summary, part) in sequence_summaries.iter_mut().zip(&parts) {
+        summary.streams = crate::sync_report::report(&part.stamp_ns, &times, max_gap_ns);
+    }
     let summary = InputSummary {
         input: input.to_path_buf(),
         reader: Some(data.reader),
@@ -163,7 +201,7 @@ pub fn ingest_ros(
         streams: summaries,
         gaps,
         dropped_parts: dropped,
-        sequences: sequence_summaries(&sequences),
+        sequences: sequence_summaries,
     };
     Ok((sequences, summary))
 }

@@ -9,10 +9,13 @@ use mtdata_ingest::yarp::{ParseOptions, Port, discover_ports};
 use mtdata_vocab::encoder::Encoder;
 use serde::Serialize;
 
+use crate::camera::{frame_tracks, read_yarp_frames};
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
+use crate::frames::{FrameShape, FrameTrack};
 use crate::inspect::StreamSync;
 use crate::layout::{AlignPolicy, ChannelLayout, GroupKind, port_glob};
+use crate::sync_report::{SequenceSync, StreamTimes};
 
 /// Settings of one ingest run, shared by all inputs.
 #[derive(Debug, Clone)]
@@ -29,6 +32,8 @@ pub struct IngestOptions<'a> {
     pub encoder: &'a dyn Encoder,
     /// Unknown words in a command are errors.
     pub strict_words: bool,
+    /// Image groups store each chosen frame's encoded bytes, not only its reference.
+    pub embed_images: bool,
 }
 
 /// What happened to one input, for the summary and `--json`.
@@ -98,6 +103,22 @@ pub struct StreamSummary {
     /// For a picked group (`align = "nearest"` or `"previous"`): the largest
     /// distance from a step to its chosen sample, ms.
     pub pick_max_offset_ms: Option<f64>,
+    /// For an image group: the frames' shape and what was skipped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frames: Option<FrameSummary>,
+}
+
+/// What an image stream's frames are.
+#[derive(Debug, Clone, Serialize)]
+pub struct FrameSummary {
+    /// Height, width and channels of every frame.
+    pub shape: Option<FrameShape>,
+    /// Frames skipped under setting `lenient`: `(frame, why)`.
+    pub skipped: Vec<(String, String)>,
+    /// Bytes of all the stream's frames as recorded.
+    pub raw_bytes: u64,
+    /// Whether the dataset holds the frames' bytes (`group.image`).
+    pub embedded: bool,
 }
 
 /// A gap.
@@ -133,6 +154,8 @@ pub struct SequenceSummary {
     pub steps: usize,
     /// First to last step, s.
     pub duration_s: f64,
+    /// Its sync report: each stream's figures over the sequence's span.
+    pub streams: Vec<SequenceSync>,
 }
 
 /// The id of an input: its file or folder name.
@@ -158,6 +181,7 @@ pub fn ingest_yarp(
     let command = encode_command(input, command, options)?;
     let mut streams: Vec<NumericStream> = Vec::new();
     let mut summaries = Vec::new();
+    let mut seqs: Vec<Vec<i64>> = Vec::new();
     let max_gap_ns = (layout.max_gap_s * 1e9).round() as i64;
     for group in layout.joint_groups() {
         let port = match_port(input, &ports, group)?;
@@ -189,15 +213,37 @@ pub fn ingest_yarp(
             seq_jumps: log.report.seq_jumps,
             sync: StreamSync::of(&stream.stamp_ns, Some(&log.seq), max_gap_ns),
             pick_max_offset_ms: None,
+            frames: None,
         });
         stream.truncate_width(group.channels.len());
         streams.push(stream);
+        seqs.push(log.seq);
     }
-    let (parts, gaps, dropped, picked) = align_streams(input, &streams, options)?;
+    let mut images = Vec::new();
+    let mut image_streams = Vec::new();
+    for group in layout.image_groups() {
+        let port = match_port(input, &ports, group)?;
+        let (image, stream, summary) = read_yarp_frames(port, group, options, max_gap_ns)?;
+        summaries.push(summary);
+        image_streams.push(stream);
+        seqs.push(image.seq.clone());
+        images.push(image);
+    }
+    let (parts, gaps, dropped, picked) = align_streams(input, &streams, &image_streams, options)?;
     for (summary, offset) in summaries.iter_mut().zip(picked) {
         summary.pick_max_offset_ms = offset.map(|ns| ns as f64 / 1e6);
     }
-    let sequences = part_sequences(&input_name(input), layout, &parts, |_| command.as_ref());
+    let tracks = frame_tracks(input, &parts, &images)?;
+    let sequences = part_sequences(&input_name(input), layout, &parts, tracks, |_| {
+        command.as_ref()
+    });
+    let all: Vec<&NumericStream> = streams.iter().chain(&image_streams).collect();
+    let seq_of = |i: usize| seqs.get(i).map(Vec::as_slice);
+    let times = stream_times(layout, &summaries, &all, &seq_of);
+    let mut sequence_summaries = sequence_summaries(&sequences);
+    for (summary, part) in sequence_summaries.iter_mut().zip(&parts) {
+        summary.streams = crate::sync_report::report(&part.stamp_ns, &times, max_gap_ns);
+    }
     let summary = InputSummary {
         input: input.to_path_buf(),
         reader: None,
@@ -205,12 +251,39 @@ pub fn ingest_yarp(
         streams: summaries,
         gaps,
         dropped_parts: dropped,
-        sequences: sequence_summaries(&sequences),
+        sequences: sequence_summaries,
     };
     Ok((sequences, summary))
 }
 
-/// The summary line of each sequence written.
+/// What the sync report needs of each stream: `streams` are the joint
+/// groups' then the image groups' (as `summaries` are), `seq_of(i)` the
+/// counters of stream i where the format has them.
+pub(crate) fn stream_times<'a>(
+    layout: &ChannelLayout,
+    summaries: &'a [StreamSummary],
+    streams: &[&'a NumericStream],
+    seq_of: &dyn Fn(usize) -> Option<&'a [i64]>,
+) -> Vec<StreamTimes<'a>> {
+    let groups: Vec<&crate::layout::Group> =
+        layout.joint_groups().chain(layout.image_groups()).collect();
+    summaries
+        .iter()
+        .zip(streams)
+        .zip(&groups)
+        .enumerate()
+        .map(|(i, ((summary, stream), group))| StreamTimes {
+            group: &summary.group,
+            port: &summary.port,
+            stamp_ns: &stream.stamp_ns,
+            seq: seq_of(i),
+            pick: pick_spec(group, layout),
+        })
+        .collect()
+}
+
+/// The summary line of each sequence written (their sync reports are
+/// filled in by the caller, which has the streams).
 pub(crate) fn sequence_summaries(sequences: &[Sequence]) -> Vec<SequenceSummary> {
     sequences
         .iter()
@@ -218,6 +291,7 @@ pub(crate) fn sequence_summaries(sequences: &[Sequence]) -> Vec<SequenceSummary>
             id: s.id.clone(),
             steps: s.len(),
             duration_s: s.duration_s(),
+            streams: Vec::new(),
         })
         .collect()
 }
@@ -264,7 +338,7 @@ pub(crate) fn encode_command(
     }))
 }
 
-fn match_port<'p>(
+pub(crate) fn match_port<'p>(
     input: &Path,
     ports: &'p [Port],
     group: &crate::layout::Group,
@@ -272,7 +346,7 @@ fn match_port<'p>(
     let Some(glob_text) = group.yarp_port.clone() else {
         return Err(Error::Layout {
             source_name: group.name.clone(),
-            problem: "this joint group has no yarp_port, which a yarpdatadumper session needs (ros_topic is for ROS bags)".into(),
+            problem: "this group has no yarp_port, which a yarpdatadumper session needs (ros_topic is for ROS bags)".into(),
         });
     };
     let glob = port_glob(&glob_text).map_err(|e| Error::Layout {
@@ -324,10 +398,16 @@ type Aligned = (
     Vec<Option<u64>>,
 );
 
-/// Aligns the streams; an input whose every part is too short is an error.
+/// Aligns the streams (the layout's joint groups, in order), then picks
+/// the image groups' frames (`frames`, streams without values, in layout
+/// order) at the steps. The frames do not move the steps: a joint column
+/// is the same with a camera as without, and a step with no frame within
+/// its group's tolerance is a gap. An input whose every part is too short
+/// is an error.
 pub fn align_streams(
     input: &Path,
     streams: &[NumericStream],
+    frames: &[NumericStream],
     options: &IngestOptions<'_>,
 ) -> Result<Aligned> {
     let holes: Vec<Vec<Hole>> = streams
@@ -359,7 +439,8 @@ pub fn align_streams(
         input: input.to_path_buf(),
         error,
     })?;
-    let picked = pick_groups(input, streams, options, &mut alignment)?;
+    let all: Vec<&NumericStream> = streams.iter().chain(frames).collect();
+    let picked = pick_groups(input, &all, options, &mut alignment)?;
     let seconds = |ns: i64| ns as f64 / 1e9;
     let gaps = alignment
         .gaps
@@ -398,32 +479,25 @@ pub fn align_streams(
 }
 
 /// Replaces the interpolated values of every `nearest` / `previous` group
-/// (streams follow `layout.joint_groups()`) by the whole sample it picks at
+/// (streams follow `layout.joint_groups()`, then `layout.image_groups()`,
+/// whose streams have no values) by the whole sample it picks at
 /// each step. A step without a sample within the tolerance is a gap: the
 /// part is split there, or, with `--on-gap error`, the ingest fails naming
 /// the stream, the step and the nearest sample. Linear groups keep their
 /// values bit for bit.
 fn pick_groups(
     input: &Path,
-    streams: &[NumericStream],
+    streams: &[&NumericStream],
     options: &IngestOptions<'_>,
     alignment: &mut mtdata_align::Alignment,
 ) -> Result<Vec<Option<u64>>> {
-    let groups: Vec<&crate::layout::Group> = options.layout.joint_groups().collect();
+    let layout = options.layout;
+    let groups: Vec<&crate::layout::Group> =
+        layout.joint_groups().chain(layout.image_groups()).collect();
     let mut picked = Vec::new();
     let mut column = 0;
     for (i, (stream, group)) in streams.iter().zip(&groups).enumerate() {
-        let pick = match group.align {
-            AlignPolicy::Linear => None,
-            AlignPolicy::Nearest => Some(Pick::Nearest),
-            AlignPolicy::Previous => Some(Pick::Previous),
-        };
-        if let Some(pick) = pick {
-            let tolerance_s = group.tolerance_s.unwrap_or(options.layout.max_gap_s);
-            let spec = PickSpec {
-                pick,
-                tolerance_ns: (tolerance_s * 1e9).round() as i64,
-            };
+        if let Some(spec) = pick_spec(group, layout) {
             picked.push((i, stream, column, spec));
         }
         column += stream.width;
@@ -489,16 +563,31 @@ fn pick_groups(
     Ok(max_offset)
 }
 
-/// Lays one part's stream values and the constant command values out in
-/// layout column order.
+/// How a group's samples are picked at the steps; `None` for a linear group.
+pub(crate) fn pick_spec(group: &crate::layout::Group, layout: &ChannelLayout) -> Option<PickSpec> {
+    let pick = match group.align() {
+        AlignPolicy::Linear => return None,
+        AlignPolicy::Nearest => Pick::Nearest,
+        AlignPolicy::Previous => Pick::Previous,
+    };
+    let tolerance_s = group.tolerance_s.unwrap_or(layout.max_gap_s);
+    Some(PickSpec {
+        pick,
+        tolerance_ns: (tolerance_s * 1e9).round() as i64,
+    })
+}
+
 /// One sequence per aligned part: named `name`, or `name#1`, `name#2`, ...
-/// when gaps split the recording, with part k's command `command_of(k)`.
+/// when gaps split the recording, with part k's command `command_of(k)`
+/// and its frame tracks `tracks[k]` (none for a joint-only layout).
 pub(crate) fn part_sequences<'c>(
     name: &str,
     layout: &ChannelLayout,
     parts: &[mtdata_align::Part],
+    tracks: Vec<Vec<FrameTrack>>,
     command_of: impl Fn(usize) -> Option<&'c CommandSummary>,
 ) -> Vec<Sequence> {
+    let mut tracks = tracks.into_iter();
     parts
         .iter()
         .enumerate()
@@ -514,11 +603,14 @@ pub(crate) fn part_sequences<'c>(
                 command: command.map(|c| c.text.clone()),
                 stamp_ns: part.stamp_ns.clone(),
                 values: interleave(layout, part, &values),
+                frames: tracks.next().unwrap_or_default(),
             }
         })
         .collect()
 }
 
+/// Lays one part's stream values and the constant command values out in
+/// layout column order.
 pub(crate) fn interleave(
     layout: &ChannelLayout,
     part: &mtdata_align::Part,
@@ -539,6 +631,8 @@ pub(crate) fn interleave(
                     values.extend_from_slice(&row[offset..offset + n]);
                     offset += n;
                 }
+                // Frames are kept in the sequence's tracks, not its values.
+                GroupKind::Image => {}
             }
         }
     }

@@ -15,6 +15,7 @@ fn main() {
     let request = BagRequest {
         joint_topics: vec![topic],
         string_topics: Vec::new(),
+        image_topics: Vec::new(),
     };
     for (label, choice) in [
         ("native", ReaderChoice::Native),

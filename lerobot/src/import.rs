@@ -339,6 +339,7 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
             command: Some(transcript.unwrap_or_else(|| tasks[task_i].clone())),
             stamp_ns: time.iter().map(|t| (t * 1e9).round() as i64).collect(),
             values,
+            frames: Vec::new(),
         });
     }
     let mut meta = mtdata_dataset::meta::Meta {
@@ -398,6 +399,7 @@ mod tests {
             command: Some(command.to_string()),
             stamp_ns: (0..6).map(|k| k * 100_000_000).collect(),
             values: (0..12).map(|k| f64::from(k) * 0.1).collect(),
+            frames: Vec::new(),
         };
         let dataset = Dataset {
             channels: vec!["arm.j0".to_string(), "arm.j1".to_string()],

@@ -209,6 +209,7 @@ def ingest(
     strict_words: bool = False,
     reader: Literal["auto", "native", "python"] = "auto",
     stamp: Literal["header", "log"] = "header",
+    embed_images: bool = False,
 ) -> Table:
     """Recordings (session folders, ROS bags) to one dataset table, as ``mtdata ingest``."""
 
@@ -226,6 +227,7 @@ def read_session(
     strict_words: bool = False,
     reader: Literal["auto", "native", "python"] = "auto",
     stamp: Literal["header", "log"] = "header",
+    embed_images: bool = False,
 ) -> Table:
     """One recording in, its sequences out: the per-file reader for Ray or Spark."""
 

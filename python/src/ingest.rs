@@ -28,6 +28,7 @@ fn settings(
     strict_words: bool,
     reader: &str,
     stamp: &str,
+    embed_images: bool,
 ) -> PyResult<IngestSettings> {
     if command.is_some() && manifest.is_some() {
         return Err(crate::errors::SettingsError::new_err(
@@ -59,6 +60,7 @@ fn settings(
             "log" => StampSource::Log,
             other => return Err(not_one_of("stamp", other, &["header", "log"])),
         },
+        embed_images,
     })
 }
 
@@ -98,7 +100,7 @@ fn run(py: Python<'_>, inputs: Vec<PathBuf>, settings: IngestSettings) -> PyResu
 #[pyfunction]
 #[pyo3(signature = (paths, *, layout = None, command = None, manifest = None,
     rate_hz = None, on_gap = "split", lenient = false, vocab = None, encoder = None,
-    strict_words = false, reader = "auto", stamp = "header"))]
+    strict_words = false, reader = "auto", stamp = "header", embed_images = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn ingest(
     py: Python<'_>,
@@ -114,6 +116,7 @@ pub fn ingest(
     strict_words: bool,
     reader: &str,
     stamp: &str,
+    embed_images: bool,
 ) -> PyResult<PyTable> {
     // One path or a list of them.
     let inputs: Vec<PathBuf> = match paths.extract::<PathBuf>() {
@@ -132,6 +135,7 @@ pub fn ingest(
         strict_words,
         reader,
         stamp,
+        embed_images,
     )?;
     run(py, inputs, settings)
 }
@@ -141,7 +145,7 @@ pub fn ingest(
 #[pyfunction]
 #[pyo3(signature = (path, *, layout = None, command = None, manifest = None,
     rate_hz = None, on_gap = "split", lenient = false, vocab = None, encoder = None,
-    strict_words = false, reader = "auto", stamp = "header"))]
+    strict_words = false, reader = "auto", stamp = "header", embed_images = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn read_session(
     py: Python<'_>,
@@ -157,6 +161,7 @@ pub fn read_session(
     strict_words: bool,
     reader: &str,
     stamp: &str,
+    embed_images: bool,
 ) -> PyResult<PyTable> {
     let settings = settings(
         layout,
@@ -170,6 +175,7 @@ pub fn read_session(
         strict_words,
         reader,
         stamp,
+        embed_images,
     )?;
     run(py, vec![path], settings)
 }

@@ -134,10 +134,11 @@ impl PyTable {
         self.rows()
     }
 
-    /// Columns: the five fixed ones and one per channel.
+    /// Columns: the five fixed ones, one per channel, and two per image
+    /// group (three with embedded images).
     #[getter]
     fn num_columns(&self) -> usize {
-        FIXED_COLUMNS.len() + self.dataset.channels.len()
+        self.dataset.column_count()
     }
 
     /// The column names, in file order.
@@ -147,6 +148,7 @@ impl PyTable {
             .iter()
             .map(|c| (*c).to_owned())
             .chain(self.dataset.channels.iter().cloned())
+            .chain(self.dataset.column_names_of_images())
             .collect()
     }
 

@@ -121,6 +121,7 @@ pub fn dataset_from(data: &TrainData, meta: mtdata_dataset::meta::Meta) -> Datas
                     .flat_map(|t| (0..d).map(move |c| (t, c)))
                     .map(|(t, c)| s.values[(t, c)])
                     .collect(),
+                frames: Vec::new(),
             }
         })
         .collect();
@@ -176,6 +177,7 @@ pub fn predictions_dataset(
                     |o| o.stamp_ns.clone(),
                 ),
                 values,
+                frames: Vec::new(),
             }
         })
         .collect();

@@ -23,6 +23,12 @@ use super::report;
 /// and the earliest last sample, never across a gap (a disconnect in info.log, or samples
 /// further apart than the layout's max_gap_s). The spoken command is encoded by the vocab.
 ///
+/// A layout's image groups (kind = "image", e.g. the shipped icub43-cam) pick one whole
+/// camera frame per step, never interpolated: the nearest in time (or the previous), within
+/// the group's tolerance_s. The dataset keeps the frame's stamp (cam.stamp_ns) and its
+/// reference (cam.frame: the file relative to the session), or with --embed-images its
+/// PNG/JPEG bytes (cam.image).
+///
 /// Examples: mtdata ingest session/ --command "grasp the ball" -o grasp.parquet
 ///           mtdata ingest demo.bag --layout my-robot.toml -o demo.parquet
 #[derive(Debug, clap::Args)]
@@ -69,6 +75,11 @@ pub struct IngestArgs {
     /// Fail on command words the vocab does not know, instead of ignoring them.
     #[arg(long)]
     strict_words: bool,
+    /// Store each chosen camera frame's bytes in the dataset (cam.image: the recorded PNG or
+    /// JPEG, or PNG for PPM frames and raw ROS images), so it stands alone without the
+    /// recording. Without it the dataset keeps each frame's stamp and reference only.
+    #[arg(long)]
+    embed_images: bool,
     /// ROS bags: the reader. auto = native for .mcap files and MCAP bag folders, rosbags (Python) otherwise.
     #[arg(long, value_enum, default_value_t = ReaderArg::Auto)]
     reader: ReaderArg,
@@ -121,6 +132,7 @@ impl IngestArgs {
             vocab: self.vocab.clone(),
             encoder: self.encoder.clone(),
             strict_words: self.strict_words,
+            embed_images: self.embed_images,
             reader: match self.reader {
                 ReaderArg::Auto => ReaderChoice::Auto,
                 ReaderArg::Native => ReaderChoice::Native,
@@ -224,7 +236,7 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
             "wrote {}: {}, {rows} rows, {} columns at {rate_hz} Hz",
             args.output.display(),
             report::plural(dataset.sequences.len(), "sequence", "sequences"),
-            dataset.channels.len() + mtdata_dataset::dataset::FIXED_COLUMNS.len()
+            dataset.column_count()
         )?;
     }
     Ok(())
@@ -290,6 +302,15 @@ fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> 
                 "lines skipped",
             ));
         }
+        if let Some(f) = &st.frames
+            && !f.skipped.is_empty()
+        {
+            let (frame, why) = &f.skipped[0];
+            notes.push(format!(
+                "{} (first: {frame}: {why})",
+                report::plural(f.skipped.len(), "frame skipped", "frames skipped")
+            ));
+        }
         if let Some(line) = st.truncated_tail {
             notes.push(format!("cut-off last line {line} skipped"));
         }
@@ -311,11 +332,24 @@ fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> 
         } else {
             format!("; {}", notes.join("; "))
         };
-        writeln!(
-            out,
-            "  stream {} <- {}: {} samples, {} values{notes}",
-            st.group, st.port, st.samples, st.width
-        )?;
+        match &st.frames {
+            Some(f) => writeln!(
+                out,
+                "  stream {} <- {}: {} frames{}{notes}",
+                st.group,
+                st.port,
+                st.samples,
+                f.shape.map_or(String::new(), |s| format!(
+                    " of {}x{}x{}",
+                    s.height, s.width, s.channels
+                )),
+            )?,
+            None => writeln!(
+                out,
+                "  stream {} <- {}: {} samples, {} values{notes}",
+                st.group, st.port, st.samples, st.width
+            )?,
+        }
     }
     for g in &s.gaps {
         writeln!(

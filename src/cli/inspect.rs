@@ -10,7 +10,9 @@ use mtdata_ingest::yarp::ParseOptions;
 
 /// List every stream of a recording: folder, port, type, samples, rate,
 /// duration, width, gaps, dropped packets (seq jumps) and cut-off lines.
-/// Given a .parquet dataset instead, list its sequences and channel ranges.
+/// Given a .parquet dataset instead, list its sequences, channel ranges and each sequence's
+/// sync report: per stream, its rate, stamp jitter, longest interval, dropped packets, largest
+/// gap and, for picked streams (camera frames), the largest step-to-frame distance.
 /// Given a ROS recording (.bag, .db3, .mcap, ROS2 bag folder), list its topics (one row
 /// per topic, however many connections carry it), types, message counts, rates and
 /// JointState joint names; a bag folder's counts are checked against its metadata.yaml.
@@ -181,6 +183,76 @@ fn print_dataset(out: &mut impl Write, input: &Path, info: &DatasetInfo) -> anyh
             out,
             "{:<36} {:>12.6} {:>12.6} {:>12.6}",
             c.name, c.min, c.mean, c.max
+        )?;
+    }
+    print_sync(out, info)
+}
+
+/// Each sequence's sync report: per stream, over the sequence's span.
+fn print_sync(out: &mut impl Write, info: &DatasetInfo) -> anyhow::Result<()> {
+    if info.sync.is_empty() {
+        if !info.sequences.is_empty() {
+            writeln!(
+                out,
+                "no sync report: the dataset was not written by this version of `mtdata ingest`"
+            )?;
+        }
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "sync per sequence (rate: 1/median interval; jitter: sd of intervals; max: longest interval; \
+         gap: largest interval; pick: largest step-to-sample distance, picked streams only)"
+    )?;
+    let rows = || {
+        info.sync
+            .iter()
+            .flat_map(|r| r.streams.iter().map(move |s| (r, s)))
+    };
+    let seq_w = rows()
+        .map(|(r, _)| r.sequence.len())
+        .chain([8])
+        .max()
+        .unwrap_or(8);
+    let group_w = rows()
+        .map(|(_, s)| s.group.len())
+        .chain([5])
+        .max()
+        .unwrap_or(5);
+    let port_w = rows()
+        .map(|(_, s)| s.port.len())
+        .chain([4])
+        .max()
+        .unwrap_or(4);
+    writeln!(
+        out,
+        "{:<seq_w$} {:<group_w$} {:<port_w$} {:>7} {:>8} {:>9} {:>8} {:>7} {:>7} {:>8}",
+        "sequence",
+        "group",
+        "port",
+        "samples",
+        "rate_hz",
+        "jitter_ms",
+        "max_ms",
+        "dropped",
+        "gap_s",
+        "pick_ms"
+    )?;
+    let f = |v: Option<f64>, p: usize| v.map_or("-".into(), |v| format!("{v:.p$}"));
+    for (report, s) in rows() {
+        writeln!(
+            out,
+            "{:<seq_w$} {:<group_w$} {:<port_w$} {:>7} {:>8} {:>9} {:>8} {:>7} {:>7} {:>8}",
+            report.sequence,
+            s.group,
+            s.port,
+            s.samples,
+            f(s.sync.rate_hz, 1),
+            f(s.sync.jitter_ms, 2),
+            f(s.sync.max_interval_ms, 1),
+            s.sync.dropped_packets.map_or("-".into(), |d| d.to_string()),
+            f(s.sync.largest_gap_s, 3),
+            f(s.pick_max_offset_ms, 2),
         )?;
     }
     Ok(())

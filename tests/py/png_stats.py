@@ -1,4 +1,4 @@
-"""Width, height and pixel variance of an 8-bit RGB/RGBA PNG, with the
+"""Width, height and pixel variance of an 8-bit PNG (grey, RGB, RGBA), with the
 standard library only (zlib + the five PNG row filters), as an independent
 reader of the plots mtdata writes: `python3 png_stats.py FILE` prints
 `width height variance` (variance of all channel values, 0..255 scale)."""
@@ -8,7 +8,15 @@ import zlib
 
 
 def read(path):
-    data = open(path, "rb").read()
+    width, height, _, pixels = decode(open(path, "rb").read())
+    n = len(pixels)
+    mean = sum(pixels) / n
+    var = sum((v - mean) ** 2 for v in pixels) / n
+    return width, height, var
+
+
+def decode(data):
+    """(width, height, values per pixel, pixel bytes) of an 8-bit PNG."""
     assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
     pos, idat, width = 8, b"", None
     while pos < len(data):
@@ -17,8 +25,8 @@ def read(path):
         body = data[pos + 8 : pos + 8 + length]
         if kind == b"IHDR":
             width, height, depth, colour = struct.unpack(">IIBB", body[:10])
-            assert depth == 8 and colour in (2, 6), (depth, colour)
-            bpp = 3 if colour == 2 else 4
+            assert depth == 8 and colour in (0, 2, 4, 6), (depth, colour)
+            bpp = {0: 1, 2: 3, 4: 2, 6: 4}[colour]
         elif kind == b"IDAT":
             idat += body
         pos += 12 + length
@@ -46,10 +54,7 @@ def read(path):
                 line[i] = (line[i] + pred) & 255
         pixels += line
         prev = line
-    n = len(pixels)
-    mean = sum(pixels) / n
-    var = sum((v - mean) ** 2 for v in pixels) / n
-    return width, height, var
+    return width, height, bpp, bytes(pixels)
 
 
 if __name__ == "__main__":

@@ -256,6 +256,67 @@ impl Strings {
     }
 }
 
+/// A raw `sensor_msgs/Image`'s geometry.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RawImage {
+    /// Columns, pixels.
+    pub width: u32,
+    /// Rows, pixels.
+    pub height: u32,
+    /// Pixel encoding: `rgb8`, `bgr8`, `mono8`, `rgba8`, ...
+    pub encoding: String,
+    /// Bytes per row.
+    pub step: u32,
+}
+
+/// One image message.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ImageFrame {
+    /// For a raw `sensor_msgs/Image`, its geometry; `None` for a `CompressedImage`.
+    pub raw: Option<RawImage>,
+    /// A CompressedImage's `format` (`jpeg`, `png`, `rgb8; jpeg compressed bgr8`).
+    pub format: String,
+    /// The pixels (raw) or the encoded file (compressed).
+    pub data: Vec<u8>,
+}
+
+/// All image messages of one topic.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Images {
+    /// The topic.
+    pub topic: String,
+    /// `header.stamp` per message, unix ns.
+    pub header_ns: Vec<i64>,
+    /// Log time per message, unix ns.
+    pub log_ns: Vec<i64>,
+    /// The messages.
+    pub frames: Vec<ImageFrame>,
+}
+
+impl Images {
+    /// An empty batch for `topic`.
+    pub fn new(topic: &str) -> Images {
+        Images {
+            topic: topic.to_owned(),
+            ..Images::default()
+        }
+    }
+
+    /// Sorts the messages by log time (stably), so that a message's index
+    /// is its place in the topic in log-time order.
+    pub fn sort_by_log_time(&mut self) {
+        if self.log_ns.is_sorted() {
+            return;
+        }
+        let mut order: Vec<usize> = (0..self.log_ns.len()).collect();
+        order.sort_by_key(|&i| self.log_ns[i]);
+        self.header_ns = order.iter().map(|&i| self.header_ns[i]).collect();
+        self.log_ns = order.iter().map(|&i| self.log_ns[i]).collect();
+        let mut frames: Vec<Option<ImageFrame>> = self.frames.drain(..).map(Some).collect();
+        self.frames = order.iter().filter_map(|&i| frames[i].take()).collect();
+    }
+}
+
 /// The topics a layout uses, read from one bag.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct BagData {
@@ -265,6 +326,8 @@ pub struct BagData {
     pub joints: Vec<JointStates>,
     /// Per requested string topic, in request order.
     pub strings: Vec<Strings>,
+    /// Per requested image topic, in request order.
+    pub images: Vec<Images>,
 }
 
 impl BagData {
@@ -274,6 +337,7 @@ impl BagData {
             .iter_mut()
             .for_each(JointStates::sort_by_log_time);
         self.strings.iter_mut().for_each(Strings::sort_by_log_time);
+        self.images.iter_mut().for_each(Images::sort_by_log_time);
     }
 }
 
@@ -284,6 +348,8 @@ pub struct BagRequest {
     pub joint_topics: Vec<String>,
     /// Topics of `std_msgs/String`.
     pub string_topics: Vec<String>,
+    /// Topics of `sensor_msgs/Image` or `sensor_msgs/CompressedImage`.
+    pub image_topics: Vec<String>,
 }
 
 /// One topic of a bag, for `mtdata inspect` (and its `--json`).

@@ -15,6 +15,8 @@ from rosbags.typesys import Stores, get_typestore
 
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 STRING = 'std_msgs/msg/String'
+IMAGE = 'sensor_msgs/msg/Image'
+COMPRESSED_IMAGE = 'sensor_msgs/msg/CompressedImage'
 
 
 class MtdataError(Exception):
@@ -77,18 +79,21 @@ def _pair_by_name_and_type(reader):
 
 
 def _connections(reader, topic, msgtype):
+    """The topic's connections, which must all have type msgtype (or one of a tuple)."""
+    types = msgtype if isinstance(msgtype, tuple) else (msgtype,)
     conns = [c for c in reader.connections if c.topic == topic]
     if not conns:
         have = ', '.join(sorted(f'{c.topic} ({c.msgtype})' for c in reader.connections))
         raise MtdataError(topic, f'the bag has no such topic; it has: {have or "no topics"}')
     for c in conns:
-        if c.msgtype != msgtype:
+        if c.msgtype not in types:
             raise MtdataError(
-                topic, f'the topic has type {c.msgtype}, but the layout reads {msgtype} from it')
+                topic, f'the topic has type {c.msgtype}, but the layout reads '
+                f'{" or ".join(types)} from it')
     return conns
 
 
-def read(path, joint_topics, string_topics):
+def read(path, joint_topics, string_topics, image_topics=()):
     import rosbags
     with _open(path) as reader:
         wanted = {}
@@ -98,6 +103,10 @@ def read(path, joint_topics, string_topics):
         for t in string_topics:
             for c in _connections(reader, t, STRING):
                 wanted[c.id] = ('s', t)
+        for t in image_topics:
+            for c in _connections(reader, t, (IMAGE, COMPRESSED_IMAGE)):
+                wanted[c.id] = ('i', t)
+        images = {t: {'header': [], 'log': [], 'frames': []} for t in image_topics}
         joints = {t: {'header': [], 'log': [], 'sets': [], 'set': [], 'pos': [], 'prev': None,
                       'prev_set': 0} for t in joint_topics}
         strings = {t: {'log': [], 'texts': []} for t in string_topics}
@@ -110,6 +119,21 @@ def read(path, joint_topics, string_topics):
                 s = strings[topic]
                 s['log'].append(timestamp)
                 s['texts'].append(msg.data)
+                continue
+            if kind == 'i':
+                i = images[topic]
+                stamp = msg.header.stamp
+                i['header'].append(stamp.sec * 1_000_000_000 + stamp.nanosec)
+                i['log'].append(timestamp)
+                raw = conn.msgtype == IMAGE
+                i['frames'].append({
+                    'width': int(msg.width) if raw else None,
+                    'height': int(msg.height) if raw else 0,
+                    'encoding': msg.encoding if raw else '',
+                    'step': int(msg.step) if raw else 0,
+                    'format': '' if raw else msg.format,
+                    'data': np.ascontiguousarray(msg.data, dtype=np.uint8).tobytes(),
+                })
                 continue
             j = joints[topic]
             names = msg.name
@@ -144,11 +168,15 @@ def read(path, joint_topics, string_topics):
             })
         out_strings = [{'topic': t, 'log_ns': np.asarray(strings[t]['log'], dtype='<i8').tobytes(),
                         'texts': strings[t]['texts']} for t in string_topics]
+        out_images = [{'topic': t, 'header_ns': np.asarray(images[t]['header'], dtype='<i8').tobytes(),
+                       'log_ns': np.asarray(images[t]['log'], dtype='<i8').tobytes(),
+                       'frames': images[t]['frames']} for t in image_topics]
         version = getattr(rosbags, '__version__', None)
         if version is None:
             from importlib.metadata import version as v
             version = v('rosbags')
-        return {'reader': f'rosbags {version}', 'joints': out_joints, 'strings': out_strings}
+        return {'reader': f'rosbags {version}', 'joints': out_joints, 'strings': out_strings,
+                'images': out_images}
 
 
 def inspect(path):

@@ -109,6 +109,11 @@ impl<'a> Cursor<'a> {
         })
     }
 
+    /// `count` bytes (a `uint8[]` body, its length already read).
+    pub fn bytes(&mut self, count: usize) -> Result<&'a [u8], String> {
+        self.take(count)
+    }
+
     /// `count` aligned f64 values, appended to `out`.
     pub fn f64s(&mut self, count: usize, out: &mut Vec<f64>) -> Result<(), String> {
         self.align(8);

@@ -9,10 +9,12 @@ use std::path::{Path, PathBuf};
 
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
-use super::batch::{BagData, BagRequest, ChannelSeen, JointStates, Strings, TopicInfo, topic_rows};
+use super::batch::{
+    BagData, BagRequest, ChannelSeen, Images, JointStates, Strings, TopicInfo, topic_rows,
+};
 use super::cdr::Wire;
 use super::mcap_records;
-use super::plan::{JointPlan, TextPlan};
+use super::plan::{ImagePlan, JointPlan, TextPlan};
 use super::schema;
 use crate::error::{Error, Result};
 
@@ -25,6 +27,9 @@ const OP_CHUNK: u8 = 0x06;
 /// JointState and String type names, normalised.
 pub(crate) const JOINT_STATE: &str = "sensor_msgs/JointState";
 pub(crate) const STRING: &str = "std_msgs/String";
+/// Image type names, normalised.
+pub(crate) const IMAGE: &str = "sensor_msgs/Image";
+pub(crate) const COMPRESSED_IMAGE: &str = "sensor_msgs/CompressedImage";
 
 #[derive(Debug, Clone)]
 struct SchemaRec {
@@ -295,6 +300,7 @@ fn message_parts(body: &[u8]) -> Option<(u16, i64, &[u8])> {
 enum McapTarget {
     Joints(usize, Box<JointPlan>),
     Text(usize, TextPlan),
+    Image(usize, ImagePlan),
     Skip,
 }
 
@@ -323,6 +329,11 @@ pub(crate) fn read_files(files: &[PathBuf], shown: &Path, request: &BagRequest) 
                 ..Strings::default()
             })
             .collect(),
+        images: request
+            .image_topics
+            .iter()
+            .map(|t| Images::new(t))
+            .collect(),
     };
     let mut topics: Vec<(String, String)> = Vec::new();
     for path in files {
@@ -332,7 +343,11 @@ pub(crate) fn read_files(files: &[PathBuf], shown: &Path, request: &BagRequest) 
             }
         }
     }
-    let wanted = request.joint_topics.iter().chain(&request.string_topics);
+    let wanted = request
+        .joint_topics
+        .iter()
+        .chain(&request.string_topics)
+        .chain(&request.image_topics);
     for topic in wanted {
         if !topics.iter().any(|(t, _)| t == topic) {
             let mut topics: Vec<String> =
@@ -373,22 +388,31 @@ fn read_into(
                 path: path.to_path_buf(),
                 problem: format!("message on channel {channel_id}, which the file does not define (before byte {})", at()),
             })?;
-            let joint = request
-                .joint_topics
-                .iter()
-                .position(|t| *t == channel.topic);
-            let text = request
-                .string_topics
-                .iter()
-                .position(|t| *t == channel.topic);
-            let target = if joint.is_none() && text.is_none() {
+            let find = |topics: &[String]| topics.iter().position(|t| *t == channel.topic);
+            let joint = find(&request.joint_topics);
+            let text = find(&request.string_topics);
+            let image = find(&request.image_topics);
+            let target = if joint.is_none() && text.is_none() && image.is_none() {
                 McapTarget::Skip
             } else {
                 let (name, defs, wire) = catalog
                     .defs(channel)
                     .map_err(|p| topic_error(&channel.topic, p))?;
-                let want = if joint.is_some() { JOINT_STATE } else { STRING };
+                // A topic asked for as an image must be one, whatever else it is asked for as.
+                let is_image = name == IMAGE || name == COMPRESSED_IMAGE;
+                let want = match (joint, text, image) {
+                    (_, _, Some(_)) if is_image => name.as_str(),
+                    (_, _, Some(_)) => IMAGE,
+                    (Some(_), _, _) => JOINT_STATE,
+                    (None, Some(_), _) => STRING,
+                    (None, None, _) => IMAGE,
+                };
                 if name != want {
+                    let want = if want == IMAGE {
+                        "sensor_msgs/Image or sensor_msgs/CompressedImage"
+                    } else {
+                        want
+                    };
                     return Err(topic_error(
                         &channel.topic,
                         format!(
@@ -397,19 +421,20 @@ fn read_into(
                         ),
                     ));
                 }
-                match (joint, text) {
-                    (Some(j), _) => McapTarget::Joints(
+                let plan_error = |p| topic_error(&channel.topic, p);
+                match (joint, text, image) {
+                    (_, _, Some(i)) => McapTarget::Image(
+                        i,
+                        ImagePlan::new(defs, wire, name == COMPRESSED_IMAGE).map_err(plan_error)?,
+                    ),
+                    (Some(j), _, _) => McapTarget::Joints(
                         j,
-                        Box::new(
-                            JointPlan::new(defs, wire)
-                                .map_err(|p| topic_error(&channel.topic, p))?,
-                        ),
+                        Box::new(JointPlan::new(defs, wire).map_err(plan_error)?),
                     ),
-                    (None, Some(t)) => McapTarget::Text(
-                        t,
-                        TextPlan::new(defs, wire).map_err(|p| topic_error(&channel.topic, p))?,
-                    ),
-                    (None, None) => McapTarget::Skip,
+                    (None, Some(t), _) => {
+                        McapTarget::Text(t, TextPlan::new(defs, wire).map_err(plan_error)?)
+                    }
+                    (None, None, None) => McapTarget::Skip,
                 }
             };
             slot.insert(target);
@@ -427,6 +452,15 @@ fn read_into(
                     (
                         out.topic.clone(),
                         format!("message {}: {p}", out.texts.len()),
+                    )
+                }),
+                None => None,
+            },
+            Some(McapTarget::Image(i, plan)) => match data.images.get_mut(*i) {
+                Some(out) => plan.decode(payload, log_ns, out).err().map(|p| {
+                    (
+                        out.topic.clone(),
+                        format!("message {}: {p}", out.frames.len()),
                     )
                 }),
                 None => None,

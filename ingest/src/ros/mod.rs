@@ -27,7 +27,10 @@ pub mod schema;
 
 use std::path::Path;
 
-pub use batch::{BagData, BagRequest, JointStates, Selected, StampSource, Strings, TopicInfo};
+pub use batch::{
+    BagData, BagRequest, ImageFrame, Images, JointStates, RawImage, Selected, StampSource, Strings,
+    TopicInfo,
+};
 
 use crate::error::{Error, Result};
 
@@ -243,6 +246,18 @@ pub fn read(path: &Path, request: &BagRequest, choice: ReaderChoice) -> Result<B
                     .iter()
                     .map(|s| (s.topic.clone(), mcap::STRING, s.texts.len() as u64)),
             )
+            .chain(data.images.iter().map(|i| {
+                // The topic's type as listed, when it is an image type.
+                let listed = meta.topics.iter().find(|t| {
+                    t.topic == i.topic && schema::normalise(&t.msgtype) == mcap::COMPRESSED_IMAGE
+                });
+                let msgtype = if listed.is_some() {
+                    mcap::COMPRESSED_IMAGE
+                } else {
+                    mcap::IMAGE
+                };
+                (i.topic.clone(), msgtype, i.frames.len() as u64)
+            }))
             .collect();
         for (topic, msgtype, count) in read {
             check_count(path, &meta, &topic, msgtype, count)?;

@@ -1,7 +1,7 @@
 //! Decoding plans: which fields of a JointState or String schema to read,
 //! found once per channel from the schema text, then applied per message.
 
-use super::batch::{JointStates, Strings};
+use super::batch::{ImageFrame, Images, JointStates, RawImage, Strings};
 use super::cdr::{Cursor, Wire, strings};
 use super::schema::{Arity, Defs, Prim, Ty};
 
@@ -162,5 +162,90 @@ impl TextPlan {
             c.skip(&self.defs, f.ty, f.arity)?;
         }
         Err("message lacks `data`".into())
+    }
+}
+
+/// Reads a `sensor_msgs/Image` (`header.stamp`, `height`, `width`,
+/// `encoding`, `step`, `data`) or `sensor_msgs/CompressedImage`
+/// (`header.stamp`, `format`, `data`) message, by field name.
+#[derive(Debug, Clone)]
+pub struct ImagePlan {
+    defs: Defs,
+    wire: Wire,
+    /// A CompressedImage (else a raw Image).
+    compressed: bool,
+}
+
+impl ImagePlan {
+    /// A plan for the schema `defs`, whose root must look like an Image or a CompressedImage.
+    pub fn new(defs: Defs, wire: Wire, compressed: bool) -> Result<ImagePlan, String> {
+        let root = defs.msgs.first().ok_or("empty schema")?;
+        let has = |name: &str| root.fields.iter().any(|f| f.name == name);
+        field(&defs, 0, "data", Ty::Prim(Prim::B1), Arity::Seq)?;
+        let needs: &[&str] = if compressed {
+            &["header", "format"]
+        } else {
+            &["header", "height", "width", "encoding", "step"]
+        };
+        if let Some(missing) = needs.iter().find(|n| !has(n)) {
+            return Err(format!("schema of {} has no field `{missing}`", root.name));
+        }
+        Ok(ImagePlan {
+            defs,
+            wire,
+            compressed,
+        })
+    }
+
+    /// Decodes one message into `out`.
+    pub fn decode(&self, bytes: &[u8], log_ns: i64, out: &mut Images) -> Result<(), String> {
+        let mut c = Cursor::message(bytes, self.wire)?;
+        let defs = &self.defs;
+        let root = defs.msgs.first().ok_or("empty schema")?;
+        let (mut stamp_ns, mut data) = (None, None);
+        let (mut height, mut width, mut step) = (0, 0, 0);
+        let mut text = String::new();
+        for f in &root.fields {
+            match (f.name.as_str(), f.ty, f.arity) {
+                ("header", Ty::Msg(h), Arity::One) => {
+                    let header = defs.msgs.get(h).ok_or("internal: header index")?;
+                    for hf in &header.fields {
+                        if hf.name == "stamp" {
+                            stamp_ns = Some(c.time_ns()?);
+                        } else {
+                            c.skip(defs, hf.ty, hf.arity)?;
+                        }
+                    }
+                }
+                ("height", Ty::Prim(Prim::B4), Arity::One) => height = c.u32()?,
+                ("width", Ty::Prim(Prim::B4), Arity::One) => width = c.u32()?,
+                ("step", Ty::Prim(Prim::B4), Arity::One) => step = c.u32()?,
+                ("encoding" | "format", Ty::Prim(Prim::Str), Arity::One) => {
+                    text = String::from_utf8_lossy(c.string()?).into_owned();
+                }
+                ("data", Ty::Prim(Prim::B1), Arity::Seq) => {
+                    let count = c.u32()? as usize;
+                    data = Some(c.bytes(count)?.to_vec());
+                }
+                _ => c.skip(defs, f.ty, f.arity)?,
+            }
+        }
+        let (Some(stamp_ns), Some(data)) = (stamp_ns, data) else {
+            return Err("message lacks header or data".into());
+        };
+        let raw = (!self.compressed).then(|| RawImage {
+            width,
+            height,
+            encoding: text.clone(),
+            step,
+        });
+        out.header_ns.push(stamp_ns);
+        out.log_ns.push(log_ns);
+        out.frames.push(ImageFrame {
+            raw,
+            format: if self.compressed { text } else { String::new() },
+            data,
+        });
+        Ok(())
     }
 }

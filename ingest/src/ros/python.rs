@@ -18,7 +18,10 @@ use std::sync::OnceLock;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyList};
 
-use super::batch::{BagData, BagRequest, ChannelSeen, JointStates, Strings, TopicInfo, topic_rows};
+use super::batch::{
+    BagData, BagRequest, ChannelSeen, ImageFrame, Images, JointStates, RawImage, Strings,
+    TopicInfo, topic_rows,
+};
 use crate::error::{Error, Result};
 
 const BRIDGE: &str = include_str!("bridge.py");
@@ -383,6 +386,31 @@ fn convert(py: Python<'_>, out: &Bound<'_, PyAny>) -> PyResult<BagData> {
             texts: item.get_item("texts")?.extract()?,
         });
     }
+    for item in out.get_item("images")?.try_iter()? {
+        let item = item?;
+        let topic: String = item.get_item("topic")?.extract()?;
+        let mut images = Images::new(&topic);
+        images.header_ns = i64s(buffer(&item, "header_ns")?.as_bytes());
+        images.log_ns = i64s(buffer(&item, "log_ns")?.as_bytes());
+        for frame in item.get_item("frames")?.try_iter()? {
+            let frame = frame?;
+            let raw = match frame.get_item("width")?.extract::<Option<u32>>()? {
+                Some(width) => Some(RawImage {
+                    width,
+                    height: frame.get_item("height")?.extract()?,
+                    encoding: frame.get_item("encoding")?.extract()?,
+                    step: frame.get_item("step")?.extract()?,
+                }),
+                None => None,
+            };
+            images.frames.push(ImageFrame {
+                raw,
+                format: frame.get_item("format")?.extract()?,
+                data: buffer(&frame, "data")?.as_bytes().to_vec(),
+            });
+        }
+        data.images.push(images);
+    }
     let _ = py;
     Ok(data)
 }
@@ -399,6 +427,7 @@ pub fn read(path: &Path, request: &BagRequest) -> Result<BagData> {
                     path.to_string_lossy().into_owned(),
                     request.joint_topics.clone(),
                     request.string_topics.clone(),
+                    request.image_topics.clone(),
                 ),
             )
             .map_err(|e| translate(py, e, path, &bridge))?;

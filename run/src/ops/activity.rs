@@ -124,6 +124,7 @@ impl Run {
                     |q| q.stamp_ns.clone(),
                 ),
                 values,
+                frames: Vec::new(),
             });
         }
         let meta = Meta {

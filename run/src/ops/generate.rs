@@ -92,6 +92,7 @@ impl Run {
                 .flat_map(|t| (0..d).map(move |c| (t, c)))
                 .map(|(t, c)| frames[(t, c)])
                 .collect(),
+            frames: Vec::new(),
         };
         let meta = Meta {
             generated: Some(serde_json::json!({

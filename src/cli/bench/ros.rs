@@ -71,6 +71,7 @@ fn time_reader(
     let request = BagRequest {
         joint_topics: vec![TOPIC.to_string()],
         string_topics: Vec::new(),
+        image_topics: Vec::new(),
     };
     let mut runs = Vec::with_capacity(repeats);
     let mut messages = 0;

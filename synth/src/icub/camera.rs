@@ -93,9 +93,43 @@ pub fn render(demo: &Demo, s: f64) -> Vec<u8> {
     out
 }
 
+/// One frame the camera grabs: its envelope counter, its stamp, and the
+/// fraction of the demonstration it shows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grab {
+    /// The sender's counter (it skips the dropped frames).
+    pub seq: u64,
+    /// Stamp, microseconds since the epoch.
+    pub stamp_us: u64,
+    /// Fraction of the demonstration, for [`render`].
+    pub s: f64,
+}
+
+/// The frames of `demo`'s camera, the recording starting at `start_us`.
+/// About one frame in 100 is dropped (the seq jumps), and stamps jitter by
+/// up to 2 ms, as a real grabber's do. Every format writes these frames.
+pub fn grabs(demo: &Demo, start_us: u64) -> Vec<Grab> {
+    let seed = mix(demo.seed ^ 0xCA3E);
+    let mut out = Vec::new();
+    let (mut seq, mut t) = (0u64, 3_000u64);
+    while t < demo.duration_us {
+        seq += 1;
+        let i = t / PERIOD_US;
+        if !mix(seed ^ i).is_multiple_of(100) {
+            let jitter = mix(seed.wrapping_add(i)) % 2_000;
+            out.push(Grab {
+                seq,
+                stamp_us: start_us + t + jitter,
+                s: t as f64 / demo.duration_us as f64,
+            });
+        }
+        t += PERIOD_US;
+    }
+    out
+}
+
 /// Writes the camera port of `demo` under `root` (a session folder), the
-/// recording starting at `start_us`. About one frame in 100 is dropped (the
-/// seq jumps), and stamps jitter by up to 2 ms, as a real grabber's do.
+/// recording starting at `start_us`: one binary PPM per [`grabs`] frame.
 pub fn write_camera(root: &Path, demo: &Demo, start_us: u64) -> Result<()> {
     let dir = root.join(FOLDER);
     std::fs::create_dir_all(&dir).map_err(|error| Error::Io {
@@ -107,22 +141,13 @@ pub fn write_camera(root: &Path, demo: &Demo, start_us: u64) -> Result<()> {
         std::fs::write(&path, bytes).map_err(|error| Error::Io { path, error })
     };
     let stamp = |us: u64| format!("{}.{:06}", us / 1_000_000, us % 1_000_000);
-    let seed = mix(demo.seed ^ 0xCA3E);
     let mut data = String::new();
-    let (mut seq, mut frame, mut t) = (0u64, 0usize, 3_000u64);
-    while t < demo.duration_us {
-        seq += 1;
-        let i = t / PERIOD_US;
-        if !mix(seed ^ i).is_multiple_of(100) {
-            let name = format!("{frame:08}.ppm");
-            let mut ppm = format!("P6\n{WIDTH} {HEIGHT}\n255\n").into_bytes();
-            ppm.extend(render(demo, t as f64 / demo.duration_us as f64));
-            write(&name, &ppm)?;
-            let jitter = mix(seed.wrapping_add(i)) % 2_000;
-            let _ = writeln!(data, "{seq} {} {name} [rgb]", stamp(start_us + t + jitter));
-            frame += 1;
-        }
-        t += PERIOD_US;
+    for (frame, grab) in grabs(demo, start_us).iter().enumerate() {
+        let name = format!("{frame:08}.ppm");
+        let mut ppm = format!("P6\n{WIDTH} {HEIGHT}\n255\n").into_bytes();
+        ppm.extend(render(demo, grab.s));
+        write(&name, &ppm)?;
+        let _ = writeln!(data, "{} {} {name} [rgb]", grab.seq, stamp(grab.stamp_us));
     }
     let info = format!(
         "Type: Image;\n[{}] {PORT} [connected]\n[{}] {PORT} [disconnected]\n",

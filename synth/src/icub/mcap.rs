@@ -5,7 +5,10 @@
 //! CDR-encoded with the `ros2msg` schema text ROS 2 tools write. The samples
 //! are exactly those of the yarp format (same drops, jitter and noise), so
 //! `data/layouts/icub43-ros.toml` ingests them into the same dataset. Positions
-//! stay in degrees, as the iCub reports them, rather than ROS's radians.
+//! stay in degrees, as the iCub reports them, rather than ROS's radians. With
+//! the camera, `/icub/cam/left/image_raw` (`sensor_msgs/msg/Image`, rgb8)
+//! carries the frames the yarp format writes as PPM files
+//! (`icub43-ros-cam` reads them).
 
 use std::collections::BTreeMap;
 use std::io::BufWriter;
@@ -33,6 +36,26 @@ uint32 nanosec
 
 const STRING: &str = "string data\n";
 
+const IMAGE: &str = "std_msgs/Header header
+uint32 height
+uint32 width
+string encoding
+uint8 is_bigendian
+uint32 step
+uint8[] data
+================================================================================
+MSG: std_msgs/Header
+builtin_interfaces/Time stamp
+string frame_id
+================================================================================
+MSG: builtin_interfaces/Time
+int32 sec
+uint32 nanosec
+";
+
+/// The camera's topic in MCAP files.
+pub const CAMERA_TOPIC: &str = "/icub/cam/left/image_raw";
+
 /// Little-endian CDR with the encapsulation header; alignment counts from
 /// after those 4 bytes, as the ROS 2 serialisers do.
 struct Cdr(Vec<u8>);
@@ -58,6 +81,10 @@ impl Cdr {
         self.u32(s.len() as u32 + 1);
         self.0.extend_from_slice(s.as_bytes());
         self.0.push(0);
+    }
+    fn bytes(&mut self, values: &[u8]) {
+        self.u32(values.len() as u32);
+        self.0.extend_from_slice(values);
     }
     fn f64s(&mut self, values: &[f64]) {
         self.u32(values.len() as u32);
@@ -85,6 +112,21 @@ fn joint_state(stamp_ns: u64, names: &[String], positions: &[f64]) -> Vec<u8> {
     c.0
 }
 
+fn image(stamp_ns: u64, rgb: &[u8]) -> Vec<u8> {
+    use super::camera::{HEIGHT, WIDTH};
+    let mut c = Cdr::new();
+    c.i32((stamp_ns / 1_000_000_000) as i32);
+    c.u32((stamp_ns % 1_000_000_000) as u32);
+    c.string("left_eye");
+    c.u32(HEIGHT as u32);
+    c.u32(WIDTH as u32);
+    c.string("rgb8");
+    c.0.push(0);
+    c.u32((WIDTH * 3) as u32);
+    c.bytes(rgb);
+    c.0
+}
+
 /// Joint names of each port, from the shipped icub43 layout's groups.
 pub(super) fn joint_names() -> Result<Vec<Vec<String>>> {
     let layout = ChannelLayout::resolve("icub43")?;
@@ -104,8 +146,9 @@ pub(super) fn joint_names() -> Result<Vec<Vec<String>>> {
         .collect()
 }
 
-/// Writes `tmp/<name>.mcap` for every demonstration.
-pub(super) fn write_mcap(tmp: &Path, demos: &[Demo]) -> Result<()> {
+/// Writes `tmp/<name>.mcap` for every demonstration, with the camera topic
+/// when `camera`.
+pub(super) fn write_mcap(tmp: &Path, demos: &[Demo], camera: bool) -> Result<()> {
     let names = joint_names()?;
     for (k, demo) in demos.iter().enumerate() {
         let path = tmp.join(format!("{}.mcap", demo.name));
@@ -154,6 +197,20 @@ pub(super) fn write_mcap(tmp: &Path, demos: &[Demo]) -> Result<()> {
                 let data = joint_state(ns, &names[p], &s.values);
                 // The bag receives each message a little after it was stamped.
                 w.write_to_known_channel(&header(channel, s.seq as u32, ns + 300_000), &data)
+                    .map_err(fail)?;
+            }
+        }
+        if camera {
+            let schema = w
+                .add_schema("sensor_msgs/msg/Image", "ros2msg", IMAGE.as_bytes())
+                .map_err(fail)?;
+            let channel = w
+                .add_channel(schema, CAMERA_TOPIC, "cdr", &none)
+                .map_err(fail)?;
+            for grab in super::camera::grabs(demo, start_us) {
+                let ns = grab.stamp_us * 1_000;
+                let data = image(ns, &super::camera::render(demo, grab.s));
+                w.write_to_known_channel(&header(channel, grab.seq as u32, ns + 300_000), &data)
                     .map_err(fail)?;
             }
         }

@@ -110,7 +110,8 @@ pub enum Format {
 /// (see [`is_synth_entry`]).
 ///
 /// With `camera`, each yarp session also gets a 30 Hz `cam/left` image port
-/// ([`super::camera`]).
+/// ([`super::camera`]), and each MCAP file a `sensor_msgs/Image` topic
+/// `/icub/cam/left/image_raw` with the same frames.
 pub fn write_sessions(
     dir: &Path,
     demos: &[Demo],
@@ -118,9 +119,9 @@ pub fn write_sessions(
     camera: bool,
     force: bool,
 ) -> Result<()> {
-    if camera && format != Format::Yarp {
+    if camera && format == Format::Ros1 {
         return Err(Error::Synth {
-            problem: "camera frames are written into yarp sessions only (setting `format=yarp`); ROS image topics are not written yet".into(),
+            problem: "camera frames are written into yarp sessions and ROS 2 MCAP files (setting `format=yarp` or `format=ros2-mcap`); ROS1 image topics are not written yet".into(),
         });
     }
     let io = |path: &Path| {
@@ -136,7 +137,7 @@ pub fn write_sessions(
         "session,verb,noun,location,repeat,azimuth_deg,arm,duration_s,grasp,width_cm,height_cm,mass_kg,command\n",
     );
     match format {
-        Format::Ros2Mcap => super::mcap::write_mcap(tmp.path(), demos)?,
+        Format::Ros2Mcap => super::mcap::write_mcap(tmp.path(), demos, camera)?,
         Format::Ros1 => super::bag::write_bags(tmp.path(), demos, &super::mcap::joint_names()?)?,
         Format::Yarp => {}
     }

@@ -1,0 +1,361 @@
+//! Camera frames: an image stream's frame references checked, and with
+//! `embed_images` read and encoded, and the per-step track of chosen frames
+//! that a dataset keeps for each image group.
+//!
+//! A frame is never interpolated: alignment picks one whole frame per step
+//! (`align = "nearest"` or `"previous"`), and the dataset keeps its stamp and
+//! its reference (a file path relative to the session, or `topic#index` in
+//! a bag), or its encoded bytes. Decoding and encoding go through the
+//! `image` crate: PNG and JPEG bytes are kept as they were recorded; any
+//! other format (the dumper's PPM) is stored as PNG, which is lossless.
+
+use std::io::Cursor;
+use std::path::{Component, Path, PathBuf};
+
+use image::ImageFormat;
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+
+/// One image group's frames along one sequence: per step, the chosen
+/// frame's stamp and reference, and its encoded bytes when embedded.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FrameTrack {
+    /// The image group, the prefix of its columns.
+    pub group: String,
+    /// The chosen frame's stamp per step, unix ns (`group.stamp_ns`).
+    pub stamp_ns: Vec<i64>,
+    /// The chosen frame's reference per step (`group.frame`).
+    pub frame: Vec<String>,
+    /// The chosen frame's encoded bytes per step (`group.image`), PNG or
+    /// JPEG, when the dataset embeds its images.
+    pub image: Option<Vec<Vec<u8>>>,
+}
+
+impl FrameTrack {
+    /// The steps `range` of the track (for sequences cut into pieces).
+    pub fn slice(&self, range: std::ops::Range<usize>) -> FrameTrack {
+        FrameTrack {
+            group: self.group.clone(),
+            stamp_ns: self.stamp_ns[range.clone()].to_vec(),
+            frame: self.frame[range.clone()].to_vec(),
+            image: self.image.as_ref().map(|i| i[range].to_vec()),
+        }
+    }
+}
+
+/// Height, width and channels of a stream's frames.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct FrameShape {
+    /// Rows, pixels.
+    pub height: u32,
+    /// Columns, pixels.
+    pub width: u32,
+    /// Values per pixel: 1 (grey), 3 (RGB) or 4 (RGBA).
+    pub channels: u8,
+}
+
+/// An image stream read from a recording, with its frames checked.
+#[derive(Debug, Clone, Default)]
+pub struct FrameStream {
+    /// Sample stamps, unix ns, increasing.
+    pub stamp_ns: Vec<i64>,
+    /// Each frame's reference (path relative to the session, or `topic#index`).
+    pub refs: Vec<String>,
+    /// Each frame's encoded bytes, when embedding.
+    pub encoded: Option<Vec<Vec<u8>>>,
+    /// The frames' shape (every frame of a stream has the same).
+    pub shape: Option<FrameShape>,
+    /// Frames skipped under setting `lenient`: `(reference, why)`.
+    pub skipped: Vec<(String, String)>,
+    /// Bytes of the frames as recorded (files or messages), for throughput.
+    pub raw_bytes: u64,
+    /// Sample indices kept, into the stream as recorded (for its `seq`).
+    pub kept: Vec<usize>,
+}
+
+impl FrameStream {
+    /// The track of the frames chosen at the steps (`chosen[k]`: index of
+    /// the frame picked at step k).
+    pub fn track(&self, group: &str, chosen: &[usize]) -> FrameTrack {
+        FrameTrack {
+            group: group.to_owned(),
+            stamp_ns: chosen.iter().map(|&i| self.stamp_ns[i]).collect(),
+            frame: chosen.iter().map(|&i| self.refs[i].clone()).collect(),
+            image: self
+                .encoded
+                .as_ref()
+                .map(|e| chosen.iter().map(|&i| e[i].clone()).collect()),
+        }
+    }
+}
+
+/// What a frame is as stored: where it is, and for errors, where it was named.
+pub struct FrameSource<'a> {
+    /// The reference kept in the dataset.
+    pub reference: String,
+    /// Where the frame was named (`data.log line 12`, `topic /cam message 3`).
+    pub named_at: String,
+    /// Its bytes or its file.
+    pub data: FrameData<'a>,
+}
+
+/// A frame's bytes: in a file (yarp), or in a message (ROS).
+pub enum FrameData<'a> {
+    /// A file on disk.
+    File(PathBuf),
+    /// Encoded bytes (a `CompressedImage`'s data).
+    Encoded(&'a [u8]),
+    /// Raw pixels (a `sensor_msgs/Image`), already decoded.
+    Raw(image::DynamicImage),
+    /// A frame already found unusable, and why (skipped under `lenient`).
+    Invalid(String),
+}
+
+/// Checks the frames of one stream and, with `embed`, reads and encodes
+/// them. A frame that is missing or does not decode, or whose size differs
+/// from the stream's first frame, is an error naming it, or with `lenient` a
+/// skip recorded in [`FrameStream::skipped`].
+pub fn check_frames<'a>(
+    stamp_ns: &[i64],
+    sources: impl Iterator<Item = FrameSource<'a>>,
+    embed: bool,
+    lenient: bool,
+) -> Result<FrameStream> {
+    let mut out = FrameStream {
+        encoded: embed.then(Vec::new),
+        ..FrameStream::default()
+    };
+    for (index, (source, &stamp)) in sources.zip(stamp_ns).enumerate() {
+        match frame(&source, embed) {
+            Ok((shape, encoded, raw_bytes)) => {
+                if let Some(first) = out.shape
+                    && first != shape
+                {
+                    let problem = format!(
+                        "it is {}x{}x{} but the stream's frames are {}x{}x{} (height x width x channels)",
+                        shape.height,
+                        shape.width,
+                        shape.channels,
+                        first.height,
+                        first.width,
+                        first.channels
+                    );
+                    skip_or_fail(&mut out, &source, problem, lenient)?;
+                    continue;
+                }
+                out.shape = Some(shape);
+                out.raw_bytes += raw_bytes;
+                out.stamp_ns.push(stamp);
+                out.refs.push(source.reference);
+                out.kept.push(index);
+                if let (Some(all), Some(one)) = (out.encoded.as_mut(), encoded) {
+                    all.push(one);
+                }
+            }
+            Err(problem) => skip_or_fail(&mut out, &source, problem, lenient)?,
+        }
+    }
+    Ok(out)
+}
+
+fn skip_or_fail(
+    out: &mut FrameStream,
+    source: &FrameSource<'_>,
+    problem: String,
+    lenient: bool,
+) -> Result<()> {
+    if !lenient {
+        return Err(Error::Frame {
+            frame: match &source.data {
+                FrameData::File(path) => path.display().to_string(),
+                _ => source.reference.clone(),
+            },
+            named_at: source.named_at.clone(),
+            problem,
+        });
+    }
+    out.skipped.push((source.reference.clone(), problem));
+    Ok(())
+}
+
+/// One frame's shape, its encoded bytes when `embed`, and its size as stored.
+fn frame(
+    source: &FrameSource<'_>,
+    embed: bool,
+) -> std::result::Result<(FrameShape, Option<Vec<u8>>, u64), String> {
+    match &source.data {
+        FrameData::File(path) if !embed => {
+            let size = std::fs::metadata(path)
+                .map_err(|e| format!("cannot read it: {e}"))?
+                .len();
+            let reader = image::io::Reader::open(path)
+                .and_then(|r| r.with_guessed_format())
+                .map_err(|e| format!("cannot read it: {e}"))?;
+            let shape = header_shape(reader).map_err(|e| format!("it does not decode: {e}"))?;
+            Ok((shape, None, size))
+        }
+        FrameData::File(path) => {
+            let bytes = std::fs::read(path).map_err(|e| format!("cannot read it: {e}"))?;
+            let size = bytes.len() as u64;
+            let (shape, encoded) = encode(&bytes)?;
+            Ok((shape, Some(encoded), size))
+        }
+        FrameData::Encoded(bytes) => {
+            let size = bytes.len() as u64;
+            if embed {
+                let (shape, encoded) = encode(bytes)?;
+                Ok((shape, Some(encoded), size))
+            } else {
+                let reader = image::io::Reader::new(Cursor::new(*bytes))
+                    .with_guessed_format()
+                    .map_err(|e| format!("cannot read it: {e}"))?;
+                let shape = header_shape(reader).map_err(|e| format!("it does not decode: {e}"))?;
+                Ok((shape, None, size))
+            }
+        }
+        FrameData::Invalid(problem) => Err(problem.clone()),
+        FrameData::Raw(img) => {
+            let shape = shape_of(img);
+            let size = img.as_bytes().len() as u64;
+            let encoded = embed.then(|| png(img)).transpose()?;
+            Ok((shape, encoded, size))
+        }
+    }
+}
+
+/// The shape from the header alone: dimensions, and the channel count of
+/// the decoder's colour type (no pixel is decoded).
+fn header_shape<R: std::io::BufRead + std::io::Seek>(
+    reader: image::io::Reader<R>,
+) -> image::ImageResult<FrameShape> {
+    let format = reader.format();
+    let inner = reader.into_inner();
+    let colour = match format {
+        Some(ImageFormat::Png) => {
+            let d = image::codecs::png::PngDecoder::new(inner)?;
+            image::ImageDecoder::dimensions(&d).pipe_colour(image::ImageDecoder::color_type(&d))
+        }
+        Some(ImageFormat::Jpeg) => {
+            let d = image::codecs::jpeg::JpegDecoder::new(inner)?;
+            image::ImageDecoder::dimensions(&d).pipe_colour(image::ImageDecoder::color_type(&d))
+        }
+        Some(ImageFormat::Pnm) => {
+            let d = image::codecs::pnm::PnmDecoder::new(inner)?;
+            image::ImageDecoder::dimensions(&d).pipe_colour(image::ImageDecoder::color_type(&d))
+        }
+        Some(ImageFormat::Bmp) => {
+            let d = image::codecs::bmp::BmpDecoder::new(inner)?;
+            image::ImageDecoder::dimensions(&d).pipe_colour(image::ImageDecoder::color_type(&d))
+        }
+        _ => {
+            return Err(image::ImageError::Unsupported(
+                image::error::UnsupportedError::from_format_and_kind(
+                    image::error::ImageFormatHint::Unknown,
+                    image::error::UnsupportedErrorKind::Format(
+                        image::error::ImageFormatHint::Unknown,
+                    ),
+                ),
+            ));
+        }
+    };
+    Ok(colour)
+}
+
+trait PipeColour {
+    fn pipe_colour(self, colour: image::ColorType) -> FrameShape;
+}
+
+impl PipeColour for (u32, u32) {
+    fn pipe_colour(self, colour: image::ColorType) -> FrameShape {
+        FrameShape {
+            height: self.1,
+            width: self.0,
+            channels: colour.channel_count(),
+        }
+    }
+}
+
+fn shape_of(img: &image::DynamicImage) -> FrameShape {
+    FrameShape {
+        height: img.height(),
+        width: img.width(),
+        channels: img.color().channel_count(),
+    }
+}
+
+/// Decodes `bytes` fully (so a frame that does not decode is found), and
+/// gives the bytes to store: PNG and JPEG as they are, others as PNG.
+fn encode(bytes: &[u8]) -> std::result::Result<(FrameShape, Vec<u8>), String> {
+    let format = image::guess_format(bytes).map_err(|e| format!("it does not decode: {e}"))?;
+    let img = image::load_from_memory_with_format(bytes, format)
+        .map_err(|e| format!("it does not decode: {e}"))?;
+    let shape = shape_of(&img);
+    match format {
+        ImageFormat::Png | ImageFormat::Jpeg => Ok((shape, bytes.to_vec())),
+        _ => Ok((shape, png(&img)?)),
+    }
+}
+
+fn png(img: &image::DynamicImage) -> std::result::Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    img.write_to(&mut Cursor::new(&mut out), ImageFormat::Png)
+        .map_err(|e| format!("cannot encode it as PNG: {e}"))?;
+    Ok(out)
+}
+
+/// A frame file named in a port's data.log, joined to its folder: refused
+/// when the name leaves the folder (an absolute path, or a `..` part).
+pub fn frame_file(port_dir: &Path, name: &str) -> std::result::Result<PathBuf, String> {
+    let rel = Path::new(name);
+    let inside = !name.is_empty()
+        && rel
+            .components()
+            .all(|c| matches!(c, Component::Normal(_) | Component::CurDir));
+    if !inside {
+        return Err(format!(
+            "frame `{name}` leaves its port folder: a frame must be a file inside {}",
+            port_dir.display()
+        ));
+    }
+    Ok(port_dir.join(rel))
+}
+
+/// Decodes stored frame bytes (a dataset's `group.image` cell) to pixels.
+pub fn decode(bytes: &[u8]) -> std::result::Result<image::DynamicImage, String> {
+    image::load_from_memory(bytes).map_err(|e| format!("does not decode: {e}"))
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_names_stay_in_their_folder() {
+        let dir = Path::new("/s/cam/left");
+        assert_eq!(
+            frame_file(dir, "00000001.ppm").unwrap(),
+            dir.join("00000001.ppm")
+        );
+        assert!(frame_file(dir, "sub/00000001.ppm").is_ok());
+        for bad in ["../x.ppm", "/etc/passwd", "a/../../b.ppm", ""] {
+            let err = frame_file(dir, bad).unwrap_err();
+            assert!(err.contains("leaves its port folder"), "{bad}: {err}");
+        }
+    }
+
+    #[test]
+    fn ppm_is_stored_as_png_with_the_same_pixels() {
+        let mut ppm = b"P6\n2 1\n255\n".to_vec();
+        ppm.extend_from_slice(&[1, 2, 3, 250, 251, 252]);
+        let (shape, png) = encode(&ppm).unwrap();
+        assert_eq!((shape.height, shape.width, shape.channels), (1, 2, 3));
+        assert_eq!(image::guess_format(&png).unwrap(), ImageFormat::Png);
+        assert_eq!(decode(&png).unwrap().to_rgb8().into_raw(), ppm[11..]);
+        let header = image::io::Reader::new(Cursor::new(&ppm[..]))
+            .with_guessed_format()
+            .unwrap();
+        assert_eq!(header_shape(header).unwrap(), shape);
+    }
+}

@@ -1,0 +1,530 @@
+#![allow(clippy::unwrap_used)]
+//! Camera frames through `mtdata ingest` (the real binary) on sessions that
+//! `synth icub --camera` writes as the yarpdatadumper does: with the shipped
+//! `icub43-cam` layout each step gets the nearest frame's stamp and file,
+//! which `tests/py/check_frames.py` decides again from the raw data.log; with
+//! `align = "previous"` the latest frame at or before; with
+//! `--embed-images` the frame's pixels, compared with the PPM. The joint
+//! columns are bit for bit those of `icub43`. Bad frames (missing, not an
+//! image, a name outside the port folder, a port that is not a camera) fail
+//! naming the frame and writing nothing, or under `--lenient` are skipped
+//! and counted.
+//!
+//! On ROS recordings written by the rosbags writers (`make_bags.py
+//! --camera`: a ROS2 MCAP folder and a ROS1 bag), a `sensor_msgs/Image` and
+//! a `sensor_msgs/CompressedImage` topic give the same nearest frames
+//! through the native MCAP reader and the rosbags bridge, checked again by
+//! `check_frames.py` with the rosbags reader.
+
+use std::path::Path;
+use std::process::Command;
+
+use mtdata_dataset::dataset::Dataset;
+
+use crate::common::{fails, mtdata, ok, python};
+
+const SESSIONS: [&str; 2] = ["s/lift-ball-loc0-r0", "s/lift-cup-loc0-r0"];
+
+fn synth(d: &Path) {
+    ok(mtdata(
+        &[
+            "synth",
+            "icub",
+            "-q",
+            "-o",
+            "s",
+            "--verbs",
+            "lift",
+            "--nouns",
+            "ball,cup",
+            "--locations",
+            "1",
+            "--repeats",
+            "1",
+            "--camera",
+        ],
+        d,
+    ));
+}
+
+fn ingest(d: &Path, out: &str, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["ingest", "-o", out];
+    args.extend_from_slice(&SESSIONS);
+    args.extend_from_slice(extra);
+    mtdata(&args, d)
+}
+
+/// `ros` or `yarp` checks through check_frames.py, which must pass; returns what it printed.
+fn check_ros(d: &Path, dataset: &str, policy: &str, bag: &str, topic: &str) -> String {
+    let out = Command::new(python())
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/check_frames.py"))
+        .arg(d.join(dataset))
+        .args(["cam", policy, "0.05", "ros"])
+        .arg(d.join(bag))
+        .arg(topic)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success() == (policy == "nearest"),
+        "check_frames.py {dataset} {policy} {topic}: {text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    text
+}
+
+const ROS_LAYOUT: &str = "name = \"arm-cam\"\nrate_hz = 10.0\nmax_gap_s = 0.5\n\
+    [[group]]\nname = \"arm\"\nros_topic = \"/arm/joint_states\"\n\
+    channels = [\"shoulder\", \"elbow\", \"wrist\", \"gripper\"]\n\
+    [[group]]\nname = \"cam\"\nkind = \"image\"\nros_topic = \"TOPIC\"\ntolerance_s = 0.05\n";
+
+#[test]
+fn ros_image_topics_give_the_nearest_frames_on_both_readers() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = Command::new(python())
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/make_bags.py"))
+        .arg(d)
+        .arg("--camera")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for (file, topic) in [
+        ("raw.toml", "/cam/image_raw"),
+        ("png.toml", "/cam/compressed"),
+    ] {
+        std::fs::write(d.join(file), ROS_LAYOUT.replace("TOPIC", topic)).unwrap();
+    }
+    let run = |input: &str, layout: &str, out: &str, extra: &[&str]| {
+        let mut args = vec!["ingest", input, "--layout", layout, "-o", out, "-q"];
+        args.extend_from_slice(extra);
+        mtdata(&args, d)
+    };
+    // Raw images: native MCAP, the rosbags bridge on the same file, and a ROS1 bag.
+    ok(run(
+        "cam/rec",
+        "raw.toml",
+        "native.parquet",
+        &["--embed-images"],
+    ));
+    ok(run(
+        "cam/rec",
+        "raw.toml",
+        "bridge.parquet",
+        &["--embed-images", "--reader", "python"],
+    ));
+    ok(run(
+        "cambag/rec.bag",
+        "raw.toml",
+        "ros1.parquet",
+        &["--embed-images"],
+    ));
+    for dataset in ["native.parquet", "bridge.parquet"] {
+        let text = check_ros(d, dataset, "nearest", "cam/rec", "/cam/image_raw");
+        assert!(text.contains("embedded images equal"), "{text}");
+        check_ros(d, dataset, "previous", "cam/rec", "/cam/image_raw");
+    }
+    check_ros(
+        d,
+        "ros1.parquet",
+        "nearest",
+        "cambag/rec.bag",
+        "/cam/image_raw",
+    );
+    let native = Dataset::read(&d.join("native.parquet")).unwrap();
+    let bridge = Dataset::read(&d.join("bridge.parquet")).unwrap();
+    assert_eq!(native.sequences, bridge.sequences);
+    let track = &native.sequences[0].frames[0];
+    assert!(
+        track.frame[0].starts_with("/cam/image_raw#"),
+        "{:?}",
+        track.frame
+    );
+    // Without --embed-images: the references only, the same frames.
+    ok(run("cam/rec", "raw.toml", "refs.parquet", &[]));
+    let refs = Dataset::read(&d.join("refs.parquet")).unwrap();
+    let plain = &refs.sequences[0].frames[0];
+    assert_eq!(
+        (&plain.frame, &plain.stamp_ns),
+        (&track.frame, &track.stamp_ns)
+    );
+    assert!(plain.image.is_none());
+
+    // CompressedImage: the recorded PNG bytes are kept as they are.
+    ok(run(
+        "cam/rec",
+        "png.toml",
+        "png.parquet",
+        &["--embed-images"],
+    ));
+    ok(run(
+        "cam/rec",
+        "png.toml",
+        "png-bridge.parquet",
+        &["--embed-images", "--reader", "python"],
+    ));
+    for dataset in ["png.parquet", "png-bridge.parquet"] {
+        check_ros(d, dataset, "nearest", "cam/rec", "/cam/compressed");
+    }
+
+    // An image group on a topic of another type, on both readers.
+    std::fs::write(
+        d.join("bad.toml"),
+        ROS_LAYOUT.replace("TOPIC", "/arm/joint_states"),
+    )
+    .unwrap();
+    for reader in ["native", "python"] {
+        let err = fails(run(
+            "cam/rec",
+            "bad.toml",
+            "bad.parquet",
+            &["--reader", reader],
+        ));
+        assert!(
+            err.contains("/arm/joint_states")
+                && err.contains("sensor_msgs")
+                && err.contains("Image"),
+            "{reader}: {err}"
+        );
+    }
+    assert!(!d.join("bad.parquet").exists());
+}
+
+/// Runs check_frames.py on one session's rows.
+fn run_check(
+    d: &Path,
+    dataset: &str,
+    policy: &str,
+    tolerance: &str,
+    session: &str,
+) -> std::process::Output {
+    let port = d.join(session).join("cam/left");
+    let id = Path::new(session).file_name().unwrap().to_str().unwrap();
+    Command::new(python())
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/check_frames.py"))
+        .arg(d.join(dataset))
+        .args(["cam", policy, tolerance, "yarp"])
+        .arg(&port)
+        .args(["cam/left", id])
+        .output()
+        .unwrap()
+}
+
+/// check_frames.py on one session's rows, which must pass; returns the
+/// largest step-to-frame distance it found, ns.
+fn check(d: &Path, dataset: &str, policy: &str, tolerance: &str, session: &str) -> u64 {
+    let out = run_check(d, dataset, policy, tolerance, session);
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "check_frames.py: {text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    text.lines()
+        .find_map(|l| l.strip_prefix("largest_offset_ns="))
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+#[test]
+fn each_step_gets_the_nearest_frame_and_the_joints_are_unchanged() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    synth(d);
+    let json = ok(ingest(
+        d,
+        "cam.parquet",
+        &["--layout", "icub43-cam", "--json"],
+    ));
+    let json: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let cam = Dataset::read(&d.join("cam.parquet")).unwrap();
+    for (k, session) in SESSIONS.iter().enumerate() {
+        let largest = check(d, "cam.parquet", "nearest", "0.05", session);
+        // The summary's figure is the one the checker finds.
+        let stream = json["inputs"][k]["streams"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["group"] == "cam")
+            .unwrap();
+        let reported = stream["pick_max_offset_ms"].as_f64().unwrap();
+        assert!((reported - largest as f64 / 1e6).abs() < 1e-9, "{stream}");
+        assert_eq!(stream["frames"]["shape"]["width"], 320, "{stream}");
+        assert_eq!(stream["frames"]["shape"]["height"], 240, "{stream}");
+        assert_eq!(stream["frames"]["shape"]["channels"], 3, "{stream}");
+    }
+    // The joint columns are those of icub43, bit for bit, on the same steps.
+    ok(ingest(d, "joints.parquet", &["--layout", "icub43", "-q"]));
+    let joints = Dataset::read(&d.join("joints.parquet")).unwrap();
+    assert_eq!(cam.channels, joints.channels);
+    for (c, j) in cam.sequences.iter().zip(&joints.sequences) {
+        assert_eq!(c.stamp_ns, j.stamp_ns);
+        assert_eq!(c.values, j.values);
+        assert!(j.frames.is_empty());
+        assert_eq!(c.frames.len(), 1);
+    }
+    // The checker can fail: a tolerance below the offsets found.
+    let out = run_check(d, "cam.parquet", "nearest", "0.0001", SESSIONS[0]);
+    assert!(!out.status.success());
+
+    // align = "previous": the latest frame at or before each step. At 7 Hz
+    // the steps fall at every phase of the 30 Hz frames, so the previous
+    // frame is often not the nearest one, and the checker tells them apart.
+    let layout = ok(mtdata(&["layouts", "show", "icub43-cam"], d))
+        .replace("align = \"nearest\"", "align = \"previous\"");
+    assert!(layout.contains("align = \"previous\""));
+    std::fs::write(d.join("previous.toml"), layout).unwrap();
+    ok(ingest(
+        d,
+        "prev.parquet",
+        &["--layout", "previous.toml", "--rate-hz", "7", "-q"],
+    ));
+    ok(ingest(
+        d,
+        "near7.parquet",
+        &["--layout", "icub43-cam", "--rate-hz", "7", "-q"],
+    ));
+    for session in SESSIONS {
+        check(d, "prev.parquet", "previous", "0.05", session);
+        check(d, "near7.parquet", "nearest", "0.05", session);
+        let out = run_check(d, "near7.parquet", "previous", "0.05", session);
+        assert!(
+            !out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+        let out = run_check(d, "prev.parquet", "nearest", "0.05", session);
+        assert!(
+            !out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+    }
+
+    // `inspect DATASET` prints each sequence's sync report, as the summary has it.
+    let shown = ok(mtdata(&["inspect", "cam.parquet"], d));
+    assert!(shown.contains("sync per sequence"), "{shown}");
+    let row = shown
+        .lines()
+        .find(|l| l.starts_with("lift-ball-loc0-r0") && l.contains("/icub/cam/left"))
+        .unwrap();
+    let stream = &json["inputs"][0]["sequences"][0]["streams"][4];
+    assert_eq!(stream["group"], "cam", "{stream}");
+    let pick = stream["pick_max_offset_ms"].as_f64().unwrap();
+    assert!(row.trim_end().ends_with(&format!("{pick:.2}")), "{row}");
+    let info: serde_json::Value =
+        serde_json::from_str(&ok(mtdata(&["inspect", "cam.parquet", "--json"], d))).unwrap();
+    assert_eq!(info["sync"][0]["streams"][4], *stream, "{}", info["sync"]);
+
+    // The CSV form (the goldens') carries the frame columns too.
+    let mut csv = Vec::new();
+    cam.write_csv(&mut csv).unwrap();
+    let csv = String::from_utf8(csv).unwrap();
+    let (header, first) = (csv.lines().next().unwrap(), csv.lines().nth(1).unwrap());
+    assert!(header.ends_with(",cam.stamp_ns,cam.frame"), "{header}");
+    assert!(first.ends_with(".ppm"), "{first}");
+}
+
+#[test]
+fn the_synthetic_mcap_camera_is_the_yarp_camera() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    synth(d);
+    ok(mtdata(
+        &[
+            "synth",
+            "icub",
+            "-q",
+            "-o",
+            "m",
+            "--format",
+            "ros2-mcap",
+            "--verbs",
+            "lift",
+            "--nouns",
+            "ball,cup",
+            "--locations",
+            "1",
+            "--repeats",
+            "1",
+            "--camera",
+        ],
+        d,
+    ));
+    ok(ingest(
+        d,
+        "yarp.parquet",
+        &["--layout", "icub43-cam", "--embed-images", "-q"],
+    ));
+    let mcaps = ["m/lift-ball-loc0-r0.mcap", "m/lift-cup-loc0-r0.mcap"];
+    for (reader, out) in [("native", "native.parquet"), ("python", "bridge.parquet")] {
+        let mut args = vec!["ingest", "-q", "-o", out, "--layout", "icub43-ros-cam"];
+        args.extend(mcaps);
+        args.extend(["--embed-images", "--reader", reader]);
+        ok(mtdata(&args, d));
+    }
+    let yarp = Dataset::read(&d.join("yarp.parquet")).unwrap();
+    for out in ["native.parquet", "bridge.parquet"] {
+        let ros = Dataset::read(&d.join(out)).unwrap();
+        assert_eq!(ros.sequences.len(), yarp.sequences.len());
+        for (r, y) in ros.sequences.iter().zip(&yarp.sequences) {
+            assert_eq!(r.stamp_ns, y.stamp_ns, "{out}");
+            let (rt, yt) = (&r.frames[0], &y.frames[0]);
+            // The same frames (stamps), the same pixels (one PNG encoder, one bytes).
+            assert_eq!(rt.stamp_ns, yt.stamp_ns, "{out}");
+            assert_eq!(rt.image, yt.image, "{out}");
+            assert!(rt.frame[0].starts_with("/icub/cam/left/image_raw#"));
+        }
+    }
+    for (mcap, session) in mcaps.iter().zip(SESSIONS) {
+        let id = Path::new(session).file_name().unwrap().to_str().unwrap();
+        let out = Command::new(python())
+            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/check_frames.py"))
+            .arg(d.join("native.parquet"))
+            .args(["cam", "nearest", "0.05", "ros"])
+            .arg(d.join(mcap))
+            .args(["/icub/cam/left/image_raw", id])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+    }
+    let err = fails(mtdata(
+        &["synth", "icub", "-o", "b", "--format", "ros1", "--camera"],
+        d,
+    ));
+    assert!(
+        err.contains("ROS1 image topics are not written yet"),
+        "{err}"
+    );
+}
+
+#[test]
+fn embedded_frames_hold_the_recorded_pixels() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    synth(d);
+    let out = ok(ingest(
+        d,
+        "embed.parquet",
+        &["--layout", "icub43-cam", "--embed-images"],
+    ));
+    assert!(out.contains("51 columns"), "{out}");
+    for session in SESSIONS {
+        check(d, "embed.parquet", "nearest", "0.05", session);
+    }
+    let data = Dataset::read(&d.join("embed.parquet")).unwrap();
+    let track = &data.sequences[0].frames[0];
+    let png = &track.image.as_ref().unwrap()[0];
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+}
+
+#[test]
+fn bad_frames_say_which_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    synth(d);
+    let port = d.join(SESSIONS[0]).join("cam/left");
+    let log_path = port.join("data.log");
+    let log = std::fs::read_to_string(&log_path).unwrap();
+    let lines: Vec<&str> = log.lines().collect();
+    let name = |k: usize| lines[k].split_whitespace().nth(2).unwrap().to_owned();
+    let run = |out: &str, extra: &[&str]| {
+        let mut args = vec!["--layout", "icub43-cam"];
+        args.extend_from_slice(extra);
+        ingest(d, out, &args)
+    };
+
+    // A missing frame: an error naming it, nothing written; --lenient skips and counts it.
+    let missing = port.join(name(5));
+    let saved = std::fs::read(&missing).unwrap();
+    std::fs::remove_file(&missing).unwrap();
+    let err = fails(run("a.parquet", &[]));
+    assert!(
+        err.contains(&format!("{}/cam/left/{}", SESSIONS[0], name(5)))
+            && err.contains("line 6")
+            && err.contains("cannot read it")
+            && err.contains("--lenient"),
+        "{err}"
+    );
+    assert!(!d.join("a.parquet").exists());
+    let json = ok(run("a.parquet", &["--lenient", "--json"]));
+    let json: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let cam = &json["inputs"][0]["streams"][4];
+    assert_eq!(cam["group"], "cam");
+    assert_eq!(
+        cam["frames"]["skipped"].as_array().unwrap().len(),
+        1,
+        "{cam}"
+    );
+    assert_eq!(cam["samples"], lines.len() - 1);
+    let text = ok(run("b.parquet", &["--lenient"]));
+    assert!(text.contains("1 frame skipped"), "{text}");
+    std::fs::write(&missing, &saved).unwrap();
+
+    // A frame that is not an image.
+    let broken = port.join(name(7));
+    std::fs::write(&broken, b"P6\n320 240\n255\nshort").unwrap();
+    let err = fails(run("c.parquet", &["--embed-images"]));
+    assert!(
+        err.contains(&format!("{}/cam/left/{}", SESSIONS[0], name(7)))
+            && err.contains("does not decode"),
+        "{err}"
+    );
+    std::fs::write(&broken, b"not an image at all").unwrap();
+    let err = fails(run("c.parquet", &[]));
+    assert!(err.contains("does not decode"), "{err}");
+    assert!(!d.join("c.parquet").exists());
+    std::fs::write(&broken, &saved).unwrap();
+
+    // A frame name that leaves the port folder is refused, even with --lenient.
+    let escaped = log.replacen(&name(3), "../../../../etc/passwd", 1);
+    std::fs::write(&log_path, escaped).unwrap();
+    for extra in [&[][..], &["--lenient"][..]] {
+        let err = fails(run("e.parquet", extra));
+        assert!(
+            err.contains("leaves its port folder")
+                && err.contains("line 4")
+                && err.contains("data.log"),
+            "{err}"
+        );
+    }
+    assert!(!d.join("e.parquet").exists());
+    std::fs::write(&log_path, &log).unwrap();
+
+    // An image group on a port that is not a camera.
+    let layout = ok(mtdata(&["layouts", "show", "icub43-cam"], d))
+        .replace("/icub*/cam/left*", "/icub*/torso/state*");
+    std::fs::write(d.join("torso.toml"), layout).unwrap();
+    let err = fails(ingest(d, "f.parquet", &["--layout", "torso.toml"]));
+    assert!(
+        err.contains("image group `cam`") && err.contains("not an image"),
+        "{err}"
+    );
+    // And the layout refuses channels on an image group, and interpolation.
+    let layout = ok(mtdata(&["layouts", "show", "icub43-cam"], d));
+    for (from, to, want) in [
+        (
+            "align = \"nearest\"",
+            "align = \"linear\"",
+            "never interpolated",
+        ),
+        (
+            "kind = \"image\"",
+            "kind = \"image\"\nchannels = [\"r\"]",
+            "takes no channels",
+        ),
+    ] {
+        std::fs::write(d.join("bad.toml"), layout.replace(from, to)).unwrap();
+        let err = fails(ingest(d, "g.parquet", &["--layout", "bad.toml"]));
+        assert!(err.contains(want) && err.contains("bad.toml"), "{err}");
+    }
+}
