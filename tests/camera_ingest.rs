@@ -25,14 +25,17 @@ use crate::common::{fails, mtdata, ok, python};
 
 const SESSIONS: [&str; 2] = ["s/lift-ball-loc0-r0", "s/lift-cup-loc0-r0"];
 
-fn synth(d: &Path) {
+/// `synth icub` of lift ball and lift cup with the camera, into `out`.
+fn synth_to(d: &Path, out: &str, format: &str) {
     ok(mtdata(
         &[
             "synth",
             "icub",
             "-q",
             "-o",
-            "s",
+            out,
+            "--format",
+            format,
             "--verbs",
             "lift",
             "--nouns",
@@ -45,6 +48,11 @@ fn synth(d: &Path) {
         ],
         d,
     ));
+}
+
+/// The yarp sessions `SESSIONS`.
+fn synth(d: &Path) {
+    synth_to(d, "s", "yarp");
 }
 
 fn ingest(d: &Path, out: &str, extra: &[&str]) -> std::process::Output {
@@ -335,27 +343,7 @@ fn the_synthetic_mcap_camera_is_the_yarp_camera() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     synth(d);
-    ok(mtdata(
-        &[
-            "synth",
-            "icub",
-            "-q",
-            "-o",
-            "m",
-            "--format",
-            "ros2-mcap",
-            "--verbs",
-            "lift",
-            "--nouns",
-            "ball,cup",
-            "--locations",
-            "1",
-            "--repeats",
-            "1",
-            "--camera",
-        ],
-        d,
-    ));
+    synth_to(d, "m", "ros2-mcap");
     ok(ingest(
         d,
         "yarp.parquet",

@@ -19,12 +19,12 @@ use super::write::{PORTS, START_US, samples};
 use mtdata_dataset::error::{Error, Result};
 use mtdata_dataset::layout::ChannelLayout;
 
-const JOINT_STATE: &str = "std_msgs/Header header
-string[] name
-float64[] position
-float64[] velocity
-float64[] effort
-================================================================================
+/// The definitions a message with a `std_msgs/Header` appends, as ROS 2 writes them.
+macro_rules! with_header {
+    ($fields:literal) => {
+        concat!(
+            $fields,
+            "================================================================================
 MSG: std_msgs/Header
 builtin_interfaces/Time stamp
 string frame_id
@@ -32,26 +32,32 @@ string frame_id
 MSG: builtin_interfaces/Time
 int32 sec
 uint32 nanosec
-";
+"
+        )
+    };
+}
+
+const JOINT_STATE: &str = with_header!(
+    "std_msgs/Header header
+string[] name
+float64[] position
+float64[] velocity
+float64[] effort
+"
+);
 
 const STRING: &str = "string data\n";
 
-const IMAGE: &str = "std_msgs/Header header
+const IMAGE: &str = with_header!(
+    "std_msgs/Header header
 uint32 height
 uint32 width
 string encoding
 uint8 is_bigendian
 uint32 step
 uint8[] data
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-";
+"
+);
 
 /// The camera's topic in MCAP files.
 pub const CAMERA_TOPIC: &str = "/icub/cam/left/image_raw";
