@@ -2,7 +2,11 @@
 //! the binary ingests and exports, and `tests/py/check_lerobot.py`
 //! (pyarrow, pandas, numpy; no mtdata code) checks every file's schema
 //! against LEROBOT.md, the values against the dataset and the stats against
-//! numpy. `tests/py/load_lerobot.py` loads it with the real `lerobot`
+//! numpy. A camera recording (a ROS2 MCAP with an image topic, written by
+//! the rosbags writer) ingested with `--embed-images` exports its frames as
+//! `observation.images.cam`, which check_lerobot.py checks byte for byte and
+//! against numpy's per-channel statistics, and which imports back.
+//! `tests/py/load_lerobot.py` loads both exports with the real `lerobot`
 //! package in an ignored test (run with `LEROBOT_PYTHON=... -- --ignored`).
 #![allow(clippy::unwrap_used)]
 
@@ -41,6 +45,80 @@ fn ingest(dir: &Path) -> PathBuf {
         out.as_os_str(),
     ]));
     out
+}
+
+/// `make_bags.py --camera` in `dir`, ingested (arm joints and the raw image
+/// topic, frames embedded, one command) into `dir/cam.parquet`.
+fn ingest_camera(dir: &Path, extra: &[&str]) -> PathBuf {
+    let out = Command::new(crate::common::python())
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/py/make_bags.py"
+        ))
+        .arg(dir)
+        .arg("--camera")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", show(&out));
+    let layout = dir.join("cam.toml");
+    std::fs::write(
+        &layout,
+        "name = \"arm-cam\"\nrate_hz = 10.0\nmax_gap_s = 0.5\n[[group]]\nname = \"arm\"\n\
+         ros_topic = \"/arm/joint_states\"\nchannels = [\"shoulder\", \"elbow\", \"wrist\", \"gripper\"]\n\
+         [[group]]\nname = \"cam\"\nkind = \"image\"\nros_topic = \"/cam/image_raw\"\ntolerance_s = 0.05\n",
+    )
+    .unwrap();
+    let dataset = dir.join("cam.parquet");
+    let mut args: Vec<&std::ffi::OsStr> = vec![
+        "ingest".as_ref(),
+        dir.join("cam/rec").into_os_string().leak(),
+        "--layout".as_ref(),
+        layout.as_os_str(),
+        "--command".as_ref(),
+        "lift the ball".as_ref(),
+        "-o".as_ref(),
+        dataset.as_os_str(),
+    ];
+    args.extend(extra.iter().map(|a| std::ffi::OsStr::new(*a)));
+    ok(mtdata(&args));
+    dataset
+}
+
+#[test]
+fn an_export_with_images_holds_the_frames_and_imports_them_back() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dataset = ingest_camera(tmp.path(), &["--embed-images"]);
+    let lr = tmp.path().join("lr");
+    export(&dataset, &lr, &[]);
+    let out = check(&lr, &dataset, &["--images", "cam"]);
+    assert!(out.contains("observation.images.cam: [24, 32, 3]"), "{out}");
+    let back = tmp.path().join("back.parquet");
+    ok(mtdata(&[
+        "import".as_ref(),
+        "lerobot".as_ref(),
+        lr.as_os_str(),
+        "-o".as_ref(),
+        back.as_os_str(),
+    ]));
+    let (src, back) = (
+        mtdata_dataset::dataset::Dataset::read(&dataset).unwrap(),
+        mtdata_dataset::dataset::Dataset::read(&back).unwrap(),
+    );
+    let (a, b) = (&src.sequences[0].frames[0], &back.sequences[0].frames[0]);
+    assert_eq!(b.group, "cam");
+    assert_eq!(a.image, b.image);
+    assert_eq!(b.frame[0], "observation.images.cam#0");
+
+    // Frame references alone cannot make an image feature: the error says how to fix it.
+    let refs = tmp.path().join("refs");
+    std::fs::create_dir(&refs).unwrap();
+    let plain = ingest_camera(&refs, &[]);
+    let err = crate::common::fails(export_lerobot(&plain, &refs.join("lr"), &[]));
+    assert!(
+        err.contains("image group `cam`") && err.contains("--embed-images"),
+        "{err}"
+    );
+    assert!(!refs.join("lr").exists());
 }
 
 fn export(dataset: &Path, out: &Path, extra: &[&str]) -> String {
@@ -158,5 +236,35 @@ fn the_lerobot_package_loads_the_export() {
     );
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(stdout.contains("ok: "), "{stdout}");
+    println!("{stdout}");
+
+    // With images: each frame's tensor has the feature's shape and the source pixels.
+    let dataset = ingest_camera(tmp.path(), &["--embed-images"]);
+    let lr = tmp.path().join("lr-cam");
+    export(&dataset, &lr, &[]);
+    let output = python(
+        "LEROBOT_PYTHON",
+        "tests/py/load_lerobot.py",
+        &[
+            &lr,
+            &dataset,
+            Path::new("--episodes"),
+            Path::new("1"),
+            Path::new("--task"),
+            Path::new("lift the ball"),
+            Path::new("--images"),
+            Path::new("cam"),
+        ],
+    );
+    assert!(
+        output.status.success(),
+        "load_lerobot.py\n{}",
+        show(&output)
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        stdout.contains("observation.images.cam is a (24, 32, 3) image equal"),
+        "{stdout}"
+    );
     println!("{stdout}");
 }

@@ -19,6 +19,8 @@ pub(crate) enum ArrowType {
     Float64,
     Utf8,
     LargeUtf8,
+    /// Variable-length bytes, 32-bit offsets (an image feature's storage).
+    Binary,
     /// `list<item>`, 32-bit offsets.
     List(Box<ArrowType>),
     /// `fixed_size_list<item>[n]`.
@@ -51,6 +53,7 @@ fn field(name: &str, dtype: &ArrowType) -> Obj {
         ),
         ArrowType::Float32 => (3, Obj::Table(vec![(0, Val::I16(1))]), vec![]),
         ArrowType::Float64 => (3, Obj::Table(vec![(0, Val::I16(2))]), vec![]),
+        ArrowType::Binary => (4, Obj::Table(vec![]), vec![]),
         ArrowType::Utf8 => (5, Obj::Table(vec![]), vec![]),
         ArrowType::LargeUtf8 => (20, Obj::Table(vec![]), vec![]),
         ArrowType::List(item) => (12, Obj::Table(vec![]), vec![field("item", item)]),

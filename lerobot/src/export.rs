@@ -29,6 +29,9 @@ pub struct ExportSummary {
     pub action_names: Vec<String>,
     /// Frames per second.
     pub fps: f64,
+    /// The image features, `observation.images.<group>`, with their
+    /// `[height, width, channels]`.
+    pub images: Vec<(String, [usize; 3])>,
 }
 
 impl ExportSummary {
@@ -44,6 +47,7 @@ impl ExportSummary {
             "fps": self.fps,
             "observation.state": self.state_names,
             "action": self.action_names,
+            "images": self.images.iter().map(|(n, s)| serde_json::json!({"feature": n, "shape": s})).collect::<Vec<_>>(),
         })
     }
 }
@@ -85,7 +89,13 @@ pub fn export_staged(
     let dir = dir.as_path();
     let frames = frames::build(dataset, options)?;
     let limit = options.data_files_size_in_mb * 1024.0 * 1024.0;
-    let frame_bytes = 4 * (frames.state_names.len() + frames.action_names.len()) + 4 + 4 * 8;
+    let image_bytes: usize = frames
+        .images
+        .iter()
+        .map(|i| i.bytes.iter().map(Vec::len).sum::<usize>() / i.bytes.len().max(1))
+        .sum();
+    let frame_bytes =
+        4 * (frames.state_names.len() + frames.action_names.len()) + 4 + 4 * 8 + image_bytes;
     let lengths: Vec<usize> = frames.episodes.iter().map(|e| e.to - e.from).collect();
     let data_plan = plan(&lengths, frame_bytes as f64, limit, options.chunks_size);
     // A row of meta/episodes is mostly its stats: 9 lists per feature of its width.
@@ -122,7 +132,7 @@ pub fn export_staged(
             from: ep.from,
             to: ep.to,
             meta: meta_plan[e],
-            stats: feature_stats(&frames, ep.from, ep.to),
+            stats: feature_stats(&frames, e..e + 1, ep.from, ep.to),
         })
         .collect();
     for (first, last) in runs(&meta_plan) {
@@ -131,7 +141,7 @@ pub fn export_staged(
         parquet::write_episodes(&path, first, &rows[first..=last])?;
     }
     parquet::write_tasks(&root.join("meta/tasks.parquet"), &frames.tasks)?;
-    let stats = feature_stats(&frames, 0, frames.len());
+    let stats = feature_stats(&frames, 0..frames.episodes.len(), 0, frames.len());
     write_text(&root.join("meta/stats.json"), &info::stats_json(&stats))?;
     write_text(
         &root.join("meta/info.json"),
@@ -152,6 +162,17 @@ pub fn export_staged(
         state_names: frames.state_names,
         action_names: frames.action_names,
         fps: frames.fps,
+        images: frames
+            .images
+            .iter()
+            .map(|i| {
+                let s = i.shape;
+                (
+                    i.name.clone(),
+                    [s.height as usize, s.width as usize, usize::from(s.channels)],
+                )
+            })
+            .collect(),
     };
     Ok((tmp, summary))
 }
@@ -169,22 +190,36 @@ fn write_text(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(io(path))
 }
 
-/// Stats of frames `from..to` for every feature, in feature order.
-fn feature_stats(frames: &Frames, from: usize, to: usize) -> Vec<(&'static str, FeatureStats)> {
+/// Stats of frames `from..to` (episodes `episodes`) for every feature, in feature order.
+fn feature_stats(
+    frames: &Frames,
+    episodes: std::ops::Range<usize>,
+    from: usize,
+    to: usize,
+) -> Vec<(String, FeatureStats)> {
     let widen = |v: &[f32]| v.iter().map(|x| f64::from(*x)).collect::<Vec<_>>();
     let ints = |v: &[i64]| v.iter().map(|x| *x as f64).collect::<Vec<_>>();
     let ds = frames.state_names.len();
     let da = frames.action_names.len();
     let index: Vec<f64> = (from..to).map(|i| i as f64).collect();
-    vec![
+    let images = frames.images.iter().map(|i| {
         (
-            "observation.state",
+            i.name.clone(),
+            super::images::stats(i, episodes.clone(), to - from),
+        )
+    });
+    let mut out: Vec<(String, FeatureStats)> = vec![
+        (
+            "observation.state".to_owned(),
             FeatureStats::compute(&widen(&frames.state[from * ds..to * ds]), ds, false),
         ),
         (
-            "action",
+            "action".to_owned(),
             FeatureStats::compute(&widen(&frames.action[from * da..to * da]), da, false),
         ),
+    ];
+    out.extend(images);
+    let rest: Vec<(&'static str, FeatureStats)> = vec![
         (
             "timestamp",
             FeatureStats::compute(&widen(&frames.timestamp[from..to]), 1, false),
@@ -202,7 +237,9 @@ fn feature_stats(frames: &Frames, from: usize, to: usize) -> Vec<(&'static str, 
             "task_index",
             FeatureStats::compute(&ints(&frames.task_index[from..to]), 1, true),
         ),
-    ]
+    ];
+    out.extend(rest.into_iter().map(|(n, s)| (n.to_owned(), s)));
+    out
 }
 
 /// Assigns each episode a file as the reference writer does: an episode

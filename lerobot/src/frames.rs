@@ -39,6 +39,8 @@ pub(crate) struct Frames {
     pub episodes: Vec<Episode>,
     pub tasks: Vec<String>,
     pub fps: f64,
+    /// One per image group, `observation.images.<group>`.
+    pub images: Vec<super::images::ImageFeature>,
 }
 
 impl Frames {
@@ -139,6 +141,7 @@ pub(crate) fn build(dataset: &Dataset, options: &ExportOptions) -> Result<Frames
         episodes: Vec::with_capacity(dataset.sequences.len()),
         tasks: Vec::new(),
         fps,
+        images: super::images::build(dataset)?,
     };
     for (e, seq) in dataset.sequences.iter().enumerate() {
         if seq.is_empty() {

@@ -8,6 +8,10 @@
 //! `command.verb`, `command.noun` come first, as in `icub43`. `action` is
 //! dropped when it is the next state or the delta to it (it adds nothing),
 //! else kept as `action.*` channels. Values come back as stored: float32.
+//! Each `observation.images.<group>` image feature (a binary column of
+//! encoded frames, as an mtdata export writes it) comes back as the image
+//! group `<group>` with its bytes embedded; its frame stamps are the steps'
+//! and its references `observation.images.<group>#<index>`.
 
 use std::path::{Path, PathBuf};
 
@@ -17,7 +21,7 @@ use polars::prelude::*;
 use serde_json::Value;
 
 use super::{CODEBASE_VERSION, Error, Result, io};
-use mtdata_dataset::dataset::{Dataset, Sequence};
+use mtdata_dataset::dataset::{Dataset, FrameTrack, Sequence};
 
 /// What an import read.
 #[derive(Debug, Clone)]
@@ -216,6 +220,15 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
     let state_width = width("observation.state")
         .ok_or_else(|| format(&info_path, "no `observation.state` feature with a shape"))?;
     let action_width = width("action");
+    let image_features: Vec<String> = info["features"]
+        .as_object()
+        .map(|f| {
+            f.iter()
+                .filter(|(k, v)| k.starts_with("observation.images.") && v["dtype"] == "image")
+                .map(|(k, _)| k.clone())
+                .collect()
+        })
+        .unwrap_or_default();
     let tasks = tasks(dir)?;
 
     let data = dir.join("data");
@@ -240,6 +253,19 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
             .map_err(|e| format(path, format!("column `timestamp`: {e}")))?;
         let time = time.f64().map_err(|e| format(path, e.to_string()))?.clone();
         let aw = action_width.unwrap_or(0);
+        let mut images = Vec::with_capacity(image_features.len());
+        for name in &image_features {
+            let column = frame
+                .column(name)
+                .map_err(|e| format(path, format!("column `{name}`: {e}")))?;
+            let bytes = column.binary().map_err(|e| {
+                format(
+                    path,
+                    format!("image column `{name}` is not a binary column of encoded frames ({e}); mtdata reads the images of its own exports only"),
+                )
+            })?;
+            images.push(bytes.clone());
+        }
         for row in 0..frame.height() {
             if episodes.last().is_none_or(|e| e.0 != episode[row]) {
                 if episodes.iter().any(|e| e.0 == episode[row]) {
@@ -248,7 +274,14 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
                         format!("rows of episode {} are not contiguous", episode[row]),
                     ));
                 }
-                episodes.push((episode[row], task[row], vec![], vec![], vec![]));
+                episodes.push((
+                    episode[row],
+                    task[row],
+                    vec![],
+                    vec![],
+                    vec![],
+                    vec![Vec::new(); image_features.len()],
+                ));
             }
             let Some(e) = episodes.last_mut() else {
                 continue;
@@ -256,6 +289,12 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
             e.2.push(time.get(row).unwrap_or(f64::NAN));
             e.3.extend_from_slice(&state[row * state_width..(row + 1) * state_width]);
             e.4.extend_from_slice(&action[row * aw..(row + 1) * aw]);
+            for (out, column) in e.5.iter_mut().zip(&images) {
+                let bytes = column
+                    .get(row)
+                    .ok_or_else(|| format(path, format!("row {row}: a null image")))?;
+                out.push(bytes.to_vec());
+            }
         }
     }
     // The widths are checked against the data only where there are rows:
@@ -310,7 +349,7 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
     let recorded = recorded_episodes(dir)?;
     let mut sequences = Vec::with_capacity(episodes.len());
     let mut frames = 0;
-    for (index, task, time, state, act) in episodes {
+    for (index, task, time, state, act, imgs) in episodes {
         let task_i = usize::try_from(task)
             .ok()
             .filter(|t| *t < tasks.len())
@@ -332,14 +371,29 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
                 values.extend_from_slice(&act[k * aw..(k + 1) * aw]);
             }
         }
-        frames += n;
         let (id, transcript) = recorded.get(&index).cloned().unwrap_or_default();
+        let stamp_ns: Vec<i64> = time.iter().map(|t| (t * 1e9).round() as i64).collect();
+        let first = frames;
+        let tracks = image_features
+            .iter()
+            .zip(imgs)
+            .map(|(name, bytes)| FrameTrack {
+                group: name
+                    .strip_prefix("observation.images.")
+                    .unwrap_or(name)
+                    .to_owned(),
+                stamp_ns: stamp_ns.clone(),
+                frame: (0..n).map(|k| format!("{name}#{}", first + k)).collect(),
+                image: Some(bytes),
+            })
+            .collect();
+        frames += n;
         sequences.push(Sequence {
             id: id.unwrap_or_else(|| format!("episode_{index:06}")),
             command: Some(transcript.unwrap_or_else(|| tasks[task_i].clone())),
-            stamp_ns: time.iter().map(|t| (t * 1e9).round() as i64).collect(),
+            stamp_ns,
             values,
-            frames: Vec::new(),
+            frames: tracks,
         });
     }
     let mut meta = mtdata_dataset::meta::Meta {
@@ -366,8 +420,9 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
     })
 }
 
-/// An episode as read: (episode_index, task_index, timestamps, state rows, action rows).
-type RawEpisode = (i64, i64, Vec<f64>, Vec<f64>, Vec<f64>);
+/// An episode as read: (episode_index, task_index, timestamps, state rows,
+/// action rows, per image feature its frames' bytes).
+type RawEpisode = (i64, i64, Vec<f64>, Vec<f64>, Vec<f64>, Vec<Vec<Vec<u8>>>);
 
 /// Whether `action` is the next state (or, with `delta`, the difference to
 /// it), the last frame repeating its own, to float32 precision.

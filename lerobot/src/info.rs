@@ -18,21 +18,30 @@ pub(crate) fn file_path(prefix: &str, chunk: usize, file: usize) -> String {
 }
 
 /// The features in column order: (name, dtype, shape, names).
-pub(crate) fn features(frames: &Frames) -> Vec<(&'static str, &'static str, usize, Value)> {
+pub(crate) fn features(frames: &Frames) -> Vec<(String, &'static str, Vec<usize>, Value)> {
     let mut out = vec![
         (
-            "observation.state",
+            "observation.state".to_owned(),
             "float32",
-            frames.state_names.len(),
+            vec![frames.state_names.len()],
             json!(frames.state_names),
         ),
         (
-            "action",
+            "action".to_owned(),
             "float32",
-            frames.action_names.len(),
+            vec![frames.action_names.len()],
             json!(frames.action_names),
         ),
     ];
+    for image in &frames.images {
+        let s = image.shape;
+        out.push((
+            image.name.clone(),
+            "image",
+            vec![s.height as usize, s.width as usize, usize::from(s.channels)],
+            json!(["height", "width", "channels"]),
+        ));
+    }
     for (name, dtype) in [
         ("timestamp", "float32"),
         ("frame_index", "int64"),
@@ -40,7 +49,7 @@ pub(crate) fn features(frames: &Frames) -> Vec<(&'static str, &'static str, usiz
         ("index", "int64"),
         ("task_index", "int64"),
     ] {
-        out.push((name, dtype, 1, Value::Null));
+        out.push((name.to_owned(), dtype, vec![1], Value::Null));
     }
     out
 }
@@ -97,10 +106,10 @@ pub(crate) fn info_json(
         .map(|(name, dtype, shape, names)| {
             let feature = Ordered(vec![
                 ("dtype".into(), json!(dtype).into()),
-                ("shape".into(), json!([shape]).into()),
+                ("shape".into(), json!(shape).into()),
                 ("names".into(), names.into()),
             ]);
-            (name.to_owned(), Json::Map(feature))
+            (name, Json::Map(feature))
         })
         .collect();
     let episodes = frames.episodes.len();
@@ -130,10 +139,10 @@ pub(crate) fn info_json(
 }
 
 /// The text of `meta/stats.json`: (feature, stats) in feature order.
-pub(crate) fn stats_json(stats: &[(&str, FeatureStats)]) -> String {
+pub(crate) fn stats_json(stats: &[(String, FeatureStats)]) -> String {
     let entries = stats
         .iter()
-        .map(|(name, s)| ((*name).to_owned(), s.to_json().into()))
+        .map(|(name, s)| (name.clone(), s.to_json().into()))
         .collect();
     pretty(&Ordered(entries))
 }

@@ -6,7 +6,9 @@
 //! The layout on disk is the one the `lerobot` package writes (see
 //! `../shared/LEROBOT.md`): `meta/info.json`, `meta/stats.json`,
 //! `meta/tasks.parquet`, `meta/episodes/chunk-*/file-*.parquet` and
-//! `data/chunk-*/file-*.parquet`.
+//! `data/chunk-*/file-*.parquet`. Each image group of the dataset (camera
+//! frames embedded with `ingest --embed-images`) becomes an
+//! `observation.images.<group>` feature of dtype `image`.
 //!
 //! ```no_run
 //! use mtdata_dataset::dataset::Dataset;
@@ -23,6 +25,7 @@
 mod arrow_schema;
 mod export;
 mod frames;
+mod images;
 mod import;
 mod info;
 mod parquet;
@@ -203,6 +206,14 @@ pub enum Error {
         /// The file or folder.
         path: PathBuf,
         /// What is wrong.
+        problem: String,
+    },
+    /// An image group that cannot become an image feature.
+    #[error("image group `{group}`: {problem}")]
+    Images {
+        /// The group.
+        group: String,
+        /// What is wrong and how to fix it.
         problem: String,
     },
     /// A vocab that cannot be read.

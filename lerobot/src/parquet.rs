@@ -66,25 +66,35 @@ pub(crate) fn write_data(path: &Path, frames: &Frames, from: usize, to: usize) -
             path,
         )?,
         array("action", &frames.action[from * da..to * da], da, path)?,
+    ];
+    let mut columns = columns;
+    for image in &frames.images {
+        let cells: Vec<&[u8]> = image.bytes[from..to].iter().map(Vec::as_slice).collect();
+        columns.push(Column::new(image.name.as_str().into(), cells));
+    }
+    columns.extend([
         Column::new("timestamp".into(), &frames.timestamp[from..to]),
         Column::new("frame_index".into(), &frames.frame_index[from..to]),
         Column::new("episode_index".into(), &frames.episode_index[from..to]),
         Column::new("index".into(), index),
         Column::new("task_index".into(), &frames.task_index[from..to]),
-    ];
+    ]);
     let list = |n: usize| ArrowType::FixedSizeList(Box::new(ArrowType::Float32), n as i32);
-    let schema = arrow_schema::encode(
-        &[
-            ("observation.state", list(ds)),
-            ("action", list(da)),
-            ("timestamp", ArrowType::Float32),
-            ("frame_index", ArrowType::Int64),
-            ("episode_index", ArrowType::Int64),
-            ("index", ArrowType::Int64),
-            ("task_index", ArrowType::Int64),
-        ],
-        &[],
+    let mut types = vec![("observation.state", list(ds)), ("action", list(da))];
+    types.extend(
+        frames
+            .images
+            .iter()
+            .map(|i| (i.name.as_str(), ArrowType::Binary)),
     );
+    types.extend([
+        ("timestamp", ArrowType::Float32),
+        ("frame_index", ArrowType::Int64),
+        ("episode_index", ArrowType::Int64),
+        ("index", ArrowType::Int64),
+        ("task_index", ArrowType::Int64),
+    ]);
+    let schema = arrow_schema::encode(&types, &[]);
     let frame = DataFrame::new_infer_height(columns).map_err(fail(path))?;
     write(path, frame, schema)
 }
@@ -135,7 +145,7 @@ pub(crate) struct EpisodeRow<'a> {
     pub from: usize,
     pub to: usize,
     pub meta: FileIndex,
-    pub stats: Vec<(&'static str, FeatureStats)>,
+    pub stats: Vec<(String, FeatureStats)>,
 }
 
 /// Writes rows of `meta/episodes/`, `first` being the first row's episode index.

@@ -37,6 +37,9 @@ pub struct FeatureStats {
     pub quantiles: [Vec<f64>; 5],
     /// An integer feature: min and max are written as integers.
     pub integer: bool,
+    /// An image feature: one entry per channel, each written as `[[v]]`
+    /// (LeRobot's image statistics have shape `[channels, 1, 1]`).
+    pub image: bool,
 }
 
 impl FeatureStats {
@@ -51,6 +54,7 @@ impl FeatureStats {
             count: rows as u64,
             quantiles: Default::default(),
             integer,
+            image: false,
         };
         let mut column = Vec::with_capacity(rows);
         for d in 0..dims {
@@ -74,21 +78,28 @@ impl FeatureStats {
 
     /// The stats as LeRobot's JSON object: every entry a list.
     pub fn to_json(&self) -> Value {
+        let floats = |v: &[f64]| -> Value {
+            if self.image {
+                json!(v.iter().map(|x| [[*x]]).collect::<Vec<_>>())
+            } else {
+                json!(v)
+            }
+        };
         let ints = |v: &[f64]| -> Value {
             if self.integer {
                 json!(v.iter().map(|x| *x as i64).collect::<Vec<_>>())
             } else {
-                json!(v)
+                floats(v)
             }
         };
         let mut map = Map::new();
         map.insert("min".into(), ints(&self.min));
         map.insert("max".into(), ints(&self.max));
-        map.insert("mean".into(), json!(self.mean));
-        map.insert("std".into(), json!(self.std));
+        map.insert("mean".into(), floats(&self.mean));
+        map.insert("std".into(), floats(&self.std));
         map.insert("count".into(), json!([self.count]));
         for ((name, _), values) in QUANTILES.iter().zip(&self.quantiles) {
-            map.insert((*name).into(), json!(values));
+            map.insert((*name).into(), floats(values));
         }
         Value::Object(map)
     }

@@ -31,6 +31,11 @@ enum ExportFormat {
 /// meta/tasks.parquet, meta/episodes/chunk-000/file-000.parquet and data/chunk-*/file-*.parquet,
 /// as the `lerobot` package does; load it with LeRobotDataset("local/x", root=DIR).
 ///
+/// Each camera (image group, ingested with --embed-images) becomes an observation.images.GROUP
+/// feature of dtype image: its PNG or JPEG bytes in the data Parquet, its [height, width,
+/// channels] in info.json and per-channel statistics in stats.json, as LeRobot keeps image
+/// datasets. Video (dtype video) is not written: no pure-Rust AV1/H.264 encoder is at hand.
+///
 /// The folder is written beside DIR under a temporary name and renamed into place when
 /// complete. An existing DIR is refused unless --force, which replaces only a folder that holds
 /// nothing but a LeRobot dataset (meta/, data/, videos/, images/, README.md).
@@ -128,9 +133,14 @@ fn run_lerobot(args: ExportLerobotArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     let tasks: Vec<String> = summary.tasks.iter().map(|t| format!("\"{t}\"")).collect();
+    let images: String = summary
+        .images
+        .iter()
+        .map(|(name, [h, w, c])| format!(", {name} {h}x{w}x{c}"))
+        .collect();
     writeln!(
         out,
-        "wrote {}: {} episodes, {} frames at {} fps, {} data file(s); observation.state {} values, action {} ({}); tasks: {}",
+        "wrote {}: {} episodes, {} frames at {} fps, {} data file(s); observation.state {} values, action {} ({}){images}; tasks: {}",
         summary.dir.display(),
         summary.episodes,
         summary.frames,

@@ -1,7 +1,7 @@
 """Independent checks of an `mtdata export lerobot` folder, with pyarrow,
 pandas and numpy only (no mtdata code, no lerobot package).
 
-    python3 tests/py/check_lerobot.py DIR DATASET.parquet [--action next|delta]
+    python3 tests/py/check_lerobot.py DIR DATASET.parquet [--action next|delta] [--images GROUP ...]
 
 Checks every file against ../shared/LEROBOT.md (paths, JSON keys, Arrow
 types), the values against the mtdata dataset the export was made from
@@ -9,6 +9,12 @@ types), the values against the mtdata dataset the export was made from
 task the command text), the file split (episodes never span files, the
 episode rows point at the file that holds them), and every statistic in
 meta/episodes and meta/stats.json against numpy over the data files.
+With --images, each image group GROUP of the dataset must be the feature
+observation.images.GROUP: dtype image with the frames' [height, width,
+channels], a binary data column holding the dataset's GROUP.image bytes
+row for row, and per-channel statistics of the pixels scaled to [0, 1]
+(numpy over the frames, decoded with png_stats.py) of shape [channels, 1, 1]
+in stats.json and [channels] in meta/episodes.
 Exits 1 with the first difference; prints `ok: ...` otherwise.
 """
 
@@ -18,10 +24,15 @@ import sys
 import tomllib
 from pathlib import Path
 
+import os
+
 import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from png_stats import decode as decode_png  # noqa: E402
 
 FEATURES = ["observation.state", "action", "timestamp", "frame_index",
             "episode_index", "index", "task_index"]
@@ -50,7 +61,7 @@ def decoder(meta):
     return commands, lambda verb, noun: f"{nearest(vocab['verbs'], verb)} the {nearest(vocab['nouns'], noun)}"
 
 
-def mtdata_dataset(path):
+def mtdata_dataset(path, images=()):
     """Sequences of the mtdata dataset: (task, time_s, joint values), joint
     names, and each sequence's (id, transcript). The task is the decoded
     command, as `export lerobot` makes it by default."""
@@ -58,14 +69,34 @@ def mtdata_dataset(path):
     commands, decode = decoder(meta)
     df = pd.read_parquet(path)
     fixed = ["sequence", "step", "stamp_ns", "time_s", "command"]
-    joints = [c for c in df.columns if c not in fixed and c not in commands]
+    framed = {f"{g}.{k}" for g in images for k in ("stamp_ns", "frame", "image")}
+    joints = [c for c in df.columns if c not in fixed and c not in commands and c not in framed]
     seqs, extra = [], []
     for sid, g in df.groupby("sequence", sort=False):
         text = g["command"].iloc[0]
         task = decode(g[commands[0]].iloc[0], g[commands[1]].iloc[0]) if decode else text
         seqs.append((task, g["time_s"].to_numpy(), g[joints].to_numpy()))
         extra.append((sid, text))
-    return seqs, joints, extra
+    return seqs, joints, extra, {g: list(df[f"{g}.image"]) for g in images}
+
+
+def pixels(encoded):
+    """Frames (N, H, W, C) uint8 of a list of PNG bytes."""
+    out = []
+    for data in encoded:
+        width, height, bpp, px = decode_png(data)
+        out.append(np.frombuffer(px, dtype=np.uint8).reshape(height, width, bpp))
+    return np.stack(out)
+
+
+def image_stats(frames):
+    """LeRobot's image statistics by numpy: per channel over every pixel, in [0, 1]."""
+    v = frames.reshape(-1, frames.shape[-1]).astype(np.float64) / 255.0
+    out = {"min": v.min(axis=0), "max": v.max(axis=0), "mean": v.mean(axis=0),
+           "std": v.std(axis=0), "count": np.array([len(frames)])}
+    for key, q in QUANTILES.items():
+        out[key] = np.quantile(v, q, axis=0)
+    return out
 
 
 def check_schema(path, want):
@@ -97,10 +128,14 @@ def main():
     parser.add_argument("dir", type=Path)
     parser.add_argument("dataset", type=Path)
     parser.add_argument("--action", default="next", choices=["next", "delta"])
+    parser.add_argument("--images", nargs="*", default=[])
     args = parser.parse_args()
     root = args.dir
-    seqs, joints, extra = mtdata_dataset(args.dataset)
+    seqs, joints, extra, encoded = mtdata_dataset(args.dataset, args.images)
     n = len(joints)
+    image_keys = [f"observation.images.{g}" for g in args.images]
+    decoded = {f"observation.images.{g}": pixels(encoded[g]) for g in args.images}
+    features = FEATURES[:2] + image_keys + FEATURES[2:]
 
     info = json.loads((root / "meta/info.json").read_text())
     total = sum(len(s[1]) for s in seqs)
@@ -114,7 +149,11 @@ def main():
     for key in ["robot_type", "chunks_size", "data_files_size_in_mb", "video_files_size_in_mb", "fps"]:
         expect(key in info, f"info.json has no {key}")
     feats = info["features"]
-    expect(list(feats) == FEATURES, f"info.json features {list(feats)}")
+    expect(list(feats) == features, f"info.json features {list(feats)}, want {features}")
+    for key in image_keys:
+        shape = list(decoded[key].shape[1:])
+        expect(feats[key] == {"dtype": "image", "shape": shape, "names": ["height", "width", "channels"]},
+               f"{key} feature {feats[key]}, want shape {shape}")
     expect(feats["observation.state"] == {"dtype": "float32", "shape": [n], "names": joints},
            f"observation.state feature {feats['observation.state']}")
     expect(feats["action"]["dtype"] == "float32" and feats["action"]["shape"] == [n], "action feature")
@@ -124,7 +163,8 @@ def main():
 
     # Data files: schema, then the rows against the mtdata dataset.
     vec = pa.list_(pa.field("item", pa.float32()), n)
-    data_schema = [("observation.state", vec), ("action", vec), ("timestamp", pa.float32())] + \
+    data_schema = [("observation.state", vec), ("action", vec)] + \
+        [(k, pa.binary()) for k in image_keys] + [("timestamp", pa.float32())] + \
         [(k, pa.int64()) for k in INTS]
     files = sorted((root / "data").glob("*/*.parquet"))
     expect(files, "no data files")
@@ -135,6 +175,8 @@ def main():
     state = np.stack(data["observation.state"].to_numpy(zero_copy_only=False))
     action = np.stack(data["action"].to_numpy(zero_copy_only=False))
     cols = {k: data[k].to_numpy() for k in ["timestamp"] + INTS}
+    for g, key in zip(args.images, image_keys):
+        expect(data[key].to_pylist() == encoded[g], f"{key}: the data column is not the dataset's {g}.image bytes")
     expect((cols["index"] == np.arange(total)).all(), "index is not 0..total")
     start = 0
     for e, (command, time_s, values) in enumerate(seqs):
@@ -162,7 +204,7 @@ def main():
     ep_schema = [("episode_index", pa.int64()), ("tasks", pa.list_(pa.field("item", pa.string())))] + \
         [(k, pa.int64()) for k in ["length", "data/chunk_index", "data/file_index",
                                    "dataset_from_index", "dataset_to_index"]]
-    for feat in FEATURES:
+    for feat in features:
         for key in ["min", "max", "mean", "std", "count"] + list(QUANTILES):
             integer = key == "count" or (feat in INTS and key in ("min", "max"))
             ep_schema.append((f"stats/{feat}/{key}", ilists if integer else lists))
@@ -188,20 +230,31 @@ def main():
         expect((held == e).sum() == length, f"episode {e}: {path} does not hold its {length} rows")
         meta_path = root / f"meta/episodes/chunk-{ep['meta/episodes/chunk_index']:03d}/file-{ep['meta/episodes/file_index']:03d}.parquet"
         expect(meta_path.is_file(), f"episode {e}: no {meta_path}")
-        for feat in FEATURES:
+        for feat in features:
             got = {k: ep[f"stats/{feat}/{k}"] for k in ["min", "max", "mean", "std", "count"] + list(QUANTILES)}
-            compare_stats(got, stats_of(arrays[feat][start:start + length], feat in INTS), f"episode {e} {feat}")
+            if feat in decoded:
+                want = image_stats(decoded[feat][start:start + length])
+            else:
+                want = stats_of(arrays[feat][start:start + length], feat in INTS)
+            compare_stats(got, want, f"episode {e} {feat}")
         start += length
 
     stats = json.loads((root / "meta/stats.json").read_text())
-    expect(sorted(stats) == sorted(FEATURES), f"stats.json features {sorted(stats)}")
-    for feat in FEATURES:
+    expect(sorted(stats) == sorted(features), f"stats.json features {sorted(stats)}")
+    for feat in features:
+        if feat in decoded:
+            want = image_stats(decoded[feat])
+            want = {k: (v if k == "count" else v.reshape(-1, 1, 1)) for k, v in want.items()}
+            compare_stats(stats[feat], want, f"stats.json {feat}")
+            continue
         compare_stats(stats[feat], stats_of(arrays[feat], feat in INTS), f"stats.json {feat}")
         if feat in INTS:
             expect(all(isinstance(x, int) for x in stats[feat]["min"]), f"stats.json {feat} min not integers")
 
     print(f"ok: {len(seqs)} episodes, {total} frames, {len(files)} data file(s), "
           f"{len(ep_files)} episodes file(s), {n} state names, tasks {tasks}")
+    for key in image_keys:
+        print(f"ok: {key}: {list(decoded[key].shape[1:])} frames, bytes and per-channel stats as numpy gives them")
 
 
 if __name__ == "__main__":
