@@ -1,5 +1,5 @@
-//! `mtdata bench train`: the figures it prints are benchmarks, not tests;
-//! this checks that the command runs the real training loop at the sizes
+//! `mtdata bench train` and `bench camera`: the figures they print are benchmarks, not tests;
+//! this checks that the commands run the real work (training, ingest) at the sizes
 //! it names and reports them, and that bad settings are refused.
 
 #![allow(clippy::unwrap_used)]
@@ -61,4 +61,39 @@ fn bench_train_refuses_zero_steps_or_threads() {
     assert_eq!(out.status.code(), Some(2));
     let err = crate::common::stderr(&out);
     assert!(err.contains("case1") && err.contains("case2"), "{err}");
+}
+
+/// `bench camera` on one small session: both modes report the frames they
+/// ingested and their bytes, and the figures add up.
+#[test]
+fn bench_camera_reports_frames_and_throughput_as_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = ok(mtdata(
+        &[
+            "bench",
+            "camera",
+            "--sessions",
+            "1",
+            "--repeats",
+            "1",
+            "--json",
+        ],
+        dir.path(),
+    ));
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let modes = json["mtdata"].as_array().unwrap();
+    assert_eq!(modes.len(), 2, "{json}");
+    for (mode, embed) in modes.iter().zip([false, true]) {
+        assert_eq!(mode["embed_images"], embed);
+        // One 4-second session at 30 Hz, 320x240x3 PPM frames (230 kB each).
+        let frames = mode["frames"].as_u64().unwrap();
+        assert!((100..200).contains(&frames), "{mode}");
+        let mb = mode["raw_mb"].as_f64().unwrap();
+        assert!((mb / frames as f64 - 0.230415).abs() < 1e-3, "{mode}");
+        let rate = mode["mb_per_s"].as_f64().unwrap();
+        let median = mode["median_s"].as_f64().unwrap();
+        assert!((rate * median - mb).abs() < 1e-6 * mb, "{mode}");
+    }
+    let err = fails(mtdata(&["bench", "camera", "--sessions", "0"], dir.path()));
+    assert!(err.contains("--sessions"), "{err}");
 }

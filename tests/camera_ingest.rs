@@ -488,6 +488,28 @@ fn bad_frames_say_which_and_write_nothing() {
     assert!(!d.join("e.parquet").exists());
     std::fs::write(&log_path, &log).unwrap();
 
+    // The shared iCub-simulator recording ships its camera's data.log without
+    // the frames: a real recording whose frames are all missing.
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/fixtures/yarp/icubsim-csl-bgm-testss021");
+    let fixture = fixture.display().to_string();
+    for extra in [&[][..], &["--lenient"][..]] {
+        let mut args = vec!["ingest", fixture.as_str(), "--command", "grasp the ball"];
+        args.extend(["--layout", "icub43-cam", "-o", "h.parquet"]);
+        args.extend(extra);
+        let err = fails(mtdata(&args, d));
+        let want = if extra.is_empty() {
+            "cam/left/00000000.ppm (".to_owned()
+        } else {
+            "all 180 frames were skipped (the first, cam/left/00000000.ppm".to_owned()
+        };
+        assert!(
+            err.contains(&want) && err.contains("cam/left/data.log"),
+            "{err}"
+        );
+    }
+    assert!(!d.join("h.parquet").exists());
+
     // An image group on a port that is not a camera.
     let layout = ok(mtdata(&["layouts", "show", "icub43-cam"], d))
         .replace("/icub*/cam/left*", "/icub*/torso/state*");

@@ -185,3 +185,54 @@ fn inspect_lists_six_streams() {
         [None, Some(6), Some(12), Some(16), Some(16), Some(3)]
     );
 }
+
+/// The sync report of the real recording, per sequence: the fixture's
+/// disconnect splits it in two, and each part's figures are those of the
+/// samples its steps were made from (so neither part shows the 12.9 s gap),
+/// with the head's counter skips as dropped packets.
+#[test]
+fn inspect_dataset_prints_each_sequences_sync_report() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dataset = ingest(tmp.path());
+    let shown = mtdata(&["inspect".as_ref(), dataset.as_os_str()]);
+    assert!(shown.status.success(), "{}", show(&shown));
+    let text = String::from_utf8_lossy(&shown.stdout);
+    assert!(text.contains("sync per sequence"), "{text}");
+    let json = mtdata(&["inspect".as_ref(), dataset.as_os_str(), "--json".as_ref()]);
+    let json: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let sync = json["sync"].as_array().unwrap();
+    let names: Vec<&str> = sync
+        .iter()
+        .map(|s| s["sequence"].as_str().unwrap())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    for seq in sync {
+        let streams = seq["streams"].as_array().unwrap();
+        assert_eq!(streams.len(), 4, "{seq}");
+        for s in streams {
+            let gap = s["largest_gap_s"].as_f64().unwrap();
+            assert!(
+                gap < 0.5,
+                "{}: a gap of {gap} s inside a sequence",
+                s["port"]
+            );
+            assert!(s["dropped_packets"].as_u64().is_some(), "{s}");
+            assert!(s["pick_max_offset_ms"].is_null(), "{s}");
+            let line = text
+                .lines()
+                .find(|l| {
+                    l.starts_with(seq["sequence"].as_str().unwrap())
+                        && l.contains(s["port"].as_str().unwrap())
+                })
+                .unwrap_or_else(|| panic!("no row for {} in\n{text}", s["port"]));
+            let rate = format!("{:.1}", s["rate_hz"].as_f64().unwrap());
+            assert!(line.contains(&rate), "{line} lacks {rate}");
+        }
+    }
+    // The whole recording's figures include the disconnect; a part's do not.
+    let head: f64 = sync
+        .iter()
+        .map(|s| s["streams"][0]["samples"].as_u64().unwrap() as f64)
+        .sum();
+    assert!(head < 1936.0, "{head} head samples in the parts");
+}

@@ -94,11 +94,7 @@ pub(crate) fn read_yarp_frames(
         options.parse.lenient,
     )?;
     if frames.stamp_ns.is_empty() {
-        return Err(mtdata_ingest::Error::Empty {
-            path: data_log,
-            lines: log.report.lines,
-        }
-        .into());
+        return Err(no_frames(data_log.display().to_string(), &frames));
     }
     let seq: Vec<i64> = frames.kept.iter().map(|&k| log.seq[k]).collect();
     let source = port.name().unwrap_or(&port.rel).to_string();
@@ -169,6 +165,19 @@ fn image_parts(
         seq,
     };
     (image, stream, summary)
+}
+
+/// The error of a stream whose every frame was skipped.
+fn no_frames(source_name: String, frames: &FrameStream) -> Error {
+    let first = frames
+        .skipped
+        .first()
+        .map_or_else(String::new, |(f, why)| format!("{f}: {why}"));
+    Error::NoFrames {
+        source_name,
+        skipped: frames.skipped.len(),
+        first,
+    }
 }
 
 /// Per part, one track per image group: the frame picked at each step.
@@ -260,11 +269,10 @@ pub(crate) fn bag_frames(
         options.parse.lenient,
     )?;
     if frames.stamp_ns.is_empty() {
-        return Err(Error::Ingest(mtdata_ingest::Error::RosTopic {
-            path: input.to_path_buf(),
-            topic: batch.topic.clone(),
-            problem: "the image topic has no usable frames".into(),
-        }));
+        return Err(no_frames(
+            format!("{} ({})", input.display(), batch.topic),
+            &frames,
+        ));
     }
     let samples = frames.stamp_ns.len();
     let (image, stream, frames_summary) = image_parts(

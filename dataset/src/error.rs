@@ -173,6 +173,18 @@ pub enum Error {
         /// What is wrong with it.
         problem: String,
     },
+    /// An image stream none of whose frames could be used (each was skipped).
+    #[error(
+        "no usable frame in {source_name}: all {skipped} frames were skipped (the first, {first}); restore the frames, or take the image group out of the layout"
+    )]
+    NoFrames {
+        /// The data.log or `bag (topic)`.
+        source_name: String,
+        /// Frames skipped.
+        skipped: usize,
+        /// The first skipped frame and why.
+        first: String,
+    },
     /// A frame name in a data.log that points outside its port folder.
     #[error("{problem} ({} {named_at}); a recording's frames must stay in their port folder, so fix that line of the data.log", data_log.display())]
     FramePath {

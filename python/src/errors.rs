@@ -61,7 +61,9 @@ pub fn keywords(message: &str) -> String {
     mtdata_output::setting::render(message, &|name, value| {
         let key = if name == "output" { "out" } else { name };
         match value {
-            None if matches!(name, "lenient" | "force" | "strict_words") => format!("{key}=True"),
+            None if matches!(name, "lenient" | "force" | "strict_words" | "embed_images") => {
+                format!("{key}=True")
+            }
             None => key.to_owned(),
             Some(_) if name == "resume" => "resume=True".to_owned(),
             Some("false") => format!("{key}=False"),

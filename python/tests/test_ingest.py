@@ -74,3 +74,21 @@ def test_inspect_reads_datasets_sessions_and_bags(fixture_session, tmp_path):
     info = mtdata.inspect(tmp_path / "x.parquet")
     assert [s["steps"] for s in info["sequences"]] == [39, 394]
     assert info["rate_hz"] == 10.0
+
+
+def test_camera_frames_reach_arrow_and_match_the_cli(tmp_path):
+    run_cli("synth", "icub", "-q", "-o", tmp_path / "s", "--verbs", "lift", "--nouns", "ball",
+            "--locations", "1", "--repeats", "1", "--camera")
+    session = tmp_path / "s" / "lift-ball-loc0-r0"
+    cli = tmp_path / "cli.parquet"
+    run_cli("ingest", session, "--layout", "icub43-cam", "--embed-images", "-o", cli)
+    t = mtdata.ingest(session, layout="icub43-cam", embed_images=True)
+    t.write(tmp_path / "py.parquet")
+    same_dataset(cli, tmp_path / "py.parquet")
+    arrow = pa.table(t)
+    assert t.column_names[-3:] == ["cam.stamp_ns", "cam.frame", "cam.image"]
+    assert t.num_columns == arrow.num_columns == 51
+    assert arrow["cam.frame"][0].as_py().startswith("cam/left/")
+    assert arrow["cam.image"][0].as_py()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(mtdata.DatasetError, match="embed_images=True"):
+        mtdata.export_lerobot(mtdata.ingest(session, layout="icub43-cam"), tmp_path / "lr")

@@ -10,6 +10,7 @@ use anyhow::{Context, bail};
 use mtdata_ingest::yarp::{ParseOptions, parse_data_log, read_data_log};
 
 mod all;
+mod camera;
 mod ros;
 mod train;
 
@@ -34,6 +35,10 @@ enum BenchWhich {
     /// at Case 1 or Case 2 sizes; print median/min/max ms per step, the
     /// settings and the peak RSS; with --compare also the same model in JAX.
     Train(train::BenchTrainArgs),
+    /// Ingest synthetic sessions with a 30 Hz 320x240 camera (icub43-cam), with and without
+    /// --embed-images, and print MB/s of raw frames; with --compare also the same
+    /// nearest-frame pick in pandas and numpy.
+    Camera(camera::CameraArgs),
     /// Run the four learner cases, the parser and the ROS readers, and print
     /// one table (with --compare, beside JAX, pandas/polars and rosbags).
     All(all::AllArgs),
@@ -67,6 +72,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     match args.which {
         BenchWhich::Parse(a) => parse(a),
         BenchWhich::Ros(a) => ros::run(a),
+        BenchWhich::Camera(a) => camera::run(a),
         BenchWhich::Train(a) => train::run(a),
         BenchWhich::All(a) => all::run(a),
     }
@@ -186,19 +192,29 @@ fn parse(args: ParseArgs) -> anyhow::Result<()> {
 }
 
 fn run_python(args: &ParseArgs, path: &std::path::Path) -> anyhow::Result<serde_json::Value> {
-    let output = Command::new(&args.python)
+    let repeats = args.repeats.to_string();
+    let out = python_script(
+        &args.python,
+        READ_CSV_PY,
+        &[path.as_os_str(), repeats.as_ref()],
+    )?;
+    serde_json::from_str(&out).context("reading the Python timings")
+}
+
+/// Runs Python source `script` with `python -c`, then `args`; its stdout.
+/// A failure says what to install.
+fn python_script(python: &str, script: &str, args: &[&std::ffi::OsStr]) -> anyhow::Result<String> {
+    let output = Command::new(python)
         .arg("-c")
-        .arg(READ_CSV_PY)
-        .arg(path)
-        .arg(args.repeats.to_string())
+        .arg(script)
+        .args(args)
         .output()
-        .with_context(|| format!("running {} for --compare", args.python))?;
+        .with_context(|| format!("running {python}"))?;
     if !output.status.success() {
         bail!(
-            "{} failed for --compare: {}",
-            args.python,
+            "{python} failed (python3 -m pip install -r tests/requirements.txt?): {}",
             String::from_utf8_lossy(&output.stderr).trim()
         );
     }
-    serde_json::from_slice(&output.stdout).context("reading the Python timings")
+    Ok(String::from_utf8_lossy(&output.stdout).into_owned())
 }

@@ -2,9 +2,9 @@
 //! messages three ways in one run: mtdata's native reader, mtdata's rosbags
 //! bridge (pyo3), and plain Python rosbags (AnyReader + deserialize + numpy).
 
+use super::median;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
@@ -39,26 +39,8 @@ pub struct RosArgs {
     json: bool,
 }
 
-fn median(mut xs: Vec<f64>) -> f64 {
-    xs.sort_by(f64::total_cmp);
-    xs.get(xs.len() / 2).copied().unwrap_or(f64::NAN)
-}
-
 fn python(args: &RosArgs, script: &str, rest: &[&std::ffi::OsStr]) -> anyhow::Result<String> {
-    let output = Command::new(&args.python)
-        .arg("-c")
-        .arg(script)
-        .args(rest)
-        .output()
-        .with_context(|| format!("running {}", args.python))?;
-    if !output.status.success() {
-        bail!(
-            "{} failed (python3 -m pip install -r tests/requirements.txt?): {}",
-            args.python,
-            String::from_utf8_lossy(&output.stderr).trim()
-        );
-    }
-    Ok(String::from_utf8_lossy(&output.stdout).into_owned())
+    super::python_script(&args.python, script, rest)
 }
 
 /// Times one reader: read the topic and select every joint by name, as ingest does.
