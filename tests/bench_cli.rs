@@ -1,6 +1,6 @@
 //! `mtdata bench train` and `bench camera`: the figures they print are benchmarks, not tests;
 //! this checks that the commands run the real work (training, ingest) at the sizes
-//! it names and reports them, and that bad settings are refused.
+//! they name and report them, and that bad settings are refused.
 
 #![allow(clippy::unwrap_used)]
 

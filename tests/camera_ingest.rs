@@ -339,25 +339,31 @@ fn each_step_gets_the_nearest_frame_and_the_joints_are_unchanged() {
 }
 
 #[test]
-fn the_synthetic_mcap_camera_is_the_yarp_camera() {
+fn the_synthetic_ros_cameras_are_the_yarp_camera() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     synth(d);
     synth_to(d, "m", "ros2-mcap");
+    synth_to(d, "b", "ros1");
     ok(ingest(
         d,
         "yarp.parquet",
         &["--layout", "icub43-cam", "--embed-images", "-q"],
     ));
     let mcaps = ["m/lift-ball-loc0-r0.mcap", "m/lift-cup-loc0-r0.mcap"];
-    for (reader, out) in [("native", "native.parquet"), ("python", "bridge.parquet")] {
+    let bags = ["b/lift-ball-loc0-r0.bag", "b/lift-cup-loc0-r0.bag"];
+    for (files, reader, out) in [
+        (mcaps, "native", "native.parquet"),
+        (mcaps, "python", "bridge.parquet"),
+        (bags, "python", "ros1.parquet"),
+    ] {
         let mut args = vec!["ingest", "-q", "-o", out, "--layout", "icub43-ros-cam"];
-        args.extend(mcaps);
+        args.extend(files);
         args.extend(["--embed-images", "--reader", reader]);
         ok(mtdata(&args, d));
     }
     let yarp = Dataset::read(&d.join("yarp.parquet")).unwrap();
-    for out in ["native.parquet", "bridge.parquet"] {
+    for out in ["native.parquet", "bridge.parquet", "ros1.parquet"] {
         let ros = Dataset::read(&d.join(out)).unwrap();
         assert_eq!(ros.sequences.len(), yarp.sequences.len());
         for (r, y) in ros.sequences.iter().zip(&yarp.sequences) {
@@ -385,14 +391,92 @@ fn the_synthetic_mcap_camera_is_the_yarp_camera() {
             String::from_utf8_lossy(&out.stdout)
         );
     }
-    let err = fails(mtdata(
-        &["synth", "icub", "-o", "b", "--format", "ros1", "--camera"],
-        d,
-    ));
-    assert!(
-        err.contains("ROS1 image topics are not written yet"),
-        "{err}"
-    );
+}
+
+/// `Type: Image:png;` and `Image:jpg;` ports, as the dumper writes with
+/// those flags: the frames are checked from their headers, and embedded as
+/// the recorded bytes, never re-encoded.
+#[test]
+fn png_and_jpeg_ports_keep_their_recorded_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    synth(d);
+    let session = d.join(SESSIONS[0]);
+    for (ext, format) in [
+        ("png", image::ImageFormat::Png),
+        ("jpg", image::ImageFormat::Jpeg),
+    ] {
+        // A copy of the session whose camera frames are PNG or JPEG files.
+        let copy = d.join(format!("as-{ext}"));
+        for entry in walkdir(&session) {
+            let rel = entry.strip_prefix(&session).unwrap();
+            let to = copy.join(rel);
+            std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+            match entry.extension().and_then(|e| e.to_str()) {
+                Some("ppm") => {
+                    let img = image::open(&entry).unwrap();
+                    img.save_with_format(to.with_extension(ext), format)
+                        .unwrap();
+                }
+                _ => {
+                    std::fs::copy(&entry, &to).unwrap();
+                }
+            }
+        }
+        let port = copy.join("cam/left");
+        let log = std::fs::read_to_string(port.join("data.log")).unwrap();
+        std::fs::write(
+            port.join("data.log"),
+            log.replace(".ppm", &format!(".{ext}")),
+        )
+        .unwrap();
+        let info = std::fs::read_to_string(port.join("info.log")).unwrap();
+        std::fs::write(
+            port.join("info.log"),
+            info.replace("Type: Image;", &format!("Type: Image:{ext};")),
+        )
+        .unwrap();
+        let out = format!("{ext}.parquet");
+        let copy_arg = copy.display().to_string();
+        ok(mtdata(
+            &[
+                "ingest",
+                &copy_arg,
+                "--layout",
+                "icub43-cam",
+                "--embed-images",
+                "-q",
+                "-o",
+                &out,
+            ],
+            d,
+        ));
+        let data = Dataset::read(&d.join(&out)).unwrap();
+        let track = &data.sequences[0].frames[0];
+        for (frame, bytes) in track.frame.iter().zip(track.image.as_ref().unwrap()) {
+            assert!(frame.ends_with(ext), "{frame}");
+            assert_eq!(&std::fs::read(copy.join(frame)).unwrap(), bytes, "{frame}");
+        }
+        let inspect = ok(mtdata(&["inspect", &copy_arg], d));
+        assert!(inspect.contains(&format!("Image:{ext}")), "{inspect}");
+    }
+}
+
+/// Every file under `dir`, in no particular order.
+fn walkdir(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                todo.push(path);
+            } else {
+                out.push(path);
+            }
+        }
+    }
+    out
 }
 
 #[test]

@@ -106,7 +106,9 @@ struct IcubArgs {
     json: bool,
     /// Also write a 30 Hz left-eye camera port (cam/left: 320x240 PPM frames and their
     /// data.log, as the dumper writes an image port): the table scene seen from the head,
-    /// the object drawn by shape and colour at its location. yarp sessions only.
+    /// the object drawn by shape and colour at its location. ROS formats get the same frames
+    /// as a sensor_msgs/Image topic, /icub/cam/left/image_raw. Ingest with --layout
+    /// icub43-cam (yarp) or icub43-ros-cam (ROS).
     #[arg(long)]
     camera: bool,
 }

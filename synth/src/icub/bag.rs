@@ -2,7 +2,8 @@
 //! uncompressed chunk per bag holding the connection and message records,
 //! its index records, then the connection and chunk-info records the bag
 //! header points at. The same topics, names and samples as the MCAP output,
-//! with the ROS1 encodings of `sensor_msgs/JointState` and `std_msgs/String`.
+//! with the ROS1 encodings of `sensor_msgs/JointState` and `std_msgs/String`,
+//! and with the camera the frames as `sensor_msgs/Image` (rgb8).
 
 use std::path::Path;
 
@@ -22,8 +23,23 @@ uint32 seq
 time stamp
 string frame_id
 ";
+const IMAGE_DEF: &str = "Header header
+uint32 height
+uint32 width
+string encoding
+uint8 is_bigendian
+uint32 step
+uint8[] data
+
+================================================================================
+MSG: std_msgs/Header
+uint32 seq
+time stamp
+string frame_id
+";
 /// The md5sums ROS computes for these definitions.
 const JOINT_STATE_MD5: &str = "3066dcd76a6cfaef579bd0f34173e9fd";
+const IMAGE_MD5: &str = "060021388200f6f0f447d0fcd9c64743";
 const STRING_MD5: &str = "992ce8a1687cec8c8bd883ec73ca41d1";
 
 /// A record header: `len name=value` fields.
@@ -76,6 +92,22 @@ fn joint_state(seq: u32, ns: u64, names: &[String], positions: &[f64]) -> Vec<u8
     m
 }
 
+fn image(seq: u32, ns: u64, rgb: &[u8]) -> Vec<u8> {
+    use super::camera::{HEIGHT, WIDTH};
+    let mut m = Vec::with_capacity(rgb.len() + 64);
+    m.extend_from_slice(&seq.to_le_bytes());
+    m.extend_from_slice(&time(ns));
+    string(&mut m, "left_eye");
+    m.extend_from_slice(&(HEIGHT as u32).to_le_bytes());
+    m.extend_from_slice(&(WIDTH as u32).to_le_bytes());
+    string(&mut m, "rgb8");
+    m.push(0);
+    m.extend_from_slice(&((WIDTH * 3) as u32).to_le_bytes());
+    m.extend_from_slice(&(rgb.len() as u32).to_le_bytes());
+    m.extend_from_slice(rgb);
+    m
+}
+
 /// One connection: its topic, type, md5 and definition.
 struct Conn {
     topic: String,
@@ -102,8 +134,14 @@ fn connection(out: &mut Vec<u8>, id: u32, c: &Conn) {
     );
 }
 
-/// Writes `tmp/<name>.bag` for every demonstration.
-pub(super) fn write_bags(tmp: &Path, demos: &[Demo], names: &[Vec<String>]) -> Result<()> {
+/// Writes `tmp/<name>.bag` for every demonstration, with the camera topic
+/// when `camera`.
+pub(super) fn write_bags(
+    tmp: &Path,
+    demos: &[Demo],
+    names: &[Vec<String>],
+    camera: bool,
+) -> Result<()> {
     for (k, demo) in demos.iter().enumerate() {
         let start_us = START_US + k as u64 * 10_000_000;
         let mut conns = vec![Conn {
@@ -129,6 +167,20 @@ pub(super) fn write_bags(tmp: &Path, demos: &[Demo], names: &[Vec<String>]) -> R
             for s in samples(demo, p, start_us) {
                 let ns = s.stamp_us * 1_000;
                 let msg = joint_state(s.seq as u32, ns, names, &s.values);
+                messages.push((ns + 300_000, id, msg));
+            }
+        }
+        if camera {
+            conns.push(Conn {
+                topic: super::camera::TOPIC.to_owned(),
+                kind: "sensor_msgs/Image",
+                md5: IMAGE_MD5,
+                def: IMAGE_DEF,
+            });
+            let id = conns.len() as u32 - 1;
+            for grab in super::camera::grabs(demo, start_us) {
+                let ns = grab.stamp_us * 1_000;
+                let msg = image(grab.seq as u32, ns, &super::camera::render(demo, grab.s));
                 messages.push((ns + 300_000, id, msg));
             }
         }

@@ -24,6 +24,8 @@ pub const PERIOD_US: u64 = 33_333;
 pub const FOLDER: &str = "cam/left";
 /// The port name in info.log.
 pub const PORT: &str = "/icub/cam/left";
+/// The camera's `sensor_msgs/Image` topic in ROS recordings.
+pub const TOPIC: &str = "/icub/cam/left/image_raw";
 
 /// Horizontal field of view, degrees.
 const FOV_DEG: f64 = 60.0;

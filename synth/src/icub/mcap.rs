@@ -59,9 +59,6 @@ uint8[] data
 "
 );
 
-/// The camera's topic in MCAP files.
-pub const CAMERA_TOPIC: &str = "/icub/cam/left/image_raw";
-
 /// Little-endian CDR with the encapsulation header; alignment counts from
 /// after those 4 bytes, as the ROS 2 serialisers do.
 struct Cdr(Vec<u8>);
@@ -211,7 +208,7 @@ pub(super) fn write_mcap(tmp: &Path, demos: &[Demo], camera: bool) -> Result<()>
                 .add_schema("sensor_msgs/msg/Image", "ros2msg", IMAGE.as_bytes())
                 .map_err(fail)?;
             let channel = w
-                .add_channel(schema, CAMERA_TOPIC, "cdr", &none)
+                .add_channel(schema, super::camera::TOPIC, "cdr", &none)
                 .map_err(fail)?;
             for grab in super::camera::grabs(demo, start_us) {
                 let ns = grab.stamp_us * 1_000;

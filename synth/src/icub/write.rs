@@ -110,8 +110,8 @@ pub enum Format {
 /// (see [`is_synth_entry`]).
 ///
 /// With `camera`, each yarp session also gets a 30 Hz `cam/left` image port
-/// ([`super::camera`]), and each MCAP file a `sensor_msgs/Image` topic
-/// `/icub/cam/left/image_raw` with the same frames.
+/// ([`super::camera`]), and each MCAP file and ROS1 bag a `sensor_msgs/Image`
+/// topic `/icub/cam/left/image_raw` with the same frames.
 pub fn write_sessions(
     dir: &Path,
     demos: &[Demo],
@@ -119,11 +119,6 @@ pub fn write_sessions(
     camera: bool,
     force: bool,
 ) -> Result<()> {
-    if camera && format == Format::Ros1 {
-        return Err(Error::Synth {
-            problem: "camera frames are written into yarp sessions and ROS 2 MCAP files (setting `format=yarp` or `format=ros2-mcap`); ROS1 image topics are not written yet".into(),
-        });
-    }
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |error| Error::Io { path, error }
@@ -138,7 +133,9 @@ pub fn write_sessions(
     );
     match format {
         Format::Ros2Mcap => super::mcap::write_mcap(tmp.path(), demos, camera)?,
-        Format::Ros1 => super::bag::write_bags(tmp.path(), demos, &super::mcap::joint_names()?)?,
+        Format::Ros1 => {
+            super::bag::write_bags(tmp.path(), demos, &super::mcap::joint_names()?, camera)?
+        }
         Format::Yarp => {}
     }
     for (k, demo) in demos.iter().enumerate() {
