@@ -17,9 +17,10 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use mtdata_ingest::ros::batch::{BagRequest, JointStates, Strings};
+use mtdata_dataset::frames::{FrameData, FrameSource, check_frames};
+use mtdata_ingest::ros::batch::{BagRequest, Images, JointStates, RawImage, Strings};
 use mtdata_ingest::ros::cdr::{Cursor, Wire};
-use mtdata_ingest::ros::plan::{JointPlan, TextPlan};
+use mtdata_ingest::ros::plan::{ImagePlan, JointPlan, TextPlan};
 use mtdata_ingest::ros::schema::{self, Arity, Ty};
 use mtdata_ingest::yarp::{self, ParseOptions};
 use mtdata_vocab::embed::{EmbeddingFormat, Embeddings};
@@ -40,6 +41,7 @@ pub const TARGETS: &[(&str, Entry)] = &[
     ("embeddings", embeddings),
     ("checkpoint", checkpoint),
     ("lerobot_import", lerobot_import),
+    ("camera_frame", camera_frame),
 ];
 
 /// `(flags, rest)`: the first byte and the bytes after it.
@@ -119,9 +121,9 @@ pub fn ros_schema(data: &[u8]) {
 
 /// A message decoded with a schema. Flags: bit 0 ROS1 (builtins and wire
 /// format); bits 1-2 the schema: 1 sensor_msgs/JointState, 2
-/// std_msgs/String (fixed texts, the rest of the input is the message),
-/// 0 or 3 picked by the input: the schema text up to the first NUL byte,
-/// then the message. The message is walked field by field (every field
+/// std_msgs/String, 3 sensor_msgs/Image (fixed texts, the rest of the input
+/// is the message), 0 picked by the input: the schema text up to the first
+/// NUL byte, then the message. The message is walked field by field (every field
 /// skipped by length, as the plans skip the ones they do not read), then
 /// decoded by the JointState and String plans where the schema has their
 /// shape.
@@ -133,6 +135,8 @@ pub fn ros_cdr(data: &[u8]) {
         1 if ros1 => ("sensor_msgs/JointState", JOINT_STATE_ROS1.into(), rest),
         1 => ("sensor_msgs/msg/JointState", JOINT_STATE_ROS2.into(), rest),
         2 => ("std_msgs/msg/String", "string data\n".into(), rest),
+        3 if ros1 => ("sensor_msgs/Image", IMAGE_ROS1.into(), rest),
+        3 => ("sensor_msgs/msg/Image", IMAGE_ROS2.into(), rest),
         _ => {
             let (text, message) = match rest.iter().position(|&b| b == 0) {
                 Some(nul) => (&rest[..nul], &rest[nul + 1..]),
@@ -151,8 +155,21 @@ pub fn ros_cdr(data: &[u8]) {
 }
 
 /// Decodes `message` twice (the second time through the plans' cache of
-/// the last name list) with the JointState and String plans of `defs`.
+/// the last name list) with the JointState and String plans of `defs`, and
+/// with the Image and CompressedImage plans; a raw image it gives is turned
+/// into pixels as ingest does.
 fn decode_with(defs: schema::Defs, wire: Wire, message: &[u8]) {
+    for compressed in [false, true] {
+        if let Ok(plan) = ImagePlan::new(defs.clone(), wire, compressed) {
+            let mut out = Images::new("/fuzz");
+            if plan.decode(message, 0, &mut out).is_ok()
+                && let Some(frame) = out.frames.first()
+                && let Some(raw) = &frame.raw
+            {
+                let _ = mtdata_dataset::camera::raw_pixels(raw, &frame.data);
+            }
+        }
+    }
     if let Ok(mut plan) = JointPlan::new(defs.clone(), wire) {
         let mut out = JointStates::new("/fuzz");
         for _ in 0..2 {
@@ -172,6 +189,46 @@ const JOINT_STATE_ROS2: &str = "std_msgs/Header header\nstring[] name\nfloat64[]
 ================================================================================\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n";
 const JOINT_STATE_ROS1: &str = "Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n\
 ================================================================================\nMSG: std_msgs/Header\nuint32 seq\ntime stamp\nstring frame_id\n";
+
+/// sensor_msgs/Image, ROS2 and ROS1.
+const IMAGE_ROS2: &str = concat!(
+    "std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\nuint32 step\nuint8[] data\n",
+    "================================================================================\nMSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n",
+    "================================================================================\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n"
+);
+const IMAGE_ROS1: &str = concat!(
+    "Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\nuint32 step\nuint8[] data\n",
+    "================================================================================\nMSG: std_msgs/Header\nuint32 seq\ntime stamp\nstring frame_id\n"
+);
+
+/// A camera frame's bytes (a yarp frame file, a CompressedImage's data):
+/// checked from its header as ingest does, and with flag bit 0 decoded and
+/// encoded for `--embed-images`. Flag bit 1: the bytes are a raw rgb8 image
+/// whose width is the next byte (the rest its rows), made into pixels as a
+/// raw sensor_msgs/Image is.
+pub fn camera_frame(data: &[u8]) {
+    let (flags, rest) = split_flags(data);
+    if flags & 2 != 0 {
+        let (width, pixels) = split_flags(rest);
+        let width = u32::from(width);
+        let row = (width as usize * 3).max(1);
+        let raw = RawImage {
+            width,
+            height: (pixels.len() / row) as u32,
+            encoding: ["rgb8", "bgr8", "mono8", "rgba8", "16UC1"][usize::from(flags >> 2) % 5]
+                .into(),
+            step: row as u32,
+        };
+        let _ = mtdata_dataset::camera::raw_pixels(&raw, pixels);
+        return;
+    }
+    let source = FrameSource {
+        reference: "fuzz#0".into(),
+        named_at: "fuzz".into(),
+        data: FrameData::Encoded(rest),
+    };
+    let _ = check_frames(&[0], std::iter::once(source), flags & 1 != 0, true);
+}
 
 /// A scratch file per thread, rewritten for each input: the MCAP reader
 /// and the LeRobot import read from paths.

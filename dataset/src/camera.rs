@@ -305,7 +305,7 @@ pub(crate) fn bag_frames(
 
 /// A raw `sensor_msgs/Image` as pixels: `rgb8`, `bgr8`, `rgba8`, `bgra8`
 /// and `mono8` (rows `step` bytes apart); other encodings are refused.
-fn raw_pixels(
+pub fn raw_pixels(
     raw: &ros::RawImage,
     data: &[u8],
 ) -> std::result::Result<image::DynamicImage, String> {
