@@ -551,6 +551,17 @@ fn bad_frames_say_which_and_write_nothing() {
             && err.contains("does not decode"),
         "{err}"
     );
+    // Cut off mid-write: found from the header and the file size, without --embed-images.
+    let mut cut = saved.clone();
+    cut.truncate(saved.len() / 2);
+    std::fs::write(&broken, &cut).unwrap();
+    let err = fails(run("c.parquet", &[]));
+    assert!(
+        err.contains(&format!("{}/cam/left/{}", SESSIONS[0], name(7)))
+            && err.contains("cut off")
+            && err.contains("line 8"),
+        "{err}"
+    );
     std::fs::write(&broken, b"not an image at all").unwrap();
     let err = fails(run("c.parquet", &[]));
     assert!(err.contains("does not decode"), "{err}");

@@ -192,7 +192,13 @@ fn frame(
             let reader = image::io::Reader::open(path)
                 .and_then(|r| r.with_guessed_format())
                 .map_err(|e| format!("cannot read it: {e}"))?;
+            let pnm = reader.format() == Some(ImageFormat::Pnm);
             let shape = header_shape(reader).map_err(|e| format!("it does not decode: {e}"))?;
+            // A PPM/PGM's size follows from its header: one cut off mid-write
+            // (a dumper killed while saving) is found without reading the pixels.
+            if pnm {
+                check_pnm_size(path, size)?;
+            }
             Ok((shape, None, size))
         }
         FrameData::File(path) => {
@@ -222,6 +228,54 @@ fn frame(
             Ok((shape, encoded, size))
         }
     }
+}
+
+/// Fails when a binary PPM/PGM file (`P5`, `P6`) is shorter than its header
+/// says: `width x height x channels` samples of 1 byte (maxval < 256) or 2.
+fn check_pnm_size(path: &Path, size: u64) -> std::result::Result<(), String> {
+    use std::io::Read;
+    let mut head = [0u8; 512];
+    let n = std::fs::File::open(path)
+        .and_then(|mut f| f.read(&mut head))
+        .map_err(|e| format!("cannot read it: {e}"))?;
+    let Some((header, samples, bytes_per)) = pnm_layout(&head[..n]) else {
+        return Ok(()); // Not P5/P6 with a plain header: the decoder has judged it.
+    };
+    let want = header as u64 + samples * bytes_per;
+    if size < want {
+        return Err(format!(
+            "it is cut off: {size} bytes, where its header promises {want} (a write that did not finish)"
+        ));
+    }
+    Ok(())
+}
+
+/// Header length, samples and bytes per sample of a binary PPM/PGM's
+/// start, or `None` if it is not one (comments are not handled: the dumper
+/// writes none).
+fn pnm_layout(bytes: &[u8]) -> Option<(usize, u64, u64)> {
+    let channels = match bytes.get(..2)? {
+        b"P6" => 3,
+        b"P5" => 1,
+        _ => return None,
+    };
+    let mut at = 2;
+    let mut fields = [0u64; 3];
+    for field in &mut fields {
+        while bytes.get(at)?.is_ascii_whitespace() {
+            at += 1;
+        }
+        let start = at;
+        while bytes.get(at)?.is_ascii_digit() {
+            at += 1;
+        }
+        *field = std::str::from_utf8(&bytes[start..at]).ok()?.parse().ok()?;
+    }
+    // One whitespace byte ends the header.
+    bytes.get(at)?.is_ascii_whitespace().then_some(())?;
+    let [w, h, maxval] = fields;
+    let bytes_per = if maxval < 256 { 1 } else { 2 };
+    Some((at + 1, w.checked_mul(h)?.checked_mul(channels)?, bytes_per))
 }
 
 /// The shape from the header alone: dimensions, and the channel count of
@@ -343,6 +397,14 @@ mod tests {
             let err = frame_file(dir, bad).unwrap_err();
             assert!(err.contains("leaves its port folder"), "{bad}: {err}");
         }
+    }
+
+    #[test]
+    fn a_pnm_header_gives_the_file_size() {
+        assert_eq!(pnm_layout(b"P6\n320 240\n255\n..."), Some((15, 230_400, 1)));
+        assert_eq!(pnm_layout(b"P5 2 3 65535 "), Some((13, 6, 2)));
+        assert_eq!(pnm_layout(b"P6\n320"), None);
+        assert_eq!(pnm_layout(b"\x89PNG"), None);
     }
 
     #[test]
