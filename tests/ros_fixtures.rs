@@ -36,7 +36,22 @@ fn storage_counts(path: &Path) -> BTreeMap<String, u64> {
 }
 
 /// The rows of `mtdata inspect PATH --json --reader READER`: (topic, count).
+/// `inspect_once`, remembered per (fixture, reader): two tests read every
+/// fixture with every reader, and each call through the rosbags bridge
+/// starts Python, so they share the runs instead of doing them twice.
 fn inspect_rows(path: &Path, reader: &str) -> Vec<(String, u64)> {
+    type Seen = std::collections::HashMap<(std::path::PathBuf, String), Vec<(String, u64)>>;
+    static SEEN: std::sync::Mutex<Option<Seen>> = std::sync::Mutex::new(None);
+    // Held while inspecting, so the other test waits for the rows rather
+    // than inspecting the same fixture beside it.
+    let mut seen = SEEN.lock().unwrap_or_else(|e| e.into_inner());
+    seen.get_or_insert_with(Seen::new)
+        .entry((path.to_path_buf(), reader.to_owned()))
+        .or_insert_with(|| inspect_once(path, reader))
+        .clone()
+}
+
+fn inspect_once(path: &Path, reader: &str) -> Vec<(String, u64)> {
     let output = mtdata(&[
         "inspect".as_ref(),
         path.as_os_str(),
