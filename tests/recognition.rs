@@ -36,7 +36,11 @@ const TRAIN: [&str; 17] = [
     "1",
     "--steps",
     "1500",
-    "--threads=2",
+    // One thread: the test harness runs another test beside this one, and
+    // the batch schedule's results do not depend on the thread count. With
+    // two, the workers' meetings wait on the other test for the core (38 s
+    // against 29 s beside a busy core; 22 s against 25 s alone).
+    "--threads=1",
 ];
 
 fn sessions(d: &Path, repeat: &str) -> Vec<String> {
