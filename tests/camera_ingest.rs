@@ -62,16 +62,43 @@ fn ingest(d: &Path, out: &str, extra: &[&str]) -> std::process::Output {
     mtdata(&args, d)
 }
 
-/// `ros` or `yarp` checks through check_frames.py, which must pass; returns what it printed.
-fn check_ros(d: &Path, dataset: &str, policy: &str, bag: &str, topic: &str) -> String {
-    let out = Command::new(python())
+/// `check_frames.py DATASET cam POLICY TOLERANCE KIND SOURCE WHERE [SEQUENCE]`
+/// (see the script), paths relative to `d`.
+#[allow(clippy::too_many_arguments)]
+fn run_frames_check(
+    d: &Path,
+    dataset: &str,
+    policy: &str,
+    tolerance: &str,
+    kind: &str,
+    source: &Path,
+    place: &str,
+    sequence: Option<&str>,
+) -> std::process::Output {
+    Command::new(python())
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/check_frames.py"))
         .arg(d.join(dataset))
-        .args(["cam", policy, "0.05", "ros"])
-        .arg(d.join(bag))
-        .arg(topic)
+        .args(["cam", policy, tolerance, kind])
+        .arg(d.join(source))
+        .arg(place)
+        .args(sequence)
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+/// check_frames.py on a bag's topic, which must pass for `nearest` and fail
+/// for `previous`; returns what it printed.
+fn check_ros(d: &Path, dataset: &str, policy: &str, bag: &str, topic: &str) -> String {
+    let out = run_frames_check(
+        d,
+        dataset,
+        policy,
+        "0.05",
+        "ros",
+        Path::new(bag),
+        topic,
+        None,
+    );
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
         out.status.success() == (policy == "nearest"),
@@ -210,16 +237,18 @@ fn run_check(
     tolerance: &str,
     session: &str,
 ) -> std::process::Output {
-    let port = d.join(session).join("cam/left");
+    let port = Path::new(session).join("cam/left");
     let id = Path::new(session).file_name().unwrap().to_str().unwrap();
-    Command::new(python())
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/check_frames.py"))
-        .arg(d.join(dataset))
-        .args(["cam", policy, tolerance, "yarp"])
-        .arg(&port)
-        .args(["cam/left", id])
-        .output()
-        .unwrap()
+    run_frames_check(
+        d,
+        dataset,
+        policy,
+        tolerance,
+        "yarp",
+        &port,
+        "cam/left",
+        Some(id),
+    )
 }
 
 /// check_frames.py on one session's rows, which must pass; returns the
@@ -377,14 +406,16 @@ fn the_synthetic_ros_cameras_are_the_yarp_camera() {
     }
     for (mcap, session) in mcaps.iter().zip(SESSIONS) {
         let id = Path::new(session).file_name().unwrap().to_str().unwrap();
-        let out = Command::new(python())
-            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/check_frames.py"))
-            .arg(d.join("native.parquet"))
-            .args(["cam", "nearest", "0.05", "ros"])
-            .arg(d.join(mcap))
-            .args(["/icub/cam/left/image_raw", id])
-            .output()
-            .unwrap();
+        let out = run_frames_check(
+            d,
+            "native.parquet",
+            "nearest",
+            "0.05",
+            "ros",
+            Path::new(mcap),
+            "/icub/cam/left/image_raw",
+            Some(id),
+        );
         assert!(
             out.status.success(),
             "{}",

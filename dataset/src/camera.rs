@@ -11,7 +11,6 @@ use mtdata_ingest::yarp::{Port, Samples};
 
 use crate::error::{Error, Result};
 use crate::frames::{FrameData, FrameSource, FrameStream, FrameTrack, check_frames, frame_file};
-use crate::inspect::StreamSync;
 use crate::layout::Group;
 use crate::ros_bag::RosOptions;
 use crate::yarp_session::{FrameSummary, IngestOptions, StreamSummary, pick_spec};
@@ -108,24 +107,17 @@ pub(crate) fn read_yarp_frames(
         max_gap_ns,
     );
     let summary = StreamSummary {
-        group: group.name.clone(),
-        port: source,
-        path: data_log,
-        samples: stream.stamp_ns.len(),
-        width: 0,
-        stamp_columns: report.stamp_columns,
-        skipped: report
-            .skipped
-            .iter()
-            .map(|(l, p)| (*l, p.to_string()))
-            .collect(),
-        truncated_tail: report.truncated_tail,
-        reordered: report.reordered,
-        duplicates_dropped: report.duplicates_dropped,
-        seq_jumps: report.seq_jumps,
-        sync: StreamSync::of(&stream.stamp_ns, Some(&image.seq), max_gap_ns),
-        pick_max_offset_ms: None,
         frames: Some(frames_summary),
+        ..StreamSummary::of_yarp(
+            &group.name,
+            source,
+            data_log,
+            0,
+            report,
+            &stream.stamp_ns,
+            &image.seq,
+            max_gap_ns,
+        )
     };
     Ok((image, stream, summary))
 }
@@ -274,7 +266,6 @@ pub(crate) fn bag_frames(
             &frames,
         ));
     }
-    let samples = frames.stamp_ns.len();
     let (image, stream, frames_summary) = image_parts(
         group,
         frames,
@@ -285,20 +276,17 @@ pub(crate) fn bag_frames(
         max_gap_ns,
     );
     let summary = StreamSummary {
-        group: group.name.clone(),
-        port: batch.topic.clone(),
-        path: input.to_path_buf(),
-        samples,
-        width: 0,
-        stamp_columns: 1,
-        skipped: Vec::new(),
-        truncated_tail: None,
-        reordered,
-        duplicates_dropped,
-        seq_jumps: 0,
-        sync: StreamSync::of(&stream.stamp_ns, None, max_gap_ns),
-        pick_max_offset_ms: None,
         frames: Some(frames_summary),
+        ..StreamSummary::of_bag(
+            &group.name,
+            batch.topic.clone(),
+            input.to_path_buf(),
+            0,
+            reordered,
+            duplicates_dropped,
+            &stream.stamp_ns,
+            max_gap_ns,
+        )
     };
     Ok((image, stream, summary))
 }

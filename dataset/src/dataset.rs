@@ -329,7 +329,7 @@ impl Dataset {
                 seq.values.push(v);
             }
         }
-        read_frames(&frame, &mut sequences).map_err(fail)?;
+        read_frames(&frame, &images, &mut sequences).map_err(fail)?;
         Ok(Dataset {
             channels,
             sequences,
@@ -401,18 +401,15 @@ fn image_columns(frame: &DataFrame) -> Vec<(String, bool)> {
         .collect()
 }
 
-/// Fills each sequence's frame tracks from the image columns, row by row
-/// in sequence order (the rows of a sequence are contiguous).
-fn read_frames(frame: &DataFrame, sequences: &mut [Sequence]) -> std::result::Result<(), String> {
-    let Some(first) = sequences.first() else {
-        return Ok(());
-    };
-    let groups: Vec<(String, bool)> = first
-        .frames
-        .iter()
-        .map(|t| (t.group.clone(), t.image.is_some()))
-        .collect();
-    for (g, (group, embedded)) in groups.into_iter().enumerate() {
+/// Fills each sequence's frame tracks (one per image group of `images`,
+/// as [`image_columns`] found them) from the image columns, row by row in
+/// sequence order (the rows of a sequence are contiguous).
+fn read_frames(
+    frame: &DataFrame,
+    images: &[(String, bool)],
+    sequences: &mut [Sequence],
+) -> std::result::Result<(), String> {
+    for (g, (group, embedded)) in images.iter().enumerate() {
         let column = |suffix: &str| {
             frame
                 .column(&format!("{group}.{suffix}"))
@@ -423,7 +420,7 @@ fn read_frames(frame: &DataFrame, sequences: &mut [Sequence]) -> std::result::Re
             .map_err(|e| e.to_string())?
             .clone();
         let refs = column("frame")?.str().map_err(|e| e.to_string())?.clone();
-        let bytes = match embedded {
+        let bytes = match *embedded {
             true => Some(
                 column("image")?
                     .binary()

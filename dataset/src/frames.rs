@@ -32,18 +32,6 @@ pub struct FrameTrack {
     pub image: Option<Vec<Vec<u8>>>,
 }
 
-impl FrameTrack {
-    /// The steps `range` of the track (for sequences cut into pieces).
-    pub fn slice(&self, range: std::ops::Range<usize>) -> FrameTrack {
-        FrameTrack {
-            group: self.group.clone(),
-            stamp_ns: self.stamp_ns[range.clone()].to_vec(),
-            frame: self.frame[range.clone()].to_vec(),
-            image: self.image.as_ref().map(|i| i[range].to_vec()),
-        }
-    }
-}
-
 /// Height, width and channels of a stream's frames.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub struct FrameShape {
@@ -186,18 +174,24 @@ fn frame(
 ) -> std::result::Result<(FrameShape, Option<Vec<u8>>, u64), String> {
     match &source.data {
         FrameData::File(path) if !embed => {
-            let size = std::fs::metadata(path)
-                .map_err(|e| format!("cannot read it: {e}"))?
-                .len();
-            let reader = image::io::Reader::open(path)
-                .and_then(|r| r.with_guessed_format())
-                .map_err(|e| format!("cannot read it: {e}"))?;
+            // One open: the size, the first bytes (for a PPM's size check),
+            // then the decoder reads the header from the start again.
+            use std::io::{Read, Seek};
+            let cannot = |e: std::io::Error| format!("cannot read it: {e}");
+            let mut file = std::fs::File::open(path).map_err(cannot)?;
+            let size = file.metadata().map_err(cannot)?.len();
+            let mut head = [0u8; 512];
+            let n = file.read(&mut head).map_err(cannot)?;
+            file.rewind().map_err(cannot)?;
+            let reader = image::io::Reader::new(std::io::BufReader::new(file))
+                .with_guessed_format()
+                .map_err(cannot)?;
             let pnm = reader.format() == Some(ImageFormat::Pnm);
             let shape = header_shape(reader).map_err(|e| format!("it does not decode: {e}"))?;
             // A PPM/PGM's size follows from its header: one cut off mid-write
             // (a dumper killed while saving) is found without reading the pixels.
             if pnm {
-                check_pnm_size(path, size)?;
+                check_pnm_size(&head[..n], size)?;
             }
             Ok((shape, None, size))
         }
@@ -230,15 +224,11 @@ fn frame(
     }
 }
 
-/// Fails when a binary PPM/PGM file (`P5`, `P6`) is shorter than its header
-/// says: `width x height x channels` samples of 1 byte (maxval < 256) or 2.
-fn check_pnm_size(path: &Path, size: u64) -> std::result::Result<(), String> {
-    use std::io::Read;
-    let mut head = [0u8; 512];
-    let n = std::fs::File::open(path)
-        .and_then(|mut f| f.read(&mut head))
-        .map_err(|e| format!("cannot read it: {e}"))?;
-    let Some((header, samples, bytes_per)) = pnm_layout(&head[..n]) else {
+/// Fails when a binary PPM/PGM file (`P5`, `P6`) of `size` bytes, starting
+/// with `head`, is shorter than its header says: `width x height x channels`
+/// samples of 1 byte (maxval < 256) or 2.
+fn check_pnm_size(head: &[u8], size: u64) -> std::result::Result<(), String> {
+    let Some((header, samples, bytes_per)) = pnm_layout(head) else {
         return Ok(()); // Not P5/P6 with a plain header: the decoder has judged it.
     };
     let want = header as u64 + samples * bytes_per;
@@ -285,48 +275,29 @@ fn header_shape<R: std::io::BufRead + std::io::Seek>(
 ) -> image::ImageResult<FrameShape> {
     let format = reader.format();
     let inner = reader.into_inner();
-    let colour = match format {
-        Some(ImageFormat::Png) => {
-            let d = image::codecs::png::PngDecoder::new(inner)?;
-            image::ImageDecoder::dimensions(&d).pipe_colour(image::ImageDecoder::color_type(&d))
-        }
-        Some(ImageFormat::Jpeg) => {
-            let d = image::codecs::jpeg::JpegDecoder::new(inner)?;
-            image::ImageDecoder::dimensions(&d).pipe_colour(image::ImageDecoder::color_type(&d))
-        }
-        Some(ImageFormat::Pnm) => {
-            let d = image::codecs::pnm::PnmDecoder::new(inner)?;
-            image::ImageDecoder::dimensions(&d).pipe_colour(image::ImageDecoder::color_type(&d))
-        }
-        Some(ImageFormat::Bmp) => {
-            let d = image::codecs::bmp::BmpDecoder::new(inner)?;
-            image::ImageDecoder::dimensions(&d).pipe_colour(image::ImageDecoder::color_type(&d))
-        }
-        _ => {
-            return Err(image::ImageError::Unsupported(
-                image::error::UnsupportedError::from_format_and_kind(
-                    image::error::ImageFormatHint::Unknown,
-                    image::error::UnsupportedErrorKind::Format(
-                        image::error::ImageFormatHint::Unknown,
-                    ),
-                ),
-            ));
-        }
-    };
-    Ok(colour)
+    match format {
+        Some(ImageFormat::Png) => Ok(decoder_shape(&image::codecs::png::PngDecoder::new(inner)?)),
+        Some(ImageFormat::Jpeg) => Ok(decoder_shape(&image::codecs::jpeg::JpegDecoder::new(
+            inner,
+        )?)),
+        Some(ImageFormat::Pnm) => Ok(decoder_shape(&image::codecs::pnm::PnmDecoder::new(inner)?)),
+        Some(ImageFormat::Bmp) => Ok(decoder_shape(&image::codecs::bmp::BmpDecoder::new(inner)?)),
+        _ => Err(image::ImageError::Unsupported(
+            image::error::UnsupportedError::from_format_and_kind(
+                image::error::ImageFormatHint::Unknown,
+                image::error::UnsupportedErrorKind::Format(image::error::ImageFormatHint::Unknown),
+            ),
+        )),
+    }
 }
 
-trait PipeColour {
-    fn pipe_colour(self, colour: image::ColorType) -> FrameShape;
-}
-
-impl PipeColour for (u32, u32) {
-    fn pipe_colour(self, colour: image::ColorType) -> FrameShape {
-        FrameShape {
-            height: self.1,
-            width: self.0,
-            channels: colour.channel_count(),
-        }
+/// A decoder's dimensions and colour type, as a shape.
+fn decoder_shape<'a>(d: &impl image::ImageDecoder<'a>) -> FrameShape {
+    let (width, height) = d.dimensions();
+    FrameShape {
+        height,
+        width,
+        channels: d.color_type().channel_count(),
     }
 }
 

@@ -12,7 +12,6 @@ use mtdata_ingest::ros::{self, BagRequest, ReaderChoice, StampSource};
 use crate::camera::{bag_frames, frame_tracks};
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
-use crate::inspect::StreamSync;
 use crate::layout::RosPick;
 use crate::yarp_session::{
     CommandSummary, IngestOptions, InputSummary, StreamSummary, align_streams, encode_command,
@@ -88,6 +87,7 @@ pub fn ingest_ros(
         request.string_topics.push(topic.clone());
     }
     let data = ros::read(input, &request, ros_options.reader)?;
+    let max_gap_ns = (layout.max_gap_s * 1e9).round() as i64;
     let mut streams: Vec<NumericStream> = Vec::new();
     let mut summaries = Vec::new();
     for group in layout.joint_groups() {
@@ -102,30 +102,18 @@ pub fn ingest_ros(
             input,
         )?;
         let stream = selected.stream;
-        summaries.push(StreamSummary {
-            group: group.name.clone(),
-            port: topic,
-            path: input.to_path_buf(),
-            samples: stream.len(),
-            width: batch.name_sets.first().map_or(0, Vec::len),
-            stamp_columns: 1,
-            skipped: Vec::new(),
-            truncated_tail: None,
-            reordered: selected.reordered,
-            duplicates_dropped: selected.duplicates_dropped,
-            seq_jumps: 0,
-            // Bags carry no sender counter to count drops by.
-            sync: StreamSync::of(
-                &stream.stamp_ns,
-                None,
-                (layout.max_gap_s * 1e9).round() as i64,
-            ),
-            pick_max_offset_ms: None,
-            frames: None,
-        });
+        summaries.push(StreamSummary::of_bag(
+            &group.name,
+            topic,
+            input.to_path_buf(),
+            batch.name_sets.first().map_or(0, Vec::len),
+            selected.reordered,
+            selected.duplicates_dropped,
+            &stream.stamp_ns,
+            max_gap_ns,
+        ));
         streams.push(stream);
     }
-    let max_gap_ns = (layout.max_gap_s * 1e9).round() as i64;
     let mut images = Vec::new();
     let mut image_streams = Vec::new();
     for group in layout.image_groups() {

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use mtdata_align::{AlignSpec, GapCause, Hole, OnGap, Pick, PickSpec, StreamRef};
 use mtdata_ingest::NumericStream;
-use mtdata_ingest::yarp::{ParseOptions, Port, discover_ports};
+use mtdata_ingest::yarp::{ParseOptions, ParseReport, Port, discover_ports};
 use mtdata_vocab::encoder::Encoder;
 use serde::Serialize;
 
@@ -108,6 +108,74 @@ pub struct StreamSummary {
     pub frames: Option<FrameSummary>,
 }
 
+impl StreamSummary {
+    /// A yarp port's stream with stamps `stamp_ns` and counters `seq`: what
+    /// its parse report counted, and its sync figures.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn of_yarp(
+        group: &str,
+        port: String,
+        path: PathBuf,
+        width: usize,
+        report: &ParseReport,
+        stamp_ns: &[i64],
+        seq: &[i64],
+        max_gap_ns: i64,
+    ) -> StreamSummary {
+        StreamSummary {
+            group: group.to_owned(),
+            port,
+            path,
+            samples: stamp_ns.len(),
+            width,
+            stamp_columns: report.stamp_columns,
+            skipped: report
+                .skipped
+                .iter()
+                .map(|(l, p)| (*l, p.to_string()))
+                .collect(),
+            truncated_tail: report.truncated_tail,
+            reordered: report.reordered,
+            duplicates_dropped: report.duplicates_dropped,
+            seq_jumps: report.seq_jumps,
+            sync: StreamSync::of(stamp_ns, Some(seq), max_gap_ns),
+            pick_max_offset_ms: None,
+            frames: None,
+        }
+    }
+
+    /// A bag topic's stream with stamps `stamp_ns`. Bags have no lines to
+    /// skip and carry no sender counter to count drops by.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn of_bag(
+        group: &str,
+        topic: String,
+        path: PathBuf,
+        width: usize,
+        reordered: usize,
+        duplicates_dropped: usize,
+        stamp_ns: &[i64],
+        max_gap_ns: i64,
+    ) -> StreamSummary {
+        StreamSummary {
+            group: group.to_owned(),
+            port: topic,
+            path,
+            samples: stamp_ns.len(),
+            width,
+            stamp_columns: 1,
+            skipped: Vec::new(),
+            truncated_tail: None,
+            reordered,
+            duplicates_dropped,
+            seq_jumps: 0,
+            sync: StreamSync::of(stamp_ns, None, max_gap_ns),
+            pick_max_offset_ms: None,
+            frames: None,
+        }
+    }
+}
+
 /// What an image stream's frames are.
 #[derive(Debug, Clone, Serialize)]
 pub struct FrameSummary {
@@ -194,27 +262,16 @@ pub fn ingest_yarp(
                 needed: group.channels.len(),
             });
         }
-        summaries.push(StreamSummary {
-            group: group.name.clone(),
-            port: stream.source.clone(),
-            path: port.data_path(),
-            samples: stream.len(),
-            width: stream.width,
-            stamp_columns: log.report.stamp_columns,
-            skipped: log
-                .report
-                .skipped
-                .iter()
-                .map(|(l, p)| (*l, p.to_string()))
-                .collect(),
-            truncated_tail: log.report.truncated_tail,
-            reordered: log.report.reordered,
-            duplicates_dropped: log.report.duplicates_dropped,
-            seq_jumps: log.report.seq_jumps,
-            sync: StreamSync::of(&stream.stamp_ns, Some(&log.seq), max_gap_ns),
-            pick_max_offset_ms: None,
-            frames: None,
-        });
+        summaries.push(StreamSummary::of_yarp(
+            &group.name,
+            stream.source.clone(),
+            port.data_path(),
+            stream.width,
+            &log.report,
+            &stream.stamp_ns,
+            &log.seq,
+            max_gap_ns,
+        ));
         stream.truncate_width(group.channels.len());
         streams.push(stream);
         seqs.push(log.seq);

@@ -202,13 +202,7 @@ fn feature_stats(
     let ds = frames.state_names.len();
     let da = frames.action_names.len();
     let index: Vec<f64> = (from..to).map(|i| i as f64).collect();
-    let images = frames.images.iter().map(|i| {
-        (
-            i.name.clone(),
-            super::images::stats(i, episodes.clone(), to - from),
-        )
-    });
-    let mut out: Vec<(String, FeatureStats)> = vec![
+    let mut out = vec![
         (
             "observation.state".to_owned(),
             FeatureStats::compute(&widen(&frames.state[from * ds..to * ds]), ds, false),
@@ -218,27 +212,22 @@ fn feature_stats(
             FeatureStats::compute(&widen(&frames.action[from * da..to * da]), da, false),
         ),
     ];
-    out.extend(images);
-    let rest: Vec<(&'static str, FeatureStats)> = vec![
+    out.extend(frames.images.iter().map(|i| {
         (
-            "timestamp",
-            FeatureStats::compute(&widen(&frames.timestamp[from..to]), 1, false),
-        ),
-        (
-            "frame_index",
-            FeatureStats::compute(&ints(&frames.frame_index[from..to]), 1, true),
-        ),
-        (
-            "episode_index",
-            FeatureStats::compute(&ints(&frames.episode_index[from..to]), 1, true),
-        ),
-        ("index", FeatureStats::compute(&index, 1, true)),
-        (
-            "task_index",
-            FeatureStats::compute(&ints(&frames.task_index[from..to]), 1, true),
-        ),
+            i.name.clone(),
+            super::images::stats(i, episodes.clone(), to - from),
+        )
+    }));
+    let columns = [
+        ("timestamp", widen(&frames.timestamp[from..to]), false),
+        ("frame_index", ints(&frames.frame_index[from..to]), true),
+        ("episode_index", ints(&frames.episode_index[from..to]), true),
+        ("index", index, true),
+        ("task_index", ints(&frames.task_index[from..to]), true),
     ];
-    out.extend(rest.into_iter().map(|(n, s)| (n.to_owned(), s)));
+    out.extend(columns.into_iter().map(|(name, values, integer)| {
+        (name.to_owned(), FeatureStats::compute(&values, 1, integer))
+    }));
     out
 }
 
