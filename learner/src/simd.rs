@@ -12,6 +12,11 @@
 //!   streams the columns of `W` through it (one load and one FMA per vector).
 //! - [`gemv_t`] takes 4 columns of `W` at a time against one load of `g`, with
 //!   two accumulators per column so the FMA latency is hidden.
+//! - A tail (the rows after the last whole vector) is loaded as a whole
+//!   vector wherever the buffer goes on, and its extra lanes are never stored
+//!   (`gemv`) or are set to 0 (`gemv_t`): pulp's partial load is a call
+//!   through a table, once per column, which had cost a tenth of the Case 1
+//!   instructions. Only the matrix's last columns take it.
 //!
 //! Results differ from a scalar loop only by float rounding (FMA and a
 //! different summation order).
@@ -33,7 +38,13 @@ pub(crate) fn vectorized<Op: WithSimd>(op: Op) -> Op::Output {
 
 macro_rules! kernels {
     ($t:ty, $vt:ident, $lanes:ident, $as_simd:ident, $as_mut_simd:ident, $splat:ident,
-     $fma:ident, $add:ident, $sum:ident, $pload:ident, $pstore:ident) => {
+     $fma:ident, $add:ident, $sum:ident, $pload:ident, $pstore:ident, $less:ident,
+     $select:ident) => {
+        /// 0, 1, 2, ... for the lane mask of a tail.
+        const IOTA: [$t; 16] = [
+            0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0,
+        ];
+
         /// `y += W[r0..r0 + y.len(), :] x`, `W` column-major with `ld` rows
         /// and `x.len()` columns.
         pub(crate) fn gemv(y: &mut [$t], w: &[$t], ld: usize, r0: usize, x: &[$t]) {
@@ -92,15 +103,25 @@ macro_rules! kernels {
                 let yv = &mut yv[..N];
                 let mut acc: [S::$vt; N] = std::array::from_fn(|i| yv[i]);
                 let mut acc_tail = simd.$pload(y_tail);
-                for (col, &xj) in w.chunks(ld).zip(x) {
-                    let (cv, _) = S::$as_simd(&col[r..r + len]);
+                let at = r + len;
+                for (j, &xj) in x.iter().enumerate() {
+                    // The column and everything after it: a tail row's
+                    // vector is loaded whole where the buffer goes on (its
+                    // other lanes are later rows or the next column, whose
+                    // sums are never stored), so only the matrix's end
+                    // takes a partial load (a call in pulp).
+                    let col = &w[j * ld..];
+                    let (cv, _) = S::$as_simd(&col[r..at]);
                     let cv = &cv[..N];
                     let xs = simd.$splat(xj);
                     for i in 0..N {
                         acc[i] = simd.$fma(cv[i], xs, acc[i]);
                     }
                     if tail > 0 {
-                        let ct = simd.$pload(&col[r + len..r + len + tail]);
+                        let ct = match col.get(at..at + S::$lanes) {
+                            Some(whole) => S::$as_simd(whole).0[0],
+                            None => simd.$pload(&col[at..at + tail]),
+                        };
                         acc_tail = simd.$fma(ct, xs, acc_tail);
                     }
                 }
@@ -131,17 +152,23 @@ macro_rules! kernels {
                     let nv = gv.len();
                     let gl = simd.$pload(gt);
                     let zero = simd.$splat(0.0);
-                    let mut cols = w.chunks(ld).map(|c| &c[..m]);
+                    // Lanes below the tail's length: a column's tail is
+                    // loaded whole where the buffer goes on and the other
+                    // lanes set to 0, as a partial load (a call in pulp)
+                    // would leave them.
+                    let (iota, _) = S::$as_simd(&IOTA[..S::$lanes]);
+                    let in_tail = simd.$less(iota[0], simd.$splat(gt.len() as $t));
+                    let ncols = y.len();
                     let mut ys = y.iter_mut();
-                    loop {
-                        let block: [Option<&[$t]>; 4] = std::array::from_fn(|_| cols.next());
-                        let n = block.iter().flatten().count();
-                        if n == 0 {
-                            break;
-                        }
-                        let c: [(&[S::$vt], &[$t]); 4] = std::array::from_fn(|k| {
-                            S::$as_simd(block[k].unwrap_or(block[0].unwrap_or(&[])))
-                        });
+                    let mut k0 = 0;
+                    while k0 < ncols {
+                        let n = (ncols - k0).min(4);
+                        // The block's columns; a short block repeats its first.
+                        let ks: [usize; 4] =
+                            std::array::from_fn(|k| k0 + if k < n { k } else { 0 });
+                        let c: [(&[S::$vt], &[$t]); 4] =
+                            std::array::from_fn(|k| S::$as_simd(&w[ks[k] * ld..ks[k] * ld + m]));
+                        k0 += n;
                         let mut a0 = [zero; 4];
                         let mut a1 = [zero; 4];
                         // Zipped slices of known length: no bounds checks inside.
@@ -165,13 +192,23 @@ macro_rules! kernels {
                         }
                         if !gt.is_empty() {
                             for j in 0..4 {
-                                a1[j] = simd.$fma(simd.$pload(c[j].1), gl, a1[j]);
+                                let at = ks[j] * ld + nv * S::$lanes;
+                                let tail = match w.get(at..at + S::$lanes) {
+                                    Some(whole) => {
+                                        simd.$select(in_tail, S::$as_simd(whole).0[0], zero)
+                                    }
+                                    None => simd.$pload(c[j].1),
+                                };
+                                a1[j] = simd.$fma(tail, gl, a1[j]);
                             }
                         }
-                        for j in 0..n {
-                            if let Some(yj) = ys.next() {
-                                *yj += simd.$sum(simd.$add(a0[j], a1[j]));
-                            }
+                        // All four sums, then the n that are real: indexing
+                        // the accumulators by a run-time count would keep
+                        // them on the stack.
+                        let sums: [$t; 4] =
+                            std::array::from_fn(|j| simd.$sum(simd.$add(a0[j], a1[j])));
+                        for (yj, s) in ys.by_ref().take(n).zip(sums) {
+                            *yj += s;
                         }
                     }
                 }
@@ -198,7 +235,9 @@ pub(crate) mod f32k {
         add_f32s,
         reduce_sum_f32s,
         partial_load_f32s,
-        partial_store_f32s
+        partial_store_f32s,
+        less_than_f32s,
+        select_f32s
     );
 
     /// `tanh` of every element, by [`tanh`] under the widest instruction set
@@ -273,7 +312,9 @@ pub(crate) mod f64k {
         add_f64s,
         reduce_sum_f64s,
         partial_load_f64s,
-        partial_store_f64s
+        partial_store_f64s,
+        less_than_f64s,
+        select_f64s
     );
 
     /// `tanh` of every element (libm).
@@ -374,6 +415,57 @@ mod tests {
                 f64k::gemv_t(&mut a, &w, ld, r0, &g);
                 f64k::gemv_t(&mut b, &sub, m, 0, &g);
                 assert_eq!(a, b, "gemv_t m {m} r0 {r0} n {n}");
+            }
+        }
+    }
+
+    /// A tail vector is loaded whole where the buffer goes on, so its other
+    /// lanes hold rows outside the range (or the next column): rows that are
+    /// NaN or infinite there must not reach a sum.
+    #[test]
+    fn rows_outside_the_range_never_reach_a_sum() {
+        for (m, r0, extra) in [
+            (3, 0, 20),
+            (17, 5, 30),
+            (100, 0, 16),
+            (33, 31, 1),
+            (2, 1, 40),
+        ] {
+            let ld = r0 + m + extra;
+            for n in [1, 2, 5, 9] {
+                let mut w = vals(ld * n, 11);
+                let mut w32: Vec<f32> = w.iter().map(|&v| v as f32).collect();
+                for j in 0..n {
+                    for i in (0..r0).chain(r0 + m..ld) {
+                        w[j * ld + i] = if i % 2 == 0 { f64::NAN } else { f64::INFINITY };
+                        w32[j * ld + i] = if i % 2 == 0 {
+                            f32::NAN
+                        } else {
+                            f32::NEG_INFINITY
+                        };
+                    }
+                }
+                let (x, g) = (vals(n, 12), vals(m, 13));
+                let (x32, g32): (Vec<f32>, Vec<f32>) = (
+                    x.iter().map(|&v| v as f32).collect(),
+                    g.iter().map(|&v| v as f32).collect(),
+                );
+                let mut y = vec![0.0; m];
+                f64k::gemv(&mut y, &w, ld, r0, &x);
+                let mut z = vec![0.0; n];
+                f64k::gemv_t(&mut z, &w, ld, r0, &g);
+                let mut y32 = vec![0.0f32; m];
+                f32k::gemv(&mut y32, &w32, ld, r0, &x32);
+                let mut z32 = vec![0.0f32; n];
+                f32k::gemv_t(&mut z32, &w32, ld, r0, &g32);
+                assert!(
+                    y.iter().chain(&z).all(|v| v.is_finite()),
+                    "f64 m {m} r0 {r0} n {n}"
+                );
+                assert!(
+                    y32.iter().chain(&z32).all(|v| v.is_finite()),
+                    "f32 m {m} r0 {r0} n {n}"
+                );
             }
         }
     }
