@@ -9,9 +9,8 @@
 //! policies are refused.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-use crate::common::{fails, mtdata, ok, python, synth_demos};
+use crate::common::{fails, mtdata, ok, synth_demos};
 
 fn session() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/fixtures/yarp/icubsim-csl-bgm-testss021")
@@ -64,7 +63,7 @@ fn run_check(
     policy: &str,
     tolerance: &str,
 ) -> std::process::Output {
-    Command::new(python())
+    crate::common::python_command()
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/check_pick.py"))
         .arg(dataset)
         .arg(log)

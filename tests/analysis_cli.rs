@@ -6,7 +6,6 @@
 
 use std::fs;
 use std::path::Path;
-use std::process::Command;
 
 use mtdata_dataset::dataset::{Dataset, Sequence};
 
@@ -15,7 +14,7 @@ use crate::common::{mtdata, ok};
 /// Width, height and pixel variance of a PNG, by the Python reader.
 fn png_stats(path: &Path) -> (u32, u32, f64) {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/png_stats.py");
-    let out = Command::new(crate::common::python())
+    let out = crate::common::python_command()
         .arg(script)
         .arg(path)
         .output()

@@ -17,11 +17,10 @@
 //! `check_frames.py` with the rosbags reader.
 
 use std::path::Path;
-use std::process::Command;
 
 use mtdata_dataset::dataset::Dataset;
 
-use crate::common::{fails, mtdata, ok, python};
+use crate::common::{fails, mtdata, ok};
 
 const SESSIONS: [&str; 2] = ["s/lift-ball-loc0-r0", "s/lift-cup-loc0-r0"];
 
@@ -75,7 +74,7 @@ fn run_frames_check(
     place: &str,
     sequence: Option<&str>,
 ) -> std::process::Output {
-    Command::new(python())
+    crate::common::python_command()
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/check_frames.py"))
         .arg(d.join(dataset))
         .args(["cam", policy, tolerance, kind])
@@ -117,7 +116,7 @@ const ROS_LAYOUT: &str = "name = \"arm-cam\"\nrate_hz = 10.0\nmax_gap_s = 0.5\n\
 fn ros_image_topics_give_the_nearest_frames_on_both_readers() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let out = Command::new(python())
+    let out = crate::common::python_command()
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/make_bags.py"))
         .arg(d)
         .arg("--camera")

@@ -74,7 +74,7 @@ fn the_python_guide_example_runs_as_written() {
     let shared = repo().join("../shared").canonicalize().unwrap();
     std::os::unix::fs::symlink(shared, tmp.path().join("shared")).unwrap();
     let code = block("docs/guide/python.md", "# Python and Ray", "python");
-    let out = Command::new(crate::common::python())
+    let out = crate::common::python_command()
         .args(["-c", &code])
         .current_dir(&work)
         .output()

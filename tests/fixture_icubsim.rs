@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use crate::common::{mtdata_os as mtdata, show};
 
@@ -51,7 +51,7 @@ fn ingest(dir: &Path) -> PathBuf {
 }
 
 fn run_python(script: &str, args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(crate::common::python())
+    crate::common::python_command()
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .arg(script)
         .args(args)
@@ -111,7 +111,7 @@ v[t.num_rows // 3] += 1e-6
 t = t.set_column(i, t.schema.field(i), pa.array(v, pa.float64()))
 pq.write_table(t, dst)
 "#;
-    let output = Command::new(crate::common::python())
+    let output = crate::common::python_command()
         .arg("-c")
         .arg(alter)
         .arg(&out)

@@ -168,8 +168,7 @@ fn a_record_longer_than_its_chunk_is_an_error() {
 fn ros1_bag() -> (tempfile::TempDir, Vec<u8>) {
     let dir = tempfile::tempdir().unwrap();
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/make_bags.py");
-    let python = crate::common::python();
-    let out = std::process::Command::new(python)
+    let out = crate::common::python_command()
         .arg(script)
         .arg(dir.path())
         .output()
@@ -253,8 +252,7 @@ with open(sys.argv[1], 'wb') as f:
         w.add_message(channel_id=c, log_time=t, publish_time=t, data=msg)
     w.finish()
 "#;
-    let python = crate::common::python();
-    let out = std::process::Command::new(python)
+    let out = crate::common::python_command()
         .args(["-c", script])
         .arg(&path)
         .output()

@@ -50,7 +50,7 @@ fn ingest(dir: &Path) -> PathBuf {
 /// `make_bags.py --camera` in `dir`, ingested (arm joints and the raw image
 /// topic, frames embedded, one command) into `dir/cam.parquet`.
 fn ingest_camera(dir: &Path, extra: &[&str]) -> PathBuf {
-    let out = Command::new(crate::common::python())
+    let out = crate::common::python_command()
         .arg(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/tests/py/make_bags.py"

@@ -14,8 +14,7 @@ const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/fixtures/
 fn bags() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/make_bags.py");
-    let python = crate::common::python();
-    let out = Command::new(python)
+    let out = crate::common::python_command()
         .arg(script)
         .arg(dir.path())
         .output()
@@ -280,8 +279,7 @@ fn empty_and_message_less_bags() {
 
 fn rewrite_mcap(from: &Path, to: &Path, args: &[&str]) {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/rewrite_mcap.py");
-    let python = crate::common::python();
-    let out = Command::new(python)
+    let out = crate::common::python_command()
         .arg(script)
         .arg(from)
         .arg(to)

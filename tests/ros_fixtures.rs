@@ -8,7 +8,6 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use crate::common::{fails, mtdata_os as mtdata, show};
 
@@ -24,8 +23,11 @@ fn fixture(rel: &str) -> PathBuf {
 /// Messages per topic in the storage, counted by tests/py/count_ros.py.
 fn storage_counts(path: &Path) -> BTreeMap<String, u64> {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/count_ros.py");
-    let python = crate::common::python();
-    let out = Command::new(python).arg(script).arg(path).output().unwrap();
+    let out = crate::common::python_command()
+        .arg(script)
+        .arg(path)
+        .output()
+        .unwrap();
     assert!(
         out.status.success(),
         "count_ros.py {} failed (install the test requirements: python3 -m pip install -r tests/requirements.txt):\n{}",

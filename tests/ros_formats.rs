@@ -7,7 +7,6 @@
 //! Then the real bags in ../shared/fixtures/ros are inspected and ingested.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use mtdata_dataset::dataset::Dataset;
 use mtdata_ingest::ros::{self, BagRequest, ReaderChoice};
@@ -22,7 +21,7 @@ const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/fixtures/
 fn bags() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/make_bags.py");
-    let out = Command::new(crate::common::python())
+    let out = crate::common::python_command()
         .arg(script)
         .arg(dir.path())
         .output()
@@ -286,7 +285,7 @@ fn doctor_reports_rosbags_usable() {
 /// Runs tests/py/rewrite_mcap.py FROM TO ARGS (the `mcap` package's writer).
 fn rewrite_mcap(from: &Path, to: &Path, args: &[&str]) {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/rewrite_mcap.py");
-    let out = Command::new(crate::common::python())
+    let out = crate::common::python_command()
         .arg(script)
         .arg(from)
         .arg(to)

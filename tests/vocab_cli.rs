@@ -9,7 +9,6 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use mtdata_dataset::dataset::Dataset;
 
@@ -209,7 +208,7 @@ fn check_reports_line_and_column() {
 /// Runs the gensim script into `dir` and returns the vectors it wrote.
 fn make_embeddings(dir: &Path) -> serde_json::Value {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/make_embeddings.py");
-    let out = Command::new(crate::common::python())
+    let out = crate::common::python_command()
         .arg(script)
         .arg(dir)
         .output()

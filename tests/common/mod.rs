@@ -76,9 +76,34 @@ pub fn python_from(var: &str) -> String {
 
 /// The Python the tests run their independent checkers and writers with:
 /// `$PYTHON`, else `python3` (the one the README's test command installs
-/// `tests/requirements.txt` into).
+/// `tests/requirements.txt` into), as the path of the interpreter itself.
+/// It is asked once: where `python3` is a pyenv shim, every run through it
+/// would start bash and pyenv's helpers first.
 pub fn python() -> String {
-    python_from("PYTHON")
+    static RESOLVED: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    RESOLVED
+        .get_or_init(|| {
+            let named = python_from("PYTHON");
+            Command::new(&named)
+                .args(["-c", "import sys; print(sys.executable)"])
+                .output()
+                .ok()
+                .filter(|o| o.status.success())
+                .and_then(|o| String::from_utf8(o.stdout).ok())
+                .map(|s| s.trim().to_owned())
+                .filter(|s| !s.is_empty())
+                .unwrap_or(named)
+        })
+        .clone()
+}
+
+/// A command that runs [`python`] with `args`. numpy's OpenBLAS would start
+/// a spinning thread per core in every checker, none of which multiplies
+/// matrices; one thread is set, as the bridge sets it in mtdata.
+pub fn python_command() -> Command {
+    let mut command = Command::new(python());
+    command.env("OPENBLAS_NUM_THREADS", "1");
+    command
 }
 
 /// Moves a file, as a user would with `mv` (copy, then remove the original).

@@ -135,6 +135,13 @@ pub fn hosted(py: Python<'_>) -> PyResult<()> {
 }
 
 fn init(py: Python<'_>) -> PyResult<Setup> {
+    // numpy's OpenBLAS starts a thread per core when it loads, and they spin
+    // for a while beside the reader although the bridge does no linear
+    // algebra. This process is mtdata's own, so one thread is set unless
+    // the user chose.
+    py.import("os")?
+        .getattr("environ")?
+        .call_method1("setdefault", ("OPENBLAS_NUM_THREADS", "1"))?;
     let sys = py.import("sys")?;
     let (version, version_info, prefix) = interpreter(py)?;
     let before: Vec<String> = sys.getattr("path")?.extract()?;
