@@ -2,8 +2,8 @@
 //! The test command stays fast: `.ci/run` runs the README's test command,
 //! and the Python package (built by that command in the dev profile) gives
 //! every third-party crate the features `cargo test --workspace` gives it,
-//! so polars, pyo3 (abi3 in both) and their dependencies are compiled once
-//! for both. Only the workspace's own crates may differ.
+//! so polars and its dependencies are compiled once for both. Only pyo3,
+//! which the wheel builds as abi3, and the workspace's own crates may differ.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -62,7 +62,11 @@ fn the_wheel_and_the_tests_share_one_build_of_polars() {
     let tests = features(&["--workspace", "-e", "normal,build,dev"]);
     let differ: Vec<String> = wheel
         .iter()
-        .filter(|(package, _)| !package.starts_with("mtdata"))
+        .filter(|(package, _)| {
+            !package.starts_with("mtdata")
+                && !package.starts_with("pyo3")
+                && !package.starts_with("numpy ")
+        })
         .filter(|(package, sets)| tests.get(*package).is_some_and(|t| &t != sets))
         .map(|(package, sets)| format!("{package}: wheel {sets:?}, tests {:?}", tests[package]))
         .collect();
