@@ -97,9 +97,10 @@ pub fn python() -> String {
         .clone()
 }
 
-/// A command that runs [`python`] with `args`. numpy's OpenBLAS would start
-/// a spinning thread per core in every checker, none of which multiplies
-/// matrices; one thread is set, as the bridge sets it in mtdata.
+/// A command that runs [`python`]; add the script and its arguments. numpy's
+/// OpenBLAS would start a spinning thread per core in every checker, none of
+/// which multiplies matrices, so one thread is set, as the bridge sets it in
+/// mtdata.
 pub fn python_command() -> Command {
     let mut command = Command::new(python());
     command.env("OPENBLAS_NUM_THREADS", "1");
