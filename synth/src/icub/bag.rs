@@ -11,32 +11,25 @@ use super::Demo;
 use super::write::{PORTS, START_US, samples};
 use mtdata_dataset::error::{Error, Result};
 
-const JOINT_STATE_DEF: &str = "Header header
-string[] name
-float64[] position
-float64[] velocity
-float64[] effort
-
+/// The definitions a message with a `std_msgs/Header` appends, as ROS 1 writes them.
+macro_rules! with_header {
+    ($fields:expr) => {
+        concat!(
+            "Header header\n",
+            $fields,
+            "
 ================================================================================
 MSG: std_msgs/Header
 uint32 seq
 time stamp
 string frame_id
-";
-const IMAGE_DEF: &str = "Header header
-uint32 height
-uint32 width
-string encoding
-uint8 is_bigendian
-uint32 step
-uint8[] data
+"
+        )
+    };
+}
 
-================================================================================
-MSG: std_msgs/Header
-uint32 seq
-time stamp
-string frame_id
-";
+const JOINT_STATE_DEF: &str = with_header!(joint_state_fields!());
+const IMAGE_DEF: &str = with_header!(image_fields!());
 /// The md5sums ROS computes for these definitions.
 const JOINT_STATE_MD5: &str = "3066dcd76a6cfaef579bd0f34173e9fd";
 const IMAGE_MD5: &str = "060021388200f6f0f447d0fcd9c64743";

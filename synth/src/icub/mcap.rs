@@ -21,8 +21,9 @@ use mtdata_dataset::layout::ChannelLayout;
 
 /// The definitions a message with a `std_msgs/Header` appends, as ROS 2 writes them.
 macro_rules! with_header {
-    ($fields:literal) => {
+    ($fields:expr) => {
         concat!(
+            "std_msgs/Header header\n",
             $fields,
             "================================================================================
 MSG: std_msgs/Header
@@ -37,27 +38,11 @@ uint32 nanosec
     };
 }
 
-const JOINT_STATE: &str = with_header!(
-    "std_msgs/Header header
-string[] name
-float64[] position
-float64[] velocity
-float64[] effort
-"
-);
+const JOINT_STATE: &str = with_header!(joint_state_fields!());
 
 const STRING: &str = "string data\n";
 
-const IMAGE: &str = with_header!(
-    "std_msgs/Header header
-uint32 height
-uint32 width
-string encoding
-uint8 is_bigendian
-uint32 step
-uint8[] data
-"
-);
+const IMAGE: &str = with_header!(image_fields!());
 
 /// Little-endian CDR with the encapsulation header; alignment counts from
 /// after those 4 bytes, as the ROS 2 serialisers do.

@@ -19,6 +19,32 @@
 //! the seed, with the same integer hash as the shipped samples, so a set is
 //! byte-identical across runs and platforms.
 
+/// The fields of `sensor_msgs/JointState` after its header, as ROS 1 and
+/// ROS 2 both define them (`bag.rs` and `mcap.rs` add their own header).
+macro_rules! joint_state_fields {
+    () => {
+        "string[] name
+float64[] position
+float64[] velocity
+float64[] effort
+"
+    };
+}
+
+/// The fields of `sensor_msgs/Image` after its header, as ROS 1 and ROS 2
+/// both define them.
+macro_rules! image_fields {
+    () => {
+        "uint32 height
+uint32 width
+string encoding
+uint8 is_bigendian
+uint32 step
+uint8[] data
+"
+    };
+}
+
 mod bag;
 pub mod camera;
 pub mod hand;
