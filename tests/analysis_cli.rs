@@ -1,8 +1,8 @@
 #![allow(clippy::unwrap_used)]
 //! `mtdata demo`, `plot`, `activity`, `generate` and `recognize` as the real
 //! binary. Networks are small so the debug build runs them in seconds.
-//! PNGs are read back by `tests/py/png_stats.py` (the standard library's
-//! zlib and the PNG row filters), an independent reader.
+//! PNGs are read back by `tests/py/png_stats.py` (Pillow), an independent
+//! reader.
 
 use std::fs;
 use std::path::Path;

@@ -5,7 +5,7 @@ stamps which frame is nearest the step (ties to the earlier) or the latest
 at or before it, checks that the frame is within the tolerance, and that
 the dataset's `GROUP.stamp_ns` and `GROUP.frame` name that frame. Where the
 dataset embeds the frames (`GROUP.image`), a sample of steps is decoded
-(PNG, with the standard library) and compared pixel for pixel with the
+(PNG, with Pillow) and compared pixel for pixel with the
 recorded frame. No mtdata code is used.
 
 Usage: check_frames.py DATASET GROUP POLICY TOLERANCE_S yarp PORT_DIR REL [SEQUENCE]
@@ -19,6 +19,7 @@ yarp: PORT_DIR is the image port's folder, REL its path in the session
 the `rosbags` package, a frame's stamp is its header stamp, and its
 reference is TOPIC#INDEX (its place in the topic, in log-time order).
 """
+import bisect
 import os
 import sys
 from decimal import Decimal
@@ -98,6 +99,7 @@ def main(argv):
     if not frames:
         sys.exit("FAIL: the recording has no frames")
     frames.sort(key=lambda f: f[0])
+    stamps = [f[0] for f in frames]
     table = pq.read_table(dataset).to_pydict()
     for column in (f"{group}.stamp_ns", f"{group}.frame"):
         if column not in table:
@@ -111,12 +113,17 @@ def main(argv):
         if only is not None and seq != only and not seq.startswith(only + "#"):
             continue
         if policy == "nearest":
-            i = min(range(len(frames)), key=lambda i: (abs(frames[i][0] - step), frames[i][0]))
+            # The frame at or after the step, and the earliest of the frames
+            # at the last stamp before it: the nearer, ties to the earlier.
+            after = bisect.bisect_left(stamps, step)
+            near = [after] if after < len(frames) else []
+            if after > 0:
+                near.append(bisect.bisect_left(stamps, stamps[after - 1]))
+            i = min(near, key=lambda i: (abs(stamps[i] - step), stamps[i], i))
         else:
-            before = [i for i, f in enumerate(frames) if f[0] <= step]
-            if not before:
+            i = bisect.bisect_right(stamps, step) - 1
+            if i < 0:
                 sys.exit(f"FAIL: step {step} has no frame at or before it, but is in the dataset")
-            i = before[-1]
         stamp, reference, expected = frames[i]
         if abs(stamp - step) > tolerance:
             sys.exit(f"FAIL: step {step}: its frame is {abs(stamp - step)} ns away, over the tolerance")

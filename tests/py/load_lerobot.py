@@ -10,7 +10,7 @@ frame's observation.state equals the mtdata dataset's joint values (as
 float32). With --images GROUP, every frame's observation.images.GROUP
 tensor must have the shape info.json gives (channels, height, width) and,
 scaled back to bytes, equal the pixels of the dataset's GROUP.image PNG
-(decoded with tests/py/png_stats.py, the standard library only). Exits 1
+(decoded with tests/py/png_stats.py, by Pillow). Exits 1
 on the first difference.
 """
 
