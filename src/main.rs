@@ -24,6 +24,10 @@ impl std::fmt::Display for Interrupted {
 impl std::error::Error for Interrupted {}
 
 fn main() -> ExitCode {
+    // ROS1 .bag and ROS2 .db3 are read by rosbags, embedded (the interpreter
+    // starts at the first bag that needs it).
+    #[cfg(feature = "python")]
+    mtdata_bridge::install();
     let cli = cli::Cli::from_env();
     let err = match cli::dispatch(cli) {
         Ok(()) => return ExitCode::SUCCESS,

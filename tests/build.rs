@@ -4,6 +4,9 @@
 //! every third-party crate the features `cargo test --workspace` gives it,
 //! so polars and its dependencies are compiled once for both. Only pyo3,
 //! which the wheel builds as abi3, and the workspace's own crates may differ.
+//! pyo3 differs (an extension module against an embedded interpreter), so
+//! everything above it is compiled twice: only the crates that must embed
+//! or host Python may depend on it.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -75,5 +78,30 @@ fn the_wheel_and_the_tests_share_one_build_of_polars() {
         "give these the test build's features in python/Cargo.toml (its feature-alignment \
          block), or the test command compiles them and everything above them twice:\n{}",
         differ.join("\n")
+    );
+}
+
+#[test]
+fn only_the_bridge_and_its_users_depend_on_pyo3() {
+    let out = Command::new(env!("CARGO"))
+        .args(["tree", "--offline", "--workspace", "-e", "normal,build"])
+        .args(["-i", "pyo3", "--prefix", "none", "-f", "{p}"])
+        .current_dir(repo())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", crate::common::show(&out));
+    let users: BTreeSet<String> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|name| name.starts_with("mtdata"))
+        .map(str::to_owned)
+        .collect();
+    let allowed = ["mtdata", "mtdata-bridge", "mtdata-python"];
+    assert_eq!(
+        users,
+        allowed.iter().map(|s| s.to_string()).collect(),
+        "only {allowed:?} may depend on pyo3: a crate below the bridge that does is \
+         compiled twice by the test command (once for the wheel, once for the tests)"
     );
 }

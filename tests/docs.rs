@@ -110,8 +110,8 @@ fn pages() -> Vec<PathBuf> {
 
 fn crates() -> Vec<&'static str> {
     vec![
-        "ingest", "align", "vocab", "dataset", "output", "lerobot", "synth", "learner", "run",
-        "plot", "python",
+        "ingest", "bridge", "align", "vocab", "dataset", "output", "lerobot", "synth", "learner",
+        "run", "plot", "python",
     ]
 }
 

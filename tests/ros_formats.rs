@@ -143,6 +143,8 @@ fn native_mcap_equals_rosbags_value_for_value() {
         string_topics: vec!["/command".into()],
         image_topics: Vec::new(),
     };
+    // In this process, as in mtdata's: the rosbags bridge reads for ingest.
+    mtdata_bridge::install();
     for file in ["mcap/rec/rec.mcap", "zstd/rec/rec.mcap"] {
         let path = dir.path().join(file);
         let mut native = ros::read(&path, &request, ReaderChoice::Native).unwrap();

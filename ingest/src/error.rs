@@ -139,7 +139,7 @@ pub enum Error {
         problem: String,
     },
     /// A bag that needs the rosbags bridge in a build without Python.
-    #[error("reading {kind} needs the rosbags bridge, but this mtdata was built without Python (--no-default-features); rebuild with default features, or give an .mcap file: {}", path.display())]
+    #[error("reading {kind} needs the rosbags bridge, but this program has none (mtdata without its `python` feature, or a program that never installed `mtdata-bridge`); give an .mcap file, or use a build with the bridge: {}", path.display())]
     NoPython {
         /// The bag.
         path: PathBuf,

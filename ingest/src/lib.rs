@@ -10,7 +10,9 @@
 //!
 //! [`ros`] reads ROS recordings: plain MCAP natively (schema-driven CDR and
 //! ROS1 decoding), and ROS1 `.bag` / ROS2 `.db3` / bag folders through the
-//! Python `rosbags` library embedded with pyo3 (feature `python`, on by default).
+//! Python `rosbags` library embedded with pyo3, which the `mtdata-bridge`
+//! crate installs ([`ros::install_python_reader`]). This crate itself needs
+//! no Python.
 //!
 //! Main types: [`yarp::DataLog`] (a parsed data.log with its
 //! [`yarp::ParseReport`]: cut-off tail, skipped lines, reordering),

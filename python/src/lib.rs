@@ -40,7 +40,8 @@ mod mtdata_ext {
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         // ROS bags are read by rosbags in this very interpreter: use its
         // sys.path as it is (the CLI, which embeds Python, extends its own).
-        mtdata_ingest::ros::python::hosted(m.py())?;
+        mtdata_bridge::hosted(m.py())?;
+        mtdata_bridge::install();
         m.add("__version__", mtdata_dataset::VERSION)?;
         Ok(())
     }

@@ -19,7 +19,7 @@ pub struct DoctorArgs {
 
 #[cfg(feature = "python")]
 pub fn run(args: DoctorArgs) -> anyhow::Result<()> {
-    use mtdata_ingest::ros::python;
+    use mtdata_bridge as python;
     let setup =
         python::setup().map_err(|e| anyhow::anyhow!("the embedded Python does not start: {e}"))?;
     let mut out = std::io::stdout().lock();

@@ -385,17 +385,20 @@ pub fn rate_hz(stamps_ns: &[i64]) -> Option<f64> {
 /// What a reader saw of one channel (an MCAP channel, a bag connection), for
 /// [`topic_rows`].
 #[derive(Debug, Clone, Default)]
-pub(crate) struct ChannelSeen {
+pub struct ChannelSeen {
+    /// The topic it carries.
     pub topic: String,
+    /// Its message type, as the recording names it.
     pub msgtype: String,
     /// Log times, in the order read.
     pub log_ns: Vec<i64>,
+    /// The joint names of its first JointState message, for JointState topics.
     pub joint_names: Option<Vec<String>>,
 }
 
 /// One row per topic, however many channels (connections) carry it, sorted
 /// by topic; rates and durations from the log times in time order.
-pub(crate) fn topic_rows(channels: Vec<ChannelSeen>) -> Vec<TopicInfo> {
+pub fn topic_rows(channels: Vec<ChannelSeen>) -> Vec<TopicInfo> {
     let mut by_topic: std::collections::BTreeMap<String, ChannelSeen> = Default::default();
     for c in channels {
         match by_topic.entry(c.topic.clone()) {

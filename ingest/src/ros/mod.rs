@@ -2,9 +2,12 @@
 //! or `.mcap`), single `.db3` files and plain `.mcap` files.
 //!
 //! Two readers fill the same [`BagData`]: the native MCAP reader
-//! ([`mcap`], schema-driven CDR / ROS1 decoding, no Python) and, with the
-//! `python` feature, the `rosbags` bridge ([`python`]: the Python library's
-//! `AnyReader` in an embedded interpreter, which reads every format).
+//! ([`mcap`], schema-driven CDR / ROS1 decoding, no Python) and the
+//! `rosbags` bridge (the Python library's `AnyReader` in an embedded
+//! interpreter, which reads every format). The bridge lives in its own crate,
+//! `mtdata-bridge`, so that this crate and the ones above it build without
+//! pyo3 or Python; a program that wants it installs it once at start-up
+//! ([`install_python_reader`]), as a program installs a logger.
 //! `.mcap` files, and bag folders whose storage is uncompressed MCAP, go to
 //! the native reader unless the caller asks otherwise: it decodes only the
 //! schemas of the topics it reads, so a bag with schemas rosbags cannot
@@ -21,15 +24,13 @@ pub mod mcap;
 pub mod mcap_records;
 pub mod metadata;
 pub mod plan;
-#[cfg(feature = "python")]
-pub mod python;
 pub mod schema;
 
 use std::path::Path;
 
 pub use batch::{
-    BagData, BagRequest, ImageFrame, Images, JointStates, RawImage, Selected, StampSource, Strings,
-    TopicInfo,
+    BagData, BagRequest, ChannelSeen, ImageFrame, Images, JointStates, RawImage, Selected,
+    StampSource, Strings, TopicInfo, topic_rows,
 };
 
 use crate::error::{Error, Result};
@@ -347,28 +348,40 @@ fn kind_of(path: &Path) -> Result<BagKind> {
     })
 }
 
-#[cfg(feature = "python")]
-fn read_python(path: &Path, _kind: BagKind, request: &BagRequest) -> Result<BagData> {
-    python::read(path, request)
+/// A reader of every ROS format through Python (the rosbags bridge of
+/// `mtdata-bridge`): what [`read`] and [`inspect`] use for ROS1 `.bag`,
+/// `.db3` and `ReaderChoice::Python`.
+pub trait PythonReader: Send + Sync {
+    /// The requested topics of the recording at `path`.
+    fn read(&self, path: &Path, request: &BagRequest) -> Result<BagData>;
+    /// What every channel of the recording at `path` holds, one row per
+    /// channel ([`topic_rows`] merges them per topic).
+    fn inspect(&self, path: &Path) -> Result<Vec<ChannelSeen>>;
 }
 
-#[cfg(not(feature = "python"))]
-fn read_python(path: &Path, kind: BagKind, _request: &BagRequest) -> Result<BagData> {
-    Err(Error::NoPython {
+static PYTHON_READER: std::sync::OnceLock<&'static dyn PythonReader> = std::sync::OnceLock::new();
+
+/// Makes `reader` the one [`read`] and [`inspect`] use for what the native
+/// reader cannot read, for the rest of the process. The first call wins;
+/// later ones are ignored, so that every entry point may call it.
+pub fn install_python_reader(reader: &'static dyn PythonReader) {
+    let _ = PYTHON_READER.set(reader);
+}
+
+fn python_reader(path: &Path, kind: BagKind) -> Result<&'static dyn PythonReader> {
+    PYTHON_READER.get().copied().ok_or_else(|| Error::NoPython {
         path: path.to_path_buf(),
         kind: kind.describe(),
     })
 }
 
-#[cfg(feature = "python")]
-fn inspect_python(path: &Path, _kind: BagKind) -> Result<Vec<TopicInfo>> {
-    python::inspect(path)
+fn read_python(path: &Path, kind: BagKind, request: &BagRequest) -> Result<BagData> {
+    let mut data = python_reader(path, kind)?.read(path, request)?;
+    data.sort_by_log_time();
+    Ok(data)
 }
 
-#[cfg(not(feature = "python"))]
 fn inspect_python(path: &Path, kind: BagKind) -> Result<Vec<TopicInfo>> {
-    Err(Error::NoPython {
-        path: path.to_path_buf(),
-        kind: kind.describe(),
-    })
+    // One row per topic, however many connections carry it (ROS1 bags).
+    Ok(topic_rows(python_reader(path, kind)?.inspect(path)?))
 }

@@ -2,6 +2,12 @@
 //! pyo3 embeds, driven by `bridge.py`, which hands each topic back as a few
 //! numpy buffers (bytes) instead of one Python object per sample.
 //!
+//! It is `mtdata-ingest`'s reader of ROS1 `.bag`, ROS2 `.db3` and bag
+//! folders, in a crate of its own so that only the programs that embed
+//! Python depend on pyo3. A program calls [`install`] once at start-up;
+//! from then on `mtdata_ingest::ros::read` and `inspect` use it. `setup`,
+//! [`imports`] and [`fix_command`] are what `mtdata doctor` reports.
+//!
 //! The embedded interpreter is whichever libpython the dynamic loader finds
 //! at run time, which need not be the `python3` on PATH that
 //! `pip install rosbags` installed into (on machines with pyenv, the build
@@ -18,11 +24,11 @@ use std::sync::OnceLock;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyList};
 
-use super::batch::{
-    BagData, BagRequest, ChannelSeen, ImageFrame, Images, JointStates, RawImage, Strings,
-    TopicInfo, topic_rows,
+use mtdata_ingest::error::{Error, Result};
+use mtdata_ingest::ros::{
+    BagData, BagRequest, ChannelSeen, ImageFrame, Images, JointStates, PythonReader, RawImage,
+    Strings,
 };
-use crate::error::{Error, Result};
 
 const BRIDGE: &str = include_str!("bridge.py");
 
@@ -422,8 +428,28 @@ fn convert(py: Python<'_>, out: &Bound<'_, PyAny>) -> PyResult<BagData> {
     Ok(data)
 }
 
+/// The bridge as `mtdata-ingest`'s Python reader.
+struct Rosbags;
+
+impl PythonReader for Rosbags {
+    fn read(&self, path: &Path, request: &BagRequest) -> Result<BagData> {
+        read(path, request)
+    }
+
+    fn inspect(&self, path: &Path) -> Result<Vec<ChannelSeen>> {
+        inspect(path)
+    }
+}
+
+/// Makes `mtdata_ingest::ros::read` and `inspect` read through this bridge
+/// wherever they need Python. Cheap and idempotent: the interpreter starts
+/// at the first bag that needs it, not here.
+pub fn install() {
+    mtdata_ingest::ros::install_python_reader(&Rosbags);
+}
+
 /// Reads the requested topics with rosbags' AnyReader.
-pub fn read(path: &Path, request: &BagRequest) -> Result<BagData> {
+fn read(path: &Path, request: &BagRequest) -> Result<BagData> {
     ready()?;
     Python::attach(|py| {
         let bridge = bridge(py).map_err(|e| internal(py, e))?;
@@ -438,14 +464,12 @@ pub fn read(path: &Path, request: &BagRequest) -> Result<BagData> {
                 ),
             )
             .map_err(|e| translate(py, e, path, &bridge))?;
-        let mut data = convert(py, &out).map_err(|e| internal(py, e))?;
-        data.sort_by_log_time();
-        Ok(data)
+        convert(py, &out).map_err(|e| internal(py, e))
     })
 }
 
-/// Every topic of a bag, read with rosbags' AnyReader.
-pub fn inspect(path: &Path) -> Result<Vec<TopicInfo>> {
+/// What every connection of a bag holds, read with rosbags' AnyReader.
+fn inspect(path: &Path) -> Result<Vec<ChannelSeen>> {
     ready()?;
     Python::attach(|py| {
         let bridge = bridge(py).map_err(|e| internal(py, e))?;
@@ -466,8 +490,7 @@ pub fn inspect(path: &Path) -> Result<Vec<TopicInfo>> {
             .map_err(|e| internal(py, e))?;
             seen.push(row);
         }
-        // One row per topic, however many connections carry it (ROS1 bags).
-        Ok(topic_rows(seen))
+        Ok(seen)
     })
 }
 

@@ -1,7 +1,7 @@
 //! Times the two readers on one JointState topic without the polars-heavy
 //! binary (`mtdata bench ros` does this plus plain rosbags in one run):
 //!
-//!     cargo run --release -p mtdata-ingest --example ros_read -- FILE.mcap TOPIC REPEATS
+//!     cargo run --release -p mtdata-bridge --example ros_read -- FILE.mcap TOPIC REPEATS
 #![allow(clippy::unwrap_used)]
 
 use std::time::Instant;
@@ -9,6 +9,7 @@ use std::time::Instant;
 use mtdata_ingest::ros::{self, BagRequest, ReaderChoice, StampSource};
 
 fn main() {
+    mtdata_bridge::install();
     let args: Vec<String> = std::env::args().collect();
     let (path, topic) = (std::path::Path::new(&args[1]), args[2].clone());
     let repeats: usize = args[3].parse().unwrap();
