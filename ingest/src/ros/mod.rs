@@ -385,3 +385,30 @@ fn inspect_python(path: &Path, kind: BagKind) -> Result<Vec<TopicInfo>> {
     // One row per topic, however many connections carry it (ROS1 bags).
     Ok(topic_rows(python_reader(path, kind)?.inspect(path)?))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// This crate's tests never install a Python reader (only
+    /// `mtdata-bridge` has one), so a ROS1 bag must be refused, naming it,
+    /// and an MCAP must still read natively.
+    #[test]
+    fn without_a_python_reader_a_bag_is_refused_and_mcap_still_reads() {
+        let fixtures =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/fixtures/ros/rosbag2");
+        let bag = fixtures.join("../rosbag.js/example.bag");
+        for choice in [ReaderChoice::Auto, ReaderChoice::Python] {
+            let err = inspect(&bag, choice).unwrap_err();
+            assert!(matches!(err, Error::NoPython { .. }), "{err}");
+            let text = err.to_string();
+            assert!(
+                text.contains("a ROS1 .bag") && text.contains("example.bag"),
+                "{text}"
+            );
+        }
+        let mcap = fixtures.join("mcap_talker/talker.mcap");
+        let topics = inspect(&mcap, ReaderChoice::Auto).unwrap();
+        assert!(topics.iter().any(|t| t.topic == "/topic"), "{topics:?}");
+    }
+}
