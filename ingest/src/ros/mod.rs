@@ -399,7 +399,7 @@ mod tests {
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/fixtures/ros/rosbag2");
         let bag = fixtures.join("../rosbag.js/example.bag");
         for choice in [ReaderChoice::Auto, ReaderChoice::Python] {
-            let err = inspect(&bag, choice).unwrap_err();
+            let err = inspect(&bag, choice).expect_err("read a ROS1 bag without Python");
             assert!(matches!(err, Error::NoPython { .. }), "{err}");
             let text = err.to_string();
             assert!(
@@ -408,7 +408,7 @@ mod tests {
             );
         }
         let mcap = fixtures.join("mcap_talker/talker.mcap");
-        let topics = inspect(&mcap, ReaderChoice::Auto).unwrap();
+        let topics = inspect(&mcap, ReaderChoice::Auto).expect("the native MCAP reader");
         assert!(topics.iter().any(|t| t.topic == "/topic"), "{topics:?}");
     }
 }
