@@ -83,19 +83,11 @@ fn the_wheel_and_the_tests_share_one_build_of_polars() {
 
 #[test]
 fn only_the_bridge_and_its_users_depend_on_pyo3() {
-    let out = Command::new(env!("CARGO"))
-        .args(["tree", "--offline", "--workspace", "-e", "normal,build"])
-        .args(["-i", "pyo3", "--prefix", "none", "-f", "{p}"])
-        .current_dir(repo())
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", crate::common::show(&out));
-    let users: BTreeSet<String> = String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .filter_map(|l| l.split_whitespace().next())
+    // The packages of pyo3's inverted tree: everything that depends on it.
+    let users: BTreeSet<String> = features(&["--workspace", "-e", "normal,build", "-i", "pyo3"])
+        .into_keys()
+        .filter_map(|package| package.split_whitespace().next().map(str::to_owned))
         .filter(|name| name.starts_with("mtdata"))
-        .map(str::to_owned)
         .collect();
     let allowed = ["mtdata", "mtdata-bridge", "mtdata-python"];
     assert_eq!(

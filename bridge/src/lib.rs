@@ -431,16 +431,6 @@ fn convert(py: Python<'_>, out: &Bound<'_, PyAny>) -> PyResult<BagData> {
 /// The bridge as `mtdata-ingest`'s Python reader.
 struct Rosbags;
 
-impl PythonReader for Rosbags {
-    fn read(&self, path: &Path, request: &BagRequest) -> Result<BagData> {
-        read(path, request)
-    }
-
-    fn inspect(&self, path: &Path) -> Result<Vec<ChannelSeen>> {
-        inspect(path)
-    }
-}
-
 /// Makes `mtdata_ingest::ros::read` and `inspect` read through this bridge
 /// wherever they need Python. Cheap and idempotent: the interpreter starts
 /// at the first bag that needs it, not here.
@@ -448,50 +438,52 @@ pub fn install() {
     mtdata_ingest::ros::install_python_reader(&Rosbags);
 }
 
-/// Reads the requested topics with rosbags' AnyReader.
-fn read(path: &Path, request: &BagRequest) -> Result<BagData> {
-    ready()?;
-    Python::attach(|py| {
-        let bridge = bridge(py).map_err(|e| internal(py, e))?;
-        let out = bridge
-            .call_method1(
-                "read",
-                (
-                    path.to_string_lossy().into_owned(),
-                    request.joint_topics.clone(),
-                    request.string_topics.clone(),
-                    request.image_topics.clone(),
-                ),
-            )
-            .map_err(|e| translate(py, e, path, &bridge))?;
-        convert(py, &out).map_err(|e| internal(py, e))
-    })
-}
+impl PythonReader for Rosbags {
+    /// Reads the requested topics with rosbags' AnyReader.
+    fn read(&self, path: &Path, request: &BagRequest) -> Result<BagData> {
+        ready()?;
+        Python::attach(|py| {
+            let bridge = bridge(py).map_err(|e| internal(py, e))?;
+            let out = bridge
+                .call_method1(
+                    "read",
+                    (
+                        path.to_string_lossy().into_owned(),
+                        request.joint_topics.clone(),
+                        request.string_topics.clone(),
+                        request.image_topics.clone(),
+                    ),
+                )
+                .map_err(|e| translate(py, e, path, &bridge))?;
+            convert(py, &out).map_err(|e| internal(py, e))
+        })
+    }
 
-/// What every connection of a bag holds, read with rosbags' AnyReader.
-fn inspect(path: &Path) -> Result<Vec<ChannelSeen>> {
-    ready()?;
-    Python::attach(|py| {
-        let bridge = bridge(py).map_err(|e| internal(py, e))?;
-        let rows = bridge
-            .call_method1("inspect", (path.to_string_lossy().into_owned(),))
-            .map_err(|e| translate(py, e, path, &bridge))?;
-        let mut seen = Vec::new();
-        for row in rows.try_iter().map_err(|e| internal(py, e))? {
-            let row = (|| -> PyResult<ChannelSeen> {
-                let row = row?;
-                Ok(ChannelSeen {
-                    topic: row.get_item("topic")?.extract()?,
-                    msgtype: row.get_item("msgtype")?.extract()?,
-                    log_ns: i64s(buffer(&row, "log_ns")?.as_bytes()),
-                    joint_names: row.get_item("joint_names")?.extract()?,
-                })
-            })()
-            .map_err(|e| internal(py, e))?;
-            seen.push(row);
-        }
-        Ok(seen)
-    })
+    /// What every connection of a bag holds, read with rosbags' AnyReader.
+    fn inspect(&self, path: &Path) -> Result<Vec<ChannelSeen>> {
+        ready()?;
+        Python::attach(|py| {
+            let bridge = bridge(py).map_err(|e| internal(py, e))?;
+            let rows = bridge
+                .call_method1("inspect", (path.to_string_lossy().into_owned(),))
+                .map_err(|e| translate(py, e, path, &bridge))?;
+            let mut seen = Vec::new();
+            for row in rows.try_iter().map_err(|e| internal(py, e))? {
+                let row = (|| -> PyResult<ChannelSeen> {
+                    let row = row?;
+                    Ok(ChannelSeen {
+                        topic: row.get_item("topic")?.extract()?,
+                        msgtype: row.get_item("msgtype")?.extract()?,
+                        log_ns: i64s(buffer(&row, "log_ns")?.as_bytes()),
+                        joint_names: row.get_item("joint_names")?.extract()?,
+                    })
+                })()
+                .map_err(|e| internal(py, e))?;
+                seen.push(row);
+            }
+            Ok(seen)
+        })
+    }
 }
 
 fn internal(py: Python<'_>, err: PyErr) -> Error {
