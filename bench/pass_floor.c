@@ -8,7 +8,9 @@
       the row split gives each core its half of the weights).
    2. The cost of one meeting of 2 threads at a spin barrier with nothing to
       exchange: the least a row-split pass pays per meeting.
-   gcc -O3 -march=native -pthread bench/pass_floor.c -o /tmp/pass_floor && /tmp/pass_floor */
+   gcc -O3 -march=native -pthread bench/pass_floor.c -o /tmp/pass_floor && /tmp/pass_floor
+   `/tmp/pass_floor 8` shifts every load by 8 bytes, as in a column of F = 450
+   f32 that starts 8 bytes into a cache line (learner/src/pass/weights.rs). */
 #include <immintrin.h>
 #include <stdatomic.h>
 #include <pthread.h>
@@ -18,6 +20,9 @@
 
 typedef struct { size_t bytes; double fma_per_s; } Job;
 
+/* Bytes every load is shifted by (argument 1; 0: 64-byte aligned). */
+static size_t shift_bytes;
+
 static double now_s(void) {
   struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t);
   return t.tv_sec + 1e-9 * t.tv_nsec;
@@ -26,7 +31,8 @@ static double now_s(void) {
 static void *run(void *arg) {
   Job *job = arg;
   size_t n = job->bytes / sizeof(float);
-  float *w = aligned_alloc(64, n * sizeof(float));
+  float *base = aligned_alloc(64, n * sizeof(float) + 64);
+  float *w = (float *)((char *)base + shift_bytes);
   for (size_t i = 0; i < n; i++) w[i] = 1e-3f * (float)(i % 97);
   __m512 a[8], x = _mm512_set1_ps(0.5f);
   for (int k = 0; k < 8; k++) a[k] = _mm512_setzero_ps();
@@ -38,7 +44,7 @@ static void *run(void *arg) {
     for (long r = 0; r < reps; r++) {
       for (size_t i = 0; i + 128 <= n; i += 128) {
         for (int k = 0; k < 8; k++)
-          a[k] = _mm512_fmadd_ps(_mm512_load_ps(w + i + 16 * k), x, a[k]);
+          a[k] = _mm512_fmadd_ps(_mm512_loadu_ps(w + i + 16 * k), x, a[k]);
       }
     }
     double s = now_s() - t0;
@@ -47,7 +53,7 @@ static void *run(void *arg) {
   float sum = 0; for (int k = 0; k < 8; k++) sum += _mm512_reduce_add_ps(a[k]);
   if (sum == 12345.0f) printf("!");
   job->fma_per_s = (double)reps * (double)(n / 128 * 128) / best;
-  free(w);
+  free(base);
   return NULL;
 }
 
@@ -72,9 +78,10 @@ static void *meeter(void *arg) {
   return NULL;
 }
 
-int main(void) {
+int main(int argc, char **argv) {
+  if (argc > 1) shift_bytes = (size_t)atoi(argv[1]) & ~(size_t)3;
   size_t kib[] = {16, 24, 48, 256, 512, 768, 1400, 4096};
-  printf("working set per core   1 thread      2 threads (each)\n");
+  printf("loads shifted by %zu bytes\nworking set per core   1 thread      2 threads (each)\n", shift_bytes);
   for (size_t s = 0; s < sizeof kib / sizeof kib[0]; s++) {
     Job one = {kib[s] * 1024, 0};
     run(&one);

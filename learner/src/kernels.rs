@@ -26,21 +26,18 @@ pub(crate) fn gemv_rows<T: Float>(y: &mut [T], w: &[T], ld: usize, r0: usize, x:
 /// `y += W^T g` for column-major `W` (`g.len() x y.len()`): one dot product
 /// per column of `W`, SIMD. For a `W` with few rows (the output layer's
 /// `D x F`, the slow layer's `S x F`) those dot products are too short to
-/// vectorise: keep `W^T` and use [`gemv`] instead ([`transpose_into`]).
+/// vectorise: keep `W^T` and use [`gemv`] instead (`pass/weights.rs` keeps
+/// the transposes).
 #[inline]
 pub(crate) fn gemv_t<T: Float>(y: &mut [T], w: &[T], g: &[T]) {
     T::gemv_t(y, w, g.len(), 0, g);
 }
 
-/// `out = W^T` for column-major `W` with `rows` rows (`out` column-major
-/// with `W`'s column count as its row count).
-pub(crate) fn transpose_into<T: Float>(out: &mut [T], w: &[T], rows: usize) {
-    let cols = w.len() / rows.max(1);
-    for (j, col) in w.chunks_exact(rows).enumerate() {
-        for (i, &v) in col.iter().enumerate() {
-            out[i * cols + j] = v;
-        }
-    }
+/// [`gemv_t`] for a `W` whose columns have `ld >= g.len()` rows, of which
+/// the first `g.len()` are summed (the aligned copies of `pass/weights.rs`).
+#[inline]
+pub(crate) fn gemv_t_ld<T: Float>(y: &mut [T], w: &[T], ld: usize, g: &[T]) {
+    T::gemv_t(y, w, ld, 0, g);
 }
 
 /// `dW += A B^T` with `A` (`rows x n`) and `B` (`cols x n`) column-major: the
@@ -171,12 +168,12 @@ pub(crate) fn col_mut<T>(buf: &mut [T], rows: usize, k: usize) -> &mut [T] {
     &mut buf[k * rows..(k + 1) * rows]
 }
 
-/// `y += W[:, c0..c0 + y.len()]^T g` for column-major `W` with `g.len()`
-/// rows: full-length dot products for one worker's columns, each the same
-/// bits as in [`gemv_t`] over every column (columns go in blocks of four
-/// from `c0`, which the row ranges keep at a multiple of 16).
+/// `y += W[:, c0..c0 + y.len()]^T g` for column-major `W` with `ld >=
+/// g.len()` rows (the first `g.len()` summed): full-length dot products for
+/// one worker's columns, each the same bits as in [`gemv_t`] over every
+/// column (columns go in blocks of four from `c0`, which the row ranges
+/// keep at a multiple of 16).
 #[inline]
-pub(crate) fn gemv_t_cols<T: Float>(y: &mut [T], w: &[T], c0: usize, g: &[T]) {
-    let ld = g.len();
+pub(crate) fn gemv_t_cols<T: Float>(y: &mut [T], w: &[T], ld: usize, c0: usize, g: &[T]) {
     T::gemv_t(y, &w[c0 * ld..(c0 + y.len()) * ld], ld, 0, g);
 }

@@ -147,7 +147,11 @@ impl std::fmt::Display for Split {
     }
 }
 
-/// One batch worker's buffers.
+/// One batch worker's buffers. `grad` is its sequence's gradient, summed
+/// into the step's in sequence order; it is empty when there is nothing to
+/// sum (Algorithm 1, or a batch of one sequence, whose backward pass writes
+/// the step's gradient in place): at Case 2 that is 1 MB (MTRNN) or 2.8 MB
+/// (MTGRU) less.
 struct BatchWorker {
     ws: Workspace<f32>,
     grad: Vec<f32>,
@@ -313,13 +317,14 @@ impl Trainer {
             Split::One => Team::solo(),
             Split::Sequences(n) | Split::Rows(n) => Team::new(n)?,
         };
+        let summed = params.schedule == Schedule::Batch && seqs.len() > 1;
         let workers = (0..n_workers)
             .map(|_| BatchWorker {
                 ws: match split {
                     Split::Rows(_) => model.network.workspace_team(max_len, &team),
                     _ => model.network.workspace(max_len),
                 },
-                grad: vec![0.0; len],
+                grad: if summed { vec![0.0; len] } else { Vec::new() },
                 loss: 0.0,
             })
             .collect();
@@ -555,6 +560,16 @@ impl Trainer {
         let alpha = self.params.alpha as f32;
         let learn_slow = self.params.learn_slow_init;
         let n_seq = self.seqs.len();
+        if let ([x], [w]) = (&self.seqs[..], &mut self.workers[..]) {
+            // One sequence: its gradient is the step's, written in place.
+            let loss = self.net.forward(&mut w.ws, x, Some(0), alpha)?;
+            if learn {
+                self.grad.fill(0.0);
+                self.net
+                    .backward(&mut w.ws, x, Some(0), alpha, learn_slow, &mut self.grad)?;
+            }
+            return Ok(f64::from(loss));
+        }
         let mut total = 0.0f64;
         let mut first = true;
         // Each sequence's gradient goes to its own zeroed buffer and is

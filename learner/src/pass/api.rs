@@ -7,10 +7,8 @@ use nalgebra::DMatrix;
 use super::workspace::Workspace;
 use crate::error::{Error, Result};
 use crate::float::Float;
-use crate::kernels::transpose_into;
 use crate::masks::{Masks, SlowStart};
 use crate::network::Network;
-use crate::params::ModelKind;
 use crate::team::Team;
 
 impl<T: Float> Network<T> {
@@ -115,30 +113,13 @@ impl<T: Float> Network<T> {
     fn run_forward(&self, ws: &mut Workspace<T>, x: &DMatrix<T>) -> T {
         let n = x.ncols() - 1;
         ws.steps = n;
-        // W_yf (D x F) and the slow layer's from_fast (S x F) have too few
-        // rows for the matrix-vector tiles: both passes multiply by their
-        // transposes instead, as dot products of length F (measured at Case
-        // 2: the D x F and S x F products had cost as much as the fast
-        // layer's share of a thread). The backward pass reuses them.
-        let s = self.spec().sizes;
-        let (output, slow_from_fast): (usize, &[usize]) = match self.spec().kind {
-            ModelKind::Mtrnn => (
-                crate::layout::mtrnn_ix::OUTPUT_FROM_FAST,
-                &[crate::layout::mtrnn_ix::SLOW_FROM_FAST],
-            ),
-            ModelKind::Mtgru => (
-                crate::layout::mtgru_ix::OUTPUT_FROM_FAST,
-                &[
-                    crate::layout::mtgru_ix::slow_from_fast(0),
-                    crate::layout::mtgru_ix::slow_from_fast(1),
-                    crate::layout::mtgru_ix::slow_from_fast(2),
-                ],
-            ),
-        };
-        transpose_into(&mut ws.wt_out, self.tensor(output), s.input);
-        for (wt, &i) in ws.wt_sf.iter_mut().zip(slow_from_fast) {
-            transpose_into(wt, self.tensor(i), s.slow);
-        }
+        // The weights with a row per fast unit, in aligned columns, with
+        // W_yf (D x F) and the slow layer's from_fast (S x F) transposed:
+        // their rows are too few for the matrix-vector tiles, so both passes
+        // take dot products of length F instead (measured at Case 2: the
+        // D x F and S x F products had cost as much as the fast layer's
+        // share of a thread). The backward pass reuses the copy.
+        ws.weights.refresh(self);
         crate::pass::forward(self, ws, x.as_slice(), n)
     }
 

@@ -2,7 +2,7 @@
 //! the output layer and its gradient, and the squared error.
 
 use crate::float::Float;
-use crate::kernels::{col, gemv_rows, gemv_t};
+use crate::kernels::{col, gemv_rows, gemv_t_ld};
 
 /// The per-channel masks of a pass, borrowed from the workspace (see
 /// `masks.rs`): input weight at step 0, ratio before / from `late_from`,
@@ -85,11 +85,11 @@ macro_rules! mix_of {
 pub(crate) use mix_of;
 
 /// The prediction y_{t+1} = tanh(W_yf h^f_t + b_y) into `y`, from `wt` =
-/// W_yf^T (F x D): D dot products of length F.
+/// W_yf^T (F x D, columns of `ld` rows): D dot products of length F.
 #[inline]
-pub(crate) fn output<T: Float>(y: &mut [T], wt: &[T], b: &[T], h: &[T]) {
+pub(crate) fn output<T: Float>(y: &mut [T], wt: &[T], ld: usize, b: &[T], h: &[T]) {
     y.copy_from_slice(b);
-    gemv_t(y, wt, h);
+    gemv_t_ld(y, wt, ld, h);
     T::tanh_all(y);
 }
 

@@ -1,6 +1,7 @@
 //! What every worker of a pass reads ([`Inputs`], [`Dims`]) and what the
 //! lead worker writes into the workspace ([`FwdOut`], [`BwdOut`]).
 
+use super::FastWeights;
 use super::common::{Mix, leak};
 use crate::float::Float;
 use crate::kernels::col_mut;
@@ -51,9 +52,9 @@ pub(crate) struct Inputs<'a, T> {
     pub n: usize,
     /// The slow start (forward).
     pub p: &'a [T],
-    /// W_yf^T (F x D) and the slow gates' from_fast^T (F x S; MTRNN: [0]).
-    pub wt_out: &'a [T],
-    pub wt_sf: &'a [Vec<T>; 3],
+    /// The fast-row weights, aligned (`weights.rs`): the fast layer's,
+    /// W_yf^T and the slow gates' from_fast^T.
+    pub w: &'a FastWeights<T>,
     /// The forward pass's predictions and states (backward).
     pub y: &'a [T],
     pub hf: &'a [T],
@@ -82,7 +83,7 @@ impl<T: Float> Inputs<'_, T> {
         self.mix
             .output_grad(g_out, self.y, self.x, gx, self.scale, t);
         cur_f.copy_from_slice(rec_f);
-        crate::kernels::gemv_rows(cur_f, self.wt_out, self.dims.f, r0, g_out);
+        crate::kernels::gemv_rows(cur_f, self.w.out_t(), self.w.ld, r0, g_out);
     }
 }
 

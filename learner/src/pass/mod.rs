@@ -11,7 +11,8 @@
 //! - `fallback.rs`: one thread in for the team while another process holds
 //!   a core;
 //! - `lane.rs`: each worker's buffers; `io.rs`: what the workers read and
-//!   what the lead writes into the workspace;
+//!   what the lead writes into the workspace; `weights.rs`: the weights
+//!   with a row per fast unit, copied into 64-byte-aligned columns;
 //! - here: the dispatch onto the team, and the weight-gradient jobs after
 //!   a backward sweep.
 //!
@@ -27,6 +28,7 @@ mod io;
 mod lane;
 mod mtgru;
 mod mtrnn;
+mod weights;
 pub mod workspace;
 
 pub use workspace::Workspace;
@@ -43,6 +45,7 @@ use exchange::{Exchange, Meeting, Solo};
 pub(crate) use fallback::{Fallback, Mode};
 pub(crate) use io::{BwdOut, Dims, FwdOut, Inputs};
 pub(crate) use lane::Lane;
+pub(crate) use weights::FastWeights;
 
 /// A pass as one worker runs it, whichever [`Exchange`] it meets through.
 trait Work<T: Float, O>: Sync {
@@ -182,8 +185,7 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         hs,
         rh,
         gs,
-        wt_out,
-        wt_sf,
+        weights,
         lanes,
         meeting,
         team,
@@ -202,8 +204,7 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         mix: &mix,
         n,
         p,
-        wt_out,
-        wt_sf,
+        w: weights,
         y: &[],
         hf: &[],
         hs: &[],
@@ -254,8 +255,7 @@ pub(crate) fn backward<T: Float>(
         gs,
         as_,
         gout,
-        wt_out,
-        wt_sf,
+        weights,
         lanes,
         meeting,
         team,
@@ -272,8 +272,7 @@ pub(crate) fn backward<T: Float>(
         mix: &mix,
         n,
         p: &[],
-        wt_out,
-        wt_sf,
+        w: weights,
         y,
         hf,
         hs,

@@ -24,13 +24,12 @@
 
 use super::common::output;
 use super::exchange::Exchange;
-use super::{Bwd, Fwd, Lane, Sweep, Worker, pre_rows};
+use super::{Bwd, FastWeights, Fwd, Lane, Sweep, Worker, pre_rows};
 use crate::float::Float;
 use crate::grads::GradJob;
-use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_cols};
+use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_cols, gemv_t_ld};
 use crate::layout::Sizes;
 use crate::layout::mtgru_ix::*;
-use crate::network::Network;
 
 /// Gate indices: reset, update, candidate (and r * h in the slow gates).
 const R: usize = 0;
@@ -68,8 +67,8 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
             pre_rows(
                 a,
                 net.tensor(fast_bias(g)),
-                fast_terms(net, g, x_mix, h_s, h_f),
-                f,
+                fast_terms(inp.w, g, x_mix, h_s, h_f),
+                inp.w.ld,
                 r0,
             );
             T::sigmoid_all(a);
@@ -85,8 +84,8 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
         pre_rows(
             c,
             net.tensor(fast_bias(C)),
-            fast_terms(net, C, x_mix, h_s, rh_f),
-            f,
+            fast_terms(inp.w, C, x_mix, h_s, rh_f),
+            inp.w.ld,
             r0,
         );
         T::tanh_all(c);
@@ -96,7 +95,7 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
         for g in [R, Z] {
             let a = &mut gate_s[g];
             a.copy_from_slice(net.tensor(slow_bias(g)));
-            gemv_t(a, &inp.wt_sf[g], h_f);
+            gemv_t_ld(a, inp.w.slow_t(g), inp.w.ld, h_f);
             gemv(a, net.tensor(slow_from_slow(g)), h_s);
             T::sigmoid_all(a);
         }
@@ -105,14 +104,14 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
             *o = r * h;
         }
         c_s.copy_from_slice(net.tensor(slow_bias(C)));
-        gemv_t(c_s, &inp.wt_sf[C], h_f);
+        gemv_t_ld(c_s, inp.w.slow_t(C), inp.w.ld, h_f);
         gemv(c_s, net.tensor(slow_from_slow(C)), rh_s);
         T::tanh_all(c_s);
         mix_state(h_s_new, h_s, z_s, c_s, ks, ls);
         ex.share(h_f_new);
         std::mem::swap(h_f, h_f_new);
         std::mem::swap(h_s, h_s_new);
-        output(y, inp.wt_out, b_y, h_f);
+        output(y, inp.w.out_t(), inp.w.ld, b_y, h_f);
         if let Some(o) = &mut out {
             col_mut(o.rh, f, t).copy_from_slice(rh_f);
             for (g, v) in gate_s.iter().enumerate() {
@@ -128,16 +127,16 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
 /// candidate).
 #[inline]
 fn fast_terms<'a, T: Float>(
-    net: &'a Network<T>,
+    w: &'a FastWeights<T>,
     g: usize,
     x: &'a [T],
     h_s: &'a [T],
     h_f: &'a [T],
 ) -> [(&'a [T], &'a [T]); 3] {
     [
-        (net.tensor(fast_from_input(g)), x),
-        (net.tensor(fast_from_slow(g)), h_s),
-        (net.tensor(fast_from_fast(g)), h_f),
+        (w.fast(fast_from_input(g)), x),
+        (w.fast(fast_from_slow(g)), h_s),
+        (w.fast(fast_from_fast(g)), h_f),
     ]
 }
 
@@ -189,6 +188,7 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
     let (kf, lf, ks, ls) = inp.dims.leaks();
     let rows = ex.rows();
     let (r0, m) = (rows.start, rows.len());
+    let (fw, ld) = (inp.w, inp.w.ld);
     let Lane {
         gate_f,
         a_f,
@@ -232,7 +232,7 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
         a_full[own(C)].copy_from_slice(ac);
         ex.share(&mut a_full[f..]);
         grh_f.fill(T::zero());
-        gemv_t_cols(grh_f, net.tensor(fast_from_fast(C)), r0, &a_full[block(C)]);
+        gemv_t_cols(grh_f, fw.fast(fast_from_fast(C)), ld, r0, &a_full[block(C)]);
         cell_r(grh_f, h0, gate(R), ar, new_f);
         a_full[own(R)].copy_from_slice(ar);
         // The slow cell, every worker alike.
@@ -260,13 +260,13 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
         g_x.fill(T::zero());
         for g in [R, Z, C] {
             let a = &a_full[block(g)];
-            gemv_t(g_x, net.tensor(fast_from_input(g)), a);
-            gemv_t(new_s, net.tensor(fast_from_slow(g)), a);
+            gemv_t_ld(g_x, fw.fast(fast_from_input(g)), ld, a);
+            gemv_t_ld(new_s, fw.fast(fast_from_slow(g)), ld, a);
             if g != C {
-                gemv_t_cols(new_f, net.tensor(fast_from_fast(g)), r0, a);
+                gemv_t_cols(new_f, fw.fast(fast_from_fast(g)), ld, r0, a);
             }
             let a = &a_s[g];
-            gemv_rows(new_f, &inp.wt_sf[g], f, r0, a);
+            gemv_rows(new_f, fw.slow_t(g), ld, r0, a);
             if g != C {
                 gemv_t(new_s, net.tensor(slow_from_slow(g)), a);
             }

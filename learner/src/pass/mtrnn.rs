@@ -28,19 +28,19 @@ use super::exchange::Exchange;
 use super::{Bwd, Fwd, Lane, Sweep, Worker, pre_rows};
 use crate::float::Float;
 use crate::grads::GradJob;
-use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_cols};
+use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_cols, gemv_t_ld};
 use crate::layout::Sizes;
 use crate::layout::mtrnn_ix::*;
 
 pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
     let (inp, lane, ex, mut out) = w.parts();
     let net = inp.net;
-    let f = inp.dims.f;
     let (kf, lf, ks, ls) = inp.dims.leaks();
+    let (fw, ld) = (inp.w, inp.w.ld);
     let (w_fx, w_ff, w_fs, b_f) = (
-        net.tensor(FAST_FROM_INPUT),
-        net.tensor(FAST_FROM_FAST),
-        net.tensor(FAST_FROM_SLOW),
+        fw.fast(FAST_FROM_INPUT),
+        fw.fast(FAST_FROM_FAST),
+        fw.fast(FAST_FROM_SLOW),
         net.tensor(FAST_BIAS),
     );
     let (w_ss, b_s) = (net.tensor(SLOW_FROM_SLOW), net.tensor(SLOW_BIAS));
@@ -59,7 +59,7 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
             (w_ff, &lane.h_f),
             (w_fs, &lane.h_s),
         ];
-        pre_rows(&mut lane.pre_f, b_f, terms, f, r0);
+        pre_rows(&mut lane.pre_f, b_f, terms, ld, r0);
         let h_own = &mut lane.h_f_new[rows.clone()];
         for ((u, &a), h) in lane.u_f.iter_mut().zip(&lane.pre_f).zip(h_own.iter_mut()) {
             *u = lf * *u + kf * a;
@@ -69,7 +69,7 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
         // The slow layer, from the previous h^f.
         let pre_s = &mut lane.pre_s;
         pre_s.copy_from_slice(b_s);
-        gemv_t(pre_s, &inp.wt_sf[0], &lane.h_f);
+        gemv_t_ld(pre_s, fw.slow_t(0), ld, &lane.h_f);
         gemv(pre_s, w_ss, &lane.h_s);
         for ((u, &a), h) in lane
             .u_s
@@ -83,7 +83,7 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
         T::tanh_all(&mut lane.h_s);
         ex.share(&mut lane.h_f_new);
         std::mem::swap(&mut lane.h_f, &mut lane.h_f_new);
-        output(&mut lane.y, inp.wt_out, b_y, &lane.h_f);
+        output(&mut lane.y, fw.out_t(), ld, b_y, &lane.h_f);
         if let Some(o) = &mut out {
             se += o.step(inp, t, [&lane.x_mix, &lane.h_f, &lane.h_s, &lane.y]);
         }
@@ -96,10 +96,11 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
     let net = inp.net;
     let (f, s) = (inp.dims.f, inp.dims.s);
     let (kf, lf, ks, ls) = inp.dims.leaks();
+    let (fw, ld) = (inp.w, inp.w.ld);
     let (w_fx, w_ff, w_fs, w_ss) = (
-        net.tensor(FAST_FROM_INPUT),
-        net.tensor(FAST_FROM_FAST),
-        net.tensor(FAST_FROM_SLOW),
+        fw.fast(FAST_FROM_INPUT),
+        fw.fast(FAST_FROM_FAST),
+        fw.fast(FAST_FROM_SLOW),
         net.tensor(SLOW_FROM_SLOW),
     );
     let one = T::one();
@@ -161,13 +162,13 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
         ex.share(a_full);
         let a_s: &[T] = &a_s_all[0];
         rec_f.fill(T::zero());
-        gemv_t_cols(rec_f, w_ff, r0, a_full);
-        gemv_rows(rec_f, &inp.wt_sf[0], f, r0, a_s);
+        gemv_t_cols(rec_f, w_ff, ld, r0, a_full);
+        gemv_rows(rec_f, fw.slow_t(0), ld, r0, a_s);
         rec_s.fill(T::zero());
-        gemv_t(rec_s, w_fs, a_full);
+        gemv_t_ld(rec_s, w_fs, ld, a_full);
         gemv_t(rec_s, w_ss, a_s);
         g_x.fill(T::zero());
-        gemv_t(g_x, w_fx, a_full);
+        gemv_t_ld(g_x, w_fx, ld, a_full);
     }
     if let Some(o) = out {
         // u^s_{-1} = p and h^s_{-1} = tanh p both depend on p.

@@ -3,9 +3,9 @@
 //! `Lane`, and the team the workers meet on.
 
 use super::exchange::{Meeting, row_range};
-use super::{Fallback, Lane, Mode};
+use super::{Fallback, FastWeights, Lane, Mode};
 use crate::float::Float;
-use crate::layout::Sizes;
+use crate::layout::{Sizes, TensorLayout};
 use crate::masks::Masks;
 use crate::params::ModelKind;
 use crate::team::Team;
@@ -36,11 +36,11 @@ pub struct Workspace<T> {
     /// One weight-gradient scratch per worker: the transposed gradient of a
     /// short-and-wide tensor (max(D, S) x F).
     pub(crate) scratch: Vec<Vec<T>>,
-    /// W_yf^T (F x D) and the slow gates' from_fast^T (F x S; MTRNN: [0]),
-    /// refreshed by each forward pass: their rows are too few for fast dot
-    /// products, so both passes multiply by the transposes.
-    pub(crate) wt_out: Vec<T>,
-    pub(crate) wt_sf: [Vec<T>; 3],
+    /// The weights with a row per fast unit in aligned columns, W_yf^T and
+    /// the slow gates' from_fast^T among them (their own rows are too few
+    /// for fast dot products, so both passes multiply by the transposes),
+    /// refreshed by each forward pass for the backward pass after it.
+    pub(crate) weights: FastWeights<T>,
     /// One lane per worker; several meet through `meeting` on `team`.
     pub(crate) lanes: Vec<Lane<T>>,
     pub(crate) meeting: Option<Meeting<T>>,
@@ -82,8 +82,7 @@ impl<T: Float> Workspace<T> {
             as_: std::array::from_fn(|i| if i == 0 { z(s * n) } else { if_gru(s * n) }),
             gout: z(d * n),
             scratch: vec![z(d.max(s) * f.max(d).max(s))],
-            wt_out: z(f * d),
-            wt_sf: std::array::from_fn(|i| if i == 0 { z(f * s) } else { if_gru(f * s) }),
+            weights: FastWeights::new(kind, sizes, TensorLayout::new(kind, sizes).tensors.len()),
             lanes: vec![Lane::new(kind, sizes, 0..f, n)],
             meeting: None,
             team: Team::solo(),
