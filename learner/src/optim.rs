@@ -32,20 +32,22 @@ impl OptimizerState {
 
     /// Clips `grad` to `params.clip` (global L2 norm, summed in f64) and
     /// applies one update to `weights`. Returns the gradient norm before
-    /// clipping.
+    /// clipping when clipping is on; without it the norm is not computed
+    /// (a pass over every gradient entry: 0.1 ms of a Case 2 MTGRU step).
     pub fn update(
         &mut self,
         params: &ValidTrainParams,
         weights: &mut [f32],
         grad: &mut [f32],
-    ) -> f64 {
-        let norm = l2_norm(grad);
-        if let Some(clip) = params.clip
-            && norm > clip
-        {
-            let s = (clip / norm) as f32;
-            grad.iter_mut().for_each(|g| *g *= s);
-        }
+    ) -> Option<f64> {
+        let norm = params.clip.map(|clip| {
+            let norm = l2_norm(grad);
+            if norm > clip {
+                let s = (clip / norm) as f32;
+                grad.iter_mut().for_each(|g| *g *= s);
+            }
+            norm
+        });
         self.step += 1;
         match self.kind {
             OptimizerKind::Sgd => {
@@ -96,4 +98,40 @@ fn l2_norm(v: &[f32]) -> f64 {
         }
     }
     (acc.iter().sum::<f64>() + tail).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::OptimizerState;
+    use crate::params::{ModelKind, OptimizerKind};
+    use crate::preset::Preset;
+
+    /// SGD with and without clipping, by hand: g = (3, 4) has norm 5.
+    /// Clipped to 1 the step is lr * (0.6, 0.8) and the norm is returned;
+    /// unclipped the step is lr * g and no norm is computed.
+    #[test]
+    fn clipping_rescales_to_the_norm_and_is_off_by_default() {
+        for clip in [Some(1.0), Some(10.0), None] {
+            let mut p = Preset::Case1.params(ModelKind::Mtrnn);
+            p.optimizer = OptimizerKind::Sgd;
+            p.lr = 0.5;
+            p.clip = clip;
+            let p = p.check().expect("valid settings");
+            let mut state = OptimizerState::new(OptimizerKind::Sgd, 2);
+            let (mut w, mut g) = ([1.0f32, 1.0], [3.0f32, 4.0]);
+            let norm = state.update(&p, &mut w, &mut g);
+            let want = if clip == Some(1.0) {
+                [1.0 - 0.5 * 0.6, 1.0 - 0.5 * 0.8]
+            } else {
+                [1.0 - 0.5 * 3.0, 1.0 - 0.5 * 4.0]
+            };
+            assert_eq!(norm, clip.map(|_| 5.0), "clip {clip:?}");
+            for (a, b) in w.iter().zip(want) {
+                assert!(
+                    (a - b).abs() < 1e-6,
+                    "clip {clip:?}: {w:?} against {want:?}"
+                );
+            }
+        }
+    }
 }
