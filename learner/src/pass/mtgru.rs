@@ -58,6 +58,7 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
         ..
     } = lane;
     let b_y = net.tensor(OUTPUT_BIAS);
+    let (fw, ld) = (inp.w, inp.w.ld);
     let mut se = T::zero();
     for t in 0..inp.n {
         inp.mix.input(x_mix, y, inp.x, t);
@@ -67,8 +68,8 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
             pre_rows(
                 a,
                 net.tensor(fast_bias(g)),
-                fast_terms(inp.w, g, x_mix, h_s, h_f),
-                inp.w.ld,
+                fast_terms(fw, g, x_mix, h_s, h_f),
+                ld,
                 r0,
             );
             T::sigmoid_all(a);
@@ -84,8 +85,8 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
         pre_rows(
             c,
             net.tensor(fast_bias(C)),
-            fast_terms(inp.w, C, x_mix, h_s, rh_f),
-            inp.w.ld,
+            fast_terms(fw, C, x_mix, h_s, rh_f),
+            ld,
             r0,
         );
         T::tanh_all(c);
@@ -95,7 +96,7 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
         for g in [R, Z] {
             let a = &mut gate_s[g];
             a.copy_from_slice(net.tensor(slow_bias(g)));
-            gemv_t_ld(a, inp.w.slow_t(g), inp.w.ld, h_f);
+            gemv_t_ld(a, fw.slow_t(g), ld, h_f);
             gemv(a, net.tensor(slow_from_slow(g)), h_s);
             T::sigmoid_all(a);
         }
@@ -104,14 +105,14 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
             *o = r * h;
         }
         c_s.copy_from_slice(net.tensor(slow_bias(C)));
-        gemv_t_ld(c_s, inp.w.slow_t(C), inp.w.ld, h_f);
+        gemv_t_ld(c_s, fw.slow_t(C), ld, h_f);
         gemv(c_s, net.tensor(slow_from_slow(C)), rh_s);
         T::tanh_all(c_s);
         mix_state(h_s_new, h_s, z_s, c_s, ks, ls);
         ex.share(h_f_new);
         std::mem::swap(h_f, h_f_new);
         std::mem::swap(h_s, h_s_new);
-        output(y, inp.w.out_t(), inp.w.ld, b_y, h_f);
+        output(y, fw.out_t(), ld, b_y, h_f);
         if let Some(o) = &mut out {
             col_mut(o.rh, f, t).copy_from_slice(rh_f);
             for (g, v) in gate_s.iter().enumerate() {

@@ -20,7 +20,7 @@
 //! the rows they sum), so a pass gives the same bits as before.
 
 use crate::float::Float;
-use crate::layout::{Sizes, mtgru_ix, mtrnn_ix};
+use crate::layout::{Sizes, TensorLayout, mtgru_ix, mtrnn_ix};
 use crate::network::Network;
 use crate::params::ModelKind;
 
@@ -33,8 +33,9 @@ pub(crate) struct FastWeights<T> {
     /// Rows of every column: F rounded up to [`ALIGN`].
     pub ld: usize,
     buf: Vec<T>,
-    /// Where `buf`'s first 64-byte boundary is (set by `refresh`, so that a
-    /// cloned workspace reads its own copy at the same offsets).
+    /// Where `buf`'s first 64-byte boundary is (set by `refresh`: a cloned
+    /// workspace's buffer may sit elsewhere, and reads its copy at the old
+    /// offsets until its next refresh).
     start: usize,
     /// Each matrix: its tensor, whether it is stored transposed (the
     /// tensor is `rows x F`), its columns and its offset after `start`.
@@ -56,7 +57,7 @@ struct Mat {
 impl<T: Float> FastWeights<T> {
     /// Room for a `kind` network's matrices (all 0 until the first
     /// refresh).
-    pub fn new(kind: ModelKind, sizes: Sizes, tensors: usize) -> Self {
+    pub fn new(kind: ModelKind, sizes: Sizes) -> Self {
         let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
         let ld = f.div_ceil(ALIGN) * ALIGN;
         let mut mats = Vec::new();
@@ -71,7 +72,7 @@ impl<T: Float> FastWeights<T> {
             at += ld * cols;
             mats.len() - 1
         };
-        let mut of_tensor = vec![None; tensors];
+        let mut of_tensor = vec![None; TensorLayout::new(kind, sizes).tensors.len()];
         let (out, slow) = match kind {
             ModelKind::Mtrnn => {
                 use mtrnn_ix::*;
@@ -116,7 +117,13 @@ impl<T: Float> FastWeights<T> {
     pub fn refresh(&mut self, net: &Network<T>) {
         let f = net.spec().sizes.fast;
         let start = self.buf.as_ptr().align_offset(64);
-        self.start = if start < ALIGN { start } else { 0 };
+        let start = if start < ALIGN { start } else { 0 };
+        if start != self.start {
+            // A clone whose buffer is aligned differently: the old copy's
+            // values would sit in the new padding rows.
+            self.buf.fill(T::zero());
+            self.start = start;
+        }
         let ld = self.ld;
         for m in &self.mats {
             let src = net.tensor(m.tensor);
@@ -170,7 +177,9 @@ mod tests {
 
     /// Every copied matrix holds the network's values at (row, column),
     /// transposed where it says so, 0 in the padding rows, and every column
-    /// starts on a 64-byte boundary; a second refresh sees changed weights.
+    /// starts on a 64-byte boundary; a second refresh sees changed weights,
+    /// and a third one after the boundary moved (as in a clone whose buffer
+    /// sits elsewhere) leaves no old value in the padding.
     #[test]
     fn the_copy_is_the_network_in_aligned_columns() {
         let sizes = Sizes {
@@ -187,13 +196,24 @@ mod tests {
                 tau_slow: 70.0,
             };
             let mut net = Network::<f32>::init(spec, 3);
-            let mut w = FastWeights::new(kind, sizes, net.layout().tensors.len());
+            let mut w = FastWeights::new(kind, sizes);
             assert_eq!(w.ld, 48);
-            for round in 0..2 {
+            for round in 0..3 {
                 if round == 1 {
                     net.params_mut()
                         .iter_mut()
                         .for_each(|v| *v = 2.0 * *v + 1.0);
+                }
+                if round == 2 {
+                    // As a clone would: the same values at a start that is
+                    // no longer on the buffer's 64-byte boundary.
+                    let moved = (w.start + 3) % 16;
+                    if moved > w.start {
+                        w.buf.rotate_right(moved - w.start);
+                    } else {
+                        w.buf.rotate_left(w.start - moved);
+                    }
+                    w.start = moved;
                 }
                 w.refresh(&net);
                 let (fast, out, slow): (Vec<usize>, usize, Vec<usize>) = match kind {

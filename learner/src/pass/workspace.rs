@@ -5,7 +5,7 @@
 use super::exchange::{Meeting, row_range};
 use super::{Fallback, FastWeights, Lane, Mode};
 use crate::float::Float;
-use crate::layout::{Sizes, TensorLayout};
+use crate::layout::Sizes;
 use crate::masks::Masks;
 use crate::params::ModelKind;
 use crate::team::Team;
@@ -82,7 +82,7 @@ impl<T: Float> Workspace<T> {
             as_: std::array::from_fn(|i| if i == 0 { z(s * n) } else { if_gru(s * n) }),
             gout: z(d * n),
             scratch: vec![z(d.max(s) * f.max(d).max(s))],
-            weights: FastWeights::new(kind, sizes, TensorLayout::new(kind, sizes).tensors.len()),
+            weights: FastWeights::new(kind, sizes),
             lanes: vec![Lane::new(kind, sizes, 0..f, n)],
             meeting: None,
             team: Team::solo(),
