@@ -2,10 +2,14 @@
 
 What a user would write instead of mtdata's learner: the same model, sizes,
 closed-loop input mixing (alpha 0.9), MSE over steps 1..T-1, full BPTT by
-jax.grad and a plain SGD update, all in one jitted function, in f32. Called by
-`mtdata bench train --compare` and `mtdata bench all`; prints one JSON object.
+jax.grad and a plain SGD update, all in one jitted function, in f32. With
+`--sequences N` the step is the batch schedule's: `jax.vmap` of the same loss
+over N sequences (each with its own learned slow start), averaged, as mtdata's
+`bench train --sequences N` times it. Called by `mtdata bench train --compare`
+and `mtdata bench all`; prints one JSON object.
 
     python3 bench/learner_jax.py --case case2 --model mtgru --steps 50
+    python3 bench/learner_jax.py --case case2 --model mtrnn --sequences 486 --steps 3
 """
 
 import argparse
@@ -83,14 +87,16 @@ def fuse(P):
     }
 
 
-def loss(P, x, model):
+def loss(P, x, model, p=None):
+    """One sequence's MSE; `p` is its slow start (default: P["p"])."""
     d, f = P["yf"].shape
+    p = P["p"] if p is None else p
     if model == "mtrnn":
-        state = (jnp.zeros(f), jnp.zeros(f), P["p"], jnp.tanh(P["p"]))
+        state = (jnp.zeros(f), jnp.zeros(f), p, jnp.tanh(p))
         W = P
         step = mtrnn_step
     else:
-        state = (jnp.zeros(f), jnp.tanh(P["p"]))
+        state = (jnp.zeros(f), jnp.tanh(p))
         W = fuse(P)
         step = mtgru_step
 
@@ -105,22 +111,38 @@ def loss(P, x, model):
     return jnp.mean((ys - x[1:]) ** 2)
 
 
+def batch_loss(P, xs, model):
+    """The mean over sequences of each one's loss, vmapped: xs is (N, T, D)
+    and P["p"] (N, S), one slow start per sequence."""
+    return jnp.mean(jax.vmap(lambda p, x: loss(P, x, model, p))(P["p"], xs))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--case", choices=SIZES, default="case1")
     ap.add_argument("--model", choices=["mtrnn", "mtgru"], default="mtrnn")
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--warmup", type=int, default=10)
+    ap.add_argument("--sequences", type=int, default=1)
     args = ap.parse_args()
     d, f, s = SIZES[args.case]
     P = init(jax.random.PRNGKey(0), args.model, d, f, s)
     t = np.arange(T)[:, None]
     c = np.arange(d)[None, :]
-    x = jnp.asarray(0.9 * np.sin(0.1 * t * (1 + c / d) + c), jnp.float32)
+    n = args.sequences
+    # mtdata's bench data: a phase per sequence k.
+    xs = np.stack([0.9 * np.sin(0.1 * t * (1 + c / d) + c + k) for k in range(n)])
+    if n == 1:
+        x = jnp.asarray(xs[0], jnp.float32)
+        objective = loss
+    else:
+        x = jnp.asarray(xs, jnp.float32)
+        P["p"] = jnp.zeros((n, s), jnp.float32)
+        objective = batch_loss
 
     @jax.jit
     def gd_step(P, x):
-        value, grads = jax.value_and_grad(loss)(P, x, args.model)
+        value, grads = jax.value_and_grad(objective)(P, x, args.model)
         return jax.tree.map(lambda p, g: p - LR * g, P, grads), value
 
     times = []
@@ -131,9 +153,10 @@ def main():
         if i >= args.warmup:
             times.append((time.perf_counter() - t0) * 1e3)
     print(json.dumps({
-        "tool": f"JAX {jax.__version__} (jit + lax.scan, CPU)",
+        "tool": f"JAX {jax.__version__} (jit + lax.scan{' + vmap' if n > 1 else ''}, CPU)",
         "case": args.case,
         "model": args.model,
+        "sequences": n,
         "steps": args.steps,
         "ms_per_step": {
             "median": statistics.median(times),

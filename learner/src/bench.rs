@@ -79,6 +79,34 @@ pub struct BenchResult {
 }
 
 impl BenchResult {
+    /// Multiply-adds of one GD step, counted from the layout's shapes: every
+    /// weight matrix once forward, once in BPTT and once in its gradient,
+    /// per predicted step and sequence (biases, activations and the update
+    /// left out).
+    pub fn multiply_adds(&self) -> f64 {
+        let (d, f, s) = self.sizes;
+        let sizes = Sizes {
+            input: d,
+            fast: f,
+            slow: s,
+            sequences: 1,
+        };
+        let layout = crate::layout::TensorLayout::new(self.spec.model, sizes);
+        let weights: usize = layout
+            .tensors
+            .iter()
+            .filter(|t| !t.vector && t.name != "slow_init")
+            .map(|t| t.len())
+            .sum();
+        let steps = self.spec.seq_len.saturating_sub(1) * self.spec.sequences.max(1);
+        3.0 * weights as f64 * steps as f64
+    }
+
+    /// G multiply-adds per second at the median step.
+    pub fn gmacs(&self) -> f64 {
+        self.multiply_adds() / (self.median() * 1e-3) / 1e9
+    }
+
     fn sorted(&self) -> Vec<f64> {
         let mut v = self.ms.clone();
         v.sort_by(f64::total_cmp);

@@ -17,6 +17,10 @@ pub trait Float: nalgebra::RealField + Copy + Send + Sync + 'static {
     /// `y += W[r0.., :]^T g` for column-major `W` with `ld` rows and
     /// `y.len()` columns (rows `r0..r0 + g.len()`), SIMD.
     fn gemv_t(y: &mut [Self], w: &[Self], ld: usize, r0: usize, g: &[Self]);
+    /// `C += A B` on one thread, for the batched passes (faer's GEMM): `C` is
+    /// `m x n` column-major with columns `ldc` apart, `A` is `m x k` and `B`
+    /// is `k x n` (each an [`Op`] over a column-major slice).
+    fn gemm(c: &mut [Self], ldc: usize, a: Op<'_, Self>, b: Op<'_, Self>, mnk: [usize; 3]);
     /// `tanh` of every element (f32: a vectorised rational approximation
     /// within 4e-7; f64: libm).
     fn tanh_all(v: &mut [Self]);
@@ -24,7 +28,41 @@ pub trait Float: nalgebra::RealField + Copy + Send + Sync + 'static {
     fn sigmoid_all(v: &mut [Self]);
 }
 
+/// An operand of [`Float::gemm`] (`r x c`), from a column-major slice with
+/// columns `ld` apart.
+#[derive(Debug, Clone, Copy)]
+pub enum Op<'a, T> {
+    /// `A[i, j] = w[i + j ld]`.
+    N(&'a [T], usize),
+    /// `A = W^T` with `W` (`c x r`) stored so: `A[i, j] = w[j + i ld]`.
+    T(&'a [T], usize),
+}
+
+/// [`Float::gemm`] through faer, for one concrete float type.
+macro_rules! faer_gemm {
+    ($t:ty) => {
+        fn gemm(c: &mut [$t], ldc: usize, a: Op<'_, $t>, b: Op<'_, $t>, mnk: [usize; 3]) {
+            use faer::{Accum, MatMut, MatRef, Par, linalg::matmul::matmul};
+            let [m, n, k] = mnk;
+            if m == 0 || n == 0 || k == 0 {
+                return;
+            }
+            fn view<'a>(op: Op<'a, $t>, rows: usize, cols: usize) -> MatRef<'a, $t> {
+                match op {
+                    Op::N(w, ld) => MatRef::from_column_major_slice_with_stride(w, rows, cols, ld),
+                    Op::T(w, ld) => {
+                        MatRef::from_column_major_slice_with_stride(w, cols, rows, ld).transpose()
+                    }
+                }
+            }
+            let dst = MatMut::from_column_major_slice_with_stride_mut(c, m, n, ldc);
+            matmul(dst, Accum::Add, view(a, m, k), view(b, k, n), 1.0, Par::Seq);
+        }
+    };
+}
+
 impl Float for f32 {
+    faer_gemm!(f32);
     fn gemv(y: &mut [Self], w: &[Self], ld: usize, r0: usize, x: &[Self]) {
         simd::f32k::gemv(y, w, ld, r0, x);
     }
@@ -46,6 +84,7 @@ impl Float for f32 {
 }
 
 impl Float for f64 {
+    faer_gemm!(f64);
     fn gemv(y: &mut [Self], w: &[Self], ld: usize, r0: usize, x: &[Self]) {
         simd::f64k::gemv(y, w, ld, r0, x);
     }

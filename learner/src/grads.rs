@@ -7,7 +7,7 @@
 //! sweep.
 
 use crate::float::Float;
-use crate::kernels::{add_col_sums, grad_gemm, grad_gemm_cols};
+use crate::kernels::{add_col_sums, grad_gemm, grad_gemm_block, grad_gemm_cols};
 use crate::network::Network;
 use crate::team::Team;
 
@@ -74,12 +74,14 @@ impl<'a, T> Piece<'a, T> {
 
 /// Runs `jobs` on the team's workers (one scratch buffer of `max(D, S) x
 /// max(F, D, S)` each in `scratch`, as many as workers), the largest first,
-/// each to the worker with the least work so far.
+/// each to the worker with the least work so far. `block`: the sums run
+/// over the steps of a block of sequences, through faer's GEMM
+/// ([`grad_gemm_block`]); else over one sequence's, as before.
 pub(crate) fn run<T: Float>(
     net: &Network<T>,
     grad: &mut [T],
     mut jobs: Vec<GradJob<'_, T>>,
-    n: usize,
+    (n, block): (usize, bool),
     scratch: &mut [Vec<T>],
     team: &Team,
 ) {
@@ -133,6 +135,7 @@ pub(crate) fn run<T: Float>(
     let work = |lane: Vec<(Piece<'_, T>, &mut [T])>, scratch: &mut [T]| {
         for (Piece { job, col0, ld }, dw) in lane {
             match job.b {
+                Some(b) if block => grad_gemm_block(dw, job.rows, job.cols, job.a, b, n),
                 Some(b) if ld != job.cols => {
                     grad_gemm_cols(dw, job.rows, (col0, job.cols, ld), job.a, b, n);
                 }

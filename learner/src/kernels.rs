@@ -1,43 +1,60 @@
 //! The few dense kernels the models need, on column-major slices.
 //!
-//! The recurrent matrix-vector products must run step by step; everything
+//! The recurrent products must run step by step: matrix-vector for one
+//! sequence, GEMM (faer) for a block of sequences as columns; everything
 //! that can wait until the backward sweep is over (weight gradients) is one
 //! matrix product over all steps, which nalgebra hands to matrixmultiply's
 //! SIMD `sgemm`/`dgemm`.
 
 use nalgebra::{DMatrixView, DMatrixViewMut};
 
-use crate::float::Float;
+use crate::float::{Float, Op};
 
-/// `y += W x` for column-major `W` (`y.len() x x.len()`): SIMD, see
-/// [`crate::simd`].
+/// `Y += W[r0..r0 + m, :] X` for a block of `b` columns: `Y` is `m x b`
+/// (`m = y.len() / b`), `X` is `k x b`, `W` column-major with `ld` rows and
+/// `k` columns. One column is the SIMD matrix-vector product of
+/// [`crate::simd`] (the one-sequence pass); several are one GEMM, in which each weight load feeds
+/// `b` multiply-adds.
 #[inline]
-pub(crate) fn gemv<T: Float>(y: &mut [T], w: &[T], x: &[T]) {
-    T::gemv(y, w, y.len(), 0, x);
+pub(crate) fn mm<T: Float>(y: &mut [T], w: &[T], ld: usize, r0: usize, x: &[T], b: usize) {
+    if b == 1 {
+        return T::gemv(y, w, ld, r0, x);
+    }
+    let (m, k) = (y.len() / b, x.len() / b);
+    T::gemm(y, m, Op::N(&w[r0..], ld), Op::N(x, k), [m, b, k]);
 }
 
-/// `y += W[r0..r0 + y.len(), :] x` for column-major `W` with `ld` rows: the
-/// rows one thread owns (see `crate::par`).
+/// `Y += W^T G` for a block of `b` columns, `W` column-major with `ld >=
+/// g.len() / b` rows (the first `g.len() / b` summed) and `y.len() / b`
+/// columns: one column is `gemv_t` of [`crate::simd`] (full-length
+/// dot products, SIMD; for a `W` with few rows keep `W^T` and use [`mm`]:
+/// `pass/weights.rs` keeps the transposes), several one GEMM.
 #[inline]
-pub(crate) fn gemv_rows<T: Float>(y: &mut [T], w: &[T], ld: usize, r0: usize, x: &[T]) {
-    T::gemv(y, w, ld, r0, x);
+pub(crate) fn mm_t<T: Float>(y: &mut [T], w: &[T], ld: usize, g: &[T], b: usize) {
+    if b == 1 {
+        return T::gemv_t(y, w, ld, 0, g);
+    }
+    let (m, k) = (y.len() / b, g.len() / b);
+    T::gemm(y, m, Op::T(w, ld), Op::N(g, k), [m, b, k]);
 }
 
-/// `y += W^T g` for column-major `W` (`g.len() x y.len()`): one dot product
-/// per column of `W`, SIMD. For a `W` with few rows (the output layer's
-/// `D x F`, the slow layer's `S x F`) those dot products are too short to
-/// vectorise: keep `W^T` and use [`gemv`] instead (`pass/weights.rs` keeps
-/// the transposes).
+/// [`mm_t`] for the columns `c0..c0 + y.len() / b` of `W` (one worker's,
+/// [`gemv_t_cols`] for one column).
 #[inline]
-pub(crate) fn gemv_t<T: Float>(y: &mut [T], w: &[T], g: &[T]) {
-    T::gemv_t(y, w, g.len(), 0, g);
+pub(crate) fn mm_t_cols<T: Float>(y: &mut [T], w: &[T], ld: usize, c0: usize, g: &[T], b: usize) {
+    if b == 1 {
+        return gemv_t_cols(y, w, ld, c0, g);
+    }
+    mm_t(y, &w[c0 * ld..], ld, g, b);
 }
 
-/// [`gemv_t`] for a `W` whose columns have `ld >= g.len()` rows, of which
-/// the first `g.len()` are summed (the aligned copies of `pass/weights.rs`).
+/// Each of the `out.len() / v.len()` columns of `out` set to `v` (a bias
+/// broadcast over a block's columns).
 #[inline]
-pub(crate) fn gemv_t_ld<T: Float>(y: &mut [T], w: &[T], ld: usize, g: &[T]) {
-    T::gemv_t(y, w, ld, 0, g);
+pub(crate) fn fill_cols<T: Copy>(out: &mut [T], v: &[T]) {
+    for c in out.chunks_exact_mut(v.len()) {
+        c.copy_from_slice(v);
+    }
 }
 
 /// `dW += A B^T` with `A` (`rows x n`) and `B` (`cols x n`) column-major: the
@@ -77,6 +94,20 @@ pub(crate) fn grad_gemm<T: Float>(
             }
         }
     }
+}
+
+/// `dW += A B^T` as [`grad_gemm`] computes it, through faer's GEMM: the
+/// weight gradients of a block of sequences, summed over `n` = steps x
+/// columns (the block pass; one sequence keeps [`grad_gemm`]'s bits).
+pub(crate) fn grad_gemm_block<T: Float>(
+    dw: &mut [T],
+    rows: usize,
+    cols: usize,
+    a: &[T],
+    b: &[T],
+    n: usize,
+) {
+    T::gemm(dw, rows, Op::N(a, rows), Op::T(b, cols), [rows, cols, n]);
 }
 
 /// Columns `j0..j0 + cw` of `dW += A B^T` (`dw` holds just those columns,

@@ -55,6 +55,7 @@ pub mod network;
 pub mod normalize;
 pub mod params;
 pub mod pass;
+pub mod peak;
 pub mod preset;
 mod simd;
 pub mod team;
@@ -71,7 +72,7 @@ pub use params::{
     ModelKind, NormalizeMode, OptimizerKind, PLATEAU_FALL, Schedule, TrainOverlay, TrainParams,
     ValidTrainParams,
 };
-pub use pass::Workspace;
+pub use pass::{Block, Workspace};
 pub use preset::Preset;
 pub use team::Team;
 pub mod checkpoint;

@@ -72,13 +72,4 @@ impl Team {
             None => vec![work(0)],
         }
     }
-
-    /// `work()` inside the team, where rayon's parallel iterators use its
-    /// workers.
-    pub(crate) fn install<R: Send>(&self, work: impl FnOnce() -> R + Send) -> R {
-        match &self.pool {
-            Some(pool) => pool.install(work),
-            None => work(),
-        }
-    }
 }

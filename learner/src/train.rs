@@ -21,20 +21,24 @@
 use std::ops::ControlFlow;
 use std::time::Instant;
 
+use std::ops::Range;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, PoisonError};
+
 use nalgebra::DMatrix;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::Checkpoint;
 use crate::data::TrainData;
 use crate::error::{Error, Result};
 use crate::layout::Sizes;
+use crate::masks::SlowStart;
 use crate::model::Model;
 use crate::network::{NetSpec, Network};
 use crate::normalize::Normalization;
 use crate::optim::OptimizerState;
 use crate::params::{Schedule, ValidTrainParams};
-use crate::pass::Workspace;
+use crate::pass::{Block, Workspace};
 pub use crate::state::{Best, BestMark, PlateauMark, Position, TrainState};
 use crate::team::Team;
 
@@ -123,15 +127,40 @@ pub struct TrainReport {
 /// the two meetings per step cost more than they save.
 pub const ROWS_FROM_FAST: usize = 256;
 
+/// Sequences per block of the batch schedule, about: a block's passes
+/// are GEMMs over this many columns, in which each weight load feeds this
+/// many multiply-adds (`docs/benchmarks.md` has the measurements).
+pub const BLOCK_COLS: usize = 48;
+
+/// The batch schedule's blocks of `n` sequences: contiguous, in order, of
+/// nearly equal width, about [`BLOCK_COLS`] wide and an even number of
+/// them (so two threads share them evenly). They depend on `n` alone, never
+/// on the thread count, so neither do the results.
+pub fn block_ranges(n: usize) -> Vec<Range<usize>> {
+    let mut blocks = n.div_ceil(BLOCK_COLS).max(1);
+    if n >= 2 && blocks % 2 == 1 {
+        blocks += 1;
+    }
+    (0..blocks)
+        .map(|k| n * k / blocks..n * (k + 1) / blocks)
+        .collect()
+}
+
 /// How a trainer uses its threads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Split {
     /// One thread does everything.
     One,
-    /// The batch schedule's sequences, this many at a time, one per thread
-    /// (each sequence's passes on one thread). Results do not depend on
-    /// the thread count.
-    Sequences(usize),
+    /// The batch schedule's sequences as blocks of columns (each block one
+    /// pass of matrix products on one thread): this many blocks over this
+    /// many threads. Each block's gradient is summed in block order, so
+    /// results do not depend on the thread count.
+    Blocks {
+        /// Blocks of sequences ([`block_ranges`]).
+        blocks: usize,
+        /// Threads they are spread over.
+        threads: usize,
+    },
     /// The fast-layer rows of one sequence over this many threads, which
     /// meet once or twice per step; results are one thread's bits.
     Rows(usize),
@@ -141,21 +170,33 @@ impl std::fmt::Display for Split {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Split::One => write!(f, "one thread"),
-            Split::Sequences(n) => write!(f, "sequences over {n} threads"),
+            Split::Blocks { blocks, threads } => {
+                write!(f, "{blocks} blocks of sequences over {threads} threads")
+            }
             Split::Rows(n) => write!(f, "rows of one sequence over {n} threads"),
         }
     }
 }
 
-/// One batch worker's buffers. `grad` is its sequence's gradient, summed
-/// into the step's in sequence order; it is empty when there is nothing to
-/// sum (Algorithm 1, or a batch of one sequence, whose backward pass writes
-/// the step's gradient in place): at Case 2 that is 1 MB (MTRNN) or 2.8 MB
-/// (MTGRU) less.
+/// The one-sequence worker (Algorithm 1, a batch of one sequence, whose
+/// backward pass writes the step's gradient in place).
 struct BatchWorker {
     ws: Workspace<f32>,
+}
+
+/// One block of the batch schedule: its sequences packed as columns, which
+/// rows of `slow_init` they are, and its last pass's gradient and losses.
+struct BlockJob {
+    block: Block<f32>,
+    rows: Range<usize>,
     grad: Vec<f32>,
-    loss: f32,
+    losses: Vec<f32>,
+}
+
+/// The batch schedule's blocks and one block workspace per thread.
+struct Blocks {
+    jobs: Vec<Mutex<BlockJob>>,
+    spaces: Vec<Mutex<Workspace<f32>>>,
 }
 
 /// Trains one network on one dataset.
@@ -168,6 +209,7 @@ pub struct Trainer {
     normalization: Normalization,
     seqs: Vec<DMatrix<f32>>,
     workers: Vec<BatchWorker>,
+    blocks: Option<Blocks>,
     grad: Vec<f32>,
     team: Team,
     split: Split,
@@ -298,15 +340,20 @@ impl Trainer {
             })
             .collect();
         let max_len = data.max_len();
-        let n_workers = match params.schedule {
-            Schedule::Algorithm1 => 1,
-            Schedule::Batch => params.threads.min(seqs.len()).max(1),
-        };
         let spec = *model.network.spec();
         let threads = params.threads.max(1);
-        let split = if n_workers > 1 {
-            Split::Sequences(n_workers)
-        } else if spec.sizes.fast >= ROWS_FROM_FAST && threads > 1 {
+        let batched = params.schedule == Schedule::Batch && seqs.len() > 1;
+        let ranges = if batched {
+            block_ranges(seqs.len())
+        } else {
+            Vec::new()
+        };
+        let split = if batched && threads.min(ranges.len()) > 1 {
+            Split::Blocks {
+                blocks: ranges.len(),
+                threads: threads.min(ranges.len()),
+            }
+        } else if !batched && spec.sizes.fast >= ROWS_FROM_FAST && threads > 1 {
             Split::Rows(threads)
         } else {
             Split::One
@@ -315,19 +362,34 @@ impl Trainer {
         // split uses (none of its own for one thread).
         let team = match split {
             Split::One => Team::solo(),
-            Split::Sequences(n) | Split::Rows(n) => Team::new(n)?,
+            Split::Blocks { threads: n, .. } | Split::Rows(n) => Team::new(n)?,
         };
-        let summed = params.schedule == Schedule::Batch && seqs.len() > 1;
-        let workers = (0..n_workers)
-            .map(|_| BatchWorker {
-                ws: match split {
-                    Split::Rows(_) => model.network.workspace_team(max_len, &team),
-                    _ => model.network.workspace(max_len),
-                },
-                grad: if summed { vec![0.0; len] } else { Vec::new() },
-                loss: 0.0,
-            })
-            .collect();
+        let ws = match split {
+            Split::Rows(_) => model.network.workspace_team(max_len, &team),
+            _ => model.network.workspace(max_len),
+        };
+        let workers = vec![BatchWorker { ws }];
+        let blocks = if batched {
+            let jobs = ranges
+                .iter()
+                .map(|r| {
+                    let refs: Vec<&DMatrix<f32>> = seqs[r.clone()].iter().collect();
+                    Ok(Mutex::new(BlockJob {
+                        block: Block::pack(&refs)?,
+                        rows: r.clone(),
+                        grad: vec![0.0; len],
+                        losses: Vec::new(),
+                    }))
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let widest = ranges.iter().map(|r| r.len()).max().unwrap_or(1);
+            let spaces = (0..team.threads())
+                .map(|_| Mutex::new(model.network.workspace_block(max_len, widest)))
+                .collect();
+            Some(Blocks { jobs, spaces })
+        } else {
+            None
+        };
         Ok(Self {
             params,
             net: model.network,
@@ -337,6 +399,7 @@ impl Trainer {
             normalization: model.normalization,
             seqs,
             workers,
+            blocks,
             grad: vec![0.0; len],
             team,
             split,
@@ -560,8 +623,11 @@ impl Trainer {
         let alpha = self.params.alpha as f32;
         let learn_slow = self.params.learn_slow_init;
         let n_seq = self.seqs.len();
-        if let ([x], [w]) = (&self.seqs[..], &mut self.workers[..]) {
+        let Some(blocks) = &self.blocks else {
             // One sequence: its gradient is the step's, written in place.
+            let (Some(x), Some(w)) = (self.seqs.first(), self.workers.first_mut()) else {
+                return Ok(f64::NAN);
+            };
             let loss = self.net.forward(&mut w.ws, x, Some(0), alpha)?;
             if learn {
                 self.grad.fill(0.0);
@@ -569,58 +635,52 @@ impl Trainer {
                     .backward(&mut w.ws, x, Some(0), alpha, learn_slow, &mut self.grad)?;
             }
             return Ok(f64::from(loss));
+        };
+        // Each block's gradient goes to its own zeroed buffer and the
+        // blocks are added in order, so the sum depends neither on which
+        // thread ran which block nor on the thread count.
+        let net = &self.net;
+        let next = AtomicUsize::new(0);
+        let failed: Mutex<Option<Error>> = Mutex::new(None);
+        self.team.broadcast(|k| {
+            let Some(space) = blocks.spaces.get(k) else {
+                return;
+            };
+            let mut ws = space.lock().unwrap_or_else(PoisonError::into_inner);
+            loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(job) = blocks.jobs.get(i) else {
+                    return;
+                };
+                let mut job = job.lock().unwrap_or_else(PoisonError::into_inner);
+                if let Err(e) = run_block(net, &mut ws, &mut job, alpha, learn, learn_slow) {
+                    let mut f = failed.lock().unwrap_or_else(PoisonError::into_inner);
+                    f.get_or_insert(e);
+                    return;
+                }
+            }
+        });
+        if let Some(e) = failed.into_inner().unwrap_or_else(PoisonError::into_inner) {
+            return Err(e);
         }
         let mut total = 0.0f64;
-        let mut first = true;
-        // Each sequence's gradient goes to its own zeroed buffer and is
-        // added in sequence order, so the sum does not depend on which
-        // thread computed what, nor on the thread count.
-        for (c, chunk) in self.seqs.chunks(self.workers.len()).enumerate() {
-            let base = c * self.workers.len();
-            let net = &self.net;
-            let job = |(k, (w, x)): (usize, (&mut BatchWorker, &DMatrix<f32>))| -> Result<()> {
-                w.loss = net.forward(&mut w.ws, x, Some(base + k), alpha)?;
-                if learn {
-                    w.grad.fill(0.0);
-                    net.backward(&mut w.ws, x, Some(base + k), alpha, learn_slow, &mut w.grad)?;
-                }
-                Ok(())
-            };
-            let workers = &mut self.workers[..chunk.len()];
-            if workers.len() > 1 {
-                self.team.install(|| {
-                    workers
-                        .par_iter_mut()
-                        .zip(chunk.par_iter())
-                        .enumerate()
-                        .try_for_each(job)
-                })?;
-            } else {
-                workers
-                    .iter_mut()
-                    .zip(chunk.iter())
-                    .enumerate()
-                    .try_for_each(job)?;
+        for (i, job) in blocks.jobs.iter().enumerate() {
+            let mut job = job.lock().unwrap_or_else(PoisonError::into_inner);
+            total += job.losses.iter().map(|&l| f64::from(l)).sum::<f64>();
+            if !learn {
+                continue;
             }
-            for w in &mut self.workers[..chunk.len()] {
-                total += f64::from(w.loss);
-                if !learn {
-                    continue;
-                }
-                if first {
-                    // 0 + g is g: take the first gradient's buffer
-                    // instead of adding it to zeros (a 2.8 MB pass at
-                    // Case 2 sizes).
-                    std::mem::swap(&mut self.grad, &mut w.grad);
-                    first = false;
-                } else {
-                    for (g, &v) in self.grad.iter_mut().zip(&w.grad) {
-                        *g += v;
-                    }
+            if i == 0 {
+                // 0 + g is g: take the first block's buffer instead of
+                // adding it to zeros.
+                std::mem::swap(&mut self.grad, &mut job.grad);
+            } else {
+                for (g, &v) in self.grad.iter_mut().zip(&job.grad) {
+                    *g += v;
                 }
             }
         }
-        if learn && n_seq > 1 {
+        if learn {
             let inv_n = 1.0 / n_seq as f32;
             self.grad.iter_mut().for_each(|g| *g *= inv_n);
         }
@@ -694,6 +754,36 @@ impl Trainer {
             StopReason::Steps
         })
     }
+}
+
+/// One block's forward pass, and when `learn` its backward pass into its
+/// zeroed gradient, each sequence's dL/dp into its `slow_init` row.
+fn run_block(
+    net: &Network<f32>,
+    ws: &mut Workspace<f32>,
+    job: &mut BlockJob,
+    alpha: f32,
+    learn: bool,
+    learn_slow: bool,
+) -> Result<()> {
+    let starts: Vec<SlowStart<'_, f32>> = job.rows.clone().map(SlowStart::Row).collect();
+    net.forward_block(ws, &job.block, &starts, None, alpha)?;
+    job.losses.clear();
+    job.losses.extend(ws.losses());
+    if !learn {
+        return Ok(());
+    }
+    job.grad.fill(0.0);
+    net.backward_block(ws, &job.block, Some(&mut job.grad))?;
+    if learn_slow {
+        let si = &net.layout().tensors[net.layout().tensors.len() - 1];
+        for (j, r) in job.rows.clone().enumerate() {
+            for (k, &g) in ws.slow_start_grad_of(j).iter().enumerate() {
+                job.grad[si.offset + k * si.rows + r] += g;
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

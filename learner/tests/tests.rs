@@ -4,6 +4,7 @@
 
 mod analysis;
 mod analysis_grad;
+mod block;
 mod checkpoint_bytes;
 mod common;
 mod data;

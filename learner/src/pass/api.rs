@@ -37,6 +37,13 @@ impl<T: Float> Network<T> {
 
     fn check_input(&self, ws: &Workspace<T>, x: &DMatrix<T>, row: Option<usize>) -> Result<()> {
         let s = self.spec().sizes;
+        if ws.max_cols != 1 {
+            return Err(Error::Mismatch {
+                what: "workspace columns (one sequence; blocks use forward_block)",
+                model: "1".into(),
+                data: ws.max_cols.to_string(),
+            });
+        }
         if x.nrows() != s.input {
             return Err(Error::Mismatch {
                 what: "channels",
@@ -76,7 +83,7 @@ impl<T: Float> Network<T> {
     ) -> Result<T> {
         self.check_input(ws, x, row)?;
         let start = row.map_or(SlowStart::Zero, SlowStart::Row);
-        self.gather_slow_init(ws, start);
+        self.gather_slow_init_col(ws, 0, start);
         ws.set_uniform(alpha);
         Ok(self.run_forward(ws, x))
     }
@@ -105,7 +112,7 @@ impl<T: Float> Network<T> {
                 data: p.len().to_string(),
             });
         }
-        self.gather_slow_init(ws, start);
+        self.gather_slow_init_col(ws, 0, start);
         ws.set_masks(masks);
         Ok(self.run_forward(ws, x))
     }
@@ -113,6 +120,7 @@ impl<T: Float> Network<T> {
     fn run_forward(&self, ws: &mut Workspace<T>, x: &DMatrix<T>) -> T {
         let n = x.ncols() - 1;
         ws.steps = n;
+        ws.col_steps[0] = n;
         // The weights with a row per fast unit, in aligned columns, with
         // W_yf (D x F) and the slow layer's from_fast (S x F) transposed:
         // their rows are too few for the matrix-vector tiles, so both passes
@@ -120,7 +128,8 @@ impl<T: Float> Network<T> {
         // D x F and S x F products had cost as much as the fast layer's
         // share of a thread). The backward pass reuses the copy.
         ws.weights.refresh(self);
-        crate::pass::forward(self, ws, x.as_slice(), n)
+        crate::pass::forward(self, ws, x.as_slice(), n);
+        ws.losses().next().unwrap_or_else(T::zero)
     }
 
     /// Backward pass after [`Self::forward`] with the same `x`, `row` and
@@ -175,9 +184,15 @@ impl<T: Float> Network<T> {
     }
 
     /// Copies the slow start (a `slow_init` row, column-major `sequences x S`,
-    /// a given state, or 0) into `ws.p`.
-    fn gather_slow_init(&self, ws: &mut Workspace<T>, start: SlowStart<'_, T>) {
-        for (k, p) in ws.p.iter_mut().enumerate() {
+    /// a given state, or 0) into `ws.p`, or into column `j` of a block's.
+    pub(crate) fn gather_slow_init_col(
+        &self,
+        ws: &mut Workspace<T>,
+        j: usize,
+        start: SlowStart<'_, T>,
+    ) {
+        let s = self.spec().sizes.slow;
+        for (k, p) in ws.p[j * s..(j + 1) * s].iter_mut().enumerate() {
             *p = match start {
                 SlowStart::Row(r) => self.slow_init_at(r, k),
                 SlowStart::State(v) => v.get(k).copied().unwrap_or_else(T::zero),

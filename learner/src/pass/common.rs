@@ -2,7 +2,7 @@
 //! the output layer and its gradient, and the squared error.
 
 use crate::float::Float;
-use crate::kernels::{col, gemv_rows, gemv_t_ld};
+use crate::kernels::{col, fill_cols, mm, mm_t};
 
 /// The per-channel masks of a pass, borrowed from the workspace (see
 /// `masks.rs`): input weight at step 0, ratio before / from `late_from`,
@@ -26,46 +26,74 @@ impl<T: Float> Mix<'_, T> {
         }
     }
 
-    /// The mixed input x~_t into `xin`: `first * x_0` at t = 0 (0 for a
-    /// hidden channel), else `alpha y_t + (1 - alpha) x_t` per channel, with
-    /// `y` the prediction of step t.
+    /// The mixed input x~_t into `xin` (`D x b`, a column per sequence):
+    /// `first * x_0` at t = 0 (0 for a hidden channel), else `alpha y_t +
+    /// (1 - alpha) x_t` per channel, with `y` the prediction of step t.
     #[inline]
     pub fn input(&self, xin: &mut [T], y: &[T], x: &[T], t: usize) {
-        let xs = col(x, xin.len(), t);
+        let (xs, d) = (col(x, xin.len(), t), self.first.len());
         if t == 0 {
-            for ((o, &xv), &w) in xin.iter_mut().zip(xs).zip(self.first) {
-                *o = w * xv;
+            for (oc, xc) in xin.chunks_exact_mut(d).zip(xs.chunks_exact(d)) {
+                for ((o, &xv), &w) in oc.iter_mut().zip(xc).zip(self.first) {
+                    *o = w * xv;
+                }
             }
         } else {
-            for (((o, &yv), &xv), &a) in xin.iter_mut().zip(y).zip(xs).zip(self.alpha(t)) {
-                *o = a * yv + (T::one() - a) * xv;
+            let cols = xin.chunks_exact_mut(d).zip(y.chunks_exact(d));
+            for ((oc, yc), xc) in cols.zip(xs.chunks_exact(d)) {
+                for (((o, &yv), &xv), &a) in oc.iter_mut().zip(yc).zip(xc).zip(self.alpha(t)) {
+                    *o = a * yv + (T::one() - a) * xv;
+                }
             }
         }
     }
 
-    /// Squared error of prediction `y` against frame `k` of `x`, over the
-    /// channels in the loss.
+    /// Adds to `se[j]` the squared error of column j of prediction `y`
+    /// against frame `k` of `x`, over the channels in the loss, for each
+    /// column whose sequence has frame `k` (`k <= steps[j]`).
     #[inline]
-    pub fn squared_error(&self, y: &[T], x: &[T], k: usize) -> T {
-        let mut se = T::zero();
-        for ((&v, &target), &lw) in y.iter().zip(col(x, y.len(), k)).zip(self.loss) {
-            let e = v - target;
-            se += lw * e * e;
+    pub fn squared_errors(&self, se: &mut [T], y: &[T], x: &[T], k: usize, steps: &[usize]) {
+        let d = self.loss.len();
+        let cols = y.chunks_exact(d).zip(col(x, y.len(), k).chunks_exact(d));
+        for (((yc, xc), se), &n) in cols.zip(se.iter_mut()).zip(steps) {
+            if k > n {
+                continue;
+            }
+            let mut sum = T::zero();
+            for ((&v, &target), &lw) in yc.iter().zip(xc).zip(self.loss) {
+                let e = v - target;
+                sum += lw * e * e;
+            }
+            *se += sum;
         }
-        se
     }
 
-    /// Output-layer gradient of step t into `gout`: from the loss (`scale`
-    /// times the error of y_{t+1}) and from the feedback gradient `gx` on
-    /// x~_{t+1}, which took y_{t+1} with step t+1's ratio; through tanh.
+    /// Output-layer gradient of step t into `gout`: from the loss (`scale[j]`
+    /// times the error of y_{t+1} in column j, for a sequence that has frame
+    /// t + 1) and from the feedback gradient `gx` on x~_{t+1}, which took
+    /// y_{t+1} with step t+1's ratio; through tanh.
     #[inline]
-    pub fn output_grad(&self, gout: &mut [T], y: &[T], x: &[T], gx: &[T], scale: T, t: usize) {
-        let d = gout.len();
-        let (yk, xk) = (col(y, d, t + 1), col(x, d, t + 1));
+    #[allow(clippy::too_many_arguments)]
+    pub fn output_grad(
+        &self,
+        gout: &mut [T],
+        y: &[T],
+        x: &[T],
+        gx: &[T],
+        (scale, steps): (&[T], &[usize]),
+        t: usize,
+    ) {
+        let (db, d) = (gout.len(), self.loss.len());
+        let (yk, xk) = (col(y, db, t + 1), col(x, db, t + 1));
         let alpha = self.alpha(t + 1);
-        for i in 0..d {
-            let gy = scale * self.loss[i] * (yk[i] - xk[i]) + alpha[i] * gx[i];
-            gout[i] = gy * (T::one() - yk[i] * yk[i]);
+        for (j, (&sc, &n)) in scale.iter().zip(steps).enumerate() {
+            let sc = if t < n { sc } else { T::zero() };
+            let c = j * d;
+            for i in 0..d {
+                let (yv, xv) = (yk[c + i], xk[c + i]);
+                let gy = sc * self.loss[i] * (yv - xv) + alpha[i] * gx[c + i];
+                gout[c + i] = gy * (T::one() - yv * yv);
+            }
         }
     }
 }
@@ -84,12 +112,13 @@ macro_rules! mix_of {
 }
 pub(crate) use mix_of;
 
-/// The prediction y_{t+1} = tanh(W_yf h^f_t + b_y) into `y`, from `wt` =
-/// W_yf^T (F x D, columns of `ld` rows): D dot products of length F.
+/// The prediction y_{t+1} = tanh(W_yf h^f_t + b_y) into `y` (`D x b`), from
+/// `wt` = W_yf^T (F x D, columns of `ld` rows): D dot products of length F
+/// per column.
 #[inline]
-pub(crate) fn output<T: Float>(y: &mut [T], wt: &[T], ld: usize, b: &[T], h: &[T]) {
-    y.copy_from_slice(b);
-    gemv_t_ld(y, wt, ld, h);
+pub(crate) fn output<T: Float>(y: &mut [T], wt: &[T], ld: usize, bias: &[T], h: &[T], b: usize) {
+    fill_cols(y, bias);
+    mm_t(y, wt, ld, h, b);
     T::tanh_all(y);
 }
 
@@ -101,18 +130,18 @@ pub(crate) fn leak<T: Float>(tau: f64) -> (T, T) {
 }
 
 /// `out = bias + sum of W v` over `terms` in order, for the rows `r0..r0 +
-/// out.len()` of column-major weights with `ld` rows: one worker's rows of
-/// a fast-layer pre-activation.
+/// m` of column-major weights with `ld` rows, in each of `b` columns (`m =
+/// out.len() / b`): one worker's rows of a fast-layer pre-activation.
 #[inline]
 pub(crate) fn pre_rows<T: Float>(
     out: &mut [T],
     bias: &[T],
     terms: [(&[T], &[T]); 3],
-    ld: usize,
-    r0: usize,
+    (ld, r0, b): (usize, usize, usize),
 ) {
-    out.copy_from_slice(&bias[r0..r0 + out.len()]);
+    let m = out.len() / b;
+    fill_cols(out, &bias[r0..r0 + m]);
     for (w, v) in terms {
-        gemv_rows(out, w, ld, r0, v);
+        mm(out, w, ld, r0, v, b);
     }
 }

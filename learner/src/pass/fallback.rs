@@ -158,7 +158,7 @@ pub(crate) struct Fallback<T> {
 impl<T: Float> Fallback<T> {
     pub(crate) fn new(kind: ModelKind, sizes: Sizes, n: usize) -> Self {
         Self {
-            lane: Lane::new(kind, sizes, 0..sizes.fast, n),
+            lane: Lane::new(kind, sizes, 0..sizes.fast, n, 1),
             policy: Policy::new(),
         }
     }

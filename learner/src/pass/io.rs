@@ -7,12 +7,16 @@ use crate::float::Float;
 use crate::kernels::col_mut;
 use crate::network::Network;
 
-/// Layer sizes and time-constant factors (1/tau, 1 - 1/tau) of a pass.
+/// Layer sizes, the block's columns (sequences) and time-constant factors
+/// (1/tau, 1 - 1/tau) of a pass.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Dims<T> {
-    pub d: usize,
     pub f: usize,
     pub s: usize,
+    /// Sequences in the block, one column each: every vector of a pass is
+    /// `rows x b` column-major, and each step's products are `W H` over
+    /// the block (1: matrix-vector products, the one-sequence pass).
+    pub b: usize,
     pub kf: T,
     pub lf: T,
     pub ks: T,
@@ -25,14 +29,26 @@ impl<T: Float> Dims<T> {
         (self.kf, self.lf, self.ks, self.ls)
     }
 
-    pub(crate) fn of(net: &Network<T>) -> Self {
+    /// The entries of a `rows x b` vector that the worker owning `rows`
+    /// (of F) computes: its rows for one column; every entry for a block
+    /// (whose pass runs on one worker with every row).
+    pub fn own(&self, rows: &std::ops::Range<usize>) -> std::ops::Range<usize> {
+        if self.b == 1 {
+            rows.clone()
+        } else {
+            debug_assert!(rows.start == 0 && rows.end == self.f);
+            0..self.f * self.b
+        }
+    }
+
+    pub(crate) fn of(net: &Network<T>, b: usize) -> Self {
         let (sz, spec) = (net.spec().sizes, net.spec());
         let (kf, lf) = leak::<T>(spec.tau_fast);
         let (ks, ls) = leak::<T>(spec.tau_slow);
         Self {
-            d: sz.input,
             f: sz.fast,
             s: sz.slow,
+            b,
             kf,
             lf,
             ks,
@@ -45,12 +61,15 @@ impl<T: Float> Dims<T> {
 pub(crate) struct Inputs<'a, T> {
     pub net: &'a Network<T>,
     pub dims: Dims<T>,
-    /// The sequence, `D x (n + 1)` column-major.
+    /// The sequences, `D x b` per step for `n + 1` steps, column-major.
     pub x: &'a [T],
     pub mix: &'a Mix<'a, T>,
-    /// Predicted steps.
+    /// Predicted steps (of the longest sequence in the block).
     pub n: usize,
-    /// The slow start (forward).
+    /// Each column's predicted steps: past them, its loss and its gradients
+    /// are 0.
+    pub steps: &'a [usize],
+    /// The slow start (forward), `S x b`.
     pub p: &'a [T],
     /// The fast-row weights, aligned (`weights.rs`): the fast layer's,
     /// W_yf^T and the slow gates' from_fast^T.
@@ -61,8 +80,9 @@ pub(crate) struct Inputs<'a, T> {
     pub hs: &'a [T],
     /// The forward pass's slow gates r, z, c, r * h (MTGRU backward).
     pub gs: &'a [Vec<T>],
-    /// d(loss)/d(squared error): 2 / (steps x channels in the loss).
-    pub scale: T,
+    /// Each column's d(loss)/d(squared error): 2 / (its steps x channels in
+    /// the loss).
+    pub scale: &'a [T],
 }
 
 impl<T: Float> Inputs<'_, T> {
@@ -81,9 +101,10 @@ impl<T: Float> Inputs<'_, T> {
         r0: usize,
     ) {
         self.mix
-            .output_grad(g_out, self.y, self.x, gx, self.scale, t);
+            .output_grad(g_out, self.y, self.x, gx, (self.scale, self.steps), t);
         cur_f.copy_from_slice(rec_f);
-        crate::kernels::gemv_rows(cur_f, self.w.out_t(), self.w.ld, r0, g_out);
+        let b = self.dims.b;
+        crate::kernels::mm(cur_f, self.w.out_t(), self.w.ld, r0, g_out, b);
     }
 }
 
@@ -97,6 +118,8 @@ pub(crate) struct FwdOut<'a, T> {
     pub hs: &'a mut [T],
     pub rh: &'a mut [T],
     pub gs: &'a mut [Vec<T>; 4],
+    /// Each column's squared error so far.
+    pub se: &'a mut [T],
 }
 
 impl<T: Float> FwdOut<'_, T> {
@@ -106,15 +129,14 @@ impl<T: Float> FwdOut<'_, T> {
         col_mut(self.hs, h_s.len(), 0).copy_from_slice(h_s);
     }
 
-    /// Step t's input, the states after it and its prediction y_{t+1};
-    /// returns the prediction's squared error.
-    pub fn step(&mut self, inp: &Inputs<'_, T>, t: usize, [x_mix, h_f, h_s, y]: [&[T]; 4]) -> T {
-        let Dims { d, f, s, .. } = inp.dims;
-        col_mut(self.xt, d, t).copy_from_slice(x_mix);
-        col_mut(self.hf, f, t + 1).copy_from_slice(h_f);
-        col_mut(self.hs, s, t + 1).copy_from_slice(h_s);
-        col_mut(self.y, d, t + 1).copy_from_slice(y);
-        inp.mix.squared_error(y, inp.x, t + 1)
+    /// Step t's input, the states after it and its prediction y_{t+1}, and
+    /// the prediction's squared error added to each column's.
+    pub fn step(&mut self, inp: &Inputs<'_, T>, t: usize, [x_mix, h_f, h_s, y]: [&[T]; 4]) {
+        col_mut(self.xt, x_mix.len(), t).copy_from_slice(x_mix);
+        col_mut(self.hf, h_f.len(), t + 1).copy_from_slice(h_f);
+        col_mut(self.hs, h_s.len(), t + 1).copy_from_slice(h_s);
+        col_mut(self.y, y.len(), t + 1).copy_from_slice(y);
+        inp.mix.squared_errors(self.se, y, inp.x, t + 1, inp.steps);
     }
 }
 

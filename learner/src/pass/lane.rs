@@ -8,7 +8,8 @@ use crate::float::Float;
 use crate::layout::Sizes;
 use crate::params::ModelKind;
 
-/// One worker's buffers.
+/// One worker's buffers, for a block of `b` sequences: each vector below
+/// holds its entries for every column (`rows x b`, column-major).
 #[derive(Debug, Clone)]
 pub(crate) struct Lane<T> {
     /// MTGRU: own rows of the fast r, z, c, `rows x steps` (MTRNN: empty).
@@ -58,10 +59,17 @@ pub(crate) struct Lane<T> {
 }
 
 impl<T: Float> Lane<T> {
-    /// Buffers of the worker owning `rows` for `n` predicted steps.
-    pub(crate) fn new(kind: ModelKind, sizes: Sizes, rows: Range<usize>, n: usize) -> Self {
-        let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
-        let m = rows.len();
+    /// Buffers of the worker owning `rows` for `n` predicted steps of `b`
+    /// sequences.
+    pub(crate) fn new(
+        kind: ModelKind,
+        sizes: Sizes,
+        rows: Range<usize>,
+        n: usize,
+        b: usize,
+    ) -> Self {
+        let (d, f, s) = (sizes.input * b, sizes.fast * b, sizes.slow * b);
+        let m = rows.len() * b;
         let z = |len: usize| vec![T::zero(); len];
         let gru = kind == ModelKind::Mtgru;
         let if_gru = |len: usize| if gru { z(len) } else { Vec::new() };
@@ -99,6 +107,53 @@ impl<T: Float> Lane<T> {
 }
 
 impl<T: Float> Lane<T> {
+    /// Every buffer resized from `old` columns to `b` (each one's length is
+    /// its columns times a fixed size; capacity is kept).
+    pub(crate) fn refit(&mut self, old: usize, b: usize) {
+        let Self {
+            gate_f,
+            a_f,
+            h_f,
+            h_f_new,
+            rh_f,
+            a_full,
+            u_f,
+            pre_f,
+            rec_f,
+            cur_f,
+            carry_f,
+            grh_f,
+            new_f,
+            h_s,
+            h_s_new,
+            u_s,
+            pre_s,
+            rec_s,
+            carry_s,
+            grh_s,
+            new_s,
+            gate_s,
+            a_s,
+            x_mix,
+            y,
+            g_x,
+            g_out,
+        } = self;
+        let vecs = [
+            h_f, h_f_new, rh_f, a_full, u_f, pre_f, rec_f, cur_f, carry_f, grh_f, new_f, h_s,
+            h_s_new, u_s, pre_s, rec_s, carry_s, grh_s, new_s, x_mix, y, g_x, g_out,
+        ];
+        let arrays = gate_f
+            .iter_mut()
+            .chain(a_f.iter_mut())
+            .chain(gate_s.iter_mut())
+            .chain(a_s.iter_mut());
+        for v in vecs.into_iter().chain(arrays) {
+            let len = v.len() / old * b;
+            v.resize(len, T::zero());
+        }
+    }
+
     /// The initial states h^f = 0 and h^s = tanh p, which the lead also
     /// writes into column 0.
     pub(crate) fn start(&mut self, p: &[T], out: &mut Option<FwdOut<'_, T>>) {

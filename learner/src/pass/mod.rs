@@ -7,6 +7,8 @@
 //! - `mtrnn.rs`, `mtgru.rs`: the equations of MODEL.md, per worker;
 //! - `exchange.rs`: how the workers' rows meet;
 //! - `api.rs`: the passes as `Network` methods, with their checks;
+//! - `block.rs`: many sequences as the columns of one pass ([`Block`]),
+//!   whose products are GEMMs; the equations are the same code;
 //! - `workspace.rs`: the buffers a pass reuses ([`Workspace`]);
 //! - `fallback.rs`: one thread in for the team while another process holds
 //!   a core;
@@ -21,6 +23,7 @@
 //! own cache.
 
 mod api;
+pub mod block;
 pub(crate) mod common;
 pub(crate) mod exchange;
 mod fallback;
@@ -31,6 +34,7 @@ mod mtrnn;
 mod weights;
 pub mod workspace;
 
+pub use block::Block;
 pub use workspace::Workspace;
 
 use std::sync::{Mutex, PoisonError};
@@ -98,8 +102,8 @@ struct Forward<'a, T>(Inputs<'a, T>);
 struct Backward<'a, T>(Inputs<'a, T>);
 
 impl<'o, T: Float> Work<T, FwdOut<'o, T>> for Forward<'_, T> {
-    type Result = T;
-    fn run<E: Exchange<T>>(&self, lane: &mut Lane<T>, ex: &mut E, out: Option<FwdOut<'o, T>>) -> T {
+    type Result = ();
+    fn run<E: Exchange<T>>(&self, lane: &mut Lane<T>, ex: &mut E, out: Option<FwdOut<'o, T>>) {
         let inp = &self.0;
         let w = Worker::<T, E, Fwd> { inp, lane, ex, out };
         match self.0.net.spec().kind {
@@ -172,12 +176,17 @@ struct Workers<'a, T> {
     fallback: Option<&'a mut Fallback<T>>,
 }
 
-/// Forward pass over `x` (`D x (n + 1)`, column-major); returns the loss.
-/// The states stay in the workspace for [`backward`].
-pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T], n: usize) -> T {
-    let loss_channels = ws.loss_channels;
+/// Forward pass over `x` (`D x b` per step for `n + 1` steps, column-major,
+/// `b` = the workspace's columns, whose predicted steps are in
+/// `ws.col_steps`); each column's squared error goes to `ws.se`. The
+/// states stay in the workspace for [`backward`].
+pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T], n: usize) {
     let mix = mix_of!(ws);
+    ws.se.fill(T::zero());
     let Workspace {
+        cols,
+        col_steps,
+        se,
         p,
         xt,
         y,
@@ -199,17 +208,18 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         .map_or(Mode::Solo, |fb| fb.policy.choose());
     let work = Forward(Inputs {
         net,
-        dims: Dims::of(net),
+        dims: Dims::of(net, *cols),
         x,
         mix: &mix,
         n,
+        steps: col_steps,
         p,
         w: weights,
         y: &[],
         hf: &[],
         hs: &[],
         gs: &[],
-        scale: T::zero(),
+        scale: &[],
     });
     let out = FwdOut {
         xt,
@@ -218,6 +228,7 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         hs,
         rh,
         gs,
+        se,
     };
     let fast = net.spec().sizes.fast;
     let started = std::time::Instant::now();
@@ -227,11 +238,10 @@ pub(crate) fn forward<T: Float>(net: &Network<T>, ws: &mut Workspace<T>, x: &[T]
         team,
         fallback: fallback.as_mut(),
     };
-    let se = run_pass(*mode, workers, fast, out, &work);
+    run_pass(*mode, workers, fast, out, &work);
     if let Some(fb) = fallback {
         fb.policy.record(*mode, started.elapsed().as_secs_f64());
     }
-    se / T::of_f64((n * loss_channels) as f64)
 }
 
 /// Backward pass after [`forward`] with the same `x`: dL/dp into the
@@ -243,9 +253,15 @@ pub(crate) fn backward<T: Float>(
     n: usize,
     grad: Option<&mut [T]>,
 ) {
-    let scale = T::of_f64(2.0 / (n * ws.loss_channels) as f64);
+    let lc = ws.loss_channels;
+    for (sc, &steps) in ws.col_scale.iter_mut().zip(&ws.col_steps) {
+        *sc = T::of_f64(2.0 / (steps * lc) as f64);
+    }
     let mix = mix_of!(ws);
     let Workspace {
+        cols,
+        col_steps,
+        col_scale,
         dp,
         xt,
         y,
@@ -265,19 +281,21 @@ pub(crate) fn backward<T: Float>(
         ..
     } = ws;
     let mode = *mode;
+    let b = *cols;
     let work = Backward(Inputs {
         net,
-        dims: Dims::of(net),
+        dims: Dims::of(net, b),
         x,
         mix: &mix,
         n,
+        steps: col_steps,
         p: &[],
         w: weights,
         y,
         hf,
         hs,
         gs,
-        scale,
+        scale: col_scale,
     });
     let out = BwdOut {
         gout: &mut *gout,
@@ -316,6 +334,7 @@ pub(crate) fn backward<T: Float>(
         None => (&lanes[0].a_f, team),
     };
     let sweep = Sweep {
+        b,
         a_f,
         a_s: as_,
         rh_f: rh,
@@ -329,13 +348,16 @@ pub(crate) fn backward<T: Float>(
         ModelKind::Mtrnn => mtrnn::weight_jobs(net.spec().sizes, &sweep),
         ModelKind::Mtgru => mtgru::weight_jobs(net.spec().sizes, &sweep),
     };
-    crate::grads::run(net, grad, jobs, n, scratch, team);
+    crate::grads::run(net, grad, jobs, (n * b, b > 1), scratch, team);
 }
 
 /// What the weight gradients are one GEMM over time of, after a backward
 /// sweep: the per-step pre-activation gradients and the forward pass's
 /// states (`dW = A H_prev^T`).
 pub(crate) struct Sweep<'a, T> {
+    /// The block's columns: each buffer holds `b` columns per step, so a
+    /// GEMM over `n b` columns sums over steps and sequences at once.
+    pub b: usize,
     pub a_f: &'a [Vec<T>; 3],
     pub a_s: &'a [Vec<T>; 3],
     /// MTGRU: r * h^f and the slow gates (r * h^s at index 3).

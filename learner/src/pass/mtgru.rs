@@ -27,7 +27,7 @@ use super::exchange::Exchange;
 use super::{Bwd, FastWeights, Fwd, Lane, Sweep, Worker, pre_rows};
 use crate::float::Float;
 use crate::grads::GradJob;
-use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_cols, gemv_t_ld};
+use crate::kernels::{col, col_mut, fill_cols, mm, mm_t, mm_t_cols};
 use crate::layout::Sizes;
 use crate::layout::mtgru_ix::*;
 
@@ -37,13 +37,14 @@ const Z: usize = 1;
 const C: usize = 2;
 const RH: usize = 3;
 
-pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
+pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) {
     let (inp, lane, ex, mut out) = w.parts();
     let net = inp.net;
-    let (f, s) = (inp.dims.f, inp.dims.s);
+    let (s, b) = (inp.dims.s, inp.dims.b);
     let (kf, lf, ks, ls) = inp.dims.leaks();
     let rows = ex.rows();
-    let (r0, m) = (rows.start, rows.len());
+    let own = inp.dims.own(&rows);
+    let (r0, m) = (rows.start, own.len());
     lane.start(inp.p, &mut out);
     let Lane {
         gate_f,
@@ -59,7 +60,6 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
     } = lane;
     let b_y = net.tensor(OUTPUT_BIAS);
     let (fw, ld) = (inp.w, inp.w.ld);
-    let mut se = T::zero();
     for t in 0..inp.n {
         inp.mix.input(x_mix, y, inp.x, t);
         // Own rows of the fast reset and update gates, then of r * h.
@@ -69,13 +69,12 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
                 a,
                 net.tensor(fast_bias(g)),
                 fast_terms(fw, g, x_mix, h_s, h_f),
-                ld,
-                r0,
+                (ld, r0, b),
             );
             T::sigmoid_all(a);
         }
         let r = col(&gate_f[R], m, t);
-        for ((o, &r), &h) in rh_f[rows.clone()].iter_mut().zip(r).zip(&h_f[rows.clone()]) {
+        for ((o, &r), &h) in rh_f[own.clone()].iter_mut().zip(r).zip(&h_f[own.clone()]) {
             *o = r * h;
         }
         ex.share(rh_f);
@@ -86,42 +85,40 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
             c,
             net.tensor(fast_bias(C)),
             fast_terms(fw, C, x_mix, h_s, rh_f),
-            ld,
-            r0,
+            (ld, r0, b),
         );
         T::tanh_all(c);
         let (z, c) = (col(z_f, m, t), col(c_f, m, t));
-        mix_state(&mut h_f_new[rows.clone()], &h_f[rows.clone()], z, c, kf, lf);
+        mix_state(&mut h_f_new[own.clone()], &h_f[own.clone()], z, c, kf, lf);
         // The slow cell.
         for g in [R, Z] {
             let a = &mut gate_s[g];
-            a.copy_from_slice(net.tensor(slow_bias(g)));
-            gemv_t_ld(a, fw.slow_t(g), ld, h_f);
-            gemv(a, net.tensor(slow_from_slow(g)), h_s);
+            fill_cols(a, net.tensor(slow_bias(g)));
+            mm_t(a, fw.slow_t(g), ld, h_f, b);
+            mm(a, net.tensor(slow_from_slow(g)), s, 0, h_s, b);
             T::sigmoid_all(a);
         }
         let [r_s, z_s, c_s, rh_s] = &mut *gate_s;
         for ((o, &r), &h) in rh_s.iter_mut().zip(r_s.iter()).zip(h_s.iter()) {
             *o = r * h;
         }
-        c_s.copy_from_slice(net.tensor(slow_bias(C)));
-        gemv_t_ld(c_s, fw.slow_t(C), ld, h_f);
-        gemv(c_s, net.tensor(slow_from_slow(C)), rh_s);
+        fill_cols(c_s, net.tensor(slow_bias(C)));
+        mm_t(c_s, fw.slow_t(C), ld, h_f, b);
+        mm(c_s, net.tensor(slow_from_slow(C)), s, 0, rh_s, b);
         T::tanh_all(c_s);
         mix_state(h_s_new, h_s, z_s, c_s, ks, ls);
         ex.share(h_f_new);
         std::mem::swap(h_f, h_f_new);
         std::mem::swap(h_s, h_s_new);
-        output(y, fw.out_t(), ld, b_y, h_f);
+        output(y, fw.out_t(), ld, b_y, h_f, b);
         if let Some(o) = &mut out {
-            col_mut(o.rh, f, t).copy_from_slice(rh_f);
+            col_mut(o.rh, rh_f.len(), t).copy_from_slice(rh_f);
             for (g, v) in gate_s.iter().enumerate() {
-                col_mut(&mut o.gs[g], s, t).copy_from_slice(v);
+                col_mut(&mut o.gs[g], v.len(), t).copy_from_slice(v);
             }
-            se += o.step(inp, t, [x_mix, h_f, h_s, y]);
+            o.step(inp, t, [x_mix, h_f, h_s, y]);
         }
     }
-    se
 }
 
 /// The fast gate g's sources in order: x~, h^s, and h^f (r * h^f for the
@@ -185,10 +182,12 @@ fn cell_r<T: Float>(grh: &[T], h0: &[T], r: &[T], ar: &mut [T], rec_h: &mut [T])
 pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
     let (inp, lane, ex, mut out) = w.parts();
     let net = inp.net;
-    let (f, s) = (inp.dims.f, inp.dims.s);
+    let (f, s, b) = (inp.dims.f, inp.dims.s, inp.dims.b);
+    let (fb, sb) = (f * b, s * b);
     let (kf, lf, ks, ls) = inp.dims.leaks();
     let rows = ex.rows();
-    let (r0, m) = (rows.start, rows.len());
+    let own_rows = inp.dims.own(&rows);
+    let (r0, m) = (rows.start, own_rows.len());
     let (fw, ld) = (inp.w, inp.w.ld);
     let Lane {
         gate_f,
@@ -206,8 +205,8 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
         g_out,
         ..
     } = lane;
-    let block = |g: usize| g * f..(g + 1) * f;
-    let own = |g: usize| g * f + rows.start..g * f + rows.end;
+    let block = |g: usize| g * fb..(g + 1) * fb;
+    let own = |g: usize| g * fb + own_rows.start..g * fb + own_rows.end;
     for v in [&mut *rec_f, &mut *rec_s, &mut *g_x] {
         v.fill(T::zero());
     }
@@ -219,7 +218,7 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
         // each worker takes the full dot products of U_c^T a_c for its rows.
         let [ar, az, ac] = &mut *a_f;
         let (ar, az, ac) = (col_mut(ar, m, t), col_mut(az, m, t), col_mut(ac, m, t));
-        let h0 = &col(inp.hf, f, t)[rows.clone()];
+        let h0 = &col(inp.hf, fb, t)[own_rows.clone()];
         let gate = |g: usize| col(&gate_f[g], m, t);
         cell_zc(
             cur_f,
@@ -231,14 +230,15 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
         );
         a_full[own(Z)].copy_from_slice(az);
         a_full[own(C)].copy_from_slice(ac);
-        ex.share(&mut a_full[f..]);
+        ex.share(&mut a_full[fb..]);
         grh_f.fill(T::zero());
-        gemv_t_cols(grh_f, fw.fast(fast_from_fast(C)), ld, r0, &a_full[block(C)]);
+        let u_c = fw.fast(fast_from_fast(C));
+        mm_t_cols(grh_f, u_c, ld, r0, &a_full[block(C)], b);
         cell_r(grh_f, h0, gate(R), ar, new_f);
         a_full[own(R)].copy_from_slice(ar);
         // The slow cell, every worker alike.
-        let hs0 = col(inp.hs, s, t);
-        let gate = |g: usize| col(&inp.gs[g], s, t);
+        let hs0 = col(inp.hs, sb, t);
+        let gate = |g: usize| col(&inp.gs[g], sb, t);
         let [ar_s, az_s, ac_s] = &mut *a_s;
         cell_zc(
             rec_s,
@@ -249,7 +249,7 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
             (ks, ls),
         );
         grh_s.fill(T::zero());
-        gemv_t(grh_s, net.tensor(slow_from_slow(C)), ac_s);
+        mm_t(grh_s, net.tensor(slow_from_slow(C)), s, ac_s, b);
         cell_r(grh_s, hs0, gate(R), ar_s, new_s);
         if let Some(o) = &mut out {
             o.step(t, g_out, a_s);
@@ -261,15 +261,15 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
         g_x.fill(T::zero());
         for g in [R, Z, C] {
             let a = &a_full[block(g)];
-            gemv_t_ld(g_x, fw.fast(fast_from_input(g)), ld, a);
-            gemv_t_ld(new_s, fw.fast(fast_from_slow(g)), ld, a);
+            mm_t(g_x, fw.fast(fast_from_input(g)), ld, a, b);
+            mm_t(new_s, fw.fast(fast_from_slow(g)), ld, a, b);
             if g != C {
-                gemv_t_cols(new_f, fw.fast(fast_from_fast(g)), ld, r0, a);
+                mm_t_cols(new_f, fw.fast(fast_from_fast(g)), ld, r0, a, b);
             }
             let a = &a_s[g];
-            gemv_rows(new_f, fw.slow_t(g), ld, r0, a);
+            mm(new_f, fw.slow_t(g), ld, r0, a, b);
             if g != C {
-                gemv_t(new_s, net.tensor(slow_from_slow(g)), a);
+                mm_t(new_s, net.tensor(slow_from_slow(g)), s, a, b);
             }
         }
         rec_f.copy_from_slice(new_f);
@@ -277,7 +277,7 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
     }
     if let Some(o) = out {
         // h^s_{-1} = tanh p.
-        for ((g, &r), &h) in o.dp.iter_mut().zip(rec_s.iter()).zip(&inp.hs[..s]) {
+        for ((g, &r), &h) in o.dp.iter_mut().zip(rec_s.iter()).zip(&inp.hs[..sb]) {
             *g = r * (T::one() - h * h);
         }
     }
@@ -287,6 +287,7 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
 /// pre-activation gradients and the forward pass's states.
 pub(super) fn weight_jobs<'a, T: Float>(sz: Sizes, w: &Sweep<'a, T>) -> Vec<GradJob<'a, T>> {
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
+    let fb = f * w.b;
     let job = GradJob::new;
     let mut jobs = Vec::with_capacity(23);
     for g in [R, Z, C] {
@@ -303,7 +304,7 @@ pub(super) fn weight_jobs<'a, T: Float>(sz: Sizes, w: &Sweep<'a, T>) -> Vec<Grad
             job(slow_bias(g), s, 0, a_s, None),
         ]);
     }
-    jobs.push(job(OUTPUT_FROM_FAST, d, f, w.gout, Some(&w.hf[f..])));
+    jobs.push(job(OUTPUT_FROM_FAST, d, f, w.gout, Some(&w.hf[fb..])));
     jobs.push(job(OUTPUT_BIAS, d, 0, w.gout, None));
     jobs
 }

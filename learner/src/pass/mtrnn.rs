@@ -28,13 +28,14 @@ use super::exchange::Exchange;
 use super::{Bwd, Fwd, Lane, Sweep, Worker, pre_rows};
 use crate::float::Float;
 use crate::grads::GradJob;
-use crate::kernels::{col, col_mut, gemv, gemv_rows, gemv_t, gemv_t_cols, gemv_t_ld};
+use crate::kernels::{col, col_mut, fill_cols, mm, mm_t, mm_t_cols};
 use crate::layout::Sizes;
 use crate::layout::mtrnn_ix::*;
 
-pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
+pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) {
     let (inp, lane, ex, mut out) = w.parts();
     let net = inp.net;
+    let (s, b) = (inp.dims.s, inp.dims.b);
     let (kf, lf, ks, ls) = inp.dims.leaks();
     let (fw, ld) = (inp.w, inp.w.ld);
     let (w_fx, w_ff, w_fs, b_f) = (
@@ -46,11 +47,10 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
     let (w_ss, b_s) = (net.tensor(SLOW_FROM_SLOW), net.tensor(SLOW_BIAS));
     let b_y = net.tensor(OUTPUT_BIAS);
     let rows = ex.rows();
-    let r0 = rows.start;
+    let (r0, own) = (rows.start, inp.dims.own(&rows));
     lane.start(inp.p, &mut out);
     lane.u_f.fill(T::zero());
     lane.u_s.copy_from_slice(inp.p);
-    let mut se = T::zero();
     for t in 0..inp.n {
         inp.mix.input(&mut lane.x_mix, &lane.y, inp.x, t);
         // Own fast rows.
@@ -59,8 +59,8 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
             (w_ff, &lane.h_f),
             (w_fs, &lane.h_s),
         ];
-        pre_rows(&mut lane.pre_f, b_f, terms, ld, r0);
-        let h_own = &mut lane.h_f_new[rows.clone()];
+        pre_rows(&mut lane.pre_f, b_f, terms, (ld, r0, b));
+        let h_own = &mut lane.h_f_new[own.clone()];
         for ((u, &a), h) in lane.u_f.iter_mut().zip(&lane.pre_f).zip(h_own.iter_mut()) {
             *u = lf * *u + kf * a;
             *h = *u;
@@ -68,9 +68,9 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
         T::tanh_all(h_own);
         // The slow layer, from the previous h^f.
         let pre_s = &mut lane.pre_s;
-        pre_s.copy_from_slice(b_s);
-        gemv_t_ld(pre_s, fw.slow_t(0), ld, &lane.h_f);
-        gemv(pre_s, w_ss, &lane.h_s);
+        fill_cols(pre_s, b_s);
+        mm_t(pre_s, fw.slow_t(0), ld, &lane.h_f, b);
+        mm(pre_s, w_ss, s, 0, &lane.h_s, b);
         for ((u, &a), h) in lane
             .u_s
             .iter_mut()
@@ -83,18 +83,17 @@ pub(super) fn forward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Fwd>) -> T {
         T::tanh_all(&mut lane.h_s);
         ex.share(&mut lane.h_f_new);
         std::mem::swap(&mut lane.h_f, &mut lane.h_f_new);
-        output(&mut lane.y, fw.out_t(), ld, b_y, &lane.h_f);
+        output(&mut lane.y, fw.out_t(), ld, b_y, &lane.h_f, b);
         if let Some(o) = &mut out {
-            se += o.step(inp, t, [&lane.x_mix, &lane.h_f, &lane.h_s, &lane.y]);
+            o.step(inp, t, [&lane.x_mix, &lane.h_f, &lane.h_s, &lane.y]);
         }
     }
-    se
 }
 
 pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
     let (inp, lane, ex, mut out) = w.parts();
     let net = inp.net;
-    let (f, s) = (inp.dims.f, inp.dims.s);
+    let (f, s, b) = (inp.dims.f, inp.dims.s, inp.dims.b);
     let (kf, lf, ks, ls) = inp.dims.leaks();
     let (fw, ld) = (inp.w, inp.w.ld);
     let (w_fx, w_ff, w_fs, w_ss) = (
@@ -105,7 +104,8 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
     );
     let one = T::one();
     let rows = ex.rows();
-    let (r0, m) = (rows.start, rows.len());
+    let own = inp.dims.own(&rows);
+    let (r0, m) = (rows.start, own.len());
     let Lane {
         a_f: [a_f, ..],
         a_full,
@@ -131,7 +131,7 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
     for t in (0..inp.n).rev() {
         inp.output_back(t, g_x, g_out, rec_f, cur_f, r0);
         let af_t = col_mut(a_f, m, t);
-        let h1 = &col(inp.hf, f, t + 1)[rows.clone()];
+        let h1 = &col(inp.hf, f * b, t + 1)[own.clone()];
         for (((a, &g), &h), c) in af_t
             .iter_mut()
             .zip(cur_f.iter())
@@ -145,7 +145,7 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
         for (((a, &g), &h), c) in a_s_all[0]
             .iter_mut()
             .zip(rec_s.iter())
-            .zip(col(inp.hs, s, t + 1))
+            .zip(col(inp.hs, s * b, t + 1))
             .zip(carry_s.iter_mut())
         {
             let gu = g * (one - h * h) + *c;
@@ -158,17 +158,17 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
         // Every row of a_t, then W^T a: full dot products, for the own
         // columns of W_ff (the own rows of h^f_{t-1}) and for every column
         // of the thin W_fx and W_fs, as one thread computes them.
-        a_full[rows.clone()].copy_from_slice(col(a_f, m, t));
+        a_full[own.clone()].copy_from_slice(col(a_f, m, t));
         ex.share(a_full);
         let a_s: &[T] = &a_s_all[0];
         rec_f.fill(T::zero());
-        gemv_t_cols(rec_f, w_ff, ld, r0, a_full);
-        gemv_rows(rec_f, fw.slow_t(0), ld, r0, a_s);
+        mm_t_cols(rec_f, w_ff, ld, r0, a_full, b);
+        mm(rec_f, fw.slow_t(0), ld, r0, a_s, b);
         rec_s.fill(T::zero());
-        gemv_t_ld(rec_s, w_fs, ld, a_full);
-        gemv_t(rec_s, w_ss, a_s);
+        mm_t(rec_s, w_fs, ld, a_full, b);
+        mm_t(rec_s, w_ss, s, a_s, b);
         g_x.fill(T::zero());
-        gemv_t_ld(g_x, w_fx, ld, a_full);
+        mm_t(g_x, w_fx, ld, a_full, b);
     }
     if let Some(o) = out {
         // u^s_{-1} = p and h^s_{-1} = tanh p both depend on p.
@@ -176,16 +176,18 @@ pub(super) fn backward<T: Float, E: Exchange<T>>(w: Worker<'_, T, E, Bwd>) {
             o.dp.iter_mut()
                 .zip(rec_s.iter())
                 .zip(carry_s.iter())
-                .zip(&inp.hs[..s])
+                .zip(&inp.hs[..s * b])
         {
             *g = r * (one - h * h) + c;
         }
     }
 }
 
-/// Every weight gradient as one GEMM over the steps: `dW = A H_prev^T`.
+/// Every weight gradient as one GEMM over the steps (and the block's
+/// columns): `dW = A H_prev^T`.
 pub(super) fn weight_jobs<'a, T: Float>(sz: Sizes, w: &Sweep<'a, T>) -> Vec<GradJob<'a, T>> {
     let (d, f, s) = (sz.input, sz.fast, sz.slow);
+    let fb = f * w.b;
     let (a_f, a_s) = (&w.a_f[0][..], &w.a_s[0][..]);
     let job = GradJob::new;
     vec![
@@ -196,7 +198,7 @@ pub(super) fn weight_jobs<'a, T: Float>(sz: Sizes, w: &Sweep<'a, T>) -> Vec<Grad
         job(SLOW_FROM_FAST, s, f, a_s, Some(w.hf)),
         job(SLOW_FROM_SLOW, s, s, a_s, Some(w.hs)),
         job(SLOW_BIAS, s, 0, a_s, None),
-        job(OUTPUT_FROM_FAST, d, f, w.gout, Some(&w.hf[f..])),
+        job(OUTPUT_FROM_FAST, d, f, w.gout, Some(&w.hf[fb..])),
         job(OUTPUT_BIAS, d, 0, w.gout, None),
     ]
 }

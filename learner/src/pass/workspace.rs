@@ -19,6 +19,17 @@ use crate::team::Team;
 pub struct Workspace<T> {
     pub(crate) max_steps: usize,
     pub(crate) steps: usize,
+    /// Sequences per pass, one column each (`Self::columns`); every buffer
+    /// below holds each step's entries for every column.
+    pub(crate) cols: usize,
+    /// The most columns the buffers hold (`cols` is at most this).
+    pub(crate) max_cols: usize,
+    /// Each column's predicted steps in the last pass, its loss scale (2 /
+    /// (steps x channels in the loss)) and its squared error.
+    pub(crate) col_steps: Vec<usize>,
+    pub(crate) col_scale: Vec<T>,
+    pub(crate) se: Vec<T>,
+    /// The slow start and dL/dp, `S x cols`.
     pub(crate) p: Vec<T>,
     pub(crate) dp: Vec<T>,
     /// Per step: mixed input (D), prediction (D), states (F, S).
@@ -63,14 +74,27 @@ impl<T: Float> Workspace<T> {
     /// Buffers for a `kind` network with `sizes` and sequences of up to
     /// `max_len` steps (predictions `max_len - 1`), on one thread.
     pub fn new(kind: ModelKind, sizes: Sizes, max_len: usize) -> Self {
+        Self::columns(kind, sizes, max_len, 1)
+    }
+
+    /// Buffers for passes over blocks of up to `cols` sequences at once, as
+    /// the columns of every state (one thread; the products of a step are
+    /// then matrix products). `cols = 1` is [`Self::new`].
+    pub fn columns(kind: ModelKind, sizes: Sizes, max_len: usize, cols: usize) -> Self {
         let n = max_len.saturating_sub(1);
-        let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
+        let b = cols.max(1);
+        let (d, f, s) = (sizes.input * b, sizes.fast * b, sizes.slow * b);
         let z = |len: usize| vec![T::zero(); len];
         let gru = kind == ModelKind::Mtgru;
         let if_gru = |len: usize| if gru { z(len) } else { Vec::new() };
         Self {
             max_steps: n,
             steps: 0,
+            cols: b,
+            max_cols: b,
+            col_steps: vec![0; b],
+            col_scale: z(b),
+            se: z(b),
             p: z(s),
             dp: z(s),
             xt: z(d * n),
@@ -81,19 +105,21 @@ impl<T: Float> Workspace<T> {
             gs: std::array::from_fn(|_| if_gru(s * n)),
             as_: std::array::from_fn(|i| if i == 0 { z(s * n) } else { if_gru(s * n) }),
             gout: z(d * n),
-            scratch: vec![z(d.max(s) * f.max(d).max(s))],
+            scratch: vec![z(
+                sizes.input.max(sizes.slow) * sizes.fast.max(sizes.input).max(sizes.slow)
+            )],
             weights: FastWeights::new(kind, sizes),
-            lanes: vec![Lane::new(kind, sizes, 0..f, n)],
+            lanes: vec![Lane::new(kind, sizes, 0..sizes.fast, n, b)],
             meeting: None,
             team: Team::solo(),
             fallback: None,
             mode: Mode::Solo,
-            first_w: vec![T::one(); d],
-            alpha_early: z(d),
-            alpha_late: z(d),
+            first_w: vec![T::one(); sizes.input],
+            alpha_early: z(sizes.input),
+            alpha_late: z(sizes.input),
             late_from: usize::MAX,
-            loss_w: vec![T::one(); d],
-            loss_channels: d,
+            loss_w: vec![T::one(); sizes.input],
+            loss_channels: sizes.input,
         }
     }
 
@@ -104,12 +130,14 @@ impl<T: Float> Workspace<T> {
     pub fn with_team(mut self, kind: ModelKind, sizes: Sizes, team: &Team) -> Self {
         let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
         let threads = team.threads().min(f.div_ceil(16)).max(1);
-        if threads == 1 {
+        // A block of several sequences runs on one thread: its products
+        // are matrix products, and blocks, not rows, go to the threads.
+        if threads == 1 || self.cols > 1 {
             return self;
         }
         let n = self.max_steps;
         self.lanes = (0..threads)
-            .map(|k| Lane::new(kind, sizes, row_range(f, threads, k), n))
+            .map(|k| Lane::new(kind, sizes, row_range(f, threads, k), n, 1))
             .collect();
         self.scratch = vec![vec![T::zero(); d.max(s) * f.max(d).max(s)]; threads];
         // The largest meeting: the MTGRU's a_r, a_z, a_c.
@@ -158,8 +186,48 @@ impl<T: Float> Workspace<T> {
 
     /// Prediction of step `t` (1..T-1) for channel `d` from the last forward pass.
     pub fn prediction(&self, t: usize, d: usize) -> T {
+        self.prediction_of(0, t, d)
+    }
+
+    /// [`Self::prediction`] of column `j` of a block.
+    pub fn prediction_of(&self, j: usize, t: usize, d: usize) -> T {
         let dim = self.first_w.len();
-        self.y[t * dim + d]
+        self.y[(t * self.cols + j) * dim + d]
+    }
+
+    /// Sets the columns of the next passes to `b` (1..=the most the buffers
+    /// hold): the vectors a step works on are resized, within the capacity
+    /// they were made with.
+    pub(crate) fn set_cols(&mut self, b: usize) {
+        debug_assert!((1..=self.max_cols).contains(&b));
+        if b == self.cols {
+            return;
+        }
+        let old = self.cols;
+        for lane in &mut self.lanes {
+            lane.refit(old, b);
+        }
+        for v in [&mut self.p, &mut self.dp, &mut self.se, &mut self.col_scale] {
+            let len = v.len() / old * b;
+            v.resize(len, T::zero());
+        }
+        self.col_steps.resize(b, 0);
+        self.cols = b;
+    }
+
+    /// Sequences per pass (1 unless made by [`Self::columns`]).
+    pub fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// Each column's loss in the last forward pass (MSE over its steps and
+    /// the channels in the loss); the first `b` of a block of `b`.
+    pub fn losses(&self) -> impl Iterator<Item = T> + '_ {
+        let lc = self.loss_channels;
+        self.se
+            .iter()
+            .zip(&self.col_steps)
+            .map(move |(&se, &n)| se / T::of_f64((n * lc) as f64))
     }
 
     /// Steps predicted by the last forward pass (T - 1).
@@ -171,13 +239,13 @@ impl<T: Float> Workspace<T> {
     /// (0), `k = t + 1` the state after step t, which predicts frame t + 1;
     /// `k` up to [`Self::steps`].
     pub fn fast_state(&self, k: usize) -> &[T] {
-        let f = self.lanes[0].h_f.len();
+        let f = self.lanes[0].h_f.len() / self.cols;
         self.hf.get(k * f..(k + 1) * f).unwrap_or(&[])
     }
 
     /// Cs activations, indexed as [`Self::fast_state`] (`k = 0`: tanh p).
     pub fn slow_state(&self, k: usize) -> &[T] {
-        let s = self.p.len();
+        let s = self.p.len() / self.cols;
         self.hs.get(k * s..(k + 1) * s).unwrap_or(&[])
     }
 
@@ -185,5 +253,11 @@ impl<T: Float> Workspace<T> {
     /// slow start (`u^s_{-1} = p` for the MTRNN, `h^s_{-1} = tanh p` for both).
     pub fn slow_start_grad(&self) -> &[T] {
         &self.dp
+    }
+
+    /// [`Self::slow_start_grad`] of column `j` of a block (`S` entries).
+    pub fn slow_start_grad_of(&self, j: usize) -> &[T] {
+        let s = self.dp.len() / self.cols;
+        &self.dp[j * s..(j + 1) * s]
     }
 }

@@ -69,7 +69,7 @@ pub fn run(args: AllArgs) -> anyhow::Result<()> {
     let mut learner = Vec::new();
     for case in [PresetArg::Case1, PresetArg::Case2] {
         for model in [ModelArg::Mtrnn, ModelArg::Mtgru] {
-            let steps = (default_steps(case, model) / if args.quick { 5 } else { 1 }).max(5);
+            let steps = (default_steps(case, model, 1) / if args.quick { 5 } else { 1 }).max(5);
             let steps_s = steps.to_string();
             let timed = |threads: usize| {
                 child(&[
@@ -90,7 +90,7 @@ pub fn run(args: AllArgs) -> anyhow::Result<()> {
             }
             if args.compare {
                 eprintln!("JAX {} {} ...", case.as_str(), model.kind().as_str());
-                ours["jax"] = match time_jax(&args.python, case, model, steps.min(100)) {
+                ours["jax"] = match time_jax(&args.python, case, model, (steps.min(100), 1)) {
                     Ok(j) => j,
                     Err(e) => serde_json::json!({ "error": format!("{e:#}") }),
                 };
