@@ -94,7 +94,7 @@ pub use optim::OptimizerState;
 pub use pca::Pca;
 pub use recognize::{
     Candidate, CandidateScores, NearestState, RawNearest, Recognition, RecognizeParams, recognize,
-    recognize_candidates, recognize_nearest,
+    recognize_candidates, recognize_candidates_all, recognize_nearest,
 };
 pub use train::{
     Best, BestMark, CurveRow, PlateauMark, Position, Progress, ROWS_FROM_FAST, Split, StopReason,

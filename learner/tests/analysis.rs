@@ -192,3 +192,49 @@ fn recognition_recovers_a_training_sequence_better_than_zero() {
         );
     }
 }
+
+/// Candidate recognition of several sequences at once (every sequence and
+/// candidate a column of the same block passes) gives each sequence the
+/// answer it gets alone, with scores equal to f32 rounding, and the same
+/// bits on one thread as on two.
+#[test]
+fn candidates_of_many_sequences_at_once_equal_one_at_a_time() {
+    use mtdata_learner::{Candidate, recognize_candidates, recognize_candidates_all};
+    let model = trained(ModelKind::Mtgru);
+    let data = case1();
+    let params = RecognizeParams {
+        hidden: vec![1],
+        iterations: 40,
+        ..RecognizeParams::default()
+    };
+    let learned = |row: usize| mtdata_learner::recognize::learned_state(&model, row);
+    let candidates: Vec<Candidate> = [-0.6, 0.0, 0.4]
+        .iter()
+        .enumerate()
+        .map(|(k, &v)| Candidate {
+            values: vec![v],
+            starts: vec![learned(k % 2)],
+        })
+        .collect();
+    let pool = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let all = pool(2)
+        .install(|| recognize_candidates_all(&model, &data.sequences, &params, &candidates))
+        .unwrap();
+    let one_thread = pool(1)
+        .install(|| recognize_candidates_all(&model, &data.sequences, &params, &candidates))
+        .unwrap();
+    assert_eq!(all, one_thread);
+    assert_eq!(all.len(), 2);
+    for (s, batched) in data.sequences.iter().zip(&all) {
+        let alone = recognize_candidates(&model, s, &params, &candidates).unwrap();
+        assert_eq!(batched.best, alone.best, "{}", s.id);
+        for (a, b) in batched.rmse.iter().zip(&alone.rmse) {
+            assert!((a - b).abs() <= 1e-4 * b.abs(), "{}: {a} vs {b}", s.id);
+        }
+    }
+}

@@ -17,7 +17,10 @@
 
 use serde::Serialize;
 
-use super::fit::best_start;
+use nalgebra::DMatrix;
+
+use super::batch::{FitJob, losses_all, run_all};
+use super::fit::Fit;
 use super::{Observed, RecognizeParams, observe};
 use crate::data::SequenceData;
 use crate::error::{Error, Result};
@@ -56,14 +59,30 @@ pub struct CandidateScores {
 }
 
 /// Scores every candidate for the first `params.observed` of `seq`.
-/// `params.hidden` are the command channels.
+/// `params.hidden` are the command channels. ([`recognize_candidates_all`]
+/// of one sequence.)
 pub fn recognize_candidates(
     model: &Model,
     seq: &SequenceData,
     params: &RecognizeParams,
     candidates: &[Candidate],
 ) -> Result<CandidateScores> {
-    let obs = observe(model, seq, params)?;
+    let mut all = recognize_candidates_all(model, std::slice::from_ref(seq), params, candidates)?;
+    all.pop().ok_or_else(|| Error::Analysis {
+        problem: "internal: no scores for the sequence".to_owned(),
+    })
+}
+
+/// [`recognize_candidates`] of every sequence of `seqs`, all at once: every
+/// (sequence, candidate, start) is a column of the same block passes
+/// (`batch.rs`), so the fits of a round are matrix products over all of
+/// them rather than one matrix-vector pass per fit.
+pub fn recognize_candidates_all(
+    model: &Model,
+    seqs: &[SequenceData],
+    params: &RecognizeParams,
+    candidates: &[Candidate],
+) -> Result<Vec<CandidateScores>> {
     if params.hidden.is_empty() || candidates.is_empty() {
         return Err(Error::Analysis {
             problem: "candidate recognition needs command channels and at least one candidate"
@@ -83,34 +102,98 @@ pub fn recognize_candidates(
     let net = &model.network;
     let d = model.channels.len();
     let masks = Masks::uniform(d, model.alpha).with(&params.hidden, Feed::Given);
-    let mut ws = net.workspace(obs.x_obs.ncols());
-    let first = params.iterations.div_ceil(4);
+    let obs: Vec<Observed> = seqs
+        .iter()
+        .map(|seq| observe(model, seq, params))
+        .collect::<Result<_>>()?;
+    // Each sequence's frames under each candidate, sequence-major.
+    let xs: Vec<DMatrix<f32>> = obs
+        .iter()
+        .flat_map(|o| {
+            candidates
+                .iter()
+                .map(|c| given(model, o, &params.hidden, &c.values))
+        })
+        .collect();
     let zero = vec![0.0; net.spec().sizes.slow];
-    let mut fits = Vec::with_capacity(candidates.len());
-    for c in candidates {
-        let x = given(model, &obs, &params.hidden, &c.values);
-        let mut starts = vec![zero.clone()];
-        starts.extend(c.starts.iter().cloned());
-        let fit = best_start(net, &mut ws, &x, &masks, &starts)?;
+    let starts: Vec<Vec<&[f64]>> = candidates
+        .iter()
+        .map(|c| {
+            std::iter::once(&zero[..])
+                .chain(c.starts.iter().map(|s| &s[..]))
+                .collect()
+        })
+        .collect();
+    // Every start of every (sequence, candidate): one forward pass each.
+    let points: Vec<(&DMatrix<f32>, &[f64])> = xs
+        .iter()
+        .enumerate()
+        .flat_map(|(k, x)| starts[k % candidates.len()].iter().map(move |p| (x, *p)))
+        .collect();
+    let losses = losses_all(net, &points, &masks)?;
+    // The best start of each (sequence, candidate), the earlier on a tie.
+    let mut at = 0;
+    let mut fits: Vec<Fit> = Vec::with_capacity(xs.len());
+    for k in 0..xs.len() {
+        let ss = &starts[k % candidates.len()];
+        let ls = &losses[at..at + ss.len()];
+        at += ss.len();
+        let best = (0..ss.len()).fold(0, |b, i| if ls[i] < ls[b] { i } else { b });
+        let fit = Fit::new(ss[best].to_vec(), ls[best]);
         let center = fit.best_state().to_vec();
-        let mut fit = fit.with_prior(center, params.prior);
-        fit.run(net, &mut ws, &x, &masks, first, params.lr)?;
-        fits.push((fit, x));
+        fits.push(fit.with_prior(center, params.prior));
     }
-    let mut order: Vec<usize> = (0..fits.len()).collect();
-    order.sort_by(|&a, &b| fits[a].0.best_loss().total_cmp(&fits[b].0.best_loss()));
-    for &i in order.iter().take(FINALISTS) {
-        let (fit, x) = &mut fits[i];
-        fit.run(
-            net,
-            &mut ws,
-            x,
-            &masks,
-            params.iterations - first,
-            params.lr,
-        )?;
+    // Round one: every fit, a quarter of the iterations.
+    let first = params.iterations.div_ceil(4);
+    let mut jobs: Vec<FitJob<'_, '_>> = fits
+        .iter_mut()
+        .zip(&xs)
+        .map(|(fit, x)| FitJob { x, fit })
+        .collect();
+    run_all(net, &mut jobs, &masks, first, params.lr)?;
+    // Round two: each sequence's finalists, the rest.
+    let nc = candidates.len();
+    let mut finalists: Vec<FitJob<'_, '_>> = Vec::new();
+    for seq_jobs in jobs.chunks_mut(nc) {
+        let mut order: Vec<usize> = (0..nc).collect();
+        order.sort_by(|&a, &b| {
+            let (la, lb) = (seq_jobs[a].fit.best_loss(), seq_jobs[b].fit.best_loss());
+            la.total_cmp(&lb)
+        });
+        order.truncate(FINALISTS);
+        order.sort_unstable();
+        let mut rest = &mut seq_jobs[..];
+        let mut taken = 0;
+        for i in order {
+            let (_, tail) = std::mem::take(&mut rest).split_at_mut(i - taken);
+            let (job, tail) = tail.split_at_mut(1);
+            rest = tail;
+            taken = i + 1;
+            finalists.push(FitJob {
+                x: job[0].x,
+                fit: &mut *job[0].fit,
+            });
+        }
     }
-    let rmse: Vec<f64> = fits.iter().map(|(f, _)| f.best_loss().sqrt()).collect();
+    run_all(
+        net,
+        &mut finalists,
+        &masks,
+        params.iterations - first,
+        params.lr,
+    )?;
+    drop(finalists);
+    drop(jobs);
+    Ok(fits
+        .chunks(nc)
+        .zip(&obs)
+        .map(|(fits, o)| scores(fits, o.n_obs))
+        .collect())
+}
+
+/// One sequence's scores from its candidates' fits.
+fn scores(fits: &[Fit], observed_frames: usize) -> CandidateScores {
+    let rmse: Vec<f64> = fits.iter().map(|f| f.best_loss().sqrt()).collect();
     let mut ranked: Vec<usize> = (0..rmse.len()).collect();
     ranked.sort_by(|&a, &b| rmse[a].total_cmp(&rmse[b]));
     let best = ranked[0];
@@ -119,24 +202,18 @@ pub fn recognize_candidates(
         Some(_) => 0.0,
         None => 1.0,
     };
-    let state = fits[best].0.best_state().to_vec();
-    Ok(CandidateScores {
+    CandidateScores {
         rmse,
         best,
         margin,
-        state,
-        observed_frames: obs.n_obs,
-    })
+        state: fits[best].best_state().to_vec(),
+        observed_frames,
+    }
 }
 
 /// The observed frames with the command channels set to `values` (data
 /// units), in model units.
-fn given(
-    model: &Model,
-    obs: &Observed,
-    channels: &[usize],
-    values: &[f64],
-) -> nalgebra::DMatrix<f32> {
+fn given(model: &Model, obs: &Observed, channels: &[usize], values: &[f64]) -> DMatrix<f32> {
     let mut x = obs.x_obs.clone();
     for (&c, &v) in channels.iter().zip(values) {
         let m = model.normalization.to_model(c, v) as f32;

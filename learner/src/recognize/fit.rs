@@ -5,9 +5,8 @@
 use nalgebra::DMatrix;
 
 use crate::error::Result;
-use crate::masks::{Masks, SlowStart};
+use crate::masks::Masks;
 use crate::network::Network;
-use crate::pass::Workspace;
 
 /// Adam's moment decays and epsilon (the usual defaults), in f64: p is tiny.
 const B1: f64 = 0.9;
@@ -25,27 +24,6 @@ pub(crate) struct Fit {
     best: Vec<f64>,
     /// A Gaussian prior on p: the loss adds `weight * |p - center|^2`.
     prior: Option<(Vec<f64>, f64)>,
-}
-
-fn as_f32(p: &[f64]) -> Vec<f32> {
-    p.iter().map(|&q| q as f32).collect()
-}
-
-/// The masked loss of `x` from slow start `p` (one forward pass).
-pub(crate) fn loss_at(
-    net: &Network<f32>,
-    ws: &mut Workspace<f32>,
-    x: &DMatrix<f32>,
-    masks: &Masks,
-    p: &[f64],
-) -> Result<f64> {
-    let p32 = as_f32(p);
-    Ok(f64::from(net.forward_masked(
-        ws,
-        x,
-        SlowStart::State(&p32),
-        masks,
-    )?))
 }
 
 impl Fit {
@@ -89,38 +67,48 @@ impl Fit {
 
     /// `iterations` more Adam steps at rate `lr`, then one forward pass at
     /// the final point; keeps the lowest loss seen (a non-finite one never).
+    /// (One fit is a block of one column of [`super::batch::run_all`]: the
+    /// one-sequence pass's bits.)
     pub(crate) fn run(
         &mut self,
         net: &Network<f32>,
-        ws: &mut Workspace<f32>,
         x: &DMatrix<f32>,
         masks: &Masks,
         iterations: usize,
         lr: f64,
     ) -> Result<()> {
-        for _ in 0..iterations {
-            let loss = loss_at(net, ws, x, masks, &self.p)? + self.prior_term();
-            self.keep(loss);
-            net.backward_masked(ws, x, None)?;
-            self.steps += 1;
-            let k = self.steps as i32;
-            let (bc1, bc2) = (1.0 - B1.powi(k), 1.0 - B2.powi(k));
-            for (i, &g) in ws.slow_start_grad().iter().enumerate() {
-                let prior = self
-                    .prior
-                    .as_ref()
-                    .map_or(0.0, |(c, w)| 2.0 * w * (self.p[i] - c[i]));
-                let g = f64::from(g) + prior;
-                self.m[i] = B1 * self.m[i] + (1.0 - B1) * g;
-                self.v[i] = B2 * self.v[i] + (1.0 - B2) * g * g;
-                self.p[i] -= lr * (self.m[i] / bc1) / ((self.v[i] / bc2).sqrt() + EPS);
-            }
+        let mut jobs = [super::batch::FitJob { x, fit: self }];
+        super::batch::run_all(net, &mut jobs, masks, iterations, lr)
+    }
+
+    /// The point the next pass is at.
+    pub(crate) fn point(&self) -> &[f64] {
+        &self.p
+    }
+
+    /// Takes the masked loss of a pass at [`Self::point`]: the prior is
+    /// added, and the lowest total kept.
+    pub(crate) fn observe(&mut self, loss: f64) {
+        let loss = loss + self.prior_term();
+        self.keep(loss);
+    }
+
+    /// One Adam step at rate `lr` from the pass's gradient on p (the
+    /// prior's added here).
+    pub(crate) fn step(&mut self, grad: &[f32], lr: f64) {
+        self.steps += 1;
+        let k = self.steps as i32;
+        let (bc1, bc2) = (1.0 - B1.powi(k), 1.0 - B2.powi(k));
+        for (i, &g) in grad.iter().enumerate() {
+            let prior = self
+                .prior
+                .as_ref()
+                .map_or(0.0, |(c, w)| 2.0 * w * (self.p[i] - c[i]));
+            let g = f64::from(g) + prior;
+            self.m[i] = B1 * self.m[i] + (1.0 - B1) * g;
+            self.v[i] = B2 * self.v[i] + (1.0 - B2) * g * g;
+            self.p[i] -= lr * (self.m[i] / bc1) / ((self.v[i] / bc2).sqrt() + EPS);
         }
-        if iterations > 0 {
-            let loss = loss_at(net, ws, x, masks, &self.p)? + self.prior_term();
-            self.keep(loss);
-        }
-        Ok(())
     }
 
     fn keep(&mut self, loss: f64) {
@@ -141,31 +129,21 @@ impl Fit {
     }
 }
 
-/// Of `starts`, the one with the lowest loss, as a fresh [`Fit`].
-pub(crate) fn best_start(
-    net: &Network<f32>,
-    ws: &mut Workspace<f32>,
-    x: &DMatrix<f32>,
-    masks: &Masks,
-    starts: &[Vec<f64>],
-) -> Result<Fit> {
-    let mut ranked = ranked_starts(net, ws, x, masks, starts)?;
-    Ok(ranked.swap_remove(0))
-}
-
 /// A fresh [`Fit`] at every start, lowest loss first (ties keep the order).
 /// `starts` must not be empty.
 pub(crate) fn ranked_starts(
     net: &Network<f32>,
-    ws: &mut Workspace<f32>,
     x: &DMatrix<f32>,
     masks: &Masks,
     starts: &[Vec<f64>],
 ) -> Result<Vec<Fit>> {
-    let mut fits = starts
+    let points: Vec<(&DMatrix<f32>, &[f64])> = starts.iter().map(|p| (x, &p[..])).collect();
+    let losses = super::batch::losses_all(net, &points, masks)?;
+    let mut fits: Vec<Fit> = starts
         .iter()
-        .map(|p| Ok(Fit::new(p.clone(), loss_at(net, ws, x, masks, p)?)))
-        .collect::<Result<Vec<_>>>()?;
+        .zip(losses)
+        .map(|(p, l)| Fit::new(p.clone(), l))
+        .collect();
     fits.sort_by(|a, b| a.best_loss().total_cmp(&b.best_loss()));
     Ok(fits)
 }

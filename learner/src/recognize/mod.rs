@@ -32,12 +32,13 @@ use crate::masks::{Feed, Masks, SlowStart};
 use crate::model::Model;
 use crate::pass::Workspace;
 
+mod batch;
 mod candidates;
 mod fit;
 mod nearest;
 mod raw;
 
-pub use candidates::{Candidate, CandidateScores, recognize_candidates};
+pub use candidates::{Candidate, CandidateScores, recognize_candidates, recognize_candidates_all};
 pub use nearest::{NearestState, recognize_nearest};
 pub use raw::{POINTS as RAW_POINTS, RawNearest};
 
@@ -187,14 +188,7 @@ pub fn recognize(
     let mut ws = net.workspace(seq.values.nrows());
     let zero = vec![0.0f64; s];
     let mut fit = fit::Fit::new(zero, f64::INFINITY);
-    fit.run(
-        net,
-        &mut ws,
-        &obs.x_obs,
-        &fit_masks,
-        params.iterations,
-        params.lr,
-    )?;
+    fit.run(net, &obs.x_obs, &fit_masks, params.iterations, params.lr)?;
     let state = fit.best_state().to_vec();
     describe(model, seq, params, &mut ws, &obs, state)
 }

@@ -6,6 +6,7 @@
 
 use serde::Serialize;
 
+use super::batch::{FitJob, run_all};
 use super::fit::ranked_starts;
 use super::{RecognizeParams, learned_state, observe};
 use crate::checkpoint::Model;
@@ -55,22 +56,16 @@ pub fn recognize_nearest(
     }
     let d = model.channels.len();
     let masks = Masks::uniform(d, model.alpha).with(&params.hidden, Feed::Hidden);
-    let mut ws = net.workspace(obs.x_obs.ncols());
     let learned: Vec<Vec<f64>> = (0..rows).map(|r| learned_state(model, r)).collect();
     let mut starts = vec![vec![0.0; net.spec().sizes.slow]];
     starts.extend(learned.iter().cloned());
-    let mut fits = ranked_starts(net, &mut ws, &obs.x_obs, &masks, &starts)?;
+    let mut fits = ranked_starts(net, &obs.x_obs, &masks, &starts)?;
     fits.truncate(STARTS);
-    for fit in &mut fits {
-        fit.run(
-            net,
-            &mut ws,
-            &obs.x_obs,
-            &masks,
-            params.iterations,
-            params.lr,
-        )?;
-    }
+    let mut jobs: Vec<FitJob<'_, '_>> = fits
+        .iter_mut()
+        .map(|fit| FitJob { x: &obs.x_obs, fit })
+        .collect();
+    run_all(net, &mut jobs, &masks, params.iterations, params.lr)?;
     fits.sort_by(|a, b| a.best_loss().total_cmp(&b.best_loss()));
     let fit = &fits[0];
     let state = fit.best_state().to_vec();

@@ -4,13 +4,15 @@
 //! knows the words: which training sequence showed which command, what a
 //! candidate's values are, and how values decode.
 //!
-//! Sequences are recognised in parallel (rayon), one per thread.
+//! Sequences are recognised in parallel (rayon), one per thread; by
+//! `candidates`, all sequences and candidates at once, as the columns of the
+//! learner's block passes.
 
 use std::path::Path;
 
 use mtdata_learner::{
-    Candidate, Model, RawNearest, RecognizeParams, SequenceData, recognize, recognize_candidates,
-    recognize_nearest,
+    Candidate, Model, RawNearest, RecognizeParams, SequenceData, recognize,
+    recognize_candidates_all, recognize_nearest,
 };
 use mtdata_vocab::Kind;
 use rayon::prelude::*;
@@ -356,14 +358,10 @@ pub fn recognise_all(
                     })
                 })
                 .collect::<Result<_>>()?;
-            let fits: Vec<_> = data
-                .par_iter()
-                .map(|seq| {
-                    let r = recognize_candidates(model, seq, &params, &candidates);
-                    done();
-                    r
-                })
-                .collect::<std::result::Result<_, _>>()?;
+            // Every sequence's candidates are the columns of the same block
+            // passes, spread over the threads by the learner.
+            let fits = recognize_candidates_all(model, data, &params, &candidates)?;
+            data.iter().for_each(|_| done());
             fits.into_iter()
                 .zip(data)
                 .map(|(r, seq)| Answer {
