@@ -21,6 +21,12 @@ pub(crate) fn mm<T: Float>(y: &mut [T], w: &[T], ld: usize, r0: usize, x: &[T], 
         return T::gemv(y, w, ld, r0, x);
     }
     let (m, k) = (y.len() / b, x.len() / b);
+    if thin(m, k) {
+        for (yj, xj) in y.chunks_exact_mut(m).zip(x.chunks_exact(k)) {
+            T::gemv(yj, w, ld, r0, xj);
+        }
+        return;
+    }
     T::gemm(y, m, Op::N(&w[r0..], ld), Op::N(x, k), [m, b, k]);
 }
 
@@ -35,8 +41,25 @@ pub(crate) fn mm_t<T: Float>(y: &mut [T], w: &[T], ld: usize, g: &[T], b: usize)
         return T::gemv_t(y, w, ld, 0, g);
     }
     let (m, k) = (y.len() / b, g.len() / b);
+    if thin(m, k) {
+        for (yj, gj) in y.chunks_exact_mut(m).zip(g.chunks_exact(k)) {
+            T::gemv_t(yj, w, ld, 0, gj);
+        }
+        return;
+    }
     T::gemm(y, m, Op::T(w, ld), Op::N(g, k), [m, b, k]);
 }
+
+/// Products with this few rows or columns of `W` (the slow layer's S = 8)
+/// go column by column through the matrix-vector kernels: a GEMM call's
+/// fixed cost is more than their work.
+#[inline]
+fn thin(m: usize, k: usize) -> bool {
+    m.min(k) < THIN
+}
+
+/// See [`thin`].
+const THIN: usize = 16;
 
 /// [`mm_t`] for the columns `c0..c0 + y.len() / b` of `W` (one worker's,
 /// [`gemv_t_cols`] for one column).

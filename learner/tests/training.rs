@@ -218,6 +218,44 @@ fn same_seed_same_bits_and_thread_count_does_not_matter() {
     }
 }
 
+/// The batch schedule over many sequences of unequal length (blocks of
+/// columns, GEMM passes): the same bits on 1, 2 and 3 threads, and a
+/// block partition that depends on the sequence count alone.
+#[test]
+fn many_sequences_in_blocks_give_the_same_bits_on_any_thread_count() {
+    use mtdata_learner::bench::bench_data;
+    use mtdata_learner::train::{Split, block_ranges};
+    let ranges = block_ranges(100);
+    assert_eq!(ranges.len(), 4);
+    assert!(ranges.iter().all(|r| r.len() == 25));
+    let mut data = bench_data(3, 100, 14);
+    // Unequal lengths: sequence k keeps 6 + k % 9 of its 14 frames.
+    for (k, s) in data.sequences.iter_mut().enumerate() {
+        let keep = 6 + k % 9;
+        s.values = s.values.rows(0, keep).into_owned();
+    }
+    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+        let mut p = small(kind, Schedule::Batch, OptimizerKind::Adam);
+        p.fast = 20;
+        p.steps = 4;
+        let mut runs = Vec::new();
+        for threads in [1, 2, 3] {
+            p.threads = threads;
+            let mut t = Trainer::new(p.clone().check().unwrap(), &data, None).unwrap();
+            let want = if threads == 1 {
+                Split::One
+            } else {
+                Split::Blocks { blocks: 4, threads }
+            };
+            assert_eq!(t.split(), want);
+            t.run(|_| ControlFlow::Continue(())).unwrap();
+            runs.push(bits(t.network().params()));
+        }
+        assert_eq!(runs[0], runs[1], "{kind:?}: 1 vs 2 threads");
+        assert_eq!(runs[0], runs[2], "{kind:?}: 1 vs 3 threads");
+    }
+}
+
 /// The issue's "training on Case 1 lowers the loss monotonically on
 /// average": over 300 batch steps, each 100-step window's mean loss is below
 /// the previous one's.
