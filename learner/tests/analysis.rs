@@ -223,10 +223,14 @@ fn candidates_of_many_sequences_at_once_equal_one_at_a_time() {
             .unwrap()
     };
     let all = pool(2)
-        .install(|| recognize_candidates_all(&model, &data.sequences, &params, &candidates))
+        .install(|| {
+            recognize_candidates_all(&model, &data.sequences, &params, &candidates, &|_, _| {})
+        })
         .unwrap();
     let one_thread = pool(1)
-        .install(|| recognize_candidates_all(&model, &data.sequences, &params, &candidates))
+        .install(|| {
+            recognize_candidates_all(&model, &data.sequences, &params, &candidates, &|_, _| {})
+        })
         .unwrap();
     assert_eq!(all, one_thread);
     assert_eq!(all.len(), 2);

@@ -80,11 +80,25 @@ pub(crate) fn run_all(
     iterations: usize,
     lr: f64,
 ) -> Result<()> {
+    run_all_ticking(net, jobs, masks, (iterations, lr), &|_| {})
+}
+
+/// [`run_all`], calling `tick(fits x iterations)` as each block finishes.
+pub(crate) fn run_all_ticking(
+    net: &Network<f32>,
+    jobs: &mut [FitJob<'_, '_>],
+    masks: &Masks,
+    (iterations, lr): (usize, f64),
+    tick: &(dyn Fn(usize) + Sync),
+) -> Result<()> {
     if iterations == 0 {
         return Ok(());
     }
-    jobs.par_chunks_mut(BLOCK_COLS)
-        .try_for_each(|chunk| run_block(net, chunk, masks, iterations, lr))
+    jobs.par_chunks_mut(BLOCK_COLS).try_for_each(|chunk| {
+        run_block(net, chunk, masks, iterations, lr)?;
+        tick(chunk.len() * iterations);
+        Ok(())
+    })
 }
 
 fn run_block(

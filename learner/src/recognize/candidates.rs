@@ -19,7 +19,7 @@ use serde::Serialize;
 
 use nalgebra::DMatrix;
 
-use super::batch::{FitJob, losses_all, run_all};
+use super::batch::{FitJob, losses_all, run_all_ticking};
 use super::fit::Fit;
 use super::{Observed, RecognizeParams, observe};
 use crate::data::SequenceData;
@@ -67,7 +67,8 @@ pub fn recognize_candidates(
     params: &RecognizeParams,
     candidates: &[Candidate],
 ) -> Result<CandidateScores> {
-    let mut all = recognize_candidates_all(model, std::slice::from_ref(seq), params, candidates)?;
+    let one = std::slice::from_ref(seq);
+    let mut all = recognize_candidates_all(model, one, params, candidates, &|_, _| {})?;
     all.pop().ok_or_else(|| Error::Analysis {
         problem: "internal: no scores for the sequence".to_owned(),
     })
@@ -76,12 +77,14 @@ pub fn recognize_candidates(
 /// [`recognize_candidates`] of every sequence of `seqs`, all at once: every
 /// (sequence, candidate, start) is a column of the same block passes
 /// (`batch.rs`), so the fits of a round are matrix products over all of
-/// them rather than one matrix-vector pass per fit.
+/// them rather than one matrix-vector pass per fit. `progress(done,
+/// total)` hears the fit iterations done so far, from any thread.
 pub fn recognize_candidates_all(
     model: &Model,
     seqs: &[SequenceData],
     params: &RecognizeParams,
     candidates: &[Candidate],
+    progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<CandidateScores>> {
     if params.hidden.is_empty() || candidates.is_empty() {
         return Err(Error::Analysis {
@@ -145,12 +148,19 @@ pub fn recognize_candidates_all(
     }
     // Round one: every fit, a quarter of the iterations.
     let first = params.iterations.div_ceil(4);
+    let total = xs.len() * first
+        + seqs.len() * FINALISTS.min(candidates.len()) * (params.iterations - first);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let tick = |n: usize| {
+        let now = done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n;
+        progress(now.min(total), total);
+    };
     let mut jobs: Vec<FitJob<'_, '_>> = fits
         .iter_mut()
         .zip(&xs)
         .map(|(fit, x)| FitJob { x, fit })
         .collect();
-    run_all(net, &mut jobs, &masks, first, params.lr)?;
+    run_all_ticking(net, &mut jobs, &masks, (first, params.lr), &tick)?;
     // Round two: each sequence's finalists, the rest.
     let nc = candidates.len();
     let mut finalists: Vec<FitJob<'_, '_>> = Vec::new();
@@ -175,13 +185,8 @@ pub fn recognize_candidates_all(
             });
         }
     }
-    run_all(
-        net,
-        &mut finalists,
-        &masks,
-        params.iterations - first,
-        params.lr,
-    )?;
+    let rest = params.iterations - first;
+    run_all_ticking(net, &mut finalists, &masks, (rest, params.lr), &tick)?;
     drop(finalists);
     drop(jobs);
     Ok(fits

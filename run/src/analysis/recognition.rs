@@ -360,8 +360,24 @@ pub fn recognise_all(
                 .collect::<Result<_>>()?;
             // Every sequence's candidates are the columns of the same block
             // passes, spread over the threads by the learner.
-            let fits = recognize_candidates_all(model, data, &params, &candidates)?;
-            data.iter().for_each(|_| done());
+            // The bar counts sequences: it moves one whenever another
+            // sequence's share of all the fits' iterations is done.
+            let ticked = std::sync::Mutex::new(0usize);
+            let n = data.len();
+            let tick_to = |due: usize| {
+                let mut t = ticked
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner);
+                while *t < due.min(n) {
+                    *t += 1;
+                    done();
+                }
+            };
+            let progress = |its: usize, total: usize| {
+                tick_to((its * n).checked_div(total).unwrap_or(n));
+            };
+            let fits = recognize_candidates_all(model, data, &params, &candidates, &progress)?;
+            tick_to(n);
             fits.into_iter()
                 .zip(data)
                 .map(|(r, seq)| Answer {
