@@ -178,12 +178,6 @@ impl std::fmt::Display for Split {
     }
 }
 
-/// The one-sequence worker (Algorithm 1, a batch of one sequence, whose
-/// backward pass writes the step's gradient in place).
-struct BatchWorker {
-    ws: Workspace<f32>,
-}
-
 /// One block of the batch schedule: its sequences packed as columns, which
 /// rows of `slow_init` they are, and its last pass's gradient and losses.
 struct BlockJob {
@@ -208,7 +202,9 @@ pub struct Trainer {
     ids: Vec<String>,
     normalization: Normalization,
     seqs: Vec<DMatrix<f32>>,
-    workers: Vec<BatchWorker>,
+    /// The one-sequence workspace: Algorithm 1, and a batch of one
+    /// sequence, whose backward pass writes the step's gradient in place.
+    ws: Workspace<f32>,
     blocks: Option<Blocks>,
     grad: Vec<f32>,
     team: Team,
@@ -368,7 +364,6 @@ impl Trainer {
             Split::Rows(_) => model.network.workspace_team(max_len, &team),
             _ => model.network.workspace(max_len),
         };
-        let workers = vec![BatchWorker { ws }];
         let blocks = if batched {
             let jobs = ranges
                 .iter()
@@ -398,7 +393,7 @@ impl Trainer {
             ids: model.sequences,
             normalization: model.normalization,
             seqs,
-            workers,
+            ws,
             blocks,
             grad: vec![0.0; len],
             team,
@@ -481,12 +476,9 @@ impl Trainer {
     /// over all sequences (one forward pass each, no update).
     fn mean_loss(&mut self) -> Result<f64> {
         let alpha = self.params.alpha as f32;
-        let Some(worker) = self.workers.first_mut() else {
-            return Ok(f64::NAN);
-        };
         let mut total = 0.0f64;
         for (i, x) in self.seqs.iter().enumerate() {
-            total += f64::from(self.net.forward(&mut worker.ws, x, Some(i), alpha)?);
+            total += f64::from(self.net.forward(&mut self.ws, x, Some(i), alpha)?);
         }
         Ok(total / self.seqs.len().max(1) as f64)
     }
@@ -537,9 +529,6 @@ impl Trainer {
             self.offer_best(loss, at_epoch_start.then_some(pos.epoch));
         }
         while self.state.position.epoch < p.epochs {
-            let Some(worker) = self.workers.first_mut() else {
-                return Ok(true);
-            };
             while self.state.position.sequence < self.seqs.len() {
                 let pos = &mut self.state.position;
                 let i = pos.sequence;
@@ -547,14 +536,14 @@ impl Trainer {
                 let mut loss = f32::INFINITY;
                 let mut stale = true;
                 while pos.iteration < p.max_iter {
-                    loss = self.net.forward(&mut worker.ws, x, Some(i), alpha)?;
+                    loss = self.net.forward(&mut self.ws, x, Some(i), alpha)?;
                     stale = false;
                     if f64::from(loss) < p.threshold {
                         break;
                     }
                     self.grad.fill(0.0);
                     self.net.backward(
-                        &mut worker.ws,
+                        &mut self.ws,
                         x,
                         Some(i),
                         alpha,
@@ -581,7 +570,7 @@ impl Trainer {
                 }
                 if stale {
                     // Report the loss after the last update, not before it.
-                    loss = self.net.forward(&mut worker.ws, x, Some(i), alpha)?;
+                    loss = self.net.forward(&mut self.ws, x, Some(i), alpha)?;
                 }
                 let loss = f64::from(loss);
                 curve.push(CurveRow {
@@ -625,14 +614,14 @@ impl Trainer {
         let n_seq = self.seqs.len();
         let Some(blocks) = &self.blocks else {
             // One sequence: its gradient is the step's, written in place.
-            let (Some(x), Some(w)) = (self.seqs.first(), self.workers.first_mut()) else {
+            let Some(x) = self.seqs.first() else {
                 return Ok(f64::NAN);
             };
-            let loss = self.net.forward(&mut w.ws, x, Some(0), alpha)?;
+            let loss = self.net.forward(&mut self.ws, x, Some(0), alpha)?;
             if learn {
                 self.grad.fill(0.0);
                 self.net
-                    .backward(&mut w.ws, x, Some(0), alpha, learn_slow, &mut self.grad)?;
+                    .backward(&mut self.ws, x, Some(0), alpha, learn_slow, &mut self.grad)?;
             }
             return Ok(f64::from(loss));
         };

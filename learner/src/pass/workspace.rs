@@ -105,9 +105,7 @@ impl<T: Float> Workspace<T> {
             gs: std::array::from_fn(|_| if_gru(s * n)),
             as_: std::array::from_fn(|i| if i == 0 { z(s * n) } else { if_gru(s * n) }),
             gout: z(d * n),
-            scratch: vec![z(
-                sizes.input.max(sizes.slow) * sizes.fast.max(sizes.input).max(sizes.slow)
-            )],
+            scratch: vec![z(scratch_len(sizes))],
             weights: FastWeights::new(kind, sizes),
             lanes: vec![Lane::new(kind, sizes, 0..sizes.fast, n, b)],
             meeting: None,
@@ -128,7 +126,7 @@ impl<T: Float> Workspace<T> {
     /// worker: as [`Self::new`]). Results are one thread's bits: only rows
     /// pass between the workers, never partial sums.
     pub fn with_team(mut self, kind: ModelKind, sizes: Sizes, team: &Team) -> Self {
-        let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
+        let f = sizes.fast;
         let threads = team.threads().min(f.div_ceil(16)).max(1);
         // A block of several sequences runs on one thread: its products
         // are matrix products, and blocks, not rows, go to the threads.
@@ -139,7 +137,7 @@ impl<T: Float> Workspace<T> {
         self.lanes = (0..threads)
             .map(|k| Lane::new(kind, sizes, row_range(f, threads, k), n, 1))
             .collect();
-        self.scratch = vec![vec![T::zero(); d.max(s) * f.max(d).max(s)]; threads];
+        self.scratch = vec![vec![T::zero(); scratch_len(sizes)]; threads];
         // The largest meeting: the MTGRU's a_r, a_z, a_c.
         self.meeting = Some(Meeting::new(threads, 3 * f));
         self.team = team.clone();
@@ -186,13 +184,8 @@ impl<T: Float> Workspace<T> {
 
     /// Prediction of step `t` (1..T-1) for channel `d` from the last forward pass.
     pub fn prediction(&self, t: usize, d: usize) -> T {
-        self.prediction_of(0, t, d)
-    }
-
-    /// [`Self::prediction`] of column `j` of a block.
-    pub fn prediction_of(&self, j: usize, t: usize, d: usize) -> T {
         let dim = self.first_w.len();
-        self.y[(t * self.cols + j) * dim + d]
+        self.y[t * dim + d]
     }
 
     /// Sets the columns of the next passes to `b` (1..=the most the buffers
@@ -213,11 +206,6 @@ impl<T: Float> Workspace<T> {
         }
         self.col_steps.resize(b, 0);
         self.cols = b;
-    }
-
-    /// Sequences per pass (1 unless made by [`Self::columns`]).
-    pub fn cols(&self) -> usize {
-        self.cols
     }
 
     /// Each column's loss in the last forward pass (MSE over its steps and
@@ -260,4 +248,11 @@ impl<T: Float> Workspace<T> {
         let s = self.dp.len() / self.cols;
         &self.dp[j * s..(j + 1) * s]
     }
+}
+
+/// One weight-gradient scratch: the transposed gradient of a short-and-wide
+/// tensor, `max(D, S) x max(F, D, S)`.
+fn scratch_len(sizes: Sizes) -> usize {
+    let (d, f, s) = (sizes.input, sizes.fast, sizes.slow);
+    d.max(s) * f.max(d).max(s)
 }

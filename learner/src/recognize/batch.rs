@@ -32,10 +32,11 @@ fn starts32(points: &[&[f64]]) -> Vec<Vec<f32>> {
         .collect()
 }
 
-/// A block workspace for `xs`.
-fn workspace(net: &Network<f32>, xs: &[&DMatrix<f32>]) -> Workspace<f32> {
-    let len = xs.iter().map(|x| x.ncols()).max().unwrap_or(2);
-    net.workspace_block(len, xs.len())
+/// `xs` packed as one block, and a workspace for it.
+fn block_of(net: &Network<f32>, xs: &[&DMatrix<f32>]) -> Result<(Block<f32>, Workspace<f32>)> {
+    let block = Block::pack(xs)?;
+    let ws = net.workspace_block(block.max_len(), block.cols());
+    Ok((block, ws))
 }
 
 /// One forward pass of `block` from `points`; each column's masked loss.
@@ -63,8 +64,7 @@ pub(crate) fn losses_all(
         .map(|chunk| {
             let xs: Vec<&DMatrix<f32>> = chunk.iter().map(|(x, _)| *x).collect();
             let ps: Vec<&[f64]> = chunk.iter().map(|(_, p)| *p).collect();
-            let block = Block::pack(&xs)?;
-            let mut ws = workspace(net, &xs);
+            let (block, mut ws) = block_of(net, &xs)?;
             losses(net, &mut ws, &block, &ps, masks)
         })
         .collect::<Result<_>>()?;
@@ -109,8 +109,7 @@ fn run_block(
     lr: f64,
 ) -> Result<()> {
     let xs: Vec<&DMatrix<f32>> = jobs.iter().map(|j| j.x).collect();
-    let block = Block::pack(&xs)?;
-    let mut ws = workspace(net, &xs);
+    let (block, mut ws) = block_of(net, &xs)?;
     for round in 0..=iterations {
         let points: Vec<Vec<f64>> = jobs.iter().map(|j| j.fit.point().to_vec()).collect();
         let refs: Vec<&[f64]> = points.iter().map(|p| &p[..]).collect();

@@ -171,17 +171,14 @@ pub fn recognize_candidates_all(
             la.total_cmp(&lb)
         });
         order.truncate(FINALISTS);
-        order.sort_unstable();
-        let mut rest = &mut seq_jobs[..];
-        let mut taken = 0;
-        for i in order {
-            let (_, tail) = std::mem::take(&mut rest).split_at_mut(i - taken);
-            let (job, tail) = tail.split_at_mut(1);
-            rest = tail;
-            taken = i + 1;
+        let chosen = seq_jobs
+            .iter_mut()
+            .enumerate()
+            .filter(|(i, _)| order.contains(i));
+        for (_, job) in chosen {
             finalists.push(FitJob {
-                x: job[0].x,
-                fit: &mut *job[0].fit,
+                x: job.x,
+                fit: &mut *job.fit,
             });
         }
     }
