@@ -5,19 +5,22 @@ mod cli;
 use std::io::ErrorKind;
 use std::process::ExitCode;
 
-/// Exit code of a command stopped by Ctrl-C: 128 + SIGINT, as shells report it.
-const EXIT_INTERRUPTED: u8 = 130;
-
-/// A command stopped by the user (Ctrl-C) after saving what it promised.
-/// `main` prints its message (what was kept, how to continue) without
-/// `error:` and exits 130, so a script can tell it from success and from
-/// failure. Any command may return it.
+/// A command stopped by a signal (Ctrl-C, SIGTERM, SIGHUP: `cli::stop`)
+/// after saving what it promised. `main` prints its message (what was kept,
+/// how to continue) without `error:` and exits with `code`, 128 + the
+/// signal as shells report it, so a script can tell it from success and
+/// from failure. Any command may return it.
 #[derive(Debug)]
-pub struct Interrupted(pub String);
+pub struct Interrupted {
+    /// What was kept and how to continue.
+    pub message: String,
+    /// The exit status: 128 + the signal.
+    pub code: u8,
+}
 
 impl std::fmt::Display for Interrupted {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
+        f.write_str(&self.message)
     }
 }
 
@@ -37,10 +40,10 @@ fn main() -> ExitCode {
         return ExitCode::SUCCESS;
     }
     if let Some(stopped) = err.downcast_ref::<Interrupted>() {
-        if !stopped.0.is_empty() {
+        if !stopped.message.is_empty() {
             eprintln!("{stopped}");
         }
-        return ExitCode::from(EXIT_INTERRUPTED);
+        return ExitCode::from(stopped.code);
     }
     cli::report::error(cli::flags(&format!("{err:#}")));
     ExitCode::FAILURE

@@ -420,11 +420,11 @@ fn kill_9_at_random_instants_including_checkpoint_writes() {
     assert_same_run(&full, &part);
 }
 
-/// The issue's failure 10: Ctrl-C used to print "stopped by Ctrl-C ...
-/// saved" and exit 0. Now train saves, says how to continue, and exits 130
-/// (no `error:` line: nothing failed); the saved run resumes exactly.
-#[test]
-fn ctrl_c_saves_and_exits_130() {
+/// A stop signal and what follows: `signals` is a shell snippet run once
+/// the first checkpoint exists, with `$P` the trainer's pid. The trainer
+/// must save, say so and how to continue, exit `code` (128 + the signal),
+/// and the saved run must resume to the uninterrupted run's bits.
+fn signalled_saves_and_resumes(signals: &str, name: &str, code: i32) {
     const STEPS: u64 = 4000;
     let steps = STEPS.to_string();
     let setting = [
@@ -447,22 +447,27 @@ fn ctrl_c_saves_and_exits_130() {
         &train_args(&setting, &["--checkpoint-every", "0.2", "-o", "part"]),
     );
     let part = d.join("part");
-    // The handler is installed before training, so before any checkpoint.
+    // The handlers are installed before training, so before any checkpoint.
     wait_for_first_checkpoint(&part, &mut child, STEPS);
-    let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+    let sent = Command::new("sh")
+        .args(["-c", signals])
+        .env("P", child.id().to_string())
         .status()
         .unwrap();
     assert!(sent.success());
     let out = child.wait_with_output().unwrap();
     let (stdout, stderr) = (crate::common::stdout(&out), crate::common::stderr(&out));
-    assert_eq!(out.status.code(), Some(130), "{}", show(&out));
-    assert!(stdout.contains("stopped by Ctrl-C"), "{stdout}");
+    assert_eq!(out.status.code(), Some(code), "{}", show(&out));
+    assert!(stdout.contains(&format!("stopped by {name}")), "{stdout}");
     assert!(
-        stderr.contains("interrupted after") && stderr.contains("--resume part"),
+        stderr.contains(&format!("interrupted by {name} after"))
+            && stderr.contains("--resume part"),
         "{stderr}"
     );
-    assert!(!stderr.contains("error:"), "{stderr}");
+    assert!(
+        !stderr.contains("error:") && !stderr.contains("exiting now"),
+        "{stderr}"
+    );
     assert_eq!(metrics(&part)["finished"], false);
     let at = checkpoint_step(&part);
     assert!(at > 0 && at < STEPS, "{at}");
@@ -470,4 +475,107 @@ fn ctrl_c_saves_and_exits_130() {
     ok(mtdata(&train_args(&setting, &["-o", "full"]), d));
     ok(mtdata(&["train", "c1.parquet", "--resume", "part"], d));
     assert_same_run(&d.join("full"), &part);
+}
+
+/// Ctrl-C in a terminal, and `timeout -s INT`, send SIGINT to the process
+/// and to its group: two signals about 1 ms apart are one request. Before,
+/// the second one made train exit 130 before the first had saved.
+#[test]
+fn sigint_twice_1_ms_apart_saves_and_exits_130() {
+    signalled_saves_and_resumes("kill -INT $P; sleep 0.001; kill -INT $P", "SIGINT", 130);
+}
+
+/// SIGTERM is what SLURM, Kubernetes, systemd, Ray and `timeout` send.
+/// Before, it ended train at once, with no checkpoint.
+#[test]
+fn sigterm_saves_and_exits_143() {
+    signalled_saves_and_resumes("kill -TERM $P", "SIGTERM", 143);
+}
+
+/// SIGHUP: the terminal or SSH session closed.
+#[test]
+fn sighup_saves_and_exits_129() {
+    signalled_saves_and_resumes("kill -HUP $P", "SIGHUP", 129);
+}
+
+/// A dataset whose one batch GD step takes seconds at F 1024: 16
+/// sequences of 2000 steps. Written with the library's writer.
+fn slow_step_dataset(path: &Path) {
+    use mtdata_dataset::dataset::{Dataset, Sequence};
+    let (n, t_len) = (16, 2000);
+    let sequences = (0..n)
+        .map(|k| Sequence {
+            id: format!("s{k}"),
+            command: None,
+            stamp_ns: (0..t_len as i64).map(|t| t * 10_000_000).collect(),
+            values: (0..t_len)
+                .flat_map(|t| {
+                    let x = (t as f64 * 0.01 + k as f64).sin();
+                    [x, 0.5 * x]
+                })
+                .collect(),
+            frames: Vec::new(),
+        })
+        .collect();
+    Dataset {
+        channels: vec!["a".into(), "b".into()],
+        sequences,
+        meta: mtdata_dataset::meta::Meta::new(),
+    }
+    .write(path)
+    .unwrap();
+}
+
+/// A second signal more than a second after the first means "now": train
+/// exits at once with 128 + the signal, says that it did not save, and
+/// leaves no checkpoint it did not finish. The first GD step here takes
+/// seconds (F 1024, 16 x 2000 steps: about 100 G multiply-adds), so both
+/// signals come inside it.
+#[test]
+fn second_sigint_2_s_later_exits_without_saving() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    slow_step_dataset(&d.join("long.parquet"));
+    let mut child = spawn(
+        d,
+        &[
+            "train",
+            "long.parquet",
+            "--schedule",
+            "batch",
+            "--steps",
+            "3",
+            "--fast",
+            "1024",
+            "--slow",
+            "4",
+            "-o",
+            "run",
+        ],
+    );
+    let run = d.join("run");
+    wait_for(&run.join("config.toml"), &mut child);
+    let sent = Command::new("sh")
+        .args(["-c", "kill -INT $P; sleep 2; kill -INT $P"])
+        .env("P", child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = crate::common::stderr(&out);
+    assert!(
+        !stderr.contains("interrupted by SIGINT after"),
+        "the first GD step ended within 2 s, so the second signal found the run saved: lengthen the step\n{}",
+        show(&out)
+    );
+    assert_eq!(out.status.code(), Some(130), "{}", show(&out));
+    assert!(
+        stderr.contains("SIGINT: stopping after the GD step in progress and saving"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("exiting now, without saving; run keeps its last checkpoint"),
+        "{stderr}"
+    );
+    assert!(!run.join("last.safetensors").exists());
 }

@@ -17,9 +17,9 @@ use mtdata_run::ops::recognize::Recognize;
 use mtdata_run::train::{Job, Start, Watch, resolve_checked, resumed_params, train as run_train};
 use nalgebra::DMatrix;
 use numpy::{IntoPyArray, PyArray2, PyArrayDyn, PyReadonlyArray2};
-use pyo3::exceptions::PyKeyboardInterrupt;
+use pyo3::exceptions::{PyKeyboardInterrupt, PySystemExit};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::{PyCFunction, PyDict, PyString, PyTuple};
 
 use crate::errors::{SettingsError, not_one_of, run_to_py, to_py};
 use crate::table::PyTable;
@@ -341,6 +341,55 @@ impl Watch for Signals<'_> {
     }
 }
 
+/// SIGTERM and SIGHUP as requests to stop while `train` runs: Python's
+/// default for them ends the process without saving. The handlers raise
+/// SystemExit(128 + the signal) at the next check between GD steps, which
+/// stops the training, saves it and re-raises. The previous handlers come
+/// back afterwards. Off the main thread Python allows no handlers, and the
+/// signals keep their defaults.
+struct TermAsExit {
+    previous: Vec<(i32, Py<PyAny>)>,
+}
+
+impl TermAsExit {
+    const SIGNALS: [(&'static str, i32); 2] = [("SIGTERM", 15), ("SIGHUP", 1)];
+
+    fn install(py: Python<'_>) -> TermAsExit {
+        let mut previous = Vec::new();
+        let Ok(signal) = py.import("signal") else {
+            return TermAsExit { previous };
+        };
+        let Ok(handler) = PyCFunction::new_closure(
+            py,
+            Some(c"mtdata_stop"),
+            None,
+            |args: &Bound<'_, PyTuple>, _kwargs: Option<&Bound<'_, PyDict>>| -> PyResult<()> {
+                let sig: i32 = args.get_item(0)?.extract()?;
+                Err(PySystemExit::new_err(128 + sig))
+            },
+        ) else {
+            return TermAsExit { previous };
+        };
+        for (name, number) in Self::SIGNALS {
+            let Ok(num) = signal.getattr(name) else {
+                continue;
+            };
+            if let Ok(old) = signal.call_method1("signal", (num, &handler)) {
+                previous.push((number, old.unbind()));
+            }
+        }
+        TermAsExit { previous }
+    }
+
+    fn restore(self, py: Python<'_>) {
+        if let Ok(signal) = py.import("signal") {
+            for (number, old) in self.previous {
+                let _ = signal.call_method1("signal", (number, old));
+            }
+        }
+    }
+}
+
 /// The settings keywords as the library's overlay (the keys of config.toml).
 fn overlay(py: Python<'_>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<TrainOverlay> {
     let Some(settings) = settings else {
@@ -366,8 +415,9 @@ fn overlay(py: Python<'_>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<Tra
 /// records its dataset's path.
 ///
 /// The GIL is released while it trains. Ctrl-C stops it after the GD step
-/// in progress, saves the run and raises KeyboardInterrupt;
-/// `train(data, out, resume=True)` continues it to the same bits.
+/// in progress, saves the run and raises KeyboardInterrupt; SIGTERM and
+/// SIGHUP do the same and raise SystemExit(128 + the signal), on the main
+/// thread. `train(data, out, resume=True)` continues it to the same bits.
 #[pyfunction]
 #[pyo3(signature = (data, out, *, resume = false, force = false, preset = "case1", config = None, checkpoint_every = 60.0, channels = None, **settings))]
 #[allow(clippy::too_many_arguments)]
@@ -448,17 +498,30 @@ pub fn train(
         checked: Instant::now(),
         interrupt: None,
     };
-    let trained = py
-        .detach(|| run_train(&job, &mut signals, &stop))
-        .map_err(run_to_py)?;
+    let handlers = TermAsExit::install(py);
+    let trained = py.detach(|| run_train(&job, &mut signals, &stop));
+    handlers.restore(py);
+    let trained = trained.map_err(run_to_py)?;
     if trained.stopped == StopReason::Interrupted {
         let steps = trained.state.optimizer.step;
-        return Err(PyKeyboardInterrupt::new_err(format!(
+        let message = format!(
             "interrupted after {steps} GD steps; the run is saved in {}; continue with mtdata.train({:?}, {:?}, resume=True)",
             out.display(),
             path.display().to_string(),
             out.display().to_string()
-        )));
+        );
+        return Err(match signals.interrupt {
+            Some(e) if e.is_instance_of::<PySystemExit>(py) => {
+                // SystemExit carries the exit status; the message goes to stderr.
+                let _ = py
+                    .import("sys")
+                    .and_then(|sys| sys.getattr("stderr"))
+                    .and_then(|err| err.call_method1("write", (format!("{message}\n"),)));
+                e
+            }
+            Some(e) if !e.is_instance_of::<PyKeyboardInterrupt>(py) => e,
+            _ => PyKeyboardInterrupt::new_err(message),
+        });
     }
     let run = py
         .detach(|| LibRun::open(&out, Weights::Best))

@@ -182,6 +182,45 @@ def test_ctrl_c_saves_the_run_and_resume_continues_it(case1, tmp_path):
     assert straight.kind == "mtrnn"
 
 
+TERMINATED = """
+import sys, mtdata
+try:
+    mtdata.train(sys.argv[1], sys.argv[2], checkpoint_every=0.2, **{SMALL!r} | dict(steps=100000))
+except SystemExit as e:
+    print("exit:", e.code)
+    raise
+"""
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP])
+def test_sigterm_and_sighup_save_the_run_and_raise_system_exit(case1, tmp_path, sig):
+    """Python's default for SIGTERM and SIGHUP ends the process unsaved; train
+    saves first, then raises SystemExit(128 + the signal)."""
+    out = tmp_path / "run"
+    child = subprocess.Popen(
+        [sys.executable, "-c", TERMINATED.format(SMALL=SMALL), str(case1), str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    deadline = time.monotonic() + 120
+    while not (out / "last.safetensors").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    child.send_signal(sig)
+    stdout, stderr = child.communicate(timeout=120)
+    assert child.returncode == 128 + sig, stderr
+    assert f"exit: {128 + sig}" in stdout
+    assert "interrupted after" in stderr and "resume=True" in stderr
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["stopped"]["reason"] == "interrupted"
+    steps = metrics["gd_steps"]
+    assert 0 < steps < 100000
+    resumed = mtdata.train(case1, out, resume=True, steps=steps + 5)
+    straight = mtdata.train(case1, tmp_path / "straight", **SMALL | dict(steps=steps + 5))
+    assert resumed.metrics["gd_steps"] == steps + 5
+    same_checkpoint(out / "last.safetensors", tmp_path / "straight" / "last.safetensors")
+    # The handlers are Python's again once train returns.
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+
+
 def test_vocab_encodes_edits_and_decodes_as_the_cli(tmp_path):
     table3 = mtdata.Vocab.table3()
     assert table3.encode("grasp the ball") == (0.7, 0.2)

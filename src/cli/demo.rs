@@ -99,6 +99,7 @@ fn train_one(
     out: &Path,
     dataset: &mtdata_dataset::dataset::Dataset,
     data_path: &Path,
+    stop: &super::stop::Stop,
 ) -> anyhow::Result<Row> {
     let mut params = Preset::Case1.params(kind);
     if budget == Budget::Quick {
@@ -122,6 +123,9 @@ fn train_one(
     );
     let started = Instant::now();
     let report = trainer.run(|p| {
+        if stop.flag().load(std::sync::atomic::Ordering::SeqCst) {
+            return ControlFlow::Break(());
+        }
         if p.epoch_end {
             return ControlFlow::Continue(());
         }
@@ -150,6 +154,18 @@ fn train_one(
         Some(report.stopped),
         &data,
     )?;
+    if report.stopped == mtdata_learner::StopReason::Interrupted {
+        return Err(stop
+            .interrupted(format!(
+                "interrupted by {} after {} GD steps; the run is saved in {}: continue it with mtdata train {} --resume {} (the demo itself starts over)",
+                stop.signal_name(),
+                trainer.state().optimizer.step,
+                files.dir.display(),
+                data_path.display(),
+                files.dir.display()
+            ))
+            .into());
+    }
     let (trained, open) = (evals.best.trained, evals.best.open);
     let mean = |e: &[mtdata_learner::SequenceEval]| {
         (e.iter().map(|s| s.loss).sum::<f64>() / e.len().max(1) as f64).sqrt()
@@ -225,8 +241,12 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         data_path.display()
     ));
     let mut rows = Vec::new();
+    let stop = super::stop::Stop::on_signals(format!(
+        "the runs in {} keep what they saved",
+        out.join("runs").display()
+    ));
     for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
-        let row = train_one(kind, args.budget, out, &dataset, &data_path)?;
+        let row = train_one(kind, args.budget, out, &dataset, &data_path, &stop)?;
         println!(
             "trained {} in {:.1} s: {} GD steps, RMSE {:.4}",
             kind.as_str(),

@@ -21,6 +21,7 @@ mod plot;
 mod recognize;
 pub mod report;
 mod run_dir;
+mod stop;
 mod synth;
 mod train;
 mod vocab;

@@ -1,8 +1,6 @@
 //! `mtdata train`: MTRNN / MTGRU training into a run folder.
 
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use anyhow::{Context, bail};
@@ -16,7 +14,7 @@ use mtdata_run::train::{Job, Start, Trained, Watch, resolve_checked, resumed_par
 
 use super::model_args::{ModelArg, PresetArg};
 use super::outputs;
-use crate::Interrupted;
+use super::stop::Stop;
 
 /// Train an MTRNN or MTGRU (docs/guide/learner.md) on a dataset and write a run folder.
 ///
@@ -47,8 +45,10 @@ use crate::Interrupted;
 ///
 /// The folder is checkpointed every --checkpoint-every seconds and at every algorithm1
 /// epoch end, so a killed run loses at most that much; `--resume RUN` continues from the
-/// last checkpoint exactly, to the same bits as an uninterrupted run. Ctrl-C stops after
-/// the current GD step, saves, and exits with status 130.
+/// last checkpoint exactly, to the same bits as an uninterrupted run. Ctrl-C (SIGINT),
+/// SIGTERM and SIGHUP stop after the current GD step, save, and exit with 128 + the
+/// signal (130, 143, 129). A second signal within 1 s is the same request; one after that
+/// exits at once without saving, keeping the last checkpoint.
 ///
 /// Examples:
 ///   mtdata synth case1 -o c1.parquet
@@ -278,9 +278,16 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         checkpoint_every: Duration::from_secs_f64(every),
     };
 
-    let stop = stop_on_ctrl_c();
+    let run_dir = match &job.start {
+        Start::Fresh { out, .. } => out.display().to_string(),
+        Start::Resume { run } => run.display().to_string(),
+    };
+    let stop = Stop::on_signals(format!(
+        "{run_dir} keeps its last checkpoint; continue with: mtdata train {} --resume {run_dir}",
+        args.dataset.display()
+    ));
     let mut bar = Bar::new(&job.params);
-    let trained = train(&job, &mut bar, &stop)?;
+    let trained = train(&job, &mut bar, stop.flag())?;
     bar.bar.finish_and_clear();
     let Trained {
         files,
@@ -291,9 +298,12 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     } = trained;
     let finished = stopped != StopReason::Interrupted;
     let what = if finished {
-        "trained"
+        "trained".to_owned()
     } else {
-        "stopped by Ctrl-C (continue with --resume), saved"
+        format!(
+            "stopped by {} (continue with --resume), saved",
+            stop.signal_name()
+        )
     };
     if args.json && finished {
         let metrics: serde_json::Value =
@@ -347,33 +357,17 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     if finished {
         super::report::status(stop_line(&params, &state, stopped));
     } else {
-        return Err(Interrupted(format!(
-            "interrupted after {} GD steps; continue with: mtdata train {} --resume {}",
-            state.optimizer.step,
-            args.dataset.display(),
-            files.dir.display()
-        ))
-        .into());
+        return Err(stop
+            .interrupted(format!(
+                "interrupted by {} after {} GD steps; continue with: mtdata train {} --resume {}",
+                stop.signal_name(),
+                state.optimizer.step,
+                args.dataset.display(),
+                files.dir.display()
+            ))
+            .into());
     }
     Ok(())
-}
-
-/// A stop token that the first Ctrl-C sets: training stops after the GD
-/// step in progress and saves. A second Ctrl-C ends the process at once:
-/// every file of the run folder is replaced atomically and in an order that
-/// resumes (see `mtdata_run::folder::save_checkpoint`), so the last
-/// checkpoint is intact. A second handler cannot be installed (tests call a
-/// command once per process); without one Ctrl-C still ends the process,
-/// just as safely.
-pub(super) fn stop_on_ctrl_c() -> Arc<AtomicBool> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&stop);
-    let _ = ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(i32::from(crate::EXIT_INTERRUPTED));
-        }
-    });
-    stop
 }
 
 /// The progress bar of a training.

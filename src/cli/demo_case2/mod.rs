@@ -163,7 +163,10 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
         plots: true,
         train_recognition: Some(train_recognition),
     };
-    let stop = super::train::stop_on_ctrl_c();
+    let stop = super::stop::Stop::on_signals(format!(
+        "the runs in {} keep their last checkpoints; run the demo again with the same arguments to resume",
+        out.display()
+    ));
     let main_json = study::run(&main, &p, &stop)?;
     if let (Some(o), Some(m)) = (results.as_object_mut(), main_json.as_object()) {
         o.extend(m.clone());

@@ -3,7 +3,6 @@
 //! every method beside the raw-motion baseline, and summarise convergence.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 use anyhow::Context;
@@ -17,7 +16,7 @@ use mtdata_run::train::{Job, Start, resumed_params, train as run_train};
 use serde_json::{Value, json};
 
 use super::plan::Plan;
-use crate::Interrupted;
+use crate::cli::stop::Stop;
 use crate::cli::train::Bar;
 
 /// Fraction of each held-out demonstration observed by recognition.
@@ -99,13 +98,7 @@ fn recognise(
 
 /// Trains `kind` into `run`, resuming an unfinished run trained with the
 /// same settings and keeping a finished one.
-fn train(
-    kind: ModelKind,
-    data: &Path,
-    run: &Path,
-    plan: &Plan,
-    stop: &AtomicBool,
-) -> anyhow::Result<()> {
+fn train(kind: ModelKind, data: &Path, run: &Path, plan: &Plan, stop: &Stop) -> anyhow::Result<()> {
     let params = plan.params(kind);
     let stamp = run.with_extension("settings");
     let wanted = format!("{}\n{}", s(data), params.to_toml());
@@ -147,15 +140,17 @@ fn train(
         checkpoint_every: Duration::from_secs(60),
     };
     let mut bar = Bar::new(&job.params);
-    let trained = run_train(&job, &mut bar, stop)?;
+    let trained = run_train(&job, &mut bar, stop.flag())?;
     bar.bar.finish_and_clear();
     let steps = trained.state.optimizer.step;
     if trained.stopped == StopReason::Interrupted {
-        return Err(Interrupted(format!(
-            "interrupted after {steps} GD steps of {}; run the demo again with the same arguments to resume",
-            run.display()
-        ))
-        .into());
+        return Err(stop
+            .interrupted(format!(
+                "interrupted by {} after {steps} GD steps of {}; run the demo again with the same arguments to resume",
+                stop.signal_name(),
+                run.display()
+            ))
+            .into());
     }
     super::super::report::status(format!(
         "trained {} in {:.1} s: {steps} GD steps, stopped by {}",
@@ -204,7 +199,7 @@ fn convergence(run: &Path) -> anyhow::Result<Value> {
 }
 
 /// Runs one study; its JSON has the keys of results.json.
-pub fn run(st: &Study, plan: &Plan, stop: &AtomicBool) -> anyhow::Result<Value> {
+pub fn run(st: &Study, plan: &Plan, stop: &Stop) -> anyhow::Result<Value> {
     super::super::report::status(format!(
         "== study {}: {} training, {} held-out demonstrations",
         st.name, st.sizes.0, st.sizes.1
