@@ -28,5 +28,6 @@ mod recognition;
 mod ros_bad_input;
 mod ros_fixtures;
 mod ros_formats;
+mod second_look;
 mod train_kill;
 mod vocab_cli;

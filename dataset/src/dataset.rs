@@ -214,8 +214,21 @@ impl Dataset {
     }
 
     /// Reads a dataset written by [`Dataset::write`] (or any Parquet file
-    /// with the same columns): sequences in first-appearance order.
+    /// with the same columns): sequences in first-appearance order. A
+    /// folder of dataset files is read as one ([`Dataset::read_dir`]); a
+    /// path of another kind (a run folder, a session) is refused with what
+    /// it is and what to give ([`crate::kind`]).
     pub fn read(path: &Path) -> Result<Dataset> {
+        use crate::kind::{PathKind, Wants};
+        match PathKind::of(path) {
+            PathKind::DatasetFile | PathKind::Missing => {}
+            PathKind::DatasetFolder { .. } => return Dataset::read_dir(path),
+            other => {
+                return Err(Error::WrongKind {
+                    message: other.wrong(path, Wants::Dataset),
+                });
+            }
+        }
         let fail = |message: String| Error::Dataset {
             path: path.to_path_buf(),
             message,

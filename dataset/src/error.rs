@@ -198,6 +198,13 @@ pub enum Error {
     /// The caller stopped the work (its progress callback said so).
     #[error("stopped before the end; nothing was written")]
     Cancelled,
+    /// A path of another kind than the one wanted (a run folder given as
+    /// DATASET, a dataset given to ingest): [`crate::kind::PathKind::wrong`].
+    #[error("{message}")]
+    WrongKind {
+        /// What the path is, what was wanted and what to give.
+        message: String,
+    },
     /// A Parquet dataset that cannot be written or read.
     #[error("dataset: {message}: {}", path.display())]
     Dataset {

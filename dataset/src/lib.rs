@@ -6,7 +6,8 @@
 //! [`ros_bag`] turn one session or bag into sequences, [`pipeline`] is
 //! `mtdata ingest` as one call, [`dataset`] is the Parquet file (and
 //! [`folder`] a folder of them) and [`meta`] its typed metadata; [`frames`]
-//! checks and encodes camera frames. This is the only crate that reads and
+//! checks and encodes camera frames; [`kind`] says what a path is, so that
+//! a path of the wrong kind gets a message that says what to give. This is the only crate that reads and
 //! writes the dataset file (with polars). The parsers live in
 //! `mtdata-ingest`, the resampling in `mtdata-align`, command encoding in
 //! `mtdata-vocab`.
@@ -39,6 +40,7 @@ pub mod error;
 pub mod folder;
 pub mod frames;
 pub mod inspect;
+pub mod kind;
 pub mod layout;
 pub mod meta;
 pub mod pipeline;

@@ -53,6 +53,17 @@ impl Error {
         }
     }
 
+    /// Refuses `dir` when it is of a kind that is no run folder (a dataset,
+    /// a session), saying what it is and what to give.
+    pub fn unless_run(dir: &std::path::Path) -> Result<()> {
+        use mtdata_dataset::kind::{PathKind, Wants};
+        let kind = PathKind::of(dir);
+        if kind.refused_by(Wants::Run) {
+            return Err(Error::folder(kind.wrong(dir, Wants::Run)));
+        }
+        Ok(())
+    }
+
     /// An [`Error::Folder`] with this message.
     pub fn folder(problem: impl Into<String>) -> Error {
         Error::Folder {

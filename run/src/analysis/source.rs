@@ -93,6 +93,7 @@ impl RunSource {
 
     /// Reads `RUN/source.json`; `Ok(None)` when the run has none.
     pub fn load(run: &Path) -> Result<Option<RunSource>> {
+        crate::Error::unless_run(run)?;
         let path = run.join(FILE);
         let text = match std::fs::read_to_string(&path) {
             Ok(t) => t,

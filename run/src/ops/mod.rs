@@ -29,6 +29,7 @@ pub struct Run {
 impl Run {
     /// Loads the `weights` of the run in `dir`.
     pub fn open(dir: &Path, weights: Weights) -> Result<Run> {
+        Error::unless_run(dir)?;
         let file = model_file(dir, weights);
         if !file.exists() {
             return Err(Error::folder(format!(

@@ -1,0 +1,194 @@
+#![allow(clippy::unwrap_used)]
+//! The second look as a new user (issue 33): each friction found, as a test
+//! that failed before the fix. Paths of the wrong kind, recognition that says
+//! what it judged, synthetic names, short output, outputs named for what
+//! they are, vocab arguments, and messages that stay short.
+
+use std::path::Path;
+
+use crate::common::{fails, mtdata, ok};
+
+/// A small world: 8 sessions (lift, push x ball, cup x 2 repeats, one
+/// location), their dataset, a short run trained on it, and a LeRobot copy.
+fn world(d: &Path) {
+    ok(mtdata(
+        &[
+            "synth",
+            "icub",
+            "-o",
+            "demos",
+            "--verbs",
+            "lift,push",
+            "--nouns",
+            "ball,cup",
+            "--locations",
+            "1",
+            "--repeats",
+            "2",
+        ],
+        d,
+    ));
+    let sessions: Vec<String> = std::fs::read_dir(d.join("demos"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .map(|p| p.display().to_string())
+        .collect();
+    let mut args = vec!["ingest"];
+    args.extend(sessions.iter().map(String::as_str));
+    args.extend(["-o", "demos.parquet"]);
+    ok(mtdata(&args, d));
+    ok(mtdata(
+        &[
+            "train",
+            "demos.parquet",
+            "--schedule",
+            "batch",
+            "--steps",
+            "20",
+            "--fast",
+            "12",
+            "--slow",
+            "3",
+            "-o",
+            "run",
+        ],
+        d,
+    ));
+    ok(mtdata(
+        &["export", "lerobot", "demos.parquet", "-o", "lerobot"],
+        d,
+    ));
+}
+
+/// Before: "parquet: File out of specification: underlying IO error: Is a
+/// directory", "no port folders found", "cannot access
+/// demos.parquet/source.json: Not a directory", "no command for this
+/// input". Now every command says what the path is and what to give.
+#[test]
+fn paths_of_the_wrong_kind_say_what_they_are_and_what_to_give() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    world(d);
+    let session = std::fs::read_dir(d.join("demos"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.is_dir())
+        .unwrap();
+    let session = session.strip_prefix(d).unwrap().display().to_string();
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec!["train", &session, "-o", "r2"],
+            vec![
+                "is a yarp session",
+                "DATASET wants a dataset file",
+                "mtdata ingest",
+            ],
+        ),
+        (
+            vec!["train", "run", "-o", "r3"],
+            vec![
+                "run is a run folder",
+                "DATASET wants",
+                "training data",
+                "demos.parquet",
+            ],
+        ),
+        (
+            vec!["train", "demos", "-o", "r4"],
+            vec!["demos is a folder of 8 yarp sessions", "demos/*/"],
+        ),
+        (
+            vec!["export", "lerobot", "run", "-o", "lr"],
+            vec!["run is a run folder", "DATASET wants"],
+        ),
+        (
+            vec!["train", "lerobot", "-o", "r5"],
+            vec!["is a LeRobot dataset", "mtdata import lerobot"],
+        ),
+        (
+            vec!["ingest", "demos.parquet", "-o", "x.parquet"],
+            vec!["demos.parquet is a dataset file", "already ingested"],
+        ),
+        (
+            vec!["ingest", "demos", "-o", "y.parquet"],
+            vec![
+                "demos is a folder of 8 yarp sessions",
+                "pass each session",
+                "demos/*/",
+            ],
+        ),
+        (
+            vec![
+                "ingest",
+                "demos",
+                "-o",
+                "y.parquet",
+                "--command",
+                "lift ball",
+            ],
+            vec!["demos is a folder of 8 yarp sessions", "demos/*/"],
+        ),
+        (
+            vec!["ingest", "run", "-o", "y.parquet"],
+            vec!["run is a run folder", "INPUT wants a recording"],
+        ),
+        (
+            vec!["inspect", "run"],
+            vec!["run is a run folder", "mtdata eval run"],
+        ),
+        (
+            vec!["recognize", "demos.parquet"],
+            vec![
+                "demos.parquet is a dataset file",
+                "RUN wants a run folder",
+                "mtdata train demos.parquet",
+            ],
+        ),
+        (
+            vec!["eval", "demos.parquet"],
+            vec!["demos.parquet is a dataset file", "RUN wants a run folder"],
+        ),
+        (
+            vec!["plot", "demos", "-o", "p"],
+            vec![
+                "demos is a folder of 8 yarp sessions",
+                "RUN wants a run folder",
+            ],
+        ),
+    ];
+    for (args, wanted) in cases {
+        let err = fails(mtdata(&args, d));
+        for w in wanted {
+            assert!(err.contains(w), "{args:?}: {w:?} not in {err}");
+        }
+        assert!(!err.contains("os error"), "{args:?}: {err}");
+    }
+    for made in ["r2", "r3", "r4", "r5", "lr", "x.parquet", "y.parquet", "p"] {
+        assert!(!d.join(made).exists(), "{made} was written");
+    }
+}
+
+/// A Ray output (a folder of Parquet parts) is a dataset: train reads it.
+#[test]
+fn a_folder_of_dataset_files_trains_like_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(mtdata(&["synth", "case1", "-o", "c1.parquet"], d));
+    std::fs::create_dir(d.join("parts")).unwrap();
+    std::fs::copy(d.join("c1.parquet"), d.join("parts/part-0.parquet")).unwrap();
+    ok(mtdata(
+        &[
+            "train",
+            "parts",
+            "--epochs",
+            "1",
+            "--max-iter",
+            "2",
+            "-o",
+            "run",
+        ],
+        d,
+    ));
+    assert!(d.join("run/model.safetensors").exists());
+}
