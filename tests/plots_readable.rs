@@ -62,8 +62,31 @@ fn every_figure_is_readable() {
         ],
         d,
     ));
-    ok(mtdata(&["plot", "run", "-q", "-o", "plots"], d));
+    let report = ok(mtdata(&["recognize", "run", "--json", "-q"], d));
+    std::fs::write(d.join("rec.json"), report).unwrap();
+    ok(mtdata(
+        &[
+            "plot",
+            "run",
+            "-q",
+            "-o",
+            "plots",
+            "--recognition",
+            "rec.json",
+        ],
+        d,
+    ));
     let plots = d.join("plots");
+    // The confusion says what was judged: the observed fraction, and that
+    // this is the training data.
+    let confusion = texts(&plots.join("confusion.svg"));
+    assert!(
+        confusion
+            .iter()
+            .any(|(_, _, t)| t
+                == "first 50% of each sequence observed; the TRAINING data, not held out"),
+        "{confusion:?}"
+    );
     let all: Vec<String> = [
         "curve",
         "predictions",

@@ -192,3 +192,152 @@ fn a_folder_of_dataset_files_trains_like_the_file() {
     ));
     assert!(d.join("run/model.safetensors").exists());
 }
+
+fn json_of(out: std::process::Output) -> serde_json::Value {
+    serde_json::from_str(&ok(out)).unwrap()
+}
+
+/// Before: recognition scored the training set, commands the run never saw
+/// (0/8), and data from elsewhere (observed RMSE 8.4 against 0.1) as if
+/// they were held-out demonstrations, and said nothing.
+#[test]
+fn recognition_says_what_it_judged() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    world(d);
+    // The training set itself.
+    let out = mtdata(&["recognize", "run", "--observed", "0.5"], d);
+    let err = crate::common::stderr(&out);
+    assert!(
+        err.contains(
+            "8 of 8 were in the run's training data (the same values): this scores the training set"
+        ),
+        "{err}"
+    );
+    let j = json_of(mtdata(&["recognize", "run", "--json"], d));
+    assert_eq!(j["judged"]["trained"], 8, "{j}");
+    assert_eq!(j["judged"]["trained_by"], "content");
+    assert_eq!(j["sequences"][0]["trained_sequence"], true);
+
+    // A training session under another name is still training data: the
+    // decision is by content.
+    let first = std::fs::read_dir(d.join("demos"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .min()
+        .unwrap();
+    let copy = d.join("renamed");
+    std::fs::create_dir(&copy).unwrap();
+    let status = std::process::Command::new("cp")
+        .args(["-r"])
+        .arg(&first)
+        .arg(copy.join("other-name"))
+        .status()
+        .unwrap();
+    assert!(status.success());
+    ok(mtdata(
+        &["ingest", "renamed/other-name", "-o", "renamed.parquet"],
+        d,
+    ));
+    let j = json_of(mtdata(
+        &["recognize", "run", "renamed.parquet", "--json"],
+        d,
+    ));
+    assert_eq!(j["sequences"][0]["sequence"], "other-name");
+    assert_eq!(j["sequences"][0]["trained_sequence"], true, "{j}");
+
+    // Commands the run never saw, in an edited vocab: not judgeable, and
+    // the vocab differs.
+    ok(mtdata(&["vocab", "init", "v.toml"], d));
+    ok(mtdata(
+        &["vocab", "add", "verb", "wave", "0.95", "--vocab", "v.toml"],
+        d,
+    ));
+    ok(mtdata(
+        &[
+            "vocab",
+            "add",
+            "noun",
+            "container",
+            "0.95",
+            "--vocab",
+            "v.toml",
+        ],
+        d,
+    ));
+    ok(mtdata(
+        &[
+            "synth",
+            "icub",
+            "-o",
+            "wv",
+            "--verbs",
+            "wave",
+            "--nouns",
+            "container,ball",
+            "--locations",
+            "1",
+            "--repeats",
+            "1",
+            "--vocab",
+            "v.toml",
+        ],
+        d,
+    ));
+    let mut sessions: Vec<String> = std::fs::read_dir(d.join("wv"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .map(|p| p.display().to_string())
+        .collect();
+    sessions.sort();
+    let mut args = vec!["ingest".to_owned()];
+    args.extend(sessions);
+    args.extend(["--vocab", "v.toml", "-o", "wv.parquet"].map(String::from));
+    ok(mtdata(
+        &args.iter().map(String::as_str).collect::<Vec<_>>(),
+        d,
+    ));
+    let out = mtdata(&["recognize", "run", "wv.parquet"], d);
+    let (text, err) = (crate::common::stdout(&out), crate::common::stderr(&out));
+    assert!(out.status.success(), "{err}");
+    assert!(
+        text.contains("not judgeable: recorded wave container is no candidate"),
+        "{text}"
+    );
+    assert!(
+        err.contains("2 sequences not judgeable: the recorded commands wave ball (1), wave container (1) are not among the candidates (the training set's 4 commands)"),
+        "{err}"
+    );
+    assert!(
+        err.contains("the dataset's vocab differs from the run's: words only in the dataset's vocab: wave, container"),
+        "{err}"
+    );
+    assert!(!err.contains("training data (the same values)"), "{err}");
+    let j = json_of(mtdata(&["recognize", "run", "wv.parquet", "--json"], d));
+    assert_eq!(j["judged"]["not_judgeable"], 2, "{j}");
+    assert_eq!(j["commands_judged"], 0);
+    assert_eq!(j["accuracy"], serde_json::Value::Null);
+    assert_eq!(j["sequences"][0]["judgeable"], false);
+
+    // Data far from the training distribution: the same motion, 100 times
+    // larger (another robot's units).
+    let mut far = mtdata_dataset::dataset::Dataset::read(&d.join("demos.parquet")).unwrap();
+    for s in &mut far.sequences {
+        for v in &mut s.values {
+            *v *= 100.0;
+        }
+    }
+    far.write(&d.join("far.parquet")).unwrap();
+    let out = mtdata(
+        &["recognize", "run", "far.parquet", "--method", "nearest"],
+        d,
+    );
+    let err = crate::common::stderr(&out);
+    assert!(
+        err.contains("8 sequences are far from the training data: observed RMSE over 10x the run's training RMSE"),
+        "{err}"
+    );
+    assert!(crate::common::stdout(&out).contains("FAR from the training data"));
+}

@@ -24,6 +24,7 @@ mod lerobot_export;
 mod lerobot_roundtrip;
 mod lerobot_speed;
 mod outputs;
+mod plots_readable;
 mod recognition;
 mod ros_bad_input;
 mod ros_fixtures;

@@ -18,7 +18,7 @@
 //!   inside an input recording, or is a folder that holds an input.
 //! - **Messages name settings, not flags** ([`setting`]): a library error
 //!   says which setting fixes it, and each front end words it as its flag
-//!   or keyword.
+//!   or keyword; [`message`] keeps lists in messages short.
 //!
 //! ```
 //! use mtdata_output::{Target, write_atomic};
@@ -34,6 +34,7 @@
 
 mod atomic;
 mod error;
+pub mod message;
 pub mod setting;
 pub mod target;
 

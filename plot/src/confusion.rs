@@ -118,7 +118,7 @@ impl Matrix {
 }
 
 /// A recognition report's confusion matrices.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Confusion {
     /// The report's `method`.
     pub method: String,
@@ -126,6 +126,13 @@ pub struct Confusion {
     pub verbs: Matrix,
     /// Recorded against decoded nouns.
     pub nouns: Matrix,
+    /// The fraction of each sequence observed (`observed`), when given.
+    pub observed: Option<f64>,
+    /// Sequences that were in the run's training data, and all
+    /// (`judged.trained`, `judged.sequences`), when given.
+    pub trained: Option<(usize, usize)>,
+    /// Sequences left out as not judgeable (`judgeable: false`).
+    pub not_judgeable: usize,
 }
 
 /// What a JSON value is, for messages.
@@ -172,10 +179,17 @@ impl Confusion {
             None => return Err("`sequences` is missing".into()),
         };
         let mut words: Vec<[Option<&str>; 4]> = Vec::with_capacity(sequences.len());
+        let mut not_judgeable = 0;
         for (i, s) in sequences.iter().enumerate() {
             let Value::Object(s) = s else {
                 return Err(format!("sequences[{i}] is {}, expected an object", kind(s)));
             };
+            // A recorded command the method could not answer is neither
+            // right nor wrong: it stays out of the matrices.
+            if s.get("judgeable") == Some(&Value::Bool(false)) {
+                not_judgeable += 1;
+                continue;
+            }
             let mut row = [None; 4];
             for (slot, field) in row.iter_mut().zip(FIELDS) {
                 *slot = match s.get(field) {
@@ -204,10 +218,16 @@ impl Confusion {
                 sequences.len()
             ));
         }
+        let count = |v: &Value| v.as_u64().and_then(|n| usize::try_from(n).ok());
+        let judged = top.get("judged");
+        let trained = judged.and_then(|j| Some((count(&j["trained"])?, count(&j["sequences"])?)));
         Ok(Self {
             method,
             verbs,
             nouns,
+            observed: top.get("observed").and_then(Value::as_f64),
+            trained,
+            not_judgeable,
         })
     }
 
@@ -230,6 +250,30 @@ impl Confusion {
             self.verbs.accuracy("verb"),
             self.nouns.accuracy("noun")
         )
+    }
+
+    /// What was judged, for a line under the title: `"first 50% of each
+    /// sequence observed; held out (none in the training data)"`.
+    pub fn judged(&self) -> String {
+        let mut parts = Vec::new();
+        if let Some(o) = self.observed {
+            parts.push(format!("first {:.0}% of each sequence observed", o * 100.0));
+        }
+        match self.trained {
+            Some((0, _)) => parts.push("held out (none in the training data)".to_owned()),
+            Some((t, n)) if t == n => {
+                parts.push("the TRAINING data, not held out".to_owned());
+            }
+            Some((t, n)) => parts.push(format!("{t} of {n} in the training data")),
+            None => {}
+        }
+        if self.not_judgeable > 0 {
+            parts.push(format!(
+                "{} not judgeable (no candidate)",
+                self.not_judgeable
+            ));
+        }
+        parts.join("; ")
     }
 }
 
@@ -360,6 +404,12 @@ pub fn draw<DB: DrawingBackend>(
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
     let root = root.titled(title, (FAMILY, 22))?;
+    let judged = c.judged();
+    let root = if judged.is_empty() {
+        root
+    } else {
+        root.titled(&judged, (FAMILY, 15))?
+    };
     let areas = root.split_evenly((1, 2));
     for (area, (part, m)) in areas.iter().zip([("verb", &c.verbs), ("noun", &c.nouns)]) {
         panel(area, part, m)?;

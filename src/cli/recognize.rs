@@ -137,6 +137,9 @@ pub fn run(args: RecognizeArgs) -> anyhow::Result<()> {
     for a in answers {
         writeln!(out, "  {}", line(a))?;
     }
+    for note in found.judged.notes() {
+        super::report::warning(note);
+    }
     if let Some(acc) = found.accuracy {
         writeln!(
             out,
@@ -156,11 +159,18 @@ fn line(a: &Answer) -> String {
         w.as_ref()
             .map_or("-".to_owned(), |(v, n)| format!("{v} {n}"))
     };
-    let verdict = match (a.right(), &a.recorded) {
+    let mut verdict = match (a.right(), &a.recorded) {
         (Some(true), _) => "right".to_owned(),
         (Some(false), Some((v, n))) => format!("WRONG, recorded {v} {n}"),
+        (_, Some((v, n))) => format!("not judgeable: recorded {v} {n} is no candidate"),
         _ => "no recorded command".to_owned(),
     };
+    if a.trained {
+        verdict += "; trained on";
+    }
+    if a.far {
+        verdict += "; FAR from the training data";
+    }
     let mut s = format!("{}: {} ({verdict})", a.sequence, words(&a.decoded));
     if let Some(m) = a.margin {
         s += &format!(", margin {m:.3}");

@@ -97,11 +97,20 @@ pub struct Answer {
     pub values: Option<Vec<f64>>,
     /// Frames observed.
     pub observed_frames: usize,
+    /// Whether its recorded command is one the method can answer (see
+    /// [`super::judged`]); only these count towards the accuracy.
+    pub judgeable: bool,
+    /// Whether the run fits it far worse than its training data.
+    pub far: bool,
 }
 
 impl Answer {
-    /// Whether verb and noun both match the recorded command.
+    /// Whether verb and noun both match the recorded command; `None` when
+    /// it has none, or one the method cannot answer (not judgeable).
     pub fn right(&self) -> Option<bool> {
+        if !self.judgeable {
+            return None;
+        }
         Some(self.recorded.as_ref()? == self.decoded.as_ref()?)
     }
 }
@@ -119,10 +128,12 @@ pub struct Accuracy {
     pub judged: usize,
 }
 
-/// Accuracy of `answers`; `None` when no sequence has a recorded command.
+/// Accuracy of `answers`; `None` when no sequence has a recorded command
+/// that the method can answer.
 pub fn accuracy(answers: &[Answer]) -> Option<Accuracy> {
     let judged: Vec<(&Words, Option<&Words>)> = answers
         .iter()
+        .filter(|a| a.judgeable)
         .filter_map(|a| Some((a.recorded.as_ref()?, a.decoded.as_ref())))
         .collect();
     if judged.is_empty() {
@@ -253,6 +264,8 @@ pub fn recognise_all(
         neighbour: None,
         values: None,
         observed_frames: n_obs,
+        judgeable: true,
+        far: false,
     };
     let frames = |seq: &SequenceData| {
         mtdata_learner::recognize::observed_frames(params.observed, seq.values.nrows())

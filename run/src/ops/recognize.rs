@@ -9,6 +9,7 @@ use mtdata_learner::RecognizeParams;
 
 use super::Run;
 use crate::analysis::codec::CommandCodec;
+use crate::analysis::judged::{Judged, judge};
 use crate::analysis::recognition::{
     Accuracy, Answer, CandidateSet, Method, Request, accuracy, recognise_all,
 };
@@ -43,8 +44,11 @@ pub struct RecognitionReport {
     pub commands: Option<CommandCodec>,
     /// One answer per sequence, in dataset order.
     pub answers: Vec<Answer>,
-    /// Over the sequences with a recorded command.
+    /// Over the sequences with a recorded command the method can answer.
     pub accuracy: Option<Accuracy>,
+    /// What was judged: training data or not, commands not judgeable, a
+    /// vocab that differs, data far from training.
+    pub judged: Judged,
     /// The settings.
     pub params: RecognizeParams,
 }
@@ -95,7 +99,7 @@ impl Run {
             candidates: request.candidates,
             params: request.params.clone(),
         };
-        let answers = recognise_all(
+        let mut answers = recognise_all(
             &self.model,
             &self.dir,
             dataset,
@@ -104,9 +108,21 @@ impl Run {
             &full,
             done,
         )?;
+        let judged = judge(
+            &self.model,
+            &self.dir,
+            self.weights,
+            dataset,
+            &data.sequences,
+            commands.as_ref(),
+            method,
+            request.candidates,
+            &mut answers,
+        );
         Ok(RecognitionReport {
             method,
             accuracy: accuracy(&answers),
+            judged,
             commands,
             answers,
             params: request.params.clone(),
@@ -136,6 +152,8 @@ impl RecognitionReport {
                     "recorded": a.recorded.as_ref().map(|(v, n)| format!("{v} {n}")),
                     "decoded": a.decoded.as_ref().map(|(v, n)| format!("{v} {n}")),
                     "matches": a.right(),
+                    "judgeable": a.judgeable,
+                    "far_from_training": a.far,
                     "margin": a.margin,
                     "rmse_observed": a.rmse_observed,
                     "rmse_rest": a.rmse_rest,
@@ -156,6 +174,8 @@ impl RecognitionReport {
             "hidden_channels": self.commands.as_ref().map(|c| c.columns.clone()).unwrap_or_default(),
             "sequences": items,
             "commands_judged": acc.map_or(0, |a| a.judged),
+            "judged": self.judged,
+            "notes": self.judged.notes(),
             "accuracy": acc.map(|a| a.command),
             "verb_accuracy": acc.map(|a| a.verb),
             "noun_accuracy": acc.map(|a| a.noun),
