@@ -22,7 +22,7 @@ use mtdata_dataset::dataset::Dataset;
 
 use crate::common::{fails, mtdata, ok};
 
-const SESSIONS: [&str; 2] = ["s/lift-ball-loc0-r0", "s/lift-cup-loc0-r0"];
+const SESSIONS: [&str; 2] = ["s/lift-ball-az+0.0-r0", "s/lift-cup-az+0.0-r0"];
 
 /// `synth icub` of lift ball and lift cup with the camera, into `out`.
 fn synth_to(d: &Path, out: &str, format: &str) {
@@ -347,7 +347,7 @@ fn each_step_gets_the_nearest_frame_and_the_joints_are_unchanged() {
     assert!(shown.contains("sync per sequence"), "{shown}");
     let row = shown
         .lines()
-        .find(|l| l.starts_with("lift-ball-loc0-r0") && l.contains("/icub/cam/left"))
+        .find(|l| l.starts_with("lift-ball-az+0.0-r0") && l.contains("/icub/cam/left"))
         .unwrap();
     let stream = &json["inputs"][0]["sequences"][0]["streams"][4];
     assert_eq!(stream["group"], "cam", "{stream}");
@@ -378,8 +378,8 @@ fn the_synthetic_ros_cameras_are_the_yarp_camera() {
         "yarp.parquet",
         &["--layout", "icub43-cam", "--embed-images", "-q"],
     ));
-    let mcaps = ["m/lift-ball-loc0-r0.mcap", "m/lift-cup-loc0-r0.mcap"];
-    let bags = ["b/lift-ball-loc0-r0.bag", "b/lift-cup-loc0-r0.bag"];
+    let mcaps = ["m/lift-ball-az+0.0-r0.mcap", "m/lift-cup-az+0.0-r0.mcap"];
+    let bags = ["b/lift-ball-az+0.0-r0.bag", "b/lift-cup-az+0.0-r0.bag"];
     for (files, reader, out) in [
         (mcaps, "native", "native.parquet"),
         (mcaps, "python", "bridge.parquet"),

@@ -160,7 +160,7 @@ fn ingest_reads_synth_bags_without_a_layout_and_layouts_are_built_in() {
         ],
         d,
     ));
-    let bags: Vec<String> = ["lift-ball-loc0-r0.mcap", "lift-cup-loc0-r0.mcap"]
+    let bags: Vec<String> = ["lift-ball-az+0.0-r0.mcap", "lift-cup-az+0.0-r0.mcap"]
         .iter()
         .map(|b| format!("bags/{b}"))
         .collect();
@@ -200,7 +200,7 @@ fn ingest_reads_synth_bags_without_a_layout_and_layouts_are_built_in() {
     let err = fails(mtdata(
         &[
             "ingest",
-            "demos/lift-ball-loc0-r0",
+            "demos/lift-ball-az+0.0-r0",
             &bags[0],
             "-o",
             "z.parquet",
@@ -336,8 +336,8 @@ fn inspect_takes_several_inputs() {
     .unwrap();
     assert_eq!(json["demonstrations"], 1, "{json}");
     synth_demos(d, "lift", "ball,cup", 1, 1);
-    let a = "demos/lift-ball-loc0-r0";
-    let b = "demos/lift-cup-loc0-r0";
+    let a = "demos/lift-ball-az+0.0-r0";
+    let b = "demos/lift-cup-az+0.0-r0";
     let both = ok(mtdata(&["inspect", a, b], d));
     assert!(both.contains(&format!("==> {a} <==")), "{both}");
     assert!(both.contains(&format!("==> {b} <==")), "{both}");
@@ -353,8 +353,8 @@ fn quiet_and_verbose_are_global_and_words_are_plural_only_when_many() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     synth_demos(d, "lift", "ball,cup", 1, 1);
-    let a = "demos/lift-ball-loc0-r0";
-    let b = "demos/lift-cup-loc0-r0";
+    let a = "demos/lift-ball-az+0.0-r0";
+    let b = "demos/lift-cup-az+0.0-r0";
     // The default: a line per input and the result.
     let normal = ok(mtdata(&["ingest", a, b, "-o", "x.parquet"], d));
     assert_eq!(normal.lines().count(), 3, "{normal}");
@@ -367,7 +367,7 @@ fn quiet_and_verbose_are_global_and_words_are_plural_only_when_many() {
     ));
     assert!(verbose.contains("  stream left_arm <- "), "{verbose}");
     assert!(
-        verbose.contains("  sequence lift-ball-loc0-r0: "),
+        verbose.contains("  sequence lift-ball-az+0.0-r0: "),
         "{verbose}"
     );
     // -q, after the subcommand too: nothing but errors and warnings.

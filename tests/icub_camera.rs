@@ -85,7 +85,7 @@ fn the_camera_port_is_the_dumpers_and_follows_the_gaze() {
     };
     synth("cam", true);
     synth("plain", false);
-    let session = d.join("cam/lift-cup-loc1-r0");
+    let session = d.join("cam/lift-cup-az+35.0-r0");
     let port = session.join("cam/left");
     let info = std::fs::read_to_string(port.join("info.log")).unwrap();
     assert!(info.starts_with("Type: Image;\n"), "{info}");
@@ -143,7 +143,7 @@ fn the_camera_port_is_the_dumpers_and_follows_the_gaze() {
 
     // The joints are what they are without the camera.
     let ingest = |root: &str, out: &str| {
-        let names = ["lift-ball-loc0-r0", "lift-cup-loc1-r0"];
+        let names = ["lift-ball-az-35.0-r0", "lift-cup-az+35.0-r0"];
         let paths: Vec<String> = names.iter().map(|n| format!("{root}/{n}")).collect();
         ingest_sessions(d, &paths, out);
         mtdata_dataset::dataset::Dataset::read(&d.join(out)).unwrap()

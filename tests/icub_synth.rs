@@ -11,6 +11,9 @@ use mtdata_vocab::Vocab;
 
 use crate::common::{mtdata, ok};
 
+/// The names of 3 locations: their nominal azimuths.
+const AZ3: [&str; 3] = ["az-35.0", "az+0.0", "az+35.0"];
+
 /// 3 verbs x 2 objects x 3 locations, ingested into `d.parquet`.
 fn generated(dir: &Path) -> Dataset {
     let d = generate(dir, "lift,reach,push", "ball,cup", "3", 18);
@@ -63,7 +66,7 @@ fn acting(dir: &Path, session: &str) -> &'static str {
         .lines()
         .find(|l| l.starts_with(&format!("{session},")))
         .unwrap();
-    if line.split(',').nth(6) == Some("right") {
+    if line.split(',').nth(7) == Some("right") {
         "right_arm.r_"
     } else {
         "left_arm.l_"
@@ -89,7 +92,7 @@ fn sessions_look_like_the_icub_dumper_to_inspect() {
     let dir = tempfile::tempdir().unwrap();
     generated(dir.path());
     let json = ok(mtdata(
-        &["inspect", "demos/lift-ball-loc0-r0", "--json"],
+        &["inspect", "demos/lift-ball-az-35.0-r0", "--json"],
         dir.path(),
     ));
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
@@ -107,7 +110,7 @@ fn sessions_look_like_the_icub_dumper_to_inspect() {
         assert!((measured - rate).abs() < 2.0, "{port}: {measured} Hz");
     }
     let command =
-        fs::read_to_string(dir.path().join("demos/lift-ball-loc0-r0/command.txt")).unwrap();
+        fs::read_to_string(dir.path().join("demos/lift-ball-az-35.0-r0/command.txt")).unwrap();
     assert_eq!(Vocab::table3().encode(&command).unwrap().verb, "lift");
 }
 
@@ -151,7 +154,7 @@ fn the_head_follows_the_location_and_the_verb_shapes_the_arm() {
             .map(|l| {
                 mean(&channel(
                     &d,
-                    &format!("{verb}-ball-loc{l}-r0"),
+                    &format!("{verb}-ball-{}-r0", AZ3[l]),
                     "head.neck_yaw",
                 ))
             })
@@ -165,8 +168,8 @@ fn the_head_follows_the_location_and_the_verb_shapes_the_arm() {
     let spread = |v: &[f64]| {
         v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min)
     };
-    let right = channel(&d, "reach-ball-loc2-r0", "right_arm.r_shoulder_pitch");
-    let left = channel(&d, "reach-ball-loc2-r0", "left_arm.l_shoulder_pitch");
+    let right = channel(&d, "reach-ball-az+35.0-r0", "right_arm.r_shoulder_pitch");
+    let left = channel(&d, "reach-ball-az+35.0-r0", "left_arm.l_shoulder_pitch");
     assert!(
         spread(&right) > 10.0 && spread(&left) < 1.0,
         "{} {}",
@@ -190,11 +193,11 @@ fn the_head_follows_the_location_and_the_verb_shapes_the_arm() {
             .fold(f64::MIN, f64::max)
     };
     let joint = |seq: &str, j: &str| format!("{}{j}", acting(dir.path(), seq));
-    for loc in 0..3 {
+    for loc in AZ3 {
         let (lift, reach, push) = (
-            format!("lift-cup-loc{loc}-r0"),
-            format!("reach-cup-loc{loc}-r0"),
-            format!("push-cup-loc{loc}-r0"),
+            format!("lift-cup-{loc}-r0"),
+            format!("reach-cup-{loc}-r0"),
+            format!("push-cup-{loc}-r0"),
         );
         let (p_lift, p_reach) = (
             min(&lift, &joint(&lift, "shoulder_pitch")),
@@ -243,7 +246,9 @@ fn each_object_property_acts_on_the_joints_as_documented() {
     let objects = "ball,tractor,bus,cubes,spiky,hammer";
     let d = generate(dir, "grasp,lift,push,point", objects, "2", 48);
     assert_eq!(d.sequences.len(), 48);
-    let session = |verb: &str, noun: &str, loc: usize| format!("{verb}-{noun}-loc{loc}-r0");
+    let session = |verb: &str, noun: &str, loc: usize| {
+        format!("{verb}-{noun}-{}-r0", ["az-35.0", "az+35.0"][loc])
+    };
     // Joint `j` of the acting arm at fraction `s` of `verb` on `noun`.
     let arm = |verb: &str, noun: &str, loc: usize, j: &str, s: f64| {
         let seq = session(verb, noun, loc);
@@ -343,16 +348,16 @@ fn each_object_property_acts_on_the_joints_as_documented() {
     // demos.csv says how each demonstration handled its object.
     let index = fs::read_to_string(dir.join("demos/demos.csv")).unwrap();
     assert!(
-        index.starts_with("session,verb,noun,location,repeat,azimuth_deg,arm,duration_s,grasp,width_cm,height_cm,mass_kg,command\n"),
+        index.starts_with("session,verb,noun,location,location_deg,repeat,azimuth_deg,arm,duration_s,grasp,width_cm,height_cm,mass_kg,command\n"),
         "{index}"
     );
     let row = index
         .lines()
-        .find(|l| l.starts_with("grasp-hammer-loc0-r0,"))
+        .find(|l| l.starts_with("grasp-hammer-az-35.0-r0,"))
         .unwrap();
     let fields: Vec<&str> = row.split(',').collect();
-    assert_eq!(fields[8], "handle", "{row}");
-    let width: f64 = fields[9].parse().unwrap();
+    assert_eq!(fields[9], "handle", "{row}");
+    let width: f64 = fields[10].parse().unwrap();
     assert!((2.25..=2.75).contains(&width), "{row}");
 }
 
@@ -380,7 +385,7 @@ fn a_seed_gives_the_same_bytes_and_another_seed_other_bytes() {
         ));
         fs::read(
             d.join(out)
-                .join("grasp-car-loc0-r0/right_arm/right_arm/data.log"),
+                .join("grasp-car-az+0.0-r0/right_arm/right_arm/data.log"),
         )
         .unwrap()
     };

@@ -62,7 +62,7 @@ impl Work {
     }
 
     fn session(&self) -> PathBuf {
-        self.path("demos/lift-ball-loc0-r0")
+        self.path("demos/lift-ball-az+0.0-r0")
     }
 
     fn ok(&self, args: &[&str]) -> String {
@@ -121,7 +121,7 @@ fn assert_no_temp_files(dir: &Path) {
 #[test]
 fn ingest_refuses_to_write_into_its_own_recording() {
     let w = Work::new();
-    let data_log = "demos/lift-ball-loc0-r0/head/head/data.log";
+    let data_log = "demos/lift-ball-az+0.0-r0/head/head/data.log";
     let session = w.session();
     let session = session.to_str().unwrap();
     for force in [&[][..], &["--force"][..]] {
@@ -144,7 +144,7 @@ fn ingest_refuses_to_write_into_its_own_recording() {
         "ingest",
         session,
         "-o",
-        "demos/lift-ball-loc0-r0/lift.parquet",
+        "demos/lift-ball-az+0.0-r0/lift.parquet",
     ]);
 }
 
@@ -162,7 +162,7 @@ fn ingest_refuses_an_existing_dataset_unless_forced() {
     assert!(!err.contains("os error"), "{err}");
     w.ok(&["ingest", session, "-o", "c1.parquet", "--force"]);
     let inspected = w.ok(&["inspect", "c1.parquet"]);
-    assert!(inspected.contains("lift-ball-loc0-r0"), "{inspected}");
+    assert!(inspected.contains("lift-ball-az+0.0-r0"), "{inspected}");
     // --force replaces only a file of the kind the command writes.
     fs::write(w.path("notes.parquet"), "my notes").unwrap();
     w.refused(
@@ -214,8 +214,8 @@ fn synth_refuses_existing_outputs_and_never_replaces_other_files() {
         "--force",
     ];
     w.ok(&again);
-    assert!(w.path("demos/push-ball-loc0-r0/command.txt").is_file());
-    assert!(!w.path("demos/lift-ball-loc0-r0").exists());
+    assert!(w.path("demos/push-ball-az+0.0-r0/command.txt").is_file());
+    assert!(!w.path("demos/lift-ball-az+0.0-r0").exists());
     again.pop();
     w.refused(&again, &["--force"], "demos");
 }

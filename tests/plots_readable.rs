@@ -163,12 +163,12 @@ fn every_figure_is_readable() {
     for command in ["lift ball", "lift cup", "push ball", "push cup"] {
         assert!(has(&trajectories, command), "no legend entry {command}");
     }
-    assert!(!has(&trajectories, "lift-ball-loc0-r0"));
+    assert!(!has(&trajectories, "lift-ball-az-35.0-r0"));
 
     // Slow states: sequence labels do not overlap (7 px a character, 14 px high).
     let labels: Vec<(f64, f64, usize)> = texts(&plots.join("slow_states.svg"))
         .into_iter()
-        .filter(|(_, _, t)| t.contains("-loc"))
+        .filter(|(_, _, t)| t.contains("-az"))
         .map(|(x, y, t)| (x, y, t.len()))
         .collect();
     assert!(labels.len() >= 4, "{labels:?}");

@@ -341,3 +341,57 @@ fn recognition_says_what_it_judged() {
     );
     assert!(crate::common::stdout(&out).contains("FAR from the training data"));
 }
+
+/// Before: `--locations 1` and `--locations 2` both wrote
+/// `lift-ball-loc0-r0`, at +1.5° and at -33.5°. Now a session's name is its
+/// location's nominal azimuth, and demos.csv has it: one name, one place.
+#[test]
+fn synthetic_names_say_where() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut names = Vec::new();
+    for n in ["1", "2"] {
+        let out = format!("l{n}");
+        ok(mtdata(
+            &[
+                "synth",
+                "icub",
+                "-q",
+                "-o",
+                &out,
+                "--verbs",
+                "lift",
+                "--nouns",
+                "ball",
+                "--locations",
+                n,
+                "--repeats",
+                "1",
+            ],
+            d,
+        ));
+        let csv = std::fs::read_to_string(d.join(&out).join("demos.csv")).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        for row in csv.lines().skip(1) {
+            let f: Vec<&str> = row.split(',').collect();
+            let (name, nominal, actual): (&str, f64, f64) = (
+                f[col("session")],
+                f[col("location_deg")].parse().unwrap(),
+                f[col("azimuth_deg")].parse().unwrap(),
+            );
+            assert!(d.join(&out).join(name).is_dir(), "{name}");
+            assert!(name.contains(&format!("-az{nominal:+.1}-")), "{row}");
+            assert!((nominal - actual).abs() <= 3.0, "{row}");
+            names.push(name.to_owned());
+        }
+    }
+    assert_eq!(
+        names,
+        [
+            "lift-ball-az+0.0-r0",
+            "lift-ball-az-35.0-r0",
+            "lift-ball-az+35.0-r0"
+        ]
+    );
+}

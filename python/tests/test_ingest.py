@@ -79,7 +79,7 @@ def test_inspect_reads_datasets_sessions_and_bags(fixture_session, tmp_path):
 def test_camera_frames_reach_arrow_and_match_the_cli(tmp_path):
     run_cli("synth", "icub", "-q", "-o", tmp_path / "s", "--verbs", "lift", "--nouns", "ball",
             "--locations", "1", "--repeats", "1", "--camera")
-    session = tmp_path / "s" / "lift-ball-loc0-r0"
+    session = tmp_path / "s" / "lift-ball-az+0.0-r0"
     cli = tmp_path / "cli.parquet"
     run_cli("ingest", session, "--layout", "icub43-cam", "--embed-images", "-o", cli)
     t = mtdata.ingest(session, layout="icub43-cam", embed_images=True)

@@ -115,7 +115,7 @@ pub fn move_file(from: &Path, to: &Path) {
 
 /// `mtdata synth icub -o demos --verbs VERBS --nouns NOUNS --locations N
 /// --repeats N` in `dir`; returns the session folders written, sorted, as
-/// paths relative to `dir` (`demos/lift-ball-loc0-r0`, ...).
+/// paths relative to `dir` (`demos/lift-ball-az+0.0-r0`, ...).
 pub fn synth_demos(
     dir: &Path,
     verbs: &str,

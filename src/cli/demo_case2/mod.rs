@@ -27,8 +27,7 @@ use mtdata_synth::icub::{Format, SynthOptions, word_list, write_sessions};
 pub use plan::Overrides;
 use plan::{Plan, plan};
 
-/// A generated session: its folder, location and repeat (from its name,
-/// `VERB-NOUN-locL-rR`).
+/// A generated session: its folder, command, location and repeat.
 struct Session {
     path: PathBuf,
     /// `VERB-NOUN`.
@@ -37,35 +36,19 @@ struct Session {
     repeat: usize,
 }
 
-fn sessions(dir: &Path) -> anyhow::Result<Vec<Session>> {
-    let mut found = Vec::new();
-    for entry in std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))? {
-        let path = entry?.path();
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let mut parts = name.rsplitn(3, '-');
-        let (Some(r), Some(loc), Some(command)) = (parts.next(), parts.next(), parts.next()) else {
-            continue;
-        };
-        let (Some(repeat), Some(location)) = (
-            r.strip_prefix('r').and_then(|v| v.parse().ok()),
-            loc.strip_prefix("loc").and_then(|v| v.parse().ok()),
-        ) else {
-            continue;
-        };
-        if path.is_dir() {
-            found.push(Session {
-                command: command.to_owned(),
-                path,
-                location,
-                repeat,
-            });
-        }
-    }
+/// The sessions of `demos`, written under `dir`, in folder-name order.
+fn sessions(dir: &Path, demos: &[mtdata_synth::icub::Demo]) -> Vec<Session> {
+    let mut found: Vec<Session> = demos
+        .iter()
+        .map(|d| Session {
+            path: dir.join(&d.name),
+            command: format!("{}-{}", d.verb.replace(' ', "_"), d.noun.replace(' ', "_")),
+            location: d.location,
+            repeat: d.repeat,
+        })
+        .collect();
     found.sort_by(|a, b| a.path.cmp(&b.path));
-    Ok(found)
+    found
 }
 
 /// Ingests the sessions that `keep` selects into `out`, as `mtdata ingest`
@@ -91,7 +74,7 @@ fn ingest(all: &[Session], keep: impl Fn(&Session) -> bool, out: &Path) -> anyho
 }
 
 /// Writes the synthetic demonstrations under `dir`, as `mtdata synth icub`.
-fn synth(p: &Plan, dir: &Path) -> anyhow::Result<()> {
+fn synth(p: &Plan, dir: &Path) -> anyhow::Result<Vec<Session>> {
     let options = SynthOptions {
         verbs: word_list(&p.verbs),
         objects: word_list(&p.objects),
@@ -106,7 +89,7 @@ fn synth(p: &Plan, dir: &Path) -> anyhow::Result<()> {
         dir.display()
     ));
     write_sessions(dir, &demos, Format::Yarp, false, true)?;
-    Ok(())
+    Ok(sessions(dir, &demos))
 }
 
 /// Runs the study into `out`.
@@ -115,8 +98,7 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
     let p: Plan = plan(quick, overrides)?;
     let started = std::time::Instant::now();
     let demos = out.join("demos");
-    synth(&p, &demos)?;
-    let all = sessions(&demos)?;
+    let all = synth(&p, &demos)?;
     let last = p.repeats - 1;
     let held_loc = p.locations / 2;
     let paths = |name: &str| out.join(format!("{name}.parquet"));

@@ -85,7 +85,7 @@ pub struct SynthOptions {
 /// One demonstration to generate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Demo {
-    /// Session folder name, e.g. `lift-ball-loc2-r0`.
+    /// Session folder name, e.g. `lift-ball-az+35.0-r0`.
     pub name: String,
     /// Canonical verb.
     pub verb: String,
@@ -97,6 +97,9 @@ pub struct Demo {
     pub repeat: usize,
     /// Direction of the object from the robot, degrees (negative: its left).
     pub azimuth_deg: f64,
+    /// The location's nominal azimuth (degrees), which names it; the
+    /// repeats vary around it.
+    pub location_deg: f64,
     /// How far the object is, 0 (near) to 1 (far).
     pub distance: f64,
     /// The object as this demonstration handles it: its properties, each
@@ -183,21 +186,25 @@ fn demo(
     } else {
         0.5
     };
-    // Each repeat places the object a little differently.
-    let azimuth_deg = -35.0 + 70.0 * spread + 3.0 * noise(seed, 1);
+    // Each repeat places the object a little differently around the
+    // location's nominal azimuth, which names it.
+    let nominal_deg = -35.0 + 70.0 * spread;
+    let azimuth_deg = nominal_deg + 3.0 * noise(seed, 1);
     let distance = (0.3 + 0.4 * (location % 2) as f64 + 0.1 * noise(seed, 2)).clamp(0.0, 1.0);
     let duration_us = (4_000_000.0 * (1.0 + 0.2 * noise(seed, 3))) as u64;
     Demo {
         name: format!(
-            "{}-{}-loc{location}-r{repeat}",
+            "{}-{}-{}-r{repeat}",
             verb.replace(' ', "_"),
-            noun.replace(' ', "_")
+            noun.replace(' ', "_"),
+            location_name(nominal_deg)
         ),
         verb: verb.to_owned(),
         noun: noun.to_owned(),
         location,
         repeat,
         azimuth_deg,
+        location_deg: nominal_deg,
         distance,
         object: Object::of(noun).varied(seed),
         right_arm: azimuth_deg >= 0.0,
@@ -205,6 +212,15 @@ fn demo(
         command: spoken(vocab, verb, noun, seed),
         seed,
     }
+}
+
+/// A location's name in session names: its nominal azimuth, `az-35.0`,
+/// `az+0.0`, so that a name always means one place, whatever the
+/// `--locations` count (location 0 of 1 is at +0.0, of 2 at -35.0).
+pub fn location_name(nominal_deg: f64) -> String {
+    // -0.0 prints as "-0.0"; a location at 0 is "+0.0".
+    let deg = if nominal_deg == 0.0 { 0.0 } else { nominal_deg };
+    format!("az{deg:+.1}")
 }
 
 /// A way to say the command: the entry or one of its aliases, with the

@@ -129,7 +129,7 @@ pub fn write_sessions(
         .to_path_buf();
     let tmp = mtdata_output::AtomicDir::create(&dir)?;
     let mut index = String::from(
-        "session,verb,noun,location,repeat,azimuth_deg,arm,duration_s,grasp,width_cm,height_cm,mass_kg,command\n",
+        "session,verb,noun,location,location_deg,repeat,azimuth_deg,arm,duration_s,grasp,width_cm,height_cm,mass_kg,command\n",
     );
     match format {
         Format::Ros2Mcap => super::mcap::write_mcap(tmp.path(), demos, camera)?,
@@ -148,11 +148,12 @@ pub fn write_sessions(
         }
         let _ = writeln!(
             index,
-            "{},{},{},{},{},{:.3},{},{:.3},{},{:.3},{:.3},{:.3},\"{}\"",
+            "{},{},{},{},{:.1},{},{:.3},{},{:.3},{},{:.3},{:.3},{:.3},\"{}\"",
             demo.name,
             demo.verb,
             demo.noun,
             demo.location,
+            demo.location_deg,
             demo.repeat,
             demo.azimuth_deg,
             if demo.right_arm { "right" } else { "left" },
