@@ -598,6 +598,8 @@ fn gap_with_on_gap_error_suggests_split() {
     // The same session splits by default.
     let stdout = s.assert_ingests(&[]);
     assert!(stdout.contains("gap in /icub/head/state:o"), "{stdout}");
+    // Where, in seconds into the recording, not only as a unix stamp.
+    assert!(stdout.contains("s into the recording (unix "), "{stdout}");
 }
 
 #[test]

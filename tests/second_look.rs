@@ -395,3 +395,162 @@ fn synthetic_names_say_where() {
         ]
     );
 }
+
+/// Before: 75 lines of per-sequence RMSE for 36 sequences, "1 sequences",
+/// "invalid setting observed / lr / prior=50 / 0.05 / 1", Parquet written
+/// under y.csv, and a run folder that said "continue it with --resume"
+/// when there was nothing to resume.
+#[test]
+fn short_output_and_messages_that_say_what_to_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    world(d);
+    let train = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "train",
+            "demos.parquet",
+            "--schedule",
+            "batch",
+            "--steps",
+            "3",
+            "--fast",
+            "8",
+            "--slow",
+            "2",
+            "-o",
+            out,
+        ];
+        args.extend_from_slice(extra);
+        mtdata(&args, d)
+    };
+    let out = ok(train(&[], "short"));
+    assert!(out.lines().count() <= 4, "{out}");
+    assert!(!out.contains("lift-ball"), "{out}");
+    assert!(out.contains(": 8 sequences, 3 GD steps"), "{out}");
+    let out = ok(train(&["-v"], "long"));
+    assert!(
+        out.lines().filter(|l| l.contains("lift-ball")).count() == 4,
+        "{out}"
+    );
+
+    // One sequence is "1 sequence".
+    let first = std::fs::read_dir(d.join("demos"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .min()
+        .unwrap();
+    ok(mtdata(
+        &["ingest", first.to_str().unwrap(), "-o", "one.parquet"],
+        d,
+    ));
+    let out = ok(mtdata(
+        &[
+            "train",
+            "one.parquet",
+            "--epochs",
+            "1",
+            "--max-iter",
+            "2",
+            "-o",
+            "one",
+        ],
+        d,
+    ));
+    assert!(out.contains(": 1 sequence, "), "{out}");
+    let out = ok(mtdata(&["inspect", "one.parquet"], d));
+    assert!(out.contains(", 1 sequence, "), "{out}");
+    let out = ok(mtdata(
+        &["export", "lerobot", "one.parquet", "-o", "one-lr"],
+        d,
+    ));
+    assert!(out.contains(": 1 episode, "), "{out}");
+
+    // A percentage for a fraction.
+    let err = fails(mtdata(&["recognize", "run", "--observed", "50"], d));
+    assert!(
+        err.contains("invalid --observed 50: must be a fraction in (0, 1], e.g. 0.5"),
+        "{err}"
+    );
+
+    // Parquet under another name is refused, with how to get CSV.
+    for name in ["y.csv", "y"] {
+        let err = fails(mtdata(&["ingest", first.to_str().unwrap(), "-o", name], d));
+        assert!(err.contains("must end in .parquet"), "{err}");
+        assert!(err.contains("write_csv") && err.contains("DuckDB"), "{err}");
+        assert!(!d.join(name).exists());
+    }
+
+    // A run stopped before its first checkpoint: config.toml and
+    // source.json only. Neither message sends the user in a circle.
+    std::fs::create_dir(d.join("early")).unwrap();
+    for f in ["config.toml", "source.json"] {
+        std::fs::copy(d.join("run").join(f), d.join("early").join(f)).unwrap();
+    }
+    let err = fails(train(&[], "early"));
+    assert!(
+        err.contains("stopped before its first checkpoint, so there is nothing to resume")
+            && err.contains("--force"),
+        "{err}"
+    );
+    assert!(!err.contains("--resume"), "{err}");
+    let err = fails(mtdata(&["train", "demos.parquet", "--resume", "early"], d));
+    assert!(err.contains("--force"), "{err}");
+    ok(train(&["--force"], "early"));
+}
+
+/// Before: with a virtual environment active, doctor's fix used the pip of
+/// the Python the venv was made from (pyenv's), not the venv's own.
+#[test]
+fn doctor_fixes_rosbags_in_the_active_virtual_environment() {
+    let dir = tempfile::tempdir().unwrap();
+    let venv = dir.path().join("venv");
+    let made = std::process::Command::new(crate::common::python())
+        .args(["-m", "venv", "--without-pip"])
+        .arg(&venv)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let path = format!(
+        "{}:{}",
+        venv.join("bin").display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .args(["doctor", "--json"])
+        .env("PATH", path)
+        .env("VIRTUAL_ENV", &venv)
+        .output()
+        .unwrap();
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // The embedded Python may be another version than the venv's, whose
+    // packages it cannot load: then the fix makes a venv of its own.
+    let embedded = json["version"].as_str().unwrap_or("").to_owned();
+    let venv_version = std::fs::read_dir(venv.join("lib"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .next()
+        .unwrap();
+    let fix = json["fix"].as_str().unwrap_or("");
+    if json["rosbags_usable"] == true {
+        println!("rosbags is usable outside the venv here; no fix to check");
+        return;
+    }
+    if venv_version
+        .trim_start_matches("python")
+        .split('.')
+        .take(2)
+        .eq(embedded.split('.').take(2))
+    {
+        assert_eq!(
+            fix,
+            format!(
+                "{} -m pip install rosbags",
+                venv.join("bin/python").display()
+            ),
+            "{json}"
+        );
+    } else {
+        assert!(fix.contains("-m venv"), "{json}");
+    }
+}

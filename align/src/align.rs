@@ -45,6 +45,11 @@ pub fn align(streams: &[StreamRef<'_>], spec: &AlignSpec) -> Result<Alignment> {
     {
         return Err(Error::Gap {
             stream: first.stream.clone(),
+            origin_ns: streams
+                .iter()
+                .filter_map(|s| s.stamp_ns.first().copied())
+                .min()
+                .unwrap_or(0),
             after_ns: first.after_ns,
             before_ns: first.before_ns,
             cause: first.cause,

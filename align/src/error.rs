@@ -98,14 +98,17 @@ pub enum Error {
 
     /// A gap was found and the policy was [`OnGap::Error`](crate::OnGap::Error).
     #[error(
-        "stream {stream} has a gap of {:.3} s ({cause}) after its sample at unix time {:.6} s; \
+        "stream {stream} has a gap of {:.3} s ({cause}) after its sample at {:.3} s into the recording (unix time {:.6} s); \
          give setting `on_gap=split` to split the recording there instead",
         gap_s(.after_ns, .before_ns),
+        (*.after_ns - *.origin_ns) as f64 * 1e-9,
         *.after_ns as f64 * 1e-9
     )]
     Gap {
         /// Stream with the earliest gap.
         stream: String,
+        /// The recording's first sample (of any stream), unix ns.
+        origin_ns: i64,
         /// Last sample before the gap.
         after_ns: i64,
         /// First sample after the gap.

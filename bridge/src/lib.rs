@@ -229,6 +229,18 @@ fn one_line(text: &str) -> String {
 /// The command that makes rosbags importable for this embedded interpreter.
 pub fn fix_command(setup: &Setup) -> String {
     let (major, minor) = setup.version_info;
+    // An active virtual environment of the embedded Python's version is
+    // where the user installs: its own pip, not that of the Python it was
+    // made from (a venv's python3 resolves to pyenv's or the system's).
+    if let Ok(venv) = std::env::var("VIRTUAL_ENV") {
+        let venv = Path::new(&venv);
+        if venv.join(format!("lib/python{major}.{minor}")).is_dir() {
+            return format!(
+                "{} -m pip install rosbags",
+                venv.join("bin/python").display()
+            );
+        }
+    }
     match &setup.host {
         Some(h) if h.version == setup.version_info => {
             format!("{} -m pip install rosbags", h.executable)

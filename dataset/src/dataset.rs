@@ -226,6 +226,7 @@ impl Dataset {
             other => {
                 return Err(Error::WrongKind {
                     message: other.wrong(path, Wants::Dataset),
+                    wants: Wants::Dataset,
                 });
             }
         }

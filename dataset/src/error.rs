@@ -204,6 +204,8 @@ pub enum Error {
     WrongKind {
         /// What the path is, what was wanted and what to give.
         message: String,
+        /// What was wanted there.
+        wants: crate::kind::Wants,
     },
     /// A Parquet dataset that cannot be written or read.
     #[error("dataset: {message}: {}", path.display())]

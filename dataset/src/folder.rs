@@ -16,13 +16,11 @@ use crate::dataset::{Dataset, Sequence};
 use crate::error::{Error, Result};
 
 impl Dataset {
-    /// A dataset file, or a folder of them read as one ([`Dataset::read_dir`]).
+    /// A dataset file, or a folder of them read as one ([`Dataset::read_dir`]):
+    /// what [`Dataset::read`] reads, under the name it had before `read`
+    /// took folders too.
     pub fn read_any(path: &Path) -> Result<Dataset> {
-        if path.is_dir() {
-            Dataset::read_dir(path)
-        } else {
-            Dataset::read(path)
-        }
+        Dataset::read(path)
     }
 
     /// The `.parquet` files of `dir` (not its subfolders) as one dataset.

@@ -331,6 +331,7 @@ pub fn inspect(input: &Path, options: &InspectOptions) -> Result<Inspection> {
     if kind.refused_by(Wants::Inspectable) {
         return Err(crate::Error::WrongKind {
             message: kind.wrong(input, Wants::Inspectable),
+            wants: Wants::Inspectable,
         });
     }
     if input.extension().is_some_and(|e| e == "parquet") {

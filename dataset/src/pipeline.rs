@@ -139,6 +139,7 @@ pub fn ingest(
         if kind.refused_by(Wants::Recording) {
             return Err(Error::WrongKind {
                 message: kind.wrong(input, Wants::Recording),
+                wants: Wants::Recording,
             });
         }
     }

@@ -196,6 +196,8 @@ pub struct GapSummary {
     pub stream: String,
     /// Last sample before, unix s.
     pub after_s: f64,
+    /// The same, seconds since the recording's first sample.
+    pub after_session_s: f64,
     /// Gap length, s.
     pub duration_s: f64,
     /// `disconnect` (info.log) or `spacing` (> max_gap_s).
@@ -209,6 +211,10 @@ pub struct DroppedSummary {
     pub start_s: f64,
     /// End, unix s.
     pub end_s: f64,
+    /// Start, seconds since the recording's first sample.
+    pub start_session_s: f64,
+    /// End, seconds since the recording's first sample.
+    pub end_session_s: f64,
     /// Steps it would have had.
     pub steps: usize,
 }
@@ -499,12 +505,20 @@ pub fn align_streams(
     let all: Vec<&NumericStream> = streams.iter().chain(frames).collect();
     let picked = pick_groups(input, &all, options, &mut alignment)?;
     let seconds = |ns: i64| ns as f64 / 1e9;
+    // Where the recording starts: its earliest sample, of any stream.
+    let origin_ns = streams
+        .iter()
+        .filter_map(|s| s.stamp_ns.first().copied())
+        .min()
+        .unwrap_or(0);
+    let since = |ns: i64| seconds(ns - origin_ns);
     let gaps = alignment
         .gaps
         .iter()
         .map(|g| GapSummary {
             stream: g.stream.clone(),
             after_s: seconds(g.after_ns),
+            after_session_s: since(g.after_ns),
             duration_s: seconds(g.before_ns - g.after_ns),
             cause: match g.cause {
                 GapCause::Hole => "disconnect",
@@ -518,6 +532,8 @@ pub fn align_streams(
         .map(|d| DroppedSummary {
             start_s: seconds(d.start_ns),
             end_s: seconds(d.end_ns),
+            start_session_s: since(d.start_ns),
+            end_session_s: since(d.end_ns),
             steps: d.steps,
         })
         .collect();

@@ -105,6 +105,10 @@ pub fn to_py(error: mtdata_dataset::Error) -> PyErr {
         E::Vocab(_) | E::Command { .. } => VocabError::new_err(message),
         E::Output(_) => OutputError::new_err(message),
         E::Dataset { .. } | E::Channels { .. } => DatasetError::new_err(message),
+        E::WrongKind {
+            wants: mtdata_dataset::kind::Wants::Dataset,
+            ..
+        } => DatasetError::new_err(message),
         E::Rate { .. } => SettingsError::new_err(message),
         E::Cancelled => PyKeyboardInterrupt::new_err(message),
         _ => InputError::new_err(message),

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use mtdata_align::OnGap;
 use mtdata_dataset::dataset::Dataset;
 use mtdata_dataset::pipeline::{IngestSettings, ingest as run_ingest};
+use mtdata_dataset::yarp_session::InputSummary;
 use mtdata_ingest::ros::{ReaderChoice, StampSource};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -82,6 +83,7 @@ fn run(py: Python<'_>, inputs: Vec<PathBuf>, settings: IngestSettings) -> PyResu
     });
     match (result, interrupt) {
         (Ok(ingested), _) => {
+            warn_splits(py, &ingested.summaries)?;
             let mut read: Vec<PathBuf> = inputs.clone();
             read.extend(settings.files_read().into_iter().map(PathBuf::from));
             Ok(PyTable::new(ingested.dataset, read))
@@ -89,6 +91,43 @@ fn run(py: Python<'_>, inputs: Vec<PathBuf>, settings: IngestSettings) -> PyResu
         (Err(_), Some(interrupt)) => Err(interrupt),
         (Err(e), None) => Err(to_py(e)),
     }
+}
+
+/// A UserWarning per input that was split at gaps or lost a short part, as
+/// the CLI prints them: nothing about the recording changes silently.
+fn warn_splits(py: Python<'_>, summaries: &[InputSummary]) -> PyResult<()> {
+    let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+    for s in summaries {
+        if s.gaps.is_empty() && s.dropped_parts.is_empty() {
+            continue;
+        }
+        let mut parts: Vec<String> = s
+            .gaps
+            .iter()
+            .map(|g| {
+                format!(
+                    "gap in {} at {:.3} s into the recording: {:.3} s ({})",
+                    g.stream, g.after_session_s, g.duration_s, g.cause
+                )
+            })
+            .collect();
+        parts.extend(s.dropped_parts.iter().map(|d| {
+            format!(
+                "dropped a part of {} steps from {:.3} to {:.3} s (shorter than 2 steps)",
+                d.steps, d.start_session_s, d.end_session_s
+            )
+        }));
+        let message = format!(
+            "{}: {} kept; {}",
+            s.input.display(),
+            mtdata_output::message::plural(s.sequences.len(), "sequence", "sequences"),
+            mtdata_output::message::list(&parts, mtdata_output::message::LIST_MAX)
+        );
+        let message = std::ffi::CString::new(message.replace('\0', " "))
+            .unwrap_or_else(|_| c"an input was split at gaps".to_owned());
+        PyErr::warn(py, category.as_any(), &message, 2)?;
+    }
+    Ok(())
 }
 
 /// Recordings to one dataset table, as `mtdata ingest` makes it.
@@ -186,7 +225,7 @@ pub fn read_session(
 #[pyfunction]
 pub fn read_dataset(py: Python<'_>, path: PathBuf) -> PyResult<PyTable> {
     if path.is_dir() {
-        let dataset = py.detach(|| Dataset::read_dir(&path)).map_err(to_py)?;
+        let dataset = py.detach(|| Dataset::read(&path)).map_err(to_py)?;
         return Ok(PyTable::new(dataset, vec![path]));
     }
     let dataset = py.detach(|| Dataset::read(&path)).map_err(to_py)?;

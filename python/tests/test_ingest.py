@@ -92,3 +92,20 @@ def test_camera_frames_reach_arrow_and_match_the_cli(tmp_path):
     assert arrow["cam.image"][0].as_py()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(mtdata.DatasetError, match="embed_images=True"):
         mtdata.export_lerobot(mtdata.ingest(session, layout="icub43-cam"), tmp_path / "lr")
+
+
+def test_ingest_warns_of_the_gap_splits_the_cli_reports(fixture_session):
+    """The CLI prints each gap split; Python said nothing. Now a UserWarning
+    says where, in seconds into the recording."""
+    with pytest.warns(UserWarning, match=r"2 sequences kept; gap in /icub.* at [0-9.]+ s into the recording"):
+        t = mtdata.ingest(fixture_session, command="grasp the ball")
+    assert t.num_rows == 433
+
+
+def test_a_path_of_the_wrong_kind_says_what_it_is(fixture_session, tmp_path):
+    with pytest.raises(mtdata.DatasetError, match="is a yarp session; DATASET wants a dataset file"):
+        mtdata.read_dataset(fixture_session)
+    t = mtdata.ingest(fixture_session, command="grasp the ball")
+    t.write(tmp_path / "d.parquet")
+    with pytest.raises(mtdata.InputError, match="is a dataset file; INPUT wants a recording"):
+        mtdata.ingest(tmp_path / "d.parquet", command="grasp the ball")

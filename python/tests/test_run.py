@@ -197,6 +197,7 @@ def test_sigterm_and_sighup_save_the_run_and_raise_system_exit(case1, tmp_path, 
     """Python's default for SIGTERM and SIGHUP ends the process unsaved; train
     saves first, then raises SystemExit(128 + the signal)."""
     out = tmp_path / "run"
+    handler = signal.getsignal(signal.SIGTERM)
     child = subprocess.Popen(
         [sys.executable, "-c", TERMINATED.format(SMALL=SMALL), str(case1), str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -217,8 +218,8 @@ def test_sigterm_and_sighup_save_the_run_and_raise_system_exit(case1, tmp_path, 
     straight = mtdata.train(case1, tmp_path / "straight", **SMALL | dict(steps=steps + 5))
     assert resumed.metrics["gd_steps"] == steps + 5
     same_checkpoint(out / "last.safetensors", tmp_path / "straight" / "last.safetensors")
-    # The handlers are Python's again once train returns.
-    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+    # The handler is the caller's again once train returns.
+    assert signal.getsignal(signal.SIGTERM) == handler
 
 
 def test_vocab_encodes_edits_and_decodes_as_the_cli(tmp_path):

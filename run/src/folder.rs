@@ -66,6 +66,12 @@ impl RunFiles {
             .into_iter()
             .chain([&self.config])
             .any(|p| p.exists());
+        if held && !force && !self.last.exists() && !self.optimizer.exists() {
+            return Err(Error::folder(format!(
+                "{} holds a run that stopped before its first checkpoint, so there is nothing to resume; start it again with setting `force`, or pick another setting `output`",
+                self.dir.display()
+            )));
+        }
         if held && !force {
             return Err(Error::folder(format!(
                 "{} already holds a run; continue it with setting `resume={}`, replace it with setting `force`, or pick another setting `output`",

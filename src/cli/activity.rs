@@ -76,9 +76,9 @@ pub fn run(args: ActivityArgs) -> anyhow::Result<()> {
             .join(" ")
     };
     super::report::done(format!(
-        "wrote {}: {} sequences, Cf {} units (PCs {}), Cs {} units (PCs {})",
+        "wrote {}: {}, Cf {} units (PCs {}), Cs {} units (PCs {})",
         args.output.display(),
-        activity.dataset.sequences.len(),
+        super::report::plural(activity.dataset.sequences.len(), "sequence", "sequences"),
         activity.fast_units,
         pct(&activity.fast_explained),
         activity.slow_units,

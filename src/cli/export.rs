@@ -140,9 +140,9 @@ fn run_lerobot(args: ExportLerobotArgs) -> anyhow::Result<()> {
         .collect();
     writeln!(
         out,
-        "wrote {}: {} episodes, {} frames at {} fps, {} data file(s); observation.state {} values, action {} ({}){images}; tasks: {}",
+        "wrote {}: {}, {} frames at {} fps, {} data file(s); observation.state {} values, action {} ({}){images}; tasks: {}",
         summary.dir.display(),
-        summary.episodes,
+        super::report::plural(summary.episodes, "episode", "episodes"),
         summary.frames,
         summary.fps,
         summary.data_files,

@@ -84,9 +84,9 @@ pub fn run(args: ImportArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
-        "wrote {}: {} sequences, {} rows, {} channels; {} task(s); action: {}",
+        "wrote {}: {}, {} rows, {} channels; {} task(s); action: {}",
         args.output.display(),
-        summary.dataset.sequences.len(),
+        super::report::plural(summary.dataset.sequences.len(), "sequence", "sequences"),
         summary.frames,
         summary.dataset.channels.len(),
         summary.tasks.len(),

@@ -206,9 +206,9 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
         && !report::quiet()
     {
         eprintln!(
-            "wrote {}: LeRobot v3.0, {} episodes, {} frames",
+            "wrote {}: LeRobot v3.0, {}, {} frames",
             s.dir.display(),
-            s.episodes,
+            report::plural(s.episodes, "episode", "episodes"),
             s.frames
         );
     }
@@ -354,17 +354,17 @@ fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> 
     for g in &s.gaps {
         writeln!(
             out,
-            "  gap in {} after {:.6}: {:.3} s ({})",
-            g.stream, g.after_s, g.duration_s, g.cause
+            "  gap in {} at {:.3} s into the recording (unix {:.6}): {:.3} s ({})",
+            g.stream, g.after_session_s, g.after_s, g.duration_s, g.cause
         )?;
     }
     for d in &s.dropped_parts {
         writeln!(
             out,
-            "  dropped a part of {} from {:.6} to {:.6} (shorter than 2 steps)",
+            "  dropped a part of {} from {:.3} to {:.3} s into the recording (shorter than 2 steps)",
             report::plural(d.steps, "step", "steps"),
-            d.start_s,
-            d.end_s
+            d.start_session_s,
+            d.end_session_s
         )?;
     }
     Ok(())

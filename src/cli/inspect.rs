@@ -151,12 +151,12 @@ fn print_streams(out: &mut impl Write, rows: &[StreamInfo], max_gap_s: f64) -> a
 fn print_dataset(out: &mut impl Write, input: &Path, info: &DatasetInfo) -> anyhow::Result<()> {
     writeln!(
         out,
-        "{}: layout {}, {} Hz, {} sequences, {} channels",
+        "{}: layout {}, {} Hz, {}, {}",
         input.display(),
         info.layout.as_deref().unwrap_or("?"),
         info.rate_hz.map_or("?".into(), |h| h.to_string()),
-        info.sequences.len(),
-        info.channels.len()
+        super::report::plural(info.sequences.len(), "sequence", "sequences"),
+        super::report::plural(info.channels.len(), "channel", "channels")
     )?;
     writeln!(
         out,

@@ -18,7 +18,23 @@ pub struct Force {
 }
 
 /// Checks a Parquet output; returns the path to write (symlinks resolved).
+/// A name that does not end in `.parquet` is refused: the file is Parquet
+/// whatever its name, and a `y.csv` holding Parquet misleads every tool.
 pub fn parquet(out: &Path, inputs: &[&Path], force: Force) -> anyhow::Result<PathBuf> {
+    if out.extension().is_none_or(|e| e != "parquet") {
+        let stem = out.with_extension("parquet");
+        let (p, csv) = (stem.display(), out.with_extension("csv"));
+        let got = match out.extension() {
+            Some(e) => format!("it ends in .{}", e.to_string_lossy()),
+            None => "it has no extension".to_owned(),
+        };
+        anyhow::bail!(
+            "{}: the output is a Parquet file, so its name must end in .parquet ({got}); write {p}, and for CSV convert it with polars (pl.read_parquet(\"{p}\").write_csv(\"{}\")) or DuckDB (COPY (FROM '{p}') TO '{}')",
+            out.display(),
+            csv.display(),
+            csv.display()
+        );
+    }
     checked(Target::file_of_kind(out, b"PAR1"), inputs, force)
 }
 

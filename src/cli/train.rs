@@ -325,10 +325,10 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     println!(
-        "{what} {} in {}: {} sequences, {} GD steps, {:.1} s ({:.3} ms per GD step)",
+        "{what} {} in {}: {}, {} GD steps, {:.1} s ({:.3} ms per GD step)",
         params.model.as_str(),
         files.dir.display(),
-        evals.last.trained.len(),
+        super::report::plural(evals.last.trained.len(), "sequence", "sequences"),
         state.optimizer.step,
         state.wall_ms / 1e3,
         state.wall_ms / state.optimizer.step.max(1) as f64
@@ -336,6 +336,10 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let best = match &state.best {
         Some(b) => format!("loss {:.4e} after {} GD steps", b.loss, b.step),
         None => "no finite loss yet: the last weights".into(),
+    };
+    let rms = |v: &mut dyn Iterator<Item = f64>| {
+        let (sum, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+        (sum / n.max(1) as f64).sqrt()
     };
     for (name, file, e, about) in [
         ("best", "model.safetensors", &evals.best, best),
@@ -346,13 +350,29 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             format!("loss {:.4e}", evals.last.loss()),
         ),
     ] {
-        println!("  {name} ({file}): {about}");
+        println!(
+            "  {name} ({file}): {about}; rmse {:.4} (alpha {}), open loop {:.4}; data units {:.4}",
+            rms(&mut e.trained.iter().map(|t| t.rmse)),
+            params.alpha,
+            rms(&mut e.open.iter().map(|o| o.rmse)),
+            rms(&mut e.trained.iter().map(|t| t.rmse_data)),
+        );
+        // One line per sequence only when asked: 36 sequences made 75 lines.
+        if !super::report::verbose() {
+            continue;
+        }
         for (t, o) in e.trained.iter().zip(&e.open) {
             println!(
                 "    {}: rmse {:.4} (alpha {}), open loop {:.4}; data units {:.4}",
                 t.sequence, t.rmse, params.alpha, o.rmse, t.rmse_data
             );
         }
+    }
+    if !super::report::verbose() && evals.last.trained.len() > 1 {
+        super::report::note(format!(
+            "RMSE is the root mean square over the {} sequences; -v lists each one (metrics.json has them)",
+            evals.last.trained.len()
+        ));
     }
     if finished {
         super::report::status(stop_line(&params, &state, stopped));

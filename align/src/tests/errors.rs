@@ -22,6 +22,7 @@ fn on_gap_error_names_earliest_gap() {
         err,
         Error::Gap {
             stream: "/b:o".into(),
+            origin_ns: 0,
             after_ns: 500 * MS,
             before_ns: 1500 * MS,
             cause: GapCause::Spacing,
@@ -33,6 +34,7 @@ fn on_gap_error_names_earliest_gap() {
         "{msg}"
     );
     assert!(msg.contains("1.000 s"), "{msg}");
+    assert!(msg.contains("at 0.500 s into the recording"), "{msg}");
 }
 
 #[test]

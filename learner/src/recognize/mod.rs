@@ -135,14 +135,31 @@ pub(crate) fn observe(
             ),
         });
     }
-    let valid = (params.observed > 0.0 && params.observed <= 1.0)
-        && (params.lr > 0.0 && params.lr.is_finite())
-        && (params.prior >= 0.0 && params.prior.is_finite());
-    if !valid {
+    let checks = [
+        (
+            "observed",
+            params.observed,
+            params.observed > 0.0 && params.observed <= 1.0,
+            "a fraction in (0, 1], e.g. 0.5 for the first half (a fraction, not a percentage)",
+        ),
+        (
+            "lr",
+            params.lr,
+            params.lr > 0.0 && params.lr.is_finite(),
+            "a number > 0, e.g. 0.05",
+        ),
+        (
+            "prior",
+            params.prior,
+            params.prior >= 0.0 && params.prior.is_finite(),
+            "a number >= 0 (0: a free fit)",
+        ),
+    ];
+    if let Some(&(field, value, _, allowed)) = checks.iter().find(|c| !c.2) {
         return Err(Error::InvalidParam {
-            field: "observed / lr / prior",
-            value: format!("{} / {} / {}", params.observed, params.lr, params.prior),
-            allowed: "observed in (0, 1], lr > 0 and prior >= 0",
+            field,
+            value: value.to_string(),
+            allowed,
         });
     }
     if let Some(&c) = params.hidden.iter().find(|&&c| c >= d) {
