@@ -513,12 +513,19 @@ fn recognize_refuses_what_it_cannot_do() {
             "{err}"
         );
     }
-    for flag in ["--prior=-1", "--observed=0", "--lr=0"] {
+    for (flag, says) in [
+        ("--prior=-1", "invalid --prior -1: must be a number >= 0"),
+        (
+            "--observed=0",
+            "invalid --observed 0: must be a fraction in (0, 1]",
+        ),
+        ("--lr=0", "invalid --lr 0: must be a number > 0"),
+    ] {
         let err = crate::common::fails(mtdata(
             &["recognize", "run", "c1.parquet", flag, "--iterations", "3"],
             d,
         ));
-        assert!(err.contains("observed in (0, 1]"), "{flag}: {err}");
+        assert!(err.contains(says), "{flag}: {err}");
     }
     // A run whose training dataset is gone cannot name its training commands.
     commands_dataset(d);

@@ -213,6 +213,7 @@ fn assert_error(output: &Output, wants: &[&str]) -> String {
         message.starts_with("error:"),
         "stderr does not start with `error:`: {message}"
     );
+    crate::common::assert_short(message);
     for want in wants {
         assert!(message.contains(want), "stderr lacks `{want}`:\n{message}");
     }

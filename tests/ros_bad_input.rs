@@ -51,6 +51,7 @@ fn fails_cleanly(output: &Output, out: &Path, needles: &[&str]) -> String {
     let lines: Vec<&str> = stderr.lines().collect();
     assert_eq!(lines.len(), 1, "want one error line, got:\n{stderr}");
     assert!(lines[0].starts_with("error: "), "{stderr}");
+    crate::common::assert_short(lines[0]);
     for n in needles {
         assert!(lines[0].contains(n), "`{n}` missing from: {stderr}");
     }

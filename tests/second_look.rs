@@ -554,3 +554,30 @@ fn doctor_fixes_rosbags_in_the_active_virtual_environment() {
         assert!(fix.contains("-m venv"), "{json}");
     }
 }
+
+/// Before: a ROS 2 bag of 94 topics, given without --layout, gave one
+/// 6,000-character line, the hint to give --layout at its very end.
+#[test]
+fn a_bag_without_a_layout_says_so_first_and_briefly() {
+    let dir = tempfile::tempdir().unwrap();
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/fixtures/ros/rosbags-rs");
+    for bag in ["test_bag_mcap", "test_bag_sqlite3"] {
+        let err = fails(crate::common::mtdata_os(&[
+            "ingest".as_ref(),
+            fixtures.join(bag).as_os_str(),
+            "-o".as_ref(),
+            dir.path().join("ros.parquet").as_os_str(),
+        ]));
+        assert!(err.starts_with("error: no --layout was given"), "{err}");
+        assert!(
+            err.contains("it has 94 topics (2 of type sensor_msgs/JointState, listed first): /test/sensor_msgs/joint_state,"),
+            "{err}"
+        );
+        assert!(err.contains(" and 84 more"), "{err}");
+        assert!(
+            err.chars().count() <= 1000,
+            "{} characters: {err}",
+            err.len()
+        );
+    }
+}

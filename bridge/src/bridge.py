@@ -83,8 +83,21 @@ def _connections(reader, topic, msgtype):
     types = msgtype if isinstance(msgtype, tuple) else (msgtype,)
     conns = [c for c in reader.connections if c.topic == topic]
     if not conns:
-        have = ', '.join(sorted(f'{c.topic} ({c.msgtype})' for c in reader.connections))
-        raise MtdataError(topic, f'the bag has no such topic; it has: {have or "no topics"}')
+        # The JointState topics first, names only, at most ten: as the native reader says it.
+        few = len({c.topic for c in reader.connections}) <= 10
+        names = sorted({(not c.msgtype.endswith('JointState'), f'{c.topic} ({c.msgtype})' if few else c.topic)
+                        for c in reader.connections})
+        joints = sum(1 for other, _ in names if not other)
+        shown = ', '.join(t for _, t in names[:10])
+        more = f' and {len(names) - 10} more' if len(names) > 10 else ''
+        count = f'{len(names)} topic' + ('' if len(names) == 1 else 's')
+        if not names:
+            raise MtdataError(topic, 'the bag has no such topic; it has no topics')
+        raise MtdataError(
+            topic,
+            f'the bag has no such topic; it has {count} ({joints} of type sensor_msgs/JointState, listed first): '
+            f'{shown or "none"}{more}; `mtdata inspect` lists them with their types',
+        )
     for c in conns:
         if c.msgtype not in types:
             raise MtdataError(

@@ -265,7 +265,7 @@ impl Dataset {
             if !names.iter().any(|n| n == fixed) {
                 return Err(fail(format!(
                     "missing column `{fixed}` (found: {})",
-                    names.join(", ")
+                    mtdata_output::message::list(&names, mtdata_output::message::LIST_MAX)
                 )));
             }
         }

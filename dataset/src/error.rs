@@ -31,7 +31,7 @@ pub enum Error {
     },
     /// An input the default layout, picked because none was given, does not fit.
     #[error(
-        "{error} (no setting `layout` was given, so the shipped `{layout}` was used for {kind}; give setting `layout` with a layout file for this recording, or another shipped layout: {shipped})"
+        "no setting `layout` was given, so the shipped `{layout}` was used for {kind}, and it does not fit this recording; give setting `layout` with a layout file for it (start from `mtdata layouts show ros-example` or `icub43`), or another shipped layout ({shipped}). What did not fit: {error}"
     )]
     PickedLayout {
         /// The shipped layout that was picked.

@@ -426,7 +426,7 @@ pub(crate) fn match_port<'p>(
             input: input.to_path_buf(),
             group: group.name.clone(),
             glob: glob_text,
-            found: ports
+            found: cut(ports
                 .iter()
                 .map(|p| {
                     format!(
@@ -436,20 +436,23 @@ pub(crate) fn match_port<'p>(
                         p.info.data_type
                     )
                 })
-                .collect::<Vec<_>>()
-                .join(", "),
+                .collect::<Vec<_>>()),
         }),
         many => Err(Error::AmbiguousPort {
             input: input.to_path_buf(),
             group: group.name.clone(),
             glob: glob_text,
-            matches: many
+            matches: cut(many
                 .iter()
                 .map(|p| format!("{} ({})", p.name().unwrap_or_default(), p.rel))
-                .collect::<Vec<_>>()
-                .join(", "),
+                .collect::<Vec<_>>()),
         }),
     }
+}
+
+/// A list for a message: at most ten items and how many more.
+fn cut(items: Vec<String>) -> String {
+    mtdata_output::message::list(&items, mtdata_output::message::LIST_MAX)
 }
 
 /// The parts, the gaps, the dropped pieces, and for each stream the

@@ -88,7 +88,10 @@ fn pick(
             return Err(Error::UnknownGroup {
                 option,
                 group: group.clone(),
-                available: available.join(", "),
+                available: mtdata_output::message::list(
+                    &available,
+                    mtdata_output::message::LIST_MAX,
+                ),
             });
         };
         out.extend(idx);

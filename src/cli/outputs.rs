@@ -21,6 +21,8 @@ pub struct Force {
 /// A name that does not end in `.parquet` is refused: the file is Parquet
 /// whatever its name, and a `y.csv` holding Parquet misleads every tool.
 pub fn parquet(out: &Path, inputs: &[&Path], force: Force) -> anyhow::Result<PathBuf> {
+    // What the output would clobber is said first; its name after.
+    let checked = checked(Target::file_of_kind(out, b"PAR1"), inputs, force)?;
     if out.extension().is_none_or(|e| e != "parquet") {
         let stem = out.with_extension("parquet");
         let (p, csv) = (stem.display(), out.with_extension("csv"));
@@ -35,7 +37,7 @@ pub fn parquet(out: &Path, inputs: &[&Path], force: Force) -> anyhow::Result<Pat
             csv.display()
         );
     }
-    checked(Target::file_of_kind(out, b"PAR1"), inputs, force)
+    Ok(checked)
 }
 
 /// Checks a folder output whose entries `owns` recognises as this command's.

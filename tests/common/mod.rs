@@ -29,12 +29,27 @@ pub fn ok(out: Output) -> String {
     stdout(&out)
 }
 
-/// Asserts exit 1 with exactly one `error:` line on stderr, and returns it.
+/// The longest error message the CLI may print, in characters: a message
+/// that lists everything it found hides what to do (issue 33 met one of
+/// 6,000). Every bad-input test checks its message against it.
+pub const MAX_ERROR_CHARS: usize = 1000;
+
+/// Asserts that an error message is at most [`MAX_ERROR_CHARS`] long.
+pub fn assert_short(message: &str) {
+    let n = message.trim_end().chars().count();
+    assert!(
+        n <= MAX_ERROR_CHARS,
+        "an error of {n} characters (at most {MAX_ERROR_CHARS}): {message}"
+    );
+}
+
+/// Asserts exit 1 with exactly one short `error:` line on stderr, and returns it.
 pub fn fails(out: Output) -> String {
     assert_eq!(out.status.code(), Some(1), "stdout: {}", stdout(&out));
     let err = stderr(&out);
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.starts_with("error: "), "{err}");
+    assert_short(&err);
     err
 }
 

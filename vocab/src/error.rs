@@ -367,7 +367,7 @@ impl fmt::Display for Suggestion {
 
 fn list<T: fmt::Display>(items: &[T]) -> String {
     let parts: Vec<String> = items.iter().map(ToString::to_string).collect();
-    parts.join(", ")
+    mtdata_output::message::list(&parts, mtdata_output::message::LIST_MAX)
 }
 
 fn missing_list(missing: &[(String, String)]) -> String {

@@ -350,13 +350,10 @@ pub(crate) fn read_files(files: &[PathBuf], shown: &Path, request: &BagRequest) 
         .chain(&request.image_topics);
     for topic in wanted {
         if !topics.iter().any(|(t, _)| t == topic) {
-            let mut topics: Vec<String> =
-                topics.iter().map(|(t, m)| format!("{t} ({m})")).collect();
-            topics.sort();
             return Err(Error::RosTopic {
                 path: shown.to_path_buf(),
                 topic: topic.clone(),
-                problem: format!("the file has no such topic; it has: {}", topics.join(", ")),
+                problem: format!("the file has no such topic; {}", topic_list(&topics)),
             });
         }
     }
@@ -538,4 +535,32 @@ fn inspect_file(path: &Path) -> Result<Vec<ChannelSeen>> {
             joint_names: names.remove(id),
         })
         .collect())
+}
+
+/// The topics of a recording for a message: how many, the JointState ones
+/// first, names only, at most ten.
+pub(crate) fn topic_list(topics: &[(String, String)]) -> String {
+    if topics.is_empty() {
+        return "it has no topics".to_owned();
+    }
+    let joint = |m: &str| m.ends_with("JointState");
+    // Types too when they fit; names only for a long list.
+    let few = topics.len() <= mtdata_output::message::LIST_MAX;
+    let mut names: Vec<(bool, String)> = topics
+        .iter()
+        .map(|(t, m)| {
+            (
+                !joint(m),
+                if few { format!("{t} ({m})") } else { t.clone() },
+            )
+        })
+        .collect();
+    names.sort();
+    let shown: Vec<&str> = names.iter().map(|(_, t)| t.as_str()).collect();
+    let joints = names.iter().filter(|(other, _)| !other).count();
+    format!(
+        "it has {} ({joints} of type sensor_msgs/JointState, listed first): {}; `mtdata inspect` lists them with their types",
+        mtdata_output::message::plural(topics.len(), "topic", "topics"),
+        mtdata_output::message::list(&shown, mtdata_output::message::LIST_MAX)
+    )
 }

@@ -127,7 +127,7 @@ fn folder_metadata(folder: &Path) -> Result<metadata::Metadata> {
             path: folder.to_path_buf(),
             problem: format!(
                 "a ROS2 bag folder with no metadata.yaml (storage files: {}); give its storage files one at a time (e.g. {}), or recreate metadata.yaml with `ros2 bag reindex {}`",
-                names.join(", "),
+                mtdata_output::message::list(&names, mtdata_output::message::LIST_MAX),
                 first.display(),
                 folder.display()
             ),

@@ -70,7 +70,7 @@ impl Run {
                     return Err(Error::analysis(format!(
                         "no sequence `{id}` in {}; it has {}",
                         path.display(),
-                        data.ids().join(", ")
+                        mtdata_output::message::list(&data.ids(), mtdata_output::message::LIST_MAX)
                     )));
                 }
             }

@@ -51,7 +51,10 @@ impl Run {
                 return Err(Error::analysis(format!(
                     "`{id}` is not a training sequence of {} (they are {})",
                     self.dir.display(),
-                    self.model.sequences.join(", ")
+                    mtdata_output::message::list(
+                        &self.model.sequences,
+                        mtdata_output::message::LIST_MAX
+                    )
                 )));
             }
             Some(id) => id.to_owned(),

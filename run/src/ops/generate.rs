@@ -37,7 +37,7 @@ impl Run {
             return Err(Error::analysis(format!(
                 "`{id}` is not a training sequence of {} (they are {}); to start from a new recording, infer its state with `mtdata recognize`",
                 self.dir.display(),
-                model.sequences.join(", ")
+                mtdata_output::message::list(&model.sequences, mtdata_output::message::LIST_MAX)
             )));
         };
         let Some(seq) = data.sequences.iter().find(|s| s.id == *id) else {
