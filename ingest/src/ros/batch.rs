@@ -109,7 +109,7 @@ impl JointStates {
                         .unwrap_or(0);
                     return Err(fail(format!(
                         "joint `{w}` is not among the names of message {first} ({}); fix the group's channels or map them with ros_joints = [...]",
-                        mtdata_output::message::list(&set, mtdata_output::message::LIST_MAX)
+                        mtdata_output::message::list(set, mtdata_output::message::LIST_MAX)
                     )));
                 };
                 cols.push(c);
