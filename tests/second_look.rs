@@ -581,3 +581,79 @@ fn a_bag_without_a_layout_says_so_first_and_briefly() {
         );
     }
 }
+
+/// Before: `vocab add noun box 0.9` worked but `vocab set noun box 0.95`
+/// said "unexpected argument"; sessions made with `synth --vocab` and
+/// ingested without it said `unknown word "container" (closest: none)`.
+#[test]
+fn vocab_edits_take_a_kind_and_ingest_suggests_the_vocab() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(mtdata(&["vocab", "init", "v.toml"], d));
+    let v = ["--vocab", "v.toml"];
+    let edit = |args: &[&str]| ok(mtdata(&[&["vocab"], args, &v[..]].concat(), d));
+    edit(&["add", "noun", "box", "0.9"]);
+    assert!(edit(&["set", "noun", "box", "0.95"]).contains("set noun \"box\" from 0.9 to 0.95"));
+    assert!(edit(&["set", "box", "0.96"]).contains("from 0.95 to 0.96"));
+    assert!(
+        edit(&["rename", "noun", "box", "crate"]).contains("renamed noun \"box\" to \"crate\"")
+    );
+    assert!(edit(&["alias", "noun", "carton", "crate"]).contains("alias \"carton\""));
+    assert!(edit(&["remove", "noun", "carton"]).contains("removed alias \"carton\""));
+    let err = fails(mtdata(
+        &[&["vocab", "set", "verb", "crate", "0.5"], &v[..]].concat(),
+        d,
+    ));
+    assert!(
+        err.contains("\"crate\" is a noun (= crate) in v.toml, not a verb"),
+        "{err}"
+    );
+
+    edit(&["add", "verb", "wave", "0.95"]);
+    ok(mtdata(
+        &[
+            "synth",
+            "icub",
+            "-q",
+            "-o",
+            "wv",
+            "--verbs",
+            "wave",
+            "--nouns",
+            "crate",
+            "--locations",
+            "1",
+            "--repeats",
+            "1",
+            "--vocab",
+            "v.toml",
+        ],
+        d,
+    ));
+    assert!(d.join("wv/vocab.toml").is_file());
+    let session = "wv/wave-crate-az+0.0-r0";
+    let err = fails(mtdata(&["ingest", session, "-o", "w.parquet"], d));
+    assert!(
+        err.contains(
+            "these sessions were made with the vocabulary wv/vocab.toml: give --vocab wv/vocab.toml"
+        ),
+        "{err}"
+    );
+    ok(mtdata(
+        &[
+            "ingest",
+            session,
+            "--vocab",
+            "wv/vocab.toml",
+            "-o",
+            "w.parquet",
+        ],
+        d,
+    ));
+    std::fs::remove_file(d.join("wv/vocab.toml")).unwrap();
+    let err = fails(mtdata(&["ingest", session, "-o", "w2.parquet"], d));
+    assert!(
+        err.contains("no --vocab was given, so Table III was used: if the recording uses another vocabulary, give --vocab"),
+        "{err}"
+    );
+}

@@ -117,12 +117,15 @@ pub enum Error {
         input: PathBuf,
     },
     /// A command that does not encode.
-    #[error("command of {}: {error}", input.display())]
+    #[error("command of {}: {error}{hint}", input.display())]
     Command {
         /// The input session.
         input: PathBuf,
         /// Why it does not encode (in the message, so not also a `source`).
         error: Box<mtdata_vocab::Error>,
+        /// What else to try ("; if the recording uses another vocabulary,
+        /// give setting `vocab`"), or empty.
+        hint: String,
     },
     /// A manifest CSV problem.
     #[error("manifest line {line}: {problem}: {}", path.display())]

@@ -197,6 +197,13 @@ pub fn ingest(
         } else {
             ingest_yarp(input, command, &options)
         };
+        let converted = converted.map_err(|error| match error {
+            Error::Command { input, error, .. } if settings.vocab.is_none() => {
+                let hint = vocab_hint(&input, &error);
+                Error::Command { input, error, hint }
+            }
+            other => other,
+        });
         let (seqs, summary) = converted.map_err(|error| match picked {
             Some((layout, kind)) if misfit(&error) => Error::PickedLayout {
                 layout: layout.to_owned(),
@@ -236,6 +243,27 @@ pub fn ingest(
         summaries,
         rate_hz,
     })
+}
+
+/// What to try when a command does not encode with Table III (no setting
+/// `vocab` given) because of words it does not know: another vocabulary,
+/// the one `synth icub --vocab` left beside the sessions if there is one.
+fn vocab_hint(input: &Path, error: &mtdata_vocab::Error) -> String {
+    if !error.to_string().contains("unknown word") {
+        return String::new();
+    }
+    let beside = input
+        .parent()
+        .map(|p| p.join("vocab.toml"))
+        .filter(|p| p.is_file());
+    match beside {
+        Some(v) => format!(
+            "; these sessions were made with the vocabulary {}: give setting `vocab={}`",
+            v.display(),
+            v.display()
+        ),
+        None => "; no setting `vocab` was given, so Table III was used: if the recording uses another vocabulary, give setting `vocab` with its file".to_owned(),
+    }
 }
 
 /// The shipped layout for inputs given without one, and what it is for:

@@ -390,6 +390,7 @@ pub(crate) fn encode_command(
         .map_err(|error| Error::Command {
             input: input.to_path_buf(),
             error: Box::new(error),
+            hint: String::new(),
         })?;
     Ok(Some(CommandSummary {
         text,

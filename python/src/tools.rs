@@ -44,6 +44,7 @@ pub fn synth_icub(
         "ros1" => (Format::Ros1, ".bag"),
         other => return Err(not_one_of("format", other, &["yarp", "ros2-mcap", "ros1"])),
     };
+    let given = vocab.is_some();
     let vocab =
         mtdata_vocab::Vocab::load_or_table3(vocab.as_deref()).map_err(|e| to_py(e.into()))?;
     let options = SynthOptions {
@@ -54,7 +55,7 @@ pub fn synth_icub(
         seed,
     };
     let demos = plan(&vocab, &options).map_err(to_py)?;
-    py.detach(|| write_sessions(&out, &demos, format, false, force))
+    py.detach(|| write_sessions(&out, &demos, format, false, force, given.then_some(&vocab)))
         .map_err(to_py)?;
     Ok(demos
         .iter()

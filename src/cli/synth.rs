@@ -161,7 +161,15 @@ fn icub(args: IcubArgs) -> anyhow::Result<()> {
         FormatArg::Ros2Mcap => Format::Ros2Mcap,
         FormatArg::Ros1 => Format::Ros1,
     };
-    write_sessions(&output, &demos, format, args.camera, args.force.force)?;
+    let given = args.vocab.is_some().then_some(&vocab);
+    write_sessions(
+        &output,
+        &demos,
+        format,
+        args.camera,
+        args.force.force,
+        given,
+    )?;
     bar.finish_and_clear();
     let seconds: f64 = demos.iter().map(|d| d.duration_us as f64 / 1e6).sum();
     if args.json {

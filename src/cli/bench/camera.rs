@@ -58,7 +58,7 @@ pub fn run(args: CameraArgs) -> anyhow::Result<()> {
     };
     let mut demos = plan(&vocab, &options)?;
     demos.truncate(args.sessions);
-    write_sessions(&dir, &demos, Format::Yarp, true, false)?;
+    write_sessions(&dir, &demos, Format::Yarp, true, false, None)?;
     let inputs: Vec<PathBuf> = demos.iter().map(|d| dir.join(&d.name)).collect();
     let mut results = Vec::new();
     for embed in [false, true] {

@@ -88,7 +88,7 @@ fn synth(p: &Plan, dir: &Path) -> anyhow::Result<Vec<Session>> {
         demos.len(),
         dir.display()
     ));
-    write_sessions(dir, &demos, Format::Yarp, false, true)?;
+    write_sessions(dir, &demos, Format::Yarp, false, true, None)?;
     Ok(sessions(dir, &demos))
 }
 

@@ -38,46 +38,91 @@ pub struct AddArgs {
 }
 
 /// Change the value of a verb or noun.
+///
+/// The kind may be given first, as add takes it: both of these work.
+///   mtdata vocab set box 0.95 --vocab my-vocab.toml
+///   mtdata vocab set noun box 0.95 --vocab my-vocab.toml
 #[derive(Debug, clap::Args)]
+#[command(
+    verbatim_doc_comment,
+    override_usage = "mtdata vocab set [OPTIONS] [verb|noun] <PHRASE> <VALUE>"
+)]
 pub struct SetArgs {
-    /// An existing verb or noun.
-    phrase: String,
-    /// The new value.
-    #[arg(allow_negative_numbers = true)]
-    value: f64,
+    /// [verb|noun] PHRASE VALUE: an existing verb or noun, and its new value.
+    #[arg(num_args = 2..=3, required = true, value_name = "WORDS", allow_negative_numbers = true)]
+    words: Vec<String>,
     #[command(flatten)]
     vocab: EditVocabArg,
 }
 
 /// Remove a verb or noun (and the aliases that stand for it), or an alias.
 #[derive(Debug, clap::Args)]
+#[command(override_usage = "mtdata vocab remove [OPTIONS] [verb|noun] <PHRASE>")]
 pub struct RemoveArgs {
-    /// An existing verb, noun or alias.
-    phrase: String,
+    /// [verb|noun] PHRASE: an existing verb, noun or alias.
+    #[arg(num_args = 1..=2, required = true, value_name = "WORDS")]
+    words: Vec<String>,
     #[command(flatten)]
     vocab: EditVocabArg,
 }
 
 /// Rename a verb, noun or alias; aliases of a renamed entry follow it.
 #[derive(Debug, clap::Args)]
+#[command(override_usage = "mtdata vocab rename [OPTIONS] [verb|noun] <FROM> <TO>")]
 pub struct RenameArgs {
-    /// The current phrase.
-    from: String,
-    /// The new phrase.
-    to: String,
+    /// [verb|noun] FROM TO: the current phrase and the new one.
+    #[arg(num_args = 2..=3, required = true, value_name = "WORDS")]
+    words: Vec<String>,
     #[command(flatten)]
     vocab: EditVocabArg,
 }
 
 /// Add an alias (a synonym) for a verb or noun, e.g. raise for lift.
 #[derive(Debug, clap::Args)]
+#[command(override_usage = "mtdata vocab alias [OPTIONS] [verb|noun] <ALIAS> <TARGET>")]
 pub struct AliasArgs {
-    /// The new alias.
-    alias: String,
-    /// The verb or noun it stands for.
-    target: String,
+    /// [verb|noun] ALIAS TARGET: the new alias, and the verb or noun it stands for.
+    #[arg(num_args = 2..=3, required = true, value_name = "WORDS")]
+    words: Vec<String>,
     #[command(flatten)]
     vocab: EditVocabArg,
+}
+
+/// The words after an optional leading kind (`verb` or `noun`), which
+/// every edit takes as `add` does. With a kind, the entry named at
+/// `checked` (an index into the rest) must be of that kind.
+fn after_kind(
+    words: &[String],
+    n: usize,
+    checked: usize,
+    vocab: &EditVocabArg,
+) -> anyhow::Result<Vec<String>> {
+    if words.len() == n {
+        return Ok(words.to_vec());
+    }
+    let kind = match words[0].as_str() {
+        "verb" => Kind::Verb,
+        "noun" => Kind::Noun,
+        other => bail!(
+            "`{other}` is not a kind: give verb or noun before the {}, or leave it out",
+            if n == 1 { "phrase" } else { "phrases" }
+        ),
+    };
+    let rest = words[1..].to_vec();
+    let path = vocab.path()?;
+    let table = mtdata_vocab::Vocab::load(path)?;
+    let phrase = &rest[checked];
+    match table.lookup(phrase) {
+        Some((found, entry)) if found != kind => bail!(
+            "\"{phrase}\" is a {} (= {}) in {}, not a {}; give `{}` or leave the kind out",
+            found,
+            entry.phrase,
+            path.display(),
+            kind,
+            found
+        ),
+        _ => Ok(rest),
+    }
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -124,34 +169,45 @@ pub fn add(args: AddArgs) -> anyhow::Result<()> {
 }
 
 pub fn set(args: SetArgs) -> anyhow::Result<()> {
+    let w = after_kind(&args.words, 2, 0, &args.vocab)?;
+    let value: f64 = w[1].parse().map_err(|_| {
+        anyhow::anyhow!(
+            "`{}` is not a value: give a number, e.g. mtdata vocab set {} 0.95",
+            w[1],
+            w[0]
+        )
+    })?;
     let edit = Edit::Set {
-        phrase: args.phrase,
-        value: args.value,
+        phrase: w[0].clone(),
+        value,
     };
     apply(&args.vocab, edit)
 }
 
 pub fn remove(args: RemoveArgs) -> anyhow::Result<()> {
+    let w = after_kind(&args.words, 1, 0, &args.vocab)?;
     apply(
         &args.vocab,
         Edit::Remove {
-            phrase: args.phrase,
+            phrase: w[0].clone(),
         },
     )
 }
 
 pub fn rename_phrase(args: RenameArgs) -> anyhow::Result<()> {
+    let w = after_kind(&args.words, 2, 0, &args.vocab)?;
     let edit = Edit::Rename {
-        from: args.from,
-        to: args.to,
+        from: w[0].clone(),
+        to: w[1].clone(),
     };
     apply(&args.vocab, edit)
 }
 
 pub fn alias(args: AliasArgs) -> anyhow::Result<()> {
+    let w = after_kind(&args.words, 2, 1, &args.vocab)?;
     let edit = Edit::Alias {
-        alias: args.alias,
-        target: args.target,
+        alias: w[0].clone(),
+        target: w[1].clone(),
     };
     apply(&args.vocab, edit)
 }

@@ -11,6 +11,7 @@ use super::Demo;
 use super::motion::{self, Pose};
 use crate::samples::{mix, noise};
 use mtdata_dataset::error::{Error, Result};
+use mtdata_vocab::Vocab;
 
 /// One port: folder, port name, which part of the pose, period.
 pub(super) struct SynthPort {
@@ -118,6 +119,7 @@ pub fn write_sessions(
     format: Format,
     camera: bool,
     force: bool,
+    vocab: Option<&Vocab>,
 ) -> Result<()> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
@@ -167,15 +169,23 @@ pub fn write_sessions(
     }
     let csv = tmp.path().join("demos.csv");
     std::fs::write(&csv, index).map_err(io(&csv))?;
+    // A vocabulary other than Table III goes beside the sessions, where
+    // `mtdata ingest` finds it to suggest when their words are unknown.
+    if let Some(v) = vocab {
+        let file = tmp.path().join("vocab.toml");
+        std::fs::write(&file, v.to_toml_string()).map_err(io(&file))?;
+    }
     tmp.commit()?;
     Ok(())
 }
 
-/// The entries `synth icub` writes: `demos.csv`, session folders (with a
-/// `command.txt`), `.mcap` files and `.bag` files.
+/// The entries `synth icub` writes: `demos.csv`, `vocab.toml` (with
+/// `--vocab`), session folders (with a `command.txt`), `.mcap` files and
+/// `.bag` files.
 pub fn is_synth_entry(entry: &Path) -> bool {
     let name = entry.file_name().and_then(|n| n.to_str()).unwrap_or("");
     name == "demos.csv"
+        || name == "vocab.toml"
         || name.ends_with(".mcap")
         || name.ends_with(".bag")
         || entry.join("command.txt").is_file()
