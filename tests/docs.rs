@@ -25,16 +25,14 @@ fn block(page: &str, heading: &str, lang: &str) -> String {
     after[start..end].to_owned()
 }
 
-/// The README's short tour, shell and Python, run as written: `mtdata` is
-/// this build, `../shared` the shared fixtures, and the Python block runs
-/// in the folder the shell block filled.
+/// The README's short tour, shell and Python, run as written in an empty
+/// folder (no `../shared` beside it): `mtdata` is this build, and the
+/// Python block runs in the folder the shell block filled.
 #[test]
 fn the_readme_tour_runs_as_written() {
     let tmp = tempfile::tempdir().unwrap();
     let work = tmp.path().join("work");
     fs::create_dir(&work).unwrap();
-    let shared = repo().join("../shared");
-    std::os::unix::fs::symlink(shared.canonicalize().unwrap(), tmp.path().join("shared")).unwrap();
     let bin = Path::new(env!("CARGO_BIN_EXE_mtdata")).parent().unwrap();
     let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap());
     let run = |program: &str, flag: &str, text: &str| {
@@ -65,14 +63,14 @@ fn the_readme_tour_runs_as_written() {
     assert!(printed.contains("(40, 40)"), "{printed}");
 }
 
-/// The first example of the Python guide runs as written, beside `../shared`.
+/// The first example of the Python guide runs as written in an empty
+/// folder, as after `pip install`: no checkout, no `../shared` beside it
+/// (issue 33: it read the shared fixtures).
 #[test]
 fn the_python_guide_example_runs_as_written() {
     let tmp = tempfile::tempdir().unwrap();
     let work = tmp.path().join("work");
     fs::create_dir(&work).unwrap();
-    let shared = repo().join("../shared").canonicalize().unwrap();
-    std::os::unix::fs::symlink(shared, tmp.path().join("shared")).unwrap();
     let code = block("docs/guide/python.md", "# Python and Ray", "python");
     let out = crate::common::python_command()
         .args(["-c", &code])
@@ -85,7 +83,7 @@ fn the_python_guide_example_runs_as_written() {
         String::from_utf8_lossy(&out.stderr)
     );
     let printed = String::from_utf8(out.stdout).unwrap();
-    assert!(printed.contains("433 rows x 48 columns"), "{printed}");
+    assert!(printed.contains("42 rows x 48 columns"), "{printed}");
     assert!(work.join("grasp.parquet").is_file());
 }
 
