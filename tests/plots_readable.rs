@@ -32,6 +32,65 @@ fn texts(svg: &Path) -> Vec<(f64, f64, String)> {
         .collect()
 }
 
+/// The points of every `<polyline>` of an SVG with more than 2 points (the
+/// data lines; axes, ticks, grid lines and legend samples have 2).
+fn data_lines(svg: &Path) -> Vec<Vec<(f64, f64)>> {
+    let body = std::fs::read_to_string(svg).unwrap();
+    body.split("<polyline ")
+        .skip(1)
+        .filter_map(|t| {
+            let at = t.find(" points=\"")? + 9;
+            let pts: Vec<(f64, f64)> = t[at..]
+                .split('"')
+                .next()?
+                .split_whitespace()
+                .filter_map(|p| {
+                    let (x, y) = p.split_once(',')?;
+                    Some((x.parse().ok()?, y.parse().ok()?))
+                })
+                .collect();
+            (pts.len() > 2).then_some(pts)
+        })
+        .collect()
+}
+
+/// The centres of the markers of an SVG: circles, and triangles' centroids.
+fn markers(svg: &Path) -> Vec<(f64, f64)> {
+    let body = std::fs::read_to_string(svg).unwrap();
+    let num = |t: &str, name: &str| -> Option<f64> {
+        let at = t.find(&format!(" {name}=\""))? + name.len() + 3;
+        t[at..].split('"').next()?.parse().ok()
+    };
+    let mut out: Vec<(f64, f64)> = body
+        .split("<circle")
+        .skip(1)
+        .filter_map(|t| Some((num(t, "cx")?, num(t, "cy")?)))
+        .collect();
+    for t in body.split("<polygon").skip(1) {
+        let Some(at) = t.find(" points=\"") else {
+            continue;
+        };
+        let pts: Vec<(f64, f64)> = t[at + 9..]
+            .split('"')
+            .next()
+            .unwrap_or("")
+            .split_whitespace()
+            .filter_map(|p| {
+                let (x, y) = p.split_once(',')?;
+                Some((x.parse().ok()?, y.parse().ok()?))
+            })
+            .collect();
+        if pts.len() == 3 {
+            let n = pts.len() as f64;
+            out.push((
+                pts.iter().map(|p| p.0).sum::<f64>() / n,
+                pts.iter().map(|p| p.1).sum::<f64>() / n,
+            ));
+        }
+    }
+    out
+}
+
 #[test]
 fn every_figure_is_readable() {
     let dir = tempfile::tempdir().unwrap();
@@ -122,6 +181,51 @@ fn every_figure_is_readable() {
     ] {
         assert!(has(&predictions, joint), "no legend entry {joint}");
     }
+    // No legend covers a data line: each legend (the sample line, 22 px,
+    // and the label, about 7 px a character and 12 high) lies where no
+    // data line passes, checked on every point and segment midpoint.
+    let lines = data_lines(&plots.join("predictions.svg"));
+    assert!(lines.len() >= 41, "{} data lines", lines.len());
+    let legend_boxes: Vec<(f64, f64, f64, f64, String)> = predictions
+        .iter()
+        .filter(|(_, _, t)| t.contains('.') && t.parse::<f64>().is_err() && !t.contains(' '))
+        .map(|(x, y, t)| {
+            (
+                x - 24.0,
+                y - 2.0,
+                x + 7.0 * t.len() as f64,
+                y + 12.0,
+                t.clone(),
+            )
+        })
+        .collect();
+    assert!(
+        legend_boxes.len() >= 43,
+        "{} legend entries",
+        legend_boxes.len()
+    );
+    for line in &lines {
+        let mids = line
+            .windows(2)
+            .map(|w| ((w[0].0 + w[1].0) / 2.0, (w[0].1 + w[1].1) / 2.0));
+        for (x, y) in line.iter().copied().chain(mids) {
+            for b in &legend_boxes {
+                assert!(
+                    !(b.0 <= x && x <= b.2 && b.1 <= y && y <= b.3),
+                    "the legend entry `{}` covers a data line at ({x}, {y})",
+                    b.4
+                );
+            }
+        }
+    }
+    // Joint angles are in degrees, which the layout says.
+    assert!(has(&predictions, "degrees"), "no `degrees` axis");
+    assert!(
+        predictions
+            .iter()
+            .any(|(_, _, t)| t.contains("vs recorded (thick, light)"))
+    );
+
     // Steps are integers: 0, 5, 10, ... and never 5.0.
     assert!(has(&predictions, "10") && !has(&predictions, "10.0"));
 
@@ -172,6 +276,16 @@ fn every_figure_is_readable() {
         .map(|(x, y, t)| (x, y, t.len()))
         .collect();
     assert!(labels.len() >= 4, "{labels:?}");
+    // ... and cover no marker: no marker's centre within a label's box.
+    for (x, y) in markers(&plots.join("slow_states.svg")) {
+        for l in &labels {
+            let inside = l.0 - 3.0 <= x
+                && x <= l.0 + 7.0 * l.2 as f64 + 3.0
+                && l.1 - 3.0 <= y
+                && y <= l.1 + 15.0;
+            assert!(!inside, "a label at {l:?} covers the marker at ({x}, {y})");
+        }
+    }
     for (i, a) in labels.iter().enumerate() {
         for b in &labels[i + 1..] {
             let apart_x = a.0 + 7.0 * a.2 as f64 <= b.0 || b.0 + 7.0 * b.2 as f64 <= a.0;

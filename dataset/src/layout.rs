@@ -126,6 +126,21 @@ pub struct Group {
     /// without one is handled as a gap is.
     #[serde(default)]
     pub tolerance_s: Option<f64>,
+    /// The unit of the group's values (`deg`, `rad`, `m`), when the layout
+    /// knows it: plots label their axes with it.
+    #[serde(default)]
+    pub unit: Option<String>,
+}
+
+impl ChannelLayout {
+    /// The unit of `column` (`group.channel`), when its group names one.
+    pub fn unit_of(&self, column: &str) -> Option<&str> {
+        let group = column.split_once('.').map_or(column, |(g, _)| g);
+        self.groups
+            .iter()
+            .find(|g| g.name == group)
+            .and_then(|g| g.unit.as_deref())
+    }
 }
 
 /// How a group's samples become values at the steps.

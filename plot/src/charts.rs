@@ -3,6 +3,7 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{FAMILY, color, palette};
 
@@ -76,22 +77,6 @@ fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
         return (lo - 0.5, hi + 0.5);
     }
     (lo - pad, hi + pad)
-}
-
-fn legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
-) -> DrawResult<DB> {
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.5))
-        .label_font((FAMILY, 12))
-        .draw()
 }
 
 /// Loss per epoch, one line per sequence, log y.
@@ -177,7 +162,20 @@ pub fn panels<DB: DrawingBackend>(
     let cols = cols.max(1).min(panels.len().max(1));
     let rows = panels.len().div_ceil(cols).max(1);
     let areas = root.split_evenly((rows, cols));
-    for (panel, area) in panels.iter().zip(areas.iter()) {
+    for (panel, whole) in panels.iter().zip(areas.iter()) {
+        // A legend is only readable for a handful of lines; it goes in a
+        // column right of the plot, where it can cover no data.
+        let labelled = panel.lines.len() <= 8 && !panel.lines.is_empty();
+        let (area, key) = if labelled {
+            let widest = panel.lines.iter().map(|l| l.label.chars().count()).max();
+            let want = 7 * widest.unwrap_or(0) as i32 + 40;
+            let w = whole.dim_in_pixel().0 as i32;
+            let (left, right) = whole.split_horizontally(w - want.min(w * 2 / 5));
+            (left, Some(right))
+        } else {
+            (whole.clone(), None)
+        };
+        let area = &area;
         let all = || {
             panel
                 .lines
@@ -211,21 +209,34 @@ pub fn panels<DB: DrawingBackend>(
                 c.mix(0.35).stroke_width(5),
             ))?;
         }
-        // A legend is only readable for a handful of lines.
-        let labelled = panel.lines.len() <= 8;
         for (i, l) in panel.lines.iter().enumerate() {
             let c = palette(i, n);
-            let s =
-                chart.draw_series(LineSeries::new(l.points.iter().copied(), c.stroke_width(1)))?;
-            if labelled {
-                s.label(l.label.as_str()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
-                });
-            }
+            chart.draw_series(LineSeries::new(l.points.iter().copied(), c.stroke_width(1)))?;
         }
-        if labelled && !panel.lines.is_empty() {
-            legend(&mut chart)?;
+        if let Some(key) = key {
+            side_legend(&key, panel, n)?;
         }
+    }
+    Ok(())
+}
+
+/// The legend of a panel's lines in its own column `key`: a line sample and
+/// the label per line, from the top, level with the plot's caption.
+fn side_legend<DB: DrawingBackend>(
+    key: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    n: usize,
+) -> DrawResult<DB> {
+    let left = Pos::new(HPos::Left, VPos::Center);
+    for (i, l) in panel.lines.iter().enumerate() {
+        let c = palette(i, n);
+        let y = 40 + 16 * i as i32;
+        key.draw(&PathElement::new(vec![(6, y), (22, y)], c.stroke_width(2)))?;
+        key.draw(&Text::new(
+            l.label.as_str(),
+            (28, y),
+            (FAMILY, 12).into_font().color(&BLACK).pos(left),
+        ))?;
     }
     Ok(())
 }
@@ -335,9 +346,7 @@ pub fn scatter<DB: DrawingBackend>(
             _ => s.legend(move |(x, y)| Cross::new((x + 8, y), 5, grey.stroke_width(2))),
         };
     }
-    // Labels beside their points, skipping any that would overlap one
-    // already placed (pixel boxes, about 7 px per character at size 12).
-    let mut placed: Vec<(i32, i32, i32, i32)> = Vec::new();
+    // Every marker first, so that no label is drawn under a later one.
     for p in points {
         let c = color(p.colour);
         let style = if (p.marker / 3) % 2 == 0 {
@@ -350,20 +359,64 @@ pub fn scatter<DB: DrawingBackend>(
             1 => chart.draw_series(std::iter::once(TriangleMarker::new(p.at, 9, style)))?,
             _ => chart.draw_series(std::iter::once(Cross::new(p.at, 7, c.stroke_width(3))))?,
         };
+    }
+    // Then each label at the first place beside its point (right, left,
+    // above, below) where it covers no marker, no label placed before and
+    // not the legend; a label with no such place is left out. Boxes are
+    // pixels, about 7 px per character at size 12.
+    type Box = (i32, i32, i32, i32);
+    let apart = |a: &Box, b: &Box| a.2 <= b.0 || b.2 <= a.0 || a.3 <= b.1 || b.3 <= a.1;
+    let mut taken: Vec<Box> = points
+        .iter()
+        .map(|p| {
+            let (x, y) = chart.backend_coord(&p.at);
+            (x - 10, y - 10, x + 10, y + 10)
+        })
+        .collect();
+    let entries = colours.len()
+        + markers.len()
+        + usize::from(!paths.is_empty()) * classes.map_or(paths.len(), |c| c.names.len());
+    if entries > 0 {
+        let widest = colours
+            .iter()
+            .chain(markers)
+            .map(|n| n.chars().count() + 6)
+            .chain(paths.iter().map(|l| l.label.chars().count()))
+            .max()
+            .unwrap_or(0) as i32;
+        let ((left, _), (top, _)) = {
+            let (xr, yr) = chart.plotting_area().get_pixel_range();
+            ((xr.start, xr.end), (yr.start, yr.end))
+        };
+        taken.push((
+            left,
+            top,
+            left + 60 + 7 * widest,
+            top + 20 + 20 * entries as i32,
+        ));
+    }
+    for p in points {
         let (px, py) = chart.backend_coord(&p.at);
-        let width = 7 * p.label.chars().count() as i32;
-        let bbox = (px + 9, py - 7, px + 9 + width, py + 7);
-        let overlaps =
-            |b: &(i32, i32, i32, i32)| bbox.0 < b.2 && b.0 < bbox.2 && bbox.1 < b.3 && b.1 < bbox.3;
-        if placed.iter().any(overlaps) {
+        let (w, h) = (7 * p.label.chars().count() as i32, 14);
+        let offsets = [
+            (11, -h / 2),
+            (-11 - w, -h / 2),
+            (-w / 2, -11 - h),
+            (-w / 2, 11),
+        ];
+        let spot = offsets.iter().find(|(dx, dy)| {
+            let b = (px + dx, py + dy, px + dx + w, py + dy + h);
+            taken.iter().all(|t| apart(&b, t))
+        });
+        let Some(&(dx, dy)) = spot else {
             continue;
-        }
-        placed.push(bbox);
+        };
+        taken.push((px + dx, py + dy, px + dx + w, py + dy + h));
         chart.draw_series(std::iter::once(
             EmptyElement::at(p.at)
                 + Text::new(
                     p.label.clone(),
-                    (9, -7),
+                    (dx, dy),
                     (FAMILY, 12).into_font().color(&BLACK.mix(0.8)),
                 ),
         ))?;

@@ -122,6 +122,28 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
             None => 0,
         };
         let seq = &data.sequences[pick];
+        // The axis says the unit when the dataset's layout knows it, and
+        // the title what the thick lines are: a recording, or not.
+        let layout = dataset.meta.layout.as_deref().and_then(|t| {
+            mtdata_dataset::layout::ChannelLayout::from_toml(t, "the dataset's layout").ok()
+        });
+        let y_desc = |column: &str| -> String {
+            match layout.as_ref().and_then(|l| l.unit_of(column)) {
+                Some("deg") => "degrees".into(),
+                Some("rad") => "radians".into(),
+                Some(u) => u.to_owned(),
+                None => "data units".into(),
+            }
+        };
+        let shown = if dataset.meta.generated.is_some() {
+            "generated"
+        } else if dataset.meta.predictions.is_some() {
+            "predicted (a predictions dataset)"
+        } else if dataset.meta.synth.is_some() {
+            "synthetic"
+        } else {
+            "recorded"
+        };
         let evals = evaluate(&model, &data, model.alpha)?;
         let e = &evals[pick];
         // Predicted against real, one panel per channel group.
@@ -136,7 +158,7 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
                 None => {
                     groups.push(Panel {
                         title: group,
-                        y_desc: "data units".into(),
+                        y_desc: y_desc(name),
                         lines: Vec::new(),
                         under: Vec::new(),
                     });
@@ -150,7 +172,7 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
                 .map(|k| ((k + 1) as f64, e.predictions_data[(k, c)]))
                 .collect();
             groups[i].under.push(Line {
-                label: format!("{name} (recorded)"),
+                label: format!("{name} ({shown})"),
                 points: real,
             });
             groups[i].lines.push(Line {
@@ -162,7 +184,7 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
         // several panels (small multiples), each with its own legend.
         let groups = split_panels(groups, 8);
         let title = format!(
-            "{t}: predicted (thin) vs recorded (thick, light), {} at alpha {}",
+            "{t}: predicted (thin) vs {shown} (thick, light), {} at alpha {}",
             seq.id, model.alpha
         );
         let cols = if groups.len() > 2 { 2 } else { 1 };
