@@ -108,3 +108,41 @@ fn the_quick_case2_demo_leaves_the_table_and_plots() {
         "{err}"
     );
 }
+
+/// `demo` stops on a signal as `train` does (issue 33): SIGTERM mid-training
+/// saves the run in progress, says how to resume, and exits 143.
+#[test]
+fn sigterm_stops_the_demo_after_saving() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = DEMO.to_vec();
+    args[5] = "100000";
+    let child = Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .args(&args)
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The first run folder appears once its training starts.
+    let run = dir.path().join("out/case2/runs/mtrnn");
+    let start = std::time::Instant::now();
+    while !run.join("config.toml").exists() {
+        assert!(start.elapsed().as_secs() < 120, "no {}", run.display());
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let sent = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{stderr}");
+    assert!(
+        stderr.contains("interrupted by SIGTERM after")
+            && stderr.contains("run the demo again with the same arguments to resume"),
+        "{stderr}"
+    );
+    assert!(run.join("last.safetensors").is_file());
+}

@@ -408,7 +408,7 @@ pub fn draw<DB: DrawingBackend>(
     let root = if judged.is_empty() {
         root
     } else {
-        root.titled(&judged, (FAMILY, 15))?
+        root.titled(&judged, (FAMILY, 14))?
     };
     let areas = root.split_evenly((1, 2));
     for (area, (part, m)) in areas.iter().zip([("verb", &c.verbs), ("noun", &c.nouns)]) {

@@ -58,7 +58,10 @@ def test_an_unknown_layout_is_a_layout_error(fixture_session, tmp_path):
 
 def test_a_command_the_vocab_cannot_encode_is_a_vocab_error(fixture_session, tmp_path):
     message = raised(mtdata.VocabError, mtdata.ingest, fixture_session, command="fly the kite")
-    assert message == cli_error("ingest", fixture_session, "--command", "fly the kite", "-o", tmp_path / "o.parquet")
+    cli = cli_error("ingest", fixture_session, "--command", "fly the kite", "-o", tmp_path / "o.parquet")
+    # The same words, each front end naming the setting its way.
+    assert message == cli.replace("--vocab", "vocab")
+    assert "give vocab with its file" in message
 
 
 def test_a_file_that_is_not_parquet_is_a_dataset_error(tmp_path):
