@@ -657,3 +657,21 @@ fn vocab_edits_take_a_kind_and_ingest_suggests_the_vocab() {
         "{err}"
     );
 }
+
+/// `import` refuses a Parquet output under another name, as `ingest` does.
+#[test]
+fn import_refuses_a_non_parquet_output_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    world(d);
+    let err = fails(mtdata(
+        &["import", "lerobot", "lerobot", "-o", "back.csv"],
+        d,
+    ));
+    assert!(err.contains("must end in .parquet"), "{err}");
+    assert!(!d.join("back.csv").exists());
+    ok(mtdata(
+        &["import", "lerobot", "lerobot", "-o", "back.parquet"],
+        d,
+    ));
+}
