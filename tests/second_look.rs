@@ -6,38 +6,14 @@
 
 use std::path::Path;
 
-use crate::common::{fails, mtdata, ok};
+use crate::common::{fails, ingest_sessions, mtdata, ok, synth_demos};
 
 /// A small world: 8 sessions (lift, push x ball, cup x 2 repeats, one
-/// location), their dataset, a short run trained on it, and a LeRobot copy.
+/// location) in `demos/`, their dataset, a short run trained on it, and a
+/// LeRobot copy.
 fn world(d: &Path) {
-    ok(mtdata(
-        &[
-            "synth",
-            "icub",
-            "-o",
-            "demos",
-            "--verbs",
-            "lift,push",
-            "--nouns",
-            "ball,cup",
-            "--locations",
-            "1",
-            "--repeats",
-            "2",
-        ],
-        d,
-    ));
-    let sessions: Vec<String> = std::fs::read_dir(d.join("demos"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
-        .map(|p| p.display().to_string())
-        .collect();
-    let mut args = vec!["ingest"];
-    args.extend(sessions.iter().map(String::as_str));
-    args.extend(["-o", "demos.parquet"]);
-    ok(mtdata(&args, d));
+    let sessions = synth_demos(d, "lift,push", "ball,cup", 1, 2);
+    ingest_sessions(d, &sessions, "demos.parquet");
     ok(mtdata(
         &[
             "train",
@@ -61,6 +37,18 @@ fn world(d: &Path) {
     ));
 }
 
+/// The session folders in `dir`, sorted.
+fn sessions_in(dir: &Path) -> Vec<String> {
+    let mut found: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .map(|p| p.display().to_string())
+        .collect();
+    found.sort();
+    found
+}
+
 /// Before: "parquet: File out of specification: underlying IO error: Is a
 /// directory", "no port folders found", "cannot access
 /// demos.parquet/source.json: Not a directory", "no command for this
@@ -70,12 +58,7 @@ fn paths_of_the_wrong_kind_say_what_they_are_and_what_to_give() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     world(d);
-    let session = std::fs::read_dir(d.join("demos"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .find(|p| p.is_dir())
-        .unwrap();
-    let session = session.strip_prefix(d).unwrap().display().to_string();
+    let session = sessions_in(&d.join("demos"))[0].clone();
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
         (
             vec!["train", &session, "-o", "r2"],
@@ -221,12 +204,7 @@ fn recognition_says_what_it_judged() {
 
     // A training session under another name is still training data: the
     // decision is by content.
-    let first = std::fs::read_dir(d.join("demos"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
-        .min()
-        .unwrap();
+    let first = std::path::PathBuf::from(&sessions_in(&d.join("demos"))[0]);
     let copy = d.join("renamed");
     std::fs::create_dir(&copy).unwrap();
     let status = std::process::Command::new("cp")
@@ -285,15 +263,8 @@ fn recognition_says_what_it_judged() {
         ],
         d,
     ));
-    let mut sessions: Vec<String> = std::fs::read_dir(d.join("wv"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
-        .map(|p| p.display().to_string())
-        .collect();
-    sessions.sort();
     let mut args = vec!["ingest".to_owned()];
-    args.extend(sessions);
+    args.extend(sessions_in(&d.join("wv")));
     args.extend(["--vocab", "v.toml", "-o", "wv.parquet"].map(String::from));
     ok(mtdata(
         &args.iter().map(String::as_str).collect::<Vec<_>>(),
@@ -434,12 +405,7 @@ fn short_output_and_messages_that_say_what_to_do() {
     );
 
     // One sequence is "1 sequence".
-    let first = std::fs::read_dir(d.join("demos"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
-        .min()
-        .unwrap();
+    let first = std::path::PathBuf::from(&sessions_in(&d.join("demos"))[0]);
     ok(mtdata(
         &["ingest", first.to_str().unwrap(), "-o", "one.parquet"],
         d,
