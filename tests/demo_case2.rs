@@ -146,3 +146,213 @@ fn sigterm_stops_the_demo_after_saving() {
     );
     assert!(run.join("last.safetensors").is_file());
 }
+
+/// `demo --case2 ARGS` in `dir`; asserts success and returns (stdout, stderr).
+fn demo_in(dir: &std::path::Path, args: &[&str]) -> (String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    let (o, e) = (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    );
+    assert!(out.status.success(), "{args:?}\n{e}");
+    (o, e)
+}
+
+/// The study as units that finish (issue 34), on a small budget: 2 x 2
+/// commands at one location, 20 GD steps per model in units of 10.
+/// - `--max-units 1` trains one segment and commits its checkpoint once;
+///   `--status` says what is done and what is left;
+/// - the next run finishes every unit, commits it and drops the partial
+///   checkpoint, and the segmented weights are the unsegmented run's bits;
+/// - with the local run folders removed, the demo trains and recognises
+///   nothing, and prints the same results from the committed units;
+/// - `mtdata eval` of a committed model on the regenerated data
+///   reproduces its metrics.json;
+/// - a unit of another recipe is not reused, and `--status` says why.
+#[test]
+fn committed_units_are_adopted_not_retrained() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let base = [
+        "demo",
+        "--case2",
+        "--budget",
+        "quick",
+        "--steps",
+        "20",
+        "--verbs",
+        "lift,push",
+        "--objects",
+        "ball,cup",
+        "--locations",
+        "1",
+    ];
+    let with = |extra: &[&str]| -> Vec<String> {
+        base.iter().chain(extra).map(|s| (*s).to_owned()).collect()
+    };
+    let run = |extra: &[&str]| {
+        let args = with(extra);
+        demo_in(d, &args.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let units = d.join("units");
+    let record = |model: &str| -> serde_json::Value {
+        let path = units.join("heldout").join(model).join("unit.json");
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    };
+    let unit_args = ["--units", "units", "--unit-steps", "10", "-o", "out"];
+
+    let (stdout, _) = run(&[&unit_args[..], &["--max-units", "1"]].concat());
+    assert_eq!(record("mtrnn")["status"], "partial");
+    assert_eq!(record("mtrnn")["gd_steps"], 10);
+    assert!(
+        units
+            .join("heldout/mtrnn/checkpoint-10.safetensors")
+            .is_file()
+    );
+    assert!(!units.join("heldout/mtgru").exists());
+    assert!(
+        stdout.contains("heldout/mtrnn: partial: 10 of at most 20 GD steps"),
+        "{stdout}"
+    );
+    let (status, _) = run(&["--status", "--units", "units"]);
+    assert!(
+        status.contains("heldout/mtgru: to do: at most 20 GD steps"),
+        "{status}"
+    );
+
+    let (_, stderr) = run(&unit_args);
+    assert!(
+        stderr.contains("continues from the committed GD step 10"),
+        "{stderr}"
+    );
+    for model in ["mtrnn", "mtgru"] {
+        let r = record(model);
+        assert_eq!(r["status"], "done", "{r}");
+        assert_eq!(r["gd_steps"], 20);
+        let u = units.join("heldout").join(model);
+        for f in [
+            "config.toml",
+            "curve.csv",
+            "metrics.json",
+            "model.safetensors",
+        ] {
+            assert!(u.join(f).is_file(), "{model}/{f}");
+        }
+        assert!(
+            u.join(format!("recognition/{model}-candidates.json"))
+                .is_file()
+        );
+        let partials = std::fs::read_dir(&u)
+            .unwrap()
+            .filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .file_name()
+                    .to_string_lossy()
+                    .starts_with("checkpoint-")
+            })
+            .count();
+        assert_eq!(partials, 0, "{model}: a partial checkpoint was left");
+    }
+    assert_eq!(record("mtrnn")["segments"].as_array().unwrap().len(), 2);
+    let results = |out: &str| -> serde_json::Value {
+        let path = d.join(out).join("case2/results.json");
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        r["models"].clone()
+    };
+    let first = results("out");
+
+    // One segment of 20 steps gives the same weights, bit for bit.
+    run(&["--units", "units2", "--unit-steps", "20", "-o", "whole"]);
+    for model in ["mtrnn", "mtgru"] {
+        let a = mtdata_learner::Model::load(
+            &units.join("heldout").join(model).join("model.safetensors"),
+        )
+        .unwrap();
+        let b = mtdata_learner::Model::load(
+            &d.join("units2/heldout")
+                .join(model)
+                .join("model.safetensors"),
+        )
+        .unwrap();
+        let bits = |m: &mtdata_learner::Model| -> Vec<u32> {
+            m.network.params().iter().map(|x| x.to_bits()).collect()
+        };
+        assert_eq!(
+            bits(&a),
+            bits(&b),
+            "{model}: segmented and whole runs differ"
+        );
+    }
+
+    // A new machine: no local runs. Nothing is trained or recognised.
+    std::fs::remove_dir_all(d.join("out")).unwrap();
+    let (_, stderr) = run(&unit_args);
+    assert!(
+        stderr.contains("heldout/mtrnn: finished in units: adopted, nothing to train"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("heldout/mtgru: finished in units: adopted, nothing to train"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("train out/"), "{stderr}");
+    assert!(!stderr.contains("recognize "), "{stderr}");
+    let again = results("out");
+    for model in ["mtrnn", "mtgru"] {
+        assert_eq!(
+            first[model]["recognition"], again[model]["recognition"],
+            "{model}"
+        );
+        assert_eq!(
+            first[model]["train_rmse"], again[model]["train_rmse"],
+            "{model}"
+        );
+        assert_eq!(
+            first[model]["gd_steps"], again[model]["gd_steps"],
+            "{model}"
+        );
+    }
+
+    // The committed model reproduces its metrics on the regenerated data.
+    let unit = units.join("heldout/mtgru");
+    let out = Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .arg("eval")
+        .arg(&unit)
+        .arg(d.join("out/case2/train.parquet"))
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let eval: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(unit.join("metrics.json")).unwrap()).unwrap();
+    let best = metrics["best"]["sequences"].as_array().unwrap();
+    let got = eval["sequences"].as_array().unwrap();
+    assert_eq!(best.len(), got.len());
+    for (m, e) in best.iter().zip(got) {
+        assert_eq!(m["sequence"], e["sequence"]);
+        let (a, b) = (m["rmse"].as_f64().unwrap(), e["rmse"].as_f64().unwrap());
+        assert!(
+            (a - b).abs() <= 1e-6 * a.abs(),
+            "{}: {a} vs {b}",
+            m["sequence"]
+        );
+    }
+
+    // Another recipe is not reused.
+    let (status, _) = run(&["--status", "--units", "units", "--fast", "8"]);
+    assert!(
+        status.contains("heldout/mtrnn: committed but not reused (other training settings (config.toml)): to do again"),
+        "{status}"
+    );
+}

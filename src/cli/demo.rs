@@ -76,6 +76,24 @@ pub struct DemoArgs {
     /// With --case2: slow context units (quick 6, paper 8).
     #[arg(long, value_name = "N", requires = "case2")]
     slow: Option<usize>,
+    /// With --case2: the folder of committed units (each model of each split, trained in
+    /// segments): finished ones are adopted and not trained again, partial ones continue,
+    /// and each segment is written there when it ends. Default, for the paper budget in a
+    /// checkout: docs/case2/paper.
+    #[arg(long, value_name = "DIR", requires = "case2")]
+    units: Option<PathBuf>,
+    /// With --case2: the most GD steps per segment (paper 2500, about an hour of MTGRU;
+    /// quick: one segment).
+    #[arg(long, value_name = "N", requires = "case2")]
+    unit_steps: Option<u64>,
+    /// With --case2: train at most N segments in this invocation, then stop (exit 0); the
+    /// next invocation continues. For a session of bounded length.
+    #[arg(long, value_name = "N", requires = "case2")]
+    max_units: Option<usize>,
+    /// With --case2: say which units are done, which are partial and what each costs, and
+    /// exit (trains nothing).
+    #[arg(long, requires = "case2")]
+    status: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -229,7 +247,15 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
             fast: args.fast,
             slow: args.slow,
         };
-        return super::demo_case2::run(quick, &overrides, &args.output.join("case2"));
+        let flags = super::demo_case2::UnitFlags {
+            units: args.units.clone(),
+            unit_steps: args.unit_steps,
+            max_units: args.max_units,
+        };
+        if args.status {
+            return super::demo_case2::status(quick, &overrides, &flags);
+        }
+        return super::demo_case2::run(quick, &overrides, &flags, &args.output.join("case2"));
     }
     let out = &args.output;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;

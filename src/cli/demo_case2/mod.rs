@@ -14,8 +14,10 @@
 //! unfinished ones continue from their last checkpoint.
 
 mod plan;
+mod status;
 mod study;
 mod table;
+mod units;
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -92,13 +94,73 @@ fn synth(p: &Plan, dir: &Path) -> anyhow::Result<Vec<Session>> {
     Ok(sessions(dir, &demos))
 }
 
+/// Where the study keeps its units and how it trains them, from the flags.
+#[derive(Debug, Clone, Default)]
+pub struct UnitFlags {
+    /// `--units DIR`: the committed units (default: docs/case2/paper in a
+    /// checkout, for the paper budget).
+    pub units: Option<PathBuf>,
+    /// `--unit-steps N`: the most GD steps per segment (paper 2500).
+    pub unit_steps: Option<u64>,
+    /// `--max-units N`: train at most N segments now, then stop.
+    pub max_units: Option<usize>,
+}
+
+/// The committed units' folder: the flag's, else `docs/case2/paper` when
+/// the paper budget runs in a checkout of mtdata.
+fn units_dir(quick: bool, flags: &UnitFlags) -> Option<PathBuf> {
+    flags.units.clone().or_else(|| {
+        let here = Path::new("docs/case2");
+        (!quick && here.is_dir() && Path::new("Cargo.toml").is_file()).then(|| here.join("paper"))
+    })
+}
+
+/// `demo --case2 --status`: what each unit of the study has done and costs.
+pub fn status(quick: bool, overrides: &Overrides, flags: &UnitFlags) -> anyhow::Result<()> {
+    let p: Plan = plan(quick, overrides)?;
+    let Some(dir) = units_dir(quick, flags) else {
+        bail!(
+            "no folder of units: give --units DIR (the paper budget uses docs/case2/paper in a checkout)"
+        );
+    };
+    print!("{}", status::report(&p, &units::Units { dir }));
+    Ok(())
+}
+
 /// Runs the study into `out`.
-pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()> {
+pub fn run(
+    quick: bool,
+    overrides: &Overrides,
+    flags: &UnitFlags,
+    out: &Path,
+) -> anyhow::Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let p: Plan = plan(quick, overrides)?;
+    let units = study::UnitPlan {
+        units: units_dir(quick, flags).map(|dir| units::Units { dir }),
+        unit_steps: flags.unit_steps.or(p.unit_steps),
+        budget: std::cell::Cell::new(flags.max_units),
+    };
+    match run_studies(&p, quick, out, &units) {
+        Err(e) if e.is::<study::Paused>() => {
+            let u = units.units.as_ref();
+            super::report::status(format!(
+                "stopped after the {} segment(s) --max-units allowed; run the demo again to continue",
+                flags.max_units.unwrap_or(0)
+            ));
+            if let Some(u) = u {
+                print!("{}", status::report(&p, u));
+            }
+            Ok(())
+        }
+        other => other,
+    }
+}
+
+fn run_studies(p: &Plan, quick: bool, out: &Path, units: &study::UnitPlan) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
     let demos = out.join("demos");
-    let all = synth(&p, &demos)?;
+    let all = synth(p, &demos)?;
     let last = p.repeats - 1;
     let held_loc = p.locations / 2;
     let paths = |name: &str| out.join(format!("{name}.parquet"));
@@ -149,7 +211,7 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
         "the runs in {} keep their last checkpoints; run the demo again with the same arguments to resume",
         out.display()
     ));
-    let main_json = study::run(&main, &p, &stop)?;
+    let main_json = study::run(&main, p, &stop, units)?;
     if let (Some(o), Some(m)) = (results.as_object_mut(), main_json.as_object()) {
         o.extend(m.clone());
     }
@@ -174,7 +236,7 @@ pub fn run(quick: bool, overrides: &Overrides, out: &Path) -> anyhow::Result<()>
             plots: false,
             train_recognition: None,
         };
-        let mut loc_json = study::run(&loc, &p, &stop)?;
+        let mut loc_json = study::run(&loc, p, &stop, units)?;
         loc_json["location"] = serde_json::json!(held_loc);
         results["heldout_location"] = loc_json;
     }

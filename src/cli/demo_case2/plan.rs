@@ -40,6 +40,9 @@ pub struct Plan {
     /// rather than all: the paper budget's 486 held-out demonstrations at
     /// 81 candidates each would take many hours.
     pub one_per_command: bool,
+    /// The most GD steps per unit of training, so that each finishes
+    /// within a session (`None`: one unit per model).
+    pub unit_steps: Option<u64>,
 }
 
 pub fn plan(quick: bool, o: &Overrides) -> anyhow::Result<Plan> {
@@ -96,6 +99,9 @@ pub fn plan(quick: bool, o: &Overrides) -> anyhow::Result<Plan> {
         preset,
         train,
         one_per_command: !quick,
+        // MTGRU at F 450 takes about 1.5 s per batch step here: 2500 steps is
+        // about an hour, MTRNN's 2500 about 25 minutes.
+        unit_steps: (!quick).then_some(2500),
     };
     if plan.repeats < 2 {
         bail!(
@@ -117,6 +123,14 @@ impl Plan {
             ..self.train.clone()
         };
         mtdata_run::train::resolve(self.preset, None, &flags)
+    }
+
+    /// The generated set, for results.json and the units' recipes.
+    pub fn set_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "verbs": self.verbs, "objects": self.objects, "locations": self.locations,
+            "repeats": self.repeats, "seed": self.seed,
+        })
     }
 
     /// The settings over the preset, for results.json: only those set.

@@ -16,6 +16,7 @@ use mtdata_run::train::{Job, Start, resumed_params, train as run_train};
 use serde_json::{Value, json};
 
 use super::plan::Plan;
+use super::units::{Adopted, Recipe, Segment, Units};
 use crate::cli::stop::Stop;
 use crate::cli::train::Bar;
 
@@ -96,69 +97,237 @@ fn recognise(
     Ok(json)
 }
 
-/// Trains `kind` into `run`, resuming an unfinished run trained with the
-/// same settings and keeping a finished one.
-fn train(kind: ModelKind, data: &Path, run: &Path, plan: &Plan, stop: &Stop) -> anyhow::Result<()> {
+/// Where a study keeps its units, and how much it may train now.
+pub struct UnitPlan {
+    /// The committed units, when the study keeps them.
+    pub units: Option<Units>,
+    /// The most GD steps per segment (`None`: one segment).
+    pub unit_steps: Option<u64>,
+    /// Segments still allowed in this invocation (`None`: no limit).
+    pub budget: std::cell::Cell<Option<usize>>,
+}
+
+/// A study stopped because `--max-units` segments were trained: not an
+/// error; the units are committed and the next invocation continues.
+#[derive(Debug)]
+pub struct Paused;
+
+impl std::fmt::Display for Paused {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("paused after the units --max-units allowed")
+    }
+}
+
+impl std::error::Error for Paused {}
+
+/// The recipe of `split`'s units. The thread count is the machine's and
+/// leaves the results as they are (sequences are summed in fixed blocks,
+/// whatever the threads), so it is not part of it.
+pub fn recipe(split: &str, plan: &Plan, kind: ModelKind) -> Recipe {
+    let train: String = plan
+        .params(kind)
+        .to_toml()
+        .lines()
+        .filter(|l| !l.starts_with("threads "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    Recipe {
+        split: split.to_owned(),
+        set: plan.set_json(),
+        train,
+        observed: OBSERVED,
+    }
+}
+
+/// Whether the run in `run` reached the end of `steps` (or a plateau).
+fn at_end(run: &Path, steps: usize) -> bool {
+    read_json(&run.join("metrics.json")).is_ok_and(|m| {
+        m["finished"] == true
+            && (m["stopped"]["reason"] == "plateau"
+                || m["gd_steps"].as_u64().is_some_and(|n| n >= steps as u64))
+    })
+}
+
+/// How `train` left a unit.
+pub enum Trained {
+    /// Finished earlier (kept, or adopted from the committed units).
+    Kept {
+        /// Adopted from the committed units, recognitions included.
+        adopted: bool,
+    },
+    /// Finished now; the last segment, to record when the unit is committed.
+    Now(Segment),
+}
+
+/// Trains `kind` into `run` in segments of `units.unit_steps`, resuming an
+/// unfinished run trained with the same settings, keeping a finished one,
+/// and adopting a committed unit of the same recipe. Commits each segment
+/// that leaves training unfinished.
+#[allow(clippy::too_many_arguments)]
+fn train(
+    kind: ModelKind,
+    data: &Path,
+    run: &Path,
+    rec_dir: &Path,
+    split: &str,
+    plan: &Plan,
+    stop: &Stop,
+    units: &UnitPlan,
+) -> anyhow::Result<Trained> {
     let params = plan.params(kind);
+    let total = params.steps;
     let stamp = run.with_extension("settings");
     let wanted = format!("{}\n{}", s(data), params.to_toml());
+    let recipe = recipe(split, plan, kind);
+    let name = kind.as_str();
+    if let Some(u) = &units.units {
+        let source = |dir: &Path| -> anyhow::Result<()> {
+            let dataset = Dataset::read(data)?;
+            mtdata_run::analysis::source::RunSource::of(&dataset, data).save(dir)?;
+            Ok(())
+        };
+        match u.adopt(split, name, &recipe, run, rec_dir, &source)? {
+            Adopted::Done => {
+                mtdata_output::write_atomic(&stamp, wanted.as_bytes())?;
+                super::super::report::status(format!(
+                    "{split}/{name}: finished in {}: adopted, nothing to train",
+                    u.dir.display()
+                ));
+                return Ok(Trained::Kept { adopted: true });
+            }
+            Adopted::Partial(step) => {
+                mtdata_output::write_atomic(&stamp, wanted.as_bytes())?;
+                super::super::report::status(format!(
+                    "{split}/{name}: continues from the committed GD step {step} in {}",
+                    u.dir.display()
+                ));
+            }
+            Adopted::Nothing(Some(why)) => super::super::report::warning(format!(
+                "{split}/{name} in {} is not reused: {why}",
+                u.dir.display()
+            )),
+            Adopted::Nothing(None) => {}
+        }
+    }
     let same = std::fs::read_to_string(&stamp).is_ok_and(|t| t == wanted);
-    let metrics = run.join("metrics.json");
-    if same && read_json(&metrics).is_ok_and(|m| m["finished"] == true) {
+    if same && at_end(run, total) {
         super::super::report::status(format!(
             "{} is finished with these settings: kept",
             run.display()
         ));
-        return Ok(());
+        return Ok(Trained::Kept { adopted: false });
     }
-    let (start, params) = if same && run.join("last.safetensors").exists() {
-        super::super::report::status(format!("train {}: resumed", run.display()));
-        let params = resumed_params(run, &TrainOverlay::default())?;
-        (Start::Resume { run }, params)
-    } else {
+    if !same {
         if let Some(parent) = run.parent() {
             std::fs::create_dir_all(parent)?;
         }
+        // A fresh start: the old run's files go.
+        for f in [
+            "last.safetensors",
+            "metrics.json",
+            "model.safetensors",
+            "curve.csv",
+        ] {
+            let _ = std::fs::remove_file(run.join(f));
+        }
         mtdata_output::write_atomic(&stamp, wanted.as_bytes())?;
-        super::super::report::status(format!(
-            "train {} ({}) on {}",
-            run.display(),
-            kind.as_str(),
-            s(data)
-        ));
-        let start = Start::Fresh {
-            out: run,
-            force: true,
-            channels: &[],
-        };
-        (start, params)
-    };
-    let job = Job {
-        dataset: data,
-        start,
-        params,
-        checkpoint_every: Duration::from_secs(60),
-    };
-    let mut bar = Bar::new(&job.params);
-    let trained = run_train(&job, &mut bar, stop.flag())?;
-    bar.bar.finish_and_clear();
-    let steps = trained.state.optimizer.step;
-    if trained.stopped == StopReason::Interrupted {
-        return Err(stop
-            .interrupted(format!(
-                "interrupted by {} after {steps} GD steps of {}; run the demo again with the same arguments to resume",
-                stop.signal_name(),
-                run.display()
-            ))
-            .into());
     }
-    super::super::report::status(format!(
-        "trained {} in {:.1} s: {steps} GD steps, stopped by {}",
-        run.display(),
-        trained.state.wall_ms / 1e3,
-        trained.stopped.as_str()
-    ));
-    Ok(())
+    loop {
+        let resume = run.join("last.safetensors").exists();
+        let from = if resume {
+            mtdata_learner::Checkpoint::load(&run.join("last.safetensors"))?
+                .state
+                .optimizer
+                .step
+        } else {
+            0
+        };
+        let cap = units
+            .unit_steps
+            .map_or(total, |u| total.min(from as usize + u as usize));
+        if let Some(0) = units.budget.get() {
+            return Err(Paused.into());
+        }
+        let (start, params) = if resume {
+            super::super::report::status(format!(
+                "train {}: resumed at GD step {from}, to {cap}",
+                run.display()
+            ));
+            let overlay = TrainOverlay {
+                steps: Some(cap),
+                ..TrainOverlay::default()
+            };
+            (Start::Resume { run }, resumed_params(run, &overlay)?)
+        } else {
+            super::super::report::status(format!(
+                "train {} ({}) on {}, to GD step {cap}",
+                run.display(),
+                kind.as_str(),
+                s(data)
+            ));
+            let start = Start::Fresh {
+                out: run,
+                force: true,
+                channels: &[],
+            };
+            let mut p = params.clone();
+            p.steps = cap;
+            (start, p)
+        };
+        let job = Job {
+            dataset: data,
+            start,
+            params,
+            checkpoint_every: Duration::from_secs(60),
+        };
+        let mut bar = Bar::new(&job.params);
+        let before_ms = if resume {
+            mtdata_learner::Checkpoint::load(&run.join("last.safetensors"))?
+                .state
+                .wall_ms
+        } else {
+            0.0
+        };
+        let trained = run_train(&job, &mut bar, stop.flag())?;
+        bar.bar.finish_and_clear();
+        let steps = trained.state.optimizer.step;
+        if trained.stopped == StopReason::Interrupted {
+            return Err(stop
+                .interrupted(format!(
+                    "interrupted by {} after {steps} GD steps of {}; run the demo again with the same arguments to resume",
+                    stop.signal_name(),
+                    run.display()
+                ))
+                .into());
+        }
+        let wall_ms = trained.state.wall_ms - before_ms;
+        let segment = Segment {
+            from_step: from,
+            to_step: steps,
+            wall_s: wall_ms / 1e3,
+            ms_per_step: wall_ms / steps.saturating_sub(from).max(1) as f64,
+            machine: super::units::machine(),
+        };
+        super::super::report::status(format!(
+            "trained {} in {:.1} s: GD steps {from} to {steps}, stopped by {}",
+            run.display(),
+            segment.wall_s,
+            trained.stopped.as_str()
+        ));
+        if let Some(left) = units.budget.get() {
+            units.budget.set(Some(left.saturating_sub(1)));
+        }
+        if at_end(run, total) {
+            return Ok(Trained::Now(segment));
+        }
+        if let Some(u) = &units.units {
+            u.commit_partial(split, name, &recipe, run, segment)?;
+            super::super::report::status(format!(
+                "{split}/{name}: GD step {steps} committed to {}",
+                u.dir.display()
+            ));
+        }
+    }
 }
 
 /// Root mean of the per-sequence RMSEs squared: the RMSE over all elements
@@ -199,7 +368,7 @@ fn convergence(run: &Path) -> anyhow::Result<Value> {
 }
 
 /// Runs one study; its JSON has the keys of results.json.
-pub fn run(st: &Study, plan: &Plan, stop: &Stop) -> anyhow::Result<Value> {
+pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Result<Value> {
     super::super::report::status(format!(
         "== study {}: {} training, {} held-out demonstrations",
         st.name, st.sizes.0, st.sizes.1
@@ -211,7 +380,19 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop) -> anyhow::Result<Value> {
     for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
         let name = kind.as_str();
         let run_dir = st.dir.join("runs").join(name);
-        train(kind, &st.train, &run_dir, plan, stop)?;
+        let trained = train(
+            kind, &st.train, &run_dir, &rec_dir, st.name, plan, stop, units,
+        )?;
+        let adopted = matches!(trained, Trained::Kept { adopted: true });
+        // A finished unit's reports are the committed ones; the rest are made.
+        let recognise = |run: &Run, data: &Data, method: Method, observed: f64, keep: &Path| {
+            if adopted && keep.exists() {
+                read_json(keep)
+            } else {
+                recognise(run, data, method, observed, keep)
+            }
+        };
+        let mut made: Vec<(String, PathBuf)> = Vec::new();
         let metrics = read_json(&run_dir.join("metrics.json"))?;
         let run = Run::open(&run_dir, Weights::Best)?;
         let heldout = Data::read(&st.heldout)?;
@@ -221,6 +402,7 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop) -> anyhow::Result<Value> {
             let keep = rec_dir.join(format!("{name}-{}.json", method.as_str()));
             let rec = recognise(&run, &heldout, method, OBSERVED, &keep)?;
             recognition.insert(method.as_str().to_owned(), accuracy(&rec));
+            made.push((format!("{name}-{}.json", method.as_str()), keep));
         }
         if baseline.is_null() {
             let keep = rec_dir.join("raw-nearest.json");
@@ -231,6 +413,7 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop) -> anyhow::Result<Value> {
                 OBSERVED,
                 &keep,
             )?);
+            made.push(("raw-nearest.json".to_owned(), keep));
         }
         let mut m = json!({
             "train_rmse": pooled(&metrics["best"]["sequences"], "rmse"),
@@ -246,6 +429,7 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop) -> anyhow::Result<Value> {
         if let Some(train_set) = &st.train_recognition {
             let keep = rec_dir.join(format!("{name}-train-candidates.json"));
             let rec = recognise(&run, &Data::read(train_set)?, METHODS[0], 1.0, &keep)?;
+            made.push((format!("{name}-train-candidates.json"), keep));
             m["recognition_train_observed_fully"] = json!({ METHODS[0].as_str(): accuracy(&rec) });
         }
         if st.plots {
@@ -255,6 +439,25 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop) -> anyhow::Result<Value> {
                 &metrics,
                 &rec_dir.join(format!("{name}-candidates.json")),
             )?;
+        }
+        if let Some(u) = &units.units {
+            let recipe = recipe(st.name, plan, kind);
+            let segment = match &trained {
+                Trained::Now(segment) => Some(segment.clone()),
+                // Committed already: written once, never again.
+                Trained::Kept { .. } if u.is_done(st.name, name, &recipe) => None,
+                Trained::Kept { .. } => {
+                    Some(u.uncommitted_segment(st.name, name, &recipe, &metrics))
+                }
+            };
+            if let Some(segment) = segment {
+                u.commit_done(st.name, name, &recipe, &run_dir, &made, Some(segment))?;
+                super::super::report::status(format!(
+                    "{}/{name}: finished and committed to {}",
+                    st.name,
+                    u.dir.display()
+                ));
+            }
         }
         models.insert(name.to_owned(), m);
     }
