@@ -166,8 +166,10 @@ fn demo_in(dir: &std::path::Path, args: &[&str]) -> (String, String) {
 /// commands at one location, 20 GD steps per model in units of 10.
 /// - `--max-units 1` trains one segment and commits its checkpoint once;
 ///   `--status` says what is done and what is left;
-/// - the next run finishes every unit, commits it and drops the partial
-///   checkpoint, and the segmented weights are the unsegmented run's bits;
+/// - the next run, without the local runs (another machine), continues
+///   from the committed checkpoint, finishes every unit, commits it and
+///   drops the partial checkpoint, and the segmented weights are the
+///   unsegmented run's bits;
 /// - with the local run folders removed, the demo trains and recognises
 ///   nothing, and prints the same results from the committed units;
 /// - `mtdata eval` of a committed model on the regenerated data
@@ -224,6 +226,8 @@ fn committed_units_are_adopted_not_retrained() {
         "{status}"
     );
 
+    // Another machine continues the committed segment: no local run.
+    std::fs::remove_dir_all(d.join("out")).unwrap();
     let (_, stderr) = run(&unit_args);
     assert!(
         stderr.contains("continues from the committed GD step 10"),
@@ -354,5 +358,17 @@ fn committed_units_are_adopted_not_retrained() {
     assert!(
         status.contains("heldout/mtrnn: committed but not reused (other training settings (config.toml)): to do again"),
         "{status}"
+    );
+    // ... and a study of another recipe never overwrites it.
+    let before = std::fs::read(units.join("heldout/mtrnn/model.safetensors")).unwrap();
+    let (_, stderr) = run(&["--units", "units", "--fast", "8", "-o", "other"]);
+    assert!(
+        stderr.contains("is not reused (other training settings"),
+        "{stderr}"
+    );
+    assert_eq!(record("mtrnn")["status"], "done");
+    assert_eq!(
+        std::fs::read(units.join("heldout/mtrnn/model.safetensors")).unwrap(),
+        before
     );
 }

@@ -82,7 +82,7 @@ pub struct DemoArgs {
     /// checkout: docs/case2/paper.
     #[arg(long, value_name = "DIR", requires = "case2")]
     units: Option<PathBuf>,
-    /// With --case2: the most GD steps per segment (paper 2500, about an hour of MTGRU;
+    /// With --case2: the most GD steps per segment (paper 2500, about half an hour of MTGRU;
     /// quick: one segment).
     #[arg(long, value_name = "N", requires = "case2")]
     unit_steps: Option<u64>,

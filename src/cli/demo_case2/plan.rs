@@ -99,8 +99,9 @@ pub fn plan(quick: bool, o: &Overrides) -> anyhow::Result<Plan> {
         preset,
         train,
         one_per_command: !quick,
-        // MTGRU at F 450 takes about 1.5 s per batch step here: 2500 steps is
-        // about an hour, MTRNN's 2500 about 25 minutes.
+        // On this 2-core machine a batch step of the paper's 486 demonstrations
+        // took 263 ms (MTRNN) and about 750 ms (MTGRU): 2500 steps are about 11
+        // and 31 minutes, well within a session.
         unit_steps: (!quick).then_some(2500),
     };
     if plan.repeats < 2 {

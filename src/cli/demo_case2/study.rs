@@ -186,7 +186,14 @@ fn train(
             mtdata_run::analysis::source::RunSource::of(&dataset, data).save(dir)?;
             Ok(())
         };
-        match u.adopt(split, name, &recipe, run, rec_dir, &source)? {
+        // A local run of these settings that got further than the
+        // committed checkpoint (a segment stopped midway) continues as it is.
+        let local_step = std::fs::read_to_string(&stamp)
+            .is_ok_and(|t| t == wanted)
+            .then(|| mtdata_learner::Checkpoint::load(&run.join("last.safetensors")).ok())
+            .flatten()
+            .map(|c| c.state.optimizer.step);
+        match u.adopt(split, name, &recipe, run, rec_dir, local_step, &source)? {
             Adopted::Done => {
                 mtdata_output::write_atomic(&stamp, wanted.as_bytes())?;
                 super::super::report::status(format!(
@@ -203,7 +210,7 @@ fn train(
                 ));
             }
             Adopted::Nothing(Some(why)) => super::super::report::warning(format!(
-                "{split}/{name} in {} is not reused: {why}",
+                "{split}/{name} in {} is not reused ({why}), and this study's results will not replace it; give --units another folder to keep them",
                 u.dir.display()
             )),
             Adopted::Nothing(None) => {}
@@ -320,7 +327,11 @@ fn train(
         if at_end(run, total) {
             return Ok(Trained::Now(segment));
         }
-        if let Some(u) = &units.units {
+        if let Some(u) = units
+            .units
+            .as_ref()
+            .filter(|u| u.may_write(split, name, &recipe))
+        {
             u.commit_partial(split, name, &recipe, run, segment)?;
             super::super::report::status(format!(
                 "{split}/{name}: GD step {steps} committed to {}",
@@ -440,8 +451,13 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
                 &rec_dir.join(format!("{name}-candidates.json")),
             )?;
         }
-        if let Some(u) = &units.units {
-            let recipe = recipe(st.name, plan, kind);
+        let this = recipe(st.name, plan, kind);
+        if let Some(u) = units
+            .units
+            .as_ref()
+            .filter(|u| u.may_write(st.name, name, &this))
+        {
+            let recipe = this;
             let segment = match &trained {
                 Trained::Now(segment) => Some(segment.clone()),
                 // Committed already: written once, never again.

@@ -160,8 +160,10 @@ impl Units {
     /// Copies the committed unit of `split`'s `model` into `run` when its
     /// recipe is `recipe`: a finished one's run files and recognition
     /// reports (into `rec_dir`, named `MODEL-METHOD.json`), or a partial
-    /// one's last checkpoint and curve. `source` then says where the
-    /// regenerated training data is.
+    /// one's last checkpoint and curve, unless the local run of the same
+    /// settings is at `local_step` or further (a segment stopped midway
+    /// here). `source` then says where the regenerated training data is.
+    #[allow(clippy::too_many_arguments)]
     pub fn adopt(
         &self,
         split: &str,
@@ -169,6 +171,7 @@ impl Units {
         recipe: &Recipe,
         run: &Path,
         rec_dir: &Path,
+        local_step: Option<u64>,
         source: &dyn Fn(&Path) -> anyhow::Result<()>,
     ) -> anyhow::Result<Adopted> {
         let Some(record) = self.record(split, model) else {
@@ -197,6 +200,9 @@ impl Units {
                 let _ = std::fs::remove_file(run.join("last.safetensors"));
                 source(run)?;
                 Ok(Adopted::Done)
+            }
+            Status::Partial if local_step.is_some_and(|l| l >= record.gd_steps) => {
+                Ok(Adopted::Nothing(None))
             }
             Status::Partial => {
                 let step = record.gd_steps;
@@ -227,6 +233,9 @@ impl Units {
         run: &Path,
         segment: Segment,
     ) -> anyhow::Result<()> {
+        if !self.may_write(split, model, recipe) {
+            return Ok(());
+        }
         let unit = self.unit(split, model);
         std::fs::create_dir_all(&unit)?;
         let step = segment.to_step;
@@ -248,6 +257,14 @@ impl Units {
         self.write_record(split, model, recipe, Status::Partial, step, segments)?;
         // The previous segment's checkpoint is superseded.
         self.remove_partials(&unit, Some(step))
+    }
+
+    /// Whether results of `recipe` may be written to the unit: it has none
+    /// yet, or its own. A unit of another recipe (the paper's, when a
+    /// smaller study runs in a checkout) is never overwritten.
+    pub fn may_write(&self, split: &str, model: &str, recipe: &Recipe) -> bool {
+        self.record(split, model)
+            .is_none_or(|r| Self::stale(&r, recipe).is_none())
     }
 
     /// Whether the unit of `split`'s `model` is committed finished, with
@@ -297,6 +314,9 @@ impl Units {
         recognitions: &[(String, PathBuf)],
         segment: Option<Segment>,
     ) -> anyhow::Result<()> {
+        if !self.may_write(split, model, recipe) {
+            return Ok(());
+        }
         let unit = self.unit(split, model);
         let rec = unit.join("recognition");
         std::fs::create_dir_all(&rec)?;
