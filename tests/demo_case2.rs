@@ -179,20 +179,12 @@ fn demo_in(dir: &std::path::Path, args: &[&str]) -> (String, String) {
 fn committed_units_are_adopted_not_retrained() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let base = [
-        "demo",
-        "--case2",
-        "--budget",
-        "quick",
-        "--steps",
-        "20",
-        "--verbs",
-        "lift,push",
-        "--objects",
-        "ball,cup",
-        "--locations",
-        "1",
-    ];
+    // The demo's small set (without its -o), at one location.
+    let base: Vec<&str> = DEMO[..DEMO.len() - 2]
+        .iter()
+        .copied()
+        .chain(["--locations", "1"])
+        .collect();
     let with = |extra: &[&str]| -> Vec<String> {
         base.iter().chain(extra).map(|s| (*s).to_owned()).collect()
     };

@@ -326,14 +326,7 @@ impl Inspection {
 /// Inspects a dataset (`.parquet`), a ROS recording or a yarp session,
 /// whichever `input` is.
 pub fn inspect(input: &Path, options: &InspectOptions) -> Result<Inspection> {
-    use crate::kind::{PathKind, Wants};
-    let kind = PathKind::of(input);
-    if kind.refused_by(Wants::Inspectable) {
-        return Err(crate::Error::WrongKind {
-            message: kind.wrong(input, Wants::Inspectable),
-            wants: Wants::Inspectable,
-        });
-    }
+    crate::kind::expect(input, crate::kind::Wants::Inspectable)?;
     if input.extension().is_some_and(|e| e == "parquet") {
         return Ok(Inspection::Dataset(describe_dataset(input)?));
     }

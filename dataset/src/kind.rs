@@ -226,6 +226,22 @@ impl PathKind {
     }
 }
 
+/// What to say when `path` is of a kind that a command that `wants`
+/// something else refuses ([`PathKind::refused_by`]); `None` when it may go on.
+pub fn refusal(path: &Path, wants: Wants) -> Option<String> {
+    let kind = PathKind::of(path);
+    kind.refused_by(wants).then(|| kind.wrong(path, wants))
+}
+
+/// Refuses `path` with [`crate::Error::WrongKind`] when it is of a kind
+/// that a command that `wants` something else refuses.
+pub fn expect(path: &Path, wants: Wants) -> crate::Result<()> {
+    match refusal(path, wants) {
+        Some(message) => Err(crate::Error::WrongKind { message, wants }),
+        None => Ok(()),
+    }
+}
+
 /// A file's kind, from its first bytes (and name).
 fn file_kind(path: &Path) -> PathKind {
     let mut head = [0u8; 16];
@@ -261,8 +277,9 @@ fn file_kind(path: &Path) -> PathKind {
     PathKind::OtherFile { looks_like }
 }
 
-/// `source.json`'s `dataset`, resolved against the run folder's parent
-/// when relative and not found as given.
+/// `source.json`'s `dataset`, as `train` wrote it (canonicalised). Read
+/// here as JSON, not as `mtdata_run`'s `RunSource`: that crate is above
+/// this one.
 fn trained_on(run: &Path) -> Option<PathBuf> {
     let text = std::fs::read_to_string(run.join("source.json")).ok()?;
     let json: serde_json::Value = serde_json::from_str(&text).ok()?;

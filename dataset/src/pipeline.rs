@@ -33,7 +33,7 @@ use mtdata_vocab::encoder::{Encoder, EncoderChoice};
 use crate::command_source::{Manifest, command_for};
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
-use crate::kind::{PathKind, Wants};
+use crate::kind::{self, Wants};
 use crate::layout::{ChannelLayout, DEFAULT_ROS, DEFAULT_YARP, shipped_names};
 use crate::meta::Meta;
 use crate::ros_bag::{RosOptions, ingest_ros};
@@ -135,13 +135,7 @@ pub fn ingest(
     progress: &mut dyn FnMut(IngestProgress<'_>) -> ControlFlow<()>,
 ) -> Result<Ingested> {
     for input in inputs {
-        let kind = PathKind::of(input);
-        if kind.refused_by(Wants::Recording) {
-            return Err(Error::WrongKind {
-                message: kind.wrong(input, Wants::Recording),
-                wants: Wants::Recording,
-            });
-        }
+        kind::expect(input, Wants::Recording)?;
     }
     let vocab = Vocab::load_or_table3(settings.vocab.as_deref())?;
     let choice: EncoderChoice = settings.encoder.parse()?;

@@ -56,12 +56,10 @@ impl Error {
     /// Refuses `dir` when it is of a kind that is no run folder (a dataset,
     /// a session), saying what it is and what to give.
     pub fn unless_run(dir: &std::path::Path) -> Result<()> {
-        use mtdata_dataset::kind::{PathKind, Wants};
-        let kind = PathKind::of(dir);
-        if kind.refused_by(Wants::Run) {
-            return Err(Error::folder(kind.wrong(dir, Wants::Run)));
+        match mtdata_dataset::kind::refusal(dir, mtdata_dataset::kind::Wants::Run) {
+            Some(message) => Err(Error::folder(message)),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// An [`Error::Folder`] with this message.

@@ -111,11 +111,5 @@ pub fn status(message: impl Display) {
     }
 }
 
-/// `n thing` or `n things`.
-pub fn plural(n: usize, one: &str, many: &str) -> String {
-    if n == 1 {
-        format!("{n} {one}")
-    } else {
-        format!("{n} {many}")
-    }
-}
+/// `n thing` or `n things`: the one every crate's messages use.
+pub use mtdata_output::message::plural;

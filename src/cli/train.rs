@@ -10,6 +10,7 @@ use mtdata_learner::{
     TrainParams, TrainState, Trainer,
 };
 use mtdata_run::folder::RunFiles;
+use mtdata_run::ops::eval::root_mean_square;
 use mtdata_run::train::{Job, Start, Trained, Watch, resolve_checked, resumed_params, train};
 
 use super::model_args::{ModelArg, PresetArg};
@@ -337,10 +338,6 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         Some(b) => format!("loss {:.4e} after {} GD steps", b.loss, b.step),
         None => "no finite loss yet: the last weights".into(),
     };
-    let rms = |v: &mut dyn Iterator<Item = f64>| {
-        let (sum, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
-        (sum / n.max(1) as f64).sqrt()
-    };
     for (name, file, e, about) in [
         ("best", "model.safetensors", &evals.best, best),
         (
@@ -352,10 +349,10 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     ] {
         println!(
             "  {name} ({file}): {about}; rmse {:.4} (alpha {}), open loop {:.4}; data units {:.4}",
-            rms(&mut e.trained.iter().map(|t| t.rmse)),
+            root_mean_square(e.trained.iter().map(|t| t.rmse)),
             params.alpha,
-            rms(&mut e.open.iter().map(|o| o.rmse)),
-            rms(&mut e.trained.iter().map(|t| t.rmse_data)),
+            root_mean_square(e.open.iter().map(|o| o.rmse)),
+            root_mean_square(e.trained.iter().map(|t| t.rmse_data)),
         );
         // One line per sequence only when asked: 36 sequences made 75 lines.
         if !super::report::verbose() {

@@ -7,7 +7,7 @@
 //! A score of 0/8 on commands the run never saw, or 100% on its own
 //! training set, reads as a finding unless the report says so.
 
-use std::collections::HashMap;
+use std::collections::HashSet;
 use std::hash::{Hash, Hasher};
 use std::path::Path;
 
@@ -17,10 +17,8 @@ use mtdata_vocab::{Kind, Vocab};
 use serde::Serialize;
 
 use super::codec::CommandCodec;
-use super::recognition::{Answer, CandidateSet, Method, Words};
-use super::source::RunSource;
+use super::recognition::{Answer, CandidateSet, Method, TrainingSet, Words, training_set};
 use super::source::Weights;
-use crate::learn::train_data_for;
 
 /// An observed error this many times the run's training RMSE is far from
 /// the training distribution.
@@ -65,47 +63,6 @@ fn content_hash(seq: &SequenceData) -> u64 {
     h.finish()
 }
 
-/// The run's training data as the recognition needs it: content hashes,
-/// and each sequence's canonical command.
-struct Training {
-    hashes: HashMap<u64, String>,
-    commands: Vec<Words>,
-    vocab: Option<String>,
-}
-
-fn training(model: &Model, run: &Path, commands: Option<&CommandCodec>) -> Option<Training> {
-    let source = RunSource::load(run).ok()??;
-    let dataset = Dataset::read(&source.dataset).ok()?;
-    let data = train_data_for(&dataset, &source.dataset, &model.channels).ok()?;
-    let hashes = data
-        .sequences
-        .iter()
-        .filter(|s| model.sequences.contains(&s.id))
-        .map(|s| (content_hash(s), s.id.clone()))
-        .collect();
-    let codec = CommandCodec::of_source(&source, run).ok().flatten();
-    let codec = codec.as_ref().or(commands);
-    let mut words: Vec<Words> = Vec::new();
-    for s in &dataset.sequences {
-        if !model.sequences.contains(&s.id) {
-            continue;
-        }
-        if let Some(w) = s
-            .command
-            .as_deref()
-            .and_then(|t| codec.and_then(|c| c.canonical(t)))
-            && !words.contains(&w)
-        {
-            words.push(w);
-        }
-    }
-    Some(Training {
-        hashes,
-        commands: words,
-        vocab: source.vocab,
-    })
-}
-
 /// The run's training RMSE for `weights`, from its metrics.json.
 fn training_rmse(run: &Path, weights: Weights) -> Option<f64> {
     let text = std::fs::read_to_string(run.join("metrics.json")).ok()?;
@@ -122,7 +79,7 @@ fn training_rmse(run: &Path, weights: Weights) -> Option<f64> {
     if rmses.is_empty() {
         return None;
     }
-    Some((rmses.iter().map(|r| r * r).sum::<f64>() / rmses.len() as f64).sqrt())
+    Some(crate::ops::eval::root_mean_square(rmses))
 }
 
 /// The words of `vocab` as (kind, phrase) with values, for a comparison.
@@ -180,7 +137,9 @@ fn vocab_difference(data: &str, run: &str) -> Option<String> {
 }
 
 /// Judges `answers` (of `data`, from `dataset`) in place: each one's
-/// `trained` by content and `judgeable`, and the summary.
+/// `trained` by content and `judgeable`, and the summary. `train` is the
+/// run's training set when the recognition read it; otherwise it is read
+/// here, and without it `trained` falls back to the sequences' names.
 #[allow(clippy::too_many_arguments)]
 pub fn judge(
     model: &Model,
@@ -191,21 +150,31 @@ pub fn judge(
     commands: Option<&CommandCodec>,
     method: Method,
     candidates: CandidateSet,
+    train: Option<TrainingSet>,
     answers: &mut [Answer],
 ) -> Judged {
-    let train = training(model, run, commands);
+    let train = train.or_else(|| training_set(model, run, commands).ok());
     let trained_by = if train.is_some() { "content" } else { "name" };
+    // The content of the training sequences the model learned.
+    let hashes: Option<HashSet<u64>> = train.as_ref().map(|t| {
+        t.data
+            .iter()
+            .filter(|s| model.sequences.contains(&s.id))
+            .map(content_hash)
+            .collect()
+    });
     for (a, seq) in answers.iter_mut().zip(data) {
-        a.trained = match &train {
-            Some(t) => t.hashes.contains_key(&content_hash(seq)),
+        a.trained = match &hashes {
+            Some(h) => h.contains(&content_hash(seq)),
             None => model.sequences.contains(&seq.id),
         };
     }
+    let train_commands = train.as_ref().map(TrainingSet::distinct_commands);
     // What the method can answer: the training set's commands, except the
     // output method (any vocab values) and candidates over the vocab.
     let answerable: Option<&[Words]> = match (method, candidates) {
         (Method::Output, _) | (Method::Candidates, CandidateSet::Vocab) => None,
-        _ => train.as_ref().map(|t| t.commands.as_slice()),
+        _ => train_commands.as_deref(),
     };
     let candidates_text = match answerable {
         Some(c) => format!(

@@ -168,11 +168,27 @@ pub struct Request {
 }
 
 /// The run's training set: its sequences in the model's channels, each
-/// one's command, and the command of each of the model's `slow_init` rows.
-struct TrainingSet {
-    data: Vec<SequenceData>,
-    commands: Vec<Option<Words>>,
+/// one's command, the command of each of the model's `slow_init` rows, and
+/// the vocab it was recorded with. Read once per recognition: the methods
+/// that need it and [`super::judged`] share it.
+pub struct TrainingSet {
+    pub(crate) data: Vec<SequenceData>,
+    pub(crate) commands: Vec<Option<Words>>,
     row_commands: Vec<Option<Words>>,
+    pub(crate) vocab: Option<String>,
+}
+
+impl TrainingSet {
+    /// The training sequences' distinct commands, in the order first seen.
+    pub(crate) fn distinct_commands(&self) -> Vec<Words> {
+        let mut out: Vec<Words> = Vec::new();
+        for w in self.commands.iter().flatten() {
+            if !out.contains(w) {
+                out.push(w.clone());
+            }
+        }
+        out
+    }
 }
 
 /// The canonical command recorded for sequence `id` of `dataset`, when it
@@ -186,7 +202,13 @@ fn recorded(dataset: &Dataset, commands: &CommandCodec, id: &str) -> Option<Word
         .and_then(|t| commands.canonical(t))
 }
 
-fn training_set(model: &Model, run: &Path, commands: &CommandCodec) -> Result<TrainingSet> {
+/// Reads the training set of the run in `run`; its commands are decoded
+/// with `commands` (none without it).
+pub(crate) fn training_set(
+    model: &Model,
+    run: &Path,
+    commands: Option<&CommandCodec>,
+) -> Result<TrainingSet> {
     let source = RunSource::load(run)?.ok_or_else(|| Error::Analysis {
         problem: format!(
             "{} has no source.json, so its training sequences' commands are unknown; this method needs them (try setting `method=output`)",
@@ -205,7 +227,7 @@ fn training_set(model: &Model, run: &Path, commands: &CommandCodec) -> Result<Tr
         data.sequences
             .iter()
             .any(|s| s.id == id)
-            .then(|| recorded(&dataset, commands, id))
+            .then(|| commands.and_then(|c| recorded(&dataset, c, id)))
             .flatten()
     };
     let row_commands = model.sequences.iter().map(|id| of(id)).collect();
@@ -214,13 +236,15 @@ fn training_set(model: &Model, run: &Path, commands: &CommandCodec) -> Result<Tr
         data: data.sequences,
         commands,
         row_commands,
+        vocab: source.vocab,
     })
 }
 
 /// Recognises every sequence of `data` (the model's channels, from
 /// `dataset`), whose command channels `commands` describes. Without
 /// commands only [`Method::Output`] runs, and only fits the slow state.
-/// `done` is called once per sequence recognised, from any thread.
+/// `done` is called once per sequence recognised, from any thread. Returns
+/// the answers, and the run's training set when the method read it.
 pub fn recognise_all(
     model: &Model,
     run: &Path,
@@ -229,7 +253,7 @@ pub fn recognise_all(
     commands: Option<&CommandCodec>,
     request: &Request,
     done: &(dyn Fn() + Sync),
-) -> Result<Vec<Answer>> {
+) -> Result<(Vec<Answer>, Option<TrainingSet>)> {
     let hidden = match commands {
         Some(c) => c.indices(&model.channels).ok_or_else(|| Error::Analysis {
             problem: format!(
@@ -272,7 +296,7 @@ pub fn recognise_all(
     };
     let train = match (request.method, commands) {
         (Method::Output, _) | (_, None) => None,
-        (_, Some(c)) => Some(training_set(model, run, c)?),
+        (_, Some(c)) => Some(training_set(model, run, Some(c))?),
     };
     let answers: Vec<Answer> = match request.method {
         Method::Output => {
@@ -403,7 +427,7 @@ pub fn recognise_all(
                 .collect()
         }
     };
-    Ok(answers)
+    Ok((answers, train))
 }
 
 fn no_training() -> Error {
@@ -435,15 +459,7 @@ fn label_keys(labels: &[Option<Words>]) -> Vec<usize> {
 /// order first seen, or every verb x noun of the vocab.
 fn candidate_words(commands: &CommandCodec, train: &TrainingSet, set: CandidateSet) -> Vec<Words> {
     match set {
-        CandidateSet::Train => {
-            let mut out: Vec<Words> = Vec::new();
-            for w in train.commands.iter().flatten() {
-                if !out.contains(w) {
-                    out.push(w.clone());
-                }
-            }
-            out
-        }
+        CandidateSet::Train => train.distinct_commands(),
         CandidateSet::Vocab => {
             let vocab = commands.encoder.vocab();
             let nouns = vocab.entries(Kind::Noun);

@@ -138,6 +138,16 @@ impl Evaluation {
     }
 }
 
+/// The root mean square of `values` (0 without any): one figure for many
+/// sequences' RMSEs, which is the RMSE over all their elements when the
+/// sequences are equally long.
+pub fn root_mean_square(values: impl IntoIterator<Item = f64>) -> f64 {
+    let (sum, n) = values
+        .into_iter()
+        .fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+    (sum / n.max(1) as f64).sqrt()
+}
+
 /// [`Evaluation::means`]: mean RMSE per sequence, model and data units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MeanRmse {

@@ -99,7 +99,7 @@ impl Run {
             candidates: request.candidates,
             params: request.params.clone(),
         };
-        let mut answers = recognise_all(
+        let (mut answers, train) = recognise_all(
             &self.model,
             &self.dir,
             dataset,
@@ -117,6 +117,7 @@ impl Run {
             commands.as_ref(),
             method,
             request.candidates,
+            train,
             &mut answers,
         );
         Ok(RecognitionReport {

@@ -180,6 +180,7 @@ fn train(
     let wanted = format!("{}\n{}", s(data), params.to_toml());
     let recipe = recipe(split, plan, kind);
     let name = kind.as_str();
+    let mut same = std::fs::read_to_string(&stamp).is_ok_and(|t| t == wanted);
     if let Some(u) = &units.units {
         let source = |dir: &Path| -> anyhow::Result<()> {
             let dataset = Dataset::read(data)?;
@@ -188,8 +189,7 @@ fn train(
         };
         // A local run of these settings that got further than the
         // committed checkpoint (a segment stopped midway) continues as it is.
-        let local_step = std::fs::read_to_string(&stamp)
-            .is_ok_and(|t| t == wanted)
+        let local_step = same
             .then(|| mtdata_learner::Checkpoint::load(&run.join("last.safetensors")).ok())
             .flatten()
             .map(|c| c.state.optimizer.step);
@@ -204,6 +204,7 @@ fn train(
             }
             Adopted::Partial(step) => {
                 mtdata_output::write_atomic(&stamp, wanted.as_bytes())?;
+                same = true;
                 super::super::report::status(format!(
                     "{split}/{name}: continues from the committed GD step {step} in {}",
                     u.dir.display()
@@ -216,7 +217,6 @@ fn train(
             Adopted::Nothing(None) => {}
         }
     }
-    let same = std::fs::read_to_string(&stamp).is_ok_and(|t| t == wanted);
     if same && at_end(run, total) {
         super::super::report::status(format!(
             "{} is finished with these settings: kept",
@@ -241,13 +241,12 @@ fn train(
     }
     loop {
         let resume = run.join("last.safetensors").exists();
-        let from = if resume {
-            mtdata_learner::Checkpoint::load(&run.join("last.safetensors"))?
-                .state
-                .optimizer
-                .step
+        // Where the segment starts: GD steps and wall time so far.
+        let (from, before_ms) = if resume {
+            let state = mtdata_learner::Checkpoint::load(&run.join("last.safetensors"))?.state;
+            (state.optimizer.step, state.wall_ms)
         } else {
-            0
+            (0, 0.0)
         };
         let cap = units
             .unit_steps
@@ -288,13 +287,6 @@ fn train(
             checkpoint_every: Duration::from_secs(60),
         };
         let mut bar = Bar::new(&job.params);
-        let before_ms = if resume {
-            mtdata_learner::Checkpoint::load(&run.join("last.safetensors"))?
-                .state
-                .wall_ms
-        } else {
-            0.0
-        };
         let trained = run_train(&job, &mut bar, stop.flag())?;
         bar.bar.finish_and_clear();
         let steps = trained.state.optimizer.step;
@@ -344,11 +336,10 @@ fn train(
 /// Root mean of the per-sequence RMSEs squared: the RMSE over all elements
 /// when sequences are equally long.
 fn pooled(seqs: &Value, key: &str) -> f64 {
-    let v: Vec<f64> = seqs
+    let v = seqs
         .as_array()
-        .map(|a| a.iter().filter_map(|s| s[key].as_f64()).collect())
-        .unwrap_or_default();
-    (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
+        .map(|a| a.iter().filter_map(|s| s[key].as_f64()));
+    mtdata_run::ops::eval::root_mean_square(v.into_iter().flatten())
 }
 
 /// Steadiness of a batch curve (the paper's Case 2 claim): how often the

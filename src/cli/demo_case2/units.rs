@@ -137,6 +137,13 @@ impl Units {
         serde_json::from_str(&text).ok()
     }
 
+    /// The record of a unit of `recipe`; `None` when there is none, or it
+    /// is another recipe's.
+    fn own(&self, split: &str, model: &str, recipe: &Recipe) -> Option<Record> {
+        self.record(split, model)
+            .filter(|r| Self::stale(r, recipe).is_none())
+    }
+
     /// Why a unit is not the study's, or `None` when it is.
     pub fn stale(record: &Record, recipe: &Recipe) -> Option<String> {
         let r = &record.recipe;
@@ -249,8 +256,7 @@ impl Units {
         )?;
         copy(&run.join("config.toml"), &unit.join("config.toml"))?;
         let mut segments = self
-            .record(split, model)
-            .filter(|r| Self::stale(r, recipe).is_none())
+            .own(split, model, recipe)
             .map(|r| r.segments)
             .unwrap_or_default();
         segments.push(segment);
@@ -270,8 +276,8 @@ impl Units {
     /// Whether the unit of `split`'s `model` is committed finished, with
     /// this recipe.
     pub fn is_done(&self, split: &str, model: &str, recipe: &Recipe) -> bool {
-        self.record(split, model)
-            .is_some_and(|r| r.status == Status::Done && Self::stale(&r, recipe).is_none())
+        self.own(split, model, recipe)
+            .is_some_and(|r| r.status == Status::Done)
     }
 
     /// The last segment of a run that finished before it was committed
@@ -286,8 +292,7 @@ impl Units {
         metrics: &serde_json::Value,
     ) -> Segment {
         let done: Vec<Segment> = self
-            .record(split, model)
-            .filter(|r| Self::stale(r, recipe).is_none())
+            .own(split, model, recipe)
             .map(|r| r.segments)
             .unwrap_or_default();
         let from = done.last().map_or(0, |s| s.to_step);
@@ -330,8 +335,7 @@ impl Units {
             serde_json::from_str(&std::fs::read_to_string(run.join("metrics.json"))?)?;
         let steps = metrics["gd_steps"].as_u64().unwrap_or(0);
         let mut segments = self
-            .record(split, model)
-            .filter(|r| Self::stale(r, recipe).is_none())
+            .own(split, model, recipe)
             .map(|r| r.segments)
             .unwrap_or_default();
         segments.extend(segment);
