@@ -156,23 +156,31 @@ except KeyboardInterrupt as e:
 """
 
 
-def test_ctrl_c_saves_the_run_and_resume_continues_it(case1, tmp_path):
-    out = tmp_path / "run"
+def signalled(script, case1, out, sig):
+    """Runs `script` (a training of case1 into out) in a child, sends `sig` once
+    the first checkpoint exists; returns the child, its output and the GD steps
+    its interrupted run saved."""
     child = subprocess.Popen(
-        [sys.executable, "-c", INTERRUPTED.format(SMALL=SMALL), str(case1), str(out)],
+        [sys.executable, "-c", script.format(SMALL=SMALL), str(case1), str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     deadline = time.monotonic() + 120
     while not (out / "last.safetensors").exists() and time.monotonic() < deadline:
         time.sleep(0.1)
-    child.send_signal(signal.SIGINT)
+    child.send_signal(sig)
     stdout, stderr = child.communicate(timeout=120)
-    assert child.returncode == 130, stderr
-    assert "interrupted after" in stdout and "resume=True" in stdout
     metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["stopped"]["reason"] == "interrupted"
+    assert metrics["stopped"]["reason"] == "interrupted", stderr
     steps = metrics["gd_steps"]
     assert 0 < steps < 100000
+    return child, stdout, stderr, steps
+
+
+def test_ctrl_c_saves_the_run_and_resume_continues_it(case1, tmp_path):
+    out = tmp_path / "run"
+    child, stdout, stderr, steps = signalled(INTERRUPTED, case1, out, signal.SIGINT)
+    assert child.returncode == 130, stderr
+    assert "interrupted after" in stdout and "resume=True" in stdout
     # Resumed to a few more steps, it matches a run that was never stopped.
     resumed = mtdata.train(case1, out, resume=True, steps=steps + 5)
     straight = mtdata.train(case1, tmp_path / "straight", **SMALL | dict(steps=steps + 5))
@@ -198,22 +206,10 @@ def test_sigterm_and_sighup_save_the_run_and_raise_system_exit(case1, tmp_path, 
     saves first, then raises SystemExit(128 + the signal)."""
     out = tmp_path / "run"
     handler = signal.getsignal(signal.SIGTERM)
-    child = subprocess.Popen(
-        [sys.executable, "-c", TERMINATED.format(SMALL=SMALL), str(case1), str(out)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )
-    deadline = time.monotonic() + 120
-    while not (out / "last.safetensors").exists() and time.monotonic() < deadline:
-        time.sleep(0.1)
-    child.send_signal(sig)
-    stdout, stderr = child.communicate(timeout=120)
+    child, stdout, stderr, steps = signalled(TERMINATED, case1, out, sig)
     assert child.returncode == 128 + sig, stderr
     assert f"exit: {128 + sig}" in stdout
     assert "interrupted after" in stderr and "resume=True" in stderr
-    metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["stopped"]["reason"] == "interrupted"
-    steps = metrics["gd_steps"]
-    assert 0 < steps < 100000
     resumed = mtdata.train(case1, out, resume=True, steps=steps + 5)
     straight = mtdata.train(case1, tmp_path / "straight", **SMALL | dict(steps=steps + 5))
     assert resumed.metrics["gd_steps"] == steps + 5
