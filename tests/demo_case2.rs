@@ -147,6 +147,59 @@ fn sigterm_stops_the_demo_after_saving() {
     assert!(run.join("last.safetensors").is_file());
 }
 
+/// A segment stopped by a signal midway and resumed is one segment in
+/// `unit.json`, its time counted once: the unit's segments add up to the
+/// run's whole training time, from GD step 0.
+#[test]
+fn an_interrupted_segment_is_counted_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args: Vec<&str> = DEMO[..DEMO.len() - 2].to_vec();
+    args[5] = "3000";
+    args.extend(["--locations", "1", "--units", "units", "-o", "out"]);
+    let child = Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .args(&args)
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let run = dir.path().join("out/case2/runs/mtrnn");
+    let start = std::time::Instant::now();
+    while !run.join("config.toml").exists() {
+        assert!(start.elapsed().as_secs() < 120, "no {}", run.display());
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let sent = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("interrupted by SIGTERM after") && stderr.contains("runs/mtrnn;"),
+        "the signal did not stop the MTRNN's training midway:\n{stderr}"
+    );
+    demo_in(dir.path(), &args);
+    let unit = dir.path().join("units/heldout/mtrnn");
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(unit.join("unit.json")).unwrap()).unwrap();
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(unit.join("metrics.json")).unwrap()).unwrap();
+    let segments = record["segments"].as_array().unwrap();
+    assert_eq!(segments.len(), 1, "{record}");
+    assert_eq!(segments[0]["from_step"], 0, "{record}");
+    assert_eq!(segments[0]["to_step"], metrics["gd_steps"], "{record}");
+    let wall_s = metrics["wall_ms"].as_f64().unwrap() / 1e3;
+    let counted = segments[0]["wall_s"].as_f64().unwrap();
+    assert!(
+        (counted - wall_s).abs() < 1e-6,
+        "segments {counted} s, training {wall_s} s"
+    );
+    assert!(record["analysis_s"].as_f64().unwrap() > 0.0, "{record}");
+}
+
 /// `demo --case2 ARGS` in `dir`; asserts success and returns (stdout, stderr).
 fn demo_in(dir: &std::path::Path, args: &[&str]) -> (String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_mtdata"))
@@ -242,6 +295,9 @@ fn committed_units_are_adopted_not_retrained() {
             u.join(format!("recognition/{model}-candidates.json"))
                 .is_file()
         );
+        for png in ["confusion.png", "curve.png", "predictions.png"] {
+            assert!(u.join("plots").join(png).is_file(), "{model}/plots/{png}");
+        }
         let partials = std::fs::read_dir(&u)
             .unwrap()
             .filter(|e| {

@@ -8,6 +8,7 @@ mod bad_input;
 mod bench_cli;
 mod build;
 mod camera_ingest;
+mod case2_paper;
 mod cli_habits;
 mod common;
 mod demo_case2;

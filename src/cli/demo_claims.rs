@@ -43,7 +43,7 @@ fn epochs(rows: &[CurveRow]) -> Vec<(usize, f64)> {
 }
 
 /// Per unit, over every sequence: mean (max - min) of its activation.
-fn range(m: &DMatrix<f64>) -> f64 {
+pub(super) fn range(m: &DMatrix<f64>) -> f64 {
     let ranges: Vec<f64> = m.column_iter().map(|c| c.max() - c.min()).collect();
     ranges.iter().sum::<f64>() / ranges.len().max(1) as f64
 }
@@ -51,7 +51,7 @@ fn range(m: &DMatrix<f64>) -> f64 {
 /// Direction reversals per unit per 100 steps: how often a unit's
 /// activation turns from rising to falling or back (changes below
 /// [`STILL`] ignored).
-fn reversals(m: &DMatrix<f64>) -> f64 {
+pub(super) fn reversals(m: &DMatrix<f64>) -> f64 {
     let mut total = 0usize;
     for c in m.column_iter() {
         let mut last = 0.0f64;

@@ -13,6 +13,7 @@
 //! the demo is run again with the same arguments: finished runs are kept,
 //! unfinished ones continue from their last checkpoint.
 
+mod claims;
 mod plan;
 mod status;
 mod study;
@@ -233,7 +234,7 @@ fn run_studies(p: &Plan, quick: bool, out: &Path, units: &study::UnitPlan) -> an
             train: tr,
             heldout: he,
             sizes: (n_tr, n_he),
-            plots: false,
+            plots: true,
             train_recognition: None,
         };
         let mut loc_json = study::run(&loc, p, &stop, units)?;

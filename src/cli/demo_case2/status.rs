@@ -35,15 +35,22 @@ pub fn report(plan: &Plan, units: &Units) -> String {
                     Some(why) => format!("committed but not reused ({why}): to do again"),
                     None => {
                         let wall: f64 = r.segments.iter().map(|s| s.wall_s).sum();
-                        total_s += wall;
+                        let analysis = r.analysis_s.unwrap_or(0.0);
+                        total_s += wall + analysis;
                         let machines: Vec<&str> = {
                             let mut m: Vec<&str> =
                                 r.segments.iter().map(|s| s.machine.as_str()).collect();
                             m.dedup();
                             m
                         };
+                        let after = r.analysis_s.map_or(String::new(), |a| {
+                            format!(
+                                ", then {:.1} min of evaluation, recognition and plots",
+                                a / 60.0
+                            )
+                        });
                         let ran = format!(
-                            "{:.1} min in {} segment(s) on {}",
+                            "{:.1} min in {} segment(s){after} on {}",
                             wall / 60.0,
                             r.segments.len(),
                             machines.join("; ")

@@ -16,7 +16,7 @@ use mtdata_run::train::{Job, Start, resumed_params, train as run_train};
 use serde_json::{Value, json};
 
 use super::plan::Plan;
-use super::units::{Adopted, Recipe, Segment, Units};
+use super::units::{Adopted, Finished, Recipe, Segment, Units};
 use crate::cli::stop::Stop;
 use crate::cli::train::Bar;
 
@@ -299,13 +299,19 @@ fn train(
                 ))
                 .into());
         }
-        let wall_ms = trained.state.wall_ms - before_ms;
-        let segment = Segment {
-            from_step: from,
-            to_step: steps,
-            wall_s: wall_ms / 1e3,
-            ms_per_step: wall_ms / steps.saturating_sub(from).max(1) as f64,
-            machine: super::units::machine(),
+        let segment = match &units.units {
+            // Since the last commit: a segment stopped midway counts whole.
+            Some(u) => u.since_commit(split, name, &recipe, steps, trained.state.wall_ms),
+            None => {
+                let wall_ms = trained.state.wall_ms - before_ms;
+                Segment {
+                    from_step: from,
+                    to_step: steps,
+                    wall_s: wall_ms / 1e3,
+                    ms_per_step: wall_ms / steps.saturating_sub(from).max(1) as f64,
+                    machine: super::units::machine(),
+                }
+            }
         };
         super::super::report::status(format!(
             "trained {} in {:.1} s: GD steps {from} to {steps}, stopped by {}",
@@ -353,6 +359,7 @@ fn convergence(run: &Path) -> anyhow::Result<Value> {
     let rises = loss.windows(2).filter(|w| w[1] > w[0]).count();
     let half = &loss[loss.len() / 2..];
     let logs: Vec<f64> = half.iter().map(|l| l.log10()).collect();
+    let steps: Vec<f64> = at[at.len() / 2..].iter().map(|&s| s as f64).collect();
     let mean = logs.iter().sum::<f64>() / logs.len().max(1) as f64;
     let sd =
         (logs.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / logs.len().max(1) as f64).sqrt();
@@ -364,8 +371,48 @@ fn convergence(run: &Path) -> anyhow::Result<Value> {
         "loss_rises": rises,
         "loss_rise_fraction": rises as f64 / loss.len().saturating_sub(1).max(1) as f64,
         "log10_loss_sd_last_half": sd,
+        "log10_loss_spread_around_line_last_half": spread_around_line(&steps, &logs),
         "lowest_loss": low,
         "steps_to_within_10pct_of_lowest": near.and_then(|n| at.get(n)),
+    }))
+}
+
+/// Standard deviation of `ys` around their least-squares line over
+/// `xs`: how much a curve wobbles once its trend is taken out.
+fn spread_around_line(xs: &[f64], ys: &[f64]) -> f64 {
+    let n = xs.len().min(ys.len());
+    if n < 3 {
+        return f64::NAN;
+    }
+    let (mx, my) = (
+        xs[..n].iter().sum::<f64>() / n as f64,
+        ys[..n].iter().sum::<f64>() / n as f64,
+    );
+    let sxy: f64 = (0..n).map(|i| (xs[i] - mx) * (ys[i] - my)).sum();
+    let sxx: f64 = (0..n).map(|i| (xs[i] - mx).powi(2)).sum();
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    let ss: f64 = (0..n)
+        .map(|i| (ys[i] - my - slope * (xs[i] - mx)).powi(2))
+        .sum();
+    (ss / n as f64).sqrt()
+}
+
+/// The Case 1 measures of the dynamics, on the held-out demonstrations
+/// run at the trained alpha: each context unit's mean range over a
+/// sequence, and its direction reversals per 100 steps (the paper's
+/// "oscillation in dynamics").
+fn dynamics(run: &Run, data: &mtdata_learner::TrainData) -> anyhow::Result<Value> {
+    use super::super::demo_claims::{range, reversals};
+    let acts = mtdata_learner::activity(&run.model, data, run.model.alpha)?;
+    let n = acts.len().max(1) as f64;
+    let mean =
+        |f: &dyn Fn(&mtdata_learner::SequenceActivity) -> f64| acts.iter().map(f).sum::<f64>() / n;
+    Ok(json!({
+        "sequences": acts.len(),
+        "slow_range": mean(&|a| range(&a.slow)),
+        "fast_range": mean(&|a| range(&a.fast)),
+        "slow_reversals_per_100_steps": mean(&|a| reversals(&a.slow)),
+        "fast_reversals_per_100_steps": mean(&|a| reversals(&a.fast)),
     }))
 }
 
@@ -386,6 +433,7 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
             kind, &st.train, &run_dir, &rec_dir, st.name, plan, stop, units,
         )?;
         let adopted = matches!(trained, Trained::Kept { adopted: true });
+        let analysis = std::time::Instant::now();
         // A finished unit's reports are the committed ones; the rest are made.
         let recognise = |run: &Run, data: &Data, method: Method, observed: f64, keep: &Path| {
             if adopted && keep.exists() {
@@ -398,7 +446,9 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
         let metrics = read_json(&run_dir.join("metrics.json"))?;
         let run = Run::open(&run_dir, Weights::Best)?;
         let heldout = Data::read(&st.heldout)?;
-        let eval = run.evaluate(&heldout.dataset, &heldout.path)?.to_json(&run);
+        let evaluation = run.evaluate(&heldout.dataset, &heldout.path)?;
+        let eval = evaluation.to_json(&run);
+        let dynamics = dynamics(&run, &evaluation.data)?;
         let mut recognition = serde_json::Map::new();
         for method in METHODS {
             let keep = rec_dir.join(format!("{name}-{}.json", method.as_str()));
@@ -419,6 +469,7 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
         }
         let mut m = json!({
             "train_rmse": pooled(&metrics["best"]["sequences"], "rmse"),
+            "train_rmse_data": pooled(&metrics["best"]["sequences"], "rmse_data"),
             "heldout_rmse": pooled(&eval["sequences"], "rmse"),
             "heldout_rmse_open_loop": pooled(&eval["sequences"], "rmse_open_loop"),
             "ms_per_step": metrics["ms_per_gd_step"],
@@ -426,6 +477,7 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
             "wall_s": metrics["wall_ms"].as_f64().map(|ms| ms / 1e3),
             "stopped": metrics["stopped"],
             "convergence": convergence(&run_dir)?,
+            "dynamics": dynamics,
             "recognition": recognition,
         });
         if let Some(train_set) = &st.train_recognition {
@@ -458,7 +510,16 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
                 }
             };
             if let Some(segment) = segment {
-                u.commit_done(st.name, name, &recipe, &run_dir, &made, Some(segment))?;
+                let figures = st.plots.then(|| st.dir.join("plots").join(name));
+                let done = Finished {
+                    run: &run_dir,
+                    recognitions: &made,
+                    plots: figures.as_deref(),
+                    segment: Some(segment),
+                    analysis_s: matches!(trained, Trained::Now(_))
+                        .then(|| analysis.elapsed().as_secs_f64()),
+                };
+                u.commit_done(st.name, name, &recipe, done)?;
                 super::super::report::status(format!(
                     "{}/{name}: finished and committed to {}",
                     st.name,

@@ -28,30 +28,33 @@ fn study(out: &mut String, title: &str, r: &Value) {
     );
     let _ = writeln!(
         out,
-        "| model | train RMSE | held-out RMSE (p = 0) | candidates | nearest | output | ms per batch step | GD steps | loss rises | sd log10 loss, last half |"
+        "| model | train RMSE | train RMSE, data units | held-out RMSE (p = 0) | candidates | nearest | output | ms per batch step | GD steps (stopped by) | wall, min | loss rises | sd log10 loss, last half |"
     );
-    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|---|");
     for model in ["mtrnn", "mtgru"] {
         let m = &r["models"][model];
         let rec = &m["recognition"];
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} ({}) | {} | {} | {} |",
             model.to_uppercase(),
             num(&m["train_rmse"], 4),
+            num(&m["train_rmse_data"], 3),
             num(&m["heldout_rmse"], 4),
             pct(&rec["candidates"]),
             pct(&rec["nearest"]),
             pct(&rec["output"]),
             num(&m["ms_per_step"], 1),
             m["gd_steps"],
+            m["stopped"]["reason"].as_str().unwrap_or("-"),
+            num(&(m["wall_s"].as_f64().map(|s| s / 60.0).into()), 1),
             m["convergence"]["loss_rises"],
             num(&m["convergence"]["log10_loss_sd_last_half"], 3),
         );
     }
     let _ = writeln!(
         out,
-        "| raw-motion nearest neighbour (no model) | | | {} | | | | | | |",
+        "| raw-motion nearest neighbour (no model) | | | | {} | | | | | | | |",
         pct(&r["baseline"]["raw_nearest"])
     );
 }
@@ -93,10 +96,17 @@ pub fn render(results: &Value) -> String {
             loc,
         );
     }
+    if results["budget"] == "paper" {
+        let _ = writeln!(
+            out,
+            "\nThe paper's Table V (its recordings, a GRID K520 GPU): RMS 1.5212 (MTRNN) and 1.3677 (MTGRU); time per GD 31.79 and 62.54 ms."
+        );
+        out.push_str(&super::claims::render(results));
+    }
     let _ = writeln!(
         out,
-        "\nRMSE is per element in model units. The data are synthetic (`mtdata synth icub`), not\n\
-         the paper's recordings, and the paper does not define its error measure, so the paper's\n\
+        "\nRMSE is per element in model units (the normalised scale the model trains on), and in data\n\
+         units (degrees for the joints). The data are synthetic (`mtdata synth icub`), not the paper's recordings, and the paper does not define its error measure, so the paper's\n\
          errors are not comparable. A batch step runs every training sequence once. Total time {} s.",
         num(&results["wall_s"], 0)
     );

@@ -76,6 +76,24 @@ pub struct Record {
     pub version: String,
     /// Each segment, in order.
     pub segments: Vec<Segment>,
+    /// A finished unit's evaluation, recognitions and plots after
+    /// training: wall time, seconds (absent if not timed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analysis_s: Option<f64>,
+}
+
+/// What a finished unit commits besides its run files.
+pub struct Finished<'a> {
+    /// The run folder.
+    pub run: &'a Path,
+    /// Recognition reports, `(file name, path)`.
+    pub recognitions: &'a [(String, PathBuf)],
+    /// A folder of PNG figures.
+    pub plots: Option<&'a Path>,
+    /// The last segment, if not committed yet.
+    pub segment: Option<Segment>,
+    /// Wall time of the analysis after training, seconds.
+    pub analysis_s: Option<f64>,
 }
 
 /// The run folder's files a finished unit keeps.
@@ -122,6 +140,22 @@ pub fn machine() -> String {
 fn copy(from: &Path, to: &Path) -> anyhow::Result<()> {
     let bytes = std::fs::read(from).with_context(|| format!("cannot read {}", from.display()))?;
     mtdata_output::write_atomic(to, &bytes)?;
+    Ok(())
+}
+
+/// Copies the PNG files of `from` into `to`.
+fn copy_pngs(from: &Path, to: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(to)?;
+    let entries =
+        std::fs::read_dir(from).with_context(|| format!("cannot read {}", from.display()))?;
+    for entry in entries {
+        let path = entry?.path();
+        if path.extension().is_some_and(|e| e == "png")
+            && let Some(name) = path.file_name()
+        {
+            copy(&path, &to.join(name))?;
+        }
+    }
     Ok(())
 }
 
@@ -260,7 +294,7 @@ impl Units {
             .map(|r| r.segments)
             .unwrap_or_default();
         segments.push(segment);
-        self.write_record(split, model, recipe, Status::Partial, step, segments)?;
+        self.write_partial(split, model, recipe, step, segments)?;
         // The previous segment's checkpoint is superseded.
         self.remove_partials(&unit, Some(step))
     }
@@ -291,14 +325,28 @@ impl Units {
         recipe: &Recipe,
         metrics: &serde_json::Value,
     ) -> Segment {
+        let to = metrics["gd_steps"].as_u64().unwrap_or(0);
+        let wall_ms = metrics["wall_ms"].as_f64().unwrap_or(0.0);
+        self.since_commit(split, model, recipe, to, wall_ms)
+    }
+
+    /// The training since the last committed segment, for a run now at GD
+    /// step `to` after `wall_ms` of training in all: a segment stopped
+    /// midway and resumed is one segment, its time counted once.
+    pub fn since_commit(
+        &self,
+        split: &str,
+        model: &str,
+        recipe: &Recipe,
+        to: u64,
+        wall_ms: f64,
+    ) -> Segment {
         let done: Vec<Segment> = self
             .own(split, model, recipe)
             .map(|r| r.segments)
             .unwrap_or_default();
-        let from = done.last().map_or(0, |s| s.to_step);
-        let to = metrics["gd_steps"].as_u64().unwrap_or(from);
-        let wall_s = metrics["wall_ms"].as_f64().unwrap_or(0.0) / 1e3
-            - done.iter().map(|s| s.wall_s).sum::<f64>();
+        let from = done.last().map_or(0, |s| s.to_step).min(to);
+        let wall_s = wall_ms / 1e3 - done.iter().map(|s| s.wall_s).sum::<f64>();
         Segment {
             from_step: from,
             to_step: to,
@@ -308,16 +356,14 @@ impl Units {
         }
     }
 
-    /// Commits a finished unit: its run files and `recognitions`
-    /// (`(file name, path)`), and drops its partial checkpoints.
+    /// Commits a finished unit: its run files, recognition reports and
+    /// figures, and drops its partial checkpoints.
     pub fn commit_done(
         &self,
         split: &str,
         model: &str,
         recipe: &Recipe,
-        run: &Path,
-        recognitions: &[(String, PathBuf)],
-        segment: Option<Segment>,
+        done: Finished<'_>,
     ) -> anyhow::Result<()> {
         if !self.may_write(split, model, recipe) {
             return Ok(());
@@ -326,41 +372,57 @@ impl Units {
         let rec = unit.join("recognition");
         std::fs::create_dir_all(&rec)?;
         for f in DONE_FILES {
-            copy(&run.join(f), &unit.join(f))?;
+            copy(&done.run.join(f), &unit.join(f))?;
         }
-        for (name, path) in recognitions {
+        for (name, path) in done.recognitions {
             copy(path, &rec.join(name))?;
         }
+        if let Some(dir) = done.plots {
+            copy_pngs(dir, &unit.join("plots"))?;
+        }
         let metrics: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(run.join("metrics.json"))?)?;
+            serde_json::from_str(&std::fs::read_to_string(done.run.join("metrics.json"))?)?;
         let steps = metrics["gd_steps"].as_u64().unwrap_or(0);
         let mut segments = self
             .own(split, model, recipe)
             .map(|r| r.segments)
             .unwrap_or_default();
-        segments.extend(segment);
-        self.write_record(split, model, recipe, Status::Done, steps, segments)?;
+        segments.extend(done.segment);
+        let record = Record {
+            recipe: recipe.clone(),
+            status: Status::Done,
+            gd_steps: steps,
+            version: mtdata_dataset::VERSION.to_owned(),
+            segments,
+            analysis_s: done.analysis_s,
+        };
+        self.write(split, model, &record)?;
         self.remove_partials(&unit, None)
     }
 
-    fn write_record(
+    /// Writes a partial unit's record.
+    fn write_partial(
         &self,
         split: &str,
         model: &str,
         recipe: &Recipe,
-        status: Status,
         gd_steps: u64,
         segments: Vec<Segment>,
     ) -> anyhow::Result<()> {
         let record = Record {
             recipe: recipe.clone(),
-            status,
+            status: Status::Partial,
             gd_steps,
             version: mtdata_dataset::VERSION.to_owned(),
             segments,
+            analysis_s: None,
         };
+        self.write(split, model, &record)
+    }
+
+    fn write(&self, split: &str, model: &str, record: &Record) -> anyhow::Result<()> {
         let path = self.unit(split, model).join("unit.json");
-        mtdata_output::write_atomic(&path, serde_json::to_string_pretty(&record)?.as_bytes())?;
+        mtdata_output::write_atomic(&path, serde_json::to_string_pretty(record)?.as_bytes())?;
         Ok(())
     }
 
