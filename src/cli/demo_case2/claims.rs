@@ -71,11 +71,13 @@ pub fn render(study: &Value) -> String {
     let ratio = f(&g["ms_per_step"]) / f(&r["ms_per_step"]);
     let _ = writeln!(
         md,
-        "- MTGRU takes almost twice the time per iteration: {} per batch step of {} sequences: {:.0} ms against {:.0} ms, {ratio:.2} times (the paper: {PAPER_TIME_RATIO:.2}, per sequence). For one sequence, `mtdata bench train --case case2 --sequences 1 --model mtrnn|mtgru`.",
+        "- MTGRU takes almost twice the time per iteration: {}. Per batch step of {} sequences: {:.0} ms against {:.0} ms, {ratio:.2} times (the paper: {PAPER_TIME_RATIO:.2}, per sequence). For one sequence, `mtdata bench train --case case2 --sequences 1 --model mtrnn|mtgru`.",
         if ALMOST_TWICE.contains(&ratio) {
             "holds"
+        } else if ratio > *ALMOST_TWICE.end() {
+            "does not hold (more than twice)"
         } else {
-            "does not hold"
+            "does not hold (less)"
         },
         study["sequences"]["train"],
         f(&g["ms_per_step"]),

@@ -314,9 +314,10 @@ fn train(
             }
         };
         super::super::report::status(format!(
-            "trained {} in {:.1} s: GD steps {from} to {steps}, stopped by {}",
+            "trained {} in {:.1} s: GD steps {} to {steps}, stopped by {}",
             run.display(),
             segment.wall_s,
+            segment.from_step,
             trained.stopped.as_str()
         ));
         if let Some(left) = units.budget.get() {
