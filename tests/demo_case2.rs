@@ -109,6 +109,36 @@ fn the_quick_case2_demo_leaves_the_table_and_plots() {
     );
 }
 
+/// Runs `mtdata ARGS` in `dir` and sends it SIGTERM `after_ms` after the
+/// MTRNN's run folder (`out/case2/runs/mtrnn`) appears, once its training
+/// has started; returns what it printed.
+fn sigterm_during_mtrnn(
+    dir: &std::path::Path,
+    args: &[&str],
+    after_ms: u64,
+) -> std::process::Output {
+    let child = Command::new(env!("CARGO_BIN_EXE_mtdata"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let run = dir.join("out/case2/runs/mtrnn");
+    let start = std::time::Instant::now();
+    while !run.join("config.toml").exists() {
+        assert!(start.elapsed().as_secs() < 120, "no {}", run.display());
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(after_ms));
+    let sent = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    child.wait_with_output().unwrap()
+}
+
 /// `demo` stops on a signal as `train` does (issue 33): SIGTERM mid-training
 /// saves the run in progress, says how to resume, and exits 143.
 #[test]
@@ -116,27 +146,8 @@ fn sigterm_stops_the_demo_after_saving() {
     let dir = tempfile::tempdir().unwrap();
     let mut args = DEMO.to_vec();
     args[5] = "100000";
-    let child = Command::new(env!("CARGO_BIN_EXE_mtdata"))
-        .args(&args)
-        .current_dir(dir.path())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    // The first run folder appears once its training starts.
     let run = dir.path().join("out/case2/runs/mtrnn");
-    let start = std::time::Instant::now();
-    while !run.join("config.toml").exists() {
-        assert!(start.elapsed().as_secs() < 120, "no {}", run.display());
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(500));
-    let sent = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
-    let out = child.wait_with_output().unwrap();
+    let out = sigterm_during_mtrnn(dir.path(), &args, 500);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(143), "{stderr}");
     assert!(
@@ -156,26 +167,7 @@ fn an_interrupted_segment_is_counted_whole() {
     let mut args: Vec<&str> = DEMO[..DEMO.len() - 2].to_vec();
     args[5] = "3000";
     args.extend(["--locations", "1", "--units", "units", "-o", "out"]);
-    let child = Command::new(env!("CARGO_BIN_EXE_mtdata"))
-        .args(&args)
-        .current_dir(dir.path())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let run = dir.path().join("out/case2/runs/mtrnn");
-    let start = std::time::Instant::now();
-    while !run.join("config.toml").exists() {
-        assert!(start.elapsed().as_secs() < 120, "no {}", run.display());
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    let sent = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
-    let out = child.wait_with_output().unwrap();
+    let out = sigterm_during_mtrnn(dir.path(), &args, 300);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         stderr.contains("interrupted by SIGTERM after") && stderr.contains("runs/mtrnn;"),
