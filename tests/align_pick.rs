@@ -213,7 +213,8 @@ fn a_step_without_a_sample_near_it_is_a_gap() {
     };
     let err = fails(run("x.parquet", &["--on-gap", "error"]));
     assert!(
-        err.contains("has no sample within 0.004000 s of the step at unix time"),
+        err.contains("has no sample within 0.004000 s of step ")
+            && err.contains(" s into the aligned recording (unix time "),
         "{err}"
     );
     assert!(

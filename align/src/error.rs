@@ -120,15 +120,20 @@ pub enum Error {
     /// A step of a picked stream (nearest or previous sample) has no sample
     /// within the tolerance, and the gap policy is [`OnGap::Error`](crate::OnGap::Error).
     #[error(
-        "stream {stream} has no sample within {:.6} s of the step at unix time {:.9} s{}; \
+        "stream {stream} has no sample within {:.6} s of step {step} at {:.3} s into the aligned recording (unix time {:.9} s){}; \
          give setting `on_gap=split` to split the recording there, or widen the group's tolerance_s",
         ns_to_s(tolerance_ns.unsigned_abs()),
+        (*.step_ns - *.start_ns) as f64 * 1e-9,
         *.step_ns as f64 / 1e9,
         match .nearest_ns { Some(d) => format!(" (the nearest is {:.9} s away)", ns_to_s(*d)), None => String::new() }
     )]
     NoSampleNear {
         /// The picked stream.
         stream: String,
+        /// The step's index on the grid (0: the first step).
+        step: usize,
+        /// The grid's first step, unix ns.
+        start_ns: i64,
         /// The step that found no sample, unix ns.
         step_ns: i64,
         /// How far the nearest sample was, ns (`None`: the stream has none).

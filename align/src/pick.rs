@@ -87,6 +87,8 @@ pub fn first_miss(
     let nearest_ns = stamp_ns.iter().map(|s| s.abs_diff(step)).min();
     Err(Error::NoSampleNear {
         stream: stream.to_owned(),
+        step: k,
+        start_ns: steps[0],
         step_ns: step,
         nearest_ns,
         tolerance_ns,
@@ -170,6 +172,10 @@ mod tests {
             "{text}"
         );
         assert!(text.contains("0.000000040 s away"), "{text}");
+        assert!(
+            text.contains("of step 5 at 0.000 s into the aligned recording"),
+            "{text}"
+        );
         assert!(text.contains("setting `on_gap=split`"), "{text}");
         // Before the first frame there is nothing previous.
         assert_eq!(index(pick(&[10], &[5], &spec(Pick::Previous, 100))), [None]);
