@@ -7,7 +7,8 @@
 //! best-weights RMSE in its `metrics.json` to 1e-6 relative.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+use crate::common::{mtdata, ok, ok_both};
 
 const UNITS: [(&str, &str); 4] = [
     ("heldout", "mtrnn"),
@@ -18,20 +19,6 @@ const UNITS: [(&str, &str); 4] = [
 
 fn committed() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/case2/paper")
-}
-
-fn mtdata(dir: &Path, args: &[&str]) -> (String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mtdata"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    );
-    assert!(out.status.success(), "mtdata {args:?}:\n{stderr}");
-    (stdout, stderr)
 }
 
 fn copy_tree(from: &Path, to: &Path) {
@@ -61,12 +48,12 @@ fn the_committed_paper_study_is_adopted_and_its_models_reproduce_their_metrics()
     let d = dir.path();
     // A copy, so that nothing this run does can touch the committed units.
     copy_tree(&committed(), &d.join("units"));
-    let (stdout, stderr) = mtdata(
-        d,
+    let (stdout, stderr) = ok_both(mtdata(
         &[
             "demo", "--case2", "--budget", "paper", "--units", "units", "-o", "out",
         ],
-    );
+        d,
+    ));
     for (split, model) in UNITS {
         assert!(
             stderr.contains(&format!(
@@ -92,15 +79,15 @@ fn the_committed_paper_study_is_adopted_and_its_models_reproduce_their_metrics()
             "heldout" => d.join("out/case2/train.parquet"),
             _ => d.join("out/case2/heldout_location/train.parquet"),
         };
-        let (json, _) = mtdata(
-            d,
+        let json = ok(mtdata(
             &[
                 "eval",
                 unit.to_str().unwrap(),
                 data.to_str().unwrap(),
                 "--json",
             ],
-        );
+            d,
+        ));
         let eval: serde_json::Value = serde_json::from_str(&json).unwrap();
         let metrics: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(unit.join("metrics.json")).unwrap())

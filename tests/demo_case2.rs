@@ -194,17 +194,7 @@ fn an_interrupted_segment_is_counted_whole() {
 
 /// `demo --case2 ARGS` in `dir`; asserts success and returns (stdout, stderr).
 fn demo_in(dir: &std::path::Path, args: &[&str]) -> (String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mtdata"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    let (o, e) = (
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    );
-    assert!(out.status.success(), "{args:?}\n{e}");
-    (o, e)
+    crate::common::ok_both(crate::common::mtdata(args, dir))
 }
 
 /// The study as units that finish (issue 34), on a small budget: 2 x 2

@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use mtdata_learner::{CurveRow, Model, TrainData, activity};
+use mtdata_learner::{CurveRow, Model, SequenceActivity, TrainData, activity};
 use nalgebra::DMatrix;
 use serde_json::{Value, json};
 
@@ -43,7 +43,7 @@ fn epochs(rows: &[CurveRow]) -> Vec<(usize, f64)> {
 }
 
 /// Per unit, over every sequence: mean (max - min) of its activation.
-pub(super) fn range(m: &DMatrix<f64>) -> f64 {
+fn range(m: &DMatrix<f64>) -> f64 {
     let ranges: Vec<f64> = m.column_iter().map(|c| c.max() - c.min()).collect();
     ranges.iter().sum::<f64>() / ranges.len().max(1) as f64
 }
@@ -51,7 +51,7 @@ pub(super) fn range(m: &DMatrix<f64>) -> f64 {
 /// Direction reversals per unit per 100 steps: how often a unit's
 /// activation turns from rising to falling or back (changes below
 /// [`STILL`] ignored).
-pub(super) fn reversals(m: &DMatrix<f64>) -> f64 {
+fn reversals(m: &DMatrix<f64>) -> f64 {
     let mut total = 0usize;
     for c in m.column_iter() {
         let mut last = 0.0f64;
@@ -69,6 +69,22 @@ pub(super) fn reversals(m: &DMatrix<f64>) -> f64 {
     total as f64 / m.ncols().max(1) as f64 / (m.nrows().max(2) - 1) as f64 * 100.0
 }
 
+/// The measures of the contexts' dynamics over `acts` (one per sequence),
+/// each the mean over the sequences: a unit's range (max - min) and its
+/// direction reversals per 100 steps (the paper's "oscillation"), for Cs
+/// and Cf. Case 1's claims and Case 2's study both use them.
+pub(super) fn dynamics(acts: &[SequenceActivity]) -> Value {
+    let n = acts.len().max(1) as f64;
+    let mean = |f: &dyn Fn(&SequenceActivity) -> f64| acts.iter().map(f).sum::<f64>() / n;
+    json!({
+        "sequences": acts.len(),
+        "slow_range": mean(&|a| range(&a.slow)),
+        "fast_range": mean(&|a| range(&a.fast)),
+        "slow_reversals_per_100_steps": mean(&|a| reversals(&a.slow)),
+        "fast_reversals_per_100_steps": mean(&|a| reversals(&a.fast)),
+    })
+}
+
 /// The figures of both runs (`runs/mtrnn`, `runs/mtgru` under `out`) and a
 /// Markdown paragraph saying whether each claim holds.
 pub fn case1(out: &Path, data: &TrainData) -> anyhow::Result<(Value, String)> {
@@ -79,23 +95,10 @@ pub fn case1(out: &Path, data: &TrainData) -> anyhow::Result<(Value, String)> {
         let run = out.join("runs").join(name);
         let model = Model::load(&run.join("model.safetensors"))?;
         let acts = activity(&model, data, model.alpha)?;
-        let (mut slow_range, mut slow_rev, mut fast_rev) = (0.0, 0.0, 0.0);
-        for a in &acts {
-            slow_range += range(&a.slow) / acts.len() as f64;
-            slow_rev += reversals(&a.slow) / acts.len() as f64;
-            fast_rev += reversals(&a.fast) / acts.len() as f64;
-        }
         let e = epochs(&curve(&run)?);
         finals.push(e.last().map_or(f64::NAN, |l| l.1));
         curves.push(e);
-        figures.insert(
-            name.to_owned(),
-            json!({
-                "slow_range": slow_range,
-                "slow_reversals_per_100_steps": slow_rev,
-                "fast_reversals_per_100_steps": fast_rev,
-            }),
-        );
+        figures.insert(name.to_owned(), dynamics(&acts));
     }
     // Converges faster: fewer GD steps to the loss level the worse model ends at.
     let level = finals.iter().copied().fold(f64::NAN, f64::max);

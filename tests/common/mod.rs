@@ -29,6 +29,12 @@ pub fn ok(out: Output) -> String {
     stdout(&out)
 }
 
+/// Asserts success and returns (stdout, stderr).
+pub fn ok_both(out: Output) -> (String, String) {
+    let err = stderr(&out);
+    (ok(out), err)
+}
+
 /// The longest error message the CLI may print, in characters: a message
 /// that lists everything it found hides what to do (issue 33 met one of
 /// 6,000). Every bad-input test checks its message against it.

@@ -40,7 +40,7 @@ pub fn render(study: &Value) -> String {
     let mut md = String::from("\nThe paper's Case 2 claims, on the held-out-repeat study:\n\n");
     let c = |m: &Value, k: &str| f(&m["convergence"][k]);
     let rows = |m: &Value| f(&m["convergence"]["curve_rows"]) - 1.0;
-    let rises = |m: &Value| c(m, "loss_rises") / rows(m).max(1.0);
+    let rises = |m: &Value| c(m, "loss_rise_fraction");
     let measures = [
         ("loss rises", rises(g) < rises(r)),
         (

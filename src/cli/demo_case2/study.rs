@@ -398,23 +398,11 @@ fn spread_around_line(xs: &[f64], ys: &[f64]) -> f64 {
     (ss / n as f64).sqrt()
 }
 
-/// The Case 1 measures of the dynamics, on the held-out demonstrations
-/// run at the trained alpha: each context unit's mean range over a
-/// sequence, and its direction reversals per 100 steps (the paper's
-/// "oscillation in dynamics").
+/// The Case 1 measures of the dynamics (`demo_claims::dynamics`), on the
+/// held-out demonstrations run at the trained alpha.
 fn dynamics(run: &Run, data: &mtdata_learner::TrainData) -> anyhow::Result<Value> {
-    use super::super::demo_claims::{range, reversals};
     let acts = mtdata_learner::activity(&run.model, data, run.model.alpha)?;
-    let n = acts.len().max(1) as f64;
-    let mean =
-        |f: &dyn Fn(&mtdata_learner::SequenceActivity) -> f64| acts.iter().map(f).sum::<f64>() / n;
-    Ok(json!({
-        "sequences": acts.len(),
-        "slow_range": mean(&|a| range(&a.slow)),
-        "fast_range": mean(&|a| range(&a.fast)),
-        "slow_reversals_per_100_steps": mean(&|a| reversals(&a.slow)),
-        "fast_reversals_per_100_steps": mean(&|a| reversals(&a.fast)),
-    }))
+    Ok(super::super::demo_claims::dynamics(&acts))
 }
 
 /// Runs one study; its JSON has the keys of results.json.
@@ -495,20 +483,25 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
                 &rec_dir.join(format!("{name}-candidates.json")),
             )?;
         }
-        let this = recipe(st.name, plan, kind);
+        let recipe = recipe(st.name, plan, kind);
         if let Some(u) = units
             .units
             .as_ref()
-            .filter(|u| u.may_write(st.name, name, &this))
+            .filter(|u| u.may_write(st.name, name, &recipe))
         {
-            let recipe = this;
             let segment = match &trained {
                 Trained::Now(segment) => Some(segment.clone()),
                 // Committed already: written once, never again.
                 Trained::Kept { .. } if u.is_done(st.name, name, &recipe) => None,
-                Trained::Kept { .. } => {
-                    Some(u.uncommitted_segment(st.name, name, &recipe, &metrics))
-                }
+                // Finished before it was committed (trained before units
+                // were kept, or stopped between its end and its commit).
+                Trained::Kept { .. } => Some(u.since_commit(
+                    st.name,
+                    name,
+                    &recipe,
+                    metrics["gd_steps"].as_u64().unwrap_or(0),
+                    metrics["wall_ms"].as_f64().unwrap_or(0.0),
+                )),
             };
             if let Some(segment) = segment {
                 let figures = st.plots.then(|| st.dir.join("plots").join(name));
@@ -516,7 +509,7 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
                     run: &run_dir,
                     recognitions: &made,
                     plots: figures.as_deref(),
-                    segment: Some(segment),
+                    segment,
                     analysis_s: matches!(trained, Trained::Now(_))
                         .then(|| analysis.elapsed().as_secs_f64()),
                 };

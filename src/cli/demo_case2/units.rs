@@ -82,6 +82,20 @@ pub struct Record {
     pub analysis_s: Option<f64>,
 }
 
+impl Record {
+    /// A record of `recipe` at this mtdata version, without analysis time.
+    fn new(recipe: &Recipe, status: Status, gd_steps: u64, segments: Vec<Segment>) -> Record {
+        Record {
+            recipe: recipe.clone(),
+            status,
+            gd_steps,
+            version: mtdata_dataset::VERSION.to_owned(),
+            segments,
+            analysis_s: None,
+        }
+    }
+}
+
 /// What a finished unit commits besides its run files.
 pub struct Finished<'a> {
     /// The run folder.
@@ -90,8 +104,8 @@ pub struct Finished<'a> {
     pub recognitions: &'a [(String, PathBuf)],
     /// A folder of PNG figures.
     pub plots: Option<&'a Path>,
-    /// The last segment, if not committed yet.
-    pub segment: Option<Segment>,
+    /// The last segment (not committed yet).
+    pub segment: Segment,
     /// Wall time of the analysis after training, seconds.
     pub analysis_s: Option<f64>,
 }
@@ -176,6 +190,14 @@ impl Units {
     fn own(&self, split: &str, model: &str, recipe: &Recipe) -> Option<Record> {
         self.record(split, model)
             .filter(|r| Self::stale(r, recipe).is_none())
+    }
+
+    /// The committed segments of the unit of `recipe` (none for another
+    /// recipe's).
+    fn committed_segments(&self, split: &str, model: &str, recipe: &Recipe) -> Vec<Segment> {
+        self.own(split, model, recipe)
+            .map(|r| r.segments)
+            .unwrap_or_default()
     }
 
     /// Why a unit is not the study's, or `None` when it is.
@@ -289,12 +311,13 @@ impl Units {
             &unit.join(format!("curve-{step}.csv")),
         )?;
         copy(&run.join("config.toml"), &unit.join("config.toml"))?;
-        let mut segments = self
-            .own(split, model, recipe)
-            .map(|r| r.segments)
-            .unwrap_or_default();
+        let mut segments = self.committed_segments(split, model, recipe);
         segments.push(segment);
-        self.write_partial(split, model, recipe, step, segments)?;
+        self.write(
+            split,
+            model,
+            &Record::new(recipe, Status::Partial, step, segments),
+        )?;
         // The previous segment's checkpoint is superseded.
         self.remove_partials(&unit, Some(step))
     }
@@ -314,22 +337,6 @@ impl Units {
             .is_some_and(|r| r.status == Status::Done)
     }
 
-    /// The last segment of a run that finished before it was committed
-    /// (trained before units were kept, or stopped between its end and
-    /// its commit): from the last committed step to the run's, with the
-    /// wall time the committed segments do not account for.
-    pub fn uncommitted_segment(
-        &self,
-        split: &str,
-        model: &str,
-        recipe: &Recipe,
-        metrics: &serde_json::Value,
-    ) -> Segment {
-        let to = metrics["gd_steps"].as_u64().unwrap_or(0);
-        let wall_ms = metrics["wall_ms"].as_f64().unwrap_or(0.0);
-        self.since_commit(split, model, recipe, to, wall_ms)
-    }
-
     /// The training since the last committed segment, for a run now at GD
     /// step `to` after `wall_ms` of training in all: a segment stopped
     /// midway and resumed is one segment, its time counted once.
@@ -341,10 +348,7 @@ impl Units {
         to: u64,
         wall_ms: f64,
     ) -> Segment {
-        let done: Vec<Segment> = self
-            .own(split, model, recipe)
-            .map(|r| r.segments)
-            .unwrap_or_default();
+        let done = self.committed_segments(split, model, recipe);
         let from = done.last().map_or(0, |s| s.to_step).min(to);
         let wall_s = wall_ms / 1e3 - done.iter().map(|s| s.wall_s).sum::<f64>();
         Segment {
@@ -383,41 +387,14 @@ impl Units {
         let metrics: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(done.run.join("metrics.json"))?)?;
         let steps = metrics["gd_steps"].as_u64().unwrap_or(0);
-        let mut segments = self
-            .own(split, model, recipe)
-            .map(|r| r.segments)
-            .unwrap_or_default();
-        segments.extend(done.segment);
+        let mut segments = self.committed_segments(split, model, recipe);
+        segments.push(done.segment);
         let record = Record {
-            recipe: recipe.clone(),
-            status: Status::Done,
-            gd_steps: steps,
-            version: mtdata_dataset::VERSION.to_owned(),
-            segments,
             analysis_s: done.analysis_s,
+            ..Record::new(recipe, Status::Done, steps, segments)
         };
         self.write(split, model, &record)?;
         self.remove_partials(&unit, None)
-    }
-
-    /// Writes a partial unit's record.
-    fn write_partial(
-        &self,
-        split: &str,
-        model: &str,
-        recipe: &Recipe,
-        gd_steps: u64,
-        segments: Vec<Segment>,
-    ) -> anyhow::Result<()> {
-        let record = Record {
-            recipe: recipe.clone(),
-            status: Status::Partial,
-            gd_steps,
-            version: mtdata_dataset::VERSION.to_owned(),
-            segments,
-            analysis_s: None,
-        };
-        self.write(split, model, &record)
     }
 
     fn write(&self, split: &str, model: &str, record: &Record) -> anyhow::Result<()> {
