@@ -13,6 +13,9 @@ use crate::model::Model;
 pub struct GenerateRequest {
     /// The slow start: a training sequence's `slow_init` row, or p = 0.
     pub slow_init_row: Option<usize>,
+    /// A slow start given as a state p (`slow` values), e.g. the mean of
+    /// several learned states; it takes the place of `slow_init_row`.
+    pub slow_state: Option<Vec<f64>>,
     /// A recording in data units, `T x D`; frame 0 starts the rollout, the
     /// rest is mixed in only when `alpha < 1`.
     pub recording: DMatrix<f64>,
@@ -66,7 +69,22 @@ pub fn generate(model: &Model, req: &GenerateRequest) -> Result<DMatrix<f64>> {
     if req.steps > rec_len {
         masks = masks.closed_from(rec_len);
     }
-    let start = req.slow_init_row.map_or(SlowStart::Zero, SlowStart::Row);
+    let slow = net.spec().sizes.slow;
+    if let Some(p) = req.slow_state.as_ref().filter(|p| p.len() != slow) {
+        return Err(Error::Mismatch {
+            what: "slow state values",
+            model: slow.to_string(),
+            data: p.len().to_string(),
+        });
+    }
+    let state: Option<Vec<f32>> = req
+        .slow_state
+        .as_ref()
+        .map(|p| p.iter().map(|&v| v as f32).collect());
+    let start = match &state {
+        Some(p) => SlowStart::State(p),
+        None => req.slow_init_row.map_or(SlowStart::Zero, SlowStart::Row),
+    };
     let mut ws = net.workspace(req.steps);
     net.forward_masked(&mut ws, &x, start, &masks)?;
     let norm = &model.normalization;

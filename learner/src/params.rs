@@ -110,6 +110,15 @@ pub struct TrainParams {
     /// Learn one slow initial state per sequence (MODEL.md); `false` keeps
     /// them all at 0.
     pub learn_slow_init: bool,
+    /// Decoupled weight decay on the learned slow initial states (AdamW's
+    /// rule, applied to `slow_init` only): after each update every state
+    /// shrinks by the factor `1 - lr * slow_init_decay`. A state then keeps
+    /// only what its sequence needs and the inputs cannot give (the
+    /// location), and what many sequences share (the command) has to come
+    /// through the command inputs. 0 (the default, and the paper's
+    /// design) leaves the states free.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub slow_init_decay: f64,
     /// Which channels are rescaled.
     pub normalize: NormalizeMode,
     /// Rescaled channels span `[-normalize_target, normalize_target]`.
@@ -124,6 +133,10 @@ pub struct TrainParams {
     /// `PlateauMark` (in `state.rs`) for the rule.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub until_plateau: Option<usize>,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// The relative fall of the best loss that counts as progress for
@@ -159,6 +172,7 @@ pub struct TrainOverlay {
     pub seed: Option<u64>,
     pub threads: Option<usize>,
     pub learn_slow_init: Option<bool>,
+    pub slow_init_decay: Option<f64>,
     pub normalize: Option<NormalizeMode>,
     pub normalize_target: Option<f64>,
     pub log_every: Option<usize>,
@@ -252,6 +266,7 @@ impl TrainParams {
             seed,
             threads,
             learn_slow_init,
+            slow_init_decay,
             normalize,
             normalize_target,
             log_every
@@ -340,6 +355,13 @@ impl TrainParams {
                     "used with schedule = \"batch\" only: algorithm1 already ends each sequence at threshold or max_iter",
                 ));
             }
+        }
+        if !(self.slow_init_decay.is_finite() && self.slow_init_decay >= 0.0) {
+            return Err(bad(
+                "slow_init_decay",
+                self.slow_init_decay,
+                "a finite number >= 0 (0: the states are free), e.g. 1",
+            ));
         }
         if !(self.normalize_target > 0.0 && self.normalize_target <= 1.0) {
             return Err(bad("normalize_target", self.normalize_target, "in (0, 1]"));

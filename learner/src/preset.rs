@@ -60,6 +60,7 @@ impl Preset {
             seed: 0,
             threads: 1,
             learn_slow_init: true,
+            slow_init_decay: 0.0,
             normalize: NormalizeMode::Auto,
             normalize_target: 0.9,
             log_every: 10,

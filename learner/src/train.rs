@@ -37,7 +37,7 @@ use crate::model::Model;
 use crate::network::{NetSpec, Network};
 use crate::normalize::Normalization;
 use crate::optim::OptimizerState;
-use crate::params::{Schedule, ValidTrainParams};
+use crate::params::{Schedule, TrainParams, ValidTrainParams};
 use crate::pass::{Block, Workspace};
 pub use crate::state::{Best, BestMark, PlateauMark, Position, TrainState};
 use crate::team::Team;
@@ -553,6 +553,7 @@ impl Trainer {
                     self.state
                         .optimizer
                         .update(&p, self.net.params_mut(), &mut self.grad);
+                    decay_slow_init(&mut self.net, &p);
                     stale = true;
                     pos.iteration += 1;
                     let progress = Progress {
@@ -704,6 +705,7 @@ impl Trainer {
             self.state
                 .optimizer
                 .update(&p, self.net.params_mut(), &mut self.grad);
+            decay_slow_init(&mut self.net, &p);
             self.state.position.batch_step += 1;
             let step = self.state.position.batch_step;
             if let Some(mark) = &mut self.state.plateau {
@@ -742,6 +744,27 @@ impl Trainer {
         } else {
             StopReason::Steps
         })
+    }
+}
+
+/// The decoupled weight decay of the slow initial states after an update
+/// (`TrainParams::slow_init_decay`): each shrinks by `1 - lr * decay`.
+fn decay_slow_init(net: &mut Network<f32>, p: &TrainParams) {
+    if !p.learn_slow_init || p.slow_init_decay == 0.0 {
+        return;
+    }
+    let Some(si) = net
+        .layout()
+        .tensors
+        .iter()
+        .find(|t| t.name == "slow_init")
+        .map(|t| t.offset..t.offset + t.rows * t.cols)
+    else {
+        return;
+    };
+    let keep = (1.0 - p.lr * p.slow_init_decay).max(0.0_f64) as f32;
+    for v in &mut net.params_mut()[si] {
+        *v *= keep;
     }
 }
 

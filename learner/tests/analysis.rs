@@ -76,6 +76,7 @@ fn generation_at_alpha_0_is_the_open_loop_prediction() {
     for (i, s) in data.sequences.iter().enumerate() {
         let req = GenerateRequest {
             slow_init_row: Some(i),
+            slow_state: None,
             recording: s.values.clone(),
             steps: s.values.nrows(),
             alpha: 0.0,
@@ -97,6 +98,23 @@ fn generation_at_alpha_0_is_the_open_loop_prediction() {
         assert_eq!(g.nrows(), 150);
         assert!(g.column(1).iter().all(|&v| v == 0.25));
         assert!(g.iter().all(|v| v.is_finite()));
+        // The row's learned state, given as a state, is the same start; p = 0 is not.
+        let given = GenerateRequest {
+            slow_init_row: None,
+            slow_state: Some(mtdata_learner::recognize::learned_state(&model, i)),
+            ..req.clone()
+        };
+        assert_eq!(generate(&model, &given).unwrap(), g);
+        let zero = GenerateRequest {
+            slow_init_row: None,
+            ..req.clone()
+        };
+        assert_ne!(generate(&model, &zero).unwrap(), g);
+        let short = GenerateRequest {
+            slow_state: Some(vec![0.0]),
+            ..given
+        };
+        assert!(generate(&model, &short).is_err());
     }
 }
 

@@ -444,3 +444,48 @@ fn python_reads_the_checkpoint() {
     }
     let _ = Path::new(script);
 }
+
+/// `slow_init_decay` is AdamW's decoupled decay on the slow initial states
+/// only: one batch update with it equals the update without it, then each
+/// state times `1 - lr * decay`, and every other weight unchanged; over a
+/// run the states end smaller.
+#[test]
+fn slow_init_decay_shrinks_only_the_slow_states() {
+    let mut p = small(ModelKind::Mtgru, Schedule::Batch, OptimizerKind::Adam);
+    p.steps = 1;
+    p.lr = 0.01;
+    let (free, _) = run_all(&p);
+    p.slow_init_decay = 5.0;
+    let (decayed, _) = run_all(&p);
+    let t = Trainer::new(p.check().unwrap(), &case1(), None).unwrap();
+    let si = t
+        .network()
+        .layout()
+        .tensors
+        .iter()
+        .find(|t| t.name == "slow_init")
+        .unwrap()
+        .clone();
+    let states = si.offset..si.offset + si.rows * si.cols;
+    let keep = (1.0 - 0.01 * 5.0) as f32;
+    let mut moved = 0;
+    for (i, (a, b)) in free.iter().zip(&decayed).enumerate() {
+        if states.contains(&i) {
+            assert_eq!(*b, a * keep, "slow_init value {i}");
+            moved += usize::from(*a != 0.0);
+        } else {
+            assert_eq!(a.to_bits(), b.to_bits(), "weight {i} is not decayed");
+        }
+    }
+    assert!(moved > 0, "the first update moves the states");
+    let norm = |v: &[f32]| v[states.clone()].iter().map(|x| x * x).sum::<f32>();
+    p.steps = 30;
+    let (long_decayed, _) = run_all(&p);
+    p.slow_init_decay = 0.0;
+    let (long_free, _) = run_all(&p);
+    assert!(norm(&long_decayed) < norm(&long_free));
+    // Negative or non-finite decay is refused by name.
+    p.slow_init_decay = -1.0;
+    let err = p.check().unwrap_err().to_string();
+    assert!(err.contains("slow_init_decay"), "{err}");
+}

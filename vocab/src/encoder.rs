@@ -67,11 +67,17 @@ pub trait Encoder: Send + Sync + std::fmt::Debug {
 }
 
 /// What encoder to use, as written on the command line:
-/// `table3` (or `table`), `word2vec:PATH` (text or binary, detected) or `glove:PATH`.
+/// `table3` (or `table`), `onehot`, `word2vec:PATH` (text or binary, detected) or
+/// `glove:PATH`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum EncoderChoice {
     /// The vocabulary's lookup table.
     Table,
+    /// One channel per verb and one per noun (the widest of the two kinds
+    /// sets the width of both parts): a word's own value, shared with no
+    /// other word, so that verb and noun inputs combine without a
+    /// hand-chosen scale.
+    OneHot,
     /// A word2vec file, text or binary.
     Word2Vec(PathBuf),
     /// A GloVe text file.
@@ -87,6 +93,7 @@ impl FromStr for EncoderChoice {
         };
         match s.split_once(':') {
             None if s == "table3" || s == "table" => Ok(EncoderChoice::Table),
+            None if s == "onehot" || s == "one-hot" => Ok(EncoderChoice::OneHot),
             Some(("word2vec", path)) if !path.is_empty() => {
                 Ok(EncoderChoice::Word2Vec(PathBuf::from(path)))
             }
@@ -104,6 +111,7 @@ impl EncoderChoice {
     pub fn build(&self, vocab: Vocab) -> Result<Box<dyn Encoder>> {
         let (path, format) = match self {
             EncoderChoice::Table => return Ok(Box::new(TableEncoder { vocab })),
+            EncoderChoice::OneHot => return Ok(Box::new(EmbeddingEncoder::one_hot(vocab)?)),
             EncoderChoice::Word2Vec(path) => {
                 let format = EmbeddingFormat::detect_word2vec(&file_head(path)?);
                 (path, format)
@@ -196,7 +204,7 @@ impl Encoder for TableEncoder {
 /// without the (often multi-gigabyte) embedding file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EncoderRecord {
-    /// `table`, `word2vec` or `glove`.
+    /// `table`, `onehot`, `word2vec` or `glove`.
     pub kind: String,
     /// The vocabulary file (table) or embedding file it was built from.
     pub source: String,
@@ -282,6 +290,24 @@ impl EmbeddingEncoder {
             kind: kind.to_owned(),
             source: source.to_owned(),
             dims_per_word: embeddings.dim(),
+            verbs: Vec::new(),
+            nouns: Vec::new(),
+        };
+        EmbeddingEncoder::from_vectors(vocab, &record, verbs, nouns)
+    }
+
+    /// One-hot vectors: verb `i` is unit vector `i`, noun `j` unit vector
+    /// `j`, both `max(verbs, nouns)` wide; decoded by the nearest (cosine)
+    /// word, which is the largest value of each part.
+    pub fn one_hot(vocab: Vocab) -> Result<EmbeddingEncoder> {
+        let dim = vocab.verbs().len().max(vocab.nouns().len());
+        let unit = |i: usize| (0..dim).map(|k| f64::from(u8::from(k == i))).collect();
+        let verbs = (0..vocab.verbs().len()).map(unit).collect();
+        let nouns = (0..vocab.nouns().len()).map(unit).collect();
+        let record = EncoderRecord {
+            kind: "onehot".to_owned(),
+            source: vocab.source().to_owned(),
+            dims_per_word: dim,
             verbs: Vec::new(),
             nouns: Vec::new(),
         };

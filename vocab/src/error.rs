@@ -257,7 +257,7 @@ pub enum Error {
 
     /// An `--encoder` argument that names no encoder.
     #[error(
-        "unknown encoder {found:?}; use `table3` (the vocabulary's values), `word2vec:PATH` (text or binary) or `glove:PATH`"
+        "unknown encoder {found:?}; use `table3` (the vocabulary's values), `onehot` (one channel per word), `word2vec:PATH` (text or binary) or `glove:PATH`"
     )]
     BadEncoder {
         /// The argument as given.

@@ -201,3 +201,27 @@ fn two_entries_pointing_the_same_way_are_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn one_hot_gives_each_word_its_own_channel_and_survives_its_record() {
+    let encoder: Box<dyn Encoder> = "onehot"
+        .parse::<mtdata_vocab::encoder::EncoderChoice>()
+        .unwrap()
+        .build(Vocab::table3())
+        .unwrap();
+    // Table III: 9 verbs and 9 nouns, so 9 values per word.
+    assert_eq!(encoder.dims_per_word(), 9);
+    round_trip_every_entry(encoder.as_ref());
+    let (_, values) = encoder.encode("push the ball", true).unwrap();
+    assert_eq!(values.iter().filter(|&&v| v == 1.0).count(), 2);
+    assert_eq!(values.iter().filter(|&&v| v == 0.0).count(), 16);
+    let record = encoder.record();
+    assert_eq!(record.kind, "onehot");
+    let rebuilt = from_record(Vocab::table3(), &record).unwrap();
+    assert_eq!(rebuilt.encode("push the ball", true).unwrap().1, values);
+    // An output between two words decodes to the larger.
+    let mut soft = values.clone();
+    soft.iter_mut().for_each(|v| *v *= 0.6);
+    soft[3] += 0.3;
+    assert_eq!(rebuilt.decode(&soft).unwrap().words(), "push ball");
+}

@@ -105,20 +105,27 @@ impl RawNearest {
         f
     }
 
+    /// Distance from `seq` to every training sequence, in training order.
+    pub fn distances(&self, seq: &SequenceData) -> Result<Vec<f64>> {
+        let f = self.standardise(features(seq, &self.channels, self.observed, self.points)?);
+        Ok(self
+            .train
+            .iter()
+            .map(|t| {
+                t.iter()
+                    .zip(&f)
+                    .map(|(a, b)| (a - b).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect())
+    }
+
     /// Index of the training sequence nearest to `seq`, and the distance.
     pub fn nearest(&self, seq: &SequenceData) -> Result<(usize, f64)> {
-        let f = self.standardise(features(seq, &self.channels, self.observed, self.points)?);
-        let dist = |t: &[f64]| -> f64 {
-            t.iter()
-                .zip(&f)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                .sqrt()
-        };
-        self.train
-            .iter()
+        self.distances(seq)?
+            .into_iter()
             .enumerate()
-            .map(|(i, t)| (i, dist(t)))
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .ok_or_else(|| Error::Analysis {
                 problem: "no training sequences".to_owned(),

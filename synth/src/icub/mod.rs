@@ -80,6 +80,11 @@ pub struct SynthOptions {
     pub repeats: usize,
     /// Seed of everything random.
     pub seed: u64,
+    /// Scale of the per-demonstration variation of placement, duration and
+    /// object properties: 1 as described above, 0 for none (every repeat
+    /// the command's nominal demonstration: the truth a generated one is
+    /// scored against). Stamp jitter, drops and sensor noise stay.
+    pub variation: f64,
 }
 
 /// One demonstration to generate.
@@ -156,6 +161,14 @@ pub fn plan(vocab: &Vocab, options: &SynthOptions) -> Result<Vec<Demo>> {
             problem: "setting `locations` and setting `repeats` must be at least 1".to_owned(),
         });
     }
+    if !(options.variation.is_finite() && (0.0..=2.0).contains(&options.variation)) {
+        return Err(Error::Synth {
+            problem: format!(
+                "setting `variation` is {}; it must be between 0 (no per-demonstration variation) and 2 (twice the usual), 1 by default",
+                options.variation
+            ),
+        });
+    }
     let verbs = entries(vocab, Kind::Verb, &options.verbs)?;
     let nouns = entries(vocab, Kind::Noun, &options.objects)?;
     let mut demos = Vec::new();
@@ -189,9 +202,11 @@ fn demo(
     // Each repeat places the object a little differently around the
     // location's nominal azimuth, which names it.
     let nominal_deg = -35.0 + 70.0 * spread;
-    let azimuth_deg = nominal_deg + 3.0 * noise(seed, 1);
-    let distance = (0.3 + 0.4 * (location % 2) as f64 + 0.1 * noise(seed, 2)).clamp(0.0, 1.0);
-    let duration_us = (4_000_000.0 * (1.0 + 0.2 * noise(seed, 3))) as u64;
+    let vary = options.variation;
+    let azimuth_deg = nominal_deg + 3.0 * vary * noise(seed, 1);
+    let distance =
+        (0.3 + 0.4 * (location % 2) as f64 + 0.1 * vary * noise(seed, 2)).clamp(0.0, 1.0);
+    let duration_us = (4_000_000.0 * (1.0 + 0.2 * vary * noise(seed, 3))) as u64;
     Demo {
         name: format!(
             "{}-{}-{}-r{repeat}",
@@ -206,7 +221,7 @@ fn demo(
         azimuth_deg,
         location_deg: nominal_deg,
         distance,
-        object: Object::of(noun).varied(seed),
+        object: Object::of(noun).varied_by(seed, vary),
         right_arm: azimuth_deg >= 0.0,
         duration_us,
         command: spoken(vocab, verb, noun, seed),

@@ -105,7 +105,12 @@ impl Object {
     /// This object as one demonstration handles it: each continuous property
     /// scaled by a factor in [0.9, 1.1) drawn from `seed`.
     pub fn varied(self, seed: u64) -> Object {
-        let vary = |v: f64, k: u64| v * (1.0 + 0.1 * noise(seed, k));
+        self.varied_by(seed, 1.0)
+    }
+
+    /// [`Object::varied`] with the variation scaled by `scale` (0: none).
+    pub fn varied_by(self, seed: u64, scale: f64) -> Object {
+        let vary = |v: f64, k: u64| v * (1.0 + 0.1 * scale * noise(seed, k));
         Object {
             width_cm: vary(self.width_cm, 21),
             height_cm: vary(self.height_cm, 22),
