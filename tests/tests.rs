@@ -12,6 +12,7 @@ mod case2_paper;
 mod cli_habits;
 mod common;
 mod demo_case2;
+mod demo_unseen;
 mod docs;
 mod fixture_icubsim;
 mod fuzz_corpus;

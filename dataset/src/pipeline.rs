@@ -57,7 +57,7 @@ pub struct IngestSettings {
     pub manifest: Option<PathBuf>,
     /// A vocab TOML file; `None` is the shipped Table III.
     pub vocab: Option<PathBuf>,
-    /// How commands become numbers: `table3`, `word2vec:PATH`, `glove:PATH`.
+    /// How commands become numbers: `table3`, `onehot`, `word2vec:PATH`, `glove:PATH`.
     pub encoder: String,
     /// Fail on command words the vocab does not know.
     pub strict_words: bool,

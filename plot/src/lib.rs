@@ -2,7 +2,8 @@
 //! curve, predicted against real trajectories, Cf/Cs activity, Cs
 //! trajectories in PC space, and the slow initial states in PC space
 //! coloured by verb and marked by noun; and, from a recognition report,
-//! the verb and noun confusion matrices ([`confusion`]).
+//! the verb and noun confusion matrices ([`confusion`]); and figures of
+//! series a caller computed ([`figure`]).
 //!
 //! Text renders with DejaVu Sans, embedded in the binary
 //! (`data/fonts/DejaVuSans.ttf`, licence beside it), so no system font is
@@ -11,6 +12,7 @@
 
 pub mod charts;
 pub mod confusion;
+pub mod figure;
 pub mod run;
 
 use std::path::{Path, PathBuf};

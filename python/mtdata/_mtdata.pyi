@@ -106,8 +106,8 @@ class Run:
         data: Data,
         *,
         observed: float = 0.5,
-        method: Literal["candidates", "nearest", "output", "raw-nearest"] | None = None,
-        candidates: Literal["train", "vocab"] = "train",
+        method: Literal["candidates", "nearest", "output", "raw-nearest", "raw-per-slot"] | None = None,
+        candidates: Literal["train", "vocab", "grid"] = "train",
         iterations: int = 300,
         lr: float = 0.05,
         prior: float = 1.0,
@@ -176,6 +176,7 @@ def synth_icub(
     vocab: StrPath | None = None,
     format: Literal["yarp", "ros2-mcap", "ros1"] = "yarp",
     force: bool = False,
+    variation: float = 1.0,
 ) -> list[Path]:
     """Synthetic iCub demonstrations, as ``mtdata synth icub``; returns the recordings."""
 

@@ -228,7 +228,13 @@ impl PyRun {
         lr: f64,
         prior: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let names = ["candidates", "nearest", "output", "raw-nearest"];
+        let names = [
+            "candidates",
+            "nearest",
+            "output",
+            "raw-nearest",
+            "raw-per-slot",
+        ];
         let method = match method {
             None => None,
             Some(m) => Some(
@@ -241,7 +247,8 @@ impl PyRun {
         let candidates = match candidates {
             "train" => CandidateSet::Train,
             "vocab" => CandidateSet::Vocab,
-            other => return Err(not_one_of("candidates", other, &["train", "vocab"])),
+            "grid" => CandidateSet::Grid,
+            other => return Err(not_one_of("candidates", other, &["train", "vocab", "grid"])),
         };
         let request = Recognize {
             method,

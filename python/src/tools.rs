@@ -24,7 +24,7 @@ pub fn synth_case1() -> PyTable {
 /// (`"ros1"`) each, with a `demos.csv` index. `verbs` and `objects` are
 /// vocabulary words (default: all). Returns the recordings' paths.
 #[pyfunction]
-#[pyo3(signature = (out, *, verbs = None, objects = None, locations = 6, repeats = 1, seed = 0, vocab = None, format = "yarp", force = false))]
+#[pyo3(signature = (out, *, verbs = None, objects = None, locations = 6, repeats = 1, seed = 0, vocab = None, format = "yarp", force = false, variation = 1.0))]
 #[allow(clippy::too_many_arguments)]
 pub fn synth_icub(
     py: Python<'_>,
@@ -37,6 +37,7 @@ pub fn synth_icub(
     vocab: Option<PathBuf>,
     format: &str,
     force: bool,
+    variation: f64,
 ) -> PyResult<Vec<PathBuf>> {
     let (format, ext) = match format {
         "yarp" => (Format::Yarp, ""),
@@ -53,6 +54,7 @@ pub fn synth_icub(
         locations,
         repeats,
         seed,
+        variation,
     };
     let demos = plan(&vocab, &options).map_err(to_py)?;
     py.detach(|| write_sessions(&out, &demos, format, false, force, given.then_some(&vocab)))

@@ -94,6 +94,29 @@ pub struct DemoArgs {
     /// exit (trains nothing).
     #[arg(long, requires = "case2")]
     status: bool,
+    /// With --case2: which held-out tests to run, comma-separated: repeats (the last repeat
+    /// of every command), locations (every demonstration at one location), commands
+    /// (verb x noun pairs never trained: about a third of the grid, each verb and noun
+    /// keeping at least two trained pairs; recognised among every pair of the grid and
+    /// generated against their nominal demonstrations) [default: repeats,locations].
+    #[arg(long, value_name = "LIST", requires = "case2")]
+    split: Option<String>,
+    /// With --case2 --split commands: the pairs to hold out, e.g. "lift ball,push cup"
+    /// (default: a Latin-square choice, a third of the pairs).
+    #[arg(long, value_name = "LIST", requires = "case2")]
+    heldout_commands: Option<String>,
+    /// With --case2: how commands become numbers, as ingest --encoder takes it: table3
+    /// (Table III's two values, the paper's design) or onehot (one channel per verb and
+    /// per noun) [default: table3].
+    #[arg(long, value_name = "ENCODER", requires = "case2")]
+    encoder: Option<String>,
+    /// With --case2: decoupled weight decay on the learned slow initial states, as train
+    /// --slow-init-decay [default: 0, the paper's free states].
+    #[arg(long, value_name = "D", requires = "case2")]
+    slow_init_decay: Option<f64>,
+    /// With --case2: the models to train, comma-separated [default: mtrnn,mtgru].
+    #[arg(long, value_name = "LIST", requires = "case2")]
+    models: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -246,6 +269,11 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
             steps: args.steps,
             fast: args.fast,
             slow: args.slow,
+            split: args.split,
+            heldout_commands: args.heldout_commands,
+            encoder: args.encoder,
+            models: args.models,
+            slow_init_decay: args.slow_init_decay,
         };
         let flags = super::demo_case2::UnitFlags {
             units: args.units.clone(),

@@ -67,8 +67,9 @@ pub struct IngestArgs {
     /// A vocab TOML file (default: the shipped Table III).
     #[arg(long, value_name = "FILE")]
     vocab: Option<PathBuf>,
-    /// How commands become numbers: table3 (the vocab's two values), word2vec:PATH
-    /// (text or binary) or glove:PATH. Embeddings widen the command columns to
+    /// How commands become numbers: table3 (the vocab's two values), onehot (one value
+    /// per verb and per noun, 1 for the word said), word2vec:PATH (text or binary) or
+    /// glove:PATH. One-hot and embeddings widen the command columns to
     /// command.verb.0..k-1 and command.noun.0..k-1 (verb vector, then noun vector).
     #[arg(long, default_value = "table3", value_name = "ENCODER")]
     encoder: String,

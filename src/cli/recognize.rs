@@ -19,7 +19,10 @@ use super::run_dir::RunOnData;
 ///                score by the remaining motion error; the best-scoring
 ///                candidate is the answer, and its margin to the runner-up
 ///                (1 - RMSE best / RMSE runner-up) a confidence. Candidates are the
-///                training set's commands, or with --candidates vocab every verb x noun.
+///                training set's commands; with --candidates grid every verb x noun of
+///                the training set's words (a pair never trained starts from the learned
+///                states of the training sequences sharing its verb or noun); with
+///                --candidates vocab every verb x noun of the vocab.
 ///   nearest      fit p with the command hidden, from p = 0 and from the best-fitting
 ///                learned training states, and answer the command of the nearest learned
 ///                state.
@@ -29,7 +32,10 @@ use super::run_dir::RunOnData;
 ///   raw-nearest  no network: the nearest training sequence by the raw observed motion
 ///                (each joint resampled to 20 points and standardised). A baseline that
 ///                tells whether a failure is the data's or the model's.
-/// candidates, nearest and raw-nearest read the run's training dataset (RUN/source.json) for
+///   raw-per-slot no network, slot by slot: the verb of the nearest training sequence,
+///                and the noun of the nearest one among those with another verb; unlike
+///                raw-nearest it can name a verb x noun pair no training sequence showed.
+/// candidates, nearest, raw-nearest and raw-per-slot read the run's training dataset (RUN/source.json) for
 /// its sequences' commands.
 ///
 /// The model must have been trained on the dataset's command channels (its
@@ -75,6 +81,9 @@ enum MethodArg {
     Nearest,
     Output,
     RawNearest,
+    /// No model: the verb of the nearest training sequence, the noun of the nearest one
+    /// with another verb (can name pairs never trained).
+    RawPerSlot,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -83,6 +92,8 @@ enum CandidatesArg {
     Train,
     /// Every verb x noun of the vocabulary.
     Vocab,
+    /// Every verb x noun of the training set's words, trained together or not.
+    Grid,
 }
 
 pub fn run(args: RecognizeArgs) -> anyhow::Result<()> {
@@ -93,10 +104,12 @@ pub fn run(args: RecognizeArgs) -> anyhow::Result<()> {
             MethodArg::Nearest => Method::Nearest,
             MethodArg::Output => Method::Output,
             MethodArg::RawNearest => Method::RawNearest,
+            MethodArg::RawPerSlot => Method::RawPerSlot,
         }),
         candidates: match args.candidates {
             CandidatesArg::Train => CandidateSet::Train,
             CandidatesArg::Vocab => CandidateSet::Vocab,
+            CandidatesArg::Grid => CandidateSet::Grid,
         },
         params: RecognizeParams {
             observed: args.observed,

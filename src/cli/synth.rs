@@ -90,6 +90,11 @@ struct IcubArgs {
     /// Seed of the jitter, drops, noise, placements and wordings.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Scale of each demonstration's variation of placement, duration and object
+    /// properties, 0 to 2: 0 writes every command's nominal demonstration (the truth a
+    /// generated demonstration is scored against; jitter, drops and sensor noise stay).
+    #[arg(long, default_value_t = 1.0, value_name = "SCALE")]
+    variation: f64,
     /// A vocab TOML file giving the verbs and nouns (default: the shipped Table III).
     #[arg(long, value_name = "FILE")]
     vocab: Option<PathBuf>,
@@ -152,6 +157,7 @@ fn icub(args: IcubArgs) -> anyhow::Result<()> {
         locations: args.locations,
         repeats: args.repeats,
         seed: args.seed,
+        variation: args.variation,
     };
     let demos = plan(&vocab, &options)?;
     let bar = super::report::spinner();

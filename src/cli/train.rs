@@ -162,6 +162,11 @@ struct Flags {
     /// Keep every sequence's slow initial state at 0 instead of learning it.
     #[arg(long)]
     no_slow_init: bool,
+    /// Decoupled weight decay on the learned slow initial states (AdamW's rule, on them
+    /// only): each shrinks by 1 - lr x D after every update, so that what sequences share
+    /// (the command) must come through the command inputs [default: 0, free states].
+    #[arg(long, value_name = "D")]
+    slow_init_decay: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -215,6 +220,7 @@ impl Flags {
             seed: self.seed,
             threads: self.threads,
             learn_slow_init: self.no_slow_init.then_some(false),
+            slow_init_decay: self.slow_init_decay,
             ..TrainOverlay::default()
         }
     }

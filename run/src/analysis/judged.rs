@@ -169,14 +169,24 @@ pub fn judge(
             None => model.sequences.contains(&seq.id),
         };
     }
-    let train_commands = train.as_ref().map(TrainingSet::distinct_commands);
     // What the method can answer: the training set's commands, except the
-    // output method (any vocab values) and candidates over the vocab.
-    let answerable: Option<&[Words]> = match (method, candidates) {
+    // output method (any vocab values), candidates over the vocab, and the
+    // methods that answer any pair of the training set's words.
+    let grid = matches!(
+        (method, candidates),
+        (Method::RawPerSlot, _) | (Method::Candidates, CandidateSet::Grid)
+    );
+    let answerable: Option<Vec<Words>> = match (method, candidates) {
         (Method::Output, _) | (Method::Candidates, CandidateSet::Vocab) => None,
-        _ => train_commands.as_deref(),
+        _ if grid => train.as_ref().map(TrainingSet::grid),
+        _ => train.as_ref().map(TrainingSet::distinct_commands),
     };
+    let answerable = answerable.as_deref();
     let candidates_text = match answerable {
+        Some(c) if grid => format!(
+            "the {} of the training set's verbs x nouns",
+            mtdata_output::message::plural(c.len(), "pair", "pairs")
+        ),
         Some(c) => format!(
             "the training set's {}",
             mtdata_output::message::plural(c.len(), "command", "commands")

@@ -36,15 +36,21 @@ pub enum Method {
     Output,
     /// No network: the nearest training sequence by raw observed motion.
     RawNearest,
+    /// No network, slot by slot: the verb of the nearest training sequence
+    /// by raw observed motion, and the noun of the nearest one among those
+    /// with another verb, so that it can name a pair no training sequence
+    /// showed.
+    RawPerSlot,
 }
 
 impl Method {
     /// Every method, the default first.
-    pub const ALL: [Method; 4] = [
+    pub const ALL: [Method; 5] = [
         Method::Candidates,
         Method::Nearest,
         Method::Output,
         Method::RawNearest,
+        Method::RawPerSlot,
     ];
 
     /// Its name on the command line and in JSON.
@@ -54,6 +60,7 @@ impl Method {
             Method::Nearest => "nearest",
             Method::Output => "output",
             Method::RawNearest => "raw-nearest",
+            Method::RawPerSlot => "raw-per-slot",
         }
     }
 }
@@ -65,6 +72,9 @@ pub enum CandidateSet {
     Train,
     /// Every verb x noun of the vocabulary.
     Vocab,
+    /// Every verb x noun of the words in the training set, whether or not
+    /// a training sequence showed the pair (81 on a 9 x 9 grid).
+    Grid,
 }
 
 /// A verb and a noun, canonical.
@@ -188,6 +198,26 @@ impl TrainingSet {
             }
         }
         out
+    }
+
+    /// Every verb x noun of the training set's words, verbs and nouns in
+    /// the order first seen.
+    pub(crate) fn grid(&self) -> Vec<Words> {
+        let commands = self.distinct_commands();
+        let mut verbs: Vec<&String> = Vec::new();
+        let mut nouns: Vec<&String> = Vec::new();
+        for (v, n) in &commands {
+            if !verbs.contains(&v) {
+                verbs.push(v);
+            }
+            if !nouns.contains(&n) {
+                nouns.push(n);
+            }
+        }
+        verbs
+            .iter()
+            .flat_map(|v| nouns.iter().map(|n| ((*v).clone(), (*n).clone())))
+            .collect()
     }
 }
 
@@ -330,7 +360,7 @@ pub fn recognise_all(
                 })
                 .collect::<Result<_>>()?
         }
-        Method::RawNearest => {
+        Method::RawNearest | Method::RawPerSlot => {
             let train = train.as_ref().ok_or_else(no_training)?;
             let joints: Vec<usize> = (0..model.channels.len())
                 .filter(|c| !hidden.contains(c))
@@ -343,10 +373,24 @@ pub fn recognise_all(
             )?;
             data.iter()
                 .map(|seq| {
-                    let (i, _) = raw.nearest(seq)?;
+                    let dist = raw.distances(seq)?;
+                    let i = nearest_where(&dist, |_| true).ok_or_else(no_training)?;
+                    let decoded = match (request.method, &train.commands[i]) {
+                        (Method::RawPerSlot, Some((verb, _))) => {
+                            let other = nearest_where(&dist, |j| {
+                                train.commands[j].as_ref().is_some_and(|c| c.0 != *verb)
+                            });
+                            // With one verb only, the nearest sequence's noun.
+                            let noun = other.unwrap_or(i);
+                            train.commands[noun]
+                                .as_ref()
+                                .map(|c| (verb.clone(), c.1.clone()))
+                        }
+                        (_, c) => c.clone(),
+                    };
                     done();
                     Ok(Answer {
-                        decoded: train.commands[i].clone(),
+                        decoded,
                         neighbour: Some(train.data[i].id.clone()),
                         ..blank(seq, frames(seq))
                     })
@@ -385,9 +429,9 @@ pub fn recognise_all(
             let candidates: Vec<Candidate> = words
                 .iter()
                 .map(|w| {
-                    let starts = (train.row_commands.iter().enumerate())
-                        .filter(|(_, c)| c.as_ref() == Some(w))
-                        .map(|(row, _)| mtdata_learner::recognize::learned_state(model, row))
+                    let starts = candidate_rows(&train.row_commands, w, request.candidates)
+                        .into_iter()
+                        .map(|row| mtdata_learner::recognize::learned_state(model, row))
                         .collect();
                     Ok(Candidate {
                         values: commands.encode(&format!("{} {}", w.0, w.1))?,
@@ -430,6 +474,13 @@ pub fn recognise_all(
     Ok((answers, train))
 }
 
+/// Index of the smallest of `dist` among the indices `keep` accepts.
+fn nearest_where(dist: &[f64], keep: impl Fn(usize) -> bool) -> Option<usize> {
+    (0..dist.len())
+        .filter(|&j| keep(j))
+        .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
+}
+
 fn no_training() -> Error {
     Error::Analysis {
         problem: "internal: the training set or the commands were not loaded".to_owned(),
@@ -455,11 +506,34 @@ fn label_keys(labels: &[Option<Words>]) -> Vec<usize> {
         .collect()
 }
 
+/// The `slow_init` rows whose learned states start a candidate's fits.
+/// Over the grid, for every candidate alike, the rows that share its verb
+/// or its noun (its own among them when it was trained): a pair never
+/// trained has no rows of its own, and giving the trained ones only theirs
+/// would let a trained pair's state, which already holds its motion, decide
+/// instead of the command. Otherwise the rows of its command, or the rows
+/// sharing a word when it has none.
+fn candidate_rows(rows: &[Option<Words>], w: &Words, set: CandidateSet) -> Vec<usize> {
+    let of = |keep: &dyn Fn(&Words) -> bool| -> Vec<usize> {
+        (0..rows.len())
+            .filter(|&r| rows[r].as_ref().is_some_and(keep))
+            .collect()
+    };
+    let sharing = || of(&|c| c.0 == w.0 || c.1 == w.1);
+    if set == CandidateSet::Grid {
+        return sharing();
+    }
+    let same = of(&|c| c == w);
+    if same.is_empty() { sharing() } else { same }
+}
+
 /// The candidates' words: the training set's distinct commands in the
-/// order first seen, or every verb x noun of the vocab.
+/// order first seen, every verb x noun of the training set's words, or
+/// every verb x noun of the vocab.
 fn candidate_words(commands: &CommandCodec, train: &TrainingSet, set: CandidateSet) -> Vec<Words> {
     match set {
         CandidateSet::Train => train.distinct_commands(),
+        CandidateSet::Grid => train.grid(),
         CandidateSet::Vocab => {
             let vocab = commands.encoder.vocab();
             let nouns = vocab.entries(Kind::Noun);

@@ -65,6 +65,7 @@ impl Run {
         let steps = rollout.steps.unwrap_or(seq.values.nrows());
         let req = GenerateRequest {
             slow_init_row: Some(row),
+            slow_state: None,
             recording: seq.values.clone(),
             steps,
             alpha: rollout.alpha,

@@ -55,6 +55,7 @@ pub fn run(args: CameraArgs) -> anyhow::Result<()> {
         locations: 1,
         repeats: args.sessions.div_ceil(9),
         seed: 0,
+        variation: 1.0,
     };
     let mut demos = plan(&vocab, &options)?;
     demos.truncate(args.sessions);

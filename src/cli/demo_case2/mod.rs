@@ -7,7 +7,10 @@
 //! Two studies share the generated demonstrations:
 //! - `heldout`: train on every repeat but the last, recognise the last one;
 //! - `heldout_location`: train on the same repeats at every other location,
-//!   recognise the demonstrations at one held-out location (what, not where).
+//!   recognise the demonstrations at one held-out location (what, not where);
+//! - `heldout_commands` (`--split commands`): train on two thirds of the verb
+//!   x noun pairs, recognise and generate the pairs never trained
+//!   ([`unseen`]).
 //!
 //! A run that was stopped (Ctrl-C, kill, the end of a session) resumes when
 //! the demo is run again with the same arguments: finished runs are kept,
@@ -19,6 +22,7 @@ mod status;
 mod study;
 mod table;
 mod units;
+mod unseen;
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -28,13 +32,15 @@ use mtdata_dataset::pipeline::{self, IngestSettings};
 use mtdata_synth::icub::{Format, SynthOptions, word_list, write_sessions};
 
 pub use plan::Overrides;
-use plan::{Plan, plan};
+use plan::{Plan, Split, plan};
 
 /// A generated session: its folder, command, location and repeat.
 struct Session {
     path: PathBuf,
     /// `VERB-NOUN`.
     command: String,
+    /// Canonical verb and noun.
+    pair: (String, String),
     location: usize,
     repeat: usize,
 }
@@ -46,6 +52,7 @@ fn sessions(dir: &Path, demos: &[mtdata_synth::icub::Demo]) -> Vec<Session> {
         .map(|d| Session {
             path: dir.join(&d.name),
             command: format!("{}-{}", d.verb.replace(' ', "_"), d.noun.replace(' ', "_")),
+            pair: (d.verb.clone(), d.noun.clone()),
             location: d.location,
             repeat: d.repeat,
         })
@@ -55,8 +62,13 @@ fn sessions(dir: &Path, demos: &[mtdata_synth::icub::Demo]) -> Vec<Session> {
 }
 
 /// Ingests the sessions that `keep` selects into `out`, as `mtdata ingest`
-/// does with its defaults; returns how many.
-fn ingest(all: &[Session], keep: impl Fn(&Session) -> bool, out: &Path) -> anyhow::Result<usize> {
+/// does with its defaults and the plan's encoder; returns how many.
+fn ingest(
+    p: &Plan,
+    all: &[Session],
+    keep: impl Fn(&Session) -> bool,
+    out: &Path,
+) -> anyhow::Result<usize> {
     let chosen: Vec<PathBuf> = all
         .iter()
         .filter(|s| keep(s))
@@ -70,24 +82,54 @@ fn ingest(all: &[Session], keep: impl Fn(&Session) -> bool, out: &Path) -> anyho
         chosen.len(),
         out.display()
     ));
-    let settings = IngestSettings::default();
+    let settings = IngestSettings {
+        encoder: p.encoder.clone(),
+        ..IngestSettings::default()
+    };
     let ingested = pipeline::ingest(&chosen, &settings, &mut |_| ControlFlow::Continue(()))?;
     ingested.dataset.write(out)?;
     Ok(chosen.len())
 }
 
-/// Writes the synthetic demonstrations under `dir`, as `mtdata synth icub`.
-fn synth(p: &Plan, dir: &Path) -> anyhow::Result<Vec<Session>> {
+/// The demonstrations `synth icub` plans for the set, with `repeats` and
+/// `variation`.
+fn synth_plan(
+    p: &Plan,
+    repeats: usize,
+    variation: f64,
+) -> anyhow::Result<Vec<mtdata_synth::icub::Demo>> {
     let options = SynthOptions {
         verbs: word_list(&p.verbs),
         objects: word_list(&p.objects),
         locations: p.locations,
-        repeats: p.repeats,
+        repeats,
         seed: p.seed,
+        variation,
     };
-    let demos = mtdata_synth::icub::plan(&mtdata_vocab::Vocab::table3(), &options)?;
+    Ok(mtdata_synth::icub::plan(
+        &mtdata_vocab::Vocab::table3(),
+        &options,
+    )?)
+}
+
+/// Writes the synthetic demonstrations under `dir`, as `mtdata synth icub`;
+/// with `truth`, one nominal demonstration (`--variation 0`) of each of
+/// those pairs at every location.
+fn synth(p: &Plan, dir: &Path, truth: Option<&[unseen::Pair]>) -> anyhow::Result<Vec<Session>> {
+    let mut demos = match truth {
+        Some(_) => synth_plan(p, 1, 0.0)?,
+        None => synth_plan(p, p.repeats, 1.0)?,
+    };
+    if let Some(pairs) = truth {
+        demos.retain(|d| pairs.iter().any(|(v, n)| *v == d.verb && *n == d.noun));
+    }
     super::report::status(format!(
-        "synth icub: {} demonstrations -> {}",
+        "synth icub{}: {} demonstrations -> {}",
+        if truth.is_some() {
+            " --variation 0"
+        } else {
+            ""
+        },
         demos.len(),
         dir.display()
     ));
@@ -135,8 +177,12 @@ pub fn run(
     flags: &UnitFlags,
     out: &Path,
 ) -> anyhow::Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let p: Plan = plan(quick, overrides)?;
+    // A split that cannot be made is refused before anything is written.
+    if p.splits.contains(&Split::Commands) {
+        held_out_pairs(&p)?;
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let units = study::UnitPlan {
         units: units_dir(quick, flags).map(|dir| units::Units { dir }),
         unit_steps: flags.unit_steps.or(p.unit_steps),
@@ -161,12 +207,98 @@ pub fn run(
 fn run_studies(p: &Plan, quick: bool, out: &Path, units: &study::UnitPlan) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
     let demos = out.join("demos");
-    let all = synth(p, &demos)?;
+    let all = synth(p, &demos, None)?;
     let last = p.repeats - 1;
     let held_loc = p.locations / 2;
+    let mut results = serde_json::json!({
+        "synthetic": true,
+        "budget": if quick { "quick" } else { "paper" },
+        "set": p.set_json(),
+        "splits": p.splits.iter().map(|s| s.key()).collect::<Vec<_>>(),
+        "observed": study::OBSERVED,
+        "train_settings": p.settings_json(),
+    });
+    let stop = super::stop::Stop::on_signals(format!(
+        "the runs in {} keep their last checkpoints; run the demo again with the same arguments to resume",
+        out.display()
+    ));
+    let env = Env {
+        plan: p,
+        all: &all,
+        out,
+        stop: &stop,
+        units,
+    };
+    for split in &p.splits {
+        // Written after each split, so a long run's first studies are not
+        // lost if a later one is stopped.
+        match split {
+            Split::Repeats => {
+                let json = repeats(&env)?;
+                if let (Some(o), Some(m)) = (results.as_object_mut(), json.as_object()) {
+                    o.extend(m.clone());
+                }
+            }
+            Split::Locations if p.locations > 1 => {
+                let loc_dir = out.join("heldout_location");
+                std::fs::create_dir_all(&loc_dir)?;
+                let tr = loc_dir.join("train.parquet");
+                let he = loc_dir.join("heldout.parquet");
+                let n_tr = ingest(p, &all, |x| x.repeat < last && x.location != held_loc, &tr)?;
+                let n_he = ingest(p, &all, |x| x.repeat < last && x.location == held_loc, &he)?;
+                let loc = study::Study {
+                    name: "heldout_location",
+                    dir: loc_dir,
+                    train: tr,
+                    heldout: he,
+                    sizes: (n_tr, n_he),
+                    plots: true,
+                    train_recognition: None,
+                    unseen: None,
+                };
+                let mut loc_json = study::run(&loc, p, &stop, units)?;
+                loc_json["location"] = serde_json::json!(held_loc);
+                results["heldout_location"] = loc_json;
+            }
+            Split::Locations => {
+                super::report::warning(
+                    "--split locations needs at least 2 locations; skipped".to_owned(),
+                );
+            }
+            Split::Commands => {
+                results["heldout_commands"] = commands(&env)?;
+            }
+        }
+        results["wall_s"] = serde_json::json!(started.elapsed().as_secs_f64());
+        write_results(out, &results)?;
+    }
+    let md = write_results(out, &results)?;
+    println!("\n{md}");
+    super::report::done(format!(
+        "wrote {} and {}",
+        out.join("results.json").display(),
+        out.join("table.md").display()
+    ));
+    Ok(())
+}
+
+/// What every study of a run shares.
+struct Env<'a> {
+    plan: &'a Plan,
+    /// Every generated session.
+    all: &'a [Session],
+    out: &'a Path,
+    stop: &'a super::stop::Stop,
+    units: &'a study::UnitPlan,
+}
+
+/// The held-out-repeat study: train on every repeat but the last, recognise
+/// the last one (one per command, at rotating locations, when the budget
+/// cannot recognise them all).
+fn repeats(env: &Env<'_>) -> anyhow::Result<serde_json::Value> {
+    let (p, all, out) = (env.plan, env.all, env.out);
+    let last = p.repeats - 1;
     let paths = |name: &str| out.join(format!("{name}.parquet"));
-    // One demonstration per command, at rotating locations, when the budget
-    // cannot recognise them all.
     let mut commands: Vec<&str> = all.iter().map(|x| x.command.as_str()).collect();
     commands.sort_unstable();
     commands.dedup();
@@ -177,11 +309,17 @@ fn run_studies(p: &Plan, quick: bool, out: &Path, units: &study::UnitPlan) -> an
                 .position(|c| *c == x.command)
                 .is_some_and(|k| k % p.locations == x.location)
     };
-    let n_train = ingest(&all, |x| x.repeat < last, &paths("train"))?;
-    let n_held = ingest(&all, |x| x.repeat == last && sampled(x), &paths("heldout"))?;
+    let n_train = ingest(p, all, |x| x.repeat < last, &paths("train"))?;
+    let n_held = ingest(
+        p,
+        all,
+        |x| x.repeat == last && sampled(x),
+        &paths("heldout"),
+    )?;
     let train_recognition = if p.one_per_command {
         ingest(
-            &all,
+            p,
+            all,
             |x| x.repeat == 0 && sampled(x),
             &paths("train_sample"),
         )?;
@@ -189,16 +327,6 @@ fn run_studies(p: &Plan, quick: bool, out: &Path, units: &study::UnitPlan) -> an
     } else {
         paths("train")
     };
-    let mut results = serde_json::json!({
-        "synthetic": true,
-        "budget": if quick { "quick" } else { "paper" },
-        "set": {
-            "verbs": p.verbs, "objects": p.objects, "locations": p.locations,
-            "repeats": p.repeats, "seed": p.seed,
-        },
-        "observed": study::OBSERVED,
-        "train_settings": p.settings_json(),
-    });
     let main = study::Study {
         name: "heldout",
         dir: out.to_path_buf(),
@@ -207,49 +335,75 @@ fn run_studies(p: &Plan, quick: bool, out: &Path, units: &study::UnitPlan) -> an
         sizes: (n_train, n_held),
         plots: true,
         train_recognition: Some(train_recognition),
+        unseen: None,
     };
-    let stop = super::stop::Stop::on_signals(format!(
-        "the runs in {} keep their last checkpoints; run the demo again with the same arguments to resume",
-        out.display()
-    ));
-    let main_json = study::run(&main, p, &stop, units)?;
-    if let (Some(o), Some(m)) = (results.as_object_mut(), main_json.as_object()) {
-        o.extend(m.clone());
+    study::run(&main, p, env.stop, env.units)
+}
+
+/// The pairs the commands split holds out, from the verbs and nouns in
+/// the order given (Table III's for `all`).
+fn held_out_pairs(p: &Plan) -> anyhow::Result<Vec<unseen::Pair>> {
+    let mut verbs: Vec<String> = Vec::new();
+    let mut nouns: Vec<String> = Vec::new();
+    for d in synth_plan(p, 1, 1.0)? {
+        if !verbs.contains(&d.verb) {
+            verbs.push(d.verb.clone());
+        }
+        if !nouns.contains(&d.noun) {
+            nouns.push(d.noun.clone());
+        }
     }
-    // Written now and again at the end, so a long run's first study is not
-    // lost if the second one is stopped.
-    results["heldout_location"] = serde_json::Value::Null;
-    results["wall_s"] = serde_json::json!(started.elapsed().as_secs_f64());
-    write_results(out, &results)?;
-    if p.locations > 1 {
-        let loc_dir = out.join("heldout_location");
-        std::fs::create_dir_all(&loc_dir)?;
-        let tr = loc_dir.join("train.parquet");
-        let he = loc_dir.join("heldout.parquet");
-        let n_tr = ingest(&all, |x| x.repeat < last && x.location != held_loc, &tr)?;
-        let n_he = ingest(&all, |x| x.repeat < last && x.location == held_loc, &he)?;
-        let loc = study::Study {
-            name: "heldout_location",
-            dir: loc_dir,
-            train: tr,
-            heldout: he,
-            sizes: (n_tr, n_he),
-            plots: true,
-            train_recognition: None,
-        };
-        let mut loc_json = study::run(&loc, p, &stop, units)?;
-        loc_json["location"] = serde_json::json!(held_loc);
-        results["heldout_location"] = loc_json;
-    }
-    results["wall_s"] = serde_json::json!(started.elapsed().as_secs_f64());
-    let md = write_results(out, &results)?;
-    println!("\n{md}");
-    super::report::done(format!(
-        "wrote {} and {}",
-        out.join("results.json").display(),
-        out.join("table.md").display()
-    ));
-    Ok(())
+    unseen::choose(&verbs, &nouns, p.heldout_commands.as_deref())
+}
+
+/// The held-out-commands study: train on the pairs not held out (every
+/// repeat but the last), recognise the last repeat of every pair, seen
+/// and unseen, and generate the unseen ones against their nominal
+/// demonstrations.
+fn commands(env: &Env<'_>) -> anyhow::Result<serde_json::Value> {
+    let (p, all, out) = (env.plan, env.all, env.out);
+    let last = p.repeats - 1;
+    let pairs = held_out_pairs(p)?;
+    let dir = out.join("heldout_commands");
+    std::fs::create_dir_all(&dir)?;
+    let held = |x: &Session| pairs.contains(&x.pair);
+    let tr = dir.join("train.parquet");
+    let he = dir.join("heldout.parquet");
+    let n_tr = ingest(p, all, |x| !held(x) && x.repeat < last, &tr)?;
+    let n_he = ingest(p, all, |x| x.repeat == last, &he)?;
+    let nominal = synth(p, &dir.join("truth"), Some(&pairs))?;
+    let truth = dir.join("truth.parquet");
+    ingest(p, &nominal, |_| true, &truth)?;
+    let name = |s: &Session| {
+        s.path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    let shown = all
+        .iter()
+        .chain(&nominal)
+        .map(|s| (name(s), (s.pair.clone(), s.location)))
+        .collect();
+    let unseen = unseen::Unseen {
+        pairs,
+        truth,
+        shown,
+    };
+    let names = unseen.names();
+    let st = study::Study {
+        name: "heldout_commands",
+        dir,
+        train: tr,
+        heldout: he,
+        sizes: (n_tr, n_he),
+        plots: true,
+        train_recognition: None,
+        unseen: Some(unseen),
+    };
+    let mut json = study::run(&st, p, env.stop, env.units)?;
+    json["unseen"] = serde_json::json!(names);
+    Ok(json)
 }
 
 /// Writes results.json and table.md; returns the table.

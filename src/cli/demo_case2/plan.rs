@@ -22,6 +22,38 @@ pub struct Overrides {
     pub fast: Option<usize>,
     /// Slow context units, instead of the budget's.
     pub slow: Option<usize>,
+    /// `--split`: which held-out tests run.
+    pub split: Option<String>,
+    /// `--heldout-commands`: the pairs the commands split holds out.
+    pub heldout_commands: Option<String>,
+    /// `--encoder`: how commands become numbers.
+    pub encoder: Option<String>,
+    /// `--models`: which models train.
+    pub models: Option<String>,
+    /// `--slow-init-decay`: decay of the learned slow initial states.
+    pub slow_init_decay: Option<f64>,
+}
+
+/// A held-out test of the study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Split {
+    /// The last repeat of every command (`heldout`).
+    Repeats,
+    /// Every demonstration at one location (`heldout_location`).
+    Locations,
+    /// Verb x noun pairs never trained (`heldout_commands`).
+    Commands,
+}
+
+impl Split {
+    /// Its key in results.json and its units' folder.
+    pub fn key(self) -> &'static str {
+        match self {
+            Split::Repeats => "heldout",
+            Split::Locations => "heldout_location",
+            Split::Commands => "heldout_commands",
+        }
+    }
 }
 
 /// One budget, after the overrides.
@@ -43,6 +75,43 @@ pub struct Plan {
     /// The most GD steps per unit of training, so that each finishes
     /// within a session (`None`: one unit per model).
     pub unit_steps: Option<u64>,
+    /// The held-out tests, in the order they run.
+    pub splits: Vec<Split>,
+    /// The pairs the commands split holds out, by hand (`None`: chosen).
+    pub heldout_commands: Option<String>,
+    /// How commands become numbers (`table3` by default).
+    pub encoder: String,
+    /// The models to train, in order.
+    pub models: Vec<ModelKind>,
+}
+
+/// A comma-separated `--FLAG` list of the `known` names, each once, in
+/// the order given; an unknown or empty list is refused with the names.
+fn list_of<T: PartialEq + Copy>(
+    flag: &str,
+    text: &str,
+    known: &[(&str, T)],
+) -> anyhow::Result<Vec<T>> {
+    let names: Vec<&str> = known.iter().map(|k| k.0).collect();
+    let mut out = Vec::new();
+    for word in text.split(',').map(str::trim).filter(|w| !w.is_empty()) {
+        let Some(&(_, value)) = known.iter().find(|k| k.0 == word) else {
+            bail!(
+                "--{flag} {word:?} is not one of {}; give any of them, comma-separated",
+                names.join(", ")
+            );
+        };
+        if !out.contains(&value) {
+            out.push(value);
+        }
+    }
+    if out.is_empty() {
+        bail!(
+            "--{flag} is empty; give any of {}, comma-separated",
+            names.join(", ")
+        );
+    }
+    Ok(out)
 }
 
 pub fn plan(quick: bool, o: &Overrides) -> anyhow::Result<Plan> {
@@ -87,6 +156,7 @@ pub fn plan(quick: bool, o: &Overrides) -> anyhow::Result<Plan> {
     let train = TrainOverlay {
         fast: o.fast.or(train.fast),
         slow: o.slow.or(train.slow),
+        slow_init_decay: o.slow_init_decay.or(train.slow_init_decay),
         steps: Some(o.steps.unwrap_or(steps)),
         ..train
     };
@@ -103,7 +173,31 @@ pub fn plan(quick: bool, o: &Overrides) -> anyhow::Result<Plan> {
         // took 263 ms (MTRNN) and about 750 ms (MTGRU): 2500 steps are about 11
         // and 31 minutes, well within a session.
         unit_steps: (!quick).then_some(2500),
+        splits: list_of(
+            "split",
+            o.split.as_deref().unwrap_or("repeats,locations"),
+            &[
+                ("repeats", Split::Repeats),
+                ("locations", Split::Locations),
+                ("commands", Split::Commands),
+            ],
+        )?,
+        heldout_commands: o.heldout_commands.clone(),
+        encoder: o.encoder.clone().unwrap_or_else(|| "table3".to_owned()),
+        models: list_of(
+            "models",
+            o.models.as_deref().unwrap_or("mtrnn,mtgru"),
+            &[("mtrnn", ModelKind::Mtrnn), ("mtgru", ModelKind::Mtgru)],
+        )?,
     };
+    if plan.heldout_commands.is_some() && !plan.splits.contains(&Split::Commands) {
+        bail!(
+            "--heldout-commands chooses the pairs of the commands split; add commands to --split (e.g. --split repeats,commands)"
+        );
+    }
+    plan.encoder
+        .parse::<mtdata_vocab::encoder::EncoderChoice>()
+        .map_err(|e| anyhow::anyhow!("--encoder: {e}"))?;
     if plan.repeats < 2 {
         bail!(
             "--repeats {}: the study trains on every repeat but the last and holds the last one out, so it needs at least 2",
@@ -126,12 +220,21 @@ impl Plan {
         mtdata_run::train::resolve(self.preset, None, &flags)
     }
 
-    /// The generated set, for results.json and the units' recipes.
+    /// The generated set, for results.json and the units' recipes. The
+    /// encoder and the hand-chosen held-out pairs are there only when not
+    /// the defaults, so that recipes written before them stay the same.
     pub fn set_json(&self) -> serde_json::Value {
-        serde_json::json!({
+        let mut set = serde_json::json!({
             "verbs": self.verbs, "objects": self.objects, "locations": self.locations,
             "repeats": self.repeats, "seed": self.seed,
-        })
+        });
+        if self.encoder != "table3" {
+            set["encoder"] = serde_json::json!(self.encoder);
+        }
+        if let Some(h) = &self.heldout_commands {
+            set["heldout_commands"] = serde_json::json!(h);
+        }
+        set
     }
 
     /// The settings over the preset, for results.json: only those set.

@@ -3,20 +3,18 @@
 
 use std::fmt::Write as _;
 
-use mtdata_learner::ModelKind;
-
-use super::plan::Plan;
+use super::plan::{Plan, Split};
 use super::study::recipe;
 use super::units::{Status, Units};
 
-/// The splits of the study: the held-out repeat, and with several
-/// locations the held-out location.
+/// The splits of the study that run: those chosen, the held-out location
+/// only with several locations.
 pub fn splits(plan: &Plan) -> Vec<&'static str> {
-    if plan.locations > 1 {
-        vec!["heldout", "heldout_location"]
-    } else {
-        vec!["heldout"]
-    }
+    plan.splits
+        .iter()
+        .filter(|s| **s != Split::Locations || plan.locations > 1)
+        .map(|s| s.key())
+        .collect()
 }
 
 /// One line per unit, and the compute time of the committed segments.
@@ -25,7 +23,7 @@ pub fn report(plan: &Plan, units: &Units) -> String {
     let _ = writeln!(out, "units in {}:", units.dir.display());
     let mut total_s = 0.0;
     for split in splits(plan) {
-        for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+        for &kind in &plan.models {
             let name = kind.as_str();
             let steps = plan.params(kind).steps;
             let wanted = recipe(split, plan, kind);

@@ -8,7 +8,7 @@ use std::time::Duration;
 use anyhow::Context;
 use mtdata_dataset::dataset::Dataset;
 use mtdata_learner::{ModelKind, StopReason, TrainOverlay};
-use mtdata_run::analysis::recognition::Method;
+use mtdata_run::analysis::recognition::{CandidateSet, Method};
 use mtdata_run::analysis::source::Weights;
 use mtdata_run::ops::Run;
 use mtdata_run::ops::recognize::Recognize;
@@ -39,6 +39,11 @@ pub struct Study {
     pub plots: bool,
     /// Also recognise training sequences, fully observed, from this set.
     pub train_recognition: Option<PathBuf>,
+    /// The held-out-commands split: the pairs never trained. Recognition
+    /// then tries every pair of the grid and is scored for seen and unseen
+    /// pairs apart, beside the raw-per-slot baseline too, and the unseen
+    /// pairs are generated.
+    pub unseen: Option<super::unseen::Unseen>,
 }
 
 /// A dataset and the path it was read from.
@@ -76,21 +81,28 @@ fn accuracy(rec: &Value) -> Value {
     })
 }
 
-/// What `recognize RUN DATA --method M --json` prints, kept as a file for plots.
+/// What `recognize RUN DATA --method M [--candidates grid] --json`
+/// prints, kept as a file for plots.
 fn recognise(
     run: &Run,
     data: &Data,
-    method: Method,
+    (method, candidates): (Method, CandidateSet),
     observed: f64,
     keep: &Path,
 ) -> anyhow::Result<Value> {
     super::super::report::status(format!(
-        "recognize {} ({}, observed {observed}) on {}",
+        "recognize {} ({}{}, observed {observed}) on {}",
         run.dir.display(),
         method.as_str(),
+        if candidates == CandidateSet::Grid && method == Method::Candidates {
+            " among every pair of the grid"
+        } else {
+            ""
+        },
         data.path.display()
     ));
-    let request = Recognize::new(Some(method), observed);
+    let mut request = Recognize::new(Some(method), observed);
+    request.candidates = candidates;
     let found = run.recognize(&data.dataset, &data.path, &request, &|| {})?;
     let json = found.to_json(run);
     mtdata_output::write_atomic(keep, format!("{json:#}").as_bytes())?;
@@ -412,10 +424,25 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
         st.name, st.sizes.0, st.sizes.1
     ));
     let mut models = serde_json::Map::new();
-    let mut baseline = Value::Null;
+    let mut baseline = serde_json::Map::new();
     let rec_dir = st.dir.join("recognition");
     std::fs::create_dir_all(&rec_dir)?;
-    for kind in [ModelKind::Mtrnn, ModelKind::Mtgru] {
+    let candidates = if st.unseen.is_some() {
+        CandidateSet::Grid
+    } else {
+        CandidateSet::Train
+    };
+    // Accuracy, for seen and unseen commands apart in the commands split.
+    let score = |rec: &Value| match &st.unseen {
+        Some(u) => super::unseen::accuracy(rec, u),
+        None => accuracy(rec),
+    };
+    let baselines: &[Method] = if st.unseen.is_some() {
+        &[Method::RawNearest, Method::RawPerSlot]
+    } else {
+        &[Method::RawNearest]
+    };
+    for &kind in &plan.models {
         let name = kind.as_str();
         let run_dir = st.dir.join("runs").join(name);
         let trained = train(
@@ -428,7 +455,7 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
             if adopted && keep.exists() {
                 read_json(keep)
             } else {
-                recognise(run, data, method, observed, keep)
+                recognise(run, data, (method, candidates), observed, keep)
             }
         };
         let mut made: Vec<(String, PathBuf)> = Vec::new();
@@ -442,19 +469,19 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
         for method in METHODS {
             let keep = rec_dir.join(format!("{name}-{}.json", method.as_str()));
             let rec = recognise(&run, &heldout, method, OBSERVED, &keep)?;
-            recognition.insert(method.as_str().to_owned(), accuracy(&rec));
+            recognition.insert(method.as_str().to_owned(), score(&rec));
             made.push((format!("{name}-{}.json", method.as_str()), keep));
         }
-        if baseline.is_null() {
-            let keep = rec_dir.join("raw-nearest.json");
-            baseline = accuracy(&recognise(
-                &run,
-                &heldout,
-                Method::RawNearest,
-                OBSERVED,
-                &keep,
-            )?);
-            made.push(("raw-nearest.json".to_owned(), keep));
+        for &method in baselines {
+            let key = method.as_str().replace('-', "_");
+            if baseline.contains_key(&key) {
+                continue;
+            }
+            let file = format!("{}.json", method.as_str());
+            let keep = rec_dir.join(&file);
+            let rec = recognise(&run, &heldout, method, OBSERVED, &keep)?;
+            baseline.insert(key, score(&rec));
+            made.push((file, keep));
         }
         let mut m = json!({
             "train_rmse": pooled(&metrics["best"]["sequences"], "rmse"),
@@ -482,6 +509,41 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
                 &metrics,
                 &rec_dir.join(format!("{name}-candidates.json")),
             )?;
+        }
+        if let Some(u) = &st.unseen {
+            let train = Data::read(&st.train)?;
+            // Drawn after the run's figures, which replace their folder.
+            let figures = st.plots.then(|| st.dir.join("plots").join(name));
+            let input = super::unseen::GenerationInput {
+                train: (&train.dataset, &train.path),
+                unseen: u,
+                plots: figures.as_deref(),
+            };
+            if let Some(dir) = &figures {
+                let rec = read_json(&rec_dir.join(format!("{name}-candidates.json")))?;
+                let title = format!(
+                    "{}: fitted slow states of held-out demonstrations (candidates), seen and unseen pairs",
+                    name.to_uppercase()
+                );
+                super::unseen::state_plot(&rec, u, dir, &title)?;
+            }
+            super::super::report::status(format!(
+                "generate the {} unseen commands with {}",
+                u.pairs.len(),
+                run_dir.display()
+            ));
+            let mut g = super::unseen::generation(&run, &input)?;
+            if !baseline.contains_key("generation") {
+                baseline.insert(
+                    "generation".to_owned(),
+                    json!({ "mean_verb": g["mean_verb"], "additive": g["additive"] }),
+                );
+            }
+            if let Some(o) = g.as_object_mut() {
+                o.remove("mean_verb");
+                o.remove("additive");
+            }
+            m["generation"] = g;
         }
         let recipe = recipe(st.name, plan, kind);
         if let Some(u) = units
@@ -525,7 +587,7 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
     }
     Ok(json!({
         "sequences": { "train": st.sizes.0, "heldout": st.sizes.1 },
-        "baseline": { "raw_nearest": baseline },
+        "baseline": baseline,
         "models": models,
     }))
 }

@@ -98,8 +98,8 @@ impl EditVocabArg {
 /// `--encoder` for encode and decode.
 #[derive(Debug, clap::Args)]
 struct EncoderArg {
-    /// How commands become numbers: table3 (the vocab's values, 2 numbers),
-    /// word2vec:PATH (word2vec text or binary file) or glove:PATH (GloVe text file);
+    /// How commands become numbers: table3 (the vocab's values, 2 numbers), onehot
+    /// (one channel per verb and per noun), word2vec:PATH (word2vec text or binary file) or glove:PATH (GloVe text file);
     /// embeddings give the verb's vector then the noun's.
     #[arg(long, default_value = "table3", value_name = "ENCODER")]
     encoder: String,
