@@ -266,7 +266,8 @@ pub struct PathClasses<'a> {
 
 /// Points coloured by one class and shaped by another, each labelled where
 /// its label does not overlap one already drawn; the legend lists both
-/// classes. Also draws `paths` (e.g. Cs trajectories) under the points,
+/// classes, each by its name in `colours` and `markers` as given (e.g.
+/// `verb: lift`). Also draws `paths` (e.g. Cs trajectories) under the points,
 /// starting at a ring: a colour per class when `classes` is given (one
 /// legend entry per class), else a colour per path.
 #[allow(clippy::too_many_arguments)]
@@ -333,13 +334,13 @@ pub fn scatter<DB: DrawingBackend>(
         let c = color(k);
         chart
             .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
-            .label(format!("verb: {name}"))
+            .label(name.as_str())
             .legend(move |(x, y)| Circle::new((x + 8, y), 5, c.filled()));
     }
     for (k, name) in markers.iter().enumerate() {
         let grey = BLACK.mix(0.7);
         let s = chart.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?;
-        let s = s.label(format!("noun: {name}"));
+        let s = s.label(name.as_str());
         match k % 3 {
             0 => s.legend(move |(x, y)| Circle::new((x + 8, y), 5, grey.stroke_width(2))),
             1 => s.legend(move |(x, y)| TriangleMarker::new((x + 8, y), 6, grey.stroke_width(2))),

@@ -379,6 +379,8 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
             });
         }
         let title = format!("{t}: learned slow initial states (p) in PC space");
+        let verbs: Vec<String> = verbs.iter().map(|v| format!("verb: {v}")).collect();
+        let nouns: Vec<String> = nouns.iter().map(|n| format!("noun: {n}")).collect();
         files.extend(crate::plot_both!(
             out,
             "slow_states",

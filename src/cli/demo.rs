@@ -38,7 +38,9 @@ pub struct DemoArgs {
     /// DIR/case2): synth icub, ingest, train MTRNN and MTGRU (Adam, batch schedule, until
     /// the loss stops falling), evaluate, and recognise the held-out repeat's commands from
     /// the first half of their motion by every method beside the raw-motion baseline; the
-    /// same with one location held out; results.json, a Table V-style table, and plots.
+    /// same with one location held out; with --split commands, verb x noun pairs never
+    /// trained, recognised among the whole grid and generated against their nominal
+    /// demonstrations; results.json, a Table V-style table, and plots.
     /// quick: 3 verbs x 3 objects x 3 locations x 4 repeats, F 40, S 6 (a few minutes);
     /// paper: 9 x 9 x 6 locations x 2 repeats, Table IV sizes (hours; run it again with the
     /// same arguments to resume).

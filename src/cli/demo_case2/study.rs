@@ -511,39 +511,15 @@ pub fn run(st: &Study, plan: &Plan, stop: &Stop, units: &UnitPlan) -> anyhow::Re
             )?;
         }
         if let Some(u) = &st.unseen {
-            let train = Data::read(&st.train)?;
-            // Drawn after the run's figures, which replace their folder.
             let figures = st.plots.then(|| st.dir.join("plots").join(name));
-            let input = super::unseen::GenerationInput {
-                train: (&train.dataset, &train.path),
-                unseen: u,
-                plots: figures.as_deref(),
+            let candidates = read_json(&rec_dir.join(format!("{name}-candidates.json")))?;
+            let on = super::unseen::Trained {
+                run: &run,
+                train: &st.train,
+                candidates: &candidates,
+                figures: figures.as_deref(),
             };
-            if let Some(dir) = &figures {
-                let rec = read_json(&rec_dir.join(format!("{name}-candidates.json")))?;
-                let title = format!(
-                    "{}: fitted slow states of held-out demonstrations (candidates), seen and unseen pairs",
-                    name.to_uppercase()
-                );
-                super::unseen::state_plot(&rec, u, dir, &title)?;
-            }
-            super::super::report::status(format!(
-                "generate the {} unseen commands with {}",
-                u.pairs.len(),
-                run_dir.display()
-            ));
-            let mut g = super::unseen::generation(&run, &input)?;
-            if !baseline.contains_key("generation") {
-                baseline.insert(
-                    "generation".to_owned(),
-                    json!({ "mean_verb": g["mean_verb"], "additive": g["additive"] }),
-                );
-            }
-            if let Some(o) = g.as_object_mut() {
-                o.remove("mean_verb");
-                o.remove("additive");
-            }
-            m["generation"] = g;
+            m["generation"] = super::unseen::generate_and_draw(&on, u, &mut baseline)?;
         }
         let recipe = recipe(st.name, plan, kind);
         if let Some(u) = units

@@ -350,19 +350,73 @@ fn attempts(
 }
 
 /// The data a generation needs, read once per model.
-pub struct GenerationInput<'a> {
-    pub train: (&'a Dataset, &'a Path),
-    pub unseen: &'a Unseen,
+struct GenerationInput<'a> {
+    train: (&'a Dataset, &'a Path),
+    unseen: &'a Unseen,
     /// Where to draw a few unseen commands, generated against the truth.
-    pub plots: Option<&'a Path>,
+    plots: Option<&'a Path>,
+}
+
+/// A model of the split, trained and recognised.
+pub struct Trained<'a> {
+    pub run: &'a Run,
+    /// Its training dataset.
+    pub train: &'a Path,
+    /// Its `candidates` report on the held-out set.
+    pub candidates: &'a Value,
+    /// Where its figures go (after the run's own, which replace their folder).
+    pub figures: Option<&'a Path>,
+}
+
+/// The unseen pairs of one model, after its recognitions: the fitted slow
+/// states of seen and unseen pairs drawn, and the generation scored. The
+/// model-free baselines go once into `baseline.generation`; the model's
+/// figures are returned, for its `generation` key.
+pub fn generate_and_draw(
+    on: &Trained<'_>,
+    u: &Unseen,
+    baseline: &mut serde_json::Map<String, Value>,
+) -> anyhow::Result<Value> {
+    let name = on.run.kind();
+    if let Some(dir) = on.figures {
+        let title = format!(
+            "{}: fitted slow states of held-out demonstrations (candidates), seen and unseen pairs",
+            name.to_uppercase()
+        );
+        state_plot(on.candidates, u, dir, &title)?;
+    }
+    crate::cli::report::status(format!(
+        "generate the {} unseen commands with {}",
+        u.pairs.len(),
+        on.run.dir.display()
+    ));
+    let dataset = Dataset::read(on.train)?;
+    let input = GenerationInput {
+        train: (&dataset, on.train),
+        unseen: u,
+        plots: on.figures,
+    };
+    let mut g = generation(on.run, &input)?;
+    if !baseline.contains_key("generation") {
+        baseline.insert(
+            "generation".to_owned(),
+            json!({ "mean_verb": g["mean_verb"], "additive": g["additive"] }),
+        );
+    }
+    if let Some(o) = g.as_object_mut() {
+        o.remove("mean_verb");
+        o.remove("additive");
+    }
+    Ok(g)
 }
 
 /// Generation of every unseen command at every location by `run`, scored
 /// by RMSE (degrees, frames 1.., the joints) against its nominal
 /// demonstration, beside the baselines: `network_from_zero`,
 /// `network_from_mean_state`, `mean_verb` and `additive`, each `{"all",
-/// "groups": {...}}`, and `demonstrations`.
-pub fn generation(run: &Run, input: &GenerationInput<'_>) -> anyhow::Result<Value> {
+/// "groups": {...}}`, `demonstrations`, and `trained_from_own_state` (the
+/// reference: trained sequences generated from their own states).
+fn generation(run: &Run, input: &GenerationInput<'_>) -> anyhow::Result<Value> {
     let model = &run.model;
     let truth_set = Dataset::read(&input.unseen.truth)?;
     let Some(commands) = CommandCodec::of_dataset(&truth_set, &input.unseen.truth)? else {
@@ -406,8 +460,51 @@ pub fn generation(run: &Run, input: &GenerationInput<'_>) -> anyhow::Result<Valu
     for (name, e) in &errors {
         out.insert((*name).to_owned(), e.json());
     }
+    out.insert(
+        "trained_from_own_state".to_owned(),
+        own_states(run, &train, &joints, &command_idx)?,
+    );
     out.insert("demonstrations".to_owned(), json!(tried.len()));
     Ok(Value::Object(out))
+}
+
+/// The reference for the unseen figures: every training sequence generated
+/// the same way (closed loop from its first frame, its command pinned) from
+/// its own learned slow state, against its own recording. What the network
+/// reaches on commands it was trained on; its gap to the unseen figures is
+/// what composition costs.
+fn own_states(
+    run: &Run,
+    train: &[SequenceData],
+    joints: &[(usize, String)],
+    command_idx: &[usize],
+) -> anyhow::Result<Value> {
+    let model = &run.model;
+    let mut e = Errors::default();
+    for (row, id) in model.sequences.iter().enumerate() {
+        let Some(seq) = train.iter().find(|s| s.id == *id) else {
+            continue;
+        };
+        let t_len = seq.values.nrows();
+        let req = GenerateRequest {
+            slow_init_row: Some(row),
+            slow_state: None,
+            recording: seq.values.clone(),
+            steps: t_len,
+            alpha: 1.0,
+            pinned: command_idx
+                .iter()
+                .map(|&c| (c, seq.values[(0, c)]))
+                .collect(),
+        };
+        let made = generate(model, &req)?;
+        for t in 1..t_len {
+            for (c, g) in joints {
+                e.add(g, (made[(t, *c)] - seq.values[(t, *c)]).powi(2));
+            }
+        }
+    }
+    Ok(e.json())
 }
 
 /// Generated against truth for the first three unseen demonstrations: the
@@ -512,6 +609,7 @@ pub fn state_plot(rec: &Value, unseen: &Unseen, dir: &Path, title: &str) -> anyh
         })
         .collect();
     let colours = ["seen pair".to_owned(), "unseen pair".to_owned()];
+    let verbs: Vec<String> = verbs.iter().map(|v| format!("verb: {v}")).collect();
     mtdata_plot::figure::scatter(
         dir,
         "slow-states-seen-unseen",
