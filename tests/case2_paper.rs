@@ -4,11 +4,19 @@
 //! synthetic demonstrations, adopts every committed unit, trains and
 //! recognises nothing, and prints the table; `mtdata eval` of each
 //! committed model on its regenerated training set reproduces the
-//! best-weights RMSE in its `metrics.json` to 1e-6 relative.
+//! best-weights RMSE in its `metrics.json` to [`TOLERANCE`].
 
 use std::path::{Path, PathBuf};
 
 use crate::common::{mtdata, ok, ok_both};
+
+/// How closely `mtdata eval` must reproduce a committed unit's per-sequence
+/// RMSE, relative. The units were trained on an AVX2 machine, where eval
+/// matched to 1e-6; faer's GEMM picks AVX-512 kernels where the CPU has
+/// them, and those sum f32 products in another order: on such a machine
+/// the largest difference over the four units was 1.7e-6. 1e-5 still tells
+/// any change to the model or the data apart.
+const TOLERANCE: f64 = 1e-5;
 
 const UNITS: [(&str, &str); 4] = [
     ("heldout", "mtrnn"),
@@ -95,14 +103,24 @@ fn the_committed_paper_study_is_adopted_and_its_models_reproduce_their_metrics()
         let best = metrics["best"]["sequences"].as_array().unwrap();
         let now = eval["sequences"].as_array().unwrap();
         assert_eq!(best.len(), now.len(), "{split}/{model}");
+        let mut worst = (0.0f64, serde_json::Value::Null);
         for (b, n) in best.iter().zip(now) {
             assert_eq!(b["sequence"], n["sequence"]);
-            let id = n["sequence"].clone();
-            let (b, n) = (b["rmse"].as_f64().unwrap(), n["rmse"].as_f64().unwrap());
-            assert!(
-                (b - n).abs() <= 1e-6 * b.abs(),
-                "{split}/{model} {id}: metrics.json {b}, eval {n}"
-            );
+            let (rb, rn) = (b["rmse"].as_f64().unwrap(), n["rmse"].as_f64().unwrap());
+            let rel = (rb - rn).abs() / rb.abs();
+            if rel > worst.0 {
+                worst = (rel, n["sequence"].clone());
+            }
         }
+        println!(
+            "{split}/{model}: largest relative RMSE difference {:.2e} ({})",
+            worst.0, worst.1
+        );
+        assert!(
+            worst.0 <= TOLERANCE,
+            "{split}/{model} {}: eval differs from metrics.json by {:.2e} relative",
+            worst.1,
+            worst.0
+        );
     }
 }
