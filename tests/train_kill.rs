@@ -498,11 +498,13 @@ fn sighup_saves_and_exits_129() {
     signalled_saves_and_resumes("kill -HUP $P", "SIGHUP", 129);
 }
 
-/// A dataset whose one batch GD step takes seconds at F 1024: 16
-/// sequences of 2000 steps. Written with the library's writer.
+/// A dataset whose one batch GD step takes seconds at F 1024: 48
+/// sequences of 2000 steps. Written with the library's writer. (16 took
+/// about 2 s on an AVX-512 machine: the step could end, and its checkpoint
+/// be written, just as the test's second signal came.)
 fn slow_step_dataset(path: &Path) {
     use mtdata_dataset::dataset::{Dataset, Sequence};
-    let (n, t_len) = (16, 2000);
+    let (n, t_len) = (48, 2000);
     let sequences = (0..n)
         .map(|k| Sequence {
             id: format!("s{k}"),
@@ -529,7 +531,7 @@ fn slow_step_dataset(path: &Path) {
 /// A second signal more than a second after the first means "now": train
 /// exits at once with 128 + the signal, says that it did not save, and
 /// leaves no checkpoint it did not finish. The first GD step here takes
-/// seconds (F 1024, 16 x 2000 steps: about 100 G multiply-adds), so both
+/// seconds (F 1024, 48 x 2000 steps: about 300 G multiply-adds), so both
 /// signals come inside it.
 #[test]
 fn second_sigint_2_s_later_exits_without_saving() {
