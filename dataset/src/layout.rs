@@ -132,10 +132,16 @@ pub struct Group {
     pub unit: Option<String>,
 }
 
+/// The group of a column named `group.channel` (the whole name when it
+/// has no dot): how plots and reports gather channels.
+pub fn group_of(column: &str) -> &str {
+    column.split_once('.').map_or(column, |(g, _)| g)
+}
+
 impl ChannelLayout {
     /// The unit of `column` (`group.channel`), when its group names one.
     pub fn unit_of(&self, column: &str) -> Option<&str> {
-        let group = column.split_once('.').map_or(column, |(g, _)| g);
+        let group = group_of(column);
         self.groups
             .iter()
             .find(|g| g.name == group)

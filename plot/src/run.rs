@@ -149,10 +149,7 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
         // Predicted against real, one panel per channel group.
         let mut groups: Vec<Panel> = Vec::new();
         for (c, name) in model.channels.iter().enumerate() {
-            let group = name
-                .split_once('.')
-                .map_or(name.as_str(), |(g, _)| g)
-                .to_owned();
+            let group = mtdata_dataset::layout::group_of(name).to_owned();
             let i = match groups.iter().position(|g| g.title == group) {
                 Some(i) => i,
                 None => {

@@ -40,7 +40,7 @@ mod raw;
 
 pub use candidates::{Candidate, CandidateScores, recognize_candidates, recognize_candidates_all};
 pub use nearest::{NearestState, recognize_nearest};
-pub use raw::{POINTS as RAW_POINTS, RawNearest};
+pub use raw::{POINTS as RAW_POINTS, RawNearest, resample};
 
 /// Settings of one recognition.
 #[derive(Debug, Clone, PartialEq)]

@@ -10,6 +10,8 @@
 //! finger and of the torso weigh the same, and the nearest training
 //! sequence by Euclidean distance is the answer.
 
+use nalgebra::{DMatrix, DMatrixView};
+
 use super::observed_frames;
 use crate::data::SequenceData;
 use crate::error::{Error, Result};
@@ -133,6 +135,23 @@ impl RawNearest {
     }
 }
 
+/// `src` (`S x D`) resampled to `t_len` frames by linear interpolation
+/// over the frame index (normalised time), so that sequences of different
+/// durations line up phase by phase; a one-frame `src` is repeated.
+pub fn resample(src: DMatrixView<'_, f64>, t_len: usize) -> DMatrix<f64> {
+    let (s_len, d) = src.shape();
+    DMatrix::from_fn(t_len, d, |k, c| {
+        if s_len < 2 || t_len < 2 {
+            return src[(0, c)];
+        }
+        let at = k as f64 * (s_len - 1) as f64 / (t_len - 1) as f64;
+        let (i, frac) = (at.floor() as usize, at.fract());
+        let a = src[(i, c)];
+        let b = src[((i + 1).min(s_len - 1), c)];
+        a + (b - a) * frac
+    })
+}
+
 /// The observed part of each channel resampled to `points`, channel after channel.
 fn features(
     seq: &SequenceData,
@@ -150,24 +169,18 @@ fn features(
         });
     }
     let n_obs = observed_frames(observed, t_len);
-    let mut out = Vec::with_capacity(channels.len() * points);
-    for &c in channels {
-        for k in 0..points {
-            let at = k as f64 * (n_obs - 1) as f64 / (points - 1) as f64;
-            let (i, frac) = (at.floor() as usize, at.fract());
-            let a = seq.values[(i, c)];
-            let b = seq.values[((i + 1).min(n_obs - 1), c)];
-            out.push(a + (b - a) * frac);
-        }
-    }
-    Ok(out)
+    let resampled = resample(seq.values.rows(0, n_obs), points);
+    Ok(channels
+        .iter()
+        .flat_map(|&c| (0..points).map(move |k| (k, c)))
+        .map(|at| resampled[at])
+        .collect())
 }
 
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use nalgebra::DMatrix;
 
     fn seq(id: &str, t_len: usize, f: impl Fn(f64) -> f64) -> SequenceData {
         SequenceData {
@@ -177,6 +190,14 @@ mod tests {
                 if c == 0 { f(s) } else { 7.0 }
             }),
         }
+    }
+
+    #[test]
+    fn resampling_keeps_the_ends_and_interpolates() {
+        let src = DMatrix::from_fn(3, 1, |t, _| t as f64 * 10.0);
+        let r = resample(src.as_view(), 5);
+        let got: Vec<f64> = r.column(0).iter().copied().collect();
+        assert_eq!(got, [0.0, 5.0, 10.0, 15.0, 20.0]);
     }
 
     #[test]

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 use mtdata_dataset::dataset::Dataset;
+use mtdata_learner::recognize::resample;
 use mtdata_learner::{GenerateRequest, SequenceData, generate};
 use mtdata_plot::charts::{Line, Marked, Panel};
 use mtdata_run::analysis::codec::CommandCodec;
@@ -165,27 +166,12 @@ pub fn accuracy(rec: &Value, unseen: &Unseen) -> Value {
     })
 }
 
-/// `src` (`S x D`) resampled to `t_len` frames by linear interpolation
-/// over normalised time.
-fn resample(src: &DMatrix<f64>, t_len: usize) -> DMatrix<f64> {
-    let (s_len, d) = src.shape();
-    DMatrix::from_fn(t_len, d, |k, c| {
-        if s_len < 2 || t_len < 2 {
-            return src[(0, c)];
-        }
-        let at = k as f64 * (s_len - 1) as f64 / (t_len - 1) as f64;
-        let (i, f) = (at.floor() as usize, at.fract());
-        let j = (i + 1).min(s_len - 1);
-        src[(i, c)] + (src[(j, c)] - src[(i, c)]) * f
-    })
-}
-
 /// The mean of `seqs`, each resampled to `t_len`; `None` when empty.
 fn mean_of(seqs: &[&SequenceData], t_len: usize) -> Option<DMatrix<f64>> {
     let first = seqs.first()?;
     let mut sum = DMatrix::zeros(t_len, first.values.ncols());
     for s in seqs {
-        sum += resample(&s.values, t_len);
+        sum += resample(s.values.as_view(), t_len);
     }
     Some(sum / seqs.len() as f64)
 }
@@ -227,15 +213,7 @@ impl Errors {
 fn joints(channels: &[String], commands: &[usize]) -> Vec<(usize, String)> {
     (0..channels.len())
         .filter(|c| !commands.contains(c))
-        .map(|c| {
-            let name = &channels[c];
-            (
-                c,
-                name.split_once('.')
-                    .map_or(name.as_str(), |(g, _)| g)
-                    .to_owned(),
-            )
-        })
+        .map(|c| (c, mtdata_dataset::layout::group_of(&channels[c]).to_owned()))
         .collect()
 }
 
@@ -249,13 +227,13 @@ struct Attempt {
     made: Vec<(&'static str, DMatrix<f64>)>,
 }
 
-/// The baselines and the network's attempts at every truth sequence.
 /// The training and truth sequences, in the model's channels.
 struct Sets<'a> {
     train: &'a [SequenceData],
     truth: &'a [SequenceData],
 }
 
+/// The baselines and the network's attempts at every truth sequence.
 fn attempts(
     run: &Run,
     sets: &Sets<'_>,
@@ -700,13 +678,5 @@ mod tests {
         assert_eq!(acc["command"], json!({"seen": 0.5, "unseen": 0.5}));
         assert_eq!(acc["verb"], json!({"seen": 0.5, "unseen": 1.0}));
         assert_eq!(acc["noun"], json!({"seen": 1.0, "unseen": 0.5}));
-    }
-
-    #[test]
-    fn resampling_keeps_the_ends_and_interpolates() {
-        let src = DMatrix::from_fn(3, 1, |t, _| t as f64 * 10.0);
-        let r = resample(&src, 5);
-        let got: Vec<f64> = r.column(0).iter().copied().collect();
-        assert_eq!(got, [0.0, 5.0, 10.0, 15.0, 20.0]);
     }
 }
