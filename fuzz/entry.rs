@@ -166,7 +166,7 @@ fn decode_with(defs: schema::Defs, wire: Wire, message: &[u8]) {
                 && let Some(frame) = out.frames.first()
                 && let Some(raw) = &frame.raw
             {
-                let _ = mtdata_dataset::camera::raw_pixels(raw, &frame.data);
+                let _ = mtdata_dataset::frames::raw_pixels(raw, &frame.data);
             }
         }
     }
@@ -219,7 +219,7 @@ pub fn camera_frame(data: &[u8]) {
                 .into(),
             step: row as u32,
         };
-        let _ = mtdata_dataset::camera::raw_pixels(&raw, pixels);
+        let _ = mtdata_dataset::frames::raw_pixels(&raw, pixels);
         return;
     }
     let source = FrameSource {

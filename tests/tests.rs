@@ -32,5 +32,6 @@ mod ros_bad_input;
 mod ros_fixtures;
 mod ros_formats;
 mod second_look;
+mod source_modules;
 mod train_kill;
 mod vocab_cli;

@@ -392,3 +392,53 @@ mod tests {
         assert_eq!(header_shape(header).unwrap(), shape);
     }
 }
+
+/// A raw `sensor_msgs/Image` as pixels: `rgb8`, `bgr8`, `rgba8`, `bgra8`
+/// and `mono8` (rows `step` bytes apart); other encodings are refused.
+pub fn raw_pixels(
+    raw: &mtdata_ingest::ros::RawImage,
+    data: &[u8],
+) -> std::result::Result<image::DynamicImage, String> {
+    let channels = match raw.encoding.as_str() {
+        "rgb8" | "bgr8" => 3,
+        "rgba8" | "bgra8" => 4,
+        "mono8" | "8UC1" => 1,
+        other => {
+            return Err(format!(
+                "image encoding `{other}` is not supported (rgb8, bgr8, rgba8, bgra8, mono8 are)"
+            ));
+        }
+    };
+    let (w, h) = (raw.width as usize, raw.height as usize);
+    let row = w * channels;
+    let step = raw.step as usize;
+    if step < row || data.len() < step * h.saturating_sub(1) + row {
+        return Err(format!(
+            "a {}x{} {} image needs {} bytes in rows of at least {row}, but it has {} bytes and step {step}",
+            raw.width,
+            raw.height,
+            raw.encoding,
+            step * h.saturating_sub(1) + row,
+            data.len()
+        ));
+    }
+    let mut pixels = Vec::with_capacity(row * h);
+    for r in 0..h {
+        pixels.extend_from_slice(&data[r * step..r * step + row]);
+    }
+    if raw.encoding.starts_with("bgr") {
+        pixels.chunks_exact_mut(channels).for_each(|p| p.swap(0, 2));
+    }
+    let too_big = || format!("a {}x{} image is too large", raw.width, raw.height);
+    Ok(match channels {
+        3 => image::DynamicImage::ImageRgb8(
+            image::RgbImage::from_raw(raw.width, raw.height, pixels).ok_or_else(too_big)?,
+        ),
+        4 => image::DynamicImage::ImageRgba8(
+            image::RgbaImage::from_raw(raw.width, raw.height, pixels).ok_or_else(too_big)?,
+        ),
+        _ => image::DynamicImage::ImageLuma8(
+            image::GrayImage::from_raw(raw.width, raw.height, pixels).ok_or_else(too_big)?,
+        ),
+    })
+}

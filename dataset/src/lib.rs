@@ -3,7 +3,9 @@
 //!
 //! [`layout`] says which streams make a dataset vector, [`command_source`]
 //! where each input's spoken command comes from, [`yarp_session`] and
-//! [`ros_bag`] turn one session or bag into sequences, [`pipeline`] is
+//! [`ros_bag`] are the sources that read one session or bag into streams,
+//! and [`assembly`] turns any source's streams into sequences (alignment,
+//! picked groups, camera frames, commands, summaries); [`pipeline`] is
 //! `mtdata ingest` as one call, [`dataset`] is the Parquet file (and
 //! [`folder`] a folder of them) and [`meta`] its typed metadata; [`frames`]
 //! checks and encodes camera frames; [`kind`] says what a path is, so that
@@ -14,7 +16,8 @@
 //!
 //! ```no_run
 //! use mtdata_dataset::layout::ChannelLayout;
-//! use mtdata_dataset::yarp_session::{ingest_yarp, IngestOptions};
+//! use mtdata_dataset::assembly::IngestOptions;
+//! use mtdata_dataset::yarp_session::ingest_yarp;
 //!
 //! let layout = ChannelLayout::resolve("icub43")?;
 //! let encoder = mtdata_vocab::encoder::TableEncoder::new(mtdata_vocab::Vocab::table3());
@@ -33,7 +36,7 @@
 //! # Ok::<(), mtdata_dataset::Error>(())
 //! ```
 
-pub mod camera;
+pub mod assembly;
 pub mod command_source;
 pub mod dataset;
 pub mod error;

@@ -30,6 +30,7 @@ use mtdata_ingest::yarp::ParseOptions;
 use mtdata_vocab::Vocab;
 use mtdata_vocab::encoder::{Encoder, EncoderChoice};
 
+use crate::assembly::{IngestOptions, InputSummary};
 use crate::command_source::{Manifest, command_for};
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
@@ -37,7 +38,7 @@ use crate::kind::{self, Wants};
 use crate::layout::{ChannelLayout, DEFAULT_ROS, DEFAULT_YARP, shipped_names};
 use crate::meta::Meta;
 use crate::ros_bag::{RosOptions, ingest_ros};
-use crate::yarp_session::{IngestOptions, InputSummary, ingest_yarp};
+use crate::yarp_session::ingest_yarp;
 
 /// What an ingest reads besides its inputs. The defaults are the CLI's.
 #[derive(Debug, Clone, PartialEq)]

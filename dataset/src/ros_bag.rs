@@ -2,21 +2,23 @@
 //! are read (natively for MCAP, else through rosbags), joints picked by
 //! name, streams aligned exactly as for yarp sessions, and the command taken
 //! from the given command or manifest, or the command group's
-//! `std_msgs/String` topic.
+//! `std_msgs/String` topic. Image topics' messages are checked as frames;
+//! the streams then go to the [assembly](crate::assembly).
 
 use std::path::Path;
 
 use mtdata_ingest::NumericStream;
 use mtdata_ingest::ros::{self, BagRequest, ReaderChoice, StampSource};
 
-use crate::camera::{bag_frames, frame_tracks};
+use crate::assembly::images::{ImageStream, image_parts, no_frames};
+use crate::assembly::{
+    CommandSummary, IngestOptions, InputSummary, SourceStreams, StreamSummary, assemble,
+    encode_command, input_name,
+};
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
-use crate::layout::RosPick;
-use crate::yarp_session::{
-    CommandSummary, IngestOptions, InputSummary, StreamSummary, align_streams, encode_command,
-    input_name, part_sequences, sequence_summaries, stream_times,
-};
+use crate::frames::{FrameData, FrameSource, check_frames, raw_pixels};
+use crate::layout::{Group, RosPick};
 
 /// ROS-specific settings of an ingest run.
 #[derive(Debug, Clone, Copy, Default)]
@@ -88,8 +90,13 @@ pub fn ingest_ros(
     }
     let data = ros::read(input, &request, ros_options.reader)?;
     let max_gap_ns = (layout.max_gap_s * 1e9).round() as i64;
-    let mut streams: Vec<NumericStream> = Vec::new();
-    let mut summaries = Vec::new();
+    let mut read = SourceStreams {
+        joints: Vec::new(),
+        images: Vec::new(),
+        image_stamps: Vec::new(),
+        summaries: Vec::new(),
+        seqs: Vec::new(),
+    };
     for group in layout.joint_groups() {
         let topic = group.ros_topic.clone().unwrap_or_default();
         let Some(batch) = data.joints.iter().find(|j| j.topic == topic) else {
@@ -102,20 +109,23 @@ pub fn ingest_ros(
             input,
         )?;
         let stream = selected.stream;
-        summaries.push(StreamSummary::of_bag(
-            &group.name,
-            topic,
-            input.to_path_buf(),
-            batch.name_sets.first().map_or(0, Vec::len),
-            selected.reordered,
-            selected.duplicates_dropped,
-            &stream.stamp_ns,
-            max_gap_ns,
-        ));
-        streams.push(stream);
+        read.summaries.push(StreamSummary {
+            reordered: selected.reordered,
+            duplicates_dropped: selected.duplicates_dropped,
+            ..StreamSummary::new(
+                &group.name,
+                topic,
+                input.to_path_buf(),
+                batch.name_sets.first().map_or(0, Vec::len),
+                &stream.stamp_ns,
+                None,
+                max_gap_ns,
+            )
+        });
+        read.joints.push(stream);
+        // Bags carry no sender counters.
+        read.seqs.push(None);
     }
-    let mut images = Vec::new();
-    let mut image_streams = Vec::new();
     for group in layout.image_groups() {
         let topic = group.ros_topic.clone().unwrap_or_default();
         let Some(batch) = data.images.iter().find(|i| i.topic == topic) else {
@@ -123,73 +133,143 @@ pub fn ingest_ros(
         };
         let (image, stream, summary) =
             bag_frames(input, batch, group, options, ros_options, max_gap_ns)?;
-        summaries.push(summary);
-        image_streams.push(stream);
-        images.push(image);
-    }
-    let (parts, gaps, dropped, picked) = align_streams(input, &streams, &image_streams, options)?;
-    for (summary, offset) in summaries.iter_mut().zip(picked) {
-        summary.pick_max_offset_ms = offset.map(|ns| ns as f64 / 1e6);
+        read.summaries.push(summary);
+        read.image_stamps.push(stream);
+        read.seqs.push(None);
+        read.images.push(image);
     }
     // One command per part: the same one, unless picked per part from the topic.
-    let mut commands: Vec<Option<CommandSummary>> = Vec::with_capacity(parts.len());
-    match (&command_topic, data.strings.first()) {
-        (Some(topic), Some(texts)) => {
-            if texts.texts.is_empty() {
-                return Err(Error::Ingest(mtdata_ingest::Error::RosTopic {
-                    path: input.to_path_buf(),
-                    topic: topic.clone(),
-                    problem: "the command topic has no messages; give the command with setting `command=TEXT`".into(),
-                }));
+    let commands = |parts: &[mtdata_align::Part]| -> Result<Vec<Option<CommandSummary>>> {
+        let mut commands = Vec::with_capacity(parts.len());
+        match (&command_topic, data.strings.first()) {
+            (Some(topic), Some(texts)) => {
+                if texts.texts.is_empty() {
+                    return Err(Error::Ingest(mtdata_ingest::Error::RosTopic {
+                        path: input.to_path_buf(),
+                        topic: topic.clone(),
+                        problem: "the command topic has no messages; give the command with setting `command=TEXT`".into(),
+                    }));
+                }
+                let pick = command_group.map_or(RosPick::First, |g| g.ros_pick);
+                for part in parts {
+                    let start = part.stamp_ns.first().copied().unwrap_or(0);
+                    let index = match pick {
+                        RosPick::First => 0,
+                        RosPick::Nearest => texts
+                            .log_ns
+                            .iter()
+                            .enumerate()
+                            .min_by_key(|(_, t)| t.abs_diff(start))
+                            .map_or(0, |(i, _)| i),
+                    };
+                    let (Some(text), Some(t)) = (texts.texts.get(index), texts.log_ns.get(index))
+                    else {
+                        continue;
+                    };
+                    let origin = format!("{topic} message {index} at {:.6} s", *t as f64 * 1e-9);
+                    commands.push(encode_command(
+                        input,
+                        Some((text.trim().to_string(), origin)),
+                        options,
+                    )?);
+                }
             }
-            let pick = command_group.map_or(RosPick::First, |g| g.ros_pick);
-            for part in &parts {
-                let start = part.stamp_ns.first().copied().unwrap_or(0);
-                let index = match pick {
-                    RosPick::First => 0,
-                    RosPick::Nearest => texts
-                        .log_ns
-                        .iter()
-                        .enumerate()
-                        .min_by_key(|(_, t)| t.abs_diff(start))
-                        .map_or(0, |(i, _)| i),
-                };
-                let (Some(text), Some(t)) = (texts.texts.get(index), texts.log_ns.get(index))
-                else {
-                    continue;
-                };
-                let origin = format!("{topic} message {index} at {:.6} s", *t as f64 * 1e-9);
-                commands.push(encode_command(
-                    input,
-                    Some((text.trim().to_string(), origin)),
-                    options,
-                )?);
+            _ => {
+                let one = encode_command(input, command, options)?;
+                commands.resize(parts.len(), one);
             }
         }
-        _ => {
-            let one = encode_command(input, command, options)?;
-            commands.resize(parts.len(), one);
-        }
-    }
-    let tracks = frame_tracks(input, &parts, &images)?;
-    let sequences = part_sequences(&bag_name(input), layout, &parts, tracks, |k| {
-        commands.get(k).and_then(Option::as_ref)
-    });
-    // Bags carry no sender counters.
-    let all: Vec<&NumericStream> = streams.iter().chain(&image_streams).collect();
-    let times = stream_times(layout, &summaries, &all, &|_| None);
-    let mut sequence_summaries = sequence_summaries(&sequences);
-    for (summary, part) in sequence_summaries.iter_mut().zip(&parts) {
-        summary.streams = crate::sync_report::report(&part.stamp_ns, &times, max_gap_ns);
-    }
-    let summary = InputSummary {
-        input: input.to_path_buf(),
-        reader: Some(data.reader),
-        command: commands.into_iter().next().flatten(),
-        streams: summaries,
-        gaps,
-        dropped_parts: dropped,
-        sequences: sequence_summaries,
+        Ok(commands)
     };
-    Ok((sequences, summary))
+    let reader = Some(data.reader.clone());
+    assemble(input, &bag_name(input), read, options, reader, commands)
+}
+
+/// An image topic's frames in stamp order, checked (and with
+/// `embed_images` encoded): the stream to pick from, its stamps as an
+/// alignment stream without values, and its summary. A frame's reference
+/// is `topic#index`, its place in the topic in log-time order.
+fn bag_frames(
+    input: &Path,
+    batch: &ros::Images,
+    group: &Group,
+    options: &IngestOptions<'_>,
+    ros_options: &RosOptions,
+    max_gap_ns: i64,
+) -> Result<(ImageStream, NumericStream, StreamSummary)> {
+    let stamps = match ros_options.stamp {
+        StampSource::Header => &batch.header_ns,
+        StampSource::Log => &batch.log_ns,
+    };
+    // Stamp order; of frames with one stamp, the last in the topic is kept.
+    let mut order: Vec<usize> = (0..stamps.len()).collect();
+    order.sort_by_key(|&i| stamps[i]);
+    let reordered = order.iter().enumerate().filter(|(k, i)| *k != **i).count();
+    let before = order.len();
+    order.reverse();
+    order.dedup_by_key(|i| stamps[*i]);
+    order.reverse();
+    let duplicates_dropped = before - order.len();
+    let mut decoded = Vec::with_capacity(order.len());
+    for &i in &order {
+        let frame = &batch.frames[i];
+        let reference = format!("{}#{i}", batch.topic);
+        let named_at = format!("{} message {i} of {}", input.display(), batch.topic);
+        let data = match &frame.raw {
+            Some(raw) => match raw_pixels(raw, &frame.data) {
+                Ok(img) => FrameData::Raw(img),
+                Err(problem) if options.parse.lenient => FrameData::Invalid(problem),
+                Err(problem) => {
+                    return Err(Error::Frame {
+                        frame: reference,
+                        named_at,
+                        problem,
+                    });
+                }
+            },
+            None => FrameData::Encoded(&frame.data),
+        };
+        decoded.push(FrameSource {
+            reference,
+            named_at,
+            data,
+        });
+    }
+    let sorted: Vec<i64> = order.iter().map(|&i| stamps[i]).collect();
+    let frames = check_frames(
+        &sorted,
+        decoded.into_iter(),
+        options.embed_images,
+        options.parse.lenient,
+    )?;
+    if frames.stamp_ns.is_empty() {
+        return Err(no_frames(
+            format!("{} ({})", input.display(), batch.topic),
+            &frames,
+        ));
+    }
+    let (image, stream, frames_summary) = image_parts(
+        group,
+        frames,
+        Vec::new(),
+        &batch.topic,
+        Vec::new(),
+        options,
+        max_gap_ns,
+    );
+    let summary = StreamSummary {
+        frames: Some(frames_summary),
+        reordered,
+        duplicates_dropped,
+        ..StreamSummary::new(
+            &group.name,
+            batch.topic.clone(),
+            input.to_path_buf(),
+            0,
+            &stream.stamp_ns,
+            None,
+            max_gap_ns,
+        )
+    };
+    Ok((image, stream, summary))
 }

@@ -5,9 +5,9 @@ use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use mtdata_align::OnGap;
+use mtdata_dataset::assembly::InputSummary;
 use mtdata_dataset::dataset::Dataset;
 use mtdata_dataset::pipeline::{IngestSettings, ingest as run_ingest};
-use mtdata_dataset::yarp_session::InputSummary;
 use mtdata_ingest::ros::{ReaderChoice, StampSource};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

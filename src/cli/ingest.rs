@@ -4,8 +4,8 @@ use std::io::Write;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
+use mtdata_dataset::assembly::InputSummary;
 use mtdata_dataset::pipeline::{IngestSettings, Ingested, ingest};
-use mtdata_dataset::yarp_session::InputSummary;
 use mtdata_ingest::ros::{ReaderChoice, StampSource};
 
 use super::outputs::{self, Force};
