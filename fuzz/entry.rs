@@ -42,6 +42,8 @@ pub const TARGETS: &[(&str, Entry)] = &[
     ("checkpoint", checkpoint),
     ("lerobot_import", lerobot_import),
     ("camera_frame", camera_frame),
+    ("array_text", array_text),
+    ("npy", npy),
 ];
 
 /// `(flags, rest)`: the first byte and the bytes after it.
@@ -363,4 +365,41 @@ pub fn small_export() -> Option<(tempfile::TempDir, PathBuf)> {
     let dir = root.path().join("lr");
     mtdata_lerobot::export(&dataset, &dir, &mtdata_lerobot::ExportOptions::default()).ok()?;
     Some((root, dir))
+}
+
+/// Numeric text (`numpy.savetxt`, CSV) through `array::parse_text`. Flags:
+/// bit 0 a header row, bits 1-2 the delimiter (0 auto, 1 whitespace, 2
+/// comma). A text that parses has `rows x cols` finite values.
+pub fn array_text(data: &[u8]) {
+    use mtdata_ingest::array::{Delimiter, TextOptions, parse_text};
+    let (flags, body) = split_flags(data);
+    let options = TextOptions {
+        header: flags & 1 != 0,
+        delimiter: match (flags >> 1) & 3 {
+            1 => Delimiter::Whitespace,
+            2 => Delimiter::Comma,
+            _ => Delimiter::Auto,
+        },
+        ..TextOptions::default()
+    };
+    if let Ok(a) = parse_text(body, &options) {
+        assert_eq!(a.rows * a.cols, a.values.len());
+        assert!(a.values.iter().all(|v| v.is_finite()));
+    }
+}
+
+/// A `.npy` file (flag bit 0 clear) through `array::parse_npy`, or a `.npz`
+/// archive (bit 0 set) through `array::parse_npz`. An array that parses has
+/// as many values as its shape says.
+pub fn npy(data: &[u8]) {
+    use mtdata_ingest::array::{parse_npy, parse_npz};
+    let (flags, body) = split_flags(data);
+    let arrays = if flags & 1 == 0 {
+        parse_npy(body).map(|a| vec![(String::new(), a)])
+    } else {
+        parse_npz(body)
+    };
+    for (_, a) in arrays.unwrap_or_default() {
+        assert_eq!(a.shape.iter().product::<usize>(), a.values.len());
+    }
 }

@@ -4,6 +4,7 @@
 
 mod align_pick;
 mod analysis_cli;
+mod array_readers;
 mod bad_input;
 mod bench_cli;
 mod build;

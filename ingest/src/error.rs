@@ -120,6 +120,14 @@ pub enum Error {
         /// The folder searched.
         path: PathBuf,
     },
+    /// A `.npy` or `.npz` file that cannot be read as a numeric array.
+    #[error("{problem}: {}", path.display())]
+    Array {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        problem: String,
+    },
     /// A bag or MCAP file that cannot be read as a whole (truncated, corrupt, not a bag).
     #[error("{problem}: {}", path.display())]
     Bag {

@@ -14,6 +14,9 @@
 //! crate installs ([`ros::install_python_reader`]). This crate itself needs
 //! no Python.
 //!
+//! [`array`] reads plain numeric arrays as other labs ship their datasets:
+//! numeric text (`numpy.savetxt`, CSV), `.npy` and `.npz`.
+//!
 //! Main types: [`yarp::DataLog`] (a parsed data.log with its
 //! [`yarp::ParseReport`]: cut-off tail, skipped lines, reordering),
 //! [`yarp::InfoLog`], and [`NumericStream`], the reader-neutral stream the
@@ -34,6 +37,7 @@
 //! # Ok::<(), mtdata_ingest::yarp::LineError>(())
 //! ```
 
+pub mod array;
 pub mod error;
 pub mod ros;
 pub mod stream;
