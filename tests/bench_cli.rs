@@ -97,3 +97,49 @@ fn bench_camera_reports_frames_and_throughput_as_json() {
     let err = fails(mtdata(&["bench", "camera", "--sessions", "0"], dir.path()));
     assert!(err.contains("--sessions"), "{err}");
 }
+
+#[test]
+fn bench_parse_arrays_reads_files_numpy_reads_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("arrays");
+    let folder_arg = folder.to_str().unwrap();
+    let out = ok(mtdata(
+        &[
+            "bench",
+            "parse",
+            "--arrays",
+            "--size-mb",
+            "1",
+            "--repeats",
+            "1",
+            "--json",
+            "--keep",
+            folder_arg,
+        ],
+        dir.path(),
+    ));
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // About 100 kB a file: 100 rows of 40 values in %.18e.
+    let files = json["files"].as_u64().unwrap();
+    assert!((9..=12).contains(&files), "{json}");
+    assert_eq!(json["values"].as_u64().unwrap(), files * 100 * 40, "{json}");
+    // The generated files are numpy.savetxt's format: numpy reads them to the
+    // same values, and writing those back gives the same bytes.
+    let script = "import numpy, sys, io\n\
+        p = sys.argv[1]\n\
+        a = numpy.loadtxt(p)\n\
+        b = io.BytesIO(); numpy.savetxt(b, a)\n\
+        assert a.shape == (100, 40), a.shape\n\
+        assert b.getvalue() == open(p, 'rb').read(), 'not savetxt bytes'\n";
+    let first = folder.join("target000000.txt");
+    let out = crate::common::python_command()
+        .args(["-c", script])
+        .arg(&first)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -47,6 +47,36 @@ pub fn synth_arm_log(target_bytes: usize) -> Vec<u8> {
     out.into_bytes()
 }
 
+/// A per-sequence joint file as `numpy.savetxt` writes it (`%.18e`,
+/// single spaces, no header): `rows` steps of `cols` smooth joint angles,
+/// sequence `seed` (each seed its own phases). For `mtdata bench parse
+/// --arrays`.
+pub fn synth_savetxt(rows: usize, cols: usize, seed: u64) -> Vec<u8> {
+    let mut out = String::with_capacity(rows * cols * 25);
+    for i in 0..rows as u64 {
+        for j in 0..cols as u64 {
+            let phase = i as f64 * 0.05 + j as f64 + seed as f64 * 0.37;
+            let value = 30.0 * phase.sin() + 0.001 * noise(j + 64 * seed, i);
+            if j > 0 {
+                out.push(' ');
+            }
+            push_numpy_e(&mut out, value);
+        }
+        out.push('\n');
+    }
+    out.into_bytes()
+}
+
+/// `value` as numpy's `%.18e` prints it: `-1.234567890123456789e+01`
+/// (Rust's `{:.18e}` gives `e1`; C's printf a sign and two digits).
+fn push_numpy_e(out: &mut String, value: f64) {
+    let text = format!("{value:.18e}");
+    let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+    let exponent: i32 = exponent.parse().unwrap_or(0);
+    let sign = if exponent < 0 { '-' } else { '+' };
+    let _ = write!(out, "{mantissa}e{sign}{:02}", exponent.unsigned_abs());
+}
+
 /// One port of a sample session.
 struct PortSpec<'a> {
     folder: &'a str,

@@ -10,6 +10,7 @@ use anyhow::{Context, bail};
 use mtdata_ingest::yarp::{ParseOptions, parse_data_log, read_data_log};
 
 mod all;
+mod arrays;
 mod camera;
 mod ros;
 mod train;
@@ -26,7 +27,10 @@ pub struct BenchArgs {
 enum BenchWhich {
     /// Parse a generated yarpdatadumper data.log (16-joint arm port) and
     /// print MB/s, single-threaded; with --compare also time pandas.read_csv
-    /// and polars.read_csv (Python) on the same file.
+    /// and polars.read_csv (Python) on the same file. With --arrays, read a
+    /// folder of per-sequence numeric text files instead (numpy.savetxt's
+    /// format, about 100 kB each), beside numpy.loadtxt and polars.read_csv
+    /// called once per file.
     Parse(ParseArgs),
     /// Read a generated MCAP of 16-joint JointState messages natively, through
     /// the rosbags bridge, and with plain Python rosbags; print messages/s.
@@ -46,9 +50,15 @@ enum BenchWhich {
 
 #[derive(Debug, clap::Args)]
 struct ParseArgs {
-    /// Size of the generated data.log, MB (10^6 bytes).
+    /// Size of the generated data.log, or with --arrays of all the text
+    /// files together, MB (10^6 bytes).
     #[arg(long, default_value_t = 64, value_name = "MB")]
     size_mb: usize,
+    /// Read per-sequence numeric text files (an array dataset, 100 rows of
+    /// 40 values each) instead of a data.log; --compare times numpy.loadtxt
+    /// and polars.read_csv on the same files.
+    #[arg(long)]
+    arrays: bool,
     /// Timed runs (after one warm-up); the median is reported.
     #[arg(long, default_value_t = 5, value_name = "N")]
     repeats: usize,
@@ -58,7 +68,7 @@ struct ParseArgs {
     /// Python interpreter for --compare.
     #[arg(long, default_value = "python3", value_name = "PATH")]
     python: String,
-    /// Keep the generated file here instead of a temporary folder.
+    /// Keep the generated file (with --arrays: folder) here instead of a temporary folder.
     #[arg(long, value_name = "FILE")]
     keep: Option<PathBuf>,
     /// Print one JSON object.
@@ -86,6 +96,9 @@ fn median(mut xs: Vec<f64>) -> f64 {
 fn parse(args: ParseArgs) -> anyhow::Result<()> {
     if args.repeats == 0 || args.size_mb == 0 {
         bail!("--repeats and --size-mb must be at least 1");
+    }
+    if args.arrays {
+        return arrays::run(&args);
     }
     let tmp = tempfile::tempdir().context("creating a temporary folder")?;
     let path = args
