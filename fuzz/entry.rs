@@ -343,6 +343,7 @@ pub fn small_export() -> Option<(tempfile::TempDir, PathBuf)> {
     let sequence = |id: &str, command: &str, phase: f64| Sequence {
         id: id.to_string(),
         command: Some(command.to_string()),
+        split: None,
         stamp_ns: (0..6).map(|k| 1_000_000_000 + k * 100_000_000).collect(),
         values: (0..12).map(|k| (k as f64 * 0.3 + phase).sin()).collect(),
         frames: Vec::new(),

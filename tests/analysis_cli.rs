@@ -367,6 +367,7 @@ fn commands_dataset(dir: &Path) {
                 let seq = Sequence {
                     id: format!("{verb}-{noun}-r{rep}"),
                     command: Some(text),
+                    split: None,
                     stamp_ns: (0..40).map(|k| k * 100_000_000).collect(),
                     values,
                     frames: Vec::new(),

@@ -1,3 +1,4 @@
+#![allow(clippy::unwrap_used)]
 //! The array readers of `mtdata-ingest` on files numpy itself wrote
 //! (`tests/py/make_arrays.py`): every layout numpy stores a numeric array
 //! in reads back to numpy's own values, and the refused and broken files

@@ -169,7 +169,7 @@ fn write_lines(path: &Path, lines: &[String]) {
     fs::write(path, text).unwrap();
 }
 
-fn run_ingest(input: &Path, out: &Path, extra: &[&str]) -> Output {
+pub(crate) fn run_ingest(input: &Path, out: &Path, extra: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_mtdata"))
         .arg("ingest")
         .arg(input)
@@ -180,7 +180,7 @@ fn run_ingest(input: &Path, out: &Path, extra: &[&str]) -> Output {
         .unwrap()
 }
 
-fn assert_success(output: &Output, out: &Path) {
+pub(crate) fn assert_success(output: &Output, out: &Path) {
     assert!(
         output.status.success(),
         "expected success, got {:?}\nstdout: {}\nstderr: {}",
@@ -192,7 +192,7 @@ fn assert_success(output: &Output, out: &Path) {
 }
 
 /// Exit code 1 and exactly one stderr line `error: ...` holding every `wants`.
-fn assert_error(output: &Output, wants: &[&str]) -> String {
+pub(crate) fn assert_error(output: &Output, wants: &[&str]) -> String {
     let stderr = String::from_utf8_lossy(&output.stderr);
     let message = stderr.trim();
     assert!(
@@ -234,7 +234,7 @@ fn repeated_clause(message: &str) -> Option<&str> {
         .map(|(_, c)| *c)
 }
 
-fn assert_no_temp_files(dir: &Path) {
+pub(crate) fn assert_no_temp_files(dir: &Path) {
     let stray: Vec<String> = fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

@@ -178,6 +178,8 @@ fn ingest_reads_synth_bags_without_a_layout_and_layouts_are_built_in() {
         "icub43-cam",
         "icub43-ros",
         "icub43-ros-cam",
+        "paired",
+        "stacked",
         "ros-example",
         "ros-fixture",
     ];

@@ -212,6 +212,7 @@ fn seq(id: &str, values: Vec<f64>) -> Sequence {
     Sequence {
         id: id.to_owned(),
         command: None,
+        split: None,
         stamp_ns: (0..steps as i64).map(|k| k * 100_000_000).collect(),
         values,
         frames: Vec::new(),

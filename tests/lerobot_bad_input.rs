@@ -13,6 +13,7 @@ fn dataset(dir: &Path, channels: &[&str], value: impl Fn(usize, usize) -> f64) -
     let seq = |id: &str| Sequence {
         id: id.into(),
         command: Some("lift the ball".into()),
+        split: None,
         stamp_ns: (0..4).map(|k| k * 100_000_000).collect(),
         values: (0..4)
             .flat_map(|k| (0..channels.len()).map(move |c| (k, c)))

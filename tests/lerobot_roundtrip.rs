@@ -91,6 +91,7 @@ fn synthetic(dir: &Path) -> std::path::PathBuf {
     let seq = |id: &str, command: &str, offset: f64| Sequence {
         id: id.into(),
         command: Some(command.into()),
+        split: None,
         stamp_ns: (0..5).map(|k| 1_000_000_000 + k * 100_000_000).collect(),
         values: (0..5)
             .flat_map(|k| {

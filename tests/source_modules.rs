@@ -1,3 +1,4 @@
+#![allow(clippy::unwrap_used)]
 //! The sources of `dataset/src` (yarp sessions, ROS recordings, array
 //! datasets) share one assembly and never each other: no source module
 //! names another, and the assembly names none of them. Read off the code

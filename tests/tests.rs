@@ -5,7 +5,9 @@
 mod align_pick;
 mod analysis_cli;
 mod array_readers;
+mod arrays_ingest;
 mod bad_input;
+mod bad_input_arrays;
 mod bench_cli;
 mod build;
 mod camera_ingest;

@@ -509,6 +509,7 @@ fn slow_step_dataset(path: &Path) {
         .map(|k| Sequence {
             id: format!("s{k}"),
             command: None,
+            split: None,
             stamp_ns: (0..t_len as i64).map(|t| t * 10_000_000).collect(),
             values: (0..t_len)
                 .flat_map(|t| {

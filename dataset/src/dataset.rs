@@ -22,6 +22,11 @@ pub use crate::frames::FrameTrack;
 /// The fixed columns before the channels.
 pub const FIXED_COLUMNS: [&str; 5] = ["sequence", "step", "stamp_ns", "time_s", "command"];
 
+/// The column of each row's split (`train`, `test`), after `command`:
+/// written only when a sequence has a split (array datasets whose folders
+/// name one), so datasets without splits keep their columns.
+pub const SPLIT_COLUMN: &str = "split";
+
 /// One aligned sequence.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sequence {
@@ -29,6 +34,8 @@ pub struct Sequence {
     pub id: String,
     /// The command text, where there is one.
     pub command: Option<String>,
+    /// The split it belongs to (`train`, `test`), where the input names one.
+    pub split: Option<String>,
     /// Step times, unix ns.
     pub stamp_ns: Vec<i64>,
     /// Row-major steps x channels.
@@ -89,6 +96,8 @@ impl Dataset {
         let mut stamp_ns = Vec::with_capacity(rows);
         let mut time_s = Vec::with_capacity(rows);
         let mut command = Vec::with_capacity(rows);
+        let with_split = self.sequences.iter().any(|s| s.split.is_some());
+        let mut split = Vec::with_capacity(if with_split { rows } else { 0 });
         let mut channels: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
         for seq in &self.sequences {
             for (k, &t) in seq.stamp_ns.iter().enumerate() {
@@ -96,6 +105,9 @@ impl Dataset {
                 step.push(k as u32);
                 stamp_ns.push(t);
                 command.push(seq.command.as_deref());
+                if with_split {
+                    split.push(seq.split.as_deref());
+                }
             }
             time_s.extend(seq.time_s());
             for (c, column) in channels.iter_mut().enumerate() {
@@ -109,6 +121,9 @@ impl Dataset {
             Column::new("time_s".into(), time_s),
             Column::new("command".into(), command),
         ];
+        if with_split {
+            columns.push(Column::new(SPLIT_COLUMN.into(), split));
+        }
         for (name, values) in self.channels.iter().zip(channels) {
             columns.push(Column::new(name.as_str().into(), values));
         }
@@ -119,7 +134,21 @@ impl Dataset {
     /// The columns of the file: the fixed ones, the channels, and two per
     /// image group (three with embedded images).
     pub fn column_count(&self) -> usize {
-        FIXED_COLUMNS.len() + self.channels.len() + self.column_names_of_images().len()
+        let split = usize::from(self.sequences.iter().any(|s| s.split.is_some()));
+        FIXED_COLUMNS.len() + split + self.channels.len() + self.column_names_of_images().len()
+    }
+
+    /// Every column of the file, in its order: the fixed ones, `split` when
+    /// a sequence has one, the channels, the image groups'.
+    pub fn column_names(&self) -> Vec<String> {
+        let split = self.sequences.iter().any(|s| s.split.is_some());
+        FIXED_COLUMNS
+            .iter()
+            .map(|c| (*c).to_owned())
+            .chain(split.then(|| SPLIT_COLUMN.to_owned()))
+            .chain(self.channels.iter().cloned())
+            .chain(self.column_names_of_images())
+            .collect()
     }
 
     /// The image groups' columns, in file order: `group.stamp_ns`,
@@ -278,7 +307,11 @@ impl Dataset {
         };
         let channels: Vec<String> = names
             .iter()
-            .filter(|n| !FIXED_COLUMNS.contains(&n.as_str()) && !is_image_column(n))
+            .filter(|n| {
+                !FIXED_COLUMNS.contains(&n.as_str())
+                    && n.as_str() != SPLIT_COLUMN
+                    && !is_image_column(n)
+            })
             .cloned()
             .collect();
         let col = |name: &str| frame.column(name).map_err(|e| fail(e.to_string()));
@@ -294,6 +327,14 @@ impl Dataset {
             .str()
             .map_err(|e| fail(e.to_string()))?
             .clone();
+        let splits = match frame.column(SPLIT_COLUMN) {
+            Ok(c) => Some(
+                c.str()
+                    .map_err(|e| fail(format!("column `split`: {e}")))?
+                    .clone(),
+            ),
+            Err(_) => None,
+        };
         let mut channel_data = Vec::with_capacity(channels.len());
         for name in &channels {
             let values = col(name)?
@@ -316,6 +357,7 @@ impl Dataset {
                 sequences.push(Sequence {
                     id: id.to_string(),
                     command: commands.get(row).map(str::to_string),
+                    split: splits.as_ref().and_then(|s| s.get(row)).map(str::to_string),
                     stamp_ns: Vec::new(),
                     values: Vec::new(),
                     frames: images

@@ -13,6 +13,18 @@ pub enum Error {
         /// The OS error (in the message, so not also a `source`).
         error: std::io::Error,
     },
+    /// An array dataset whose files do not make sequences: files that do
+    /// not pair up, widths or lengths that differ, a description that does
+    /// not decode. `at` is where in the file (`line 3`), when known.
+    #[error("{problem}: {}{}", path.display(), at.as_deref().map_or_else(String::new, |a| format!(", {a}")))]
+    Arrays {
+        /// The file (or folder) at fault.
+        path: PathBuf,
+        /// Where in it, when known (`line 3`, `sequence 4`).
+        at: Option<String>,
+        /// What is wrong and how to fix it.
+        problem: String,
+    },
     /// A layout that does not parse or does not make sense.
     #[error("layout: {problem}: {source_name}")]
     Layout {

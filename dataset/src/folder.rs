@@ -142,6 +142,7 @@ mod tests {
         Sequence {
             id: id.into(),
             command: None,
+            split: None,
             stamp_ns: stamps.clone().collect(),
             values: stamps.map(|s| s as f64).collect(),
             frames: Vec::new(),

@@ -47,6 +47,12 @@ pub enum PathKind {
     },
     /// A LeRobot v3.0 dataset (`meta/info.json`).
     LeRobot,
+    /// Another lab's dataset of plain arrays: paired per-sequence text
+    /// folders, or stacked `.npy` / `.npz` splits ([`crate::arrays`]).
+    ArrayDataset {
+        /// Paired or stacked.
+        form: crate::layout::ArrayForm,
+    },
     /// A file of another kind.
     OtherFile {
         /// What it looks like, e.g. "a CSV file", "a file".
@@ -100,6 +106,9 @@ impl PathKind {
                 None => PathKind::YarpSession,
             };
         }
+        if let Some(form) = crate::arrays::form_of(path) {
+            return PathKind::ArrayDataset { form };
+        }
         let files = std::fs::read_dir(path)
             .map(|entries| {
                 entries
@@ -130,6 +139,14 @@ impl PathKind {
             PathKind::Bag => "a ROS bag".into(),
             PathKind::RunFolder { .. } => "a run folder".into(),
             PathKind::LeRobot => "a LeRobot dataset".into(),
+            PathKind::ArrayDataset { form } => match form {
+                crate::layout::ArrayForm::Paired => {
+                    "an array dataset of paired per-sequence text folders".into()
+                }
+                crate::layout::ArrayForm::Stacked => {
+                    "an array dataset of stacked .npy/.npz splits".into()
+                }
+            },
             PathKind::OtherFile { looks_like } => (*looks_like).into(),
             PathKind::OtherFolder => "a folder with no recording, dataset or run in it".into(),
         }
@@ -153,7 +170,10 @@ impl PathKind {
             Wants::Dataset => {
                 matches!(self, PathKind::DatasetFile | PathKind::DatasetFolder { .. })
             }
-            Wants::Recording => matches!(self, PathKind::YarpSession | PathKind::Bag),
+            Wants::Recording => matches!(
+                self,
+                PathKind::YarpSession | PathKind::Bag | PathKind::ArrayDataset { .. }
+            ),
             Wants::Inspectable => {
                 self.fits(Wants::Recording) || matches!(self, PathKind::DatasetFile)
             }
@@ -168,9 +188,11 @@ impl PathKind {
         let p = path.display();
         let what = match wants {
             Wants::Dataset => "DATASET wants a dataset file (made by mtdata ingest)",
-            Wants::Recording => "INPUT wants a recording: a yarp session or a ROS bag",
+            Wants::Recording => {
+                "INPUT wants a recording: a yarp session, a ROS bag, or an array dataset (paired text folders, stacked .npy/.npz)"
+            }
             Wants::Inspectable => {
-                "INPUT wants a recording (a yarp session or a ROS bag) or a dataset file"
+                "INPUT wants a recording (a yarp session, a ROS bag or an array dataset) or a dataset file"
             }
             Wants::Run => "RUN wants a run folder (made by mtdata train -o RUN)",
             Wants::LeRobot => "this wants a LeRobot dataset (a folder with meta/info.json)",
@@ -187,7 +209,7 @@ impl PathKind {
             (PathKind::RunFolder { .. }, _) => {
                 format!("to look at a run: mtdata eval {p}, or mtdata plot {p} -o DIR")
             }
-            (PathKind::YarpSession | PathKind::Bag, Wants::Dataset) => {
+            (PathKind::YarpSession | PathKind::Bag | PathKind::ArrayDataset { .. }, Wants::Dataset) => {
                 format!("make one with: mtdata ingest {p} -o data.parquet")
             }
             (PathKind::SessionFolder { sessions }, _) => {
@@ -211,6 +233,10 @@ impl PathKind {
             }
             (PathKind::LeRobot, Wants::Dataset) => {
                 format!("make one with: mtdata import lerobot {p} -o data.parquet")
+            }
+            (PathKind::OtherFile { looks_like }, Wants::Recording) if looks_like.contains("NumPy") => {
+                let folder = path.parent().map_or_else(|| ".".to_owned(), |d| d.display().to_string());
+                format!("give the folder of the dataset's arrays (stacked: its split folders hold joints.npy, images.npy), for example mtdata ingest {folder} --layout stacked -o data.parquet")
             }
             (PathKind::OtherFile { .. }, Wants::Dataset) => {
                 "a dataset file is Parquet; convert CSV with mtdata ingest, or give the .parquet file".into()
@@ -265,6 +291,8 @@ fn file_kind(path: &Path) -> PathKind {
         "a JSON file"
     } else if named("toml") {
         "a TOML file"
+    } else if named("npy") || named("npz") {
+        "a NumPy array file"
     } else if named("safetensors") {
         "a safetensors file"
     } else if named("log") || named("txt") {

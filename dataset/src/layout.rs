@@ -24,6 +24,8 @@ pub const SHIPPED: &[(&str, &str)] = &[
         "icub43-ros-cam",
         include_str!("../../data/layouts/icub43-ros-cam.toml"),
     ),
+    ("paired", include_str!("../../data/layouts/paired.toml")),
+    ("stacked", include_str!("../../data/layouts/stacked.toml")),
     (
         "ros-example",
         include_str!("../../data/layouts/ros-example.toml"),
@@ -38,6 +40,10 @@ pub const SHIPPED: &[(&str, &str)] = &[
 pub const DEFAULT_YARP: &str = "icub43";
 /// The shipped layout for ROS recordings of the iCub, as `synth icub` writes them.
 pub const DEFAULT_ROS: &str = "icub43-ros";
+/// The shipped layout for paired per-sequence text folders (`target/<modality>_<split>/`).
+pub const DEFAULT_PAIRED: &str = "paired";
+/// The shipped layout for stacked `.npy` / `.npz` splits (N x T x D).
+pub const DEFAULT_STACKED: &str = "stacked";
 
 /// The shipped layouts' names, `icub43, icub43-ros, ...`, for messages.
 pub fn shipped_names() -> String {
@@ -130,6 +136,12 @@ pub struct Group {
     /// knows it: plots label their axes with it.
     #[serde(default)]
     pub unit: Option<String>,
+    /// For array datasets: the modality folder (`<array>_<split>/`, paired)
+    /// or the array (`<array>.npy`, or the `.npz` member, stacked) that
+    /// fills the group. Its channels may be left out: they are then named
+    /// by index (`group.0`, `group.1`, ...), as many as the arrays have.
+    #[serde(default)]
+    pub array: Option<String>,
 }
 
 /// The group of a column named `group.channel` (the whole name when it
@@ -146,6 +158,62 @@ impl ChannelLayout {
             .iter()
             .find(|g| g.name == group)
             .and_then(|g| g.unit.as_deref())
+    }
+}
+
+/// How an array dataset is laid out on disk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ArrayForm {
+    /// One text file per sequence and modality, paired by relative name:
+    /// `INPUT/target/<modality>_<split>/<session>/<name>.txt`.
+    Paired,
+    /// Each split's sequences stacked in one array per group, `N x T x D`:
+    /// `INPUT/<split>/<array>.npy` (or a member of a `.npz` there).
+    Stacked,
+}
+
+/// The `[arrays]` table of a layout for array datasets.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArraysSpec {
+    /// `paired` or `stacked`.
+    pub form: ArrayForm,
+    /// Paired: the modality whose files hold the descriptions as one-hot
+    /// token rows (default `language`).
+    #[serde(default)]
+    pub language: Option<String>,
+    /// The index of the token that opens and closes each sentence; found
+    /// when not given (the token that opens and closes every file).
+    #[serde(default)]
+    pub bos_eos: Option<usize>,
+    /// Paired: the token names, one per line (line k names index k),
+    /// relative to INPUT (default `vocabulary.txt`, when there is one;
+    /// without it, token k is named `wk`).
+    #[serde(default)]
+    pub vocabulary: Option<String>,
+    /// Stacked: each split's descriptions, relative to its folder: a text
+    /// file with one line per sequence, or a CSV with a header and columns
+    /// `index,description` (default `descriptions.txt`).
+    #[serde(default)]
+    pub descriptions: Option<String>,
+    /// The slots of the descriptions, in word order (default `verb`, `noun`):
+    /// a built vocab gives word k of every sentence to slot k.
+    #[serde(default)]
+    pub slots: Option<Vec<String>>,
+}
+
+impl ArraysSpec {
+    /// The language modality of a paired dataset.
+    pub fn language(&self) -> &str {
+        self.language.as_deref().unwrap_or("language")
+    }
+
+    /// The description slots, in word order.
+    pub fn slots(&self) -> Vec<String> {
+        self.slots
+            .clone()
+            .unwrap_or_else(|| vec!["verb".into(), "noun".into()])
     }
 }
 
@@ -173,6 +241,24 @@ pub enum RosPick {
 }
 
 impl Group {
+    /// A joint group filled by array (modality) `name`, its channels named
+    /// once the arrays are read.
+    pub fn array_group(name: &str) -> Group {
+        Group {
+            name: name.to_owned(),
+            kind: GroupKind::Joints,
+            yarp_port: None,
+            channels: Vec::new(),
+            ros_topic: None,
+            ros_joints: None,
+            ros_pick: RosPick::First,
+            align_setting: None,
+            tolerance_s: None,
+            unit: None,
+            array: Some(name.to_owned()),
+        }
+    }
+
     /// How the group meets the steps: the layout's `align`, or the kind's default.
     pub fn align(&self) -> AlignPolicy {
         self.align_setting.unwrap_or(match self.kind {
@@ -204,9 +290,14 @@ pub struct ChannelLayout {
     pub rate_hz: f64,
     /// Samples further apart than this are a gap, seconds.
     pub max_gap_s: f64,
-    /// The groups, in column order.
-    #[serde(rename = "group")]
+    /// The groups, in column order (an array layout may have none: its
+    /// modalities are found in the data).
+    #[serde(rename = "group", default)]
     pub groups: Vec<Group>,
+    /// For array datasets (no clock: `rate_hz` gives the steps): how the
+    /// arrays are laid out and where the descriptions are.
+    #[serde(default)]
+    pub arrays: Option<ArraysSpec>,
     /// The TOML text it was read from, for the dataset metadata.
     #[serde(skip)]
     pub source_text: String,
@@ -269,7 +360,7 @@ impl ChannelLayout {
                 self.max_gap_s
             ));
         }
-        if self.groups.is_empty() {
+        if self.groups.is_empty() && self.arrays.is_none() {
             return Err("a layout needs at least one [[group]]".into());
         }
         let mut names = std::collections::HashSet::new();
@@ -290,6 +381,7 @@ impl ChannelLayout {
                         group.name
                     ));
                 }
+                (GroupKind::Joints, true) if group.array.is_some() => {}
                 (GroupKind::Joints | GroupKind::Command, true) => {
                     return Err(format!("group `{}` has no channels", group.name));
                 }
@@ -349,10 +441,12 @@ impl ChannelLayout {
                     ));
                 }
                 GroupKind::Joints | GroupKind::Image
-                    if group.yarp_port.is_none() && group.ros_topic.is_none() =>
+                    if group.yarp_port.is_none()
+                        && group.ros_topic.is_none()
+                        && group.array.is_none() =>
                 {
                     return Err(format!(
-                        "{} group `{}` needs a yarp_port glob (yarp sessions) or a ros_topic (ROS bags)",
+                        "{} group `{}` needs a yarp_port glob (yarp sessions), a ros_topic (ROS bags) or an array (array datasets)",
                         if group.kind == GroupKind::Image {
                             "image"
                         } else {
@@ -392,6 +486,30 @@ impl ChannelLayout {
             > 1
         {
             return Err("a layout has at most one command group".into());
+        }
+        if let Some(group) = self.groups.iter().find(|g| g.array.is_some())
+            && self.arrays.is_none()
+        {
+            return Err(format!(
+                "group `{}` names an array, but the layout has no [arrays] table (form = \"paired\" or \"stacked\")",
+                group.name
+            ));
+        }
+        if let Some(arrays) = &self.arrays {
+            let slots = arrays.slots();
+            if slots.is_empty() || slots.iter().any(|s| s.is_empty() || s.contains(['.', ' '])) {
+                return Err("[arrays] slots must be non-empty names without dots or spaces".into());
+            }
+            if let Some(group) = self
+                .groups
+                .iter()
+                .find(|g| g.kind != GroupKind::Command && g.array.is_none())
+            {
+                return Err(format!(
+                    "group `{}` of an array layout needs `array = \"NAME\"` (the modality folder or array that fills it)",
+                    group.name
+                ));
+            }
         }
         Ok(())
     }
@@ -526,7 +644,7 @@ mod tests {
         }
         let err = ChannelLayout::resolve("icub44").unwrap_err().to_string();
         assert!(
-            err.contains("not a shipped layout (icub43, icub43-cam, icub43-ros, icub43-ros-cam, ros-example, ros-fixture)"),
+            err.contains("not a shipped layout (icub43, icub43-cam, icub43-ros, icub43-ros-cam, paired, stacked, ros-example, ros-fixture)"),
             "{err}"
         );
     }

@@ -36,6 +36,7 @@
 //! # Ok::<(), mtdata_dataset::Error>(())
 //! ```
 
+pub mod arrays;
 pub mod assembly;
 pub mod command_source;
 pub mod dataset;

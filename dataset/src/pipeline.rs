@@ -35,7 +35,10 @@ use crate::command_source::{Manifest, command_for};
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
 use crate::kind::{self, Wants};
-use crate::layout::{ChannelLayout, DEFAULT_ROS, DEFAULT_YARP, shipped_names};
+use crate::layout::{
+    ArrayForm, ChannelLayout, DEFAULT_PAIRED, DEFAULT_ROS, DEFAULT_STACKED, DEFAULT_YARP,
+    shipped_names,
+};
 use crate::meta::Meta;
 use crate::ros_bag::{RosOptions, ingest_ros};
 use crate::yarp_session::ingest_yarp;
@@ -69,6 +72,10 @@ pub struct IngestSettings {
     /// Image groups store each chosen frame's PNG or JPEG bytes
     /// (`group.image`), so the dataset stands alone.
     pub embed_images: bool,
+    /// Array datasets: keep only this split (`train`, `test`). The vocab is
+    /// still built from every split's sentences, so each split's file
+    /// encodes the same words the same way.
+    pub split: Option<String>,
 }
 
 impl Default for IngestSettings {
@@ -86,11 +93,33 @@ impl Default for IngestSettings {
             reader: ReaderChoice::Auto,
             stamp: StampSource::Header,
             embed_images: false,
+            split: None,
         }
     }
 }
 
 impl IngestSettings {
+    /// The per-input options of a run with these settings.
+    fn options<'a>(
+        &self,
+        layout: &'a ChannelLayout,
+        rate_hz: f64,
+        encoder: &'a dyn Encoder,
+    ) -> IngestOptions<'a> {
+        IngestOptions {
+            layout,
+            rate_hz,
+            on_gap: self.on_gap,
+            parse: ParseOptions {
+                lenient: self.lenient,
+                ..ParseOptions::default()
+            },
+            encoder,
+            strict_words: self.strict_words,
+            embed_images: self.embed_images,
+        }
+    }
+
     /// The files the settings read (manifest, vocab, layout, embeddings):
     /// with the inputs, what an output must not overwrite.
     pub fn files_read(&self) -> Vec<&Path> {
@@ -114,6 +143,9 @@ pub struct Ingested {
     pub summaries: Vec<InputSummary>,
     /// The rate of the sequences, Hz.
     pub rate_hz: f64,
+    /// The vocab TOML built from an array dataset's own sentences (no
+    /// setting `vocab` given), to write beside the output.
+    pub built_vocab: Option<String>,
 }
 
 /// Where an ingest is: called before each input is read. Returning
@@ -137,6 +169,32 @@ pub fn ingest(
 ) -> Result<Ingested> {
     for input in inputs {
         kind::expect(input, Wants::Recording)?;
+        if input.is_file() && input.extension().is_some_and(|e| e == "npy" || e == "npz") {
+            return Err(Error::WrongKind {
+                message: kind::PathKind::of(input).wrong(input, Wants::Recording),
+                wants: Wants::Recording,
+            });
+        }
+    }
+    let array_layout = match &settings.layout {
+        Some(name) => Some(ChannelLayout::resolve(name)?).filter(|l| l.arrays.is_some()),
+        None => pick_array_layout(inputs)?
+            .map(ChannelLayout::resolve)
+            .transpose()?,
+    };
+    if let Some(layout) = array_layout {
+        return ingest_arrays(inputs, settings, layout, progress);
+    }
+    if let Some(split) = &settings.split {
+        return Err(Error::Layout {
+            source_name: settings
+                .layout
+                .clone()
+                .unwrap_or_else(|| "the picked layout".into()),
+            problem: format!(
+                "setting `split` ({split}) picks a split of an array dataset, and these inputs are recordings, which have none; leave it out"
+            ),
+        });
     }
     let vocab = Vocab::load_or_table3(settings.vocab.as_deref())?;
     let choice: EncoderChoice = settings.encoder.parse()?;
@@ -158,18 +216,7 @@ pub fn ingest(
         .as_deref()
         .map(Manifest::load)
         .transpose()?;
-    let options = IngestOptions {
-        layout: &layout,
-        rate_hz,
-        on_gap: settings.on_gap,
-        parse: ParseOptions {
-            lenient: settings.lenient,
-            ..ParseOptions::default()
-        },
-        encoder: encoder.as_ref(),
-        strict_words: settings.strict_words,
-        embed_images: settings.embed_images,
-    };
+    let options = settings.options(&layout, rate_hz, encoder.as_ref());
     let ros_options = RosOptions {
         reader: settings.reader,
         stamp: settings.stamp,
@@ -208,36 +255,211 @@ pub fn ingest(
             },
             _ => error,
         })?;
-        for seq in &seqs {
-            if let Some(first) = seen.insert(seq.id.clone(), input.display().to_string()) {
-                return Err(Error::DuplicateSequence {
-                    id: seq.id.clone(),
-                    first,
-                    second: input.display().to_string(),
-                });
-            }
-        }
+        refuse_duplicates(&mut seen, &seqs, input)?;
         sequences.extend(seqs);
         summaries.push(summary);
     }
-    let done = IngestProgress {
-        done: inputs.len(),
-        total: inputs.len(),
-        input: None,
-    };
-    if progress(done).is_break() {
-        return Err(Error::Cancelled);
-    }
-    let dataset = Dataset {
-        channels: layout.column_names(),
-        sequences,
-        meta: meta(&layout, rate_hz, encoder.as_ref(), &summaries),
-    };
-    Ok(Ingested {
-        dataset,
-        summaries,
+    let done = Done {
+        layout: &layout,
         rate_hz,
-    })
+        encoder: encoder.as_ref(),
+        built_vocab: None,
+    };
+    done.finish(inputs.len(), progress, sequences, summaries)
+}
+
+/// What every ingest ends with: the last progress call, then the dataset
+/// and its footer.
+struct Done<'a> {
+    layout: &'a ChannelLayout,
+    rate_hz: f64,
+    encoder: &'a dyn Encoder,
+    built_vocab: Option<String>,
+}
+
+impl Done<'_> {
+    fn finish(
+        self,
+        total: usize,
+        progress: &mut dyn FnMut(IngestProgress<'_>) -> ControlFlow<()>,
+        sequences: Vec<crate::dataset::Sequence>,
+        summaries: Vec<InputSummary>,
+    ) -> Result<Ingested> {
+        let done = IngestProgress {
+            done: total,
+            total,
+            input: None,
+        };
+        if progress(done).is_break() {
+            return Err(Error::Cancelled);
+        }
+        let dataset = Dataset {
+            channels: self.layout.column_names(),
+            sequences,
+            meta: meta(self.layout, self.rate_hz, self.encoder, &summaries),
+        };
+        Ok(Ingested {
+            dataset,
+            summaries,
+            rate_hz: self.rate_hz,
+            built_vocab: self.built_vocab,
+        })
+    }
+}
+
+/// Refuses a sequence id that an earlier input already gave.
+fn refuse_duplicates(
+    seen: &mut HashMap<String, String>,
+    seqs: &[crate::dataset::Sequence],
+    input: &Path,
+) -> Result<()> {
+    for seq in seqs {
+        if let Some(first) = seen.insert(seq.id.clone(), input.display().to_string()) {
+            return Err(Error::DuplicateSequence {
+                id: seq.id.clone(),
+                first,
+                second: input.display().to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The shipped array layout (`paired`, `stacked`) for inputs given without
+/// a layout, when every input is an array dataset of one form; `None` when
+/// none is. Array datasets mixed with recordings need separate ingests.
+fn pick_array_layout(inputs: &[PathBuf]) -> Result<Option<&'static str>> {
+    let forms: Vec<Option<ArrayForm>> = inputs.iter().map(|i| crate::arrays::form_of(i)).collect();
+    let arrays = forms.iter().filter(|f| f.is_some()).count();
+    if arrays == 0 {
+        return Ok(None);
+    }
+    if arrays < inputs.len() {
+        return Err(Error::NoLayout {
+            problem: format!(
+                "the inputs mix {arrays} array datasets with {} recordings; ingest them separately",
+                inputs.len() - arrays
+            ),
+            shipped: shipped_names(),
+        });
+    }
+    let paired = forms.iter().all(|f| *f == Some(ArrayForm::Paired));
+    let stacked = forms.iter().all(|f| *f == Some(ArrayForm::Stacked));
+    match (paired, stacked) {
+        (true, _) => Ok(Some(DEFAULT_PAIRED)),
+        (_, true) => Ok(Some(DEFAULT_STACKED)),
+        _ => Err(Error::NoLayout {
+            problem: "the inputs mix paired and stacked array datasets".into(),
+            shipped: shipped_names(),
+        }),
+    }
+}
+
+/// `ingest` for array datasets: every input read with the array layout
+/// (widened to what the arrays hold), the vocab given or built from the
+/// descriptions, then each record assembled into a sequence.
+fn ingest_arrays(
+    inputs: &[PathBuf],
+    settings: &IngestSettings,
+    base: ChannelLayout,
+    progress: &mut dyn FnMut(IngestProgress<'_>) -> ControlFlow<()>,
+) -> Result<Ingested> {
+    if settings.command.is_some() || settings.manifest.is_some() {
+        return Err(Error::Layout {
+            source_name: base.source.clone(),
+            problem: "an array dataset's descriptions come from its own files (language folders, descriptions.txt), so settings `command` and `manifest` do not apply; leave them out".into(),
+        });
+    }
+    let mut layout: Option<ChannelLayout> = None;
+    let mut read = Vec::with_capacity(inputs.len());
+    for (done, input) in inputs.iter().enumerate() {
+        let at = IngestProgress {
+            done,
+            total: inputs.len(),
+            input: Some(input),
+        };
+        if progress(at).is_break() {
+            return Err(Error::Cancelled);
+        }
+        let (widened, records) = crate::arrays::read(input, &base)?;
+        if let Some(first) = &layout
+            && first.column_names() != widened.column_names()
+        {
+            return Err(Error::Arrays {
+                path: input.clone(),
+                at: None,
+                problem: format!(
+                    "its arrays make the columns {}, but {} made {}; ingest datasets of different shapes separately",
+                    widened.column_names().join(", "),
+                    inputs[0].display(),
+                    first.column_names().join(", ")
+                ),
+            });
+        }
+        layout = Some(widened);
+        read.push(records);
+    }
+    let layout = layout.unwrap_or(base);
+    let all: Vec<crate::arrays::Record> = read.iter().flatten().cloned().collect();
+    let (vocab, built_vocab) = match (&settings.vocab, layout.command_group()) {
+        (Some(path), _) => (Vocab::load(path)?, None),
+        (None, Some(_)) if all.iter().any(|r| r.description.is_some()) => {
+            let name = inputs
+                .first()
+                .map(|i| crate::assembly::input_name(i))
+                .unwrap_or_default();
+            let text =
+                crate::arrays::built_vocab::build(&all, &crate::arrays::slots_of(&layout), &name)?;
+            let vocab = Vocab::from_toml_str(&text, &format!("<built from {name}>"))?;
+            (vocab, Some(text))
+        }
+        (None, _) => (Vocab::table3(), None),
+    };
+    if let Some(split) = &settings.split {
+        let found: std::collections::BTreeSet<&str> =
+            all.iter().filter_map(|r| r.split.as_deref()).collect();
+        if !found.contains(split.as_str()) {
+            return Err(Error::Arrays {
+                path: inputs.first().cloned().unwrap_or_default(),
+                at: None,
+                problem: format!(
+                    "no split `{split}`; the dataset's splits are {}",
+                    if found.is_empty() {
+                        "none (its folders name no split)".to_owned()
+                    } else {
+                        found.into_iter().collect::<Vec<_>>().join(", ")
+                    }
+                ),
+            });
+        }
+        for records in &mut read {
+            records.retain(|r| r.split.as_deref() == Some(split.as_str()));
+        }
+    }
+    let choice: EncoderChoice = settings.encoder.parse()?;
+    let encoder = choice.build(vocab)?;
+    let layout = layout.for_encoder(encoder.as_ref());
+    let rate_hz = settings.rate_hz.unwrap_or(layout.rate_hz);
+    if !(rate_hz.is_finite() && rate_hz > 0.0) {
+        return Err(Error::Rate { rate_hz });
+    }
+    let options = settings.options(&layout, rate_hz, encoder.as_ref());
+    let mut sequences = Vec::new();
+    let mut summaries = Vec::new();
+    let mut seen: HashMap<String, String> = HashMap::new();
+    for (input, records) in inputs.iter().zip(&read) {
+        let (seqs, sums) = crate::arrays::assemble(records, &options)?;
+        refuse_duplicates(&mut seen, &seqs, input)?;
+        sequences.extend(seqs);
+        summaries.extend(sums);
+    }
+    let done = Done {
+        layout: &layout,
+        rate_hz,
+        encoder: encoder.as_ref(),
+        built_vocab,
+    };
+    done.finish(inputs.len(), progress, sequences, summaries)
 }
 
 /// What to try when a command does not encode with Table III (no setting

@@ -391,6 +391,7 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
         sequences.push(Sequence {
             id: id.unwrap_or_else(|| format!("episode_{index:06}")),
             command: Some(transcript.unwrap_or_else(|| tasks[task_i].clone())),
+            split: None,
             stamp_ns,
             values,
             frames: tracks,
@@ -452,6 +453,7 @@ mod tests {
         let sequence = |id: &str, command: &str| Sequence {
             id: id.to_string(),
             command: Some(command.to_string()),
+            split: None,
             stamp_ns: (0..6).map(|k| k * 100_000_000).collect(),
             values: (0..12).map(|k| f64::from(k) * 0.1).collect(),
             frames: Vec::new(),

@@ -211,8 +211,11 @@ def ingest(
     reader: Literal["auto", "native", "python"] = "auto",
     stamp: Literal["header", "log"] = "header",
     embed_images: bool = False,
+    split: str | None = None,
 ) -> Table:
-    """Recordings (session folders, ROS bags) to one dataset table, as ``mtdata ingest``."""
+    """Recordings (session folders, ROS bags) or array datasets (paired text folders, stacked
+    ``.npy``) to one dataset table, as ``mtdata ingest``. ``split`` keeps one split of an array
+    dataset; a vocab built from its descriptions is in ``table.metadata["vocab"]``."""
 
 def read_session(
     path: StrPath,
@@ -229,6 +232,7 @@ def read_session(
     reader: Literal["auto", "native", "python"] = "auto",
     stamp: Literal["header", "log"] = "header",
     embed_images: bool = False,
+    split: str | None = None,
 ) -> Table:
     """One recording in, its sequences out: the per-file reader for Ray or Spark."""
 

@@ -30,6 +30,7 @@ fn settings(
     reader: &str,
     stamp: &str,
     embed_images: bool,
+    split: Option<String>,
 ) -> PyResult<IngestSettings> {
     if command.is_some() && manifest.is_some() {
         return Err(crate::errors::SettingsError::new_err(
@@ -37,6 +38,7 @@ fn settings(
         ));
     }
     Ok(IngestSettings {
+        split,
         layout,
         rate_hz,
         on_gap: match on_gap {
@@ -139,7 +141,7 @@ fn warn_splits(py: Python<'_>, summaries: &[InputSummary]) -> PyResult<()> {
 #[pyfunction]
 #[pyo3(signature = (paths, *, layout = None, command = None, manifest = None,
     rate_hz = None, on_gap = "split", lenient = false, vocab = None, encoder = None,
-    strict_words = false, reader = "auto", stamp = "header", embed_images = false))]
+    strict_words = false, reader = "auto", stamp = "header", embed_images = false, split = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn ingest(
     py: Python<'_>,
@@ -156,6 +158,7 @@ pub fn ingest(
     reader: &str,
     stamp: &str,
     embed_images: bool,
+    split: Option<String>,
 ) -> PyResult<PyTable> {
     // One path or a list of them.
     let inputs: Vec<PathBuf> = match paths.extract::<PathBuf>() {
@@ -175,6 +178,7 @@ pub fn ingest(
         reader,
         stamp,
         embed_images,
+        split,
     )?;
     run(py, inputs, settings)
 }
@@ -184,7 +188,7 @@ pub fn ingest(
 #[pyfunction]
 #[pyo3(signature = (path, *, layout = None, command = None, manifest = None,
     rate_hz = None, on_gap = "split", lenient = false, vocab = None, encoder = None,
-    strict_words = false, reader = "auto", stamp = "header", embed_images = false))]
+    strict_words = false, reader = "auto", stamp = "header", embed_images = false, split = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn read_session(
     py: Python<'_>,
@@ -201,6 +205,7 @@ pub fn read_session(
     reader: &str,
     stamp: &str,
     embed_images: bool,
+    split: Option<String>,
 ) -> PyResult<PyTable> {
     let settings = settings(
         layout,
@@ -215,6 +220,7 @@ pub fn read_session(
         reader,
         stamp,
         embed_images,
+        split,
     )?;
     run(py, vec![path], settings)
 }

@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use mtdata_dataset::dataset::{Dataset, FIXED_COLUMNS};
+use mtdata_dataset::dataset::Dataset;
 use numpy::{IntoPyArray, PyArray2};
 use polars::prelude::{CompatLevel, DataFrame, SchemaExt};
 use polars_arrow::array::StructArray;
@@ -134,8 +134,8 @@ impl PyTable {
         self.rows()
     }
 
-    /// Columns: the five fixed ones, one per channel, and two per image
-    /// group (three with embedded images).
+    /// Columns: the five fixed ones, `split` where sequences have one, one
+    /// per channel, and two per image group (three with embedded images).
     #[getter]
     fn num_columns(&self) -> usize {
         self.dataset.column_count()
@@ -144,12 +144,7 @@ impl PyTable {
     /// The column names, in file order.
     #[getter]
     fn column_names(&self) -> Vec<String> {
-        FIXED_COLUMNS
-            .iter()
-            .map(|c| (*c).to_owned())
-            .chain(self.dataset.channels.iter().cloned())
-            .chain(self.dataset.column_names_of_images())
-            .collect()
+        self.dataset.column_names()
     }
 
     /// The sequence ids, in file order.

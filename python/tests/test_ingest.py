@@ -109,3 +109,26 @@ def test_a_path_of_the_wrong_kind_says_what_it_is(fixture_session, tmp_path):
     t.write(tmp_path / "d.parquet")
     with pytest.raises(mtdata.InputError, match="is a dataset file; INPUT wants a recording"):
         mtdata.ingest(tmp_path / "d.parquet", command="grasp the ball")
+
+
+def test_an_array_dataset_ingests_by_split_as_the_cli_does(tmp_path):
+    """The paired-folder dataset numpy writes: each split's table equals the
+    CLI's file, keeps its split, and carries the vocab built from every split."""
+    data = tmp_path / "pd"
+    subprocess.run(
+        [sys.executable, str(REPO / "tests" / "py" / "make_arrays_dataset.py"), "paired", str(data)],
+        check=True,
+    )
+    for split, n in [("train", 72), ("test", 36)]:
+        t = mtdata.ingest(str(data), split=split)
+        assert len(t.sequences) == n
+        assert "split" in t.column_names
+        assert set(pa.table(t).column("split").to_pylist()) == {split}
+        assert '"scarlet" = "red"' in t.metadata["vocab"]
+        py = tmp_path / f"py-{split}.parquet"
+        cli = tmp_path / f"cli-{split}.parquet"
+        t.write(py)
+        run_cli("ingest", data, "--split", split, "-o", cli)
+        same_dataset(py, cli)
+    with pytest.raises(mtdata.InputError, match="no split `dev`; the dataset's splits are test, train"):
+        mtdata.ingest(str(data), split="dev")

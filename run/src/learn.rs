@@ -116,6 +116,7 @@ pub fn dataset_from(data: &TrainData, meta: mtdata_dataset::meta::Meta) -> Datas
             Sequence {
                 id: s.id.clone(),
                 command: None,
+                split: None,
                 stamp_ns: (0..t_len as i64).map(|k| k * SYNTH_STEP_NS).collect(),
                 values: (0..t_len)
                     .flat_map(|t| (0..d).map(move |c| (t, c)))
@@ -172,6 +173,7 @@ pub fn predictions_dataset(
             Sequence {
                 id: s.id.clone(),
                 command: original.and_then(|o| o.command.clone()),
+                split: original.and_then(|o| o.split.clone()),
                 stamp_ns: original.map_or_else(
                     || (0..t_len as i64).map(|k| k * SYNTH_STEP_NS).collect(),
                     |o| o.stamp_ns.clone(),

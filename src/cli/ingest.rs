@@ -29,12 +29,22 @@ use super::report;
 /// reference (cam.frame: the file relative to the session), or with --embed-images its
 /// PNG/JPEG bytes (cam.image).
 ///
+/// Array datasets (other labs' plain arrays, no clock: step k is at k / rate_hz) are read by
+/// the shipped layouts paired (INPUT/target/<modality>_<split>/<session>/*.txt, one-hot
+/// language files, as numpy.savetxt writes them) and stacked (INPUT/<split>/joints.npy of
+/// N x T x D, images.npy, descriptions.txt), picked from what the folder holds. The split
+/// goes into a `split` column; --split keeps one. Without --vocab, a vocab is built from the
+/// descriptions (word k of each sentence is slot k) and written beside the output as
+/// OUT.vocab.toml. See docs/guide/arrays.md.
+///
 /// Examples: mtdata ingest session/ --command "grasp the ball" -o grasp.parquet
 ///           mtdata ingest demo.bag --layout my-robot.toml -o demo.parquet
+///           mtdata ingest prae/ --split train -o train.parquet
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct IngestArgs {
-    /// Session folders to convert (one sequence each, before gap splits).
+    /// Session folders, ROS recordings or array dataset folders to convert (a session or
+    /// bag is one sequence before gap splits; an array dataset one per file or stack row).
     #[arg(required = true, value_name = "INPUT")]
     inputs: Vec<PathBuf>,
     /// The Parquet file to write (written beside it and renamed into place only when the
@@ -81,6 +91,10 @@ pub struct IngestArgs {
     /// recording. Without it the dataset keeps each frame's stamp and reference only.
     #[arg(long)]
     embed_images: bool,
+    /// Array datasets: keep only this split (train, test: the suffix of the folder names). The
+    /// vocab is built from every split, so each split's file encodes words alike.
+    #[arg(long, value_name = "NAME")]
+    split: Option<String>,
     /// ROS bags: the reader. auto = native for .mcap files and MCAP bag folders, rosbags (Python) otherwise.
     #[arg(long, value_enum, default_value_t = ReaderArg::Auto)]
     reader: ReaderArg,
@@ -134,6 +148,7 @@ impl IngestArgs {
             encoder: self.encoder.clone(),
             strict_words: self.strict_words,
             embed_images: self.embed_images,
+            split: self.split.clone(),
             reader: match self.reader {
                 ReaderArg::Auto => ReaderChoice::Auto,
                 ReaderArg::Native => ReaderChoice::Native,
@@ -180,11 +195,37 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
         dataset,
         summaries,
         rate_hz,
+        built_vocab,
     } = ingested;
-    // Both outputs are built under temporary names and published at the end
-    // (the dataset first), so a failure or a kill leaves neither half-written.
+    // A vocab built from an array dataset's sentences goes beside the output,
+    // checked like it before anything is written.
+    let vocab_out = built_vocab
+        .as_ref()
+        .map(|_| {
+            let path = vocab_path(&output);
+            let target = mtdata_output::target::Target::file(&path);
+            match target.check(&inputs, args.force.force) {
+                Ok(c) => Ok(c.path().to_path_buf()),
+                Err(mtdata_output::Error::Exists { path }) => Err(anyhow::anyhow!(
+                    "the vocab built from the descriptions would replace {}; replace it with --force, or give it with --vocab to use it",
+                    path.display()
+                )),
+                Err(e) => Err(e.into()),
+            }
+        })
+        .transpose()?;
+    // The outputs are built under temporary names and published at the end
+    // (the dataset first), so a failure or a kill leaves none half-written.
     let mut file = mtdata_output::AtomicFile::create(&output)?;
     dataset.write_to(&mut file, &output)?;
+    let vocab_file = match (&vocab_out, &built_vocab) {
+        (Some(path), Some(text)) => {
+            let mut f = mtdata_output::AtomicFile::create(path)?;
+            f.write_all(text.as_bytes())?;
+            Some(f)
+        }
+        _ => None,
+    };
     let exported = match &lerobot_dir {
         Some(dir) => {
             let options = mtdata_lerobot::ExportOptions {
@@ -196,6 +237,9 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
         None => None,
     };
     file.commit()?;
+    if let Some(f) = vocab_file {
+        f.commit()?;
+    }
     let exported = match exported {
         Some((staged, summary)) => {
             staged.commit()?;
@@ -228,8 +272,20 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
             }
         }
     } else {
-        for summary in &summaries {
+        let (arrays, recordings): (Vec<&InputSummary>, Vec<&InputSummary>) =
+            summaries.iter().partition(|s| is_array(s));
+        for summary in recordings {
             print_summary(&mut out, summary)?;
+        }
+        if !arrays.is_empty() {
+            print_arrays(&mut out, &arrays, &dataset, rate_hz)?;
+        }
+        if let Some(path) = &vocab_out {
+            writeln!(
+                out,
+                "wrote {}: the vocab built from the descriptions (edit it, then give it with --vocab)",
+                path.display()
+            )?;
         }
         let rows: usize = dataset.sequences.iter().map(|s| s.len()).sum();
         writeln!(
@@ -238,6 +294,68 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
             args.output.display(),
             report::plural(dataset.sequences.len(), "sequence", "sequences"),
             dataset.column_count()
+        )?;
+    }
+    Ok(())
+}
+
+/// `data.parquet` -> `data.vocab.toml`: where a built vocab goes.
+fn vocab_path(output: &Path) -> PathBuf {
+    output.with_extension("vocab.toml")
+}
+
+/// Whether a summary is of an array dataset's sequence (no stamps).
+fn is_array(s: &InputSummary) -> bool {
+    s.reader
+        .as_deref()
+        .is_some_and(|r| r.ends_with("(no stamps)"))
+}
+
+/// Array datasets' sequences in a few lines (one summary per sequence
+/// would be thousands): sequences per split, steps, and one example of a
+/// description and its encoding. `-v` lists every sequence.
+fn print_arrays(
+    out: &mut impl Write,
+    arrays: &[&InputSummary],
+    dataset: &mtdata_dataset::dataset::Dataset,
+    rate_hz: f64,
+) -> std::io::Result<()> {
+    if report::verbose() {
+        for s in arrays {
+            print_summary(out, s)?;
+        }
+        return Ok(());
+    }
+    let mut splits: std::collections::BTreeMap<&str, (usize, usize)> = Default::default();
+    for seq in &dataset.sequences {
+        let entry = splits
+            .entry(seq.split.as_deref().unwrap_or("-"))
+            .or_default();
+        entry.0 += 1;
+        entry.1 += seq.len();
+    }
+    let reader = arrays
+        .first()
+        .and_then(|s| s.reader.clone())
+        .unwrap_or_default();
+    let parts: Vec<String> = splits
+        .iter()
+        .map(|(split, (n, steps))| format!("{split}: {n} sequences, {steps} steps"))
+        .collect();
+    writeln!(
+        out,
+        "array dataset read by {reader}, steps at {rate_hz} Hz from the layout: {}",
+        parts.join("; ")
+    )?;
+    if let Some(c) = arrays.iter().find_map(|s| s.command.as_ref()) {
+        let encoded = match (&c.verb, &c.noun) {
+            (Some(v), Some(n)) => format!(" -> {v} {n} {:?}", c.values),
+            _ => String::new(),
+        };
+        writeln!(
+            out,
+            "  for example \"{}\" (from {}){encoded}",
+            c.text, c.origin
         )?;
     }
     Ok(())

@@ -67,10 +67,14 @@ pub fn run(args: LayoutsArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     for (name, layout, about) in &rows {
-        let channels = layout.column_names().len();
+        let channels = match &layout.arrays {
+            // An array layout's channels are the arrays' columns, known once read.
+            Some(_) => "array dataset, channels from the arrays,".to_owned(),
+            None => format!("{} channels", layout.column_names().len()),
+        };
         writeln!(
             out,
-            "{name:<12} {channels} channels at {} Hz\n    {about}",
+            "{name:<12} {channels} at {} Hz\n    {about}",
             layout.rate_hz
         )?;
     }

@@ -236,6 +236,7 @@ pub(crate) fn part_sequences<'c>(
                     name.to_string()
                 },
                 command: command.map(|c| c.text.clone()),
+                split: None,
                 stamp_ns: part.stamp_ns.clone(),
                 values: interleave(layout, part, &values),
                 frames: tracks.next().unwrap_or_default(),

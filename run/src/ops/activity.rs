@@ -115,6 +115,7 @@ impl Run {
             sequences.push(Sequence {
                 id: a.sequence.clone(),
                 command: source.and_then(|q| q.command.clone()),
+                split: source.and_then(|q| q.split.clone()),
                 stamp_ns: source.map_or_else(
                     || {
                         (0..a.fast.nrows() as i64)

@@ -88,6 +88,7 @@ impl Run {
                 .command
                 .clone()
                 .or_else(|| source.and_then(|s| s.command.clone())),
+            split: source.and_then(|s| s.split.clone()),
             stamp_ns: (0..steps as i64).map(|k| t0 + k * dt).collect(),
             values: (0..steps)
                 .flat_map(|t| (0..d).map(move |c| (t, c)))

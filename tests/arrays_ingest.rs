@@ -1,0 +1,244 @@
+#![allow(clippy::unwrap_used)]
+//! Array datasets end to end: numpy writes a paired-folder dataset (the
+//! paired-recurrent-autoencoder layout) and an eipl-style stacked split
+//! (`tests/py/make_arrays_dataset.py`); `mtdata ingest` reads them with the
+//! shipped layouts, one split at a time, builds the vocab from the
+//! descriptions, and a model trained on the train split recognises the
+//! test split.
+
+use std::path::Path;
+
+use mtdata_dataset::dataset::Dataset;
+
+use crate::common::{mtdata, ok, python_command};
+
+fn make(form: &str, dir: &Path, words: &str) {
+    let out = python_command()
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/py/make_arrays_dataset.py"
+        ))
+        .args([form, dir.to_str().unwrap(), "--words", words])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Small MTGRU settings that learn the synthetic set in seconds.
+const TRAIN: [&str; 15] = [
+    "--model",
+    "mtgru",
+    "--fast",
+    "40",
+    "--slow",
+    "6",
+    "--optimizer",
+    "adam",
+    "--lr",
+    "1e-3",
+    "--schedule",
+    "batch",
+    "--steps",
+    "1500",
+    "-q",
+];
+
+/// (command, slot 1, slot 2) accuracy of `recognize --method METHOD --json`.
+fn accuracy(d: &Path, method: &str) -> (f64, f64, f64) {
+    let out = ok(mtdata(
+        &[
+            "recognize",
+            "run",
+            "test.parquet",
+            "--method",
+            method,
+            "--json",
+        ],
+        d,
+    ));
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f = |k: &str| json[k].as_f64().unwrap();
+    (f("accuracy"), f("verb_accuracy"), f("noun_accuracy"))
+}
+
+#[test]
+fn a_paired_dataset_ingests_by_split_and_its_test_split_is_recognised() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    make("paired", &d.join("pd"), "2");
+    ok(mtdata(
+        &["ingest", "pd", "--split", "train", "-o", "train.parquet"],
+        d,
+    ));
+    // The vocab built from every split's sentences, beside the output.
+    let vocab = std::fs::read_to_string(d.join("train.vocab.toml")).unwrap();
+    assert!(
+        vocab.contains("\"scarlet\" = \"red\""),
+        "synonyms become aliases:\n{vocab}"
+    );
+    ok(mtdata(
+        &[
+            "ingest",
+            "pd",
+            "--split",
+            "test",
+            "--vocab",
+            "train.vocab.toml",
+            "-o",
+            "test.parquet",
+        ],
+        d,
+    ));
+    let train = Dataset::read(&d.join("train.parquet")).unwrap();
+    let test = Dataset::read(&d.join("test.parquet")).unwrap();
+    // 2 sessions x 3 verbs x 3 colours x 2 manners, 2 repeats to train and 1 to test.
+    assert_eq!((train.sequences.len(), test.sequences.len()), (72, 36));
+    assert!(
+        train
+            .sequences
+            .iter()
+            .all(|s| s.split.as_deref() == Some("train"))
+    );
+    assert!(
+        test.sequences
+            .iter()
+            .all(|s| s.split.as_deref() == Some("test"))
+    );
+    let first = &train.sequences[0];
+    assert_eq!(first.id, "train/171107/target000000");
+    assert_eq!(
+        first.command.as_deref(),
+        Some("lift red"),
+        "the canonical sentence is kept"
+    );
+    assert_eq!(first.len(), 40);
+    // No clock in the arrays: step k is at k / 10 Hz.
+    assert_eq!(first.stamp_ns[..3], [0, 100_000_000, 200_000_000]);
+    let names: Vec<&str> = train.channels.iter().map(String::as_str).collect();
+    assert_eq!(
+        names[..4],
+        ["command.verb", "command.noun", "behavior.0", "behavior.1"]
+    );
+    assert_eq!(
+        names.len(),
+        2 + 6 + 5,
+        "all of behavior's and vision's columns, named by index"
+    );
+    let sources = train.meta.sources.as_ref().unwrap().to_string();
+    assert!(
+        sources.contains("behavior_train/171107/target000000.txt"),
+        "the footer names each file"
+    );
+
+    let mut args = vec!["train", "train.parquet", "-o", "run"];
+    args.extend_from_slice(&TRAIN);
+    ok(mtdata(&args, d));
+    let (command, verb, colour) = accuracy(d, "candidates");
+    let (_, raw_verb, raw_colour) = accuracy(d, "raw-nearest");
+    println!(
+        "candidates: command {command:.3}, verb {verb:.3}, colour {colour:.3}; raw-nearest: verb {raw_verb:.3}, colour {raw_colour:.3}"
+    );
+    assert!(verb >= 0.9 && colour >= 0.9, "verb {verb}, colour {colour}");
+    assert!(
+        verb >= raw_verb && colour >= raw_colour,
+        "below the raw-motion neighbour"
+    );
+}
+
+#[test]
+fn three_word_sentences_wait_for_named_slots_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    make("paired", &d.join("pd"), "3");
+    let out = mtdata(&["ingest", "pd", "-o", "all.parquet"], d);
+    let err = crate::common::fails(out);
+    assert!(
+        err.contains("has 3 words, but the slots are 2 (verb, noun)"),
+        "{err}"
+    );
+    assert!(err.contains("slots = [...]"), "says what to give: {err}");
+    // Naming three slots gets as far as the vocab, which has two until named slots land.
+    let layout = include_str!("../data/layouts/paired.toml").replace(
+        "# slots = [\"verb\", \"noun\"]",
+        "slots = [\"verb\", \"colour\", \"manner\"]",
+    );
+    std::fs::write(d.join("three.toml"), layout).unwrap();
+    let out = mtdata(
+        &[
+            "ingest",
+            "pd",
+            "--layout",
+            "three.toml",
+            "-o",
+            "all.parquet",
+        ],
+        d,
+    );
+    let err = crate::common::fails(out);
+    assert!(err.contains("need a vocab of 3 slots"), "{err}");
+    assert!(!d.join("all.parquet").exists() && !d.join("all.vocab.toml").exists());
+}
+
+#[test]
+fn a_stacked_split_ingests_with_its_image_stack() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    make("stacked", &d.join("sd"), "2");
+    ok(mtdata(
+        &[
+            "ingest",
+            "sd",
+            "--split",
+            "train",
+            "--embed-images",
+            "-o",
+            "train.parquet",
+        ],
+        d,
+    ));
+    ok(mtdata(
+        &[
+            "ingest",
+            "sd",
+            "--split",
+            "test",
+            "--vocab",
+            "train.vocab.toml",
+            "-o",
+            "test.parquet",
+        ],
+        d,
+    ));
+    let train = Dataset::read(&d.join("train.parquet")).unwrap();
+    assert_eq!(train.sequences.len(), 72);
+    let first = &train.sequences[0];
+    assert_eq!(
+        (first.id.as_str(), first.command.as_deref()),
+        ("train/0000", Some("lift red"))
+    );
+    let track = &first.frames[0];
+    assert_eq!(
+        (track.group.as_str(), track.frame[3].as_str()),
+        ("camera", "images.npy#0,3")
+    );
+    // The embedded frame is the stack's own pixels: the red background.
+    let png = &track.image.as_ref().unwrap()[0];
+    let pixel = image::load_from_memory(png)
+        .unwrap()
+        .to_rgb8()
+        .get_pixel(0, 0)
+        .0;
+    assert_eq!(pixel, [229, 25, 25]);
+    let mut args = vec!["train", "train.parquet", "-o", "run"];
+    args.extend_from_slice(&TRAIN);
+    ok(mtdata(&args, d));
+    let (_, verb, colour) = accuracy(d, "candidates");
+    println!(
+        "stacked candidates: verb {verb:.3}, colour {colour:.3} (the colour is only in the images, which the learner does not read yet)"
+    );
+    assert!(verb >= 0.9, "verb {verb}");
+}
