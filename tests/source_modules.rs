@@ -76,7 +76,7 @@ fn no_source_module_imports_another() {
         found.extend(offences(&files, &others));
     }
     assert!(
-        files_seen >= 2,
+        files_seen >= 7,
         "found {files_seen} source files under {}",
         src.display()
     );
