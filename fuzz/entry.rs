@@ -207,7 +207,8 @@ const IMAGE_ROS1: &str = concat!(
 /// checked from its header as ingest does, and with flag bit 0 decoded and
 /// encoded for `--embed-images`. Flag bit 1: the bytes are a raw rgb8 image
 /// whose width is the next byte (the rest its rows), made into pixels as a
-/// raw sensor_msgs/Image is.
+/// raw sensor_msgs/Image is. Flag bit 3 (not raw): the frame is also decoded
+/// to its 2 x 2 feature cells, as an image group with `features = 2`.
 pub fn camera_frame(data: &[u8]) {
     let (flags, rest) = split_flags(data);
     if flags & 2 != 0 {
@@ -229,7 +230,13 @@ pub fn camera_frame(data: &[u8]) {
         named_at: "fuzz".into(),
         data: FrameData::Encoded(rest),
     };
-    let _ = check_frames(&[0], std::iter::once(source), flags & 1 != 0, true);
+    let _ = check_frames(
+        &[0],
+        std::iter::once(source),
+        flags & 1 != 0,
+        true,
+        (flags & 8 != 0).then_some(2),
+    );
 }
 
 /// A scratch file per thread, rewritten for each input: the MCAP reader

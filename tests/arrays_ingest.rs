@@ -233,12 +233,28 @@ fn a_stacked_split_ingests_with_its_image_stack() {
         .get_pixel(0, 0)
         .0;
     assert_eq!(pixel, [229, 25, 25]);
+    // The shipped layout gives the learner each frame's mean colour (features = 1).
+    let names: Vec<&str> = train.channels.iter().map(String::as_str).collect();
+    assert_eq!(
+        names[names.len() - 3..],
+        ["camera.r", "camera.g", "camera.b"]
+    );
+    let width = train.channels.len();
+    let red = &first.values[width - 3..width];
+    // A red background with the hand's square in it: red leads the mean.
+    assert!(red[0] > red[1] + 0.3 && red[0] > red[2] + 0.3, "{red:?}");
     let mut args = vec!["train", "train.parquet", "-o", "run"];
     args.extend_from_slice(&TRAIN);
     ok(mtdata(&args, d));
-    let (_, verb, colour) = accuracy(d, "candidates");
+    let (command, verb, colour) = accuracy(d, "candidates");
+    let (_, raw_verb, raw_colour) = accuracy(d, "raw-nearest");
     println!(
-        "stacked candidates: verb {verb:.3}, colour {colour:.3} (the colour is only in the images, which the learner does not read yet)"
+        "stacked candidates: command {command:.3}, verb {verb:.3}, colour {colour:.3}; raw-nearest: verb {raw_verb:.3}, colour {raw_colour:.3}"
     );
-    assert!(verb >= 0.9, "verb {verb}");
+    // The colour is only in the images: the features carry it.
+    assert!(verb >= 0.9 && colour >= 0.9, "verb {verb}, colour {colour}");
+    assert!(
+        verb >= raw_verb && colour >= raw_colour,
+        "below the raw-motion neighbour"
+    );
 }

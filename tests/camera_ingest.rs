@@ -663,3 +663,58 @@ fn bad_frames_say_which_and_write_nothing() {
         assert!(err.contains(want) && err.contains("bad.toml"), "{err}");
     }
 }
+
+#[test]
+fn camera_features_are_the_frames_cell_means_as_pillow_reads_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    synth(d);
+    // icub43-cam with a 2 x 2 grid of mean colours per frame.
+    let layout = include_str!("../data/layouts/icub43-cam.toml")
+        .replace("kind = \"image\"", "kind = \"image\"\nfeatures = 2");
+    std::fs::write(d.join("cam2.toml"), layout).unwrap();
+    ok(ingest(
+        d,
+        "f.parquet",
+        &["--layout", "cam2.toml", "--embed-images"],
+    ));
+    let data = Dataset::read(&d.join("f.parquet")).unwrap();
+    let at = data.channels.iter().position(|c| c == "cam.r_0_0").unwrap();
+    assert_eq!(data.channels[at..at + 12].last().unwrap(), "cam.b_1_1");
+    let seq = &data.sequences[0];
+    let width = data.channels.len();
+    let png = &seq.frames[0].image.as_ref().unwrap()[0];
+    std::fs::write(d.join("f0.png"), png).unwrap();
+    // Pillow's own cell means of the same frame (rows i*h//2 .. (i+1)*h//2).
+    let script = "import sys, numpy as np\nfrom PIL import Image\n\
+        a = np.asarray(Image.open(sys.argv[1]).convert('RGB'), dtype=np.float64)\n\
+        h, w = a.shape[:2]\n\
+        out = []\n\
+        for i in range(2):\n\
+        \x20   for j in range(2):\n\
+        \x20       c = a[i*h//2:(i+1)*h//2, j*w//2:(j+1)*w//2]\n\
+        \x20       out += list(c.reshape(-1, 3).mean(axis=0) / 255)\n\
+        print(' '.join(repr(float(x)) for x in out))\n";
+    let out = crate::common::python_command()
+        .args(["-c", script])
+        .arg(d.join("f0.png"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let want: Vec<f64> = String::from_utf8_lossy(&out.stdout)
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let got = &seq.values[at..at + 12];
+    for (g, w) in got.iter().zip(&want) {
+        assert!((g - w).abs() < 1e-9, "{got:?} != {want:?}");
+    }
+    assert!(
+        want.iter().any(|v| *v > 0.05),
+        "a black frame tests nothing: {want:?}"
+    );
+}

@@ -60,11 +60,23 @@ pub struct FrameStream {
     pub raw_bytes: u64,
     /// Sample indices kept, into the stream as recorded (for its `seq`).
     pub kept: Vec<usize>,
+    /// Each kept frame's cell means ([`cell_means`]), when asked for.
+    pub features: Option<Vec<Vec<f64>>>,
 }
 
 impl FrameStream {
     /// The track of the frames chosen at the steps (`chosen[k]`: index of
     /// the frame picked at step k).
+    /// The feature values of the frames `chosen`, frame after frame (empty
+    /// when the stream has none).
+    pub fn features_at(&self, chosen: &[usize]) -> Vec<f64> {
+        self.features
+            .as_ref()
+            .map(|f| chosen.iter().flat_map(|&i| f[i].iter().copied()).collect())
+            .unwrap_or_default()
+    }
+
+    /// The track of the frames `chosen` (indices into this stream), one per step.
     pub fn track(&self, group: &str, chosen: &[usize]) -> FrameTrack {
         FrameTrack {
             group: group.to_owned(),
@@ -104,14 +116,19 @@ pub enum FrameData<'a> {
 /// them. A frame that is missing or does not decode, or whose size differs
 /// from the stream's first frame, is an error naming it, or with `lenient` a
 /// skip recorded in [`FrameStream::skipped`].
+///
+/// With `grid`, every kept frame is also decoded and reduced to its
+/// [`cell_means`], the values of an image group's feature channels.
 pub fn check_frames<'a>(
     stamp_ns: &[i64],
     sources: impl Iterator<Item = FrameSource<'a>>,
     embed: bool,
     lenient: bool,
+    grid: Option<usize>,
 ) -> Result<FrameStream> {
     let mut out = FrameStream {
         encoded: embed.then(Vec::new),
+        features: grid.map(|_| Vec::new()),
         ..FrameStream::default()
     };
     for (index, (source, &stamp)) in sources.zip(stamp_ns).enumerate() {
@@ -131,6 +148,19 @@ pub fn check_frames<'a>(
                     );
                     skip_or_fail(&mut out, &source, problem, lenient)?;
                     continue;
+                }
+                let features = match grid {
+                    Some(n) => match decoded(&source) {
+                        Ok(img) => Some(cell_means(&img, n)),
+                        Err(problem) => {
+                            skip_or_fail(&mut out, &source, problem, lenient)?;
+                            continue;
+                        }
+                    },
+                    None => None,
+                };
+                if let (Some(all), Some(one)) = (out.features.as_mut(), features) {
+                    all.push(one);
                 }
                 out.shape = Some(shape);
                 out.raw_bytes += raw_bytes;
@@ -222,6 +252,68 @@ fn frame(
             Ok((shape, encoded, size))
         }
     }
+}
+
+/// A frame's pixels, decoded (for its feature channels).
+fn decoded(source: &FrameSource<'_>) -> std::result::Result<image::DynamicImage, String> {
+    match &source.data {
+        FrameData::File(path) => {
+            let bytes = std::fs::read(path).map_err(|e| format!("cannot read it: {e}"))?;
+            decode(&bytes)
+        }
+        FrameData::Encoded(bytes) => decode(bytes),
+        FrameData::Raw(img) => Ok(img.clone()),
+        FrameData::Invalid(problem) => Err(problem.clone()),
+    }
+}
+
+/// The names of an image group's feature channels for a `grid x grid`
+/// split of each frame: `r`, `g`, `b` for the whole frame, else `r_0_0`,
+/// `g_0_0`, `b_0_0`, `r_0_1`, ... cell by cell, row by row.
+pub fn feature_names(grid: usize) -> Vec<String> {
+    if grid <= 1 {
+        return ["r", "g", "b"].iter().map(|c| (*c).to_owned()).collect();
+    }
+    let mut names = Vec::with_capacity(grid * grid * 3);
+    for i in 0..grid {
+        for j in 0..grid {
+            for c in ["r", "g", "b"] {
+                names.push(format!("{c}_{i}_{j}"));
+            }
+        }
+    }
+    names
+}
+
+/// The mean red, green and blue (0 to 1) of each cell of a `grid x grid`
+/// split of `img` (gray frames give r = g = b), in [`feature_names`] order.
+/// Cell `i, j` holds rows `i h / grid .. (i + 1) h / grid`, and likewise
+/// columns.
+pub fn cell_means(img: &image::DynamicImage, grid: usize) -> Vec<f64> {
+    let rgb = img.to_rgb8();
+    let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+    let n = grid.max(1);
+    let mut out = Vec::with_capacity(n * n * 3);
+    for i in 0..n {
+        for j in 0..n {
+            let (r0, r1) = (i * h / n, ((i + 1) * h / n).max(i * h / n + 1).min(h));
+            let (c0, c1) = (j * w / n, ((j + 1) * w / n).max(j * w / n + 1).min(w));
+            let mut sum = [0u64; 3];
+            let mut count = 0u64;
+            for y in r0..r1 {
+                for x in c0..c1 {
+                    let p = rgb.get_pixel(x as u32, y as u32).0;
+                    for k in 0..3 {
+                        sum[k] += u64::from(p[k]);
+                    }
+                    count += 1;
+                }
+            }
+            let count = count.max(1) as f64 * 255.0;
+            out.extend(sum.iter().map(|s| *s as f64 / count));
+        }
+    }
+    out
 }
 
 /// Fails when a binary PPM/PGM file (`P5`, `P6`) of `size` bytes, starting
@@ -355,6 +447,30 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<image::DynamicImage, String> 
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cell_means_split_a_frame_into_its_grid() {
+        // 4 x 2 pixels: the left half red, the right half blue.
+        let img = image::RgbImage::from_fn(4, 2, |x, _| {
+            if x < 2 {
+                image::Rgb([255, 0, 0])
+            } else {
+                image::Rgb([0, 0, 255])
+            }
+        });
+        let img = image::DynamicImage::ImageRgb8(img);
+        assert_eq!(cell_means(&img, 1), [0.5, 0.0, 0.5]);
+        let cells = cell_means(&img, 2);
+        assert_eq!(cells.len(), feature_names(2).len());
+        // Row 0: red, blue; row 1: red, blue.
+        assert_eq!(
+            cells,
+            [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+        );
+        assert_eq!(feature_names(2)[..4], ["r_0_0", "g_0_0", "b_0_0", "r_0_1"]);
+        // A grid finer than the frame still gives every cell a pixel.
+        assert_eq!(cell_means(&img, 8).len(), 8 * 8 * 3);
+    }
 
     #[test]
     fn frame_names_stay_in_their_folder() {

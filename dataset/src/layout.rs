@@ -142,6 +142,13 @@ pub struct Group {
     /// by index (`group.0`, `group.1`, ...), as many as the arrays have.
     #[serde(default)]
     pub array: Option<String>,
+    /// For an image group: also give each step the mean red, green and
+    /// blue (0 to 1) of each cell of a `features x features` split of its
+    /// frame, as channels (`group.r`, `group.g`, `group.b` for 1; `group.r_0_0`
+    /// ... for more), so the learner sees what the camera sees: a colour
+    /// that only the camera shows. Every chosen frame is decoded.
+    #[serde(default)]
+    pub features: Option<usize>,
 }
 
 /// The group of a column named `group.channel` (the whole name when it
@@ -256,6 +263,7 @@ impl Group {
             tolerance_s: None,
             unit: None,
             array: Some(name.to_owned()),
+            features: None,
         }
     }
 
@@ -344,6 +352,12 @@ impl ChannelLayout {
             source_name: source.to_string(),
             problem,
         })?;
+        // An image group's feature channels are named by its grid.
+        for group in &mut layout.groups {
+            if let Some(grid) = group.features {
+                group.channels = crate::frames::feature_names(grid);
+            }
+        }
         Ok(layout)
     }
 
@@ -412,6 +426,21 @@ impl ChannelLayout {
                 (_, Some(t)) if !(t.is_finite() && t >= 0.0) => {
                     return Err(format!(
                         "group `{}`: tolerance_s must be a number of seconds >= 0, found {t}",
+                        group.name
+                    ));
+                }
+                _ => {}
+            }
+            match (group.kind, group.features) {
+                (GroupKind::Image, Some(n)) if !(1..=8).contains(&n) => {
+                    return Err(format!(
+                        "image group `{}`: features = {n}, but the grid is 1 (the whole frame) to 8 cells a side",
+                        group.name
+                    ));
+                }
+                (GroupKind::Joints | GroupKind::Command, Some(_)) => {
+                    return Err(format!(
+                        "group `{}`: features applies to image groups only",
                         group.name
                     ));
                 }
@@ -634,6 +663,18 @@ mod tests {
             (
                 "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[[group]]\nname = \"a\"\nyarp_port = \"/p[\"\nchannels = [\"x\"]\n",
                 "bad yarp_port",
+            ),
+            (
+                "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[[group]]\nname = \"cam\"\nkind = \"image\"\nyarp_port = \"/c\"\nfeatures = 9\n",
+                "1 (the whole frame) to 8",
+            ),
+            (
+                "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[[group]]\nname = \"a\"\nyarp_port = \"/p\"\nchannels = [\"x\"]\nfeatures = 1\n",
+                "image groups only",
+            ),
+            (
+                "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[[group]]\nname = \"a\"\narray = \"a\"\n",
+                "no [arrays] table",
             ),
         ];
         for (text, want) in cases {

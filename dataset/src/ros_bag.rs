@@ -241,6 +241,7 @@ fn bag_frames(
         decoded.into_iter(),
         options.embed_images,
         options.parse.lenient,
+        group.features,
     )?;
     if frames.stamp_ns.is_empty() {
         return Err(no_frames(

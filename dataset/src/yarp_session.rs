@@ -136,6 +136,7 @@ fn read_yarp_frames(
         sources.into_iter(),
         options.embed_images,
         options.parse.lenient,
+        group.features,
     )?;
     if frames.stamp_ns.is_empty() {
         return Err(no_frames(data_log.display().to_string(), &frames));

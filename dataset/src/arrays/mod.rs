@@ -24,7 +24,8 @@ use std::path::{Path, PathBuf};
 use mtdata_align::Part;
 
 use crate::assembly::{
-    IngestOptions, InputSummary, StreamSummary, encode_command, part_sequences, sequence_summaries,
+    IngestOptions, InputSummary, PartFrames, StreamSummary, encode_command, part_sequences,
+    sequence_summaries,
 };
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
@@ -255,11 +256,13 @@ pub fn assemble(
             )?,
             None => encode_command(&input, None, options)?,
         };
-        let mut tracks = Vec::new();
+        let mut frames = PartFrames::default();
         for (group, block) in image_groups.iter().zip(&record.images) {
-            tracks.push(frame_track(group, block, &stamp_ns, options)?);
+            let (track, features) = frame_track(group, block, &stamp_ns, options)?;
+            frames.tracks.push(track);
+            frames.features.push(features);
         }
-        let mut seqs = part_sequences(&record.id, layout, &[part], vec![tracks], |_| {
+        let mut seqs = part_sequences(&record.id, layout, &[part], vec![frames], |_| {
             command.as_ref()
         });
         for s in &mut seqs {
@@ -311,13 +314,13 @@ fn reader_name(record: &Record) -> String {
 }
 
 /// An image group's frames of one sequence, checked (and encoded as PNG
-/// with `--embed-images`), one per step.
+/// with `--embed-images`), one per step, and their feature values.
 fn frame_track(
     group: &Group,
     block: &ImageBlock,
     stamp_ns: &[i64],
     options: &IngestOptions<'_>,
-) -> Result<crate::frames::FrameTrack> {
+) -> Result<(crate::frames::FrameTrack, Vec<f64>)> {
     let [h, w, c] = block.shape;
     let size = h * w * c;
     let file = block
@@ -348,9 +351,15 @@ fn frame_track(
             data,
         });
     }
-    let frames = check_frames(stamp_ns, sources.into_iter(), options.embed_images, false)?;
+    let frames = check_frames(
+        stamp_ns,
+        sources.into_iter(),
+        options.embed_images,
+        false,
+        group.features,
+    )?;
     let all: Vec<usize> = (0..frames.stamp_ns.len()).collect();
-    Ok(frames.track(&group.name, &all))
+    Ok((frames.track(&group.name, &all), frames.features_at(&all)))
 }
 
 /// Where array datasets get their vocab: `slots` and a dataset name, for

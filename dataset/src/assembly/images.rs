@@ -78,33 +78,43 @@ pub(crate) fn no_frames(source_name: String, frames: &FrameStream) -> Error {
     }
 }
 
-/// Per part, one track per image group: the frame picked at each step.
-/// Alignment has already cut every step without a frame in tolerance out
-/// of the parts, so every step has one.
+/// Per part, one track per image group: the frame picked at each step,
+/// and the group's feature values at each step (`steps x features`, empty
+/// for a group without `features`). Alignment has already cut every step
+/// without a frame in tolerance out of the parts, so every step has one.
 pub(crate) fn frame_tracks(
     input: &Path,
     parts: &[mtdata_align::Part],
     images: &[ImageStream],
-) -> Result<Vec<Vec<FrameTrack>>> {
+) -> Result<Vec<PartFrames>> {
     parts
         .iter()
         .map(|part| {
-            images
-                .iter()
-                .map(|image| {
-                    let chosen = mtdata_align::pick(&image.frames.stamp_ns, &part.stamp_ns, &image.spec);
-                    let indices: Option<Vec<usize>> =
-                        chosen.iter().map(|c| c.map(|c| c.index)).collect();
-                    let indices = indices.ok_or_else(|| Error::Dataset {
-                        path: input.to_path_buf(),
-                        message: format!(
-                            "internal: a step of image group `{}` has no frame after alignment; please report this",
-                            image.group
-                        ),
-                    })?;
-                    Ok(image.frames.track(&image.group, &indices))
-                })
-                .collect()
+            let mut frames = PartFrames::default();
+            for image in images {
+                let chosen = mtdata_align::pick(&image.frames.stamp_ns, &part.stamp_ns, &image.spec);
+                let indices: Option<Vec<usize>> =
+                    chosen.iter().map(|c| c.map(|c| c.index)).collect();
+                let indices = indices.ok_or_else(|| Error::Dataset {
+                    path: input.to_path_buf(),
+                    message: format!(
+                        "internal: a step of image group `{}` has no frame after alignment; please report this",
+                        image.group
+                    ),
+                })?;
+                frames.features.push(image.frames.features_at(&indices));
+                frames.tracks.push(image.frames.track(&image.group, &indices));
+            }
+            Ok(frames)
         })
         .collect()
+}
+
+/// One part's frames: a track per image group, and its feature values.
+#[derive(Debug, Default)]
+pub(crate) struct PartFrames {
+    /// The frame picked at each step, per image group.
+    pub tracks: Vec<FrameTrack>,
+    /// `steps x features` values per image group (empty without features).
+    pub features: Vec<Vec<f64>>,
 }

@@ -23,13 +23,12 @@ use mtdata_vocab::encoder::Encoder;
 
 use crate::dataset::Sequence;
 use crate::error::{Error, Result};
-use crate::frames::FrameTrack;
 use crate::layout::{ChannelLayout, GroupKind};
 use crate::sync_report::StreamTimes;
 
 pub use align::align_streams;
 pub(crate) use align::pick_spec;
-pub(crate) use images::ImageStream;
+pub(crate) use images::{ImageStream, PartFrames};
 pub use summary::{
     CommandSummary, DroppedSummary, FrameSummary, GapSummary, InputSummary, SequenceSummary,
     StreamSummary,
@@ -95,8 +94,8 @@ pub(crate) fn assemble(
         summary.pick_max_offset_ms = offset.map(|ns| ns as f64 / 1e6);
     }
     let commands = commands(&parts)?;
-    let tracks = images::frame_tracks(input, &parts, &images)?;
-    let sequences = part_sequences(name, layout, &parts, tracks, |k| {
+    let frames = images::frame_tracks(input, &parts, &images)?;
+    let sequences = part_sequences(name, layout, &parts, frames, |k| {
         commands.get(k).and_then(Option::as_ref)
     });
     let all: Vec<&NumericStream> = joints.iter().chain(&image_stamps).collect();
@@ -214,21 +213,22 @@ pub(crate) fn encode_command(
 
 /// One sequence per aligned part: named `name`, or `name#1`, `name#2`, ...
 /// when gaps split the recording, with part k's command `command_of(k)`
-/// and its frame tracks `tracks[k]` (none for a joint-only layout).
+/// and its frames `frames[k]` (none for a joint-only layout).
 pub(crate) fn part_sequences<'c>(
     name: &str,
     layout: &ChannelLayout,
     parts: &[mtdata_align::Part],
-    tracks: Vec<Vec<FrameTrack>>,
+    frames: Vec<PartFrames>,
     command_of: impl Fn(usize) -> Option<&'c CommandSummary>,
 ) -> Vec<Sequence> {
-    let mut tracks = tracks.into_iter();
+    let mut frames = frames.into_iter();
     parts
         .iter()
         .enumerate()
         .map(|(k, part)| {
             let command = command_of(k);
             let values = command.map(|c| c.values.clone()).unwrap_or_default();
+            let frames_k = frames.next().unwrap_or_default();
             Sequence {
                 id: if parts.len() > 1 {
                     format!("{name}#{}", k + 1)
@@ -238,25 +238,28 @@ pub(crate) fn part_sequences<'c>(
                 command: command.map(|c| c.text.clone()),
                 split: None,
                 stamp_ns: part.stamp_ns.clone(),
-                values: interleave(layout, part, &values),
-                frames: tracks.next().unwrap_or_default(),
+                values: interleave(layout, part, &values, &frames_k.features),
+                frames: frames_k.tracks,
             }
         })
         .collect()
 }
 
-/// Lays one part's stream values and the constant command values out in
-/// layout column order.
+/// Lays one part's stream values, the constant command values and the
+/// image groups' feature values (`features[g]`: `steps x n` for image group
+/// g, empty without features) out in layout column order.
 pub(crate) fn interleave(
     layout: &ChannelLayout,
     part: &mtdata_align::Part,
     command: &[f64],
+    features: &[Vec<f64>],
 ) -> Vec<f64> {
     let width: usize = layout.groups.iter().map(|g| g.channels.len()).sum();
     let mut values = Vec::with_capacity(part.len() * width);
     for step in 0..part.len() {
         let row = part.row(step);
         let mut offset = 0;
+        let mut image = 0;
         for group in &layout.groups {
             let n = group.channels.len();
             match group.kind {
@@ -267,8 +270,16 @@ pub(crate) fn interleave(
                     values.extend_from_slice(&row[offset..offset + n]);
                     offset += n;
                 }
-                // Frames are kept in the sequence's tracks, not its values.
-                GroupKind::Image => {}
+                // Frames are kept in the sequence's tracks; their features
+                // (when the group has them) are its channels.
+                GroupKind::Image => {
+                    let f = features.get(image).map_or(&[][..], Vec::as_slice);
+                    match f.get(step * n..(step + 1) * n) {
+                        Some(cells) if n > 0 => values.extend_from_slice(cells),
+                        _ => values.extend((0..n).map(|_| f64::NAN)),
+                    }
+                    image += 1;
+                }
             }
         }
     }
