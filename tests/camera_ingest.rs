@@ -682,7 +682,6 @@ fn camera_features_are_the_frames_cell_means_as_pillow_reads_them() {
     let at = data.channels.iter().position(|c| c == "cam.r_0_0").unwrap();
     assert_eq!(data.channels[at..at + 12].last().unwrap(), "cam.b_1_1");
     let seq = &data.sequences[0];
-    let width = data.channels.len();
     let png = &seq.frames[0].image.as_ref().unwrap()[0];
     std::fs::write(d.join("f0.png"), png).unwrap();
     // Pillow's own cell means of the same frame (rows i*h//2 .. (i+1)*h//2).
