@@ -307,6 +307,97 @@ pub enum Inspection {
     Bag(Vec<mtdata_ingest::ros::TopicInfo>),
     /// A yarp session: one row per port.
     Session(Vec<StreamInfo>),
+    /// An array dataset: its form, splits, modalities and descriptions.
+    Arrays(ArraysInfo),
+}
+
+/// What an array dataset holds, as `inspect` reports it.
+#[derive(Debug, Clone, Serialize)]
+pub struct ArraysInfo {
+    /// `paired` or `stacked`: the shipped layout that reads it.
+    pub form: String,
+    /// Always `None`: arrays carry no clock, so steps come at the layout's rate.
+    pub stamps: Option<()>,
+    /// The layout's rate, Hz: step k is at k / rate_hz.
+    pub rate_hz: f64,
+    /// Per split (`-` for none): sequences and the fewest and most steps.
+    pub splits: Vec<SplitInfo>,
+    /// Per joint group: its array and columns.
+    pub modalities: Vec<(String, String, usize)>,
+    /// Per image group: its array and frame shape (height, width, channels).
+    pub images: Vec<(String, String, [usize; 3])>,
+    /// The first sequence's description: its sentences, canonical first.
+    pub example: Option<Vec<String>>,
+    /// Words per sentence, fewest and most.
+    pub words: Option<(usize, usize)>,
+}
+
+/// One split of an array dataset.
+#[derive(Debug, Clone, Serialize)]
+pub struct SplitInfo {
+    /// Its name.
+    pub split: String,
+    /// Sequences.
+    pub sequences: usize,
+    /// Fewest steps of a sequence.
+    pub min_steps: usize,
+    /// Most steps.
+    pub max_steps: usize,
+}
+
+/// Reads an array dataset with its shipped layout and describes it.
+pub fn describe_arrays(input: &Path, form: crate::layout::ArrayForm) -> Result<ArraysInfo> {
+    use crate::layout::{ArrayForm, ChannelLayout, DEFAULT_PAIRED, DEFAULT_STACKED};
+    let name = match form {
+        ArrayForm::Paired => DEFAULT_PAIRED,
+        ArrayForm::Stacked => DEFAULT_STACKED,
+    };
+    let layout = ChannelLayout::resolve(name)?;
+    let (layout, records) = crate::arrays::read(input, &layout)?;
+    let mut splits: std::collections::BTreeMap<String, SplitInfo> = Default::default();
+    for r in &records {
+        let key = r.split.clone().unwrap_or_else(|| "-".into());
+        let e = splits.entry(key.clone()).or_insert(SplitInfo {
+            split: key,
+            sequences: 0,
+            min_steps: usize::MAX,
+            max_steps: 0,
+        });
+        e.sequences += 1;
+        e.min_steps = e.min_steps.min(r.steps);
+        e.max_steps = e.max_steps.max(r.steps);
+    }
+    let first = records.first();
+    let modalities = layout
+        .joint_groups()
+        .zip(first.map(|r| r.arrays.as_slice()).unwrap_or_default())
+        .map(|(g, b)| (g.name.clone(), b.array.clone(), b.cols))
+        .collect();
+    let images = layout
+        .image_groups()
+        .zip(first.map(|r| r.images.as_slice()).unwrap_or_default())
+        .map(|(g, b)| (g.name.clone(), b.array.clone(), b.shape))
+        .collect();
+    let sentences = records
+        .iter()
+        .filter_map(|r| r.description.as_ref())
+        .flat_map(|d| d.sentences.iter().map(Vec::len));
+    let words = sentences.fold(None, |acc: Option<(usize, usize)>, n| {
+        Some(acc.map_or((n, n), |(a, b)| (a.min(n), b.max(n))))
+    });
+    let example = first
+        .and_then(|r| r.description.as_ref())
+        .map(|d| d.sentences.iter().map(|s| s.join(" ")).collect());
+    Ok(ArraysInfo {
+        form: name.to_owned(),
+        stamps: None,
+        rate_hz: layout.rate_hz,
+        splits: splits.into_values().collect(),
+        modalities,
+        images,
+        example,
+        words,
+    })
 }
 
 impl Inspection {
@@ -319,6 +410,7 @@ impl Inspection {
             Inspection::Session(streams) => {
                 serde_json::json!({ "input": input, "streams": streams })
             }
+            Inspection::Arrays(info) => serde_json::json!({ "input": input, "arrays": info }),
         }
     }
 }
@@ -332,6 +424,9 @@ pub fn inspect(input: &Path, options: &InspectOptions) -> Result<Inspection> {
     }
     if mtdata_ingest::ros::bag_kind(input).is_some() {
         return Ok(Inspection::Bag(inspect_bag(input, options.reader)?));
+    }
+    if let Some(form) = crate::arrays::form_of(input) {
+        return Ok(Inspection::Arrays(describe_arrays(input, form)?));
     }
     Ok(Inspection::Session(inspect_yarp(
         input,

@@ -4,7 +4,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::ingest::ReaderArg;
-use mtdata_dataset::inspect::{DatasetInfo, InspectOptions, Inspection, StreamInfo, inspect};
+use mtdata_dataset::inspect::{
+    ArraysInfo, DatasetInfo, InspectOptions, Inspection, StreamInfo, inspect,
+};
 use mtdata_ingest::ros::{ReaderChoice, TopicInfo};
 use mtdata_ingest::yarp::ParseOptions;
 
@@ -16,6 +18,10 @@ use mtdata_ingest::yarp::ParseOptions;
 /// Given a ROS recording (.bag, .db3, .mcap, ROS2 bag folder), list its topics (one row
 /// per topic, however many connections carry it), types, message counts, rates and
 /// JointState joint names; a bag folder's counts are checked against its metadata.yaml.
+///
+/// Given an array dataset (paired text folders or stacked .npy splits), list its form, splits,
+/// modalities with their columns, image stacks and an example description; arrays have no
+/// stamps, so `ingest` gives them steps at the layout's rate.
 ///
 /// Several inputs are listed one after the other, each under a `==> INPUT <==` line (as
 /// `head` does); with --json, as an array.
@@ -75,6 +81,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
             Inspection::Dataset(info) => print_dataset(&mut out, input, info)?,
             Inspection::Bag(topics) => print_topics(&mut out, topics)?,
             Inspection::Session(rows) => print_streams(&mut out, rows, args.max_gap_s)?,
+            Inspection::Arrays(info) => print_arrays(&mut out, info)?,
         }
     }
     if args.json {
@@ -280,6 +287,43 @@ fn print_topics(out: &mut impl Write, topics: &[TopicInfo]) -> anyhow::Result<()
     }
     if topics.is_empty() {
         writeln!(out, "(no topics)")?;
+    }
+    Ok(())
+}
+
+/// An array dataset: form, "no stamps", splits, modalities, images, an example.
+fn print_arrays(out: &mut impl Write, info: &ArraysInfo) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "array dataset ({} layout); no stamps: ingest puts step k at k / {} Hz (the layout's rate_hz)",
+        info.form, info.rate_hz
+    )?;
+    for s in &info.splits {
+        writeln!(
+            out,
+            "  split {}: {} sequences of {}-{} steps",
+            s.split, s.sequences, s.min_steps, s.max_steps
+        )?;
+    }
+    for (group, array, cols) in &info.modalities {
+        writeln!(out, "  {group}: {cols} columns from `{array}`")?;
+    }
+    for (group, array, [h, w, c]) in &info.images {
+        writeln!(out, "  {group}: frames of {h}x{w}x{c} from `{array}`")?;
+    }
+    if let Some(example) = &info.example {
+        let words = info.words.map_or(String::new(), |(a, b)| {
+            if a == b {
+                format!("{a} words")
+            } else {
+                format!("{a}-{b} words")
+            }
+        });
+        writeln!(
+            out,
+            "  descriptions of {words}, e.g. \"{}\"",
+            example.join("\" = \"")
+        )?;
     }
     Ok(())
 }
