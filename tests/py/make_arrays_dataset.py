@@ -11,7 +11,7 @@ non-joint modality (vision features, or the image's colour), as in the real
 dataset the tests stand in for. Each paired language file lists the canonical
 sentence and synonymous ones (raise = lift, scarlet = red, ...).
 
-usage: make_arrays_dataset.py paired|stacked OUTDIR [--words 2|3] [--seed N]
+usage: make_arrays_dataset.py paired|stacked OUTDIR [--words 2|3] [--seed N] [--contrast C]
 """
 
 import argparse
@@ -45,10 +45,10 @@ def motion(verb, manner, rng):
     return q
 
 
-def vision(colour, q, rng):
-    """STEPS x 5 visual features: the object's colour (3) and its position,
-    which the hand moves (2)."""
-    rgb = np.array(RGB[colour]) + rng.normal(0.0, 0.03, size=3)
+def vision(colour, q, rng, contrast=1.0):
+    """STEPS x 5 visual features: the object's colour (3, `contrast` times
+    its distance from grey) and its position, which the hand moves (2)."""
+    rgb = 0.5 + contrast * (np.array(RGB[colour]) - 0.5) + rng.normal(0.0, 0.03, size=3)
     pos = np.stack([q[:, 0] + 0.5 * q[:, 2], q[:, 1] - 0.3 * q[:, 2]], axis=1)
     return np.concatenate([np.tile(rgb, (STEPS, 1)), pos], axis=1) + rng.normal(0.0, 0.01, size=(STEPS, 5))
 
@@ -67,7 +67,7 @@ def sentences(words):
     return out
 
 
-def paired(out, words, rng):
+def paired(out, words, rng, contrast=1.0):
     vocab = VERBS + COLOURS + MANNERS + [SYNONYMS[w] for w in VERBS + COLOURS + MANNERS] + ["<bos/eos>"]
     (out / "vocabulary.txt").write_text("\n".join(vocab) + "\n")
     eos = len(vocab) - 1
@@ -77,7 +77,7 @@ def paired(out, words, rng):
             for v, c, m in sentences(words):
                 said = [v, c, m][:words]
                 q = motion(v, m, rng)
-                feats = vision(c, q, rng)
+                feats = vision(c, q, rng, contrast)
                 # The canonical sentence, then one with synonyms, then a mixed one.
                 synonym = [SYNONYMS[w] for w in said]
                 mixed = [said[0]] + synonym[1:]
@@ -121,11 +121,15 @@ def main():
     p.add_argument("out")
     p.add_argument("--words", type=int, default=2, choices=[2, 3])
     p.add_argument("--seed", type=int, default=3)
+    p.add_argument("--contrast", type=float, default=1.0, help="paired: how far the colours are from grey")
     a = p.parse_args()
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(a.seed)
-    (paired if a.form == "paired" else stacked)(out, a.words, rng)
+    if a.form == "paired":
+        paired(out, a.words, rng, a.contrast)
+    else:
+        stacked(out, a.words, rng)
 
 
 if __name__ == "__main__":
