@@ -124,7 +124,7 @@ def test_an_array_dataset_ingests_by_split_as_the_cli_does(tmp_path):
         assert len(t.sequences) == n
         assert "split" in t.column_names
         assert set(pa.table(t).column("split").to_pylist()) == {split}
-        assert '"scarlet" = "red"' in t.metadata["vocab"]
+        assert 'scarlet = "red"' in t.metadata["vocab"]
         py = tmp_path / f"py-{split}.parquet"
         cli = tmp_path / f"cli-{split}.parquet"
         t.write(py)
