@@ -11,8 +11,10 @@ use mtdata_ingest::ros::{ReaderChoice, StampSource};
 use super::outputs::{self, Force};
 use super::report;
 
-/// Convert recordings (iCub yarpdatadumper session folders, ROS bags) into one
-/// aligned, fixed-rate Parquet dataset: one sequence per input, split at gaps.
+/// Convert recordings (yarp sessions, ROS bags) or array datasets into one Parquet dataset.
+///
+/// The dataset is aligned and fixed-rate: one sequence per recording, split at gaps, or one
+/// per sequence of an array dataset.
 ///
 /// Each input is a session folder, or a ROS recording: a ROS1 .bag, a ROS2 bag folder
 /// (metadata.yaml + .db3/.mcap), a .db3 or a plain .mcap file. In a session, every port

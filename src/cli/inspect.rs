@@ -10,8 +10,10 @@ use mtdata_dataset::inspect::{
 use mtdata_ingest::ros::{ReaderChoice, TopicInfo};
 use mtdata_ingest::yarp::ParseOptions;
 
-/// List every stream of a recording: folder, port, type, samples, rate,
-/// duration, width, gaps, dropped packets (seq jumps) and cut-off lines.
+/// List every stream of a recording, or describe a dataset or an array dataset.
+///
+/// For a yarp session: every stream's folder, port, type, samples, rate, duration, width,
+/// gaps, dropped packets (seq jumps) and cut-off lines.
 /// Given a .parquet dataset instead, list its sequences, channel ranges and each sequence's
 /// sync report: per stream, its rate, stamp jitter, longest interval, dropped packets, largest
 /// gap and, for picked streams (camera frames), the largest step-to-frame distance.
