@@ -301,4 +301,33 @@ mod tests {
         let a = parse("# only a comment\n\n").unwrap();
         assert_eq!(a.rows, 0);
     }
+
+    proptest::proptest! {
+        /// Any finite matrix, written as numpy.savetxt or as CSV (with
+        /// blank lines and comments between rows), reads back exactly.
+        #[test]
+        fn what_is_written_reads_back(
+            rows in 1usize..12,
+            cols in 1usize..8,
+            seed in proptest::collection::vec(-1e6f64..1e6, 96),
+            comma in proptest::bool::ANY,
+            noise in proptest::collection::vec(0u8..4, 12),
+        ) {
+            let values: Vec<f64> = (0..rows * cols).map(|i| seed[i % seed.len()] * (1.0 + i as f64)).collect();
+            let mut text = String::new();
+            for r in 0..rows {
+                match noise[r] {
+                    1 => text.push_str("\n"),
+                    2 => text.push_str("# a comment, 1 2 3\n"),
+                    _ => {}
+                }
+                let cells: Vec<String> = (0..cols).map(|c| format!("{:e}", values[r * cols + c])).collect();
+                text.push_str(&cells.join(if comma { ", " } else { " " }));
+                text.push_str(if noise[r] == 3 { "\r\n" } else { "\n" });
+            }
+            let a = parse_text(text.as_bytes(), &TextOptions::default()).unwrap();
+            proptest::prop_assert_eq!((a.rows, a.cols), (rows, cols));
+            proptest::prop_assert_eq!(a.values, values);
+        }
+    }
 }
