@@ -317,7 +317,7 @@ mod tests {
             let mut text = String::new();
             for r in 0..rows {
                 match noise[r] {
-                    1 => text.push_str("\n"),
+                    1 => text.push('\n'),
                     2 => text.push_str("# a comment, 1 2 3\n"),
                     _ => {}
                 }
