@@ -17,6 +17,26 @@ pub fn parse_npy(bytes: &[u8]) -> Result<Array, String> {
             "not a .npy file (it does not start with \\x93NUMPY); write it with numpy.save".into(),
         );
     }
+    // The header's length is the file's own claim: one longer than the file
+    // is refused before npyz reserves a buffer of that size (a flipped
+    // version-2 length asks for gigabytes).
+    let (major, at) = (bytes.get(6).copied(), bytes.get(8..12));
+    let header_end = match (major, at) {
+        (Some(1), Some(b)) => 10 + usize::from(u16::from_le_bytes([b[0], b[1]])),
+        (Some(2 | 3), Some(b)) => 12 + u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize,
+        (Some(v), Some(_)) => {
+            return Err(format!(
+                "unknown .npy format version {v}; numpy writes versions 1 to 3"
+            ));
+        }
+        _ => return Err("truncated: the file ends inside its .npy header".into()),
+    };
+    if header_end > bytes.len() {
+        return Err(format!(
+            "truncated: the .npy header claims {header_end} bytes, the file has {}",
+            bytes.len()
+        ));
+    }
     // Reading the header moves `data` to the first data byte.
     let mut data: &[u8] = bytes;
     let header =
@@ -160,6 +180,9 @@ mod tests {
         );
         let e = parse_npy(b"\x93NUMPY\x01\x00\x40").unwrap_err();
         assert!(e.contains("header"), "{e}");
+        // A version-2 header that claims 2 GB: refused, nothing reserved.
+        let e = parse_npy(b"\x93NUMPY\x02\x00\x00\x00\x00\x80{'descr': '<f8'}").unwrap_err();
+        assert!(e.contains("header claims 2147483660 bytes"), "{e}");
         assert!(parse_npy(b"PK\x03\x04").unwrap_err().contains("not a .npy"));
     }
 

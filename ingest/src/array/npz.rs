@@ -24,8 +24,9 @@ pub fn parse_npz(bytes: &[u8]) -> Result<Vec<(String, Array)>, String> {
             .name()
             .map_err(|e| format!("member {i} of the archive has an unreadable name: {e}"))?
             .into_owned();
-        // The size field is the archive's claim; cap what we reserve by it.
-        let mut data = Vec::with_capacity((member.size() as usize).min(1 << 30));
+        // The size field is the archive's claim: reserve at most 16 MB by
+        // it, and let real bytes grow the buffer.
+        let mut data = Vec::with_capacity((member.size() as usize).min(1 << 24));
         member
             .read_to_end(&mut data)
             .map_err(|e| format!("member `{name}` is broken: {e}"))?;
