@@ -9,6 +9,11 @@ use npyz::{DType, NpyFile, NpyHeader, Order, TypeChar};
 
 use super::{Array, Values};
 
+/// The deepest bracket nesting a header may have: numpy's dict (1), a
+/// structured dtype's list of fields (2), a field's tuple (3), its
+/// sub-array shape (4), with room to spare.
+const MAX_HEADER_DEPTH: usize = 8;
+
 /// Parses a whole `.npy` file. On error, says what is wrong in words a
 /// user can act on (the caller adds the path).
 pub fn parse_npy(bytes: &[u8]) -> Result<Array, String> {
@@ -36,6 +41,24 @@ pub fn parse_npy(bytes: &[u8]) -> Result<Array, String> {
             "truncated: the .npy header claims {header_end} bytes, the file has {}",
             bytes.len()
         ));
+    }
+    // npyz parses the header as a Python literal with a backtracking parser
+    // that takes minutes on deep nesting (fuzz: `{{{{...`); numpy's header is
+    // a flat dict, so anything nested deeper than a structured dtype could
+    // be is refused first.
+    let start = if major == Some(1) { 10 } else { 12 };
+    let mut depth = 0usize;
+    for &b in &bytes[start.min(header_end)..header_end] {
+        match b {
+            b'{' | b'(' | b'[' => depth += 1,
+            b'}' | b')' | b']' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        if depth > MAX_HEADER_DEPTH {
+            return Err(format!(
+                "unreadable .npy header: nested deeper than {MAX_HEADER_DEPTH} brackets, which numpy never writes"
+            ));
+        }
     }
     // Reading the header moves `data` to the first data byte.
     let mut data: &[u8] = bytes;
@@ -180,6 +203,10 @@ mod tests {
         );
         let e = parse_npy(b"\x93NUMPY\x01\x00\x40").unwrap_err();
         assert!(e.contains("header"), "{e}");
+        // Deep nesting, which npyz's parser would take minutes over.
+        let deep = format!("{{{}}}", "{".repeat(40));
+        let e = parse_npy(&npy("<f8", false, &deep, &[])).unwrap_err();
+        assert!(e.contains("nested deeper than 8"), "{e}");
         // A version-2 header that claims 2 GB: refused, nothing reserved.
         let e = parse_npy(b"\x93NUMPY\x02\x00\x00\x00\x00\x80{'descr': '<f8'}").unwrap_err();
         assert!(e.contains("header claims 2147483660 bytes"), "{e}");
