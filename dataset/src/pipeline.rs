@@ -225,14 +225,7 @@ pub fn ingest(
     let mut summaries = Vec::new();
     let mut seen: HashMap<String, String> = HashMap::new();
     for (done, input) in inputs.iter().enumerate() {
-        let at = IngestProgress {
-            done,
-            total: inputs.len(),
-            input: Some(input),
-        };
-        if progress(at).is_break() {
-            return Err(Error::Cancelled);
-        }
+        report(progress, done, inputs.len(), Some(input))?;
         let command = command_for(input, settings.command.as_deref(), manifest.as_ref())?;
         let converted = if mtdata_ingest::ros::bag_kind(input).is_some() {
             ingest_ros(input, command, &options, &ros_options)
@@ -268,6 +261,19 @@ pub fn ingest(
     done.finish(inputs.len(), progress, sequences, summaries)
 }
 
+/// Tells `progress` where the ingest is; [`Error::Cancelled`] when it says stop.
+fn report(
+    progress: &mut dyn FnMut(IngestProgress<'_>) -> ControlFlow<()>,
+    done: usize,
+    total: usize,
+    input: Option<&Path>,
+) -> Result<()> {
+    match progress(IngestProgress { done, total, input }) {
+        ControlFlow::Break(()) => Err(Error::Cancelled),
+        ControlFlow::Continue(()) => Ok(()),
+    }
+}
+
 /// What every ingest ends with: the last progress call, then the dataset
 /// and its footer.
 struct Done<'a> {
@@ -285,14 +291,7 @@ impl Done<'_> {
         sequences: Vec<crate::dataset::Sequence>,
         summaries: Vec<InputSummary>,
     ) -> Result<Ingested> {
-        let done = IngestProgress {
-            done: total,
-            total,
-            input: None,
-        };
-        if progress(done).is_break() {
-            return Err(Error::Cancelled);
-        }
+        report(progress, total, total, None)?;
         let dataset = Dataset {
             channels: self.layout.column_names(),
             sequences,
@@ -373,14 +372,7 @@ fn ingest_arrays(
     let mut layout: Option<ChannelLayout> = None;
     let mut read = Vec::with_capacity(inputs.len());
     for (done, input) in inputs.iter().enumerate() {
-        let at = IngestProgress {
-            done,
-            total: inputs.len(),
-            input: Some(input),
-        };
-        if progress(at).is_break() {
-            return Err(Error::Cancelled);
-        }
+        report(progress, done, inputs.len(), Some(input))?;
         let (widened, records) = crate::arrays::read(input, &base)?;
         if let Some(first) = &layout
             && first.column_names() != widened.column_names()
@@ -400,7 +392,8 @@ fn ingest_arrays(
         read.push(records);
     }
     let layout = layout.unwrap_or(base);
-    let all: Vec<crate::arrays::Record> = read.iter().flatten().cloned().collect();
+    // Borrowed, not copied: the records hold every array and image stack.
+    let all: Vec<&crate::arrays::Record> = read.iter().flatten().collect();
     let (vocab, built_vocab) = match (&settings.vocab, layout.command_group()) {
         (Some(path), _) => (Vocab::load(path)?, None),
         (None, Some(_)) if all.iter().any(|r| r.description.is_some()) => {
@@ -432,6 +425,7 @@ fn ingest_arrays(
                 ),
             });
         }
+        drop(all);
         for records in &mut read {
             records.retain(|r| r.split.as_deref() == Some(split.as_str()));
         }

@@ -15,9 +15,10 @@ use crate::error::{Error, Result};
 /// The vocab TOML for the records' descriptions, named `name`, with one
 /// slot per entry of `slots`. Today's vocab has two slots (verb, noun):
 /// sentences of another length are refused with what to do.
-pub fn build(records: &[Record], slots: &[String], name: &str) -> Result<String> {
+pub fn build(records: &[&Record], slots: &[String], name: &str) -> Result<String> {
     let described: Vec<(&Record, &Description)> = records
         .iter()
+        .copied()
         .filter_map(|r| r.description.as_ref().map(|d| (r, d)))
         .collect();
     let width = slots.len();

@@ -98,8 +98,9 @@ impl TokenNames {
 }
 
 /// A language file's tokens: the hot index of each row. A row must hold
-/// one 1 and zeros elsewhere.
-pub fn tokens(path: &Path, bytes: &[u8], array: &TextArray) -> Result<Vec<usize>> {
+/// one 1 and zeros elsewhere; a row that does not is named by its line
+/// (the file is read again for it, on that error only).
+pub fn tokens(path: &Path, array: &TextArray) -> Result<Vec<usize>> {
     let mut tokens = Vec::with_capacity(array.rows);
     for (r, row) in array.values.chunks(array.cols.max(1)).enumerate() {
         let hot: Vec<usize> = row
@@ -126,7 +127,10 @@ pub fn tokens(path: &Path, bytes: &[u8], array: &TextArray) -> Result<Vec<usize>
         };
         return Err(Error::Arrays {
             path: path.to_path_buf(),
-            at: Some(format!("line {}", row_line(bytes, r))),
+            at: Some(format!(
+                "line {}",
+                row_line(&std::fs::read(path).unwrap_or_default(), r)
+            )),
             problem,
         });
     }

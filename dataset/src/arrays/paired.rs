@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use mtdata_ingest::array::{TextOptions, parse_text};
+use mtdata_ingest::array::TextOptions;
 
 use super::language::{self, TokenNames};
 use super::{Block, Record};
@@ -185,19 +185,8 @@ pub fn read(
             }
             if wants_language {
                 let path = folders[language][*split].join(rel);
-                let bytes = std::fs::read(&path).map_err(|error| Error::Io {
-                    path: path.clone(),
-                    error,
-                })?;
-                let array = parse_text(&bytes, &TextOptions::default()).map_err(|e| {
-                    Error::Ingest(mtdata_ingest::Error::Line {
-                        path: path.clone(),
-                        line: e.line,
-                        column: e.column,
-                        problem: e.problem,
-                    })
-                })?;
-                language_files.push((path.clone(), language::tokens(&path, &bytes, &array)?));
+                let array = read_text(&path)?;
+                language_files.push((path.clone(), language::tokens(&path, &array)?));
                 record.files.push(path);
             }
             records.push(record);

@@ -45,34 +45,62 @@ pub fn has_arrays(dir: &Path) -> bool {
     })
 }
 
-/// One array of a split: `<name>.npy`, or member `<name>` of a `.npz`.
-fn find_array(dir: &Path, name: &str) -> Result<(PathBuf, Array)> {
-    let npy = dir.join(format!("{name}.npy"));
-    if npy.is_file() {
-        return Ok((npy.clone(), read_npy(&npy)?));
-    }
-    let mut archives: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|error| Error::Io {
-            path: dir.to_path_buf(),
-            error,
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "npz"))
-        .collect();
-    archives.sort();
-    for archive in archives {
-        let members = read_npz(&archive)?;
-        if let Some((_, array)) = members.into_iter().find(|(n, _)| n == name) {
-            return Ok((archive, array));
+/// An archive's path and its members (name, array) not yet taken.
+type Archive = (PathBuf, Vec<(String, Array)>);
+
+/// The arrays of one split folder: `<name>.npy` files, read when asked
+/// for, and the members of its `.npz` archives, each archive read once.
+struct SplitArrays {
+    dir: PathBuf,
+    /// Each archive and the members not yet taken; `None` until first needed.
+    archives: Option<Vec<Archive>>,
+}
+
+impl SplitArrays {
+    fn new(dir: &Path) -> SplitArrays {
+        SplitArrays {
+            dir: dir.to_path_buf(),
+            archives: None,
         }
     }
-    Err(Error::Arrays {
-        path: dir.to_path_buf(),
-        at: None,
-        problem: format!(
-            "no `{name}.npy` here, and no .npz with a member `{name}`; the layout's group asks for array `{name}` (edit its `array`, or remove the group)"
-        ),
-    })
+
+    /// Array `name`: `<name>.npy`, or member `name` of a `.npz`.
+    fn take(&mut self, name: &str) -> Result<(PathBuf, Array)> {
+        let npy = self.dir.join(format!("{name}.npy"));
+        if npy.is_file() {
+            return Ok((npy.clone(), read_npy(&npy)?));
+        }
+        if self.archives.is_none() {
+            let mut paths: Vec<PathBuf> = std::fs::read_dir(&self.dir)
+                .map_err(|error| Error::Io {
+                    path: self.dir.clone(),
+                    error,
+                })?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "npz"))
+                .collect();
+            paths.sort();
+            let mut archives = Vec::with_capacity(paths.len());
+            for path in paths {
+                let members = read_npz(&path)?;
+                archives.push((path, members));
+            }
+            self.archives = Some(archives);
+        }
+        for (path, members) in self.archives.iter_mut().flatten() {
+            if let Some(at) = members.iter().position(|(n, _)| n == name) {
+                let (_, array) = members.swap_remove(at);
+                return Ok((path.clone(), array));
+            }
+        }
+        Err(Error::Arrays {
+            path: self.dir.clone(),
+            at: None,
+            problem: format!(
+                "no `{name}.npy` here, and no .npz with a member `{name}`; the layout's group asks for array `{name}` (edit its `array`, or remove the group)"
+            ),
+        })
+    }
 }
 
 /// Reads every split of a stacked dataset. `joints` and `images` are the
@@ -112,9 +140,10 @@ pub fn read(
                 Some(_) => Ok(()),
             }
         };
+        let mut arrays = SplitArrays::new(dir);
         let mut joint_arrays = Vec::new();
         for name in joints {
-            let (path, array) = find_array(dir, name)?;
+            let (path, array) = arrays.take(name)?;
             let [n, t, d] = array.shape[..] else {
                 return Err(shape_error(
                     &path,
@@ -123,11 +152,11 @@ pub fn read(
                 ));
             };
             check_nt(&path, n, t)?;
-            joint_arrays.push((name.clone(), path, d, array.values.to_f64()));
+            joint_arrays.push((name.clone(), path, d, array.values.into_f64()));
         }
         let mut image_arrays = Vec::new();
         for name in images {
-            let (path, array) = find_array(dir, name)?;
+            let (path, array) = arrays.take(name)?;
             let [n, t, h, w, c] = array.shape[..] else {
                 return Err(shape_error(
                     &path,

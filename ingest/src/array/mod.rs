@@ -61,6 +61,14 @@ impl Values {
         self.len() == 0
     }
 
+    /// The values as `f64` (bytes converted), without a copy when they are already.
+    pub fn into_f64(self) -> Vec<f64> {
+        match self {
+            Values::F64(v) => v,
+            Values::U8(v) => v.into_iter().map(f64::from).collect(),
+        }
+    }
+
     /// The values as `f64` (bytes converted).
     pub fn to_f64(&self) -> Vec<f64> {
         match self {
