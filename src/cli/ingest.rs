@@ -203,18 +203,7 @@ pub fn run(args: IngestArgs) -> anyhow::Result<()> {
     // checked like it before anything is written.
     let vocab_out = built_vocab
         .as_ref()
-        .map(|_| {
-            let path = vocab_path(&output);
-            let target = mtdata_output::target::Target::file(&path);
-            match target.check(&inputs, args.force.force) {
-                Ok(c) => Ok(c.path().to_path_buf()),
-                Err(mtdata_output::Error::Exists { path }) => Err(anyhow::anyhow!(
-                    "the vocab built from the descriptions would replace {}; replace it with --force, or give it with --vocab to use it",
-                    path.display()
-                )),
-                Err(e) => Err(e.into()),
-            }
-        })
+        .map(|_| outputs::file(&vocab_path(&output), &inputs, args.force))
         .transpose()?;
     // The outputs are built under temporary names and published at the end
     // (the dataset first), so a failure or a kill leaves none half-written.

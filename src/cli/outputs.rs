@@ -40,6 +40,11 @@ pub fn parquet(out: &Path, inputs: &[&Path], force: Force) -> anyhow::Result<Pat
     Ok(checked)
 }
 
+/// Checks a plain file output (a vocab written beside a dataset).
+pub fn file(out: &Path, inputs: &[&Path], force: Force) -> anyhow::Result<PathBuf> {
+    checked(Target::file(out), inputs, force)
+}
+
 /// Checks a folder output whose entries `owns` recognises as this command's.
 pub fn dir(
     out: &Path,

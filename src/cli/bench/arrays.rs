@@ -10,7 +10,7 @@ use std::time::Instant;
 use anyhow::Context;
 use mtdata_ingest::array::{TextOptions, read_text};
 
-use super::{ParseArgs, median, python_script};
+use super::{ParseArgs, median, python_row, python_script, table_head};
 
 const READ_ARRAYS_PY: &str = include_str!("../../../bench/read_arrays.py");
 
@@ -100,46 +100,20 @@ fn print(
         folder.display(),
         args.repeats
     )?;
-    writeln!(
-        out,
-        "{:<34} {:>10} {:>9} {:>12}",
-        "reader", "median_s", "MB/s", "vs mtdata"
-    )?;
-    writeln!(
-        out,
-        "{:<34} {:>10.4} {:>9.0} {:>12}",
-        "mtdata (1 thread)",
-        ours_s,
-        mbps(ours_s),
-        "1.00x"
-    )?;
+    table_head(&mut out, mb, ours_s)?;
     let Some(py) = compare else {
         return Ok(());
     };
     for (name, label) in [("numpy", "numpy.loadtxt"), ("polars", "polars.read_csv")] {
         let entry = &py[name];
-        match entry["median_s"].as_f64() {
-            Some(s) => {
-                let threads = entry["threads"]
-                    .as_u64()
-                    .map_or(String::new(), |t| format!(", {t} threads"));
-                let version = entry["version"].as_str().unwrap_or("?");
-                let label = format!("{label} {version}{threads}");
-                writeln!(
-                    out,
-                    "{label:<34} {s:>10.4} {:>9.0} {:>11.2}x",
-                    mbps(s),
-                    s / ours_s
-                )?;
-                if entry["values"].as_u64() != Some(values as u64) {
-                    writeln!(
-                        out,
-                        "  (it read {} values; mtdata read {values})",
-                        entry["values"]
-                    )?;
-                }
-            }
-            None => writeln!(out, "{label:<34} not measured: {}", entry["error"])?,
+        if python_row(&mut out, label, entry, mb, ours_s)?
+            && entry["values"].as_u64() != Some(values as u64)
+        {
+            writeln!(
+                out,
+                "  (it read {} values; mtdata read {values})",
+                entry["values"]
+            )?;
         }
     }
     Ok(())

@@ -157,19 +157,7 @@ fn parse(args: ParseArgs) -> anyhow::Result<()> {
         "data.log: {mb:.1} MB, {samples} samples of 16 joints; median of {} runs (streamed from the file, as ingest reads it)",
         args.repeats
     )?;
-    writeln!(
-        out,
-        "{:<34} {:>10} {:>9} {:>12}",
-        "reader", "median_s", "MB/s", "vs mtdata"
-    )?;
-    writeln!(
-        out,
-        "{:<34} {:>10.4} {:>9.0} {:>12}",
-        "mtdata (1 thread)",
-        ours_s,
-        mbps(ours_s),
-        "1.00x"
-    )?;
+    table_head(&mut out, mb, ours_s)?;
     writeln!(
         out,
         "{:<34} {:>10.4} {:>9.0}",
@@ -182,26 +170,56 @@ fn parse(args: ParseArgs) -> anyhow::Result<()> {
             ("pandas", "pandas.read_csv (C engine)"),
             ("polars", "polars.read_csv"),
         ] {
-            let entry = &py[name];
-            match entry["median_s"].as_f64() {
-                Some(s) => {
-                    let threads = entry["threads"]
-                        .as_u64()
-                        .map_or(String::new(), |t| format!(", {t} threads"));
-                    let version = entry["version"].as_str().unwrap_or("?");
-                    let label = format!("{label} {version}{threads}");
-                    writeln!(
-                        out,
-                        "{label:<34} {s:>10.4} {:>9.0} {:>11.2}x",
-                        mbps(s),
-                        s / ours_s
-                    )?;
-                }
-                None => writeln!(out, "{label:<34} not measured: {}", entry["error"])?,
-            }
+            python_row(&mut out, label, &py[name], mb, ours_s)?;
         }
     }
     Ok(())
+}
+
+/// A comparison table's head (its column names) and mtdata's row, for `mb`
+/// MB read in a median of `ours_s` seconds.
+fn table_head(out: &mut impl Write, mb: f64, ours_s: f64) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "{:<34} {:>10} {:>9} {:>12}",
+        "reader", "median_s", "MB/s", "vs mtdata"
+    )?;
+    writeln!(
+        out,
+        "{:<34} {:>10.4} {:>9.0} {:>12}",
+        "mtdata (1 thread)",
+        ours_s,
+        mb / ours_s,
+        "1.00x"
+    )
+}
+
+/// A Python reader's row from its timings `entry` (as the bench scripts
+/// print them): version, threads, median, MB/s and its time over mtdata's,
+/// or why it was not measured. Returns whether it was.
+fn python_row(
+    out: &mut impl Write,
+    label: &str,
+    entry: &serde_json::Value,
+    mb: f64,
+    ours_s: f64,
+) -> std::io::Result<bool> {
+    let Some(s) = entry["median_s"].as_f64() else {
+        writeln!(out, "{label:<34} not measured: {}", entry["error"])?;
+        return Ok(false);
+    };
+    let threads = entry["threads"]
+        .as_u64()
+        .map_or(String::new(), |t| format!(", {t} threads"));
+    let version = entry["version"].as_str().unwrap_or("?");
+    let label = format!("{label} {version}{threads}");
+    writeln!(
+        out,
+        "{label:<34} {s:>10.4} {:>9.0} {:>11.2}x",
+        mb / s,
+        s / ours_s
+    )?;
+    Ok(true)
 }
 
 fn run_python(args: &ParseArgs, path: &std::path::Path) -> anyhow::Result<serde_json::Value> {
