@@ -65,6 +65,25 @@ fn accuracy(d: &Path, method: &str) -> (f64, f64, f64) {
     (f("accuracy"), f("verb_accuracy"), f("noun_accuracy"))
 }
 
+/// Trains on `d/train.parquet`, recognises `d/test.parquet`, and checks
+/// that `candidates` gets at least 90% per slot and no less than the
+/// raw-motion neighbour on any slot.
+fn trains_and_recognises_every_slot(d: &Path, set: &str) {
+    let mut args = vec!["train", "train.parquet", "-o", "run"];
+    args.extend_from_slice(&TRAIN);
+    ok(mtdata(&args, d));
+    let (command, verb, colour) = accuracy(d, "candidates");
+    let (_, raw_verb, raw_colour) = accuracy(d, "raw-nearest");
+    println!(
+        "{set} candidates: command {command:.3}, verb {verb:.3}, colour {colour:.3}; raw-nearest: verb {raw_verb:.3}, colour {raw_colour:.3}"
+    );
+    assert!(verb >= 0.9 && colour >= 0.9, "verb {verb}, colour {colour}");
+    assert!(
+        verb >= raw_verb && colour >= raw_colour,
+        "below the raw-motion neighbour"
+    );
+}
+
 #[test]
 fn a_paired_dataset_ingests_by_split_and_its_test_split_is_recognised() {
     let dir = tempfile::tempdir().unwrap();
@@ -134,19 +153,7 @@ fn a_paired_dataset_ingests_by_split_and_its_test_split_is_recognised() {
         "the footer names each file"
     );
 
-    let mut args = vec!["train", "train.parquet", "-o", "run"];
-    args.extend_from_slice(&TRAIN);
-    ok(mtdata(&args, d));
-    let (command, verb, colour) = accuracy(d, "candidates");
-    let (_, raw_verb, raw_colour) = accuracy(d, "raw-nearest");
-    println!(
-        "candidates: command {command:.3}, verb {verb:.3}, colour {colour:.3}; raw-nearest: verb {raw_verb:.3}, colour {raw_colour:.3}"
-    );
-    assert!(verb >= 0.9 && colour >= 0.9, "verb {verb}, colour {colour}");
-    assert!(
-        verb >= raw_verb && colour >= raw_colour,
-        "below the raw-motion neighbour"
-    );
+    trains_and_recognises_every_slot(d, "paired");
 }
 
 #[test]
@@ -243,18 +250,6 @@ fn a_stacked_split_ingests_with_its_image_stack() {
     let red = &first.values[width - 3..width];
     // A red background with the hand's square in it: red leads the mean.
     assert!(red[0] > red[1] + 0.3 && red[0] > red[2] + 0.3, "{red:?}");
-    let mut args = vec!["train", "train.parquet", "-o", "run"];
-    args.extend_from_slice(&TRAIN);
-    ok(mtdata(&args, d));
-    let (command, verb, colour) = accuracy(d, "candidates");
-    let (_, raw_verb, raw_colour) = accuracy(d, "raw-nearest");
-    println!(
-        "stacked candidates: command {command:.3}, verb {verb:.3}, colour {colour:.3}; raw-nearest: verb {raw_verb:.3}, colour {raw_colour:.3}"
-    );
     // The colour is only in the images: the features carry it.
-    assert!(verb >= 0.9 && colour >= 0.9, "verb {verb}, colour {colour}");
-    assert!(
-        verb >= raw_verb && colour >= raw_colour,
-        "below the raw-motion neighbour"
-    );
+    trains_and_recognises_every_slot(d, "stacked");
 }
