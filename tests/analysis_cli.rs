@@ -357,8 +357,8 @@ fn commands_dataset(dir: &Path) {
                     let w = 1.0 + vi as f64;
                     let a = 0.3 + 0.4 * ni as f64;
                     values.extend([
-                        e.verb_value,
-                        e.noun_value,
+                        e.values()[0],
+                        e.values()[1],
                         a * (w * t + phase).sin(),
                         a * (w * t + phase).cos(),
                         0.5 * (vi as f64 - 0.5) + 0.3 * (ni as f64 - 0.5) * (t / 2.0).sin(),

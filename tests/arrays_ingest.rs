@@ -47,8 +47,9 @@ const TRAIN: [&str; 15] = [
     "-q",
 ];
 
-/// (command, slot 1, slot 2) accuracy of `recognize --method METHOD --json`.
-fn accuracy(d: &Path, method: &str) -> (f64, f64, f64) {
+/// The command accuracy and each slot's, in slot order, of `recognize
+/// --method METHOD --json`.
+fn accuracy(d: &Path, method: &str) -> (f64, Vec<(String, f64)>) {
     let out = ok(mtdata(
         &[
             "recognize",
@@ -61,27 +62,40 @@ fn accuracy(d: &Path, method: &str) -> (f64, f64, f64) {
         d,
     ));
     let json: serde_json::Value = serde_json::from_str(&out).unwrap();
-    let f = |k: &str| json[k].as_f64().unwrap();
-    (f("accuracy"), f("verb_accuracy"), f("noun_accuracy"))
+    let slots = json["slots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            let s = s.as_str().unwrap();
+            (
+                s.to_owned(),
+                json[format!("{s}_accuracy")].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    (json["accuracy"].as_f64().unwrap(), slots)
 }
 
 /// Trains on `d/train.parquet`, recognises `d/test.parquet`, and checks
-/// that `candidates` gets at least 90% per slot and no less than the
-/// raw-motion neighbour on any slot.
-fn trains_and_recognises_every_slot(d: &Path, set: &str) {
+/// that `candidates` gets at least 90% on every slot (`slots`, in order)
+/// and no less than the raw-motion neighbour on any.
+fn trains_and_recognises_every_slot(d: &Path, set: &str, slots: &[&str]) {
     let mut args = vec!["train", "train.parquet", "-o", "run"];
     args.extend_from_slice(&TRAIN);
     ok(mtdata(&args, d));
-    let (command, verb, colour) = accuracy(d, "candidates");
-    let (_, raw_verb, raw_colour) = accuracy(d, "raw-nearest");
-    println!(
-        "{set} candidates: command {command:.3}, verb {verb:.3}, colour {colour:.3}; raw-nearest: verb {raw_verb:.3}, colour {raw_colour:.3}"
-    );
-    assert!(verb >= 0.9 && colour >= 0.9, "verb {verb}, colour {colour}");
-    assert!(
-        verb >= raw_verb && colour >= raw_colour,
-        "below the raw-motion neighbour"
-    );
+    let (command, model) = accuracy(d, "candidates");
+    let (_, raw) = accuracy(d, "raw-nearest");
+    println!("{set} candidates: command {command:.3}, per slot {model:?}; raw-nearest {raw:?}");
+    let names: Vec<&str> = model.iter().map(|(s, _)| s.as_str()).collect();
+    assert_eq!(names, slots);
+    for ((slot, a), (_, r)) in model.iter().zip(&raw) {
+        assert!(*a >= 0.9, "{slot}: {a}");
+        assert!(
+            a >= r,
+            "{slot}: {a} is below the raw-motion neighbour's {r}"
+        );
+    }
 }
 
 #[test]
@@ -153,41 +167,64 @@ fn a_paired_dataset_ingests_by_split_and_its_test_split_is_recognised() {
         "the footer names each file"
     );
 
-    trains_and_recognises_every_slot(d, "paired");
+    trains_and_recognises_every_slot(d, "paired", &["verb", "noun"]);
 }
 
 #[test]
-fn three_word_sentences_wait_for_named_slots_and_write_nothing() {
+fn three_word_sentences_become_three_named_slots_and_each_is_recognised() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     make("paired", &d.join("pd"), "3");
-    let out = mtdata(&["ingest", "pd", "-o", "all.parquet"], d);
-    let err = crate::common::fails(out);
-    assert!(
-        err.contains("has 3 words, but the slots are 2 (verb, noun)"),
-        "{err}"
+    // Left unnamed, the slots are the word positions.
+    ok(mtdata(&["ingest", "pd", "-o", "unnamed.parquet"], d));
+    let unnamed = Dataset::read(&d.join("unnamed.parquet")).unwrap();
+    assert_eq!(
+        unnamed.channels[..3],
+        ["command.slot1", "command.slot2", "command.slot3"]
     );
-    assert!(err.contains("slots = [...]"), "says what to give: {err}");
-    // Naming three slots gets as far as the vocab, which has two until named slots land.
+    // Named by the layout: verb, colour, manner.
     let layout = include_str!("../data/layouts/paired.toml").replace(
         "# slots = [\"verb\", \"noun\"]",
         "slots = [\"verb\", \"colour\", \"manner\"]",
     );
     std::fs::write(d.join("three.toml"), layout).unwrap();
-    let out = mtdata(
-        &[
-            "ingest",
-            "pd",
-            "--layout",
-            "three.toml",
-            "-o",
-            "all.parquet",
-        ],
-        d,
+    let ingest = |split: &str, extra: &[&str]| {
+        let out = format!("{split}.parquet");
+        let mut args = vec!["ingest", "pd", "--layout", "three.toml", "--split", split];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["-o", &out]);
+        ok(mtdata(&args, d));
+    };
+    ingest("train", &[]);
+    let vocab = std::fs::read_to_string(d.join("train.vocab.toml")).unwrap();
+    assert!(
+        vocab.contains("[slots.verb]\n")
+            && vocab.contains("[slots.colour]\n")
+            && vocab.contains("[slots.manner]\n")
+            && vocab.contains("\"quickly\" = \"fast\""),
+        "one table per slot, synonyms as aliases:\n{vocab}"
     );
-    let err = crate::common::fails(out);
-    assert!(err.contains("need a vocab of 3 slots"), "{err}");
-    assert!(!d.join("all.parquet").exists() && !d.join("all.vocab.toml").exists());
+    ingest("test", &["--vocab", "train.vocab.toml"]);
+    let train = Dataset::read(&d.join("train.parquet")).unwrap();
+    let test = Dataset::read(&d.join("test.parquet")).unwrap();
+    assert_eq!((train.sequences.len(), test.sequences.len()), (72, 36));
+    assert_eq!(
+        train.channels[..3],
+        ["command.verb", "command.colour", "command.manner"]
+    );
+    let first = &train.sequences[0];
+    assert_eq!(first.command.as_deref(), Some("lift red slowly"));
+    // Values spread over [0, 1] in each slot's sorted order: lift is the first
+    // verb (lift, push, turn), red the last colour (blue, green, red) and slowly
+    // the last manner (fast, slowly).
+    assert_eq!(first.values[..3], [0.0, 1.0, 1.0]);
+    // `vocab decode` reads the three slots back from the dataset alone.
+    let decoded = ok(mtdata(&["vocab", "decode", "--dataset", "test.parquet"], d));
+    assert!(
+        decoded.contains("lift red slowly  (verb 0.0000, colour 0.0000, manner 0.0000) matches"),
+        "{decoded}"
+    );
+    trains_and_recognises_every_slot(d, "paired, 3 slots", &["verb", "colour", "manner"]);
 }
 
 #[test]
@@ -251,5 +288,5 @@ fn a_stacked_split_ingests_with_its_image_stack() {
     // A red background with the hand's square in it: red leads the mean.
     assert!(red[0] > red[1] + 0.3 && red[0] > red[2] + 0.3, "{red:?}");
     // The colour is only in the images: the features carry it.
-    trains_and_recognises_every_slot(d, "stacked");
+    trains_and_recognises_every_slot(d, "stacked", &["verb", "noun"]);
 }

@@ -111,7 +111,7 @@ fn sessions_look_like_the_icub_dumper_to_inspect() {
     }
     let command =
         fs::read_to_string(dir.path().join("demos/lift-ball-az-35.0-r0/command.txt")).unwrap();
-    assert_eq!(Vocab::table3().encode(&command).unwrap().verb, "lift");
+    assert_eq!(Vocab::table3().encode(&command).unwrap().verb(), "lift");
 }
 
 #[test]

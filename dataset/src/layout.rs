@@ -204,8 +204,9 @@ pub struct ArraysSpec {
     /// `index,description` (default `descriptions.txt`).
     #[serde(default)]
     pub descriptions: Option<String>,
-    /// The slots of the descriptions, in word order (default `verb`, `noun`):
-    /// a built vocab gives word k of every sentence to slot k.
+    /// The slots of the descriptions, in word order: a built vocab gives
+    /// word k of every sentence to slot k. Left out: `verb`, `noun` for
+    /// two-word sentences, else `slot1`, `slot2`, ...
     #[serde(default)]
     pub slots: Option<Vec<String>>,
 }
@@ -216,11 +217,10 @@ impl ArraysSpec {
         self.language.as_deref().unwrap_or("language")
     }
 
-    /// The description slots, in word order.
+    /// The description slots the layout names, in word order (none when
+    /// it leaves them to the sentences' length).
     pub fn slots(&self) -> Vec<String> {
-        self.slots
-            .clone()
-            .unwrap_or_else(|| vec!["verb".into(), "noun".into()])
+        self.slots.clone().unwrap_or_default()
     }
 }
 
@@ -453,13 +453,6 @@ impl ChannelLayout {
                 ));
             }
             match group.kind {
-                GroupKind::Command if group.channels.len() != 2 => {
-                    return Err(format!(
-                        "command group `{}` needs exactly 2 channels (verb, noun), found {}",
-                        group.name,
-                        group.channels.len()
-                    ));
-                }
                 GroupKind::Command if group.yarp_port.is_some() => {
                     return Err(format!("command group `{}` takes no yarp_port", group.name));
                 }
@@ -526,8 +519,19 @@ impl ChannelLayout {
         }
         if let Some(arrays) = &self.arrays {
             let slots = arrays.slots();
-            if slots.is_empty() || slots.iter().any(|s| s.is_empty() || s.contains(['.', ' '])) {
-                return Err("[arrays] slots must be non-empty names without dots or spaces".into());
+            let bad = |s: &String| {
+                !s.starts_with(|c: char| c.is_ascii_lowercase())
+                    || !s
+                        .chars()
+                        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+            };
+            if self.arrays.as_ref().is_some_and(|a| a.slots.is_some()) && slots.is_empty() {
+                return Err("[arrays] slots is empty; name one slot per word of the sentences, e.g. slots = [\"verb\", \"colour\", \"manner\"], or leave it out".into());
+            }
+            if let Some(s) = slots.iter().find(|s| bad(s)) {
+                return Err(format!(
+                    "[arrays] slots: {s:?} cannot name a column (`command.<slot>`); use lowercase letters, digits and `_`, starting with a letter"
+                ));
             }
             if let Some(group) = self
                 .groups
@@ -548,15 +552,18 @@ impl ChannelLayout {
         self.groups.iter().find(|g| g.kind == GroupKind::Command)
     }
 
-    /// Widens the command group for an encoder with more than one value per
-    /// word: its channels become the encoder's (`verb.0` .. `noun.{k-1}`).
-    /// With the lookup table the layout's own two channel names stay.
+    /// Fits the command group to the encoder. With the lookup table and a
+    /// verb/noun vocab the layout's own two channel names stay. Otherwise the
+    /// channels become the encoder's: one per slot of a vocab of named slots
+    /// (`verb`, `colour`, `manner`), and `verb.0` .. `noun.{k-1}` for an
+    /// encoder with more than one value per word.
     pub fn for_encoder(mut self, encoder: &dyn mtdata_vocab::encoder::Encoder) -> ChannelLayout {
-        if encoder.dims_per_word() > 1 {
-            for group in &mut self.groups {
-                if group.kind == GroupKind::Command {
-                    group.channels = encoder.channel_names();
-                }
+        for group in &mut self.groups {
+            let keep = encoder.dims_per_word() == 1
+                && encoder.vocab().is_verb_noun()
+                && group.channels.len() == 2;
+            if group.kind == GroupKind::Command && !keep {
+                group.channels = encoder.channel_names();
             }
         }
         self
@@ -653,8 +660,12 @@ mod tests {
                 "needs a yarp_port",
             ),
             (
-                "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[[group]]\nname = \"c\"\nkind = \"command\"\nchannels = [\"x\"]\n",
-                "exactly 2",
+                "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[[group]]\nname = \"c\"\nkind = \"command\"\nchannels = []\n",
+                "has no channels",
+            ),
+            (
+                "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[arrays]\nform = \"paired\"\nslots = [\"verb\", \"Colour\"]\n",
+                "\"Colour\" cannot name a column",
             ),
             (
                 "name = \"x\"\nrate_hz = 1.0\nmax_gap_s = 0.5\n[[group]]\nname = \"a\"\nyarp_port = \"/p\"\nchannels = [\"x\", \"x\"]\n",

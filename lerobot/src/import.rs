@@ -337,8 +337,13 @@ pub fn import(dir: &Path, vocab: Option<Vocab>) -> Result<ImportSummary> {
             Err(e) => unparsed.push((task.clone(), e.to_string())),
         }
     }
+    // One column per slot of the vocab: `command.verb`, `command.noun` for Table III.
     let commands = if unparsed.is_empty() {
-        vec!["command.verb".to_owned(), "command.noun".to_owned()]
+        encoder
+            .channel_names()
+            .iter()
+            .map(|n| format!("command.{n}"))
+            .collect()
     } else {
         Vec::new()
     };

@@ -1,12 +1,14 @@
 //! Confusion matrices of a recognition (`mtdata recognize RUN DATASET
-//! --json`): verbs and nouns side by side, rows the recorded word, columns
-//! the decoded one, each cell shaded by its count with the count in it.
+//! --json`): one per slot side by side (verbs and nouns for Table III),
+//! rows the recorded word, columns the decoded one, each cell shaded by its
+//! count with the count in it.
 //!
 //! [`Confusion::from_json`] is the pure part: it reads the report's
-//! `method` and, per entry of `sequences`, `recorded_verb`,
-//! `recorded_noun`, `decoded_verb` and `decoded_noun` (each a string or
-//! null; other keys are ignored). A word counts only where it was
-//! recorded; a null decoded word goes to the column [`NONE`].
+//! `method`, its `slots` (`["verb", "noun"]` when absent, as reports before
+//! named slots), and, per entry of `sequences`, `recorded_<slot>` and
+//! `decoded_<slot>` for each slot (each a string or null; other keys are
+//! ignored). A word counts only where it was recorded; a null decoded word
+//! goes to the column [`NONE`].
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -23,8 +25,9 @@ use super::{FAMILY, PlotError, Result, ensure_dir};
 /// The column of sequences whose word was not decoded (null).
 pub const NONE: &str = "(none)";
 
-/// Pixel size of `confusion.png` and `confusion.svg`: room for Table III's
-/// 9 words plus [`NONE`] per panel, "slide right" the longest label.
+/// Pixel size of `confusion.png` and `confusion.svg` with two slots: room
+/// for Table III's 9 words plus [`NONE`] per panel, "slide right" the
+/// longest label. Each slot past two widens it by one panel.
 pub const SIZE: (u32, u32) = (1600, 800);
 
 /// Counts of (recorded, decoded) pairs of one part of the command.
@@ -122,10 +125,8 @@ impl Matrix {
 pub struct Confusion {
     /// The report's `method`.
     pub method: String,
-    /// Recorded against decoded verbs.
-    pub verbs: Matrix,
-    /// Recorded against decoded nouns.
-    pub nouns: Matrix,
+    /// Per slot, in slot order: its name and recorded against decoded words.
+    pub slots: Vec<(String, Matrix)>,
     /// The fraction of each sequence observed (`observed`), when given.
     pub observed: Option<f64>,
     /// Sequences that were in the run's training data, and all
@@ -147,15 +148,12 @@ fn kind(v: &Value) -> String {
     }
 }
 
-/// The report's fields a word of sequence `i` is in.
-const FIELDS: [&str; 4] = [
-    "recorded_verb",
-    "decoded_verb",
-    "recorded_noun",
-    "decoded_noun",
-];
-
 impl Confusion {
+    /// The matrix of the slot called `name`.
+    pub fn slot(&self, name: &str) -> Option<&Matrix> {
+        self.slots.iter().find(|(s, _)| s == name).map(|(_, m)| m)
+    }
+
     /// Counts the matrices of a `recognize --json` report. The error says
     /// what is wrong and where (`sequences[3].decoded_noun`).
     pub fn from_json(text: &str) -> std::result::Result<Self, String> {
@@ -178,7 +176,25 @@ impl Confusion {
             }
             None => return Err("`sequences` is missing".into()),
         };
-        let mut words: Vec<[Option<&str>; 4]> = Vec::with_capacity(sequences.len());
+        let names: Vec<String> = match top.get("slots") {
+            None => vec!["verb".into(), "noun".into()],
+            Some(Value::Array(a)) if !a.is_empty() && a.iter().all(Value::is_string) => a
+                .iter()
+                .filter_map(|s| s.as_str().map(str::to_owned))
+                .collect(),
+            Some(other) => {
+                return Err(format!(
+                    "`slots` is {}, expected a non-empty array of slot names",
+                    kind(other)
+                ));
+            }
+        };
+        // Per slot, the report's two fields: recorded, then decoded.
+        let fields: Vec<String> = names
+            .iter()
+            .flat_map(|s| [format!("recorded_{s}"), format!("decoded_{s}")])
+            .collect();
+        let mut words: Vec<Vec<Option<&str>>> = Vec::with_capacity(sequences.len());
         let mut not_judgeable = 0;
         for (i, s) in sequences.iter().enumerate() {
             let Value::Object(s) = s else {
@@ -190,8 +206,8 @@ impl Confusion {
                 not_judgeable += 1;
                 continue;
             }
-            let mut row = [None; 4];
-            for (slot, field) in row.iter_mut().zip(FIELDS) {
+            let mut row = vec![None; fields.len()];
+            for (slot, field) in row.iter_mut().zip(&fields) {
                 *slot = match s.get(field) {
                     Some(Value::String(w)) => Some(w.as_str()),
                     Some(Value::Null) => None,
@@ -210,12 +226,19 @@ impl Confusion {
             }
             words.push(row);
         }
-        let verbs = Matrix::count(words.iter().map(|w| (w[0], w[1])));
-        let nouns = Matrix::count(words.iter().map(|w| (w[2], w[3])));
-        if verbs.total() + nouns.total() == 0 {
+        let slots: Vec<(String, Matrix)> = names
+            .iter()
+            .enumerate()
+            .map(|(k, name)| {
+                let m = Matrix::count(words.iter().map(|w| (w[2 * k], w[2 * k + 1])));
+                (name.clone(), m)
+            })
+            .collect();
+        if slots.iter().all(|(_, m)| m.total() == 0) {
             return Err(format!(
-                "none of its {} sequences has a recorded verb or noun, so there is nothing to count",
-                sequences.len()
+                "none of its {} sequences has a recorded {}, so there is nothing to count",
+                sequences.len(),
+                names.join(" or ")
             ));
         }
         let count = |v: &Value| v.as_u64().and_then(|n| usize::try_from(n).ok());
@@ -223,8 +246,7 @@ impl Confusion {
         let trained = judged.and_then(|j| Some((count(&j["trained"])?, count(&j["sequences"])?)));
         Ok(Self {
             method,
-            verbs,
-            nouns,
+            slots,
             observed: top.get("observed").and_then(Value::as_f64),
             trained,
             not_judgeable,
@@ -244,12 +266,14 @@ impl Confusion {
 
     /// `"PREFIX, METHOD: verb 94% (17/18), noun 89% (16/18)"`.
     pub fn title(&self, prefix: &str) -> String {
-        format!(
-            "{prefix}, {}: {}, {}",
-            self.method,
-            self.verbs.accuracy("verb"),
-            self.nouns.accuracy("noun")
-        )
+        let parts: Vec<String> = self.slots.iter().map(|(s, m)| m.accuracy(s)).collect();
+        format!("{prefix}, {}: {}", self.method, parts.join(", "))
+    }
+
+    /// The figure's pixel size: [`SIZE`], one panel wider per slot past two.
+    pub fn size(&self) -> (u32, u32) {
+        let panels = u32::try_from(self.slots.len().max(2)).unwrap_or(2);
+        (SIZE.0 / 2 * panels, SIZE.1)
     }
 
     /// What was judged, for a line under the title: `"first 50% of each
@@ -312,7 +336,7 @@ impl Ranged for Cells {
     }
 }
 
-/// One matrix on `area`: `part` is "verb" or "noun".
+/// One matrix on `area`: `part` is the slot's name ("verb", "noun", ...).
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     part: &str,
@@ -396,7 +420,7 @@ fn panel<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Both matrices side by side under `title`.
+/// Every slot's matrix side by side under `title`.
 pub fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
@@ -410,8 +434,8 @@ pub fn draw<DB: DrawingBackend>(
     } else {
         root.titled(&judged, (FAMILY, 14))?
     };
-    let areas = root.split_evenly((1, 2));
-    for (area, (part, m)) in areas.iter().zip([("verb", &c.verbs), ("noun", &c.nouns)]) {
+    let areas = root.split_evenly((1, c.slots.len().max(1)));
+    for (area, (part, m)) in areas.iter().zip(&c.slots) {
         panel(area, part, m)?;
     }
     Ok(())
@@ -426,7 +450,7 @@ pub fn plot(c: &Confusion, prefix: &str, dir: &Path) -> Result<Vec<PathBuf>> {
         dir,
         "confusion",
         "the confusion matrices",
-        SIZE,
+        c.size(),
         |root: &DrawingArea<_, Shift>| draw(root, &title, c)
     ))
 }
@@ -466,14 +490,15 @@ mod tests {
         });
         let c = Confusion::from_json(&report.to_string()).unwrap();
         assert_eq!(c.method, "candidates");
-        assert_eq!(c.verbs.rows, ["lift", "push"]);
-        assert_eq!(c.verbs.columns, ["lift", "push", NONE]);
-        assert_eq!(c.verbs.counts, [[1, 0, 1], [1, 1, 0]]);
-        assert_eq!((c.verbs.correct(), c.verbs.total()), (2, 4));
-        assert_eq!(c.nouns.rows, ["ball", "cup"]);
-        assert_eq!(c.nouns.columns, ["ball", "cup", "car", NONE]);
-        assert_eq!(c.nouns.counts, [[2, 0, 0, 1], [1, 0, 1, 0]]);
-        assert_eq!((c.nouns.correct(), c.nouns.total()), (2, 5));
+        let (verbs, nouns) = (c.slot("verb").unwrap(), c.slot("noun").unwrap());
+        assert_eq!(verbs.rows, ["lift", "push"]);
+        assert_eq!(verbs.columns, ["lift", "push", NONE]);
+        assert_eq!(verbs.counts, [[1, 0, 1], [1, 1, 0]]);
+        assert_eq!((verbs.correct(), verbs.total()), (2, 4));
+        assert_eq!(nouns.rows, ["ball", "cup"]);
+        assert_eq!(nouns.columns, ["ball", "cup", "car", NONE]);
+        assert_eq!(nouns.counts, [[2, 0, 0, 1], [1, 0, 1, 0]]);
+        assert_eq!((nouns.correct(), nouns.total()), (2, 5));
         assert_eq!(
             c.title("MTRNN"),
             "MTRNN, candidates: verb 50% (2/4), noun 40% (2/5)"
@@ -487,10 +512,47 @@ mod tests {
             "sequences": [seq(Some("push"), Some("push"), None, Some("ball"))],
         });
         let c = Confusion::from_json(&report.to_string()).unwrap();
-        assert_eq!(c.nouns.total(), 0);
-        assert_eq!(c.nouns.accuracy("noun"), "no noun recorded");
-        assert_eq!(c.nouns.share(), "none recorded");
-        assert_eq!(c.verbs.accuracy("verb"), "verb 100% (1/1)");
+        let (verbs, nouns) = (c.slot("verb").unwrap(), c.slot("noun").unwrap());
+        assert_eq!(nouns.total(), 0);
+        assert_eq!(nouns.accuracy("noun"), "no noun recorded");
+        assert_eq!(nouns.share(), "none recorded");
+        assert_eq!(verbs.accuracy("verb"), "verb 100% (1/1)");
+    }
+
+    /// A report of named slots: one matrix per slot, in the report's order.
+    #[test]
+    fn a_report_of_named_slots_has_a_matrix_per_slot() {
+        let s = |v: &str, c: &str, dc: &str, m: &str| {
+            serde_json::json!({
+                "recorded_verb": v, "decoded_verb": v,
+                "recorded_colour": c, "decoded_colour": dc,
+                "recorded_manner": m, "decoded_manner": m,
+            })
+        };
+        let report = serde_json::json!({
+            "method": "candidates",
+            "slots": ["verb", "colour", "manner"],
+            "sequences": [s("lift", "red", "red", "fast"), s("push", "blue", "red", "slowly")],
+        });
+        let c = Confusion::from_json(&report.to_string()).unwrap();
+        let names: Vec<&str> = c.slots.iter().map(|(s, _)| s.as_str()).collect();
+        assert_eq!(names, ["verb", "colour", "manner"]);
+        assert_eq!(
+            c.title("MTGRU"),
+            "MTGRU, candidates: verb 100% (2/2), colour 50% (1/2), manner 100% (2/2)"
+        );
+        assert_eq!(c.size(), (2400, 800));
+        let mut missing = report.clone();
+        missing["sequences"][1]
+            .as_object_mut()
+            .unwrap()
+            .remove("decoded_manner");
+        let e = Confusion::from_json(&missing.to_string()).unwrap_err();
+        assert!(e.contains("sequences[1].decoded_manner is missing"), "{e}");
+        let mut bad = report;
+        bad["slots"] = serde_json::json!("verb");
+        let e = Confusion::from_json(&bad.to_string()).unwrap_err();
+        assert!(e.contains("`slots` is \"verb\", expected"), "{e}");
     }
 
     #[test]

@@ -293,7 +293,7 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
                     .find(|s| s.id == a.sequence)
                     .and_then(|s| codec.canonical(s.command.as_deref()?));
                 match words {
-                    Some((v, n)) => of.push(index_of(&mut names, &format!("{v} {n}"))),
+                    Some(w) => of.push(index_of(&mut names, &w.join(" "))),
                     None => of.push(index_of(&mut names, "no command")),
                 }
             }
@@ -364,9 +364,11 @@ pub fn plot_run(input: &PlotInput<'_>, out: &Path) -> Result<Vec<PathBuf>> {
                     .clone()?;
                 c.canonical(&text)
             });
-            let (colour, marker) = match &words {
-                Some((v, n)) => (index_of(&mut verbs, v), index_of(&mut nouns, n)),
-                None => (r, 0),
+            // Colour by the first slot's word (the verb), marker by the second's.
+            let (colour, marker) = match words.as_deref() {
+                Some([v, n, ..]) => (index_of(&mut verbs, v), index_of(&mut nouns, n)),
+                Some([v]) => (index_of(&mut verbs, v), 0),
+                _ => (r, 0),
             };
             points.push(Marked {
                 label: id.clone(),

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use mtdata_vocab::edit::{Edit, edit_file};
-use mtdata_vocab::{Kind, TABLE3_TOML, Vocab as LibVocab};
+use mtdata_vocab::{TABLE3_TOML, Vocab as LibVocab};
 use pyo3::prelude::*;
 
 use crate::errors::{OutputError, SettingsError, not_one_of, to_py};
@@ -13,7 +13,8 @@ fn vocab_err(e: mtdata_vocab::Error) -> PyErr {
     to_py(e.into())
 }
 
-/// A command vocabulary: verbs and nouns with the values the network sees.
+/// A command vocabulary: the slots of a description (verb and noun for
+/// Table III, or the file's `[slots.<name>]`) with the values the network sees.
 ///
 /// `Vocab.table3()` is the shipped Table III; `Vocab.init(path)` writes an
 /// editable copy and `Vocab.load(path)` reads one. Edits (`add`, `set`,
@@ -38,11 +39,13 @@ impl PyVocab {
     }
 }
 
-fn kind(text: &str) -> PyResult<Kind> {
-    match text {
-        "verb" => Ok(Kind::Verb),
-        "noun" => Ok(Kind::Noun),
-        other => Err(not_one_of("kind", other, &["verb", "noun"])),
+impl PyVocab {
+    /// The name of a slot of this vocab, or the error listing them.
+    fn slot_name(&self, text: &str) -> PyResult<String> {
+        match self.vocab.slot_index(text) {
+            Some(_) => Ok(text.to_owned()),
+            None => Err(not_one_of("slot", text, &self.vocab.slot_names())),
+        }
     }
 }
 
@@ -95,7 +98,30 @@ impl PyVocab {
         self.vocab.name().to_owned()
     }
 
-    /// Verbs and their values.
+    /// The slots' names, in description order: ["verb", "noun"] for Table III.
+    #[getter]
+    fn slots(&self) -> Vec<String> {
+        self.vocab
+            .slot_names()
+            .into_iter()
+            .map(str::to_owned)
+            .collect()
+    }
+
+    /// The words of slot `slot` and their values, in file order.
+    fn words(&self, slot: &str) -> PyResult<Vec<(String, f64)>> {
+        let index = self
+            .vocab
+            .slot_index(slot)
+            .ok_or_else(|| not_one_of("slot", slot, &self.vocab.slot_names()))?;
+        Ok(self.vocab.slots()[index]
+            .entries
+            .iter()
+            .map(|e| (e.phrase.clone(), e.value))
+            .collect())
+    }
+
+    /// Verbs and their values (slot 0).
     #[getter]
     fn verbs(&self) -> Vec<(String, f64)> {
         self.vocab
@@ -105,7 +131,7 @@ impl PyVocab {
             .collect()
     }
 
-    /// Nouns and their values.
+    /// Nouns and their values (slot 1).
     #[getter]
     fn nouns(&self) -> Vec<(String, f64)> {
         self.vocab
@@ -115,35 +141,40 @@ impl PyVocab {
             .collect()
     }
 
-    /// A spoken command as its (verb value, noun value), as `mtdata vocab
-    /// encode` prints: "grasp the ball" is (0.7, 0.2) in Table III. With
+    /// A spoken command as one value per slot, as `mtdata vocab encode`
+    /// prints: "grasp the ball" is (0.7, 0.2) in Table III. With
     /// `strict=True` a word that is neither a stopword nor in the table is
     /// an error instead of being ignored.
     #[pyo3(signature = (text, *, strict = false))]
-    fn encode(&self, text: &str, strict: bool) -> PyResult<(f64, f64)> {
+    fn encode<'py>(
+        &self,
+        py: Python<'py>,
+        text: &str,
+        strict: bool,
+    ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
         let enc = if strict {
             self.vocab.encode_strict(text)
         } else {
             self.vocab.encode(text)
         }
         .map_err(vocab_err)?;
-        Ok((enc.verb_value, enc.noun_value))
+        pyo3::types::PyTuple::new(py, enc.values())
     }
 
-    /// The nearest verb and noun to a pair of values, as "verb noun".
-    fn decode(&self, verb_value: f64, noun_value: f64) -> PyResult<String> {
-        let decoding = self
-            .vocab
-            .decode(verb_value, noun_value)
-            .map_err(vocab_err)?;
+    /// The nearest word of each slot to its value (one value per slot), as
+    /// "verb noun": `decode(0.7, 0.2)` is "grasp ball" in Table III.
+    #[pyo3(signature = (*values))]
+    fn decode(&self, values: Vec<f64>) -> PyResult<String> {
+        let decoding = self.vocab.decode_values(&values).map_err(vocab_err)?;
         Ok(decoding.words())
     }
 
-    /// Adds a verb or noun (`kind` "verb" or "noun"); returns what changed.
-    fn add(&mut self, kind_name: &str, phrase: String, value: f64) -> PyResult<String> {
-        let kind = kind(kind_name)?;
+    /// Adds a word to slot `slot` ("verb", "noun", or a slot of the file);
+    /// returns what changed.
+    fn add(&mut self, slot: &str, phrase: String, value: f64) -> PyResult<String> {
+        let slot = self.slot_name(slot)?;
         self.edit(Edit::Add {
-            kind,
+            slot,
             phrase,
             value,
         })
@@ -171,11 +202,16 @@ impl PyVocab {
     }
 
     fn __repr__(&self) -> String {
+        let slots: Vec<String> = self
+            .vocab
+            .slots()
+            .iter()
+            .map(|s| format!("{} {}s", s.entries.len(), s.name))
+            .collect();
         format!(
-            "mtdata.Vocab: {} ({} verbs, {} nouns){}",
+            "mtdata.Vocab: {} ({}){}",
             self.vocab.name(),
-            self.vocab.verbs().len(),
-            self.vocab.nouns().len(),
+            slots.join(", "),
             self.path
                 .as_ref()
                 .map(|p| format!(" from {}", p.display()))

@@ -339,10 +339,7 @@ fn print_arrays(
         parts.join("; ")
     )?;
     if let Some(c) = arrays.iter().find_map(|s| s.command.as_ref()) {
-        let encoded = match (&c.verb, &c.noun) {
-            (Some(v), Some(n)) => format!(" -> {v} {n} {:?}", c.values),
-            _ => String::new(),
-        };
+        let encoded = encoded_as(c);
         writeln!(
             out,
             "  for example \"{}\" (from {}){encoded}",
@@ -350,6 +347,14 @@ fn print_arrays(
         )?;
     }
     Ok(())
+}
+
+/// ` -> lift ball [0.8, 0.2]`: what a command was encoded as, if it was.
+fn encoded_as(c: &mtdata_dataset::assembly::CommandSummary) -> String {
+    if c.words.is_empty() {
+        return String::new();
+    }
+    format!(" -> {} {:?}", c.words.join(" "), c.values)
 }
 
 /// One input's summary: under the default level one line, plus a line for
@@ -364,10 +369,7 @@ fn print_summary(out: &mut impl Write, s: &InputSummary) -> std::io::Result<()> 
         .map_or(String::new(), |r| format!(" (read by {r})"));
     let steps: usize = s.sequences.iter().map(|q| q.steps).sum();
     let seconds: f64 = s.sequences.iter().map(|q| q.duration_s).sum();
-    let encoded = s.command.as_ref().map(|c| match (&c.verb, &c.noun) {
-        (Some(v), Some(n)) => format!(" -> {v} {n} {:?}", c.values),
-        _ => String::new(),
-    });
+    let encoded = s.command.as_ref().map(encoded_as);
     if verbose {
         writeln!(out, "{}{reader}", s.input.display())?;
         if let (Some(c), Some(encoded)) = (&s.command, &encoded) {

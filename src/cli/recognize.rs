@@ -153,29 +153,30 @@ pub fn run(args: RecognizeArgs) -> anyhow::Result<()> {
     for note in found.judged.notes() {
         super::report::warning(note);
     }
-    if let Some(acc) = found.accuracy {
+    if let Some(acc) = &found.accuracy {
+        let slots: Vec<String> = acc
+            .slots
+            .iter()
+            .map(|(slot, right)| format!("{slot} {:.1}%", right * 100.0))
+            .collect();
         writeln!(
             out,
-            "command accuracy {:.0}/{} = {:.1}% (verb {:.1}%, noun {:.1}%)",
+            "command accuracy {:.0}/{} = {:.1}% ({})",
             acc.command * acc.judged as f64,
             acc.judged,
             acc.command * 100.0,
-            acc.verb * 100.0,
-            acc.noun * 100.0
+            slots.join(", ")
         )?;
     }
     Ok(())
 }
 
 fn line(a: &Answer) -> String {
-    let words = |w: &Option<(String, String)>| {
-        w.as_ref()
-            .map_or("-".to_owned(), |(v, n)| format!("{v} {n}"))
-    };
+    let words = |w: &Option<Vec<String>>| w.as_ref().map_or("-".to_owned(), |w| w.join(" "));
     let mut verdict = match (a.right(), &a.recorded) {
         (Some(true), _) => "right".to_owned(),
-        (Some(false), Some((v, n))) => format!("WRONG, recorded {v} {n}"),
-        (_, Some((v, n))) => format!("not judgeable: recorded {v} {n} is no candidate"),
+        (Some(false), Some(r)) => format!("WRONG, recorded {}", r.join(" ")),
+        (_, Some(r)) => format!("not judgeable: recorded {} is no candidate", r.join(" ")),
         _ => "no recorded command".to_owned(),
     };
     if a.trained {

@@ -1,10 +1,10 @@
-//! Turning the network's language outputs back into words: the nearest verb
-//! and noun, with how near they are.
+//! Turning the network's language outputs back into words: the nearest word
+//! of each slot (verb, noun, ...), with how near it is.
 
 use serde::{Deserialize, Serialize};
 
+use crate::Vocab;
 use crate::error::{Error, Result};
-use crate::{Kind, Vocab};
 
 /// How far a value is from an entry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -25,41 +25,65 @@ pub struct Scored {
     pub distance: f64,
 }
 
-/// The decoded command: verb and noun candidates, nearest first.
+/// The candidates of one slot, nearest first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SlotCandidates {
+    /// The slot's name.
+    pub slot: String,
+    /// Its words, nearest first (at most three).
+    pub candidates: Vec<Scored>,
+}
+
+/// The decoded command: per slot, candidates nearest first.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Decoding {
     /// How distances were measured.
     pub metric: Metric,
-    /// Verbs, nearest first (at most three).
-    pub verbs: Vec<Scored>,
-    /// Nouns, nearest first (at most three).
-    pub nouns: Vec<Scored>,
+    /// One entry per slot of the vocab, in slot order.
+    pub slots: Vec<SlotCandidates>,
 }
 
-/// Candidates kept per kind: the nearest, and two more to show how clear the choice was.
+/// Candidates kept per slot: the nearest, and two more to show how clear the choice was.
 const KEPT: usize = 3;
 
 impl Decoding {
-    /// The nearest verb.
+    /// The nearest word of slot `i`.
+    pub fn nearest(&self, i: usize) -> &Scored {
+        &self.slots[i].candidates[0]
+    }
+
+    /// The nearest word of every slot, in slot order.
+    pub fn phrases(&self) -> Vec<&str> {
+        (0..self.slots.len())
+            .map(|i| self.nearest(i).phrase.as_str())
+            .collect()
+    }
+
+    /// The nearest verb (slot 0).
     pub fn verb(&self) -> &Scored {
-        &self.verbs[0]
+        self.nearest(0)
     }
 
-    /// The nearest noun.
+    /// The nearest noun (slot 1).
     pub fn noun(&self) -> &Scored {
-        &self.nouns[0]
+        self.nearest(1)
     }
 
-    /// The nearest verb and noun as a command, e.g. `grasp the ball`: the
-    /// canonical form of every transcript that encodes to them, so it names a
-    /// command (a LeRobot task) once however it was worded.
+    /// The nearest words as a command: `grasp the ball` for a verb and a
+    /// noun, the slots' words in order otherwise (`lift red slowly`). It is
+    /// the canonical form of every transcript that encodes to them, so it
+    /// names a command (a LeRobot task) once however it was worded.
     pub fn command(&self) -> String {
-        format!("{} the {}", self.verb().phrase, self.noun().phrase)
+        let names: Vec<&str> = self.slots.iter().map(|s| s.slot.as_str()).collect();
+        if names == ["verb", "noun"] {
+            return format!("{} the {}", self.verb().phrase, self.noun().phrase);
+        }
+        self.words()
     }
 
-    /// The nearest verb and noun as a phrase, e.g. `grasp ball`.
+    /// The nearest words as a phrase, e.g. `grasp ball`.
     pub fn words(&self) -> String {
-        format!("{} {}", self.verb().phrase, self.noun().phrase)
+        self.phrases().join(" ")
     }
 
     /// Ranks `candidates` (phrase, distance), keeping the nearest few; ties keep file order.
@@ -77,7 +101,8 @@ impl Decoding {
 }
 
 impl Vocab {
-    /// The verb and noun whose values are nearest `verb_value` and `noun_value`.
+    /// The verb and noun whose values are nearest `verb_value` and `noun_value`
+    /// (a two-slot vocab; [`Vocab::decode_values`] takes any number).
     ///
     /// ```
     /// let vocab = mtdata_vocab::Vocab::table3();
@@ -86,22 +111,41 @@ impl Vocab {
     /// assert!((decoded.verb().distance - 0.01).abs() < 1e-12);
     /// ```
     pub fn decode(&self, verb_value: f64, noun_value: f64) -> Result<Decoding> {
-        for (kind, value) in [(Kind::Verb, verb_value), (Kind::Noun, noun_value)] {
+        self.decode_values(&[verb_value, noun_value])
+    }
+
+    /// Per slot, the words whose values are nearest `values` (one per slot).
+    pub fn decode_values(&self, values: &[f64]) -> Result<Decoding> {
+        if values.len() != self.slots.len() {
+            return Err(Error::DecodeWidth {
+                expected: self.slots.len(),
+                found: values.len(),
+            });
+        }
+        for (slot, &value) in self.slots.iter().zip(values) {
             if !value.is_finite() {
-                return Err(Error::NotFiniteOutput { kind, value });
+                return Err(Error::NotFiniteOutput {
+                    slot: slot.name.clone(),
+                    value,
+                });
             }
         }
-        let rank = |kind: Kind, value: f64| {
-            Decoding::rank(
-                self.entries(kind)
-                    .iter()
-                    .map(|e| (e.phrase.as_str(), (e.value - value).abs())),
-            )
-        };
+        let slots = self
+            .slots
+            .iter()
+            .zip(values)
+            .map(|(slot, &value)| SlotCandidates {
+                slot: slot.name.clone(),
+                candidates: Decoding::rank(
+                    slot.entries
+                        .iter()
+                        .map(|e| (e.phrase.as_str(), (e.value - value).abs())),
+                ),
+            })
+            .collect();
         Ok(Decoding {
             metric: Metric::Absolute,
-            verbs: rank(Kind::Verb, verb_value),
-            nouns: rank(Kind::Noun, noun_value),
+            slots,
         })
     }
 }

@@ -13,18 +13,19 @@ use std::path::Path;
 
 use toml_edit::{DocumentMut, Item, Key, Table, Value};
 
+use crate::Vocab;
 use crate::error::{Error, Result, list_or_none};
+use crate::vocab::Form;
 use crate::words::{closest, normalize};
-use crate::{Kind, Vocab};
 
 /// One change to a vocabulary file. Phrases are normalised before use, so
 /// `"Slide  Left"` names the entry `slide left`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Edit {
-    /// Adds a new verb or noun.
+    /// Adds a new word to a slot (a verb, a noun, a colour, ...).
     Add {
-        /// Table to add to.
-        kind: Kind,
+        /// The slot's name: `verb`, `noun`, or a slot the file declares.
+        slot: String,
         /// The new phrase.
         phrase: String,
         /// Its value.
@@ -62,10 +63,10 @@ impl fmt::Display for Edit {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Edit::Add {
-                kind,
+                slot,
                 phrase,
                 value,
-            } => write!(f, "add {kind} {phrase:?} = {value}"),
+            } => write!(f, "add {slot} {phrase:?} = {value}"),
             Edit::Set { phrase, value } => write!(f, "set {phrase:?} to {value}"),
             Edit::Remove { phrase } => write!(f, "remove {phrase:?}"),
             Edit::Rename { from, to } => write!(f, "rename {from:?} to {to:?}"),
@@ -103,19 +104,21 @@ pub fn apply(text: &str, source: &str, edit: &Edit) -> Result<Edited> {
     };
     let summary = match edit {
         Edit::Add {
-            kind,
+            slot,
             phrase,
             value,
         } => {
+            let index = checks.slot(slot)?;
             let phrase = checks.new_phrase(phrase)?;
-            checks.value(*kind, *value, None)?;
-            table(&mut doc, table_name(*kind), &refuse)?.insert(&phrase, toml_edit::value(*value));
-            format!("added {kind} \"{phrase}\" = {value}")
+            checks.value(index, *value, None)?;
+            slot_table(&mut doc, &vocab, index, &refuse)?.insert(&phrase, toml_edit::value(*value));
+            format!("added {slot} \"{phrase}\" = {value}")
         }
         Edit::Set { phrase, value } => {
-            let (kind, phrase, old) = checks.entry(phrase)?;
-            checks.value(kind, *value, Some(&phrase))?;
-            let table = table(&mut doc, table_name(kind), &refuse)?;
+            let (index, phrase, old) = checks.entry(phrase)?;
+            checks.value(index, *value, Some(&phrase))?;
+            let kind = &vocab.slots()[index].name;
+            let table = slot_table(&mut doc, &vocab, index, &refuse)?;
             let item = find_key(table, &phrase).and_then(|key| table.get_mut(&key));
             let Some(Item::Value(slot)) = item else {
                 return Err(refuse(format!(
@@ -129,7 +132,8 @@ pub fn apply(text: &str, source: &str, edit: &Edit) -> Result<Edited> {
         Edit::Rename { from, to } => rename_phrase(&mut doc, &checks, from, to)?,
         Edit::Alias { alias, target } => {
             let alias = checks.new_phrase(alias)?;
-            let (kind, target, _) = checks.entry(target)?;
+            let (index, target, _) = checks.entry(target)?;
+            let kind = &vocab.slots()[index].name;
             let aliases = table_or_new(&mut doc, "aliases", &refuse)?;
             aliases.insert(&alias, toml_edit::value(target.clone()));
             format!("added alias \"{alias}\" for the {kind} \"{target}\"")
@@ -201,11 +205,24 @@ impl Checks<'_> {
         Ok(phrase)
     }
 
-    /// An existing verb or noun (not an alias): (kind, phrase, value).
-    fn entry(&self, raw: &str) -> Result<(Kind, String, f64)> {
+    /// The position of the slot named `name`.
+    fn slot(&self, name: &str) -> Result<usize> {
+        self.vocab.slot_index(name).ok_or_else(|| {
+            (self.refuse)(format!(
+                "this vocabulary has no slot {name:?}; its slots are {}",
+                self.vocab.slot_names().join(", ")
+            ))
+        })
+    }
+
+    /// An existing entry (not an alias): (slot index, phrase, value).
+    fn entry(&self, raw: &str) -> Result<(usize, String, f64)> {
         let phrase = normalize(raw);
+        let found = self.vocab.find(&phrase);
         match self.vocab.lookup(&phrase) {
-            Some((kind, entry)) if entry.phrase == phrase => Ok((kind, phrase, entry.value)),
+            Some((_, entry)) if entry.phrase == phrase => {
+                Ok((found.map_or(0, |t| t.slot), phrase, entry.value))
+            }
             Some((kind, entry)) => Err((self.refuse)(format!(
                 "\"{phrase}\" is an alias of the {kind} \"{}\"; use \"{}\" instead",
                 entry.phrase, entry.phrase
@@ -215,7 +232,7 @@ impl Checks<'_> {
     }
 
     fn unknown(&self, phrase: &str) -> Error {
-        let entries = self.vocab.verbs().iter().chain(self.vocab.nouns());
+        let entries = self.vocab.all_entries();
         let known = entries
             .map(|e| (e.phrase.as_str(), e.phrase.as_str()))
             .chain(
@@ -225,13 +242,16 @@ impl Checks<'_> {
             );
         let suggestions = closest(phrase, known);
         (self.refuse)(format!(
-            "\"{phrase}\" is not a verb, noun or alias of this vocabulary (closest: {}); `mtdata vocab list` shows them",
+            "\"{phrase}\" is not a {} or alias of this vocabulary (closest: {}); `mtdata vocab list` shows them",
+            self.vocab.slot_names().join(", "),
             list_or_none(&suggestions)
         ))
     }
 
-    /// A value the `kind` table can take; `except` is the entry being changed.
-    fn value(&self, kind: Kind, value: f64, except: Option<&str>) -> Result<()> {
+    /// A value slot `slot` can take; `except` is the entry being changed.
+    fn value(&self, slot: usize, value: f64, except: Option<&str>) -> Result<()> {
+        let table = &self.vocab.slots()[slot];
+        let kind = &table.name;
         if !value.is_finite() {
             return Err((self.refuse)(format!("{value} is not a finite number")));
         }
@@ -243,9 +263,8 @@ impl Checks<'_> {
                 range.end()
             )));
         }
-        let clash = self
-            .vocab
-            .entries(kind)
+        let clash = table
+            .entries
             .iter()
             .find(|e| e.value == value && Some(e.phrase.as_str()) != except);
         if let Some(other) = clash {
@@ -274,12 +293,13 @@ fn remove(doc: &mut DocumentMut, checks: &Checks<'_>, raw: &str) -> Result<Strin
             entry.phrase
         ));
     }
-    if checks.vocab.entries(kind).len() == 1 {
+    let index = checks.vocab.find(&phrase).map_or(0, |t| t.slot);
+    if checks.vocab.slots()[index].entries.len() == 1 {
         return Err(refuse(format!(
             "\"{phrase}\" is the only {kind}, and a vocabulary needs at least one; add another {kind} first"
         )));
     }
-    let entries = table(doc, table_name(kind), refuse)?;
+    let entries = slot_table(doc, checks.vocab, index, refuse)?;
     if let Some(key) = find_key(entries, &phrase) {
         entries.remove(&key);
     }
@@ -317,7 +337,8 @@ fn rename_phrase(
             entry.phrase
         ));
     }
-    rename_key(table(doc, table_name(kind), refuse)?, &from, &to);
+    let index = checks.vocab.find(&from).map_or(0, |t| t.slot);
+    rename_key(slot_table(doc, checks.vocab, index, refuse)?, &from, &to);
     if !entry.aliases.is_empty() {
         for (_, item) in table(doc, "aliases", refuse)?.iter_mut() {
             if let Item::Value(value) = item
@@ -330,10 +351,26 @@ fn rename_phrase(
     Ok(format!("renamed {kind} \"{from}\" to \"{to}\""))
 }
 
-fn table_name(kind: Kind) -> &'static str {
-    match kind {
-        Kind::Verb => "verbs",
-        Kind::Noun => "nouns",
+/// The table that holds slot `index`: `[verbs]`, `[nouns]` or `[slots.<name>]`.
+fn slot_table<'d>(
+    doc: &'d mut DocumentMut,
+    vocab: &Vocab,
+    index: usize,
+    refuse: &dyn Fn(String) -> Error,
+) -> Result<&'d mut Table> {
+    match vocab.form {
+        Form::VerbsNouns => table(doc, ["verbs", "nouns"][index], refuse),
+        Form::Named => {
+            let name = &vocab.slots()[index].name;
+            table(doc, "slots", refuse)?
+                .get_mut(name)
+                .and_then(Item::as_table_mut)
+                .ok_or_else(|| {
+                    refuse(format!(
+                        "[slots.{name}] is not written as a plain table; tools can only edit `[slots.{name}]` sections"
+                    ))
+                })
+        }
     }
 }
 

@@ -2,8 +2,9 @@
 //! the network's numbers become words again.
 //!
 //! Two kinds sit behind the [`Encoder`] trait: the lookup table (the paper's
-//! two numbers, one per word) and word embeddings (the paper's planned
-//! word2vec step: the verb's vector, then the noun's). Both parse transcripts
+//! two numbers, one per word; one per slot for a vocab of named slots) and
+//! word embeddings (the paper's planned word2vec step: the verb's vector,
+//! then the noun's; with more slots, one vector per slot in slot order). Both parse transcripts
 //! with the same [`Vocab`], so aliases, stopwords and multi-word phrases work
 //! the same way; only the numbers differ.
 
@@ -12,10 +13,10 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use crate::decode::{Decoding, Metric};
+use crate::decode::{Decoding, Metric, SlotCandidates};
 use crate::embed::{EmbeddingFormat, Embeddings};
 use crate::error::{Error, Result};
-use crate::{Encoding, Kind, Vocab};
+use crate::{Encoding, Vocab};
 
 /// Turns commands into values and values back into words.
 pub trait Encoder: Send + Sync + std::fmt::Debug {
@@ -25,11 +26,11 @@ pub trait Encoder: Send + Sync + std::fmt::Debug {
     /// Values per word: 1 for the lookup table, the vector size for embeddings.
     fn dims_per_word(&self) -> usize;
 
-    /// The values of a command parsed by this encoder's vocabulary: the
-    /// verb's, then the noun's.
+    /// The values of a command parsed by this encoder's vocabulary: each
+    /// slot's, in slot order (the verb's, then the noun's).
     fn values(&self, encoding: &Encoding) -> Result<Vec<f64>>;
 
-    /// The nearest verb and noun to `values` (verb part, then noun part).
+    /// The nearest word of each slot to `values` (one part per slot).
     fn decode(&self, values: &[f64]) -> Result<Decoding>;
 
     /// A description that [`from_record`] turns back into this encoder,
@@ -38,17 +39,18 @@ pub trait Encoder: Send + Sync + std::fmt::Debug {
 
     /// Total values per command.
     fn dims(&self) -> usize {
-        2 * self.dims_per_word()
+        self.vocab().slots().len() * self.dims_per_word()
     }
 
-    /// Column suffixes: `verb`, `noun` for one value per word, else
-    /// `verb.0` .. `verb.{k-1}`, `noun.0` .. `noun.{k-1}`.
+    /// Column suffixes: the slot names (`verb`, `noun`) for one value per
+    /// word, else `verb.0` .. `verb.{k-1}`, `noun.0` .. `noun.{k-1}`.
     fn channel_names(&self) -> Vec<String> {
         let k = self.dims_per_word();
+        let names = self.vocab().slot_names();
         if k == 1 {
-            return vec!["verb".to_owned(), "noun".to_owned()];
+            return names.into_iter().map(str::to_owned).collect();
         }
-        ["verb", "noun"]
+        names
             .iter()
             .flat_map(|word| (0..k).map(move |i| format!("{word}.{i}")))
             .collect()
@@ -73,10 +75,9 @@ pub trait Encoder: Send + Sync + std::fmt::Debug {
 pub enum EncoderChoice {
     /// The vocabulary's lookup table.
     Table,
-    /// One channel per verb and one per noun (the widest of the two kinds
-    /// sets the width of both parts): a word's own value, shared with no
-    /// other word, so that verb and noun inputs combine without a
-    /// hand-chosen scale.
+    /// One channel per word of each slot (the widest slot sets the width of
+    /// every part): a word's own value, shared with no other word, so that
+    /// the slots' inputs combine without a hand-chosen scale.
     OneHot,
     /// A word2vec file, text or binary.
     Word2Vec(PathBuf),
@@ -107,7 +108,7 @@ impl FromStr for EncoderChoice {
 
 impl EncoderChoice {
     /// Builds the encoder; an embedding file is read keeping only the words
-    /// the vocabulary's verbs and nouns use.
+    /// the vocabulary's entries use.
     pub fn build(&self, vocab: Vocab) -> Result<Box<dyn Encoder>> {
         let (path, format) = match self {
             EncoderChoice::Table => return Ok(Box::new(TableEncoder { vocab })),
@@ -143,12 +144,10 @@ fn file_head(path: &std::path::Path) -> Result<Vec<u8>> {
     Ok(head)
 }
 
-/// Every (phrase, word) of the vocabulary's verbs and nouns.
+/// Every (phrase, word) of the vocabulary's entries.
 fn entry_words(vocab: &Vocab) -> impl Iterator<Item = (&str, &str)> {
     vocab
-        .verbs()
-        .iter()
-        .chain(vocab.nouns())
+        .all_entries()
         .flat_map(|e| e.phrase.split(' ').map(move |w| (e.phrase.as_str(), w)))
 }
 
@@ -175,17 +174,11 @@ impl Encoder for TableEncoder {
     }
 
     fn values(&self, encoding: &Encoding) -> Result<Vec<f64>> {
-        Ok(vec![encoding.verb_value, encoding.noun_value])
+        Ok(encoding.values())
     }
 
     fn decode(&self, values: &[f64]) -> Result<Decoding> {
-        match values {
-            &[verb, noun] => self.vocab.decode(verb, noun),
-            _ => Err(Error::DecodeWidth {
-                expected: 2,
-                found: values.len(),
-            }),
-        }
+        self.vocab.decode_values(values)
     }
 
     fn record(&self) -> EncoderRecord {
@@ -193,8 +186,7 @@ impl Encoder for TableEncoder {
             kind: "table".to_owned(),
             source: self.vocab.source().to_owned(),
             dims_per_word: 1,
-            verbs: Vec::new(),
-            nouns: Vec::new(),
+            ..EncoderRecord::default()
         }
     }
 }
@@ -202,7 +194,7 @@ impl Encoder for TableEncoder {
 /// A serialisable description of an encoder, kept in dataset metadata.
 /// For embeddings it holds every entry's vector, so a dataset can be decoded
 /// without the (often multi-gigabyte) embedding file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct EncoderRecord {
     /// `table`, `onehot`, `word2vec` or `glove`.
     pub kind: String,
@@ -214,6 +206,30 @@ pub struct EncoderRecord {
     pub verbs: Vec<(String, Vec<f64>)>,
     /// Noun phrase and vector, in vocabulary order (empty for the table).
     pub nouns: Vec<(String, Vec<f64>)>,
+    /// The same for slots 2, 3, ... of a vocab of named slots (slot 0 is in
+    /// `verbs`, slot 1 in `nouns`); absent for two slots.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub more_slots: Vec<Vec<(String, Vec<f64>)>>,
+}
+
+impl EncoderRecord {
+    /// The stored (phrase, vector) pairs of slot `i`.
+    fn slot(&self, i: usize) -> &[(String, Vec<f64>)] {
+        match i {
+            0 => &self.verbs,
+            1 => &self.nouns,
+            _ => self.more_slots.get(i - 2).map_or(&[], Vec::as_slice),
+        }
+    }
+
+    /// Stores per-slot pairs in `verbs`, `nouns` and `more_slots`.
+    fn set_slots(&mut self, mut slots: Vec<Vec<(String, Vec<f64>)>>) {
+        let more = slots.split_off(slots.len().min(2));
+        let mut two = slots.into_iter();
+        self.verbs = two.next().unwrap_or_default();
+        self.nouns = two.next().unwrap_or_default();
+        self.more_slots = more;
+    }
 }
 
 /// Rebuilds the encoder a [`Encoder::record`] describes, with `vocab`
@@ -222,9 +238,11 @@ pub fn from_record(vocab: Vocab, record: &EncoderRecord) -> Result<Box<dyn Encod
     if record.kind == "table" {
         return Ok(Box::new(TableEncoder { vocab }));
     }
-    let vectors = |kind: Kind, stored: &[(String, Vec<f64>)]| -> Result<Vec<Vec<f64>>> {
-        vocab
-            .entries(kind)
+    let mut vectors = Vec::new();
+    for (i, slot) in vocab.slots().iter().enumerate() {
+        let stored = record.slot(i);
+        let slot_vectors = slot
+            .entries
             .iter()
             .map(|e| {
                 stored
@@ -236,29 +254,29 @@ pub fn from_record(vocab: Vocab, record: &EncoderRecord) -> Result<Box<dyn Encod
                         missing: vec![(e.phrase.clone(), e.phrase.clone())],
                     })
             })
-            .collect()
-    };
-    let verbs = vectors(Kind::Verb, &record.verbs)?;
-    let nouns = vectors(Kind::Noun, &record.nouns)?;
-    let encoder = EmbeddingEncoder::from_vectors(vocab, record, verbs, nouns)?;
+            .collect::<Result<Vec<_>>>()?;
+        vectors.push(slot_vectors);
+    }
+    let encoder = EmbeddingEncoder::from_vectors(vocab, record, vectors)?;
     Ok(Box::new(encoder))
 }
 
-/// Word vectors: the verb's vector then the noun's, a multi-word phrase being
-/// the mean of its words; decoded by the cosine-nearest entry.
+/// Word vectors: one vector per slot (the verb's, then the noun's), a
+/// multi-word phrase being the mean of its words; decoded by the
+/// cosine-nearest entry of each slot.
 #[derive(Debug, Clone)]
 pub struct EmbeddingEncoder {
     vocab: Vocab,
     kind: String,
     source: String,
     dim: usize,
-    verbs: Vec<Vec<f64>>,
-    nouns: Vec<Vec<f64>>,
+    /// Per slot, per entry (file order), its vector.
+    vectors: Vec<Vec<Vec<f64>>>,
 }
 
 impl EmbeddingEncoder {
-    /// Takes every verb and noun's vector from `embeddings`; a word missing
-    /// from the file is an error listing all missing words.
+    /// Takes every entry's vector from `embeddings`; a word missing from the
+    /// file is an error listing all missing words.
     pub fn new(vocab: Vocab, embeddings: &Embeddings, source: &str) -> Result<EmbeddingEncoder> {
         let mut missing = Vec::new();
         let mut vector = |phrase: &str| -> Vec<f64> {
@@ -274,8 +292,11 @@ impl EmbeddingEncoder {
             sum.iter_mut().for_each(|s| *s /= n);
             sum
         };
-        let verbs: Vec<Vec<f64>> = vocab.verbs().iter().map(|e| vector(&e.phrase)).collect();
-        let nouns: Vec<Vec<f64>> = vocab.nouns().iter().map(|e| vector(&e.phrase)).collect();
+        let vectors: Vec<Vec<Vec<f64>>> = vocab
+            .slots()
+            .iter()
+            .map(|slot| slot.entries.iter().map(|e| vector(&e.phrase)).collect())
+            .collect();
         if !missing.is_empty() {
             return Err(Error::MissingWords {
                 source_file: source.to_owned(),
@@ -290,79 +311,72 @@ impl EmbeddingEncoder {
             kind: kind.to_owned(),
             source: source.to_owned(),
             dims_per_word: embeddings.dim(),
-            verbs: Vec::new(),
-            nouns: Vec::new(),
+            ..EncoderRecord::default()
         };
-        EmbeddingEncoder::from_vectors(vocab, &record, verbs, nouns)
+        EmbeddingEncoder::from_vectors(vocab, &record, vectors)
     }
 
-    /// One-hot vectors: verb `i` is unit vector `i`, noun `j` unit vector
-    /// `j`, both `max(verbs, nouns)` wide; decoded by the nearest (cosine)
-    /// word, which is the largest value of each part.
+    /// One-hot vectors: word `i` of each slot is unit vector `i`, every part
+    /// as wide as the largest slot; decoded by the nearest (cosine) word,
+    /// which is the largest value of each part.
     pub fn one_hot(vocab: Vocab) -> Result<EmbeddingEncoder> {
-        let dim = vocab.verbs().len().max(vocab.nouns().len());
+        let dim = vocab
+            .slots()
+            .iter()
+            .map(|s| s.entries.len())
+            .max()
+            .unwrap_or(1);
         let unit = |i: usize| (0..dim).map(|k| f64::from(u8::from(k == i))).collect();
-        let verbs = (0..vocab.verbs().len()).map(unit).collect();
-        let nouns = (0..vocab.nouns().len()).map(unit).collect();
+        let vectors = vocab
+            .slots()
+            .iter()
+            .map(|s| (0..s.entries.len()).map(unit).collect())
+            .collect();
         let record = EncoderRecord {
             kind: "onehot".to_owned(),
             source: vocab.source().to_owned(),
             dims_per_word: dim,
-            verbs: Vec::new(),
-            nouns: Vec::new(),
+            ..EncoderRecord::default()
         };
-        EmbeddingEncoder::from_vectors(vocab, &record, verbs, nouns)
+        EmbeddingEncoder::from_vectors(vocab, &record, vectors)
     }
 
     fn from_vectors(
         vocab: Vocab,
         record: &EncoderRecord,
-        verbs: Vec<Vec<f64>>,
-        nouns: Vec<Vec<f64>>,
+        vectors: Vec<Vec<Vec<f64>>>,
     ) -> Result<EmbeddingEncoder> {
         let encoder = EmbeddingEncoder {
             vocab,
             kind: record.kind.clone(),
             source: record.source.clone(),
             dim: record.dims_per_word,
-            verbs,
-            nouns,
+            vectors,
         };
-        for kind in [Kind::Verb, Kind::Noun] {
-            encoder.check_distinct(kind)?;
+        for slot in 0..encoder.vocab.slots().len() {
+            encoder.check_distinct(slot)?;
         }
         Ok(encoder)
     }
 
-    fn vectors(&self, kind: Kind) -> &[Vec<f64>] {
-        match kind {
-            Kind::Verb => &self.verbs,
-            Kind::Noun => &self.nouns,
-        }
-    }
-
     /// Cosine decoding needs every vector non-zero and no two entries of a
-    /// kind pointing the same way.
-    fn check_distinct(&self, kind: Kind) -> Result<()> {
-        let entries = self.vocab.entries(kind);
-        let vectors = self.vectors(kind);
-        for (i, (entry, v)) in entries.iter().zip(vectors).enumerate() {
+    /// slot pointing the same way.
+    fn check_distinct(&self, slot: usize) -> Result<()> {
+        let table = &self.vocab.slots()[slot];
+        let vectors = &self.vectors[slot];
+        let unusable = |phrase: &str, other: Option<String>| Error::UnusableVector {
+            source_file: self.source.clone(),
+            slot: table.name.clone(),
+            phrase: phrase.to_owned(),
+            other,
+        };
+        for (i, (entry, v)) in table.entries.iter().zip(vectors).enumerate() {
             if v.len() != self.dim || norm(v) == 0.0 || v.iter().any(|x| !x.is_finite()) {
-                return Err(Error::UnusableVector {
-                    source_file: self.source.clone(),
-                    kind,
-                    phrase: entry.phrase.clone(),
-                    other: None,
-                });
+                return Err(unusable(&entry.phrase, None));
             }
-            for (other, w) in entries.iter().zip(vectors).take(i) {
+            for (other, w) in table.entries.iter().zip(vectors).take(i) {
                 if cosine_distance(v, w) < 1e-9 {
-                    return Err(Error::UnusableVector {
-                        source_file: self.source.clone(),
-                        kind,
-                        phrase: entry.phrase.clone(),
-                        other: Some(other.phrase.clone()),
-                    });
+                    return Err(unusable(&entry.phrase, Some(other.phrase.clone())));
                 }
             }
         }
@@ -380,68 +394,83 @@ impl Encoder for EmbeddingEncoder {
     }
 
     fn values(&self, encoding: &Encoding) -> Result<Vec<f64>> {
-        let find = |kind: Kind, phrase: &str| -> Result<&[f64]> {
-            let entries = self.vocab.entries(kind);
-            entries
+        let mut values = Vec::with_capacity(self.dims());
+        for (k, slot) in self.vocab.slots().iter().enumerate() {
+            let phrase = encoding.words.get(k).map_or("", |w| w.phrase.as_str());
+            let vector = slot
+                .entries
                 .iter()
                 .position(|e| e.phrase == phrase)
-                .and_then(|i| self.vectors(kind).get(i))
-                .map(Vec::as_slice)
+                .and_then(|i| self.vectors[k].get(i))
                 .ok_or_else(|| Error::UnknownEntry {
-                    kind,
+                    slot: slot.name.clone(),
                     phrase: phrase.to_owned(),
-                })
-        };
-        let mut values = find(Kind::Verb, &encoding.verb)?.to_vec();
-        values.extend_from_slice(find(Kind::Noun, &encoding.noun)?);
+                })?;
+            values.extend_from_slice(vector);
+        }
         Ok(values)
     }
 
     fn decode(&self, values: &[f64]) -> Result<Decoding> {
-        if values.len() != 2 * self.dim {
+        if values.len() != self.dims() {
             return Err(Error::DecodeWidth {
-                expected: 2 * self.dim,
+                expected: self.dims(),
                 found: values.len(),
             });
         }
-        let (verb, noun) = values.split_at(self.dim);
-        for (kind, part) in [(Kind::Verb, verb), (Kind::Noun, noun)] {
+        let parts: Vec<&[f64]> = values.chunks(self.dim).collect();
+        for (slot, part) in self.vocab.slots().iter().zip(&parts) {
             if let Some(&value) = part.iter().find(|x| !x.is_finite()) {
-                return Err(Error::NotFiniteOutput { kind, value });
+                return Err(Error::NotFiniteOutput {
+                    slot: slot.name.clone(),
+                    value,
+                });
             }
         }
-        let rank = |kind: Kind, part: &[f64]| {
-            let entries = self.vocab.entries(kind);
-            Decoding::rank(
-                entries
-                    .iter()
-                    .zip(self.vectors(kind))
-                    .map(|(e, v)| (e.phrase.as_str(), cosine_distance(part, v))),
-            )
-        };
+        let slots = self
+            .vocab
+            .slots()
+            .iter()
+            .zip(&parts)
+            .zip(&self.vectors)
+            .map(|((slot, part), vectors)| SlotCandidates {
+                slot: slot.name.clone(),
+                candidates: Decoding::rank(
+                    slot.entries
+                        .iter()
+                        .zip(vectors)
+                        .map(|(e, v)| (e.phrase.as_str(), cosine_distance(part, v))),
+                ),
+            })
+            .collect();
         Ok(Decoding {
             metric: Metric::Cosine,
-            verbs: rank(Kind::Verb, verb),
-            nouns: rank(Kind::Noun, noun),
+            slots,
         })
     }
 
     fn record(&self) -> EncoderRecord {
-        let pairs = |kind: Kind| {
-            self.vocab
-                .entries(kind)
-                .iter()
-                .zip(self.vectors(kind))
-                .map(|(e, v)| (e.phrase.clone(), v.clone()))
-                .collect()
-        };
-        EncoderRecord {
+        let slots = self
+            .vocab
+            .slots()
+            .iter()
+            .zip(&self.vectors)
+            .map(|(slot, vectors)| {
+                slot.entries
+                    .iter()
+                    .zip(vectors)
+                    .map(|(e, v)| (e.phrase.clone(), v.clone()))
+                    .collect()
+            })
+            .collect();
+        let mut record = EncoderRecord {
             kind: self.kind.clone(),
             source: self.source.clone(),
             dims_per_word: self.dim,
-            verbs: pairs(Kind::Verb),
-            nouns: pairs(Kind::Noun),
-        }
+            ..EncoderRecord::default()
+        };
+        record.set_slots(slots);
+        record
     }
 }
 

@@ -7,8 +7,6 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use crate::Kind;
-
 /// Result type of this crate.
 pub type Result<T> = std::result::Result<T, Error>;
 
@@ -45,13 +43,25 @@ pub enum Error {
         found: Vec<f64>,
     },
 
-    /// A `[verbs]` or `[nouns]` table is missing or has no entries.
-    #[error("{file}: no {kind}s defined; add a [{kind}s] table with at least one entry, e.g. `{example}`", example = kind.example())]
+    /// A slot's table (`[verbs]`, `[nouns]`, `[slots.<name>]`) is missing or has no entries.
+    #[error("{file}: no {slot}s defined; add a [{table}] table with at least one entry, e.g. `{example}`", example = crate::example_line(.slot))]
     EmptyTable {
         /// Vocabulary file.
         file: String,
-        /// Which table.
-        kind: Kind,
+        /// Which slot.
+        slot: String,
+        /// The table that would hold it, e.g. `verbs` or `slots.colour`.
+        table: String,
+    },
+
+    /// A `[slots.<name>]` table whose name cannot be a slot, or a file that
+    /// mixes `[slots.*]` with `[verbs]`/`[nouns]`.
+    #[error("{at}: {problem}")]
+    BadSlots {
+        /// Where the problem is.
+        at: Location,
+        /// What is wrong and what to write instead.
+        problem: String,
     },
 
     /// A phrase, alias or stopword has no words once punctuation is removed.
@@ -61,8 +71,8 @@ pub enum Error {
     EmptyPhrase {
         /// Where the phrase is.
         at: Location,
-        /// "verb", "noun", "alias", "alias target" or "stopword".
-        what: &'static str,
+        /// The slot ("verb", "noun", ...), "alias", "alias target" or "stopword".
+        what: String,
         /// The phrase as written.
         raw: String,
     },
@@ -83,8 +93,8 @@ pub enum Error {
     StopwordInPhrase {
         /// Where the phrase is.
         at: Location,
-        /// "verb", "noun" or "alias".
-        what: &'static str,
+        /// The slot ("verb", "noun", ...) or "alias".
+        what: String,
         /// The phrase, normalised.
         phrase: String,
         /// The stopword it contains.
@@ -92,12 +102,12 @@ pub enum Error {
     },
 
     /// A value is NaN or infinite.
-    #[error("{at}: {kind} \"{phrase}\" has value {value}, which is not a finite number")]
+    #[error("{at}: {slot} \"{phrase}\" has value {value}, which is not a finite number")]
     NotFinite {
         /// Where the value is.
         at: Location,
-        /// Verb or noun.
-        kind: Kind,
+        /// The slot (verb, noun, ...).
+        slot: String,
         /// The phrase, normalised.
         phrase: String,
         /// The value.
@@ -106,13 +116,13 @@ pub enum Error {
 
     /// A value lies outside `range`.
     #[error(
-        "{at}: {kind} \"{phrase}\" has value {value}, outside the allowed range [{min}, {max}]; change the value or `range`"
+        "{at}: {slot} \"{phrase}\" has value {value}, outside the allowed range [{min}, {max}]; change the value or `range`"
     )]
     OutOfRange {
         /// Where the value is.
         at: Location,
-        /// Verb or noun.
-        kind: Kind,
+        /// The slot (verb, noun, ...).
+        slot: String,
         /// The phrase, normalised.
         phrase: String,
         /// The value.
@@ -125,30 +135,30 @@ pub enum Error {
 
     /// The same phrase (after normalisation) appears twice among verbs and nouns.
     #[error(
-        "{at}: {kind} \"{phrase}\" is already defined as a {first_kind} at line {first_line}; each phrase may appear only once across verbs and nouns"
+        "{at}: {slot} \"{phrase}\" is already defined as a {first_slot} at line {first_line}; each phrase may appear only once across all slots"
     )]
     DuplicatePhrase {
         /// Where the second definition is.
         at: Location,
-        /// Table of the second definition.
-        kind: Kind,
+        /// Slot of the second definition.
+        slot: String,
         /// The phrase, normalised.
         phrase: String,
-        /// Table of the first definition.
-        first_kind: Kind,
+        /// Slot of the first definition.
+        first_slot: String,
         /// Line of the first definition.
         first_line: usize,
     },
 
     /// Two verbs (or two nouns) share a value, so the network could not tell them apart.
     #[error(
-        "{at}: {kind} \"{phrase}\" has value {value}, the same as {kind} \"{other}\"; values must differ within the {kind}s"
+        "{at}: {slot} \"{phrase}\" has value {value}, the same as {slot} \"{other}\"; values must differ within the {slot}s"
     )]
     DuplicateValue {
         /// Where the second value is.
         at: Location,
-        /// Verb or noun.
-        kind: Kind,
+        /// The slot (verb, noun, ...).
+        slot: String,
         /// The phrase with the repeated value.
         phrase: String,
         /// The value.
@@ -158,14 +168,14 @@ pub enum Error {
     },
 
     /// An alias is spelled like a verb or noun.
-    #[error("{at}: alias \"{alias}\" is already a {kind}; remove the alias")]
+    #[error("{at}: alias \"{alias}\" is already a {slot}; remove the alias")]
     AliasIsPhrase {
         /// Where the alias is.
         at: Location,
         /// The alias, normalised.
         alias: String,
-        /// What the phrase is.
-        kind: Kind,
+        /// The slot the phrase is a word of.
+        slot: String,
     },
 
     /// Two aliases normalise to the same phrase.
@@ -220,17 +230,17 @@ pub enum Error {
     },
 
     /// A value given to decode is NaN or infinite.
-    #[error("cannot decode the {kind} value {value}: it is not a finite number")]
+    #[error("cannot decode the {slot} value {value}: it is not a finite number")]
     NotFiniteOutput {
-        /// Which part of the command.
-        kind: Kind,
+        /// Which slot of the command.
+        slot: String,
         /// The value.
         value: f64,
     },
 
     /// The number of values given to decode does not match the encoder.
     #[error(
-        "cannot decode {found} values: this encoder makes {expected} (the verb's values, then the noun's)"
+        "cannot decode {found} values: this encoder makes {expected} (one part per slot of the vocab, in its order)"
     )]
     DecodeWidth {
         /// Values the encoder makes per command.
@@ -246,11 +256,11 @@ pub enum Error {
     /// An encoding names an entry this encoder's vocabulary does not have
     /// (it was parsed with another vocabulary).
     #[error(
-        "the {kind} \"{phrase}\" is not in this encoder's vocabulary; encode with the same vocabulary the encoder was built from"
+        "the {slot} \"{phrase}\" is not in this encoder's vocabulary; encode with the same vocabulary the encoder was built from"
     )]
     UnknownEntry {
-        /// Verb or noun.
-        kind: Kind,
+        /// The slot (verb, noun, ...).
+        slot: String,
         /// The phrase.
         phrase: String,
     },
@@ -275,30 +285,29 @@ pub enum Error {
 
     /// An entry's vector cannot be decoded by cosine: all zeros, or pointing
     /// the same way as another entry's.
-    #[error("{source_file}: the {kind} \"{phrase}\" {}", match .other { None => "has an all-zero or non-finite vector, so cosine decoding cannot find it".to_owned(), Some(o) => format!("has the same direction as the {kind} \"{o}\", so decoding could not tell them apart") })]
+    #[error("{source_file}: the {slot} \"{phrase}\" {}", match .other { None => "has an all-zero or non-finite vector, so cosine decoding cannot find it".to_owned(), Some(o) => format!("has the same direction as the {slot} \"{o}\", so decoding could not tell them apart") })]
     UnusableVector {
         /// The embedding file.
         source_file: String,
-        /// Verb or noun.
-        kind: Kind,
+        /// The slot (verb, noun, ...).
+        slot: String,
         /// The entry.
         phrase: String,
         /// The entry it cannot be told apart from, if that is the problem.
         other: Option<String>,
     },
 
-    /// A transcript does not name exactly one verb and one noun (or, in strict
-    /// mode, contains unknown words).
-    #[error("{}", command_message(.text, .problems, .found_verbs, .found_nouns, .unknown))]
+    /// A transcript does not name exactly one word of every slot (or, in
+    /// strict mode, contains unknown words).
+    #[error("{}", command_message(.text, .problems, .found, .unknown))]
     Command {
         /// The transcript as given.
         text: String,
-        /// What is wrong, in a fixed order: verb problems, noun problems, unknown words.
+        /// What is wrong, in a fixed order: slot by slot, then unknown words.
         problems: Vec<CommandProblem>,
-        /// Distinct verbs found (canonical phrases), in order of mention.
-        found_verbs: Vec<String>,
-        /// Distinct nouns found (canonical phrases), in order of mention.
-        found_nouns: Vec<String>,
+        /// Per slot (name, distinct words found as canonical phrases in order
+        /// of mention), in slot order.
+        found: Vec<(String, Vec<String>)>,
         /// Distinct unknown words, in order of mention, with suggestions.
         unknown: Vec<UnknownWord>,
     },
@@ -322,17 +331,13 @@ impl fmt::Display for Location {
 }
 
 /// One reason a transcript could not be encoded.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum CommandProblem {
-    /// No verb was found.
-    NoVerb,
-    /// No noun was found.
-    NoNoun,
-    /// Two or more different verbs were found.
-    SeveralVerbs,
-    /// Two or more different nouns were found.
-    SeveralNouns,
+    /// No word of this slot (named) was found.
+    Missing(String),
+    /// Two or more different words of this slot were found.
+    Several(String),
     /// Strict mode only: some words are not in the vocabulary.
     UnknownWords,
 }
@@ -396,42 +401,42 @@ pub(crate) fn list_or_none<T: fmt::Display>(items: &[T]) -> String {
 fn command_message(
     text: &str,
     problems: &[CommandProblem],
-    found_verbs: &[String],
-    found_nouns: &[String],
+    found: &[(String, Vec<String>)],
     unknown: &[UnknownWord],
 ) -> String {
-    let plural = |n: usize, one: &'static str, many: &'static str| if n == 1 { one } else { many };
-    let what: Vec<&str> = problems
+    let plural = |n: usize, one: &str| {
+        if n == 1 {
+            one.to_owned()
+        } else {
+            format!("{one}s")
+        }
+    };
+    let what: Vec<String> = problems
         .iter()
         .map(|p| match p {
-            CommandProblem::NoVerb => "no verb",
-            CommandProblem::NoNoun => "no noun",
-            CommandProblem::SeveralVerbs => "more than one verb",
-            CommandProblem::SeveralNouns => "more than one noun",
-            CommandProblem::UnknownWords => plural(unknown.len(), "unknown word", "unknown words"),
+            CommandProblem::Missing(slot) => format!("no {slot}"),
+            CommandProblem::Several(slot) => format!("more than one {slot}"),
+            CommandProblem::UnknownWords => plural(unknown.len(), "unknown word"),
         })
         .collect();
     let quoted = |items: &[String]| -> String {
         let parts: Vec<String> = items.iter().map(|s| format!("{s:?}")).collect();
         parts.join(", ")
     };
-    let mut found = Vec::new();
-    if !found_verbs.is_empty() {
-        let label = plural(found_verbs.len(), "verb", "verbs");
-        found.push(format!("{label} {}", quoted(found_verbs)));
-    }
-    if !found_nouns.is_empty() {
-        let label = plural(found_nouns.len(), "noun", "nouns");
-        found.push(format!("{label} {}", quoted(found_nouns)));
-    }
-    let found = if found.is_empty() {
-        "no verb or noun".to_owned()
+    let parts: Vec<String> = found
+        .iter()
+        .filter(|(_, words)| !words.is_empty())
+        .map(|(slot, words)| format!("{} {}", plural(words.len(), slot), quoted(words)))
+        .collect();
+    let found = if parts.is_empty() {
+        let names: Vec<&str> = found.iter().map(|(slot, _)| slot.as_str()).collect();
+        format!("no {}", or_list(&names))
     } else {
-        found.join(", ")
+        parts.join(", ")
     };
     let mut message = format!("{} in {text:?}: found {found}", what.join(" and "));
     if !unknown.is_empty() {
-        let label = plural(unknown.len(), "unknown word", "unknown words");
+        let label = plural(unknown.len(), "unknown word");
         let parts: Vec<String> = unknown
             .iter()
             .map(|u| format!("{:?} (closest: {})", u.word, list_or_none(&u.closest)))
@@ -439,4 +444,13 @@ fn command_message(
         message.push_str(&format!("; {label} {}", parts.join(", ")));
     }
     message
+}
+
+/// `verb or noun`, `verb, colour or manner`.
+fn or_list(names: &[&str]) -> String {
+    match names {
+        [] => "word".to_owned(),
+        [one] => (*one).to_owned(),
+        [rest @ .., last] => format!("{} or {last}", rest.join(", ")),
+    }
 }

@@ -3,6 +3,8 @@
 //!
 //! The format is plain tables (`[verbs]`, `[nouns]`, `[aliases]`) so people can
 //! edit it by hand and tools can edit it with `toml_edit` without losing comments.
+//! A vocab of named slots writes `[slots.<name>]` tables in place of
+//! `[verbs]` and `[nouns]`; their order in the file is the slots' order.
 
 use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
@@ -11,9 +13,9 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::error::{Error, Location, Result};
-use crate::vocab::AliasTarget;
+use crate::vocab::{AliasTarget, Form};
 use crate::words::{normalize, words};
-use crate::{Kind, Vocab};
+use crate::{Slot, Vocab};
 
 /// The file as written. Spans are kept on every key and value so validation
 /// errors can point at a line, and so file order can be recovered: the
@@ -25,13 +27,15 @@ struct RawVocab {
     range: Option<Spanned<Vec<f64>>>,
     #[serde(default)]
     stopwords: Vec<Spanned<String>>,
-    #[serde(default)]
-    verbs: BTreeMap<Spanned<String>, Spanned<f64>>,
-    #[serde(default)]
-    nouns: BTreeMap<Spanned<String>, Spanned<f64>>,
+    verbs: Option<Spanned<Table>>,
+    nouns: Option<Spanned<Table>>,
+    slots: Option<Spanned<BTreeMap<Spanned<String>, Table>>>,
     #[serde(default)]
     aliases: BTreeMap<Spanned<String>, Spanned<String>>,
 }
+
+/// One slot's `phrase = value` lines.
+type Table = BTreeMap<Spanned<String>, Spanned<f64>>;
 
 const DEFAULT_RANGE: (f64, f64) = (0.0, 1.0);
 
@@ -60,16 +64,20 @@ impl Vocab {
         };
         let stopwords = file.stopwords(&raw.stopwords)?;
         let mut seen = HashMap::new();
-        let verbs = file.entries(Kind::Verb, raw.verbs, &stopwords, range, &mut seen)?;
-        let nouns = file.entries(Kind::Noun, raw.nouns, &stopwords, range, &mut seen)?;
-        let aliases = file.aliases(raw.aliases, &stopwords, &seen, &verbs, &nouns)?;
+        let (tables, form) = file.slot_tables(raw.verbs, raw.nouns, raw.slots)?;
+        let mut slots = Vec::new();
+        for (index, (name, label, table)) in tables.into_iter().enumerate() {
+            let entries =
+                file.entries((index, &name, &label), table, &stopwords, range, &mut seen)?;
+            slots.push(Slot { name, entries });
+        }
+        let aliases = file.aliases(raw.aliases, &stopwords, &seen, &slots)?;
         Ok(Vocab::from_parts(
             raw.name,
             source.to_owned(),
             range,
             stopwords,
-            verbs,
-            nouns,
+            (slots, form),
             aliases,
         ))
     }
@@ -78,6 +86,8 @@ impl Vocab {
 /// Where a validated phrase was defined, for duplicate checks and alias targets.
 pub(crate) struct Seen {
     pub(crate) target: AliasTarget,
+    /// The slot's name, for messages.
+    pub(crate) slot: String,
     pub(crate) line: usize,
 }
 
@@ -121,7 +131,7 @@ impl File<'_> {
     pub(crate) fn phrase(
         &self,
         raw: &Spanned<String>,
-        what: &'static str,
+        what: &str,
         stopwords: &[String],
     ) -> Result<String> {
         let at = || self.at(raw.span());
@@ -129,14 +139,14 @@ impl File<'_> {
         if phrase.is_empty() {
             return Err(Error::EmptyPhrase {
                 at: at(),
-                what,
+                what: what.to_owned(),
                 raw: raw.get_ref().clone(),
             });
         }
         if let Some(word) = phrase.split(' ').find(|w| stopwords.iter().any(|s| s == w)) {
             return Err(Error::StopwordInPhrase {
                 at: at(),
-                what,
+                what: what.to_owned(),
                 word: word.to_owned(),
                 phrase,
             });
@@ -153,7 +163,7 @@ impl File<'_> {
                     let raw = spanned.get_ref().clone();
                     return Err(Error::EmptyPhrase {
                         at: self.at(spanned.span()),
-                        what: "stopword",
+                        what: "stopword".to_owned(),
                         raw,
                     });
                 }
@@ -172,6 +182,61 @@ impl File<'_> {
             }
         }
         Ok(out)
+    }
+}
+
+/// (slot name, table label for messages, entries) per slot, in order.
+type SlotTables = Vec<(String, String, Table)>;
+
+impl File<'_> {
+    /// The slots' tables: `[verbs]` and `[nouns]`, or the `[slots.<name>]`
+    /// tables in file order; never both.
+    fn slot_tables(
+        &self,
+        verbs: Option<Spanned<Table>>,
+        nouns: Option<Spanned<Table>>,
+        slots: Option<Spanned<BTreeMap<Spanned<String>, Table>>>,
+    ) -> Result<(SlotTables, Form)> {
+        let Some(slots) = slots else {
+            let table = |t: Option<Spanned<Table>>| t.map(Spanned::into_inner).unwrap_or_default();
+            let tables = vec![
+                ("verb".to_owned(), "verbs".to_owned(), table(verbs)),
+                ("noun".to_owned(), "nouns".to_owned(), table(nouns)),
+            ];
+            return Ok((tables, Form::VerbsNouns));
+        };
+        if let Some(mixed) = verbs.as_ref().or(nouns.as_ref()) {
+            return Err(Error::BadSlots {
+                at: self.at(mixed.span()),
+                problem: "this file has both [slots.*] tables and [verbs]/[nouns]; write every slot as [slots.<name>] (for example [slots.verb] and [slots.noun]), or only [verbs] and [nouns]".to_owned(),
+            });
+        }
+        let at = self.at(slots.span());
+        let named = in_file_order(slots.into_inner());
+        if named.is_empty() {
+            return Err(Error::BadSlots {
+                at,
+                problem: "`slots` names no slot; add a table per slot, e.g. [slots.verb] with `lift = 0.8`".to_owned(),
+            });
+        }
+        let mut tables = Vec::new();
+        for (key, table) in named {
+            let name = key.get_ref();
+            let ok = name
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+                && name.starts_with(|c: char| c.is_ascii_lowercase());
+            if !ok {
+                return Err(Error::BadSlots {
+                    at: self.at(key.span()),
+                    problem: format!(
+                        "the slot name {name:?} cannot name a column (`command.<slot>`); use lowercase letters, digits and `_`, starting with a letter, e.g. [slots.colour]"
+                    ),
+                });
+            }
+            tables.push((name.clone(), format!("slots.{name}"), table));
+        }
+        Ok((tables, Form::Named))
     }
 }
 
@@ -199,10 +264,14 @@ impl Vocab {
             ),
             format!("stopwords = {}", list(&self.stopwords)),
         ];
-        for (header, entries) in [("[verbs]", &self.verbs), ("[nouns]", &self.nouns)] {
+        for (k, slot) in self.slots.iter().enumerate() {
+            let header = match self.form {
+                Form::VerbsNouns => ["[verbs]", "[nouns]"][k].to_owned(),
+                Form::Named => format!("[slots.{}]", slot.name),
+            };
             lines.push(String::new());
-            lines.push(header.to_owned());
-            for entry in entries {
+            lines.push(header);
+            for entry in &slot.entries {
                 lines.push(format!(
                     "{} = {}",
                     toml_key(&entry.phrase),

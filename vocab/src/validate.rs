@@ -1,4 +1,5 @@
-//! Validation of the `[verbs]`, `[nouns]` and `[aliases]` tables.
+//! Validation of the slots' tables (`[verbs]`, `[nouns]`, `[slots.<name>]`)
+//! and of `[aliases]`.
 //!
 //! Checks run in file order and stop at the first problem, so the error points
 //! at the first line a person has to fix.
@@ -11,12 +12,12 @@ use crate::error::{Error, Result};
 use crate::toml_file::{File, Seen, in_file_order};
 use crate::vocab::AliasTarget;
 use crate::words::{closest, normalize};
-use crate::{Entry, Kind};
+use crate::{Entry, Slot};
 
 impl File<'_> {
     pub(crate) fn entries(
         &self,
-        kind: Kind,
+        (slot, name, label): (usize, &str, &str),
         raw: BTreeMap<Spanned<String>, Spanned<f64>>,
         stopwords: &[String],
         (min, max): (f64, f64),
@@ -24,28 +25,23 @@ impl File<'_> {
     ) -> Result<Vec<Entry>> {
         let mut entries: Vec<Entry> = Vec::new();
         for (key, value) in in_file_order(raw) {
-            let what = match kind {
-                Kind::Verb => "verb",
-                Kind::Noun => "noun",
-            };
-            let phrase = self.phrase(&key, what, stopwords)?;
+            let phrase = self.phrase(&key, name, stopwords)?;
             let at = self.at(key.span());
             let value_at = self.at(value.span());
             let value = *value.get_ref();
             if let Some(first) = seen.get(&phrase) {
-                let (first_kind, first_line) = (first.target.kind, first.line);
                 return Err(Error::DuplicatePhrase {
                     at,
-                    kind,
+                    slot: name.to_owned(),
                     phrase,
-                    first_kind,
-                    first_line,
+                    first_slot: first.slot.clone(),
+                    first_line: first.line,
                 });
             }
             if !value.is_finite() {
                 return Err(Error::NotFinite {
                     at: value_at,
-                    kind,
+                    slot: name.to_owned(),
                     phrase,
                     value,
                 });
@@ -53,7 +49,7 @@ impl File<'_> {
             if value < min || value > max {
                 return Err(Error::OutOfRange {
                     at: value_at,
-                    kind,
+                    slot: name.to_owned(),
                     phrase,
                     value,
                     min,
@@ -64,20 +60,21 @@ impl File<'_> {
                 let other = other.phrase.clone();
                 return Err(Error::DuplicateValue {
                     at: value_at,
-                    kind,
+                    slot: name.to_owned(),
                     phrase,
                     value,
                     other,
                 });
             }
             let target = AliasTarget {
-                kind,
+                slot,
                 index: entries.len(),
             };
             seen.insert(
                 phrase.clone(),
                 Seen {
                     target,
+                    slot: name.to_owned(),
                     line: at.line,
                 },
             );
@@ -90,7 +87,8 @@ impl File<'_> {
         if entries.is_empty() {
             return Err(Error::EmptyTable {
                 file: self.source.to_owned(),
-                kind,
+                slot: name.to_owned(),
+                table: label.to_owned(),
             });
         }
         Ok(entries)
@@ -101,8 +99,7 @@ impl File<'_> {
         raw: BTreeMap<Spanned<String>, Spanned<String>>,
         stopwords: &[String],
         seen: &HashMap<String, Seen>,
-        verbs: &[Entry],
-        nouns: &[Entry],
+        slots: &[Slot],
     ) -> Result<Vec<(String, AliasTarget)>> {
         // Every alias's target, normalised, so a chain can name the real entry.
         let chains: HashMap<String, String> = raw
@@ -118,7 +115,7 @@ impl File<'_> {
                 return Err(Error::AliasIsPhrase {
                     at,
                     alias,
-                    kind: first.target.kind,
+                    slot: first.slot.clone(),
                 });
             }
             if let Some(&first_line) = lines.get(&alias) {
@@ -134,7 +131,7 @@ impl File<'_> {
                 let raw = value.get_ref().clone();
                 return Err(Error::EmptyPhrase {
                     at: target_at,
-                    what: "alias target",
+                    what: "alias target".to_owned(),
                     raw,
                 });
             }
@@ -148,9 +145,9 @@ impl File<'_> {
                         entry,
                     });
                 }
-                let known = verbs
+                let known = slots
                     .iter()
-                    .chain(nouns)
+                    .flat_map(|s| &s.entries)
                     .map(|e| (e.phrase.as_str(), e.phrase.as_str()));
                 let closest = closest(&target, known)
                     .into_iter()

@@ -1,4 +1,4 @@
-//! The [`Vocab`] type: a validated vocabulary and its phrase index.
+//! The [`Vocab`] type: a validated vocabulary, its slots and its phrase index.
 
 use std::collections::HashMap;
 use std::ops::RangeInclusive;
@@ -6,7 +6,7 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::words::normalize;
-use crate::{Entry, Kind};
+use crate::{Entry, Kind, Slot};
 
 /// Source name of the vocabulary returned by [`Vocab::table3`].
 pub const TABLE3_SOURCE: &str = "<embedded table3>";
@@ -15,8 +15,8 @@ pub const TABLE3_SOURCE: &str = "<embedded table3>";
 /// default needs no file (and `mtdata vocab init` can write an editable copy).
 pub const TABLE3_TOML: &str = include_str!("../../data/vocab/table3.toml");
 
-/// A validated command vocabulary: verbs and nouns with their values, aliases
-/// and stopwords.
+/// A validated command vocabulary: the slots of a description (verb and
+/// noun for Table III) with their words and values, aliases and stopwords.
 ///
 /// Built only through [`Vocab::from_toml_str`], [`Vocab::load`] or
 /// [`Vocab::table3`], so every instance has passed validation.
@@ -26,8 +26,10 @@ pub struct Vocab {
     pub(crate) source: String,
     pub(crate) range: (f64, f64),
     pub(crate) stopwords: Vec<String>,
-    pub(crate) verbs: Vec<Entry>,
-    pub(crate) nouns: Vec<Entry>,
+    /// The slots in description order; at least one.
+    pub(crate) slots: Vec<Slot>,
+    /// How the file spells its slots, kept so it is written back the same way.
+    pub(crate) form: Form,
     /// Aliases in file order, kept separately from the entries so the file can
     /// be written back in the order the person chose.
     pub(crate) aliases: Vec<(String, AliasTarget)>,
@@ -37,10 +39,19 @@ pub struct Vocab {
     max_words: usize,
 }
 
-/// Where an entry lives: which table, and its position there.
+/// How a vocabulary file spells its slots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Form {
+    /// `[verbs]` and `[nouns]`: Table III's two slots, `verb` and `noun`.
+    VerbsNouns,
+    /// `[slots.<name>]` tables, one per slot, in file order.
+    Named,
+}
+
+/// Where an entry lives: which slot, and its position there.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct AliasTarget {
-    pub(crate) kind: Kind,
+    pub(crate) slot: usize,
     pub(crate) index: usize,
 }
 
@@ -51,23 +62,20 @@ impl Vocab {
         source: String,
         range: (f64, f64),
         stopwords: Vec<String>,
-        mut verbs: Vec<Entry>,
-        mut nouns: Vec<Entry>,
+        (mut slots, form): (Vec<Slot>, Form),
         aliases: Vec<(String, AliasTarget)>,
     ) -> Vocab {
         let mut index = HashMap::new();
-        for (kind, entries) in [(Kind::Verb, &verbs), (Kind::Noun, &nouns)] {
-            for (i, entry) in entries.iter().enumerate() {
-                index.insert(entry.phrase.clone(), AliasTarget { kind, index: i });
+        for (slot, table) in slots.iter().enumerate() {
+            for (i, entry) in table.entries.iter().enumerate() {
+                index.insert(entry.phrase.clone(), AliasTarget { slot, index: i });
             }
         }
         for (alias, target) in &aliases {
             index.insert(alias.clone(), *target);
-            let entries = match target.kind {
-                Kind::Verb => &mut verbs,
-                Kind::Noun => &mut nouns,
-            };
-            entries[target.index].aliases.push(alias.clone());
+            slots[target.slot].entries[target.index]
+                .aliases
+                .push(alias.clone());
         }
         let max_words = index
             .keys()
@@ -79,8 +87,8 @@ impl Vocab {
             source,
             range,
             stopwords,
-            verbs,
-            nouns,
+            slots,
+            form,
             aliases,
             index,
             max_words,
@@ -130,47 +138,81 @@ impl Vocab {
         &self.stopwords
     }
 
-    /// Verbs in file order.
+    /// The slots of a description, in order: `verb`, `noun` for Table III.
+    pub fn slots(&self) -> &[Slot] {
+        &self.slots
+    }
+
+    /// The slots' names, in order; the command channels are `command.<name>`.
+    pub fn slot_names(&self) -> Vec<&str> {
+        self.slots.iter().map(|s| s.name.as_str()).collect()
+    }
+
+    /// The position of the slot called `name`.
+    pub fn slot_index(&self, name: &str) -> Option<usize> {
+        self.slots.iter().position(|s| s.name == name)
+    }
+
+    /// Whether the vocab is the paper's shape: two slots, `verb` then `noun`.
+    pub fn is_verb_noun(&self) -> bool {
+        self.slot_names() == ["verb", "noun"]
+    }
+
+    /// Verbs in file order: slot 0 (empty if the vocab has no such slot).
     pub fn verbs(&self) -> &[Entry] {
-        &self.verbs
+        self.entries(Kind::Verb)
     }
 
-    /// Nouns in file order.
+    /// Nouns in file order: slot 1 (empty if the vocab has one slot).
     pub fn nouns(&self) -> &[Entry] {
-        &self.nouns
+        self.entries(Kind::Noun)
     }
 
-    /// Verbs or nouns in file order.
+    /// The entries of the paper's slot `kind` (slot 0 or 1), in file order.
     pub fn entries(&self, kind: Kind) -> &[Entry] {
-        match kind {
-            Kind::Verb => &self.verbs,
-            Kind::Noun => &self.nouns,
-        }
+        self.slots
+            .get(kind.index())
+            .map_or(&[], |s| s.entries.as_slice())
     }
 
-    /// Aliases in file order, each with the kind and entry it stands for.
-    pub fn aliases(&self) -> impl Iterator<Item = (&str, Kind, &Entry)> + '_ {
-        self.aliases
-            .iter()
-            .map(|(alias, target)| (alias.as_str(), target.kind, self.entry(*target)))
+    /// Aliases in file order, each with the slot and entry it stands for.
+    pub fn aliases(&self) -> impl Iterator<Item = (&str, &str, &Entry)> + '_ {
+        self.aliases.iter().map(|(alias, target)| {
+            (
+                alias.as_str(),
+                self.slots[target.slot].name.as_str(),
+                self.entry(*target),
+            )
+        })
     }
 
-    /// Looks up a phrase or alias (normalised first) and returns its entry.
+    /// Looks up a phrase or alias (normalised first) and returns the name of
+    /// its slot and its entry.
     ///
     /// ```
-    /// use mtdata_vocab::{Kind, Vocab};
+    /// use mtdata_vocab::Vocab;
     /// let vocab = Vocab::table3();
-    /// let (kind, entry) = vocab.lookup("Raise").unwrap();
-    /// assert_eq!((kind, entry.phrase.as_str(), entry.value), (Kind::Verb, "lift", 0.8));
+    /// let (slot, entry) = vocab.lookup("Raise").unwrap();
+    /// assert_eq!((slot, entry.phrase.as_str(), entry.value), ("verb", "lift", 0.8));
     /// assert!(vocab.lookup("fly").is_none());
     /// ```
-    pub fn lookup(&self, phrase: &str) -> Option<(Kind, &Entry)> {
+    pub fn lookup(&self, phrase: &str) -> Option<(&str, &Entry)> {
         let target = *self.index.get(&normalize(phrase))?;
-        Some((target.kind, self.entry(target)))
+        Some((self.slots[target.slot].name.as_str(), self.entry(target)))
+    }
+
+    /// Like [`Vocab::lookup`], with the slot's position.
+    pub(crate) fn find(&self, phrase: &str) -> Option<AliasTarget> {
+        self.index.get(&normalize(phrase)).copied()
+    }
+
+    /// Every entry of every slot, in slot order then file order.
+    pub(crate) fn all_entries(&self) -> impl Iterator<Item = &Entry> + '_ {
+        self.slots.iter().flat_map(|s| &s.entries)
     }
 
     pub(crate) fn entry(&self, target: AliasTarget) -> &Entry {
-        &self.entries(target.kind)[target.index]
+        &self.slots[target.slot].entries[target.index]
     }
 
     pub(crate) fn is_stopword(&self, word: &str) -> bool {

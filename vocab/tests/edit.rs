@@ -24,7 +24,7 @@ fn comments(text: &str) -> Vec<&str> {
 
 fn add(kind: Kind, phrase: &str, value: f64) -> Edit {
     Edit::Add {
-        kind,
+        slot: kind.to_string(),
         phrase: phrase.to_owned(),
         value,
     }
@@ -42,7 +42,7 @@ fn add_appends_to_its_table_and_keeps_every_comment() {
             .vocab
             .encode("front,blue,box,grasp")
             .unwrap()
-            .noun_value,
+            .values()[1],
         0.9
     );
     assert_eq!(edited.summary, "added noun \"box\" = 0.9");
@@ -59,7 +59,7 @@ fn add_quotes_multi_word_phrases() {
         edited.text
     );
     assert_eq!(
-        edited.vocab.encode("pick up the cup").unwrap().verb_value,
+        edited.vocab.encode("pick up the cup").unwrap().values()[0],
         0.9
     );
 }
@@ -93,7 +93,7 @@ fn rename_keeps_the_place_and_moves_the_aliases() {
     assert!(edited.text.contains("take = \"grab hold\"\n"));
     assert_eq!(comments(&edited.text), comments(TABLE3));
     let enc = edited.vocab.encode("take the cup").unwrap();
-    assert_eq!((enc.verb.as_str(), enc.verb_value), ("grab hold", 0.7));
+    assert_eq!((enc.verb(), enc.values()[0]), ("grab hold", 0.7));
 }
 
 #[test]
@@ -151,7 +151,7 @@ fn alias_creates_the_aliases_table_when_missing() {
         edited.text
     );
     assert_eq!(
-        edited.vocab.encode("raise the ball").unwrap().verb_value,
+        edited.vocab.encode("raise the ball").unwrap().values()[0],
         0.8
     );
 }
@@ -292,8 +292,8 @@ fn decode_finds_the_nearest_entries() {
     let vocab = Vocab::table3();
     let decoded = vocab.decode(0.71, 0.19).unwrap();
     assert_eq!(decoded.words(), "grasp ball");
-    assert_eq!(decoded.verbs[1].phrase, "lift");
-    assert!((decoded.nouns[0].distance - 0.01).abs() < 1e-12);
+    assert_eq!(decoded.slots[0].candidates[1].phrase, "lift");
+    assert!((decoded.slots[1].candidates[0].distance - 0.01).abs() < 1e-12);
     assert!(vocab.decode(f64::NAN, 0.2).is_err());
     // Every entry decodes to itself.
     for verb in vocab.verbs() {

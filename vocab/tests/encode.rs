@@ -27,14 +27,14 @@ fn command_error(vocab: &Vocab, text: &str) -> Failure {
             let message = err.to_string();
             let Error::Command {
                 problems,
-                found_verbs,
-                found_nouns,
+                found,
                 unknown,
                 ..
             } = err
             else {
                 unreachable!()
             };
+            let [(_, found_verbs), (_, found_nouns)] = <[_; 2]>::try_from(found).unwrap();
             let unknown = unknown
                 .into_iter()
                 .map(|u| (u.word, u.closest.iter().map(ToString::to_string).collect()))
@@ -102,11 +102,11 @@ fn every_entry_round_trips() {
             .encode(&format!("{} the {}", verb.phrase, noun.phrase))
             .unwrap();
         assert_eq!(
-            (enc.verb.as_str(), enc.verb_value),
+            (enc.verb(), enc.values()[0]),
             (verb.phrase.as_str(), verb.value)
         );
         assert_eq!(
-            (enc.noun.as_str(), enc.noun_value),
+            (enc.noun(), enc.values()[1]),
             (noun.phrase.as_str(), noun.value)
         );
         assert!(enc.ignored.is_empty());
@@ -119,29 +119,29 @@ fn aliases_resolve_to_their_entry() {
     let mut seen = 0;
     for (alias, kind, entry) in vocab.aliases() {
         let text = match kind {
-            mtdata_vocab::Kind::Verb => format!("{alias} the ball"),
-            mtdata_vocab::Kind::Noun => format!("lift the {alias}"),
+            "verb" => format!("{alias} the ball"),
+            _ => format!("lift the {alias}"),
         };
         let enc = vocab.encode(&text).unwrap();
         let got = match kind {
-            mtdata_vocab::Kind::Verb => (enc.verb, enc.verb_value),
-            mtdata_vocab::Kind::Noun => (enc.noun, enc.noun_value),
+            "verb" => (enc.verb(), enc.values()[0]),
+            _ => (enc.noun(), enc.values()[1]),
         };
-        assert_eq!(got, (entry.phrase.clone(), entry.value), "{text}");
+        assert_eq!(got, (entry.phrase.as_str(), entry.value), "{text}");
         assert!(entry.aliases.iter().any(|a| a == alias));
         seen += 1;
     }
     assert!(seen >= 6);
     let enc = vocab.encode("Raise the cube").unwrap();
-    assert_eq!((enc.verb.as_str(), enc.noun.as_str()), ("lift", "cubes"));
-    assert_eq!(vocab.encode("grab cups").unwrap().noun, "cup");
+    assert_eq!((enc.verb(), enc.noun()), ("lift", "cubes"));
+    assert_eq!(vocab.encode("grab cups").unwrap().noun(), "cup");
 }
 
 #[test]
 fn punctuation_and_case_are_ignored() {
     let vocab = Vocab::table3();
     let enc = vocab.encode("Lift the ball.").unwrap();
-    assert_eq!((enc.verb_value, enc.noun_value), (0.8, 0.2));
+    assert_eq!((enc.values()[0], enc.values()[1]), (0.8, 0.2));
     assert_eq!(enc, vocab.encode("lift the ball").unwrap());
     assert_eq!(enc, vocab.encode("LIFT,the;BALL!!").unwrap());
 }
@@ -150,13 +150,13 @@ fn punctuation_and_case_are_ignored() {
 fn multi_word_phrases_match_longest_first() {
     let vocab = Vocab::table3();
     let enc = vocab.encode("slide left the car").unwrap();
-    assert_eq!(
-        (enc.verb.as_str(), enc.noun.as_str()),
-        ("slide left", "car")
-    );
-    assert_eq!((enc.verb_value, enc.noun_value), (0.0, 0.5));
+    assert_eq!((enc.verb(), enc.noun()), ("slide left", "car"));
+    assert_eq!((enc.values()[0], enc.values()[1]), (0.0, 0.5));
     // "spiky ball" is an alias of spiky, so it must not also count as ball.
-    assert_eq!(vocab.encode("touch the spiky ball").unwrap().noun, "spiky");
+    assert_eq!(
+        vocab.encode("touch the spiky ball").unwrap().noun(),
+        "spiky"
+    );
 
     let vocab = Vocab::from_toml_str(
         "name = \"t\"\n[verbs]\nslide = 0.1\n\"slide left\" = 0.2\n[nouns]\ncar = 0.5\nleft = 0.6\n",
@@ -164,16 +164,16 @@ fn multi_word_phrases_match_longest_first() {
     )
     .unwrap();
     let enc = vocab.encode("Slide-left the car").unwrap();
-    assert_eq!((enc.verb.as_str(), enc.verb_value), ("slide left", 0.2));
-    assert_eq!(vocab.encode("slide the car").unwrap().verb, "slide");
+    assert_eq!((enc.verb(), enc.values()[0]), ("slide left", 0.2));
+    assert_eq!(vocab.encode("slide the car").unwrap().verb(), "slide");
 }
 
 #[test]
 fn comma_separated_recorder_notes() {
     let vocab = table3_with_box();
     let enc = vocab.encode("front,blue,box,grasp").unwrap();
-    assert_eq!((enc.verb.as_str(), enc.noun.as_str()), ("grasp", "box"));
-    assert_eq!((enc.verb_value, enc.noun_value), (0.7, 0.9));
+    assert_eq!((enc.verb(), enc.noun()), ("grasp", "box"));
+    assert_eq!((enc.values()[0], enc.values()[1]), (0.7, 0.9));
     assert_eq!(enc.ignored, ["front", "blue"]);
 }
 
@@ -181,10 +181,13 @@ fn comma_separated_recorder_notes() {
 fn repeated_mention_counts_once() {
     let vocab = Vocab::table3();
     let enc = vocab.encode("lift lift the ball").unwrap();
-    assert_eq!((enc.verb.as_str(), enc.noun.as_str()), ("lift", "ball"));
+    assert_eq!((enc.verb(), enc.noun()), ("lift", "ball"));
     // An alias and its entry are the same entry.
     assert_eq!(
-        vocab.encode("raise, lift the balls and ball").unwrap().noun,
+        vocab
+            .encode("raise, lift the balls and ball")
+            .unwrap()
+            .noun(),
         "ball"
     );
 }
@@ -193,7 +196,7 @@ fn repeated_mention_counts_once() {
 fn zero_verbs() {
     let vocab = Vocab::table3();
     let (problems, verbs, nouns, unknown, message) = command_error(&vocab, "grap the ball");
-    assert_eq!(problems, [CommandProblem::NoVerb]);
+    assert_eq!(problems, [CommandProblem::Missing("verb".into())]);
     assert!(verbs.is_empty());
     assert_eq!(nouns, ["ball"]);
     assert_eq!(unknown, [("grap".to_owned(), vec!["grasp".to_owned()])]);
@@ -208,7 +211,7 @@ fn two_verbs() {
     let vocab = Vocab::table3();
     let (problems, verbs, nouns, unknown, message) =
         command_error(&vocab, "push and pul the ball, lift it");
-    assert_eq!(problems, [CommandProblem::SeveralVerbs]);
+    assert_eq!(problems, [CommandProblem::Several("verb".into())]);
     assert_eq!(verbs, ["push", "lift"]);
     assert_eq!(nouns, ["ball"]);
     assert_eq!(
@@ -230,7 +233,7 @@ fn two_nouns() {
     let vocab = Vocab::table3();
     let (problems, verbs, nouns, unknown, message) =
         command_error(&vocab, "grasp the car and the rase cup");
-    assert_eq!(problems, [CommandProblem::SeveralNouns]);
+    assert_eq!(problems, [CommandProblem::Several("noun".into())]);
     assert_eq!(verbs, ["grasp"]);
     assert_eq!(nouns, ["car", "cup"]);
     assert_eq!(
@@ -250,7 +253,13 @@ fn two_nouns() {
 fn nothing_known() {
     let vocab = Vocab::table3();
     let (problems, _, _, unknown, message) = command_error(&vocab, "Slide the thing");
-    assert_eq!(problems, [CommandProblem::NoVerb, CommandProblem::NoNoun]);
+    assert_eq!(
+        problems,
+        [
+            CommandProblem::Missing("verb".into()),
+            CommandProblem::Missing("noun".into())
+        ]
+    );
     assert_eq!(unknown[0].1, ["slide left", "slide right"]);
     assert!(message.starts_with(r#"no verb and no noun in "Slide the thing": found no verb or noun; unknown words "slide" (closest: slide left, slide right), "thing""#), "{message}");
     let (_, _, _, unknown, message) = command_error(&vocab, "");
@@ -275,18 +284,18 @@ fn strict_rejects_unknown_words() {
     assert_eq!(relaxed.ignored, ["red"]);
     let err = vocab.encode_strict("lift the red ball").unwrap_err();
     let Error::Command {
-        problems,
-        found_verbs,
-        found_nouns,
-        ..
+        problems, found, ..
     } = &err
     else {
         panic!("{err:?}")
     };
     assert_eq!(problems, &[CommandProblem::UnknownWords]);
     assert_eq!(
-        (found_verbs.as_slice(), found_nouns.as_slice()),
-        (&["lift".to_owned()][..], &["ball".to_owned()][..])
+        found,
+        &[
+            ("verb".to_owned(), vec!["lift".to_owned()]),
+            ("noun".to_owned(), vec!["ball".to_owned()])
+        ]
     );
     assert_eq!(
         err.to_string(),

@@ -28,7 +28,11 @@ fn round_trip_every_entry(encoder: &dyn Encoder) {
         for (noun_said, noun) in spellings(vocab, Kind::Noun) {
             let text = format!("please {verb_said} the {noun_said}");
             let (encoding, values) = encoder.encode(&text, true).unwrap();
-            assert_eq!((&encoding.verb, &encoding.noun), (&verb, &noun), "{text}");
+            assert_eq!(
+                (encoding.verb(), encoding.noun()),
+                (verb.as_str(), noun.as_str()),
+                "{text}"
+            );
             assert_eq!(values.len(), encoder.dims());
             let decoded = encoder.decode(&values).unwrap();
             assert_eq!(decoded.words(), format!("{verb} {noun}"), "{text}");
@@ -138,10 +142,7 @@ fn decoding_is_by_cosine_so_scale_does_not_matter() {
     bad[4] = f64::NAN;
     assert!(matches!(
         encoder.decode(&bad),
-        Err(Error::NotFiniteOutput {
-            kind: Kind::Noun,
-            ..
-        })
+        Err(Error::NotFiniteOutput { slot, .. }) if slot == "noun"
     ));
 }
 

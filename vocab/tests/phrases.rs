@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 use crate::common::{HEAD, err, vocab};
-use mtdata_vocab::{Error, Kind};
+use mtdata_vocab::Error;
 
 #[test]
 fn duplicate_phrase_after_normalising() {
@@ -14,17 +14,17 @@ fn duplicate_phrase_after_normalising() {
         matches!(
             &e,
             Error::DuplicatePhrase {
-                kind: Kind::Verb,
-                first_kind: Kind::Verb,
+                slot,
+                first_slot,
                 first_line: 4,
                 ..
-            }
+            } if slot == "verb" && first_slot == "verb"
         ),
         "{e:?}"
     );
     assert_eq!(
         e.to_string(),
-        r#"v.toml:5:1: verb "lift" is already defined as a verb at line 4; each phrase may appear only once across verbs and nouns"#
+        r#"v.toml:5:1: verb "lift" is already defined as a verb at line 4; each phrase may appear only once across all slots"#
     );
     let e = err(&format!(
         "{HEAD}[verbs]\n\"slide left\" = 0.0\n\"slide  LEFT\" = 0.1\n[nouns]\nball = 0.2\n"
@@ -42,10 +42,10 @@ fn duplicate_phrase_across_tables() {
         matches!(
             &e,
             Error::DuplicatePhrase {
-                kind: Kind::Noun,
-                first_kind: Kind::Verb,
+                slot,
+                first_slot,
                 ..
-            }
+            } if slot == "noun" && first_slot == "verb"
         ),
         "{e:?}"
     );
@@ -59,7 +59,7 @@ fn duplicate_phrase_across_tables() {
 fn phrase_without_words() {
     let e = err(&vocab("\"?!\" = 0.3\n"));
     assert!(
-        matches!(&e, Error::EmptyPhrase { what: "noun", raw, .. } if raw == "?!"),
+        matches!(&e, Error::EmptyPhrase { what, raw, .. } if what == "noun" && raw == "?!"),
         "{e:?}"
     );
 }
@@ -76,10 +76,7 @@ fn stopwords_must_be_single_words_and_absent_from_phrases() {
     assert!(
         matches!(
             &e,
-            Error::EmptyPhrase {
-                what: "stopword",
-                ..
-            }
+            Error::EmptyPhrase { what, .. } if what == "stopword"
         ),
         "{e:?}"
     );
@@ -92,7 +89,7 @@ fn stopwords_must_be_single_words_and_absent_from_phrases() {
     );
     let e = err(&vocab("[aliases]\n\"the ball\" = \"ball\"\n"));
     assert!(
-        matches!(&e, Error::StopwordInPhrase { what: "alias", word, .. } if word == "the"),
+        matches!(&e, Error::StopwordInPhrase { what, word, .. } if what == "alias" && word == "the"),
         "{e:?}"
     );
 }
@@ -106,10 +103,7 @@ fn alias_colliding_with_a_phrase() {
     );
     assert!(matches!(
         err(&vocab("[aliases]\nball = \"ball\"\n")),
-        Error::AliasIsPhrase {
-            kind: Kind::Noun,
-            ..
-        }
+        Error::AliasIsPhrase { slot, .. } if slot == "noun"
     ));
 }
 

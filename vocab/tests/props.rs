@@ -103,7 +103,7 @@ proptest! {
         }
         let text = format!("{} {verb} {} {noun} {}", slots[0].join(" "), slots[1].join(","), slots[2].join(" "));
         let enc = vocab.encode(&text).unwrap();
-        prop_assert_eq!((&enc.verb, &enc.noun), (&expected.verb, &expected.noun));
+        prop_assert_eq!((&enc.verb(), &enc.noun()), (&expected.verb(), &expected.noun()));
         let ignored: Vec<&str> = slots.iter().flatten().copied().collect();
         prop_assert_eq!(enc.ignored, ignored);
         prop_assert_eq!(vocab.encode_strict(&text).is_err(), !extra.is_empty());

@@ -10,4 +10,5 @@ mod encoder;
 mod files;
 mod phrases;
 mod props;
+mod slots;
 mod validation;

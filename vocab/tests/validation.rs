@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 use crate::common::{HEAD, at, err, vocab};
-use mtdata_vocab::{Error, Kind, Vocab};
+use mtdata_vocab::{Error, Vocab};
 
 #[test]
 fn minimal_file_is_valid_and_keeps_order() {
@@ -149,10 +149,7 @@ fn empty_tables() {
     let e = err("name = \"t\"\n[nouns]\nball = 0.2\n");
     assert!(matches!(
         e,
-        Error::EmptyTable {
-            kind: Kind::Verb,
-            ..
-        }
+        Error::EmptyTable { ref slot, .. } if slot == "verb"
     ));
     let e = err("name = \"t\"\n[verbs]\nlift = 0.8\n[nouns]\n");
     assert_eq!(

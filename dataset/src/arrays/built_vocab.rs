@@ -1,9 +1,12 @@
 //! A vocab built from a dataset's own sentences, for datasets that bring
 //! descriptions but no vocab of slots: word position k of every sentence is
-//! slot k; each slot's words get values spread over [0, 1] in sorted
-//! order; a synonym sentence's words (in the same file, at the same
-//! position) become aliases of the canonical words. The TOML is written
-//! beside the output, for editing and reuse with `--vocab`.
+//! slot k (named by the layout's `slots`, else `verb`, `noun` for two-word
+//! sentences and `slot1`, `slot2`, ... for other lengths); each slot's
+//! words get values spread over [0, 1] in sorted order; a synonym
+//! sentence's words (in the same file, at the same position) become aliases
+//! of the canonical words. The TOML is written beside the output, for
+//! editing and reuse with `--vocab`: `[verbs]` and `[nouns]` for the
+//! paper's two slots, `[slots.<name>]` tables otherwise.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write;
@@ -13,14 +16,23 @@ use super::language::Description;
 use crate::error::{Error, Result};
 
 /// The vocab TOML for the records' descriptions, named `name`, with one
-/// slot per entry of `slots`. Today's vocab has two slots (verb, noun):
-/// sentences of another length are refused with what to do.
+/// slot per entry of `slots` (when empty, named from the first sentence's
+/// length).
 pub fn build(records: &[&Record], slots: &[String], name: &str) -> Result<String> {
     let described: Vec<(&Record, &Description)> = records
         .iter()
         .copied()
         .filter_map(|r| r.description.as_ref().map(|d| (r, d)))
         .collect();
+    let first_width = described
+        .iter()
+        .find_map(|(_, d)| d.sentences.first().map(Vec::len))
+        .unwrap_or(2);
+    let slots: Vec<String> = match (slots.is_empty(), first_width) {
+        (false, _) => slots.to_vec(),
+        (true, 2) => vec!["verb".into(), "noun".into()],
+        (true, n) => (1..=n).map(|k| format!("slot{k}")).collect(),
+    };
     let width = slots.len();
     for (record, d) in &described {
         for sentence in &d.sentences {
@@ -38,19 +50,6 @@ pub fn build(records: &[&Record], slots: &[String], name: &str) -> Result<String
                 });
             }
         }
-    }
-    if width != 2 {
-        let first = described.first().map(|(_, d)| d.text()).unwrap_or_default();
-        return Err(Error::Arrays {
-            path: described
-                .first()
-                .and_then(|(r, _)| r.files.last().cloned())
-                .unwrap_or_default(),
-            at: None,
-            problem: format!(
-                "sentences of {width} words (\"{first}\") need a vocab of {width} slots, and mtdata's vocab has two (verb, noun) until named slots land (issue 36); ingest with a layout without a command group to keep the descriptions as text only"
-            ),
-        });
     }
     // Canonical words per slot, and each synonym's canonical word.
     let mut words: Vec<BTreeSet<&str>> = vec![BTreeSet::new(); width];
@@ -98,7 +97,13 @@ pub fn build(records: &[&Record], slots: &[String], name: &str) -> Result<String
     let _ = writeln!(out, "name = {}", quote(name));
     let _ = writeln!(out, "range = [0.0, 1.0]");
     let _ = writeln!(out, "stopwords = []");
-    for (header, slot_words) in ["[verbs]", "[nouns]"].iter().zip(&words) {
+    let verb_noun = slots == ["verb", "noun"];
+    for (slot, slot_words) in slots.iter().zip(&words) {
+        let header = match (verb_noun, slot.as_str()) {
+            (true, "verb") => "[verbs]".to_owned(),
+            (true, _) => "[nouns]".to_owned(),
+            (false, _) => format!("[slots.{slot}]"),
+        };
         let _ = writeln!(out, "\n{header}");
         let n = slot_words.len();
         for (i, w) in slot_words.iter().enumerate() {

@@ -187,8 +187,7 @@ pub(crate) fn encode_command(
         return Ok(Some(CommandSummary {
             text,
             origin,
-            verb: None,
-            noun: None,
+            words: Vec::new(),
             values: Vec::new(),
             ignored: Vec::new(),
         }));
@@ -204,8 +203,7 @@ pub(crate) fn encode_command(
     Ok(Some(CommandSummary {
         text,
         origin,
-        verb: Some(e.verb),
-        noun: Some(e.noun),
+        words: e.words.into_iter().map(|w| w.phrase).collect(),
         values,
         ignored: e.ignored,
     }))

@@ -36,10 +36,9 @@ pub struct CommandSummary {
     pub text: String,
     /// Where it came from (`--command`, a file).
     pub origin: String,
-    /// Canonical verb and noun, when the layout encodes one.
-    pub verb: Option<String>,
-    /// Canonical noun.
-    pub noun: Option<String>,
+    /// The canonical word of each slot (verb, noun, ...), in slot order,
+    /// when the layout encodes the command; empty otherwise.
+    pub words: Vec<String>,
     /// Encoded values.
     pub values: Vec<f64>,
     /// Words the vocab does not know, ignored.

@@ -16,7 +16,7 @@ use super::source::RunSource;
 /// Command columns and their encoder.
 #[derive(Debug)]
 pub struct CommandCodec {
-    /// Channel names of the command values (verb part, then noun part).
+    /// Channel names of the command values (one part per slot, in order).
     pub columns: Vec<String>,
     /// Encodes transcripts and decodes values.
     pub encoder: Box<dyn Encoder>,
@@ -104,17 +104,22 @@ impl CommandCodec {
         Ok(values)
     }
 
-    /// Nearest verb and noun of `values`.
+    /// Nearest word of each slot of `values`.
     pub fn decode(&self, values: &[f64]) -> Result<Decoding> {
         self.encoder.decode(values).map_err(Error::from)
     }
 
-    /// A transcript's canonical `verb noun`, when it parses.
-    pub fn canonical(&self, text: &str) -> Option<(String, String)> {
+    /// A transcript's canonical words, one per slot, when it parses.
+    pub fn canonical(&self, text: &str) -> Option<Vec<String>> {
         self.encoder
             .vocab()
             .encode(text)
             .ok()
-            .map(|e| (e.verb, e.noun))
+            .map(|e| e.words.into_iter().map(|w| w.phrase).collect())
+    }
+
+    /// The vocab's slot names (`verb`, `noun`, ...).
+    pub fn slot_names(&self) -> Vec<&str> {
+        self.encoder.vocab().slot_names()
     }
 }

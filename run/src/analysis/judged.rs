@@ -13,7 +13,7 @@ use std::path::Path;
 
 use mtdata_dataset::dataset::Dataset;
 use mtdata_learner::{Model, SequenceData};
-use mtdata_vocab::{Kind, Vocab};
+use mtdata_vocab::Vocab;
 use serde::Serialize;
 
 use super::codec::CommandCodec;
@@ -82,15 +82,15 @@ fn training_rmse(run: &Path, weights: Weights) -> Option<f64> {
     Some(crate::ops::eval::root_mean_square(rmses))
 }
 
-/// The words of `vocab` as (kind, phrase) with values, for a comparison.
-fn words_of(vocab: &Vocab) -> Vec<(Kind, String, f64)> {
-    [Kind::Verb, Kind::Noun]
-        .into_iter()
-        .flat_map(|k| {
-            vocab
-                .entries(k)
+/// The words of `vocab` as (slot, phrase) with values, for a comparison.
+fn words_of(vocab: &Vocab) -> Vec<(String, String, f64)> {
+    vocab
+        .slots()
+        .iter()
+        .flat_map(|s| {
+            s.entries
                 .iter()
-                .map(move |e| (k, e.phrase.clone(), e.value))
+                .map(move |e| (s.name.clone(), e.phrase.clone(), e.value))
         })
         .collect()
 }
@@ -105,8 +105,8 @@ fn vocab_difference(data: &str, run: &str) -> Option<String> {
     if wa == wb {
         return None;
     }
-    let phrase = |w: &(Kind, String, f64)| w.1.clone();
-    let only = |x: &[(Kind, String, f64)], y: &[(Kind, String, f64)]| -> Vec<String> {
+    let phrase = |w: &(String, String, f64)| w.1.clone();
+    let only = |x: &[(String, String, f64)], y: &[(String, String, f64)]| -> Vec<String> {
         x.iter()
             .filter(|w| !y.iter().any(|v| v.0 == w.0 && v.1 == w.1))
             .map(phrase)
@@ -182,16 +182,26 @@ pub fn judge(
         _ => train.as_ref().map(TrainingSet::distinct_commands),
     };
     let answerable = answerable.as_deref();
+    let slots = commands.map_or_else(|| vec!["verb", "noun"], CommandCodec::slot_names);
+    let crossed = slots
+        .iter()
+        .map(|s| format!("{s}s"))
+        .collect::<Vec<_>>()
+        .join(" x ");
     let candidates_text = match answerable {
         Some(c) if grid => format!(
-            "the {} of the training set's verbs x nouns",
-            mtdata_output::message::plural(c.len(), "pair", "pairs")
+            "the {} of the training set's {crossed}",
+            if slots.len() == 2 {
+                mtdata_output::message::plural(c.len(), "pair", "pairs")
+            } else {
+                mtdata_output::message::plural(c.len(), "combination", "combinations")
+            }
         ),
         Some(c) => format!(
             "the training set's {}",
             mtdata_output::message::plural(c.len(), "command", "commands")
         ),
-        None => "any verb x noun of the vocab".to_owned(),
+        None => format!("any {} of the vocab", slots.join(" x ")),
     };
     let mut unanswerable: Vec<(String, usize)> = Vec::new();
     for a in answers.iter_mut() {
@@ -200,8 +210,8 @@ pub fn judge(
             (Some(_), None) => true,
             (None, _) => false,
         };
-        if !judgeable && let Some((v, n)) = &a.recorded {
-            let text = format!("{v} {n}");
+        if !judgeable && let Some(words) = &a.recorded {
+            let text = words.join(" ");
             match unanswerable.iter_mut().find(|(t, _)| *t == text) {
                 Some((_, k)) => *k += 1,
                 None => unanswerable.push((text, 1)),

@@ -14,9 +14,9 @@ use mtdata_learner::{
     Candidate, Model, RawNearest, RecognizeParams, SequenceData, recognize,
     recognize_candidates_all, recognize_nearest,
 };
-use mtdata_vocab::Kind;
 use rayon::prelude::*;
 use serde::Serialize;
+use serde::ser::SerializeMap;
 
 use super::codec::CommandCodec;
 use super::source::RunSource;
@@ -36,10 +36,10 @@ pub enum Method {
     Output,
     /// No network: the nearest training sequence by raw observed motion.
     RawNearest,
-    /// No network, slot by slot: the verb of the nearest training sequence
-    /// by raw observed motion, and the noun of the nearest one among those
-    /// with another verb, so that it can name a pair no training sequence
-    /// showed.
+    /// No network, slot by slot: the verb (slot 0) of the nearest training
+    /// sequence by raw observed motion, and every other slot's word from the
+    /// nearest one among those with another verb, so that it can name a
+    /// combination no training sequence showed.
     RawPerSlot,
 }
 
@@ -70,15 +70,16 @@ impl Method {
 pub enum CandidateSet {
     /// The commands of the training set.
     Train,
-    /// Every verb x noun of the vocabulary.
+    /// Every combination of the vocabulary's words, one per slot (verb x
+    /// noun for Table III).
     Vocab,
-    /// Every verb x noun of the words in the training set, whether or not
-    /// a training sequence showed the pair (81 on a 9 x 9 grid).
+    /// Every combination of the words in the training set, slot by slot,
+    /// whether or not a training sequence showed it (81 on a 9 x 9 grid).
     Grid,
 }
 
-/// A verb and a noun, canonical.
-pub type Words = (String, String);
+/// A command's canonical words, one per slot of the vocab (verb, noun).
+pub type Words = Vec<String>;
 
 /// One sequence's answer.
 #[derive(Debug, Clone, PartialEq)]
@@ -115,7 +116,7 @@ pub struct Answer {
 }
 
 impl Answer {
-    /// Whether verb and noun both match the recorded command; `None` when
+    /// Whether every slot matches the recorded command; `None` when
     /// it has none, or one the method cannot answer (not judgeable).
     pub fn right(&self) -> Option<bool> {
         if !self.judgeable {
@@ -125,22 +126,51 @@ impl Answer {
     }
 }
 
-/// Fractions right, over the sequences with a recorded command.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// Fractions right, over the sequences with a recorded command. In JSON:
+/// `command`, then one key per slot (`verb`, `noun`, ...), then `judged`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Accuracy {
-    /// Verb and noun both right.
+    /// Every slot right: the whole description.
     pub command: f64,
-    /// Verb right.
-    pub verb: f64,
-    /// Noun right.
-    pub noun: f64,
+    /// Per slot, in slot order: (name, fraction right).
+    pub slots: Vec<(String, f64)>,
     /// Sequences judged.
     pub judged: usize,
 }
 
-/// Accuracy of `answers`; `None` when no sequence has a recorded command
-/// that the method can answer.
-pub fn accuracy(answers: &[Answer]) -> Option<Accuracy> {
+impl Accuracy {
+    /// The fraction right of the slot called `name`.
+    pub fn slot(&self, name: &str) -> Option<f64> {
+        self.slots.iter().find(|(s, _)| s == name).map(|(_, a)| *a)
+    }
+
+    /// Slot 0 (the verb of Table III).
+    pub fn verb(&self) -> f64 {
+        self.slots.first().map_or(0.0, |s| s.1)
+    }
+
+    /// Slot 1 (the noun of Table III).
+    pub fn noun(&self) -> f64 {
+        self.slots.get(1).map_or(0.0, |s| s.1)
+    }
+}
+
+impl Serialize for Accuracy {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(self.slots.len() + 2))?;
+        map.serialize_entry("command", &self.command)?;
+        for (name, right) in &self.slots {
+            map.serialize_entry(name, right)?;
+        }
+        map.serialize_entry("judged", &self.judged)?;
+        map.end()
+    }
+}
+
+/// Accuracy of `answers`, per slot of `slots` (the vocab's slot names);
+/// `None` when no sequence has a recorded command that the method can
+/// answer.
+pub fn accuracy(answers: &[Answer], slots: &[&str]) -> Option<Accuracy> {
     let judged: Vec<(&Words, Option<&Words>)> = answers
         .iter()
         .filter(|a| a.judgeable)
@@ -159,8 +189,11 @@ pub fn accuracy(answers: &[Answer]) -> Option<Accuracy> {
     };
     Some(Accuracy {
         command: count(&|r, d| r == d),
-        verb: count(&|r, d| r.0 == d.0),
-        noun: count(&|r, d| r.1 == d.1),
+        slots: slots
+            .iter()
+            .enumerate()
+            .map(|(k, name)| ((*name).to_owned(), count(&|r, d| r.get(k) == d.get(k))))
+            .collect(),
         judged: judged.len(),
     })
 }
@@ -200,24 +233,20 @@ impl TrainingSet {
         out
     }
 
-    /// Every verb x noun of the training set's words, verbs and nouns in
-    /// the order first seen.
+    /// Every combination of the training set's words, slot by slot, each
+    /// slot's words in the order first seen.
     pub(crate) fn grid(&self) -> Vec<Words> {
         let commands = self.distinct_commands();
-        let mut verbs: Vec<&String> = Vec::new();
-        let mut nouns: Vec<&String> = Vec::new();
-        for (v, n) in &commands {
-            if !verbs.contains(&v) {
-                verbs.push(v);
-            }
-            if !nouns.contains(&n) {
-                nouns.push(n);
+        let width = commands.first().map_or(0, Vec::len);
+        let mut slots: Vec<Vec<String>> = vec![Vec::new(); width];
+        for c in &commands {
+            for (words, w) in slots.iter_mut().zip(c) {
+                if !words.contains(w) {
+                    words.push(w.clone());
+                }
             }
         }
-        verbs
-            .iter()
-            .flat_map(|v| nouns.iter().map(|n| ((*v).clone(), (*n).clone())))
-            .collect()
+        product(&slots)
     }
 }
 
@@ -344,7 +373,7 @@ pub fn recognise_all(
                     let decoded = match commands {
                         Some(c) => {
                             let d = c.decode(&r.hidden_mean_data)?;
-                            Some((d.verb().phrase.clone(), d.noun().phrase.clone()))
+                            Some(d.phrases().into_iter().map(str::to_owned).collect())
                         }
                         None => None,
                     };
@@ -376,15 +405,18 @@ pub fn recognise_all(
                     let dist = raw.distances(seq)?;
                     let i = nearest_where(&dist, |_| true).ok_or_else(no_training)?;
                     let decoded = match (request.method, &train.commands[i]) {
-                        (Method::RawPerSlot, Some((verb, _))) => {
+                        (Method::RawPerSlot, Some(nearest)) => {
+                            let verb = &nearest[0];
                             let other = nearest_where(&dist, |j| {
-                                train.commands[j].as_ref().is_some_and(|c| c.0 != *verb)
+                                train.commands[j].as_ref().is_some_and(|c| c[0] != *verb)
                             });
-                            // With one verb only, the nearest sequence's noun.
-                            let noun = other.unwrap_or(i);
-                            train.commands[noun]
-                                .as_ref()
-                                .map(|c| (verb.clone(), c.1.clone()))
+                            // With one verb only, the nearest sequence's words.
+                            let rest = other.unwrap_or(i);
+                            train.commands[rest].as_ref().map(|c| {
+                                let mut words = c.clone();
+                                words[0] = verb.clone();
+                                words
+                            })
                         }
                         (_, c) => c.clone(),
                     };
@@ -434,7 +466,7 @@ pub fn recognise_all(
                         .map(|row| mtdata_learner::recognize::learned_state(model, row))
                         .collect();
                     Ok(Candidate {
-                        values: commands.encode(&format!("{} {}", w.0, w.1))?,
+                        values: commands.encode(&w.join(" "))?,
                         starts,
                     })
                 })
@@ -507,8 +539,8 @@ fn label_keys(labels: &[Option<Words>]) -> Vec<usize> {
 }
 
 /// The `slow_init` rows whose learned states start a candidate's fits.
-/// Over the grid, for every candidate alike, the rows that share its verb
-/// or its noun (its own among them when it was trained): a pair never
+/// Over the grid, for every candidate alike, the rows that share a word
+/// with it in some slot (its own among them when it was trained): a pair never
 /// trained has no rows of its own, and giving the trained ones only theirs
 /// would let a trained pair's state, which already holds its motion, decide
 /// instead of the command. Otherwise the rows of its command, or the rows
@@ -519,7 +551,7 @@ fn candidate_rows(rows: &[Option<Words>], w: &Words, set: CandidateSet) -> Vec<u
             .filter(|&r| rows[r].as_ref().is_some_and(keep))
             .collect()
     };
-    let sharing = || of(&|c| c.0 == w.0 || c.1 == w.1);
+    let sharing = || of(&|c| c.iter().zip(w).any(|(a, b)| a == b));
     if set == CandidateSet::Grid {
         return sharing();
     }
@@ -528,20 +560,36 @@ fn candidate_rows(rows: &[Option<Words>], w: &Words, set: CandidateSet) -> Vec<u
 }
 
 /// The candidates' words: the training set's distinct commands in the
-/// order first seen, every verb x noun of the training set's words, or
-/// every verb x noun of the vocab.
+/// order first seen, every combination of the training set's words, or
+/// every combination of the vocab's words.
 fn candidate_words(commands: &CommandCodec, train: &TrainingSet, set: CandidateSet) -> Vec<Words> {
     match set {
         CandidateSet::Train => train.distinct_commands(),
         CandidateSet::Grid => train.grid(),
         CandidateSet::Vocab => {
-            let vocab = commands.encoder.vocab();
-            let nouns = vocab.entries(Kind::Noun);
-            vocab
-                .entries(Kind::Verb)
+            let slots: Vec<Vec<String>> = commands
+                .encoder
+                .vocab()
+                .slots()
                 .iter()
-                .flat_map(|v| nouns.iter().map(|n| (v.phrase.clone(), n.phrase.clone())))
-                .collect()
+                .map(|s| s.entries.iter().map(|e| e.phrase.clone()).collect())
+                .collect();
+            product(&slots)
         }
     }
+}
+
+/// Every combination of one word per slot, the first slot slowest.
+fn product(slots: &[Vec<String>]) -> Vec<Words> {
+    slots.iter().fold(vec![Vec::new()], |acc, words| {
+        acc.iter()
+            .flat_map(|prefix| {
+                words.iter().map(move |w| {
+                    let mut next = prefix.clone();
+                    next.push(w.clone());
+                    next
+                })
+            })
+            .collect()
+    })
 }

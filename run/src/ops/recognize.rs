@@ -122,7 +122,7 @@ impl Run {
         );
         Ok(RecognitionReport {
             method,
-            accuracy: accuracy(&answers),
+            accuracy: accuracy(&answers, &slot_names(commands.as_ref())),
             judged,
             commands,
             answers,
@@ -133,25 +133,29 @@ impl Run {
 
 impl RecognitionReport {
     /// What `mtdata recognize --json` prints.
+    ///
+    /// Per sequence `recorded_<slot>` and `decoded_<slot>` for every slot of
+    /// the vocab (`recorded_verb`, `recorded_noun` for Table III), and per
+    /// slot `<slot>_accuracy` beside `accuracy` (the whole description).
     pub fn to_json(&self, run: &Run) -> serde_json::Value {
-        let words = |w: &Option<(String, String)>, i: usize| {
-            w.as_ref()
-                .map(|w| if i == 0 { w.0.clone() } else { w.1.clone() })
-        };
+        let slots = slot_names(self.commands.as_ref());
         let items: Vec<serde_json::Value> = self
             .answers
             .iter()
             .map(|a| {
-                serde_json::json!({
+                let mut item = serde_json::json!({
                     "sequence": a.sequence,
                     "trained_sequence": a.trained,
                     "observed_frames": a.observed_frames,
-                    "recorded_verb": words(&a.recorded, 0),
-                    "recorded_noun": words(&a.recorded, 1),
-                    "decoded_verb": words(&a.decoded, 0),
-                    "decoded_noun": words(&a.decoded, 1),
-                    "recorded": a.recorded.as_ref().map(|(v, n)| format!("{v} {n}")),
-                    "decoded": a.decoded.as_ref().map(|(v, n)| format!("{v} {n}")),
+                });
+                for (k, slot) in slots.iter().enumerate() {
+                    let word = |w: &Option<Vec<String>>| w.as_ref().and_then(|w| w.get(k).cloned());
+                    item[format!("recorded_{slot}")] = word(&a.recorded).into();
+                    item[format!("decoded_{slot}")] = word(&a.decoded).into();
+                }
+                let rest = serde_json::json!({
+                    "recorded": a.recorded.as_ref().map(|w| w.join(" ")),
+                    "decoded": a.decoded.as_ref().map(|w| w.join(" ")),
                     "matches": a.right(),
                     "judgeable": a.judgeable,
                     "far_from_training": a.far,
@@ -163,11 +167,16 @@ impl RecognitionReport {
                     "state": a.state,
                     "neighbour": a.neighbour,
                     "command_values": a.values,
-                })
+                });
+                if let (Some(item), serde_json::Value::Object(rest)) = (item.as_object_mut(), rest)
+                {
+                    item.extend(rest);
+                }
+                item
             })
             .collect();
-        let acc = self.accuracy;
-        serde_json::json!({
+        let acc = self.accuracy.as_ref();
+        let mut json = serde_json::json!({
             "model": run.kind(),
             "method": self.method.as_str(),
             "observed": self.params.observed,
@@ -178,8 +187,16 @@ impl RecognitionReport {
             "judged": self.judged,
             "notes": self.judged.notes(),
             "accuracy": acc.map(|a| a.command),
-            "verb_accuracy": acc.map(|a| a.verb),
-            "noun_accuracy": acc.map(|a| a.noun),
-        })
+            "slots": slots,
+        });
+        for (k, slot) in slots.iter().enumerate() {
+            json[format!("{slot}_accuracy")] = acc.and_then(|a| a.slots.get(k)).map(|s| s.1).into();
+        }
+        json
     }
+}
+
+/// The slot names of the commands' vocab; Table III's two without commands.
+fn slot_names(commands: Option<&CommandCodec>) -> Vec<&str> {
+    commands.map_or_else(|| vec!["verb", "noun"], CommandCodec::slot_names)
 }

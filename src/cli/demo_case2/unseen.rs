@@ -68,16 +68,15 @@ pub fn choose(
                 let e = vocab.encode(said).map_err(|e| {
                     anyhow::anyhow!("--heldout-commands {said:?}: {e}; give pairs as \"verb noun\", comma-separated")
                 })?;
-                if !verbs.contains(&e.verb) || !nouns.contains(&e.noun) {
+                let (verb, noun) = (e.verb().to_owned(), e.noun().to_owned());
+                if !verbs.contains(&verb) || !nouns.contains(&noun) {
                     bail!(
-                        "--heldout-commands {said:?} is {} {}, which is not a pair of the set (verbs {}; nouns {})",
-                        e.verb,
-                        e.noun,
+                        "--heldout-commands {said:?} is {verb} {noun}, which is not a pair of the set (verbs {}; nouns {})",
                         verbs.join(", "),
                         nouns.join(", ")
                     );
                 }
-                let pair = (e.verb, e.noun);
+                let pair = (verb, noun);
                 if !out.contains(&pair) {
                     out.push(pair);
                 }

@@ -71,13 +71,13 @@ pub fn encode(args: EncodeArgs) -> anyhow::Result<()> {
     let (encoding, values) = encoder.encode(&text, args.strict_words)?;
     let mut out = std::io::stdout().lock();
     if args.json {
-        let json = serde_json::json!({
-            "text": text,
-            "verb": encoding.verb,
-            "noun": encoding.noun,
-            "values": values,
-            "ignored": encoding.ignored,
-        });
+        // One key per slot (`verb`, `noun` for Table III), then the values.
+        let mut json = serde_json::json!({"text": text});
+        for w in &encoding.words {
+            json[&w.slot] = w.phrase.clone().into();
+        }
+        json["values"] = values.into();
+        json["ignored"] = encoding.ignored.clone().into();
         writeln!(out, "{json}")?;
         return Ok(());
     }
@@ -100,7 +100,7 @@ pub fn decode(args: DecodeArgs) -> anyhow::Result<()> {
     let decoded = encoder.decode(&args.values)?;
     let mut out = std::io::stdout().lock();
     if args.json {
-        writeln!(out, "{}", serde_json::to_string(&decoded)?)?;
+        writeln!(out, "{}", decoding_json(&decoded))?;
         return Ok(());
     }
     writeln!(out, "{}", decoded.words())?;
@@ -108,12 +108,23 @@ pub fn decode(args: DecodeArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A decoding as JSON: `metric`, then per slot `<slot>s` with its
+/// candidates nearest first (`verbs`, `nouns` for Table III).
+fn decoding_json(decoded: &Decoding) -> serde_json::Value {
+    let mut json = serde_json::json!({"metric": decoded.metric});
+    for slot in &decoded.slots {
+        json[format!("{}s", slot.slot)] = serde_json::json!(slot.candidates);
+    }
+    json
+}
+
 fn write_details(out: &mut impl Write, decoded: &Decoding) -> std::io::Result<()> {
     let metric = match decoded.metric {
         mtdata_vocab::Metric::Absolute => "|value - entry|",
         mtdata_vocab::Metric::Cosine => "1 - cosine",
     };
-    for (kind, ranked) in [("verb", &decoded.verbs), ("noun", &decoded.nouns)] {
+    for slot in &decoded.slots {
+        let (kind, ranked) = (&slot.slot, &slot.candidates);
         let mut parts = ranked
             .iter()
             .map(|s| format!("{} {:.4}", s.phrase, s.distance));
@@ -162,7 +173,7 @@ fn decode_dataset(path: &Path, json: bool) -> anyhow::Result<()> {
             .command
             .as_deref()
             .and_then(|text| encoder.vocab().encode(text).ok())
-            .map(|e| format!("{} {}", e.verb, e.noun));
+            .map(|e| e.phrases().join(" "));
         rows.push((seq, decoded, recorded));
     }
     let mut out = std::io::stdout().lock();
@@ -176,7 +187,7 @@ fn decode_dataset(path: &Path, json: bool) -> anyhow::Result<()> {
                     "recorded": recorded,
                     "decoded": decoded.words(),
                     "matches": recorded.as_deref() == Some(decoded.words().as_str()),
-                    "decoding": decoded,
+                    "decoding": decoding_json(decoded),
                 })
             })
             .collect();
@@ -197,13 +208,17 @@ fn decode_dataset(path: &Path, json: bool) -> anyhow::Result<()> {
             Some(r) => format!("DIFFERS from the recorded command ({r})"),
             None => "no recorded command to compare".to_owned(),
         };
+        let distances: Vec<String> = decoded
+            .slots
+            .iter()
+            .map(|s| format!("{} {:.4}", s.slot, s.candidates[0].distance))
+            .collect();
         writeln!(
             out,
-            "{}: {}  (verb {:.4}, noun {:.4}) {verdict}",
+            "{}: {}  ({}) {verdict}",
             seq.id,
             decoded.words(),
-            decoded.verb().distance,
-            decoded.noun().distance
+            distances.join(", ")
         )?;
     }
     Ok(())

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use anyhow::bail;
+use mtdata_vocab::TABLE3_TOML;
 use mtdata_vocab::edit::{Edit, edit_file};
-use mtdata_vocab::{Kind, TABLE3_TOML};
 
 use super::EditVocabArg;
 
@@ -19,18 +19,20 @@ pub struct InitArgs {
     force: bool,
 }
 
-/// Add a verb or noun with its value
+/// Add a word to a slot (a verb, a noun, or a slot the file declares) with its value
 ///
 /// Example: mtdata vocab add noun box 0.9 --vocab my-vocab.toml
+/// With named slots ([slots.colour] in the file):
+///          mtdata vocab add colour green 0.5 --vocab prae.toml
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct AddArgs {
-    /// Which table.
-    #[arg(value_enum)]
-    kind: KindArg,
+    /// Which slot: verb or noun for Table III, else a slot of the file (`mtdata vocab list` shows them).
+    #[arg(value_name = "SLOT")]
+    kind: String,
     /// The phrase, e.g. box or "slide left" (quote phrases with spaces).
     phrase: String,
-    /// Its value, distinct from the other verbs' (or nouns') and inside the file's range.
+    /// Its value, distinct from the slot's other words' and inside the file's range.
     #[arg(allow_negative_numbers = true)]
     value: f64,
     #[command(flatten)]
@@ -39,16 +41,16 @@ pub struct AddArgs {
 
 /// Change the value of a verb or noun.
 ///
-/// The kind may be given first, as add takes it: both of these work.
+/// The slot may be given first, as add takes it: both of these work.
 ///   mtdata vocab set box 0.95 --vocab my-vocab.toml
 ///   mtdata vocab set noun box 0.95 --vocab my-vocab.toml
 #[derive(Debug, clap::Args)]
 #[command(
     verbatim_doc_comment,
-    override_usage = "mtdata vocab set [OPTIONS] [verb|noun] <PHRASE> <VALUE>"
+    override_usage = "mtdata vocab set [OPTIONS] [SLOT] <PHRASE> <VALUE>"
 )]
 pub struct SetArgs {
-    /// [verb|noun] PHRASE VALUE: an existing verb or noun, and its new value.
+    /// [SLOT] PHRASE VALUE: an existing word (a verb, a noun, or of a named slot), and its new value.
     #[arg(num_args = 2..=3, required = true, value_name = "WORDS", allow_negative_numbers = true)]
     words: Vec<String>,
     #[command(flatten)]
@@ -57,9 +59,9 @@ pub struct SetArgs {
 
 /// Remove a verb or noun (and the aliases that stand for it), or an alias.
 #[derive(Debug, clap::Args)]
-#[command(override_usage = "mtdata vocab remove [OPTIONS] [verb|noun] <PHRASE>")]
+#[command(override_usage = "mtdata vocab remove [OPTIONS] [SLOT] <PHRASE>")]
 pub struct RemoveArgs {
-    /// [verb|noun] PHRASE: an existing verb, noun or alias.
+    /// [SLOT] PHRASE: an existing word or alias.
     #[arg(num_args = 1..=2, required = true, value_name = "WORDS")]
     words: Vec<String>,
     #[command(flatten)]
@@ -68,9 +70,9 @@ pub struct RemoveArgs {
 
 /// Rename a verb, noun or alias; aliases of a renamed entry follow it.
 #[derive(Debug, clap::Args)]
-#[command(override_usage = "mtdata vocab rename [OPTIONS] [verb|noun] <FROM> <TO>")]
+#[command(override_usage = "mtdata vocab rename [OPTIONS] [SLOT] <FROM> <TO>")]
 pub struct RenameArgs {
-    /// [verb|noun] FROM TO: the current phrase and the new one.
+    /// [SLOT] FROM TO: the current phrase and the new one.
     #[arg(num_args = 2..=3, required = true, value_name = "WORDS")]
     words: Vec<String>,
     #[command(flatten)]
@@ -79,18 +81,18 @@ pub struct RenameArgs {
 
 /// Add an alias (a synonym) for a verb or noun, e.g. raise for lift.
 #[derive(Debug, clap::Args)]
-#[command(override_usage = "mtdata vocab alias [OPTIONS] [verb|noun] <ALIAS> <TARGET>")]
+#[command(override_usage = "mtdata vocab alias [OPTIONS] [SLOT] <ALIAS> <TARGET>")]
 pub struct AliasArgs {
-    /// [verb|noun] ALIAS TARGET: the new alias, and the verb or noun it stands for.
+    /// [SLOT] ALIAS TARGET: the new alias, and the word it stands for.
     #[arg(num_args = 2..=3, required = true, value_name = "WORDS")]
     words: Vec<String>,
     #[command(flatten)]
     vocab: EditVocabArg,
 }
 
-/// The words after an optional leading kind (`verb` or `noun`), which
-/// every edit takes as `add` does. With a kind, the entry named at
-/// `checked` (an index into the rest) must be of that kind.
+/// The words after an optional leading slot (`verb`, `noun`, ...), which
+/// every edit takes as `add` does. With a slot, the entry named at
+/// `checked` (an index into the rest) must be of that slot.
 fn after_kind(
     words: &[String],
     n: usize,
@@ -100,21 +102,22 @@ fn after_kind(
     if words.len() == n {
         return Ok(words.to_vec());
     }
-    let kind = match words[0].as_str() {
-        "verb" => Kind::Verb,
-        "noun" => Kind::Noun,
-        other => bail!(
-            "`{other}` is not a kind: give verb or noun before the {}, or leave it out",
-            if n == 1 { "phrase" } else { "phrases" }
-        ),
-    };
-    let rest = words[1..].to_vec();
     let path = vocab.path()?;
     let table = mtdata_vocab::Vocab::load(path)?;
+    let kind = words[0].as_str();
+    if table.slot_index(kind).is_none() {
+        bail!(
+            "`{kind}` is not a slot of {}: give one of {} before the {}, or leave it out",
+            path.display(),
+            table.slot_names().join(", "),
+            if n == 1 { "phrase" } else { "phrases" }
+        );
+    }
+    let rest = words[1..].to_vec();
     let phrase = &rest[checked];
     match table.lookup(phrase) {
         Some((found, entry)) if found != kind => bail!(
-            "\"{phrase}\" is a {} (= {}) in {}, not a {}; give `{}` or leave the kind out",
+            "\"{phrase}\" is a {} (= {}) in {}, not a {}; give `{}` or leave the slot out",
             found,
             entry.phrase,
             path.display(),
@@ -123,12 +126,6 @@ fn after_kind(
         ),
         _ => Ok(rest),
     }
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum KindArg {
-    Verb,
-    Noun,
 }
 
 pub fn init(args: InitArgs) -> anyhow::Result<()> {
@@ -156,12 +153,8 @@ fn apply(vocab: &EditVocabArg, edit: Edit) -> anyhow::Result<()> {
 }
 
 pub fn add(args: AddArgs) -> anyhow::Result<()> {
-    let kind = match args.kind {
-        KindArg::Verb => Kind::Verb,
-        KindArg::Noun => Kind::Noun,
-    };
     let edit = Edit::Add {
-        kind,
+        slot: args.kind,
         phrase: args.phrase,
         value: args.value,
     };

@@ -2,11 +2,11 @@
 
 use std::io::Write;
 
-use mtdata_vocab::{Kind, Vocab};
+use mtdata_vocab::Vocab;
 
 use super::VocabArg;
 
-/// List the verbs and nouns with their values and aliases, the stopwords and the range.
+/// List each slot's words (verbs and nouns for Table III) with their values and aliases, the stopwords and the range.
 #[derive(Debug, clap::Args)]
 pub struct ListArgs {
     #[command(flatten)]
@@ -42,15 +42,15 @@ pub fn list(args: ListArgs) -> anyhow::Result<()> {
         range.start(),
         range.end()
     )?;
-    for kind in [Kind::Verb, Kind::Noun] {
-        writeln!(out, "{kind}s:")?;
-        let width = vocab
-            .entries(kind)
+    for slot in vocab.slots() {
+        writeln!(out, "{}s:", slot.name)?;
+        let width = slot
+            .entries
             .iter()
             .map(|e| e.phrase.chars().count())
             .max()
             .unwrap_or(0);
-        for e in vocab.entries(kind) {
+        for e in &slot.entries {
             let aliases = if e.aliases.is_empty() {
                 String::new()
             } else {
@@ -67,21 +67,24 @@ pub fn check(args: CheckArgs) -> anyhow::Result<()> {
     let vocab = args.vocab.load()?;
     let aliases = vocab.aliases().count();
     if args.json {
-        let json = serde_json::json!({
-            "source": vocab.source(),
-            "ok": true,
-            "verbs": vocab.verbs().len(),
-            "nouns": vocab.nouns().len(),
-            "aliases": aliases,
-            "stopwords": vocab.stopwords().len(),
-        });
+        // One count per slot: `verbs`, `nouns` for Table III.
+        let mut json = serde_json::json!({"source": vocab.source(), "ok": true});
+        for slot in vocab.slots() {
+            json[format!("{}s", slot.name)] = slot.entries.len().into();
+        }
+        json["aliases"] = aliases.into();
+        json["stopwords"] = vocab.stopwords().len().into();
         println!("{json}");
     } else {
+        let counts: Vec<String> = vocab
+            .slots()
+            .iter()
+            .map(|s| format!("{} {}s", s.entries.len(), s.name))
+            .collect();
         println!(
-            "{}: ok, {} verbs, {} nouns, {aliases} aliases, {} stopwords",
+            "{}: ok, {}, {aliases} aliases, {} stopwords",
             vocab.source(),
-            vocab.verbs().len(),
-            vocab.nouns().len(),
+            counts.join(", "),
             vocab.stopwords().len()
         );
     }
@@ -89,9 +92,8 @@ pub fn check(args: CheckArgs) -> anyhow::Result<()> {
 }
 
 fn to_json(vocab: &Vocab) -> serde_json::Value {
-    let entries = |kind: Kind| -> Vec<serde_json::Value> {
-        vocab
-            .entries(kind)
+    let entries = |slot: &mtdata_vocab::Slot| -> Vec<serde_json::Value> {
+        slot.entries
             .iter()
             .map(
                 |e| serde_json::json!({"phrase": e.phrase, "value": e.value, "aliases": e.aliases}),
@@ -99,12 +101,16 @@ fn to_json(vocab: &Vocab) -> serde_json::Value {
             .collect()
     };
     let range = vocab.range();
-    serde_json::json!({
+    let mut json = serde_json::json!({
         "name": vocab.name(),
         "source": vocab.source(),
         "range": [range.start(), range.end()],
         "stopwords": vocab.stopwords(),
-        "verbs": entries(Kind::Verb),
-        "nouns": entries(Kind::Noun),
-    })
+        "slots": vocab.slot_names(),
+    });
+    // One list per slot: `verbs`, `nouns` for Table III.
+    for slot in vocab.slots() {
+        json[format!("{}s", slot.name)] = entries(slot).into();
+    }
+    json
 }

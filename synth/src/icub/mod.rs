@@ -135,7 +135,7 @@ fn entries(vocab: &Vocab, kind: Kind, wanted: &Option<Vec<String>>) -> Result<Ve
     let mut out: Vec<String> = Vec::new();
     for w in wanted {
         match vocab.lookup(w) {
-            Some((k, entry)) if k == kind => {
+            Some((k, entry)) if k == kind.to_string() => {
                 if !out.contains(&entry.phrase) {
                     out.push(entry.phrase.clone());
                 }
