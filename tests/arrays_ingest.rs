@@ -224,6 +224,77 @@ fn three_word_sentences_become_three_named_slots_and_each_is_recognised() {
         decoded.contains("lift red slowly  (verb 0.0000, colour 0.0000, manner 0.0000) matches"),
         "{decoded}"
     );
+    // The vocab CLI works slot by slot on the built vocab.
+    let list = ok(mtdata(&["vocab", "list", "--vocab", "train.vocab.toml"], d));
+    assert!(
+        list.contains("verbs:") && list.contains("colours:") && list.contains("manners:"),
+        "{list}"
+    );
+    ok(mtdata(
+        &[
+            "vocab",
+            "add",
+            "colour",
+            "purple",
+            "0.25",
+            "--vocab",
+            "train.vocab.toml",
+        ],
+        d,
+    ));
+    let encoded = ok(mtdata(
+        &[
+            "vocab",
+            "encode",
+            "quickly lift purple",
+            "--vocab",
+            "train.vocab.toml",
+        ],
+        d,
+    ));
+    assert_eq!(encoded.trim(), "0 0.25 0");
+    let decoded = ok(mtdata(
+        &[
+            "vocab",
+            "decode",
+            "0.9",
+            "0.8",
+            "0.9",
+            "--vocab",
+            "train.vocab.toml",
+        ],
+        d,
+    ));
+    assert!(decoded.starts_with("turn red slowly\n"), "{decoded}");
+    // A LeRobot export's task is the canonical sentence of all three slots, and
+    // an import with the vocab gives the three command channels back.
+    ok(crate::common::export_lerobot(
+        &d.join("test.parquet"),
+        &d.join("lr"),
+        &[],
+    ));
+    ok(mtdata(
+        &[
+            "import",
+            "lerobot",
+            "lr",
+            "--vocab",
+            "train.vocab.toml",
+            "-o",
+            "back.parquet",
+        ],
+        d,
+    ));
+    let back = Dataset::read(&d.join("back.parquet")).unwrap();
+    assert_eq!(
+        back.channels[..3],
+        ["command.verb", "command.colour", "command.manner"]
+    );
+    assert_eq!(
+        back.sequences[0].command.as_deref(),
+        Some("lift red slowly")
+    );
+
     trains_and_recognises_every_slot(d, "paired, 3 slots", &["verb", "colour", "manner"]);
 }
 

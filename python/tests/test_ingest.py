@@ -1,5 +1,6 @@
 """mtdata.ingest and friends against the CLI: the same dataset, file for file."""
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -132,3 +133,40 @@ def test_an_array_dataset_ingests_by_split_as_the_cli_does(tmp_path):
         same_dataset(py, cli)
     with pytest.raises(mtdata.InputError, match="no split `dev`; the dataset's splits are test, train"):
         mtdata.ingest(str(data), split="dev")
+
+
+def test_three_word_sentences_train_and_are_recognised_slot_by_slot(tmp_path):
+    """The 3-slot paired dataset, all through Python: ingest each split with a
+    layout that names the slots, train an MTGRU, and recognise the test split
+    at 90% or better on every slot, no worse than the raw-motion neighbour."""
+    data = tmp_path / "pd"
+    subprocess.run(
+        [sys.executable, str(REPO / "tests" / "py" / "make_arrays_dataset.py"), "paired", str(data), "--words", "3"],
+        check=True,
+    )
+    layout = tmp_path / "three.toml"
+    shipped = (REPO / "data" / "layouts" / "paired.toml").read_text()
+    layout.write_text(shipped.replace('# slots = ["verb", "noun"]', 'slots = ["verb", "colour", "manner"]'))
+    train = mtdata.ingest(str(data), layout=str(layout), split="train")
+    assert [c for c in train.column_names if c.startswith("command.")] == [
+        "command.verb", "command.colour", "command.manner"]
+    vocab = tmp_path / "vocab.toml"
+    vocab.write_text(train.metadata["vocab"])
+    assert mtdata.Vocab.load(vocab).slots == ["verb", "colour", "manner"]
+    test = mtdata.ingest(str(data), layout=str(layout), split="test", vocab=vocab)
+    train.write(tmp_path / "train.parquet")
+    test.write(tmp_path / "test.parquet")
+    run = mtdata.train(
+        tmp_path / "train.parquet", tmp_path / "run", model="mtgru", fast=40, slow=6,
+        optimizer="adam", lr=1e-3, schedule="batch", steps=1500,
+    )
+    got = run.recognize(tmp_path / "test.parquet")
+    raw = run.recognize(tmp_path / "test.parquet", method="raw-nearest")
+    assert got["slots"] == ["verb", "colour", "manner"]
+    for slot in got["slots"]:
+        key = f"{slot}_accuracy"
+        assert got[key] >= 0.9, (slot, got[key])
+        assert got[key] >= raw[key], (slot, got[key], raw[key])
+    # The CLI reads the same run the same way.
+    done = run_cli("recognize", tmp_path / "run", tmp_path / "test.parquet", "--json")
+    assert json.loads(done.stdout)["colour_accuracy"] == got["colour_accuracy"]
