@@ -81,6 +81,8 @@ class Run:
         """metrics.json."""
     def evaluate(self, data: Data) -> dict[str, Any]:
         """What ``mtdata eval --json`` prints."""
+    def to_onnx(self, path: StrPath, *, force: bool = False) -> None:
+        """Writes the ONNX step model ``mtdata export onnx`` writes."""
     def predictions(self, data: Data) -> Table:
         """What ``mtdata eval --predictions`` writes."""
     def predict(

@@ -128,6 +128,22 @@ impl PyRun {
         dict(py, &json)
     }
 
+    /// Writes the run's ONNX step model to `path`, as `mtdata export onnx`
+    /// does (atomically; an existing file is replaced only with `force=True`).
+    #[pyo3(signature = (path, *, force = false))]
+    fn to_onnx(&self, py: Python<'_>, path: PathBuf, force: bool) -> PyResult<()> {
+        if path.exists() && !force {
+            return Err(crate::errors::OutputError::new_err(format!(
+                "{} already exists; pass force=True to replace it, or pick another name",
+                path.display()
+            )));
+        }
+        let bytes = py.detach(|| self.run.to_onnx()).map_err(run_to_py)?;
+        mtdata_output::write_atomic(&path, &bytes).map_err(|e| {
+            crate::errors::OutputError::new_err(format!("cannot write {}: {e}", path.display()))
+        })
+    }
+
     /// The predictions at the trained alpha as a table: what `mtdata eval
     /// --predictions` writes.
     fn predictions(&self, py: Python<'_>, table: &Bound<'_, PyAny>) -> PyResult<PyTable> {

@@ -1,4 +1,5 @@
-//! `mtdata export`: datasets to other formats (LeRobot v3.0).
+//! `mtdata export`: datasets to other formats (LeRobot v3.0), and trained
+//! runs to ONNX (`export_onnx.rs`).
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -9,7 +10,7 @@ use mtdata_lerobot::{self as lerobot, ActionSpec, ExportOptions};
 
 use super::outputs::{self, Force};
 
-/// Export a dataset to another format
+/// Export a dataset to another format (LeRobot), or a trained run to ONNX
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
     #[command(subcommand)]
@@ -19,6 +20,7 @@ pub struct ExportArgs {
 #[derive(Debug, clap::Subcommand)]
 enum ExportFormat {
     Lerobot(ExportLerobotArgs),
+    Onnx(super::export_onnx::ExportOnnxArgs),
 }
 
 /// Write a LeRobot v3.0 dataset folder: one episode per sequence, the command as its task
@@ -89,6 +91,7 @@ enum TaskArg {
 pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     match args.format {
         ExportFormat::Lerobot(args) => run_lerobot(args),
+        ExportFormat::Onnx(args) => super::export_onnx::run(args),
     }
 }
 

@@ -9,6 +9,7 @@ mod demo_claims;
 mod doctor;
 mod eval;
 mod export;
+mod export_onnx;
 mod generate;
 mod import;
 mod ingest;

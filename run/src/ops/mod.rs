@@ -1,12 +1,13 @@
 //! What a trained run does with data, one file per operation: evaluate and
 //! predict ([`eval`]), generate in closed loop ([`generate`]), read the
-//! command back ([`recognize`]) and record the context layers
-//! ([`activity`]). Each returns values or a [`Dataset`](mtdata_dataset::dataset::Dataset)
+//! command back ([`recognize`]), record the context layers
+//! ([`activity`]) and leave mtdata as an ONNX step model ([`onnx`]). Each returns values or a [`Dataset`](mtdata_dataset::dataset::Dataset)
 //! to write; printing is the caller's.
 
 pub mod activity;
 pub mod eval;
 pub mod generate;
+pub mod onnx;
 pub mod recognize;
 
 use std::path::{Path, PathBuf};
