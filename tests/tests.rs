@@ -28,6 +28,7 @@ mod lerobot_bad_input;
 mod lerobot_export;
 mod lerobot_roundtrip;
 mod lerobot_speed;
+mod onnx_cli;
 mod outputs;
 mod plots_readable;
 mod recognition;
