@@ -41,7 +41,9 @@ pub struct DemoArgs {
     /// same with one location held out; with --split commands, verb x noun pairs never
     /// trained, recognised among the whole grid and generated against their nominal
     /// demonstrations; results.json, a Table V-style table, and plots.
-    /// quick: 3 verbs x 3 objects x 3 locations x 4 repeats, F 40, S 6 (a few minutes);
+    /// quick: 3 verbs x 3 objects x 3 locations x 4 repeats, F 40, S 6 (MTGRU: F 60, tau_s 5,
+    /// lr 8e-4, from a Ray Tune sweep, unless the set, sizes, encoder or decay are given)
+    /// (a few minutes);
     /// paper: 9 x 9 x 6 locations x 2 repeats, Table IV sizes (hours; run it again with the
     /// same arguments to resume).
     #[arg(long)]
@@ -72,7 +74,7 @@ pub struct DemoArgs {
     /// With --case2: seed of the generated set.
     #[arg(long, requires = "case2")]
     seed: Option<u64>,
-    /// With --case2: fast context units (quick 40, paper 450).
+    /// With --case2: fast context units (quick 40, MTGRU 60; paper 450).
     #[arg(long, value_name = "N", requires = "case2")]
     fast: Option<usize>,
     /// With --case2: slow context units (quick 6, paper 8).
