@@ -12,9 +12,9 @@
 Each trial is an ordinary mtdata run folder (``run/`` in the trial's folder), trained
 ``report_every`` GD steps at a time with the batch schedule. After each stretch it reports
 ``training_loss``, ``heldout_rmse`` (the mean RMSE on ``heldout`` at the run's alpha; the
-training data's when no held-out set is given), ``gd_steps`` and, with ``recognize=True``,
-``heldout_accuracy`` (``Run.recognize``'s command accuracy), with the run folder as the
-``tune.Checkpoint``. A restored or resumed trial copies its last checkpoint back and goes on
+training data's when no held-out set is given), ``gd_steps``, ``started_at_step`` (0, or the
+step a restored trial went on from) and, with ``recognize=True``, ``heldout_accuracy``
+(``Run.recognize``'s command accuracy), with the run folder as the ``tune.Checkpoint``. A restored or resumed trial copies its last checkpoint back and goes on
 with ``mtdata.train(resume=True)``, which continues to the same bits as an uninterrupted run.
 Schedulers that stop trials early (ASHA) stop them between stretches.
 
@@ -87,6 +87,7 @@ def trainable(
                     shutil.rmtree(run_dir)
                 shutil.copytree(saved, run_dir)
             done = int(mtdata.Run.load(run_dir, last=True).metrics["gd_steps"])
+        started = done
         while done < steps:
             target = min(done + report_every, steps)
             if done == 0:
@@ -94,7 +95,7 @@ def trainable(
             else:
                 run = mtdata.train(data, run_dir, resume=True, steps=target, threads=settings["threads"])
             done = target
-            metrics = _metrics(run, heldout or data, recognize)
+            metrics = {**_metrics(run, heldout or data, recognize), "started_at_step": started}
             with tempfile.TemporaryDirectory() as staging:
                 # Ray copies the checkpoint folder; a copy keeps the trial's
                 # own run folder writable for the next stretch.
