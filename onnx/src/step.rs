@@ -119,20 +119,12 @@ pub fn graph(model: &Model) -> Graph {
     );
 
     // Data units to model units: (v - offset) * scale, per channel.
-    let offsets: Vec<f32> = model
-        .normalization
-        .channels
-        .iter()
-        .map(|c| c.offset as f32)
-        .collect();
-    let scales: Vec<f32> = model
-        .normalization
-        .channels
-        .iter()
-        .map(|c| c.scale as f32)
-        .collect();
-    let offset = g.constant("norm.offset", &[d], offsets);
-    let scale = g.constant("norm.scale", &[d], scales);
+    let channels = &model.normalization.channels;
+    let per_channel = |f: fn(&mtdata_learner::ChannelNorm) -> f64| -> Vec<f32> {
+        channels.iter().map(|c| f(c) as f32).collect()
+    };
+    let offset = g.constant("norm.offset", &[d], per_channel(|c| c.offset));
+    let scale = g.constant("norm.scale", &[d], per_channel(|c| c.scale));
     let to_model = |g: &mut Graph, v: &str| {
         let centred = g.sub(v, &offset);
         g.mul(&centred, &scale)
