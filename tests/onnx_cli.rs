@@ -81,6 +81,17 @@ fn both_models_export_and_bad_input_writes_nothing() {
         assert!(err.contains("--force"), "{err}");
         assert_eq!(std::fs::read(d.join(&file)).unwrap(), bytes);
     }
+    // --sequence: the step inside a Scan over batch x steps x D.
+    ok(mtdata(
+        &["export", "onnx", "mtgru", "-o", "seq.onnx", "--sequence"],
+        d,
+    ));
+    let seq = ModelProto::decode(std::fs::read(d.join("seq.onnx")).unwrap().as_slice()).unwrap();
+    let graph = seq.graph.unwrap();
+    let ops: Vec<&str> = graph.node.iter().map(|n| n.op_type.as_str()).collect();
+    assert_eq!(ops, ["Gather", "Scan"]);
+    let x = &graph.input[0];
+    assert_eq!(x.name, "x");
     let err = fails(mtdata(&["export", "onnx", "c1.parquet", "-o", "x.onnx"], d));
     assert!(err.contains("RUN wants a run folder"), "{err}");
     let err = fails(mtdata(&["export", "onnx", "nowhere", "-o", "x.onnx"], d));

@@ -10,7 +10,8 @@
 //! - outputs `y` (the next step's prediction), `fast_next`, `slow_next`.
 //!
 //! The channels' normalisation is inside, so raw joint values go in and come
-//! out. The initializer `slow_init` holds each training sequence's slow
+//! out. [`sequence_model`] is the same step inside an ONNX `Scan`, for a
+//! whole sequence at once (batch x steps x D). The initializer `slow_init` holds each training sequence's slow
 //! start in the state's form (rows in `mtdata.sequences` order). The
 //! metadata (`mtdata.*` keys) gives the channels, the model's settings, and
 //! whatever the caller adds (the rate, the vocab, the command channels).
@@ -61,9 +62,38 @@ and on the first call pass y_prev = x. Each call returns y, the prediction of th
 step, and the states to pass back: closed loop, feed y back as y_prev with alpha = 1; \
 open loop, pass the observed step as x with the run's alpha (the default).";
 
+/// How to call the whole-sequence model.
+const SEQUENCE_USAGE: &str = "A whole sequence of a trained mtdata MTRNN/MTGRU, in data \
+units, for offline use: an ONNX Scan of the step model. Give x (batch x steps x D), fast = 0 \
+and slow = a row of the initializer slow_init; y[:, t] is the prediction of step t + 1. With \
+alpha = 1 it is closed loop from x[:, 0] (generation); with the run's alpha (the default) \
+the observed steps are mixed in (prediction).";
+
 /// The `.onnx` bytes of `model`'s step graph, with `extra` metadata (key,
 /// value) after mtdata's own keys.
 pub fn step_model(model: &Model, extra: &[(String, String)]) -> Vec<u8> {
+    encode(model, step::graph(model).finish(), USAGE, extra)
+}
+
+/// The `.onnx` bytes of `model`'s whole-sequence graph (an ONNX `Scan` of
+/// the step): input `x` (batch x steps x D), `fast`, `slow` and `alpha`;
+/// output `y` (batch x steps x D, at t the prediction of step t + 1) and
+/// the final states. Metadata as [`step_model`]'s.
+pub fn sequence_model(model: &Model, extra: &[(String, String)]) -> Vec<u8> {
+    encode(
+        model,
+        step::sequence_graph(model).finish(),
+        SEQUENCE_USAGE,
+        extra,
+    )
+}
+
+fn encode(
+    model: &Model,
+    graph: proto::GraphProto,
+    usage: &str,
+    extra: &[(String, String)],
+) -> Vec<u8> {
     let spec = model.network.spec();
     let json = |v: &[String]| {
         let quoted: Vec<String> = v.iter().map(|s| format!("{s:?}")).collect();
@@ -90,12 +120,12 @@ pub fn step_model(model: &Model, extra: &[(String, String)]) -> Vec<u8> {
         ir_version: IR_VERSION,
         producer_name: "mtdata".into(),
         producer_version: env!("CARGO_PKG_VERSION").into(),
-        doc_string: USAGE.into(),
+        doc_string: usage.into(),
         opset_import: vec![proto::OperatorSetIdProto {
             domain: String::new(),
             version: OPSET,
         }],
-        graph: Some(step::graph(model).finish()),
+        graph: Some(graph),
         metadata_props: meta
             .into_iter()
             .map(|(key, value)| proto::StringStringEntryProto { key, value })

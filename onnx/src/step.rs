@@ -78,20 +78,122 @@ fn gru(
     g.add(h, &step)
 }
 
-/// Builds the step graph of `model`.
-pub fn graph(model: &Model) -> Graph {
+/// The state's form, for the inputs' docs: MTRNN pre-activations, MTGRU activations.
+fn state_form(kind: ModelKind) -> &'static str {
+    match kind {
+        ModelKind::Mtrnn => "pre-activation u",
+        ModelKind::Mtgru => "activation h",
+    }
+}
+
+/// The alpha input, its default the run's.
+fn alpha_input(g: &mut Graph, model: &Model) -> String {
+    g.input_with_default(
+        "alpha",
+        model.alpha as f32,
+        "mixing ratio: x~ = alpha y_prev + (1 - alpha) x (default: the run's)",
+    )
+}
+
+/// One step's nodes (and the weights as constants) on the values `x`,
+/// `y_prev`, `fast`, `slow` and `alpha`; returns (y, fast_next, slow_next).
+fn equations(
+    g: &mut Graph,
+    model: &Model,
+    [x, y_prev, fast, slow, alpha]: [&str; 5],
+) -> (String, String, String) {
     let net = &model.network;
     let spec = net.spec();
-    let (d, f, s) = (spec.sizes.input, spec.sizes.fast, spec.sizes.slow);
+    let d = spec.sizes.input;
     let kind = spec.kind;
+    // Data units to model units: (v - offset) * scale, per channel.
+    let channels = &model.normalization.channels;
+    let per_channel = |f: fn(&mtdata_learner::ChannelNorm) -> f64| -> Vec<f32> {
+        channels.iter().map(|c| f(c) as f32).collect()
+    };
+    let offset = g.constant("norm.offset", &[d], per_channel(|c| c.offset));
+    let scale = g.constant("norm.scale", &[d], per_channel(|c| c.scale));
+    let to_model = |g: &mut Graph, v: &str| {
+        let centred = g.sub(v, &offset);
+        g.mul(&centred, &scale)
+    };
+    let xm = to_model(g, x);
+    let ym = to_model(g, y_prev);
+    let one = g.constant("one", &[], vec![1.0]);
+    let beta = g.sub(&one, alpha);
+    let fed = g.mul(alpha, &ym);
+    let own = g.mul(&beta, &xm);
+    let mixed = g.add(&fed, &own);
+
+    let (fast_next, slow_next, h_fast_next) = match kind {
+        ModelKind::Mtrnn => {
+            let hf = g.tanh(fast);
+            let hs = g.tanh(slow);
+            let pre_f = affine(
+                g,
+                net,
+                "fast",
+                &[
+                    (&mixed, "from_input"),
+                    (&hf, "from_fast"),
+                    (&hs, "from_slow"),
+                ],
+            );
+            let pre_s = affine(g, net, "slow", &[(&hf, "from_fast"), (&hs, "from_slow")]);
+            let uf = leak(g, "fast", spec.tau_fast, fast, &pre_f);
+            let us = leak(g, "slow", spec.tau_slow, slow, &pre_s);
+            let hf_next = g.tanh(&uf);
+            (uf, us, hf_next)
+        }
+        ModelKind::Mtgru => {
+            let gf = gru(
+                g,
+                net,
+                "fast",
+                &[(&mixed, "from_input"), (slow, "from_slow")],
+                (fast, "from_fast"),
+            );
+            let gs = gru(g, net, "slow", &[(fast, "from_fast")], (slow, "from_slow"));
+            let hf = leak(g, "fast", spec.tau_fast, fast, &gf);
+            let hs = leak(g, "slow", spec.tau_slow, slow, &gs);
+            (hf.clone(), hs, hf)
+        }
+    };
+    let pre_y = affine(g, net, "output", &[(&h_fast_next, "from_fast")]);
+    let ym_next = g.tanh(&pre_y);
+    // Model units to data units: v / scale + offset.
+    let unscaled = g.div(&ym_next, &scale);
+    let y = g.add(&unscaled, &offset);
+    (y, fast_next, slow_next)
+}
+
+/// The training sequences' slow starts, in the state's form, row-major.
+fn slow_starts(g: &mut Graph, model: &Model) {
+    let net = &model.network;
+    let spec = net.spec();
+    let (rows, s) = (spec.sizes.sequences, spec.sizes.slow);
+    let mut starts = Vec::with_capacity(rows * s);
+    for row in 0..rows {
+        for k in 0..s {
+            let p = net.slow_init_at(row, k);
+            starts.push(match spec.kind {
+                ModelKind::Mtrnn => p,
+                ModelKind::Mtgru => p.tanh(),
+            });
+        }
+    }
+    g.constant("slow_init", &[rows, s], starts);
+}
+
+/// Builds the step graph of `model`.
+pub fn graph(model: &Model) -> Graph {
+    let spec = model.network.spec();
+    let (d, f, s) = (spec.sizes.input, spec.sizes.fast, spec.sizes.slow);
+    let state = state_form(spec.kind);
     let mut g = Graph::new(
         "mtdata_step",
         "One step of a trained mtdata network; see the model's doc_string.",
     );
-    let state = match kind {
-        ModelKind::Mtrnn => "pre-activation u",
-        ModelKind::Mtgru => "activation h",
-    };
     let x = g.input(
         "x",
         &[Dim::Batch, Dim::Fixed(d)],
@@ -112,81 +214,8 @@ pub fn graph(model: &Model) -> Graph {
         &[Dim::Batch, Dim::Fixed(s)],
         &format!("the slow layer's {state}; a row of slow_init at the start"),
     );
-    let alpha = g.input_with_default(
-        "alpha",
-        model.alpha as f32,
-        "mixing ratio: x~ = alpha y_prev + (1 - alpha) x (default: the run's)",
-    );
-
-    // Data units to model units: (v - offset) * scale, per channel.
-    let channels = &model.normalization.channels;
-    let per_channel = |f: fn(&mtdata_learner::ChannelNorm) -> f64| -> Vec<f32> {
-        channels.iter().map(|c| f(c) as f32).collect()
-    };
-    let offset = g.constant("norm.offset", &[d], per_channel(|c| c.offset));
-    let scale = g.constant("norm.scale", &[d], per_channel(|c| c.scale));
-    let to_model = |g: &mut Graph, v: &str| {
-        let centred = g.sub(v, &offset);
-        g.mul(&centred, &scale)
-    };
-    let xm = to_model(&mut g, &x);
-    let ym = to_model(&mut g, &y_prev);
-    let one = g.constant("one", &[], vec![1.0]);
-    let beta = g.sub(&one, &alpha);
-    let fed = g.mul(&alpha, &ym);
-    let own = g.mul(&beta, &xm);
-    let mixed = g.add(&fed, &own);
-
-    let (fast_next, slow_next, h_fast_next) = match kind {
-        ModelKind::Mtrnn => {
-            let hf = g.tanh(&fast);
-            let hs = g.tanh(&slow);
-            let pre_f = affine(
-                &mut g,
-                net,
-                "fast",
-                &[
-                    (&mixed, "from_input"),
-                    (&hf, "from_fast"),
-                    (&hs, "from_slow"),
-                ],
-            );
-            let pre_s = affine(
-                &mut g,
-                net,
-                "slow",
-                &[(&hf, "from_fast"), (&hs, "from_slow")],
-            );
-            let uf = leak(&mut g, "fast", spec.tau_fast, &fast, &pre_f);
-            let us = leak(&mut g, "slow", spec.tau_slow, &slow, &pre_s);
-            let hf_next = g.tanh(&uf);
-            (uf, us, hf_next)
-        }
-        ModelKind::Mtgru => {
-            let gf = gru(
-                &mut g,
-                net,
-                "fast",
-                &[(&mixed, "from_input"), (&slow, "from_slow")],
-                (&fast, "from_fast"),
-            );
-            let gs = gru(
-                &mut g,
-                net,
-                "slow",
-                &[(&fast, "from_fast")],
-                (&slow, "from_slow"),
-            );
-            let hf = leak(&mut g, "fast", spec.tau_fast, &fast, &gf);
-            let hs = leak(&mut g, "slow", spec.tau_slow, &slow, &gs);
-            (hf.clone(), hs, hf)
-        }
-    };
-    let pre_y = affine(&mut g, net, "output", &[(&h_fast_next, "from_fast")]);
-    let ym_next = g.tanh(&pre_y);
-    // Model units to data units: v / scale + offset.
-    let unscaled = g.div(&ym_next, &scale);
-    let y = g.add(&unscaled, &offset);
+    let alpha = alpha_input(&mut g, model);
+    let (y, fast_next, slow_next) = equations(&mut g, model, [&x, &y_prev, &fast, &slow, &alpha]);
     g.output(
         &y,
         "y",
@@ -206,18 +235,74 @@ pub fn graph(model: &Model) -> Graph {
         "the slow state to pass back as `slow`",
     );
 
-    // The training sequences' slow starts, in the state's form, row-major.
-    let rows = spec.sizes.sequences;
-    let mut starts = Vec::with_capacity(rows * s);
-    for row in 0..rows {
-        for k in 0..s {
-            let p = net.slow_init_at(row, k);
-            starts.push(match kind {
-                ModelKind::Mtrnn => p,
-                ModelKind::Mtgru => p.tanh(),
-            });
-        }
-    }
-    g.constant("slow_init", &[rows, s], starts);
+    slow_starts(&mut g, model);
+    g
+}
+
+/// Builds the whole-sequence graph of `model`: an ONNX `Scan` of the step
+/// over `x` (batch x T x D). Its output `y` (batch x T x D) holds at t the
+/// prediction of step t + 1, from the steps up to t mixed with the
+/// predictions at `alpha` (1: closed loop from `x[:, 0]`).
+pub fn sequence_graph(model: &Model) -> Graph {
+    let spec = model.network.spec();
+    let (d, f, s) = (spec.sizes.input, spec.sizes.fast, spec.sizes.slow);
+    let state = state_form(spec.kind);
+    let mut g = Graph::new(
+        "mtdata_sequence",
+        "A whole sequence of a trained mtdata network (a Scan of its step); see the model's doc_string.",
+    );
+    let x = g.input(
+        "x",
+        &[Dim::Batch, Dim::Time, Dim::Fixed(d)],
+        "the observed steps, data units (with alpha = 1 only x[:, 0] is read)",
+    );
+    let fast = g.input(
+        "fast",
+        &[Dim::Batch, Dim::Fixed(f)],
+        &format!("the fast layer's starting {state}: 0"),
+    );
+    let slow = g.input(
+        "slow",
+        &[Dim::Batch, Dim::Fixed(s)],
+        &format!("the slow layer's starting {state}: a row of slow_init"),
+    );
+    alpha_input(&mut g, model);
+    // The first step mixes x_0 with itself: y_prev starts as x[:, 0].
+    let zero = g.index_constant("first_step", 0);
+    let x0 = g.node_with_attr_axis1("Gather", &[&x, &zero], "x0");
+
+    let mut body = Graph::new("mtdata_step_body", "one step, as the Scan's body");
+    let by = body.input("s_y_prev", &[Dim::Batch, Dim::Fixed(d)], "");
+    let bf = body.input("s_fast", &[Dim::Batch, Dim::Fixed(f)], "");
+    let bs = body.input("s_slow", &[Dim::Batch, Dim::Fixed(s)], "");
+    let bx = body.input("s_x", &[Dim::Batch, Dim::Fixed(d)], "");
+    // alpha comes from the outer graph.
+    let (y, fast_next, slow_next) = equations(&mut body, model, [&bx, &by, &bf, &bs, "alpha"]);
+    body.output(&y, "s_y_next", &[Dim::Batch, Dim::Fixed(d)], "");
+    body.output(&fast_next, "s_fast_next", &[Dim::Batch, Dim::Fixed(f)], "");
+    body.output(&slow_next, "s_slow_next", &[Dim::Batch, Dim::Fixed(s)], "");
+    body.output(&y, "s_y", &[Dim::Batch, Dim::Fixed(d)], "");
+    g.scan(
+        body.finish(),
+        &[&x0, &fast, &slow, &x],
+        1,
+        &["y_last", "fast_next", "slow_next", "y"],
+    );
+    g.output_as_is(
+        "y",
+        &[Dim::Batch, Dim::Time, Dim::Fixed(d)],
+        "at t, the prediction of step t + 1, data units",
+    );
+    g.output_as_is(
+        "fast_next",
+        &[Dim::Batch, Dim::Fixed(f)],
+        "the fast state after the last step",
+    );
+    g.output_as_is(
+        "slow_next",
+        &[Dim::Batch, Dim::Fixed(s)],
+        "the slow state after the last step",
+    );
+    slow_starts(&mut g, model);
     g
 }

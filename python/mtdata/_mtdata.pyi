@@ -81,8 +81,8 @@ class Run:
         """metrics.json."""
     def evaluate(self, data: Data) -> dict[str, Any]:
         """What ``mtdata eval --json`` prints."""
-    def to_onnx(self, path: StrPath, *, force: bool = False) -> None:
-        """Writes the ONNX step model ``mtdata export onnx`` writes."""
+    def to_onnx(self, path: StrPath, *, sequence: bool = False, force: bool = False) -> None:
+        """Writes the ONNX step model ``mtdata export onnx`` writes (``sequence=True``: the whole-sequence Scan model)."""
     def predictions(self, data: Data) -> Table:
         """What ``mtdata eval --predictions`` writes."""
     def predict(

@@ -129,16 +129,19 @@ impl PyRun {
     }
 
     /// Writes the run's ONNX step model to `path`, as `mtdata export onnx`
-    /// does (atomically; an existing file is replaced only with `force=True`).
-    #[pyo3(signature = (path, *, force = false))]
-    fn to_onnx(&self, py: Python<'_>, path: PathBuf, force: bool) -> PyResult<()> {
+    /// does (atomically; an existing file is replaced only with `force=True`);
+    /// with `sequence=True` the whole-sequence model (`--sequence`).
+    #[pyo3(signature = (path, *, sequence = false, force = false))]
+    fn to_onnx(&self, py: Python<'_>, path: PathBuf, sequence: bool, force: bool) -> PyResult<()> {
         if path.exists() && !force {
             return Err(crate::errors::OutputError::new_err(format!(
                 "{} already exists; pass force=True to replace it, or pick another name",
                 path.display()
             )));
         }
-        let bytes = py.detach(|| self.run.to_onnx()).map_err(run_to_py)?;
+        let bytes = py
+            .detach(|| self.run.to_onnx(sequence))
+            .map_err(run_to_py)?;
         mtdata_output::write_atomic(&path, &bytes).map_err(|e| {
             crate::errors::OutputError::new_err(format!("cannot write {}: {e}", path.display()))
         })

@@ -144,3 +144,36 @@ def test_one_call_serves_a_batch(exported):
         one = {k: v[i : i + 1] for k, v in feed.items()}
         y, _, _ = sess.run(None, one)
         np.testing.assert_allclose(batch[i], y[0], rtol=1e-6)
+
+
+@pytest.mark.parametrize("kind", ["mtrnn", "mtgru"])
+def test_the_whole_sequence_model_equals_generate_and_predictions(kind, tmp_path):
+    """`--sequence`: the step inside an ONNX Scan, one call per sequence."""
+    data = tmp_path / "c1.parquet"
+    mtdata.synth_case1().write(data)
+    run = mtdata.train(data, tmp_path / "run", model=kind, **SMALL)
+    path = tmp_path / "seq.onnx"
+    run.to_onnx(path, sequence=True)
+    model = onnx.load(path)
+    onnx.checker.check_model(model, full_check=True)
+    assert [n.op_type for n in model.graph.node] == ["Gather", "Scan"]
+    cli = tmp_path / "cli.onnx"
+    run_cli("export", "onnx", run.dir, "-o", cli, "--sequence")
+    assert cli.read_bytes() == path.read_bytes()
+    init = {t.name: numpy_helper.to_array(t) for t in model.graph.initializer}
+    sess = session(path.read_bytes())
+    preds = pa.table(run.predictions(data))
+    for row, seq in enumerate(run.sequences):
+        slow = init["slow_init"][row : row + 1]
+        fast = np.zeros((1, 12), np.float32)
+        # Closed loop: only x[:, 0] is read.
+        want = np.column_stack([pa.table(run.generate(seq, steps=100)).column(c).to_numpy() for c in run.channels])
+        y, _, _ = sess.run(None, {"x": want[None].astype(np.float32), "fast": fast, "slow": slow,
+                                  "alpha": np.array(1.0, np.float32)})
+        assert rel(y[0, :-1], want[1:]) < TOL, (seq, rel(y[0, :-1], want[1:]))
+        # Open loop at the run's alpha (the default): the predictions of eval.
+        frames = run_frames(data, seq, run.channels)
+        mask = np.asarray(preds.column("sequence").to_pylist()) == seq
+        open_loop = np.column_stack([preds.column(c).to_numpy()[mask] for c in run.channels])
+        y, _, _ = sess.run(None, {"x": frames[None].astype(np.float32), "fast": fast, "slow": slow})
+        assert rel(y[0, :-1], open_loop[1:]) < TOL, (seq, rel(y[0, :-1], open_loop[1:]))

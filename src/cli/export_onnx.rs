@@ -22,6 +22,11 @@ use super::run_dir::WeightsArg;
 /// the training sequences (the rows of slow_init), the model's settings, the rate, the vocab
 /// and the command channels.
 ///
+/// With --sequence the file is the whole-sequence model instead, for offline use: the step
+/// inside an ONNX Scan. Its input x is batch x steps x D, with fast, slow and alpha as above;
+/// its output y is batch x steps x D, y[:, t] the prediction of step t + 1 (closed loop from
+/// x[:, 0] with alpha = 1), and fast_next, slow_next the states after the last step.
+///
 /// Example: mtdata export onnx run/ -o model.onnx
 ///          python: onnxruntime.InferenceSession("model.onnx").run(None, {...})
 #[derive(Debug, clap::Args)]
@@ -33,6 +38,9 @@ pub struct ExportOnnxArgs {
     /// The .onnx file to write.
     #[arg(short, long, value_name = "FILE.onnx")]
     output: PathBuf,
+    /// Write the whole-sequence model (an ONNX Scan of the step) instead of the step model.
+    #[arg(long)]
+    sequence: bool,
     #[command(flatten)]
     weights: WeightsArg,
     #[command(flatten)]
@@ -42,14 +50,19 @@ pub struct ExportOnnxArgs {
 pub fn run(args: ExportOnnxArgs) -> anyhow::Result<()> {
     let out = outputs::file(&args.output, &[&args.run], args.force)?;
     let run = mtdata_run::ops::Run::open(&args.run, args.weights.weights())?;
-    let bytes = run.to_onnx()?;
+    let bytes = run.to_onnx(args.sequence)?;
     mtdata_output::write_atomic(&out, &bytes)
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))?;
     let spec = run.model.network.spec();
     super::report::done(format!(
-        "wrote {}: the {} step model of {} ({} channels, F {}, S {}, {} training sequences in slow_init), {} bytes",
+        "wrote {}: the {} {} model of {} ({} channels, F {}, S {}, {} training sequences in slow_init), {} bytes",
         out.display(),
         run.kind().to_uppercase(),
+        if args.sequence {
+            "whole-sequence"
+        } else {
+            "step"
+        },
         args.run.display(),
         spec.sizes.input,
         spec.sizes.fast,

@@ -14,7 +14,8 @@ impl Run {
     /// `mtdata.command_columns`, `mtdata.vocab` and `mtdata.encoder_record`,
     /// and `mtdata.rate_hz` and `mtdata.layout` from the training dataset's
     /// footer when it can still be read.
-    pub fn to_onnx(&self) -> Result<Vec<u8>> {
+    /// With `sequence`, the whole-sequence model (an ONNX `Scan` of the step).
+    pub fn to_onnx(&self, sequence: bool) -> Result<Vec<u8>> {
         let mut extra: Vec<(String, String)> = Vec::new();
         if let Some(source) = self.source()? {
             extra.push((
@@ -39,6 +40,10 @@ impl Run {
                 }
             }
         }
-        Ok(mtdata_onnx::step_model(&self.model, &extra))
+        Ok(if sequence {
+            mtdata_onnx::sequence_model(&self.model, &extra)
+        } else {
+            mtdata_onnx::step_model(&self.model, &extra)
+        })
     }
 }
