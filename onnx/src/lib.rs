@@ -47,7 +47,7 @@ pub mod proto {
     include!(concat!(env!("OUT_DIR"), "/onnx.rs"));
 }
 
-use mtdata_learner::{Model, ModelKind};
+use mtdata_learner::Model;
 use prost::Message;
 
 /// The ONNX IR version written: 8, the one released with opset 17 (onnx 1.12).
@@ -95,14 +95,9 @@ fn encode(
     extra: &[(String, String)],
 ) -> Vec<u8> {
     let spec = model.network.spec();
-    let json = |v: &[String]| {
-        let quoted: Vec<String> = v.iter().map(|s| format!("{s:?}")).collect();
-        format!("[{}]", quoted.join(","))
-    };
-    let state = match spec.kind {
-        ModelKind::Mtrnn => "pre-activation u",
-        ModelKind::Mtgru => "activation h",
-    };
+    // A list of strings cannot fail to serialise.
+    let json = |v: &[String]| serde_json::to_string(v).unwrap_or_default();
+    let state = step::state_form(spec.kind);
     let mut meta: Vec<(String, String)> = vec![
         ("mtdata.version".into(), env!("CARGO_PKG_VERSION").into()),
         ("mtdata.model".into(), spec.kind.as_str().into()),

@@ -79,7 +79,7 @@ fn gru(
 }
 
 /// The state's form, for the inputs' docs: MTRNN pre-activations, MTGRU activations.
-fn state_form(kind: ModelKind) -> &'static str {
+pub(crate) fn state_form(kind: ModelKind) -> &'static str {
     match kind {
         ModelKind::Mtrnn => "pre-activation u",
         ModelKind::Mtgru => "activation h",
