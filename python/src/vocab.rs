@@ -40,12 +40,13 @@ impl PyVocab {
 }
 
 impl PyVocab {
-    /// The name of a slot of this vocab, or the error listing them.
-    fn slot_name(&self, text: &str) -> PyResult<String> {
-        match self.vocab.slot_index(text) {
-            Some(_) => Ok(text.to_owned()),
-            None => Err(not_one_of("slot", text, &self.vocab.slot_names())),
-        }
+    /// The slot of this vocab called `name`, or the error listing them.
+    fn slot(&self, name: &str) -> PyResult<&mtdata_vocab::Slot> {
+        let index = self
+            .vocab
+            .slot_index(name)
+            .ok_or_else(|| not_one_of("slot", name, &self.vocab.slot_names()))?;
+        Ok(&self.vocab.slots()[index])
     }
 }
 
@@ -110,11 +111,8 @@ impl PyVocab {
 
     /// The words of slot `slot` and their values, in file order.
     fn words(&self, slot: &str) -> PyResult<Vec<(String, f64)>> {
-        let index = self
-            .vocab
-            .slot_index(slot)
-            .ok_or_else(|| not_one_of("slot", slot, &self.vocab.slot_names()))?;
-        Ok(self.vocab.slots()[index]
+        Ok(self
+            .slot(slot)?
             .entries
             .iter()
             .map(|e| (e.phrase.clone(), e.value))
@@ -172,7 +170,7 @@ impl PyVocab {
     /// Adds a word to slot `slot` ("verb", "noun", or a slot of the file);
     /// returns what changed.
     fn add(&mut self, slot: &str, phrase: String, value: f64) -> PyResult<String> {
-        let slot = self.slot_name(slot)?;
+        let slot = self.slot(slot)?.name.clone();
         self.edit(Edit::Add {
             slot,
             phrase,

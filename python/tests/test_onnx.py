@@ -9,6 +9,7 @@ import numpy as np
 import onnx
 import onnxruntime as ort
 import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
 from onnx import numpy_helper
 
@@ -54,6 +55,14 @@ def rollout(sess, frames, slow, fast_size, alpha=None, closed=False):
     return np.array(out)
 
 
+def frames_of(table, seq, channels):
+    """Sequence `seq`'s rows of `table` (a dataset, predictions or a
+    generation, anything pyarrow reads), T x D in `channels` order."""
+    t = pa.table(table) if not isinstance(table, pa.Table) else table
+    mask = np.asarray(t.column("sequence").to_pylist()) == seq
+    return np.column_stack([t.column(c).to_numpy()[mask] for c in channels])
+
+
 def rel(a, b):
     return float(np.abs(a - b).max() / np.abs(b).max())
 
@@ -83,7 +92,7 @@ def test_closed_loop_equals_generate(exported):
     init = {t.name: numpy_helper.to_array(t) for t in model.graph.initializer}
     sess = session(path.read_bytes())
     for row, seq in enumerate(run.sequences):
-        want = np.column_stack([pa.table(run.generate(seq, steps=100)).column(c).to_numpy() for c in run.channels])
+        want = frames_of(run.generate(seq, steps=100), seq, run.channels)
         got = rollout(sess, want, init["slow_init"][row : row + 1], 12, alpha=1.0, closed=True)
         assert rel(got, want) < TOL, (seq, rel(got, want))
 
@@ -95,23 +104,14 @@ def test_open_loop_equals_eval_predictions(exported):
     preds = pa.table(run.predictions(data))
     sess = session(path.read_bytes())
     for row, seq in enumerate(run.sequences):
-        mask = np.asarray(preds.column("sequence").to_pylist()) == seq
-        want = np.column_stack([preds.column(c).to_numpy()[mask] for c in run.channels])
-        frames = run_frames(data, seq, run.channels)
+        want = frames_of(preds, seq, run.channels)
+        frames = frames_of(pq.read_table(data), seq, run.channels)
         # alpha left out: the model's default is the run's.
         got = rollout(sess, frames, init["slow_init"][row : row + 1], 12)
         assert rel(got[1:], want[1:]) < TOL, (seq, rel(got[1:], want[1:]))
         # Another alpha is another equation: the check can fail.
         other = rollout(sess, frames, init["slow_init"][row : row + 1], 12, alpha=0.5)
         assert rel(other[1:], want[1:]) > 1e-3
-
-
-def run_frames(data, seq, channels):
-    import pyarrow.parquet as pq
-
-    t = pq.read_table(data)
-    mask = np.asarray(t.column("sequence").to_pylist()) == seq
-    return np.column_stack([t.column(c).to_numpy()[mask] for c in channels])
 
 
 def test_a_changed_leak_breaks_the_match(exported):
@@ -125,7 +125,7 @@ def test_a_changed_leak_breaks_the_match(exported):
             t.CopyFrom(numpy_helper.from_array(np.array(0.9 * numpy_helper.to_array(t), np.float32), t.name))
     sess = session(model.SerializeToString())
     seq = run.sequences[0]
-    want = np.column_stack([pa.table(run.generate(seq, steps=100)).column(c).to_numpy() for c in run.channels])
+    want = frames_of(run.generate(seq, steps=100), seq, run.channels)
     got = rollout(sess, want, init["slow_init"][0:1], 12, alpha=1.0, closed=True)
     assert rel(got, want) > 1e-3
 
@@ -136,7 +136,8 @@ def test_one_call_serves_a_batch(exported):
     init = {t.name: numpy_helper.to_array(t) for t in model.graph.initializer}
     sess = session(path.read_bytes())
     n = len(run.sequences)
-    frames = [run_frames(data, s, run.channels)[0] for s in run.sequences]
+    table = pq.read_table(data)
+    frames = [frames_of(table, s, run.channels)[0] for s in run.sequences]
     x = np.asarray(frames, np.float32)
     feed = {"x": x, "y_prev": x, "fast": np.zeros((n, 12), np.float32), "slow": init["slow_init"]}
     batch, _, _ = sess.run(None, feed)
@@ -167,13 +168,12 @@ def test_the_whole_sequence_model_equals_generate_and_predictions(kind, tmp_path
         slow = init["slow_init"][row : row + 1]
         fast = np.zeros((1, 12), np.float32)
         # Closed loop: only x[:, 0] is read.
-        want = np.column_stack([pa.table(run.generate(seq, steps=100)).column(c).to_numpy() for c in run.channels])
+        want = frames_of(run.generate(seq, steps=100), seq, run.channels)
         y, _, _ = sess.run(None, {"x": want[None].astype(np.float32), "fast": fast, "slow": slow,
                                   "alpha": np.array(1.0, np.float32)})
         assert rel(y[0, :-1], want[1:]) < TOL, (seq, rel(y[0, :-1], want[1:]))
         # Open loop at the run's alpha (the default): the predictions of eval.
-        frames = run_frames(data, seq, run.channels)
-        mask = np.asarray(preds.column("sequence").to_pylist()) == seq
-        open_loop = np.column_stack([preds.column(c).to_numpy()[mask] for c in run.channels])
+        frames = frames_of(pq.read_table(data), seq, run.channels)
+        open_loop = frames_of(preds, seq, run.channels)
         y, _, _ = sess.run(None, {"x": frames[None].astype(np.float32), "fast": fast, "slow": slow})
         assert rel(y[0, :-1], open_loop[1:]) < TOL, (seq, rel(y[0, :-1], open_loop[1:]))

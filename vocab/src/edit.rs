@@ -215,15 +215,20 @@ impl Checks<'_> {
         })
     }
 
+    /// The phrase or alias `phrase` (normalised) as (slot index, slot
+    /// name, the entry it is or stands for).
+    fn found(&self, phrase: &str) -> Option<(usize, &str, &crate::Entry)> {
+        let target = self.vocab.find(phrase)?;
+        let slot = &self.vocab.slots()[target.slot];
+        Some((target.slot, slot.name.as_str(), self.vocab.entry(target)))
+    }
+
     /// An existing entry (not an alias): (slot index, phrase, value).
     fn entry(&self, raw: &str) -> Result<(usize, String, f64)> {
         let phrase = normalize(raw);
-        let found = self.vocab.find(&phrase);
-        match self.vocab.lookup(&phrase) {
-            Some((_, entry)) if entry.phrase == phrase => {
-                Ok((found.map_or(0, |t| t.slot), phrase, entry.value))
-            }
-            Some((kind, entry)) => Err((self.refuse)(format!(
+        match self.found(&phrase) {
+            Some((index, _, entry)) if entry.phrase == phrase => Ok((index, phrase, entry.value)),
+            Some((_, kind, entry)) => Err((self.refuse)(format!(
                 "\"{phrase}\" is an alias of the {kind} \"{}\"; use \"{}\" instead",
                 entry.phrase, entry.phrase
             ))),
@@ -280,7 +285,7 @@ impl Checks<'_> {
 fn remove(doc: &mut DocumentMut, checks: &Checks<'_>, raw: &str) -> Result<String> {
     let refuse = checks.refuse;
     let phrase = normalize(raw);
-    let Some((kind, entry)) = checks.vocab.lookup(&phrase) else {
+    let Some((index, kind, entry)) = checks.found(&phrase) else {
         return Err(checks.unknown(&phrase));
     };
     if entry.phrase != phrase {
@@ -293,7 +298,6 @@ fn remove(doc: &mut DocumentMut, checks: &Checks<'_>, raw: &str) -> Result<Strin
             entry.phrase
         ));
     }
-    let index = checks.vocab.find(&phrase).map_or(0, |t| t.slot);
     if checks.vocab.slots()[index].entries.len() == 1 {
         return Err(refuse(format!(
             "\"{phrase}\" is the only {kind}, and a vocabulary needs at least one; add another {kind} first"
@@ -326,7 +330,7 @@ fn rename_phrase(
 ) -> Result<String> {
     let refuse = checks.refuse;
     let from = normalize(from);
-    let Some((kind, entry)) = checks.vocab.lookup(&from) else {
+    let Some((index, kind, entry)) = checks.found(&from) else {
         return Err(checks.unknown(&from));
     };
     let to = checks.new_phrase(to)?;
@@ -337,7 +341,6 @@ fn rename_phrase(
             entry.phrase
         ));
     }
-    let index = checks.vocab.find(&from).map_or(0, |t| t.slot);
     rename_key(slot_table(doc, checks.vocab, index, refuse)?, &from, &to);
     if !entry.aliases.is_empty() {
         for (_, item) in table(doc, "aliases", refuse)?.iter_mut() {

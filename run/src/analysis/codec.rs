@@ -122,4 +122,9 @@ impl CommandCodec {
     pub fn slot_names(&self) -> Vec<&str> {
         self.encoder.vocab().slot_names()
     }
+
+    /// The slot names of `commands`' vocab; Table III's two without commands.
+    pub fn slots_of(commands: Option<&CommandCodec>) -> Vec<&str> {
+        commands.map_or_else(|| vec!["verb", "noun"], CommandCodec::slot_names)
+    }
 }

@@ -182,7 +182,7 @@ pub fn judge(
         _ => train.as_ref().map(TrainingSet::distinct_commands),
     };
     let answerable = answerable.as_deref();
-    let slots = commands.map_or_else(|| vec!["verb", "noun"], CommandCodec::slot_names);
+    let slots = CommandCodec::slots_of(commands);
     let crossed = slots
         .iter()
         .map(|s| format!("{s}s"))

@@ -122,7 +122,7 @@ impl Run {
         );
         Ok(RecognitionReport {
             method,
-            accuracy: accuracy(&answers, &slot_names(commands.as_ref())),
+            accuracy: accuracy(&answers, &CommandCodec::slots_of(commands.as_ref())),
             judged,
             commands,
             answers,
@@ -138,7 +138,7 @@ impl RecognitionReport {
     /// the vocab (`recorded_verb`, `recorded_noun` for Table III), and per
     /// slot `<slot>_accuracy` beside `accuracy` (the whole description).
     pub fn to_json(&self, run: &Run) -> serde_json::Value {
-        let slots = slot_names(self.commands.as_ref());
+        let slots = CommandCodec::slots_of(self.commands.as_ref());
         let items: Vec<serde_json::Value> = self
             .answers
             .iter()
@@ -147,13 +147,6 @@ impl RecognitionReport {
                     "sequence": a.sequence,
                     "trained_sequence": a.trained,
                     "observed_frames": a.observed_frames,
-                });
-                for (k, slot) in slots.iter().enumerate() {
-                    let word = |w: &Option<Vec<String>>| w.as_ref().and_then(|w| w.get(k).cloned());
-                    item[format!("recorded_{slot}")] = word(&a.recorded).into();
-                    item[format!("decoded_{slot}")] = word(&a.decoded).into();
-                }
-                let rest = serde_json::json!({
                     "recorded": a.recorded.as_ref().map(|w| w.join(" ")),
                     "decoded": a.decoded.as_ref().map(|w| w.join(" ")),
                     "matches": a.right(),
@@ -168,9 +161,10 @@ impl RecognitionReport {
                     "neighbour": a.neighbour,
                     "command_values": a.values,
                 });
-                if let (Some(item), serde_json::Value::Object(rest)) = (item.as_object_mut(), rest)
-                {
-                    item.extend(rest);
+                for (k, slot) in slots.iter().enumerate() {
+                    let word = |w: &Option<Vec<String>>| w.as_ref().and_then(|w| w.get(k).cloned());
+                    item[format!("recorded_{slot}")] = word(&a.recorded).into();
+                    item[format!("decoded_{slot}")] = word(&a.decoded).into();
                 }
                 item
             })
@@ -194,9 +188,4 @@ impl RecognitionReport {
         }
         json
     }
-}
-
-/// The slot names of the commands' vocab; Table III's two without commands.
-fn slot_names(commands: Option<&CommandCodec>) -> Vec<&str> {
-    commands.map_or_else(|| vec!["verb", "noun"], CommandCodec::slot_names)
 }
